@@ -1,0 +1,207 @@
+"""Closest-hit and occlusion queries over every shape in a scene.
+
+Triangle meshes go to Embree (robust mode, one geometry per mesh); spheres and planes are
+intersected analytically in NumPy; the nearest of all wins. `surface()` then turns the
+hits into shading points: position, geometric and shading normals, uv, material.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from embreex import rtcore_scene
+from embreex.mesh_construction import TriangleMesh
+
+from .optics import dot, normalize
+from .scene import Scene
+from .shapes import plane_basis, plane_t, sphere_t, sphere_uv
+
+MISS, TRIANGLE, SPHERE, PLANE = 0, 1, 2, 3
+FAR = np.float32(3.0e38)
+
+
+@dataclass
+class Hits:
+    t: np.ndarray        # (N,) inf on a miss
+    kind: np.ndarray     # (N,) MISS / TRIANGLE / SPHERE / PLANE
+    index: np.ndarray    # (N,) global triangle, sphere or plane index
+    u: np.ndarray        # (N,) barycentrics of triangle hits
+    v: np.ndarray
+
+    @property
+    def found(self) -> np.ndarray:
+        return self.kind != MISS
+
+    def take(self, idx) -> "Hits":
+        return Hits(self.t[idx], self.kind[idx], self.index[idx], self.u[idx], self.v[idx])
+
+
+@dataclass
+class Surface:
+    """Shading points for a batch of hits; normals not yet flipped towards the ray."""
+    p: np.ndarray
+    ng: np.ndarray
+    ns: np.ndarray
+    uv: np.ndarray
+    material: np.ndarray
+    object_id: np.ndarray   # one id per shape (mesh, sphere, plane): what a pixel sees
+
+
+class Geometry:
+    """Everything a ray can hit, built once per render."""
+
+    def __init__(self, scene: Scene):
+        self._build_meshes(scene.meshes)
+        self.sphere_center = np.array([s.center for s in scene.spheres]).reshape(-1, 3)
+        self.sphere_radius = np.array([s.radius for s in scene.spheres], dtype=np.float64)
+        self.sphere_material = np.array([s.material for s in scene.spheres], dtype=np.int32)
+        self.plane_point = np.array([p.point for p in scene.planes]).reshape(-1, 3)
+        self.plane_normal = np.array([p.normal for p in scene.planes]).reshape(-1, 3)
+        self.plane_material = np.array([p.material for p in scene.planes], dtype=np.int32)
+        self.plane_axes = [plane_basis(n) for n in self.plane_normal]
+        self.sphere_id0 = len(scene.meshes)
+        self.plane_id0 = self.sphere_id0 + len(scene.spheres)
+
+    # -- construction ------------------------------------------------------------------------
+    def _build_meshes(self, meshes) -> None:
+        self.embree = rtcore_scene.EmbreeScene() if meshes else None
+        vert_offset = 0
+        tri_offsets, verts, tris, mats, normals, uvs, has_normals, mesh_of_tri = \
+            [], [], [], [], [], [], [], []
+        for i, mesh in enumerate(meshes):
+            TriangleMesh(self.embree, mesh.vertices.astype(np.float32), mesh.triangles)
+            tri_offsets.append(sum(len(t) for t in tris))
+            verts.append(mesh.vertices)
+            tris.append(mesh.triangles.astype(np.int64) + vert_offset)
+            mats.append(mesh.materials)
+            normals.append(mesh.normals if mesh.normals is not None
+                           else np.zeros_like(mesh.vertices))
+            uvs.append(mesh.uvs if mesh.uvs is not None else np.zeros((len(mesh.vertices), 2)))
+            has_normals.append(np.full(len(mesh.triangles), mesh.normals is not None))
+            mesh_of_tri.append(np.full(len(mesh.triangles), i, dtype=np.int32))
+            vert_offset += len(mesh.vertices)
+        self.tri_offset = np.array(tri_offsets, dtype=np.int64)
+        cat = (lambda parts, shape, dtype: np.concatenate(parts) if parts
+               else np.zeros(shape, dtype))
+        self.vertices = cat(verts, (0, 3), np.float64)
+        self.triangles = cat(tris, (0, 3), np.int64)
+        self.tri_material = cat(mats, (0,), np.int32)
+        self.vertex_normals = cat(normals, (0, 3), np.float64)
+        self.vertex_uvs = cat(uvs, (0, 2), np.float64)
+        self.tri_smooth = cat(has_normals, (0,), bool)
+        self.tri_mesh = cat(mesh_of_tri, (0,), np.int32)
+        v0, v1, v2 = (self.vertices[self.triangles[:, k]] for k in range(3))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            self.tri_normal = np.nan_to_num(normalize(np.cross(v1 - v0, v2 - v0)))
+        if self.embree is not None:
+            # Embree commits on the first query: do it here, before threads share the scene.
+            self.embree.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32))
+
+    # -- queries -----------------------------------------------------------------------------
+    def intersect(self, o: np.ndarray, d: np.ndarray, tmax: np.ndarray) -> Hits:
+        n = len(o)
+        t = np.array(tmax, dtype=np.float64, copy=True)
+        kind = np.zeros(n, dtype=np.int8)
+        index = np.full(n, -1, dtype=np.int64)
+        u = np.zeros(n)
+        v = np.zeros(n)
+        if self.embree is not None and n:
+            res = self.embree.run(o.astype(np.float32), d.astype(np.float32),
+                                  dists=np.minimum(t, FAR).astype(np.float32), output=1)
+            geom = res["geomID"]
+            got = geom >= 0
+            t[got] = res["tfar"][got]
+            kind[got] = TRIANGLE
+            index[got] = self.tri_offset[geom[got]] + res["primID"][got]
+            u[got] = res["u"][got]
+            v[got] = res["v"][got]
+        for i in range(len(self.sphere_radius)):
+            ts = sphere_t(o, d, self.sphere_center[i], self.sphere_radius[i], t)
+            closer = ts < t
+            t[closer], kind[closer], index[closer] = ts[closer], SPHERE, i
+        for i in range(len(self.plane_point)):
+            tp = plane_t(o, d, self.plane_point[i], self.plane_normal[i], t)
+            closer = tp < t
+            t[closer], kind[closer], index[closer] = tp[closer], PLANE, i
+        t[kind == MISS] = np.inf
+        return Hits(t, kind, index, u, v)
+
+    def occluded(self, o: np.ndarray, d: np.ndarray, tmax: np.ndarray) -> np.ndarray:
+        """True where something lies strictly between o and o + tmax·d."""
+        blocked = np.zeros(len(o), dtype=bool)
+        if self.embree is not None and len(o):
+            res = self.embree.run(o.astype(np.float32), d.astype(np.float32),
+                                  dists=np.minimum(tmax, FAR).astype(np.float32),
+                                  query="OCCLUDED")
+            blocked |= res == 0
+        for i in range(len(self.sphere_radius)):
+            blocked |= np.isfinite(sphere_t(o, d, self.sphere_center[i],
+                                            self.sphere_radius[i], tmax))
+        for i in range(len(self.plane_point)):
+            blocked |= np.isfinite(plane_t(o, d, self.plane_point[i], self.plane_normal[i], tmax))
+        return blocked
+
+    # -- shading points ----------------------------------------------------------------------
+    def surface(self, hits: Hits, o: np.ndarray, d: np.ndarray) -> Surface:
+        """Shading data for rays that hit (callers pass only those)."""
+        n = len(o)
+        p = o + hits.t[:, None] * d
+        ng = np.zeros((n, 3))
+        ns = np.zeros((n, 3))
+        uv = np.zeros((n, 2))
+        material = np.zeros(n, dtype=np.int32)
+        object_id = np.zeros(n, dtype=np.int32)
+
+        tri = hits.kind == TRIANGLE
+        if tri.any():
+            self._triangle_surface(hits, tri, p, ng, ns, uv, material, object_id)
+        sph = hits.kind == SPHERE
+        if sph.any():
+            idx = hits.index[sph]
+            c, r = self.sphere_center[idx], self.sphere_radius[idx]
+            local = normalize(p[sph] - c)
+            p[sph] = c + r[:, None] * local   # re-project: o + t·d drifts off the surface
+            ng[sph] = ns[sph] = local
+            uv[sph] = sphere_uv(local)
+            material[sph] = self.sphere_material[idx]
+            object_id[sph] = self.sphere_id0 + idx
+        pl = hits.kind == PLANE
+        if pl.any():
+            for i in np.unique(hits.index[pl]):
+                sel = np.flatnonzero(pl & (hits.index == i))
+                tu, tv = self.plane_axes[i]
+                rel = p[sel] - self.plane_point[i]
+                p[sel] -= (rel @ self.plane_normal[i])[:, None] * self.plane_normal[i]
+                ng[sel] = ns[sel] = self.plane_normal[i]
+                uv[sel] = np.stack([rel @ tu, rel @ tv], axis=1)
+                material[sel] = self.plane_material[i]
+                object_id[sel] = self.plane_id0 + i
+        return Surface(p, ng, ns, uv, material, object_id)
+
+    def _triangle_surface(self, hits, sel, p, ng, ns, uv, material, object_id):
+        prim = hits.index[sel]
+        b1, b2 = hits.u[sel][:, None], hits.v[sel][:, None]
+        b0 = 1.0 - b1 - b2
+        corners = self.triangles[prim]
+        v0, v1, v2 = (self.vertices[corners[:, k]] for k in range(3))
+        # Barycentric interpolation is more accurate than o + t·d far from the origin.
+        p[sel] = b0 * v0 + b1 * v1 + b2 * v2
+        face = self.tri_normal[prim]
+        ng[sel] = face
+        shading = face.copy()
+        smooth = self.tri_smooth[prim]
+        if smooth.any():
+            vn = self.vertex_normals
+            c = corners[smooth]
+            interp = (b0[smooth] * vn[c[:, 0]] + b1[smooth] * vn[c[:, 1]]
+                      + b2[smooth] * vn[c[:, 2]])
+            length = np.sqrt(dot(interp, interp))
+            usable = length > 1e-12
+            interp[usable] /= length[usable, None]
+            interp[~usable] = face[smooth][~usable]
+            shading[smooth] = interp
+        ns[sel] = shading
+        vt = self.vertex_uvs
+        uv[sel] = b0 * vt[corners[:, 0]] + b1 * vt[corners[:, 1]] + b2 * vt[corners[:, 2]]
+        material[sel] = self.tri_material[prim]
+        object_id[sel] = self.tri_mesh[prim]

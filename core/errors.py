@@ -1,0 +1,9 @@
+"""Exceptions the core raises. Every message says what is wrong and where."""
+
+
+class SceneError(ValueError):
+    """The scene (or a scene file) describes something that cannot be rendered."""
+
+
+class SettingsError(ValueError):
+    """A render setting is out of range."""

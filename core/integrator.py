@@ -1,0 +1,195 @@
+"""The Whitted integrator as a wavefront: every stage runs on a whole batch of rays.
+
+A chunk of pixels becomes a batch of camera rays; each batch is intersected, shaded, and
+turned into a batch of reflection and refraction rays one bounce deeper, which is traced
+the same way in pieces of at most `chunk_size` rays, so memory stays bounded.
+Batch names follow Mitsuba: `beta` is a ray's throughput, `L` the radiance per sample.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .accel import Geometry
+from .optics import FRESNEL_MODELS, dot, reflect, refract, total_internal_reflection
+from .plan import EffectPlan
+from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, stratified, uniform
+from .scene import Scene
+from .settings import RenderSettings
+from .shading import MaterialTable, ShadingPoints, local_light
+from .spawn import offset_origin
+from .stats import Counters
+
+
+@dataclass
+class RayBatch:
+    o: np.ndarray        # (N,3) origins
+    d: np.ndarray        # (N,3) unit directions
+    tmax: np.ndarray     # (N,) far end
+    beta: np.ndarray     # (N,3) throughput from the camera
+    sample: np.ndarray   # (N,) which sample of the chunk the ray adds to
+    key: np.ndarray      # (N,) uint64 global sample key, for random numbers
+    ior: np.ndarray      # (N,) index of refraction of the medium the ray travels in
+
+    def __len__(self) -> int:
+        return len(self.o)
+
+    def take(self, idx) -> "RayBatch":
+        return RayBatch(self.o[idx], self.d[idx], self.tmax[idx], self.beta[idx],
+                        self.sample[idx], self.key[idx], self.ior[idx])
+
+    @staticmethod
+    def concat(batches: list) -> "RayBatch":
+        fields = ("o", "d", "tmax", "beta", "sample", "key", "ior")
+        return RayBatch(*(np.concatenate([getattr(b, f) for b in batches]) for f in fields))
+
+
+@dataclass
+class ChunkResult:
+    first_pixel: int
+    rgb: np.ndarray      # (n,3) mean radiance per pixel
+    alpha: np.ndarray    # (n,) share of camera samples that hit a surface
+    counters: Counters
+
+
+def _accumulate(L: np.ndarray, sample: np.ndarray, value: np.ndarray) -> None:
+    n = len(L)
+    for c in range(3):
+        L[:, c] += np.bincount(sample, weights=value[:, c], minlength=n)
+
+
+class Tracer:
+    def __init__(self, scene: Scene, settings: RenderSettings, geometry: Geometry,
+                 plan: EffectPlan):
+        self.scene = scene
+        self.settings = settings
+        self.geometry = geometry
+        self.plan = plan
+        self.table = MaterialTable(scene.materials)
+        self.camera = scene.camera
+        self.world_color = scene.world.color
+        self.fresnel = FRESNEL_MODELS[settings.fresnel]
+
+    # -- camera ------------------------------------------------------------------------------
+    def camera_rays(self, first_pixel: int, last_pixel: int) -> RayBatch:
+        spp = self.settings.samples
+        pixel = np.repeat(np.arange(first_pixel, last_pixel, dtype=np.int64), spp)
+        which = np.tile(np.arange(spp, dtype=np.int64), last_pixel - first_pixel)
+        key = (pixel * spp + which).astype(np.uint64)
+        if spp == 1:
+            fx = fy = np.full(len(pixel), 0.5)
+        else:
+            seed = self.settings.seed
+            fx, fy = stratified(which, spp, uniform(key, DIM_PIXEL_X, seed),
+                                uniform(key, DIM_PIXEL_Y, seed))
+        width = self.camera.width
+        o, d, tmax = self.camera.generate_rays(pixel % width + fx, pixel // width + fy)
+        n = len(pixel)
+        return RayBatch(np.ascontiguousarray(o), d, tmax, np.ones((n, 3)),
+                        np.arange(n), key, np.ones(n))
+
+    def trace_chunk(self, first_pixel: int, last_pixel: int) -> ChunkResult:
+        counters = Counters()
+        with counters.timed("camera"):
+            rays = self.camera_rays(first_pixel, last_pixel)
+        counters.rays["camera"] += len(rays)
+        L = np.zeros((len(rays), 3))
+        hit = np.zeros(len(rays))
+        self._trace(rays, 0, L, hit, counters)
+        with counters.timed("film"):
+            spp = self.settings.samples
+            n = last_pixel - first_pixel
+            rgb = L.reshape(n, spp, 3).mean(axis=1)
+            alpha = hit.reshape(n, spp).mean(axis=1)
+        return ChunkResult(first_pixel, rgb, alpha, counters)
+
+    # -- one bounce of the wavefront ---------------------------------------------------------
+    def _trace(self, rays: RayBatch, depth: int, L, hit, counters: Counters) -> None:
+        step = self.settings.chunk_size
+        for start in range(0, len(rays), step):
+            piece = rays.take(slice(start, start + step)) if len(rays) > step else rays
+            children = self._bounce(piece, depth, L, hit, counters)
+            if children is not None and len(children):
+                self._trace(children, depth + 1, L, hit, counters)
+
+    def _bounce(self, rays: RayBatch, depth: int, L, hit, counters: Counters):
+        with counters.timed("intersect"):
+            hits = self.geometry.intersect(rays.o, rays.d, rays.tmax)
+        found = hits.found
+        with counters.timed("shade"):
+            missed = ~found
+            if missed.any() and np.any(self.world_color > 0):
+                _accumulate(L, rays.sample[missed], rays.beta[missed] * self.world_color)
+            if depth == 0:
+                hit[rays.sample[found]] = 1.0
+            if not found.any():
+                return None
+            idx = np.flatnonzero(found)
+            active = rays.take(idx)
+            surf = self.geometry.surface(hits.take(idx), active.o, active.d)
+            front = dot(active.d, surf.ng) < 0
+            facing = np.where(front, 1.0, -1.0)[:, None]
+            sp = ShadingPoints(p=surf.p, ng=surf.ng * facing, ns=surf.ns * facing, wo=-active.d,
+                               material=surf.material,
+                               albedo=self.table.albedo(surf.material, surf.uv), keys=active.key)
+            local = local_light(sp, self.table, self.scene.lights, self.world_color, self.plan,
+                                self.geometry, self.settings.area_samples, depth,
+                                self.settings.seed, counters)
+            _accumulate(L, active.sample, active.beta * local)
+            if depth >= self.plan.max_depth or not self.plan.reflection:
+                return None
+            return self._spawn(active, sp, front, counters)
+
+    def _spawn(self, rays: RayBatch, sp: ShadingPoints, front, counters: Counters):
+        m = sp.material
+        reflect_w = self.table.reflect[m].copy()
+        refract_w = None
+        eta = None
+        if self.plan.refraction:
+            kt = self.table.transmit[m]
+            n_inside = np.where(front, self.table.ior[m], 1.0)
+            eta = n_inside / rays.ior
+            cos_i = np.clip(dot(sp.wo, sp.ns), 0.0, 1.0)
+            F = self.fresnel(cos_i, eta)
+            reflect_w += kt * F[:, None]
+            refract_w = kt * (1.0 - F)[:, None]
+            refract_w[total_internal_reflection(cos_i, eta)] = 0.0
+        batches = []
+        cutoff = self.settings.cutoff
+        beta_r = rays.beta * reflect_w
+        keep = np.flatnonzero(beta_r.max(axis=1) > cutoff)
+        if len(keep):
+            batches.append(self._reflection_rays(rays, sp, keep, beta_r[keep]))
+            counters.rays["reflection"] += len(keep)
+        if refract_w is not None:
+            beta_t = rays.beta * refract_w
+            keep = np.flatnonzero(beta_t.max(axis=1) > cutoff)
+            if len(keep):
+                batches.append(self._refraction_rays(rays, sp, keep, beta_t[keep], eta[keep]))
+                counters.rays["refraction"] += len(keep)
+        return RayBatch.concat(batches) if batches else None
+
+    @staticmethod
+    def _reflection_rays(rays, sp, keep, beta):
+        d, ns, ng = rays.d[keep], sp.ns[keep], sp.ng[keep]
+        r = reflect(d, ns)
+        below = dot(r, ng) <= 0     # a shading normal may tilt the mirror ray under the surface
+        if below.any():
+            r[below] = reflect(d[below], ng[below])
+        o = offset_origin(sp.p[keep], ng)
+        n = len(keep)
+        return RayBatch(o, r, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
+                        rays.ior[keep])
+
+    @staticmethod
+    def _refraction_rays(rays, sp, keep, beta, eta):
+        d, ns, ng = rays.d[keep], sp.ns[keep], sp.ng[keep]
+        t = refract(d, ns, eta)
+        above = dot(t, ng) >= 0     # must cross the geometric surface
+        if above.any():
+            t[above] = refract(d[above], ng[above], eta[above])
+        o = offset_origin(sp.p[keep], -ng)
+        n = len(keep)
+        return RayBatch(o, t, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
+                        rays.ior[keep] * eta)

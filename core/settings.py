@@ -1,0 +1,42 @@
+"""Render settings: every quality knob, with its range checked."""
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+from .errors import SettingsError
+from .optics import FRESNEL_MODELS
+
+
+@dataclass
+class RenderSettings:
+    samples: int = 4            # camera samples per pixel, stratified and jittered
+    max_depth: int = 8          # reflection/refraction bounces after the camera ray
+    threads: int = 0            # 0: one per core
+    cutoff: float = 1e-3        # a branch whose throughput is below this is not traced
+    area_samples: int = 16      # shadow rays per area (or soft) light per shading point
+    seed: int = 0
+    chunk_size: int = 65536     # rays per wavefront batch; bounds memory at any resolution
+    fresnel: str = "exact"      # "exact" or "schlick"
+
+    def validate(self) -> None:
+        def whole(name, low):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise SettingsError(f"RenderSettings.{name} must be a whole number >= {low}, "
+                                    f"got {value!r}")
+        whole("samples", 1)
+        whole("max_depth", 0)
+        whole("threads", 0)
+        whole("area_samples", 1)
+        whole("seed", 0)
+        whole("chunk_size", 1)
+        if not (0.0 <= float(self.cutoff) < 1.0):
+            raise SettingsError(f"RenderSettings.cutoff must be in [0, 1), got {self.cutoff!r}")
+        if self.fresnel not in FRESNEL_MODELS:
+            raise SettingsError(f"RenderSettings.fresnel must be one of "
+                                f"{sorted(FRESNEL_MODELS)}, got {self.fresnel!r}")
+
+    @property
+    def thread_count(self) -> int:
+        return self.threads or os.cpu_count() or 1

@@ -1,0 +1,109 @@
+"""Local lighting at shading points (the seed's section 5, in Cycles' light units).
+
+L = emission + ambient·world + Σ_lights (ρ/π + k_s·(n+8)/(8π)·(N·H)^n) · E · cosθ · visibility
+
+The highlight is a normalised Blinn-Phong lobe, so that it neither adds nor loses energy as
+the shininess changes. Visibility comes from one batched shadow query per light.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .accel import Geometry
+from .optics import dot, normalize
+from .plan import EffectPlan
+from .sampling import light_dimension, stratified, uniform
+from .spawn import SHADOW_END, offset_origin
+from .stats import Counters
+
+INV_PI = 1.0 / math.pi
+
+
+class MaterialTable:
+    """The scene's materials as arrays indexed by material id."""
+
+    def __init__(self, materials):
+        stack = lambda name: np.array([getattr(m, name) for m in materials]).reshape(-1, 3)
+        self.diffuse = stack("diffuse")
+        self.specular = stack("specular")
+        self.reflect = stack("reflect")
+        self.transmit = stack("transmit")
+        self.emission = stack("emission")
+        self.ambient = np.array([m.ambient_albedo for m in materials]).reshape(-1, 3)
+        self.ambient_is_albedo = np.array([m.ambient is None for m in materials], dtype=bool)
+        self.shininess = np.array([m.shininess for m in materials], dtype=np.float64)
+        self.ior = np.array([m.ior for m in materials], dtype=np.float64)
+        self.textures = [(i, m.texture) for i, m in enumerate(materials) if m.texture is not None]
+
+    def albedo(self, material: np.ndarray, uv: np.ndarray) -> np.ndarray:
+        rho = self.diffuse[material]
+        for i, texture in self.textures:
+            sel = material == i
+            if sel.any():
+                rho[sel] = texture.lookup(uv[sel])
+        return rho
+
+
+@dataclass
+class ShadingPoints:
+    p: np.ndarray        # (K,3) positions
+    ng: np.ndarray       # geometric normals, on the side the ray came from
+    ns: np.ndarray       # shading normals, same side
+    wo: np.ndarray       # unit vectors towards the viewer
+    material: np.ndarray
+    albedo: np.ndarray
+    keys: np.ndarray     # sample keys for random numbers
+
+
+def local_light(sp: ShadingPoints, table: MaterialTable, lights, world_color, plan: EffectPlan,
+                geometry: Geometry, area_samples: int, depth: int, seed: int,
+                counters: Counters) -> np.ndarray:
+    m = sp.material
+    ambient = np.where(table.ambient_is_albedo[m][:, None], sp.albedo, table.ambient[m])
+    L = table.emission[m] + ambient * world_color
+    for li in plan.lit_lights:
+        L += _one_light(sp, table, lights[li], li, li in plan.shadow_lights, plan.highlights,
+                        geometry, area_samples, depth, seed, counters)
+    return L
+
+
+def _one_light(sp, table, light, li, shadows, highlights, geometry, area_samples, depth, seed,
+               counters):
+    k = len(sp.p)
+    count = area_samples if light.has_extent else 1
+    tile = (lambda a: np.tile(a, (count, 1))) if count > 1 else (lambda a: a)
+    p, ng, ns = tile(sp.p), tile(sp.ng), tile(sp.ns)
+    keys = np.tile(sp.keys, count)
+    which = np.repeat(np.arange(count), k)
+    u1, u2 = stratified(which, count, uniform(keys, light_dimension(depth, li, 0), seed),
+                        uniform(keys, light_dimension(depth, li, 1), seed))
+    wi, dist, E = light.incident(p, u1, u2)
+    cos = dot(ns, wi)
+    lit = (cos > 0) & (dot(ng, wi) > 0) & (E.max(axis=1) > 0)
+    if shadows:
+        sel = np.flatnonzero(lit)
+        with counters.timed("shadow"):
+            origin = offset_origin(p[sel], ng[sel])
+            blocked = geometry.occluded(origin, wi[sel], dist[sel] * SHADOW_END)
+        lit[sel[blocked]] = False
+        counters.rays["shadow"] += len(sel)
+    brdf = tile(sp.albedo) * INV_PI
+    if highlights:
+        brdf = brdf + _blinn_phong(table, tile(sp.material), ns, wi, tile(sp.wo))
+    contrib = np.where(lit[:, None], brdf * E * cos[:, None], 0.0)
+    if count > 1:
+        contrib = contrib.reshape(count, k, 3).sum(axis=0) / count
+    return contrib
+
+
+def _blinn_phong(table, m, ns, wi, wo):
+    ks = table.specular[m]
+    n = table.shininess[m]
+    h = normalize(wi + wo)
+    cos_h = np.clip(dot(ns, h), 0.0, 1.0)
+    with np.errstate(under="ignore"):
+        lobe = (n + 8.0) / (8.0 * math.pi) * cos_h ** n
+    return ks * lobe[:, None]

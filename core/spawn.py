@@ -1,0 +1,33 @@
+"""Where secondary rays start and where shadow rays stop.
+
+Origins are offset off the surface by the method of Wächter & Binder (Ray Tracing Gems,
+ch. 6): a move of a fixed number of float32 ULPs along the geometric normal, which scales
+with the magnitude of the coordinates, and a small absolute step near the origin where
+ULPs become tiny. Embree works in float32, so the offset is made in float32 too.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+ORIGIN = 1.0 / 32.0
+FLOAT_SCALE = 1.0 / 65536.0
+INT_SCALE = 256.0
+# A shadow ray stops this fraction short of the light: the same 256 float32 ULPs, relative.
+SHADOW_END = 1.0 - INT_SCALE * 2.0 ** -23
+
+
+def offset_origin(p: np.ndarray, n: np.ndarray) -> np.ndarray:
+    """Move points p off their surface along unit normals n (already on the leaving side)."""
+    p32 = np.ascontiguousarray(p, dtype=np.float32)
+    n32 = n.astype(np.float32)
+    of_i = (INT_SCALE * n32).astype(np.int32)
+    p_bits = p32.view(np.int32)
+    moved = np.where(p32 < 0, p_bits - of_i, p_bits + of_i).view(np.float32)
+    near_origin = np.abs(p32) < ORIGIN
+    return np.where(near_origin, p32 + np.float32(FLOAT_SCALE) * n32, moved).astype(np.float64)
+
+
+def leaving_side(ng: np.ndarray, direction: np.ndarray) -> np.ndarray:
+    """The geometric normal flipped onto the side that `direction` leaves towards."""
+    s = np.sign(np.einsum("ij,ij->i", ng, direction))
+    return ng * np.where(s == 0, 1.0, s)[:, None]
