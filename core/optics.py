@@ -29,7 +29,7 @@ def cos_transmitted(cos_i: np.ndarray, eta: np.ndarray) -> np.ndarray:
 
 
 def total_internal_reflection(cos_i: np.ndarray, eta: np.ndarray) -> np.ndarray:
-    return (1.0 - cos_i * cos_i) >= eta * eta
+    return (1.0 - cos_i * cos_i) > eta * eta
 
 
 def refract(d: np.ndarray, n: np.ndarray, eta: np.ndarray) -> np.ndarray:
@@ -48,7 +48,8 @@ def fresnel_dielectric(cos_i: np.ndarray, eta: np.ndarray) -> np.ndarray:
         r_s = (cos_i - eta * cos_t) / (cos_i + eta * cos_t)
         r_p = (eta * cos_i - cos_t) / (eta * cos_i + cos_t)
         f = 0.5 * (r_s * r_s + r_p * r_p)
-    return np.where(total_internal_reflection(cos_i, eta), 1.0, np.nan_to_num(f, nan=1.0))
+    f = np.where(total_internal_reflection(cos_i, eta), 1.0, np.nan_to_num(f, nan=1.0))
+    return np.where(eta == 1.0, 0.0, f)     # no interface, even at grazing incidence
 
 
 def fresnel_schlick(cos_i: np.ndarray, eta: np.ndarray) -> np.ndarray:

@@ -35,6 +35,7 @@ class Mesh:
     normals: np.ndarray | None      # (N, 3) float64, per vertex
     uvs: np.ndarray | None          # (N, 2) float64, per vertex
     name: str
+    source: dict | None = None      # generator and params, when a scene file asked for one
 
 
 @dataclass

@@ -74,7 +74,7 @@ def _one_light(sp, table, light, li, shadows, highlights, geometry, area_samples
                counters):
     k = len(sp.p)
     count = area_samples if light.has_extent else 1
-    tile = (lambda a: np.tile(a, (count, 1))) if count > 1 else (lambda a: a)
+    tile = (lambda a: np.tile(a, (count,) + (1,) * (a.ndim - 1))) if count > 1 else (lambda a: a)
     p, ng, ns = tile(sp.p), tile(sp.ng), tile(sp.ns)
     keys = np.tile(sp.keys, count)
     which = np.repeat(np.arange(count), k)

@@ -1,0 +1,82 @@
+"""Command line: python -m core render scene.json -o out.png [options]."""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import fields
+
+from .errors import SceneError, SettingsError
+from .image import write_image
+from .render import render
+from .scenefile import load_scene_with_settings
+from .settings import RenderSettings
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m core", description="Whitted ray tracer")
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("render", help="render a scene file")
+    r.add_argument("scene", help="scene file (.json, see docs/scene-format.md)")
+    r.add_argument("-o", "--output", required=True,
+                   help="image to write: .png (sRGB, 8 bit) or .npy (linear float32 RGBA)")
+    r.add_argument("--linear", help="also write the linear image here (.npy)")
+    r.add_argument("--samples", type=int, help="camera samples per pixel")
+    r.add_argument("--max-depth", type=int, help="reflection/refraction bounces")
+    r.add_argument("--width", type=int, help="image width in pixels")
+    r.add_argument("--height", type=int, help="image height in pixels")
+    r.add_argument("--threads", type=int, default=0, help="worker threads (0: one per core)")
+    r.add_argument("--area-samples", type=int, help="shadow rays per area light sample")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+    return p
+
+
+class ProgressBar:
+    def __init__(self, stream=sys.stderr, width: int = 40):
+        self.stream, self.width, self.start = stream, width, time.perf_counter()
+
+    def __call__(self, done: int, total: int) -> None:
+        filled = int(self.width * done / total)
+        elapsed = time.perf_counter() - self.start
+        self.stream.write(f"\r[{'#' * filled}{'.' * (self.width - filled)}] "
+                          f"{100 * done / total:5.1f}%  {elapsed:6.1f}s")
+        if done == total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def _settings(file_defaults: dict, args) -> RenderSettings:
+    known = {f.name for f in fields(RenderSettings)}
+    values = {k: v for k, v in file_defaults.items() if k in known}
+    for name, value in (("samples", args.samples), ("max_depth", args.max_depth),
+                        ("area_samples", args.area_samples)):
+        if value is not None:
+            values[name] = value
+    values["threads"] = args.threads
+    return RenderSettings(**values)
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        scene, defaults = load_scene_with_settings(args.scene)
+        if args.width or args.height:
+            cam = scene.camera
+            scene.camera = cam.with_resolution(args.width or cam.width, args.height or cam.height)
+        settings = _settings(defaults, args)
+        result = render(scene, settings, progress=None if args.quiet else ProgressBar())
+        write_image(result.image, args.output)
+        if args.linear:
+            write_image(result.image, args.linear)
+    except (SceneError, SettingsError, ValueError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    s = result.stats
+    rays = ", ".join(f"{k} {v:,}" for k, v in s["rays"].items())
+    print(f"{args.output}: {scene.camera.width}x{scene.camera.height}, "
+          f"{s['seconds']['total']:.2f} s, rays: {rays}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
