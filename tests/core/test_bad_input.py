@@ -1,0 +1,107 @@
+"""Bad input raises an error that names what is wrong and where; nothing crashes."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+import core
+
+TRI = np.array([[0, 1, 2]])
+VERTS = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
+
+
+def test_non_finite_vertex_names_mesh_and_row():
+    scene = core.Scene()
+    bad = VERTS.copy()
+    bad[2, 1] = np.nan
+    with pytest.raises(core.SceneError, match=r"mesh 0 \('wing'\): vertices\[2\] is not finite"):
+        scene.add_mesh(bad, TRI, name="wing")
+
+
+def test_triangle_index_out_of_range():
+    scene = core.Scene()
+    with pytest.raises(core.SceneError, match=r"triangles\[1\] = \[0, 1, 3\].*0\.\.2"):
+        scene.add_mesh(VERTS, np.array([[0, 1, 2], [0, 1, 3]]))
+
+
+def test_negative_radius():
+    with pytest.raises(core.SceneError, match=r"sphere 0: radius: must be > 0, got -1"):
+        core.Scene().add_sphere((0, 0, 0), -1.0)
+
+
+@pytest.mark.parametrize("ior", [0.0, -1.5])
+def test_ior_not_positive(ior):
+    with pytest.raises(core.SceneError, match=r"material 'lens': ior: must be > 0"):
+        core.Material(name="lens", ior=ior)
+
+
+def test_zero_resolution():
+    with pytest.raises(core.SceneError, match=r"camera: width: must be a whole number > 0"):
+        core.Camera.look_at((0, -5, 0), (0, 0, 0), width=0, height=10)
+
+
+def test_no_camera():
+    scene = core.Scene()
+    scene.add_sphere((0, 0, 0), 1.0)
+    with pytest.raises(core.SceneError, match="scene has no camera"):
+        core.render(scene)
+
+
+def test_unknown_key_in_scene_file(tmp_path):
+    doc = {"format": "whitted-scene", "version": 1,
+           "camera": {"eye": [0, -5, 0], "target": [0, 0, 0]},
+           "objects": [{"type": "sphere", "center": [0, 0, 0], "radious": 1}]}
+    path = tmp_path / "typo.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(core.SceneError,
+                       match=r"typo.json: objects\[0\] \(sphere\): unknown key 'radious'"):
+        core.load_scene(path)
+
+
+def test_undefined_material_in_scene_file(tmp_path):
+    doc = {"format": "whitted-scene", "version": 1, "camera": {"eye": [0, -5, 0]},
+           "materials": {"red": {"diffuse": [1, 0, 0]}},
+           "objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1],
+                        "material": "blue"}]}
+    path = tmp_path / "s.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(core.SceneError, match=r"objects\[0\] \(plane\): material 'blue' is not "
+                                              r"defined; defined: red"):
+        core.load_scene(path)
+
+
+def test_wrong_version_and_broken_json(tmp_path):
+    path = tmp_path / "v.json"
+    path.write_text(json.dumps({"format": "whitted-scene", "version": 99, "camera": {}}))
+    with pytest.raises(core.SceneError, match="version 99 is not supported"):
+        core.load_scene(path)
+    path.write_text("{ not json")
+    with pytest.raises(core.SceneError, match=r"not valid JSON \(line 1"):
+        core.load_scene(path)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(samples=0), r"samples must be a whole number >= 1"),
+    (dict(max_depth=-1), r"max_depth must be a whole number >= 0"),
+    (dict(cutoff=1.5), r"cutoff must be in \[0, 1\)"),
+    (dict(fresnel="magic"), r"fresnel must be one of"),
+])
+def test_bad_settings(kwargs, message):
+    with pytest.raises(core.SettingsError, match=message):
+        core.render(core.Scene(), core.RenderSettings(**kwargs))
+
+
+def test_other_bad_values():
+    with pytest.raises(core.SceneError, match=r"plane 0: normal: must be a non-zero direction"):
+        core.Scene().add_plane((0, 0, 0), (0, 0, 0))
+    with pytest.raises(core.SceneError, match=r"PointLight 'key': power: must be >= 0"):
+        core.PointLight(power=-5, name="key")
+    with pytest.raises(core.SceneError, match=r"camera: up .* is parallel to the view"):
+        core.Camera.look_at((0, 0, 5), (0, 0, 0), up=(0, 0, 1))
+    with pytest.raises(core.SceneError, match=r"material 'x': diffuse: must be finite"):
+        core.Material(name="x", diffuse=(math.inf, 0, 0))
+    with pytest.raises(core.SceneError, match=r"mesh 0: material 3 is not one of the 0"):
+        core.Scene().add_mesh(VERTS, TRI, material=3)
+    with pytest.raises(core.SceneError, match=r"mesh 0: normals has 2 rows, vertices 3"):
+        core.Scene().add_mesh(VERTS, TRI, normals=np.ones((2, 3)))
