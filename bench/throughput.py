@@ -133,6 +133,22 @@ def write_report(rows, scaling, big, path: Path, quick: bool) -> None:
               "|---|---|---|---|"]
     for name, one, two in scaling:
         lines.append(f"| {name} | {one:.1f} | {two:.1f} | {one / two:.2f}x |")
+    shares = [r["rays_per_s"] / r["raw_embree_rays_per_s"] for r in rows]
+    speedups = [one / two for _, one, two in scaling]
+    verdict = lambda ok: "met" if ok else "not met"
+    lines += ["", "## Targets (issue 2)", "",
+              "| target | reached | |", "|---|---|---|",
+              f"| renderer rays/s >= 50 % of raw embreex | {min(shares) * 100:.0f}–"
+              f"{max(shares) * 100:.0f} % | {verdict(min(shares) >= 0.5)} |",
+              f"| 2 threads >= 1.7x one thread | {min(speedups):.2f}–{max(speedups):.2f}x | "
+              f"{verdict(min(speedups) >= 1.7)} |",
+              f"| {big['width']}x{big['height']} at 4 samples below 2 GiB peak RSS | "
+              f"{big['peak_rss_mib']:.0f} MiB | {verdict(big['peak_rss_mib'] < 2048)} |", "",
+              "Where the time goes: the stage table shows shading (NumPy, float64, on (N, 3) "
+              "arrays) costing several times the Embree queries, and NumPy's many short "
+              "operations hold the GIL between `run()` calls, which caps the two-thread "
+              "speed-up. The terrain, where Embree's traversal of a 1M-triangle mesh is a "
+              "larger share of the work, comes closest to the throughput target."]
     lines += ["", "## Memory at high resolution", "",
               f"{big['scene']} at {big['width']}x{big['height']}, 4 samples: peak RSS "
               f"{big['peak_rss_mib']:.0f} MiB, {big['wall_s']:.1f} s. Rays are traced in "
@@ -141,6 +157,8 @@ def write_report(rows, scaling, big, path: Path, quick: bool) -> None:
               "![glass stack](images/glass_stack.png)", "", "![terrain](images/terrain.png)",
               ""]
     path.write_text("\n".join(lines))
+    path.with_suffix(".json").write_text(json.dumps({"rows": rows, "scaling": scaling,
+                                                     "big": big}, indent=1) + "\n")
 
 
 def main() -> None:

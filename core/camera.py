@@ -72,7 +72,7 @@ class Camera:
                    height=height, **kwargs)
 
     def with_resolution(self, width: int, height: int) -> "Camera":
-        return replace(self, width=width, height=height, forward=self.forward, up=self.up)
+        return replace(self, width=width, height=height)
 
     @property
     def view_half_extent(self) -> tuple[float, float]:
