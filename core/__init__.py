@@ -5,6 +5,7 @@ from .lights import AreaLight, PointLight, SpotLight, SunLight
 from .material import CheckerTexture, ImageTexture, Material
 from .render import RenderResult, render
 from .scene import Scene, World
+from .scenefile import load_scene, save_scene
 from .settings import RenderSettings
 
 __all__ = [
@@ -13,12 +14,3 @@ __all__ = [
     "SunLight", "World", "load_scene", "render", "save_scene",
 ]
 
-
-def load_scene(path):
-    from .scenefile import load_scene as _load
-    return _load(path)
-
-
-def save_scene(scene, path):
-    from .scenefile import save_scene as _save
-    return _save(scene, path)
