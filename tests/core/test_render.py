@@ -1,6 +1,5 @@
 """The DESIGN.md API contract, stats, determinism, textures and the effect plan basics."""
 import numpy as np
-import pytest
 
 import core
 from conftest import three_spheres, top_down_camera
