@@ -28,6 +28,7 @@ import core  # noqa: E402
 from core.generators import uv_sphere  # noqa: E402
 from core.image import write_image  # noqa: E402
 from core.scenefile import load_scene_with_settings  # noqa: E402
+from core.shapes import plane_basis  # noqa: E402
 
 SCENES = ("three_spheres", "glass_stack", "terrain")
 
@@ -43,7 +44,6 @@ def embree_scene_for(scene):
         v, t, _, _ = uv_sphere(s.center, s.radius, segments=100, rings=101)
         TriangleMesh(es, v.astype(np.float32), t)
     for p in scene.planes:
-        from core.shapes import plane_basis
         u, w = plane_basis(p.normal)
         q = np.array([p.point + 1e3 * (a * u + b * w) for a, b in ((-1, -1), (1, -1), (1, 1),
                                                                    (-1, 1))])

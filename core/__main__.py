@@ -60,9 +60,10 @@ def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     try:
         scene, defaults = load_scene_with_settings(args.scene)
-        if args.width or args.height:
+        if args.width is not None or args.height is not None:
             cam = scene.camera
-            scene.camera = cam.with_resolution(args.width or cam.width, args.height or cam.height)
+            scene.camera = cam.with_resolution(cam.width if args.width is None else args.width,
+                                               cam.height if args.height is None else args.height)
         settings = _settings(defaults, args)
         result = render(scene, settings, progress=None if args.quiet else ProgressBar())
         write_image(result.image, args.output)

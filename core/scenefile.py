@@ -162,6 +162,8 @@ class _Loader:
         if "material_indices" in obj:
             palette = [self.material_ref(n, names, where) for n in obj.get("materials", [])]
             idx = np.asarray(obj["material_indices"])
+            if idx.size and not np.issubdtype(idx.dtype, np.integer):
+                raise SceneError("material_indices must be whole numbers")
             if idx.size and (idx.min() < 0 or idx.max() >= len(palette)):
                 raise SceneError(f"material_indices refer outside materials (0.."
                                  f"{len(palette) - 1})")
@@ -276,9 +278,9 @@ def scene_document(scene: Scene) -> dict:
             "materials": [names[i] for i in used],
             "material_indices": _list(np.searchsorted(used, mesh.materials))}
         if mesh.source is not None:
-            obj = {"type": "generated", **mesh.source, "material": names[used[0]]}
             if len(used) != 1:
                 raise SceneError(f"mesh {mesh.name!r}: a generated mesh has one material")
+            obj = {"type": "generated", **mesh.source, "material": names[used[0]]}
         else:
             obj = {"type": "mesh", "vertices": _list(mesh.vertices),
                    "triangles": _list(mesh.triangles), **single}

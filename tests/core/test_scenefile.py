@@ -79,3 +79,26 @@ def test_cli_reports_bad_scene_without_traceback(tmp_path):
     assert run.returncode == 2
     assert "error: bad.json: camera: unknown key 'fov'" in run.stderr
     assert "Traceback" not in run.stderr
+
+
+def test_cli_rejects_zero_width(tmp_path, root):
+    run = subprocess.run([sys.executable, "-m", "core", "render",
+                          str(root / "scenes" / "three_spheres.json"), "-o",
+                          str(tmp_path / "x.png"), "--width", "0"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2
+    assert "error: camera: width: must be a whole number > 0, got 0" in run.stderr
+
+
+def test_fractional_material_indices_are_an_error(tmp_path):
+    import json
+    doc = {"format": "whitted-scene", "version": 1, "camera": {"eye": [0, -5, 0]},
+           "materials": {"a": {}},
+           "objects": [{"type": "mesh", "vertices": [[0, 0, 0], [1, 0, 0], [0, 1, 0]],
+                        "triangles": [[0, 1, 2]], "materials": ["a"],
+                        "material_indices": [0.5]}]}
+    path = tmp_path / "m.json"
+    path.write_text(json.dumps(doc))
+    with pytest.raises(core.SceneError, match=r"objects\[0\] \(mesh\): material_indices must "
+                                              r"be whole numbers"):
+        core.load_scene(path)
