@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .accel import Geometry
+from .film import MISS_DEPTH, ChunkPixels
 from .optics import FRESNEL_MODELS, dot, reflect, refract, total_internal_reflection
 from .plan import EffectPlan
 from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, stratified, uniform
@@ -47,10 +48,22 @@ class RayBatch:
 
 @dataclass
 class ChunkResult:
-    first_pixel: int
-    rgb: np.ndarray      # (n,3) mean radiance per pixel
-    alpha: np.ndarray    # (n,) share of camera samples that hit a surface
+    pixels: ChunkPixels
     counters: Counters
+
+
+class FirstHits:
+    """Per camera sample: whether, how deep along the view axis and with what normal it hit."""
+
+    def __init__(self, n: int):
+        self.hit = np.zeros(n)
+        self.depth = np.full(n, MISS_DEPTH)
+        self.normal = np.zeros((n, 3))
+
+    def record(self, sample, axis_depth, ns) -> None:
+        self.hit[sample] = 1.0
+        self.depth[sample] = axis_depth
+        self.normal[sample] = ns
 
 
 def _accumulate(L: np.ndarray, sample: np.ndarray, value: np.ndarray) -> None:
@@ -61,8 +74,9 @@ def _accumulate(L: np.ndarray, sample: np.ndarray, value: np.ndarray) -> None:
 
 class Tracer:
     def __init__(self, scene: Scene, settings: RenderSettings, geometry: Geometry,
-                 plan: EffectPlan):
+                 plan: EffectPlan, window: tuple[int, int, int, int]):
         self.scene = scene
+        self.window = window
         self.settings = settings
         self.geometry = geometry
         self.plan = plan
@@ -73,19 +87,26 @@ class Tracer:
 
     # -- camera ------------------------------------------------------------------------------
     def camera_rays(self, first_pixel: int, last_pixel: int) -> RayBatch:
+        """Camera rays for window pixels first_pixel..last_pixel (row-major in the window).
+
+        Random numbers are keyed by the pixel's place in the full image, so a border
+        render shows exactly the pixels of the full render.
+        """
         spp = self.settings.samples
-        pixel = np.repeat(np.arange(first_pixel, last_pixel, dtype=np.int64), spp)
+        x0, y0, x1, _ = self.window
+        local = np.repeat(np.arange(first_pixel, last_pixel, dtype=np.int64), spp)
+        px = x0 + local % (x1 - x0)
+        py = y0 + local // (x1 - x0)
         which = np.tile(np.arange(spp, dtype=np.int64), last_pixel - first_pixel)
-        key = (pixel * spp + which).astype(np.uint64)
+        key = ((py * self.camera.width + px) * spp + which).astype(np.uint64)
         if spp == 1:
-            fx = fy = np.full(len(pixel), 0.5)
+            fx = fy = np.full(len(local), 0.5)
         else:
             seed = self.settings.seed
             fx, fy = stratified(which, spp, uniform(key, DIM_PIXEL_X, seed),
                                 uniform(key, DIM_PIXEL_Y, seed))
-        width = self.camera.width
-        o, d, tmax = self.camera.generate_rays(pixel % width + fx, pixel // width + fy)
-        n = len(pixel)
+        o, d, tmax = self.camera.generate_rays(px + fx, py + fy)
+        n = len(local)
         return RayBatch(np.ascontiguousarray(o), d, tmax, np.ones((n, 3)),
                         np.arange(n), key, np.ones(n))
 
@@ -95,25 +116,28 @@ class Tracer:
             rays = self.camera_rays(first_pixel, last_pixel)
         counters.rays["camera"] += len(rays)
         L = np.zeros((len(rays), 3))
-        hit = np.zeros(len(rays))
-        self._trace(rays, 0, L, hit, counters)
+        first = FirstHits(len(rays))
+        self._trace(rays, 0, L, first, counters)
         with counters.timed("film"):
             spp = self.settings.samples
             n = last_pixel - first_pixel
-            rgb = L.reshape(n, spp, 3).mean(axis=1)
-            alpha = hit.reshape(n, spp).mean(axis=1)
-        return ChunkResult(first_pixel, rgb, alpha, counters)
+            pixels = ChunkPixels(first_pixel,
+                                 rgb=L.reshape(n, spp, 3).mean(axis=1),
+                                 alpha=first.hit.reshape(n, spp).mean(axis=1),
+                                 depth=first.depth.reshape(n, spp).min(axis=1),
+                                 normal=first.normal.reshape(n, spp, 3).mean(axis=1))
+        return ChunkResult(pixels, counters)
 
     # -- one bounce of the wavefront ---------------------------------------------------------
-    def _trace(self, rays: RayBatch, depth: int, L, hit, counters: Counters) -> None:
+    def _trace(self, rays: RayBatch, depth: int, L, first: FirstHits, counters: Counters) -> None:
         step = self.settings.chunk_size
         for start in range(0, len(rays), step):
             piece = rays.take(slice(start, start + step)) if len(rays) > step else rays
-            children = self._bounce(piece, depth, L, hit, counters)
+            children = self._bounce(piece, depth, L, first, counters)
             if children is not None and len(children):
-                self._trace(children, depth + 1, L, hit, counters)
+                self._trace(children, depth + 1, L, first, counters)
 
-    def _bounce(self, rays: RayBatch, depth: int, L, hit, counters: Counters):
+    def _bounce(self, rays: RayBatch, depth: int, L, first: FirstHits, counters: Counters):
         with counters.timed("intersect"):
             hits = self.geometry.intersect(rays.o, rays.d, rays.tmax)
         found = hits.found
@@ -121,8 +145,6 @@ class Tracer:
             missed = ~found
             if missed.any() and np.any(self.world_color > 0):
                 _accumulate(L, rays.sample[missed], rays.beta[missed] * self.world_color)
-            if depth == 0:
-                hit[rays.sample[found]] = 1.0
             if not found.any():
                 return None
             idx = np.flatnonzero(found)
@@ -133,6 +155,9 @@ class Tracer:
             sp = ShadingPoints(p=surf.p, ng=surf.ng * facing, ns=surf.ns * facing, wo=-active.d,
                                material=surf.material,
                                albedo=self.table.albedo(surf.material, surf.uv), keys=active.key)
+            if depth == 0:
+                first.record(active.sample, (sp.p - self.camera.position) @ self.camera.forward,
+                             sp.ns)
             local = local_light(sp, self.table, self.scene.lights, self.world_color, self.plan,
                                 self.geometry, self.settings.area_samples, depth,
                                 self.settings.seed, counters)

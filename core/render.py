@@ -3,14 +3,15 @@ from __future__ import annotations
 
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
 
 from .accel import Geometry
 from .errors import SceneError
-from .integrator import ChunkResult, Tracer
+from .film import Film, check_window
+from .integrator import Tracer
 from .plan import make_plan
 from .scene import Scene
 from .settings import RenderSettings
@@ -21,6 +22,10 @@ from .stats import Counters
 class RenderResult:
     image: np.ndarray   # (H, W, 4) float32, linear, scene-referred, row 0 at the top
     stats: dict
+    passes: dict = field(default_factory=dict)   # "depth" (H, W), "normal" (H, W, 3)
+
+# on_chunk(first_pixel, rgba): a run of finished window pixels, row-major, as (n, 4) float32
+ChunkCallback = Callable[[int, np.ndarray], None]
 
 
 def pixel_ranges(pixel_count: int, samples: int, chunk_size: int) -> list[tuple[int, int]]:
@@ -31,25 +36,30 @@ def pixel_ranges(pixel_count: int, samples: int, chunk_size: int) -> list[tuple[
 
 def render(scene: Scene, settings: RenderSettings | None = None, *,
            progress: Callable[[int, int], None] | None = None,
-           cancel: Callable[[], bool] | None = None) -> RenderResult:
-    """Render `scene`. progress(done_pixels, total_pixels) is called after each chunk;
-    when cancel() returns True the remaining chunks are skipped (left black)."""
+           cancel: Callable[[], bool] | None = None,
+           on_chunk: ChunkCallback | None = None,
+           window: tuple[int, int, int, int] | None = None) -> RenderResult:
+    """Render `scene`, or only the pixel `window` (x0, y0, x1, y1) of it, row 0 at the top.
+
+    progress(done_pixels, total_pixels) and on_chunk are called after each chunk, on the
+    calling thread; when cancel() returns True the remaining chunks are skipped (left
+    black) and stats["cancelled"] says so. The image is the window's size.
+    """
     start = time.perf_counter()
     settings = settings or RenderSettings()
     settings.validate()
     if not isinstance(scene, Scene):
         raise SceneError(f"render: expected a core.Scene, got {type(scene).__name__}")
     scene.validate()
+    window = check_window(window, scene.camera.width, scene.camera.height)
     counters = Counters()
     with counters.timed("build"):
         geometry = Geometry(scene)
         plan = make_plan(scene, settings)
-        tracer = Tracer(scene, settings, geometry, plan)
+        tracer = Tracer(scene, settings, geometry, plan, window)
 
-    width, height = scene.camera.width, scene.camera.height
-    total = width * height
-    rgb = np.zeros((total, 3), dtype=np.float32)
-    alpha = np.zeros(total, dtype=np.float32)
+    film = Film(window)
+    total = film.pixel_count
     ranges = pixel_ranges(total, settings.samples, settings.chunk_size)
     cancelled = False
 
@@ -65,8 +75,11 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
             if part is None:
                 cancelled = True
                 continue
-            _store(part, rgb, alpha, counters)
-            done += len(part.alpha)
+            span = film.store(part.pixels)
+            counters.merge(part.counters)
+            done += span.stop - span.start
+            if on_chunk is not None:
+                on_chunk(span.start, film.rgba[span])
             if progress is not None:
                 progress(done, total)
 
@@ -77,9 +90,6 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
         with ThreadPoolExecutor(max_workers=threads) as pool:
             collect(pool.map(run, ranges))
 
-    image = np.concatenate([rgb, alpha[:, None]], axis=1).reshape(height, width, 4)
-    bad = ~np.isfinite(image).all(axis=2)
-    image[bad] = 0.0
     counters.seconds["total"] = time.perf_counter() - start
     stats = {
         "rays": dict(counters.rays),
@@ -90,13 +100,7 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
         "threads": threads,
         "chunks": len(ranges),
         "cancelled": cancelled,
-        "nonfinite_pixels": int(bad.sum()),
+        "nonfinite_pixels": film.nonfinite_pixels,
+        "window": window,
     }
-    return RenderResult(image=image, stats=stats)
-
-
-def _store(part: ChunkResult, rgb, alpha, counters: Counters) -> None:
-    end = part.first_pixel + len(part.alpha)
-    rgb[part.first_pixel:end] = part.rgb
-    alpha[part.first_pixel:end] = part.alpha
-    counters.merge(part.counters)
+    return RenderResult(image=film.image(), stats=stats, passes=film.passes())
