@@ -1,0 +1,14 @@
+"""The Blender side of Whitted: engine, export, properties, panels. Imports bpy and core."""
+from . import engine, properties, ui
+
+_MODULES = (properties, engine, ui)
+
+
+def register() -> None:
+    for module in _MODULES:
+        module.register()
+
+
+def unregister() -> None:
+    for module in reversed(_MODULES):
+        module.unregister()

@@ -1,0 +1,98 @@
+"""The WHITTED render engine: export the evaluated scene, trace it with core, fill the result."""
+from __future__ import annotations
+
+import threading
+import time
+import traceback
+
+import bpy
+
+from ..core import render as core_render
+from ..core.errors import SceneError, SettingsError
+from .export import ExportCancelled, export_scene
+from .result import RowWriter
+
+# Rays per batch: small enough that a chunk finishes (and Esc is seen) well within 0.5 s.
+CHUNK_RAYS = 16384
+
+
+def stats_line(done: int, total: int, export_seconds: float) -> str:
+    return f"Whitted: tracing {done:,}/{total:,} pixels (export took {export_seconds:.2f} s)"
+
+
+class WhittedRenderEngine(bpy.types.RenderEngine):
+    bl_idname = "WHITTED"
+    bl_label = "Whitted"
+    bl_use_shading_nodes_custom = False    # Cycles/EEVEE shader nodes show in the editors
+    bl_use_preview = False
+    bl_use_eevee_viewport = True           # Material Preview in the viewport draws with EEVEE
+
+    def update_render_passes(self, scene=None, renderlayer=None):
+        self.register_pass(scene, renderlayer, "Combined", 4, "RGBA", "COLOR")
+        if renderlayer.use_pass_z:
+            self.register_pass(scene, renderlayer, "Depth", 1, "Z", "VALUE")
+        if renderlayer.use_pass_normal:
+            self.register_pass(scene, renderlayer, "Normal", 3, "XYZ", "VECTOR")
+
+    def render(self, depsgraph):
+        try:
+            self._render(depsgraph)
+        except ExportCancelled:
+            self.update_stats("", "Whitted: cancelled while exporting")
+        except (SceneError, SettingsError) as err:
+            self.report({"ERROR"}, f"Whitted: {err}")
+        except Exception as err:     # never let a bug take Blender down with it
+            traceback.print_exc()
+            self.report({"ERROR"}, f"Whitted: internal error ({type(err).__name__}: {err}); "
+                                   f"the console has the details")
+
+    def _render(self, depsgraph):
+        scene = depsgraph.scene
+        start = time.perf_counter()
+        self.update_stats("", "Whitted: exporting scene")
+        exported = export_scene(depsgraph, self.test_break)
+        export_seconds = time.perf_counter() - start
+        for warning in exported.warnings:
+            self.report({"WARNING"}, f"Whitted: {warning}")
+        settings = scene.whitted.render_settings(threads=scene.render.threads)
+        settings.chunk_size = CHUNK_RAYS
+        camera = exported.scene.camera
+        window = exported.window or (0, 0, camera.width, camera.height)
+        writer = RowWriter(self, window, camera.height, depsgraph.view_layer.name,
+                           opaque=not scene.render.film_transparent)
+        stop = threading.Event()
+
+        def on_chunk(first_pixel, rgba):
+            writer.add(first_pixel, rgba)
+            if self.test_break():
+                stop.set()
+
+        def progress(done, total):
+            self.update_progress(done / total)
+            self.update_stats("", stats_line(done, total, export_seconds))
+
+        result = core_render(exported.scene, settings, progress=progress, cancel=stop.is_set,
+                             on_chunk=on_chunk, window=exported.window)
+        writer.finish(result.passes)
+        self.last_stats = dict(result.stats, export_seconds=export_seconds,
+                               objects=exported.objects, warnings=exported.warnings)
+        self.update_stats("", self.summary(result.stats, export_seconds))
+
+    @staticmethod
+    def summary(stats: dict, export_seconds: float) -> str:
+        rays = " | ".join(f"{k} {v:,}" for k, v in stats["rays"].items() if v)
+        plan = stats["plan"]
+        effects = [name for name in ("reflection", "refraction") if plan.get(name)]
+        state = "cancelled" if stats["cancelled"] else "done"
+        return (f"Whitted {state} in {stats['seconds']['total']:.2f} s "
+                f"(export {export_seconds:.2f} s) | rays: {rays} | "
+                f"effects: {', '.join(effects) or 'direct light only'}, "
+                f"depth {plan.get('max_depth')}")
+
+
+def register() -> None:
+    bpy.utils.register_class(WhittedRenderEngine)
+
+
+def unregister() -> None:
+    bpy.utils.unregister_class(WhittedRenderEngine)

@@ -1,0 +1,83 @@
+"""depsgraph → core.Scene: one exporter per kind of data, all polling for Esc."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ...core import Scene
+from .camera import border_window, export_camera
+from .light import export_light
+from .material import export_material
+from .mesh import GEOMETRY_TYPES, MeshCollector
+from .report import CancelPoll, ExportCancelled, ExportReport
+from .world import export_world
+
+__all__ = ["ExportCancelled", "Exported", "export_scene"]
+
+
+@dataclass
+class Exported:
+    scene: Scene
+    window: tuple | None         # core pixel window of a border render, None for all
+    warnings: list
+    objects: int                 # renderable instances exported
+    triangles: int
+
+
+class _Materials:
+    """Blender material → index in the core scene, each exported once."""
+
+    def __init__(self, scene: Scene, report: ExportReport):
+        self.scene = scene
+        self.report = report
+        self._index: dict = {}
+
+    def slots_of(self, obj) -> np.ndarray:
+        mats = [slot.material for slot in obj.material_slots] or [None]
+        return np.array([self.index(m) for m in mats], dtype=np.int64)
+
+    def index(self, mat) -> int:
+        key = mat.as_pointer() if mat is not None else None
+        if key not in self._index:
+            self._index[key] = self.scene.add_material(export_material(mat, self.report))
+        return self._index[key]
+
+
+def export_scene(depsgraph, test_break=None) -> Exported:
+    """Export the evaluated scene; raises ExportCancelled if test_break() turns True."""
+    bl_scene = depsgraph.scene
+    report = ExportReport()
+    poll = CancelPoll(test_break)
+    scene = Scene()
+    scene.camera = export_camera(bl_scene, report)
+    window = border_window(bl_scene.render, scene.camera.width, scene.camera.height)
+    scene.world = export_world(bl_scene.world, report)
+    materials = _Materials(scene, report)
+    meshes = MeshCollector(poll)
+    objects = 0
+    for inst in depsgraph.object_instances:
+        poll.tick()
+        obj = inst.object
+        if obj.type == "LIGHT":
+            light = export_light(obj, inst.matrix_world, report)
+            if light is not None:
+                scene.add_light(light)
+        elif obj.type in GEOMETRY_TYPES and _renders(inst):
+            local = meshes.local_mesh(obj, depsgraph)
+            if local is not None:
+                meshes.add_instance(local, inst.matrix_world, materials.slots_of(obj))
+                objects += 1
+    merged = meshes.merged()
+    if merged is not None:
+        vertices, normals, uvs, triangles, material_ids = merged
+        scene.add_mesh(vertices, triangles, material_ids, normals=normals, uvs=uvs,
+                       name="scene geometry")
+    return Exported(scene, window, report.warnings, objects, scene.triangle_count)
+
+
+def _renders(inst) -> bool:
+    """Instancers (a particle emitter with "show emitter" off, say) are not drawn."""
+    if inst.is_instance:
+        return True
+    return bool(getattr(inst, "show_self", True))

@@ -1,0 +1,285 @@
+"""Blender materials → core.Material, by walking the shader nodes that feed the output.
+
+Every supported BSDF becomes a set of Whitted coefficients (`Lobes`); Mix and Add Shader
+combine them linearly, as they combine closures in Cycles. What cannot be mapped falls
+back to something close and is named in the render report, once per material.
+docs/blender-mapping.md is the user-facing version of this file.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ...core import CheckerTexture, ImageTexture, Material
+from ...core.image import srgb_to_linear
+from .report import ExportReport
+
+# Below this roughness a specular lobe is a perfect mirror; above it a highlight.
+SHARP_ROUGHNESS = 0.2
+FALLBACK_GREY = (0.8, 0.8, 0.8)
+
+
+@dataclass
+class Lobes:
+    diffuse: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    specular: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    shininess: float = 50.0
+    reflect: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    transmit: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    ior: float = 1.5
+    emission: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    texture: object = None
+
+    def scaled(self, w: float) -> "Lobes":
+        return Lobes(self.diffuse * w, self.specular * w, self.shininess, self.reflect * w,
+                     self.transmit * w, self.ior, self.emission * w, self.texture)
+
+    def plus(self, other: "Lobes") -> "Lobes":
+        # Exponent and IOR come from whichever side actually has that lobe.
+        shininess = other.shininess if other.specular.any() else self.shininess
+        ior = other.ior if other.transmit.any() else self.ior
+        return Lobes(self.diffuse + other.diffuse, self.specular + other.specular, shininess,
+                     self.reflect + other.reflect, self.transmit + other.transmit, ior,
+                     self.emission + other.emission, self.texture or other.texture)
+
+    def material(self, name: str) -> Material:
+        clip = lambda c: tuple(float(v) for v in np.clip(c, 0.0, None))
+        return Material(diffuse=clip(self.diffuse), specular=clip(self.specular),
+                        shininess=self.shininess, reflect=clip(self.reflect),
+                        transmit=clip(self.transmit), ior=self.ior, emission=clip(self.emission),
+                        texture=self.texture, name=name)
+
+
+def roughness_to_shininess(roughness: float) -> float:
+    """Blinn-Phong exponent with the spread of a GGX lobe of alpha = roughness²."""
+    alpha = max(roughness, 1e-3) ** 2
+    return float(np.clip(2.0 / alpha ** 2 - 2.0, 1.0, 1.0e4))
+
+
+def fresnel_f0(ior: float) -> float:
+    return ((ior - 1.0) / (ior + 1.0)) ** 2
+
+
+def export_material(mat, report: ExportReport) -> Material:
+    if mat is None:
+        return Material(diffuse=FALLBACK_GREY, name="(no material)")
+    owner = f"material {mat.name!r}"
+    tree = mat.node_tree if getattr(mat, "use_nodes", True) else None
+    if tree is None:
+        # Cycles renders a node-less material as a Diffuse BSDF of its viewport colour.
+        return Material(diffuse=tuple(mat.diffuse_color[:3]), name=mat.name)
+    output = tree.get_output_node("CYCLES") or tree.get_output_node("ALL")
+    if output is None or not output.inputs["Surface"].is_linked:
+        return Material(diffuse=(0.0, 0.0, 0.0), name=mat.name)   # Cycles shows black
+    walker = _Walker(owner, report)
+    lobes = walker.shader(output.inputs["Surface"].links[0].from_node)
+    return lobes.material(mat.name)
+
+
+class _Walker:
+    def __init__(self, owner: str, report: ExportReport):
+        self.owner = owner
+        self.report = report
+
+    def warn(self, message: str) -> None:
+        self.report.warn(self.owner, message)
+
+    # -- shader nodes ----------------------------------------------------------------------
+    def shader(self, node) -> Lobes:
+        while node.bl_idname == "NodeReroute":
+            node = node.inputs[0].links[0].from_node if node.inputs[0].is_linked else None
+            if node is None:
+                return Lobes()
+        handler = SHADERS.get(node.bl_idname)
+        if handler is None:
+            self.warn(f"{node.bl_idname} ({node.name!r}) is not supported; it is rendered "
+                      f"as a grey diffuse surface")
+            return Lobes(diffuse=np.array(FALLBACK_GREY))
+        return handler(self, node)
+
+    def linked_shader(self, socket) -> Lobes:
+        return self.shader(socket.links[0].from_node) if socket.is_linked else Lobes()
+
+    def principled(self, node) -> Lobes:
+        base, texture = self.color(node, "Base Color")
+        metallic = self.value(node, "Metallic")
+        roughness = self.value(node, "Roughness")
+        ior = self.value(node, "IOR")
+        transmission = self.value(node, "Transmission Weight", "Transmission")
+        level = self.value(node, "Specular IOR Level", "Specular", default=0.5)
+        dielectric = (1.0 - metallic) * (1.0 - transmission)
+        f0 = min(1.0, fresnel_f0(ior) * 2.0 * level)
+        lobes = Lobes(diffuse=base * dielectric * (1.0 - f0), texture=texture,
+                      transmit=base * (1.0 - metallic) * transmission, ior=max(ior, 1e-3))
+        self._specular_lobe(lobes, metallic * base + dielectric * f0, roughness)
+        self._coat(node, lobes)
+        lobes.emission = self.emission(node, "Emission Color", "Emission")
+        self._unsupported_inputs(node)
+        alpha = self.value(node, "Alpha", default=1.0)
+        if alpha < 1.0:
+            return lobes.scaled(alpha).plus(_transparent(1.0 - alpha))
+        return lobes
+
+    def _specular_lobe(self, lobes: Lobes, color, roughness: float) -> None:
+        if roughness < SHARP_ROUGHNESS:
+            lobes.reflect = lobes.reflect + color
+        else:
+            lobes.specular = lobes.specular + color
+            lobes.shininess = roughness_to_shininess(roughness)
+
+    def _coat(self, node, lobes: Lobes) -> None:
+        weight = self.value(node, "Coat Weight", "Clearcoat", default=0.0)
+        if weight <= 0.0:
+            return
+        coat_f0 = fresnel_f0(self.value(node, "Coat IOR", default=1.5)) * weight
+        under = 1.0 - coat_f0
+        for name in ("diffuse", "specular", "reflect", "transmit"):
+            setattr(lobes, name, getattr(lobes, name) * under)
+        self._specular_lobe(lobes, np.full(3, coat_f0),
+                            self.value(node, "Coat Roughness", "Clearcoat Roughness"))
+
+    def _unsupported_inputs(self, node) -> None:
+        for name in ("Subsurface Weight", "Subsurface", "Sheen Weight", "Sheen",
+                     "Anisotropic", "Thin Film Thickness"):
+            sock = node.inputs.get(name)
+            if sock is not None and (sock.is_linked or float(sock.default_value) > 0.0):
+                self.warn(f"Principled BSDF {name} is not supported; it is left out")
+        normal = node.inputs.get("Normal")
+        if normal is not None and normal.is_linked:
+            self.warn("normal and bump maps are not supported; the mesh normals are used")
+
+    def diffuse(self, node) -> Lobes:
+        color, texture = self.color(node, "Color")
+        return Lobes(diffuse=color, texture=texture)
+
+    def glossy(self, node) -> Lobes:
+        color, _ = self.color(node, "Color", texture_ok=False)
+        lobes = Lobes()
+        self._specular_lobe(lobes, color, self.value(node, "Roughness"))
+        return lobes
+
+    def glass(self, node) -> Lobes:
+        color, _ = self.color(node, "Color", texture_ok=False)
+        if self.value(node, "Roughness") >= SHARP_ROUGHNESS:
+            self.warn("rough glass is rendered as smooth glass")
+        return Lobes(transmit=color, ior=max(self.value(node, "IOR"), 1e-3))
+
+    def emission_node(self, node) -> Lobes:
+        return Lobes(emission=self.emission(node, "Color", None))
+
+    def transparent(self, node) -> Lobes:
+        color, _ = self.color(node, "Color", texture_ok=False)
+        return _transparent(1.0, color)
+
+    def mix(self, node) -> Lobes:
+        fac = self.value(node, "Fac")
+        a = self.linked_shader(node.inputs[1])
+        b = self.linked_shader(node.inputs[2])
+        return a.scaled(1.0 - fac).plus(b.scaled(fac))
+
+    def add(self, node) -> Lobes:
+        return self.linked_shader(node.inputs[0]).plus(self.linked_shader(node.inputs[1]))
+
+    # -- inputs ----------------------------------------------------------------------------
+    def _socket(self, node, *names):
+        for name in names:
+            if name and name in node.inputs:
+                return node.inputs[name]
+        return None
+
+    def value(self, node, *names, default: float = 0.0) -> float:
+        sock = self._socket(node, *names)
+        if sock is None:
+            return default
+        if sock.is_linked:
+            self.warn(f"a node feeding {node.name!r} {sock.name} is not supported; its "
+                      f"unlinked value {float(sock.default_value):g} is used")
+        return float(sock.default_value)
+
+    def emission(self, node, color_name: str, old_name: str | None) -> np.ndarray:
+        sock = self._socket(node, color_name, old_name)
+        if sock is None:
+            return np.zeros(3)
+        color = np.array(sock.default_value[:3], dtype=np.float64)
+        return color * self.value(node, "Emission Strength", "Strength", default=1.0)
+
+    def color(self, node, name: str, texture_ok: bool = True):
+        """The socket's colour and, where a supported texture feeds it, that texture."""
+        sock = node.inputs[name]
+        color = np.array(sock.default_value[:3], dtype=np.float64)
+        if not sock.is_linked:
+            return color, None
+        source = sock.links[0].from_node
+        if texture_ok and source.bl_idname == "ShaderNodeTexImage":
+            return np.ones(3) * 0.8, self.image_texture(source)
+        if texture_ok and source.bl_idname == "ShaderNodeTexChecker":
+            return np.ones(3) * 0.8, self.checker_texture(source)
+        self.warn(f"{source.bl_idname} feeding {node.name!r} {name} is not supported; the "
+                  f"unlinked colour is used")
+        return color, None
+
+    def image_texture(self, node):
+        image = node.image
+        if image is None:
+            self.warn(f"image texture {node.name!r} has no image; grey is used")
+            return CheckerTexture(color1=FALLBACK_GREY, color2=FALLBACK_GREY)
+        return image_to_texture(image, self.warn)
+
+    def checker_texture(self, node):
+        vector = node.inputs["Vector"]
+        if not vector.is_linked or not _is_uv_source(vector.links[0]):
+            self.warn(f"checker {node.name!r} reads generated or other coordinates; Whitted "
+                      f"uses the UV map instead")
+        c1, _ = self.color(node, "Color1", texture_ok=False)
+        c2, _ = self.color(node, "Color2", texture_ok=False)
+        # Blender paints Color1 where the cell indices have odd sum; core paints color2 there.
+        return CheckerTexture(color1=tuple(c2), color2=tuple(c1),
+                              scale=max(self.value(node, "Scale", default=5.0), 1e-6))
+
+
+def _is_uv_source(link) -> bool:
+    node = link.from_node
+    return (node.bl_idname == "ShaderNodeUVMap"
+            or (node.bl_idname == "ShaderNodeTexCoord" and link.from_socket.name == "UV"))
+
+
+def _transparent(weight: float, color=None) -> Lobes:
+    color = np.ones(3) if color is None else color
+    return Lobes(transmit=color * weight, ior=1.0)
+
+
+LINEAR_SPACES = {"Non-Color", "Linear", "Linear Rec.709", "Linear CIE-XYZ E", "Raw",
+                 "Linear CIE-XYZ D65", "Linear Rec.2020", "ACEScg"}
+
+
+def image_to_texture(image, warn) -> ImageTexture:
+    """Blender image → linear core texture, rows flipped to put row 0 at the top."""
+    width, height = image.size
+    if width == 0 or height == 0:
+        warn(f"image {image.name!r} could not be loaded; grey is used")
+        return ImageTexture(pixels=np.full((1, 1, 3), 0.8, np.float32))
+    flat = np.empty(width * height * image.channels, dtype=np.float32)
+    image.pixels.foreach_get(flat)
+    pixels = flat.reshape(height, width, image.channels)[::-1, :, :min(3, image.channels)]
+    space = image.colorspace_settings.name
+    # Byte images hand back their stored (encoded) values; float images are already linear.
+    if not image.is_float and space == "sRGB":
+        pixels = srgb_to_linear(pixels)
+    elif space not in LINEAR_SPACES and space != "sRGB":
+        warn(f"image {image.name!r}: colour space {space!r} is read as linear")
+    return ImageTexture(pixels=np.ascontiguousarray(pixels), path=image.filepath or None,
+                        colorspace=space)
+
+
+SHADERS = {
+    "ShaderNodeBsdfPrincipled": _Walker.principled,
+    "ShaderNodeBsdfDiffuse": _Walker.diffuse,
+    "ShaderNodeBsdfGlossy": _Walker.glossy,
+    "ShaderNodeBsdfAnisotropic": _Walker.glossy,
+    "ShaderNodeBsdfGlass": _Walker.glass,
+    "ShaderNodeEmission": _Walker.emission_node,
+    "ShaderNodeBsdfTransparent": _Walker.transparent,
+    "ShaderNodeMixShader": _Walker.mix,
+    "ShaderNodeAddShader": _Walker.add,
+}

@@ -1,0 +1,33 @@
+"""What the export could not map exactly, said once per material or object, never silently."""
+from __future__ import annotations
+
+
+class ExportCancelled(Exception):
+    """The user pressed Esc while the scene was being exported."""
+
+
+class ExportReport:
+    def __init__(self):
+        self.warnings: list[str] = []
+        self._seen: set[tuple[str, str]] = set()
+
+    def warn(self, owner: str, message: str) -> None:
+        """Record `message` about `owner` (e.g. "material 'Glass'"), once per owner."""
+        key = (owner, message)
+        if key not in self._seen:
+            self._seen.add(key)
+            self.warnings.append(f"{owner}: {message}")
+
+
+class CancelPoll:
+    """Calls a (possibly slow) cancel test at most every `every` ticks of an export loop."""
+
+    def __init__(self, test_break=None, every: int = 64):
+        self._test = test_break
+        self._every = every
+        self._ticks = 0
+
+    def tick(self) -> None:
+        self._ticks += 1
+        if self._test is not None and self._ticks % self._every == 0 and self._test():
+            raise ExportCancelled()

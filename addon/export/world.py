@@ -1,0 +1,30 @@
+"""World → core.World: the background colour times its strength."""
+from __future__ import annotations
+
+from ...core import World
+from .report import ExportReport
+
+BLACK = (0.0, 0.0, 0.0)
+
+
+def export_world(world, report: ExportReport) -> World:
+    if world is None:
+        return World(color=BLACK)
+    tree = world.node_tree if getattr(world, "use_nodes", True) else None
+    if tree is None:
+        return World(color=tuple(world.color))
+    output = tree.get_output_node("CYCLES") or tree.get_output_node("ALL")
+    if output is None or not output.inputs["Surface"].is_linked:
+        return World(color=BLACK)     # what Cycles shows for an unconnected world output
+    node = output.inputs["Surface"].links[0].from_node
+    owner = f"world {world.name!r}"
+    if node.bl_idname != "ShaderNodeBackground":
+        report.warn(owner, f"{node.bl_idname} is not supported (only Background); the "
+                    f"world's viewport colour is used")
+        return World(color=tuple(world.color))
+    color, strength = node.inputs["Color"], node.inputs["Strength"]
+    if color.is_linked or strength.is_linked:
+        report.warn(owner, "a texture or node feeding Background is not supported; its "
+                    "unlinked colour and strength are used")
+    rgb = tuple(float(c) * float(strength.default_value) for c in color.default_value[:3])
+    return World(color=rgb)

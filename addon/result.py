@@ -1,0 +1,68 @@
+"""Core pixels (row 0 at the top) → Blender's render result (row 0 at the bottom).
+
+The core delivers runs of finished pixels in image order; as soon as whole rows are
+done they are written as one tile, so the image fills in top-down while it renders and
+no pixel is copied twice.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.film import MISS_DEPTH
+
+
+class RowWriter:
+    def __init__(self, engine, window: tuple[int, int, int, int], full_height: int,
+                 layer_name: str = "", opaque: bool = True):
+        self.engine = engine
+        self.x0, self.y0, x1, y1 = window
+        self.width = x1 - self.x0
+        self.height = y1 - self.y0
+        self.full_height = full_height
+        self.layer_name = layer_name
+        self.opaque = opaque      # no transparent film: alpha is 1 everywhere, as in Cycles
+        self.rows_written = 0
+        self._pending = np.zeros((self.width * self.height, 4), dtype=np.float32)
+        self._pixels_done = 0
+
+    def add(self, first_pixel: int, rgba: np.ndarray) -> None:
+        end = first_pixel + len(rgba)
+        self._pending[first_pixel:end] = rgba
+        if self.opaque:
+            self._pending[first_pixel:end, 3] = 1.0
+        self._pixels_done = max(self._pixels_done, end)
+        rows_done = self._pixels_done // self.width
+        if rows_done > self.rows_written:
+            self._write_rows(self.rows_written, rows_done)
+            self.rows_written = rows_done
+
+    def _write_rows(self, first_row: int, last_row: int, passes: dict | None = None) -> None:
+        """Rows first_row..last_row of the window (top-down) as one bottom-up tile."""
+        count = last_row - first_row
+        bottom = self.full_height - (self.y0 + last_row)     # Blender's y of the lowest row
+        result = self.engine.begin_result(self.x0, bottom, self.width, count,
+                                          layer=self.layer_name)
+        layer = result.layers[0]
+        rows = slice(first_row * self.width, last_row * self.width)
+        tile = self._pending[rows].reshape(count, self.width, 4)[::-1]
+        layer.passes["Combined"].rect.foreach_set(np.ascontiguousarray(tile).ravel())
+        for name, image in (passes or {}).items():
+            target = layer.passes.find_by_name(name, "")
+            if target is not None:
+                target.rect.foreach_set(_bottom_up(image[first_row:last_row]).ravel())
+        self.engine.end_result(result)
+
+    def finish(self, passes: dict) -> None:
+        """Write the whole window once more, now with the Depth and Normal passes."""
+        self._write_rows(0, self.height, blender_passes(passes))
+
+
+def _bottom_up(image: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(image[::-1], dtype=np.float32)
+
+
+def blender_passes(passes: dict) -> dict:
+    """Core pass arrays under the names Blender gives the same passes."""
+    depth = passes["depth"]
+    return {"Depth": np.where(depth >= MISS_DEPTH, MISS_DEPTH, depth),
+            "Normal": passes["normal"]}

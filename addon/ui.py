@@ -1,0 +1,77 @@
+"""Whitted's own panels, and Blender's light, material, world, camera and output panels
+opened to WHITTED through their COMPAT_ENGINES sets."""
+from __future__ import annotations
+
+import bpy
+
+ENGINE = "WHITTED"
+# Panels written for Blender's internal engines that describe data Whitted reads too.
+SHARED_ENGINES = {"BLENDER_RENDER", "BLENDER_EEVEE", "BLENDER_EEVEE_NEXT"}
+SHARED_CONTEXTS = {"data", "material", "world", "output", "object", "view_layer"}
+# Render-context panels of those engines are about their own sampling: not ours.
+SHARED_RENDER_PANELS = {"RENDER_PT_format", "RENDER_PT_frame_range", "RENDER_PT_output",
+                        "RENDER_PT_color_management", "RENDER_PT_color_management_curves",
+                        "RENDER_PT_color_management_display_settings"}
+
+
+class WhittedPanel:
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "render"
+    COMPAT_ENGINES = {ENGINE}
+
+    @classmethod
+    def poll(cls, context):
+        return context.engine in cls.COMPAT_ENGINES
+
+
+class WHITTED_PT_sampling(WhittedPanel, bpy.types.Panel):
+    bl_label = "Sampling"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(context.scene.whitted, "samples")
+
+
+class WHITTED_PT_light_paths(WhittedPanel, bpy.types.Panel):
+    bl_label = "Light Paths"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        settings = context.scene.whitted
+        layout.prop(settings, "max_depth")
+        layout.prop(settings, "cutoff")
+        layout.prop(settings, "area_samples")
+
+
+CLASSES = (WHITTED_PT_sampling, WHITTED_PT_light_paths)
+_opened: list = []
+
+
+def shared_panels():
+    for panel in bpy.types.Panel.__subclasses__():
+        engines = getattr(panel, "COMPAT_ENGINES", None)
+        if not isinstance(engines, set) or not engines & SHARED_ENGINES:
+            continue
+        context = getattr(panel, "bl_context", "")
+        if context in SHARED_CONTEXTS or panel.__name__ in SHARED_RENDER_PANELS:
+            yield panel
+
+
+def register() -> None:
+    for cls in CLASSES:
+        bpy.utils.register_class(cls)
+    for panel in shared_panels():
+        if ENGINE not in panel.COMPAT_ENGINES:
+            panel.COMPAT_ENGINES.add(ENGINE)
+            _opened.append(panel)
+
+
+def unregister() -> None:
+    for panel in _opened:
+        panel.COMPAT_ENGINES.discard(ENGINE)
+    _opened.clear()
+    for cls in reversed(CLASSES):
+        bpy.utils.unregister_class(cls)
