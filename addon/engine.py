@@ -14,6 +14,8 @@ from .result import RowWriter
 
 # Rays per batch: small enough that a chunk finishes (and Esc is seen) well within 0.5 s.
 CHUNK_RAYS = 16384
+# Figures of the last finished render: shown in the panel, read by tests and benchmarks.
+LAST_STATS: dict = {}
 
 
 def stats_line(done: int, total: int, export_seconds: float) -> str:
@@ -34,6 +36,10 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
         if renderlayer.use_pass_normal:
             self.register_pass(scene, renderlayer, "Normal", 3, "XYZ", "VECTOR")
 
+    def escape_pressed(self) -> bool:
+        """Blender's Esc test, called from the main thread only (between chunks)."""
+        return self.test_break()
+
     def render(self, depsgraph):
         try:
             self._render(depsgraph)
@@ -50,7 +56,7 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
         scene = depsgraph.scene
         start = time.perf_counter()
         self.update_stats("", "Whitted: exporting scene")
-        exported = export_scene(depsgraph, self.test_break)
+        exported = export_scene(depsgraph, self.escape_pressed)
         export_seconds = time.perf_counter() - start
         for warning in exported.warnings:
             self.report({"WARNING"}, f"Whitted: {warning}")
@@ -58,13 +64,13 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
         settings.chunk_size = CHUNK_RAYS
         camera = exported.scene.camera
         window = exported.window or (0, 0, camera.width, camera.height)
-        writer = RowWriter(self, window, camera.height, depsgraph.view_layer.name,
+        writer = RowWriter(self, window, depsgraph.view_layer.name,
                            opaque=not scene.render.film_transparent)
         stop = threading.Event()
 
         def on_chunk(first_pixel, rgba):
             writer.add(first_pixel, rgba)
-            if self.test_break():
+            if self.escape_pressed():
                 stop.set()
 
         def progress(done, total):
@@ -74,8 +80,11 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
         result = core_render(exported.scene, settings, progress=progress, cancel=stop.is_set,
                              on_chunk=on_chunk, window=exported.window)
         writer.finish(result.passes)
-        self.last_stats = dict(result.stats, export_seconds=export_seconds,
-                               objects=exported.objects, warnings=exported.warnings)
+        LAST_STATS.clear()
+        LAST_STATS.update(result.stats, export_seconds=export_seconds,
+                          objects=exported.objects, triangles=exported.triangles,
+                          warnings=list(exported.warnings),
+                          wall_seconds=time.perf_counter() - start)
         self.update_stats("", self.summary(result.stats, export_seconds))
 
     @staticmethod

@@ -12,13 +12,12 @@ from ..core.film import MISS_DEPTH
 
 
 class RowWriter:
-    def __init__(self, engine, window: tuple[int, int, int, int], full_height: int,
-                 layer_name: str = "", opaque: bool = True):
+    def __init__(self, engine, window: tuple[int, int, int, int], layer_name: str = "",
+                 opaque: bool = True):
         self.engine = engine
-        self.x0, self.y0, x1, y1 = window
-        self.width = x1 - self.x0
-        self.height = y1 - self.y0
-        self.full_height = full_height
+        x0, y0, x1, y1 = window
+        self.width = x1 - x0
+        self.height = y1 - y0
         self.layer_name = layer_name
         self.opaque = opaque      # no transparent film: alpha is 1 everywhere, as in Cycles
         self.rows_written = 0
@@ -39,18 +38,22 @@ class RowWriter:
     def _write_rows(self, first_row: int, last_row: int, passes: dict | None = None) -> None:
         """Rows first_row..last_row of the window (top-down) as one bottom-up tile."""
         count = last_row - first_row
-        bottom = self.full_height - (self.y0 + last_row)     # Blender's y of the lowest row
-        result = self.engine.begin_result(self.x0, bottom, self.width, count,
-                                          layer=self.layer_name)
+        # Result coordinates start at the border's lower-left corner and run up.
+        bottom = self.height - last_row
+        result = self.engine.begin_result(0, bottom, self.width, count, layer=self.layer_name)
         layer = result.layers[0]
         rows = slice(first_row * self.width, last_row * self.width)
         tile = self._pending[rows].reshape(count, self.width, 4)[::-1]
         layer.passes["Combined"].rect.foreach_set(np.ascontiguousarray(tile).ravel())
         for name, image in (passes or {}).items():
             target = layer.passes.find_by_name(name, "")
-            if target is not None:
-                target.rect.foreach_set(_bottom_up(image[first_row:last_row]).ravel())
+            if target is not None:      # the view layer asked for this pass
+                self._write_pass(target, _bottom_up(image[first_row:last_row]))
         self.engine.end_result(result)
+
+    @staticmethod
+    def _write_pass(target, rows: np.ndarray) -> None:
+        target.rect.foreach_set(rows.ravel())
 
     def finish(self, passes: dict) -> None:
         """Write the whole window once more, now with the Depth and Normal passes."""

@@ -56,6 +56,10 @@ def export_scene(depsgraph, test_break=None) -> Exported:
     materials = _Materials(scene, report)
     meshes = MeshCollector(poll)
     objects = 0
+    # Since geometry sets (Blender 3.0), text, curves and metaballs hand their evaluated
+    # mesh to the depsgraph as a mesh instance of their own; only older Blender needs
+    # to_mesh() for them. Those wait until every instance has been seen.
+    not_meshes, mesh_parents = [], set()
     for inst in depsgraph.object_instances:
         poll.tick()
         obj = inst.object
@@ -64,16 +68,29 @@ def export_scene(depsgraph, test_break=None) -> Exported:
             if light is not None:
                 scene.add_light(light)
         elif obj.type in GEOMETRY_TYPES and _renders(inst):
-            local = meshes.local_mesh(obj, depsgraph)
-            if local is not None:
-                meshes.add_instance(local, inst.matrix_world, materials.slots_of(obj))
-                objects += 1
+            if obj.type != "MESH" and not inst.is_instance:
+                not_meshes.append((obj, inst.matrix_world.copy()))
+                continue
+            if inst.is_instance and inst.parent is not None:
+                mesh_parents.add(inst.parent.original.as_pointer())
+            objects += _add_geometry(meshes, materials, obj, inst.matrix_world, depsgraph)
+    for obj, matrix in not_meshes:
+        if obj.original.as_pointer() not in mesh_parents:
+            objects += _add_geometry(meshes, materials, obj, matrix, depsgraph)
     merged = meshes.merged()
     if merged is not None:
         vertices, normals, uvs, triangles, material_ids = merged
         scene.add_mesh(vertices, triangles, material_ids, normals=normals, uvs=uvs,
                        name="scene geometry")
     return Exported(scene, window, report.warnings, objects, scene.triangle_count)
+
+
+def _add_geometry(meshes: MeshCollector, materials: _Materials, obj, matrix, depsgraph) -> int:
+    local = meshes.local_mesh(obj, depsgraph)
+    if local is None:
+        return 0
+    meshes.add_instance(local, matrix, materials.slots_of(obj))
+    return 1
 
 
 def _renders(inst) -> bool:

@@ -11,7 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...core import SceneError
 from .report import CancelPoll
+
+# Embree indexes vertices with 32-bit integers.
+MAX_CORNERS = 2**31 - 1
 
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
 
@@ -82,7 +86,10 @@ class MeshCollector:
         key = (obj.data.as_pointer() if obj.type == "MESH" and obj.data else
                obj.original.as_pointer())
         if key not in self._cache:
-            self._cache[key] = _read_object(obj, depsgraph)
+            local = _read_object(obj, depsgraph)
+            if local is not None:
+                _check_finite(local, obj.name)
+            self._cache[key] = local
         return self._cache[key]
 
     def add_instance(self, local: LocalMesh, matrix, slot_materials: np.ndarray) -> None:
@@ -100,6 +107,9 @@ class MeshCollector:
         materials = slot_materials[slots] if len(slot_materials) else np.zeros(len(slots), int)
         self._parts.append((positions, normals, local.uvs, triangles, materials))
         self._corner_count += len(positions)
+        if self._corner_count > MAX_CORNERS:
+            raise SceneError(f"the scene has more than {MAX_CORNERS:,} face corners (at object "
+                             f"instance {len(self._parts)}), beyond Embree's 32-bit indices")
 
     def merged(self):
         """(vertices, normals, uvs or None, triangles, materials), or None if empty."""
@@ -111,6 +121,17 @@ class MeshCollector:
                                      for p, u in zip(positions, uvs)]) if any_uv else None)
         return (np.concatenate(positions), np.concatenate(normals), merged_uv,
                 np.concatenate(triangles), np.concatenate(materials).astype(np.int32))
+
+
+def _check_finite(local: LocalMesh, name: str) -> None:
+    bad = ~np.isfinite(local.positions).all(axis=1)
+    if bad.any():
+        raise SceneError(f"object {name!r}: a vertex has non-finite coordinates "
+                         f"{local.positions[int(np.flatnonzero(bad)[0])].tolist()}; fix or "
+                         f"remove it (a driver or modifier may have produced it)")
+    bad = ~np.isfinite(local.normals).all(axis=1)
+    if bad.any():
+        local.normals[bad] = 0.0    # core falls back to the face normal for these
 
 
 def _read_object(obj, depsgraph) -> LocalMesh | None:
