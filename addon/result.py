@@ -44,7 +44,7 @@ class RowWriter:
         layer = result.layers[0]
         rows = slice(first_row * self.width, last_row * self.width)
         tile = self._pending[rows].reshape(count, self.width, 4)[::-1]
-        layer.passes["Combined"].rect.foreach_set(np.ascontiguousarray(tile).ravel())
+        fill_rect(layer.passes["Combined"].rect, np.ascontiguousarray(tile).reshape(-1, 4))
         for name, image in (passes or {}).items():
             target = layer.passes.find_by_name(name, "")
             if target is not None:      # the view layer asked for this pass
@@ -53,11 +53,20 @@ class RowWriter:
 
     @staticmethod
     def _write_pass(target, rows: np.ndarray) -> None:
-        target.rect.foreach_set(rows.ravel())
+        fill_rect(target.rect, rows.reshape(-1, target.channels))
 
     def finish(self, passes: dict) -> None:
         """Write the whole window once more, now with the Depth and Normal passes."""
         self._write_rows(0, self.height, blender_passes(passes))
+
+
+def fill_rect(rect, pixels: np.ndarray) -> None:
+    """foreach_set on a pass rect: Blender 4 wants the flat floats, Blender 3 one row per
+    pixel. Feature-detected, not version-checked."""
+    try:
+        rect.foreach_set(pixels.ravel())
+    except TypeError:
+        rect.foreach_set(pixels)
 
 
 def _bottom_up(image: np.ndarray) -> np.ndarray:

@@ -9,8 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from embreex import rtcore_scene
-from embreex.mesh_construction import TriangleMesh
+from .embree import new_scene
 
 from .optics import dot, normalize
 from .scene import Scene
@@ -64,12 +63,12 @@ class Geometry:
 
     # -- construction ------------------------------------------------------------------------
     def _build_meshes(self, meshes) -> None:
-        self.embree = rtcore_scene.EmbreeScene() if meshes else None
+        self.embree = new_scene() if meshes else None
         vert_offset = 0
         tri_offsets, verts, tris, mats, normals, uvs, has_normals, mesh_of_tri = \
             [], [], [], [], [], [], [], []
         for i, mesh in enumerate(meshes):
-            TriangleMesh(self.embree, mesh.vertices.astype(np.float32), mesh.triangles)
+            self.embree.add_triangles(mesh.vertices.astype(np.float32), mesh.triangles)
             tri_offsets.append(sum(len(t) for t in tris))
             verts.append(mesh.vertices)
             tris.append(mesh.triangles.astype(np.int64) + vert_offset)
@@ -94,8 +93,7 @@ class Geometry:
         with np.errstate(invalid="ignore", divide="ignore"):
             self.tri_normal = np.nan_to_num(normalize(np.cross(v1 - v0, v2 - v0)))
         if self.embree is not None:
-            # Embree commits on the first query: do it here, before threads share the scene.
-            self.embree.run(np.zeros((1, 3), np.float32), np.ones((1, 3), np.float32))
+            self.embree.commit()     # before threads share the scene
 
     # -- queries -----------------------------------------------------------------------------
     def intersect(self, o: np.ndarray, d: np.ndarray, tmax: np.ndarray) -> Hits:
@@ -106,8 +104,8 @@ class Geometry:
         u = np.zeros(n)
         v = np.zeros(n)
         if self.embree is not None and n:
-            res = self.embree.run(o.astype(np.float32), d.astype(np.float32),
-                                  dists=np.minimum(t, FAR).astype(np.float32), output=1)
+            res = self.embree.intersect(o.astype(np.float32), d.astype(np.float32),
+                                        np.minimum(t, FAR).astype(np.float32))
             geom = res["geomID"]
             got = geom >= 0
             t[got] = res["tfar"][got]
@@ -130,10 +128,8 @@ class Geometry:
         """True where something lies strictly between o and o + tmax·d."""
         blocked = np.zeros(len(o), dtype=bool)
         if self.embree is not None and len(o):
-            res = self.embree.run(o.astype(np.float32), d.astype(np.float32),
-                                  dists=np.minimum(tmax, FAR).astype(np.float32),
-                                  query="OCCLUDED")
-            blocked |= res == 0
+            blocked |= self.embree.occluded(o.astype(np.float32), d.astype(np.float32),
+                                            np.minimum(tmax, FAR).astype(np.float32))
         for i in range(len(self.sphere_radius)):
             blocked |= np.isfinite(sphere_t(o, d, self.sphere_center[i],
                                             self.sphere_radius[i], tmax))

@@ -32,8 +32,12 @@ def border_window(render, width: int, height: int):
     return (x0, height - y1, x1, height - y0)
 
 
-def export_camera(scene, report: ExportReport) -> Camera:
+def export_camera(scene, depsgraph, report: ExportReport) -> Camera:
     obj = scene.camera
+    if obj is not None:
+        # The evaluated camera: the original's matrix may never have been computed
+        # (a script that set its rotation, then `blender -b … -f 1`).
+        obj = obj.evaluated_get(depsgraph)
     if obj is None:
         raise SceneError("the scene has no active camera: add a camera and make it active "
                          "(Scene properties → Camera)")

@@ -1,0 +1,28 @@
+"""The built extension zip installs into Blender and renders (make dist builds it)."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+LINUX_ZIP = sorted((ROOT / "dist").glob("whitted-*-linux_x64.zip"))
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="the Linux zip is the one built here")
+def test_built_zip_installs_and_renders(tmp_path):
+    assert LINUX_ZIP, "dist/whitted-*-linux_x64.zip is missing: run `make dist` first"
+    env = dict(os.environ, BLENDER_USER_RESOURCES=str(tmp_path / "blender-user"))
+    proc = subprocess.run([sys.executable, str(Path(__file__).with_name("install_and_render.py")),
+                           str(LINUX_ZIP[-1]), str(tmp_path)],
+                          capture_output=True, text=True, timeout=300, env=env)
+    lines = [l for l in proc.stdout.splitlines() if l.startswith("RESULT ")]
+    assert proc.returncode == 0 and lines, proc.stdout[-3000:] + proc.stderr[-3000:]
+    result = json.loads(lines[-1][len("RESULT "):])
+    assert result["enabled"]
+    # It rendered with the installed copy, not with this checkout.
+    assert str(tmp_path / "blender-user") in result["engine_module"]
+    assert str(tmp_path / "blender-user") in result["embreex"]      # the bundled wheel
+    assert result["finite"] and result["mean"] > 0.01
