@@ -1,10 +1,18 @@
-# Fresh machine: `make demo` renders the demo scene, `make test` runs the tests.
+# Fresh machine: `make demo` renders the demo scene with the engine in Blender (bpy),
+# `make test` runs every test. Everything is installed into .venv* by the first target.
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+# Blender 5.x runs Python 3.13: the add-on suite runs there too when pyenv has 3.13.
+PY313 := $(shell PYENV_VERSION=3.13.0 python3 -c 'import sys; print(sys.executable if sys.version_info[:2] == (3, 13) else "")' 2>/dev/null)
+VENV313 := .venv313
+STAMP313 := $(VENV313)/.installed
+# Debian's Blender binary (3.4) runs with numpy and embreex from here on its PYTHONPATH.
+BLENDER_DEPS := out/blender-deps
+TIMEOUT := timeout --kill-after=30
 
-.PHONY: setup demo test bench clean
+.PHONY: setup demo demo-core test test-core test-addon test-addon-313 test-blender dist bench clean
 
 setup: $(STAMP)
 
@@ -14,14 +22,43 @@ $(STAMP): requirements.txt
 	$(PY) -m pip install --quiet -r requirements.txt
 	touch $(STAMP)
 
-demo: $(STAMP)
-	$(PY) -m core render scenes/three_spheres.json -o out/demo.png
+$(STAMP313): requirements-313.txt
+	PYENV_VERSION=3.13.0 python3 -m venv $(VENV313)
+	$(VENV313)/bin/python -m pip install --quiet -r requirements-313.txt
+	touch $(STAMP313)
 
-test: $(STAMP)
-	$(PY) -m pytest -q --timeout=600 tests
+demo: $(STAMP)
+	$(TIMEOUT) 600 $(PY) scenes/demo.py out/demo.png
+
+demo-core: $(STAMP)
+	$(PY) -m core render scenes/three_spheres.json -o out/demo-core.png
+
+test: test-core test-addon test-addon-313 test-blender
+
+test-core: $(STAMP)
+	$(TIMEOUT) 1200 $(PY) -m pytest -q --timeout=600 tests/core
+
+test-addon: $(STAMP) dist
+	$(TIMEOUT) 1800 $(PY) -m pytest -q --timeout=600 tests/addon
+
+test-addon-313:
+	@if [ -n "$(PY313)" ]; then $(MAKE) --no-print-directory $(STAMP313) && \
+	  $(TIMEOUT) 1800 $(VENV313)/bin/python -m pytest -q --timeout=600 tests/addon; \
+	else echo "Python 3.13 not found through pyenv: the bpy 5.x suite is not run"; fi
+
+# The real binary: Debian's `blender` package, as CI installs it (apt-get install blender).
+test-blender: $(STAMP)
+	@if command -v blender >/dev/null; then \
+	  [ -d $(BLENDER_DEPS) ] || /usr/bin/python3 -m pip install --quiet --target $(BLENDER_DEPS) \
+	    numpy==1.26.4 embreex==4.4.0.post1; \
+	  BLENDER_DEPS=$(abspath $(BLENDER_DEPS)) $(TIMEOUT) 900 $(PY) -m pytest -q --timeout=600 tests/blender; \
+	else echo "no blender binary on PATH: the real-binary test is not run (CI installs it)"; fi
+
+dist: $(STAMP)
+	$(TIMEOUT) 900 $(PY) tools/build_extension.py
 
 bench: $(STAMP)
 	$(PY) bench/throughput.py
 
 clean:
-	rm -rf $(VENV) out
+	rm -rf $(VENV) $(VENV313) out dist wheels

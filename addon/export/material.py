@@ -13,6 +13,7 @@ import numpy as np
 
 from ...core import CheckerTexture, ImageTexture, Material
 from ...core.image import srgb_to_linear
+from .nodes import node_tree_of, surface_source
 from .report import ExportReport
 
 # Below this roughness a specular lobe is a perfect mirror; above it a highlight.
@@ -65,16 +66,14 @@ def export_material(mat, report: ExportReport) -> Material:
     if mat is None:
         return Material(diffuse=FALLBACK_GREY, name="(no material)")
     owner = f"material {mat.name!r}"
-    tree = mat.node_tree if getattr(mat, "use_nodes", True) else None
+    tree = node_tree_of(mat)
     if tree is None:
         # Cycles renders a node-less material as a Diffuse BSDF of its viewport colour.
         return Material(diffuse=tuple(mat.diffuse_color[:3]), name=mat.name)
-    output = tree.get_output_node("CYCLES") or tree.get_output_node("ALL")
-    if output is None or not output.inputs["Surface"].is_linked:
+    source = surface_source(tree)
+    if source is None:
         return Material(diffuse=(0.0, 0.0, 0.0), name=mat.name)   # Cycles shows black
-    walker = _Walker(owner, report)
-    lobes = walker.shader(output.inputs["Surface"].links[0].from_node)
-    return lobes.material(mat.name)
+    return _Walker(owner, report).shader(source).material(mat.name)
 
 
 class _Walker:

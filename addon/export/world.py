@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from ...core import World
+from .nodes import node_tree_of, surface_source
 from .report import ExportReport
 
 BLACK = (0.0, 0.0, 0.0)
@@ -10,13 +11,12 @@ BLACK = (0.0, 0.0, 0.0)
 def export_world(world, report: ExportReport) -> World:
     if world is None:
         return World(color=BLACK)
-    tree = world.node_tree if getattr(world, "use_nodes", True) else None
+    tree = node_tree_of(world)
     if tree is None:
         return World(color=tuple(world.color))
-    output = tree.get_output_node("CYCLES") or tree.get_output_node("ALL")
-    if output is None or not output.inputs["Surface"].is_linked:
+    node = surface_source(tree)
+    if node is None:
         return World(color=BLACK)     # what Cycles shows for an unconnected world output
-    node = output.inputs["Surface"].links[0].from_node
     owner = f"world {world.name!r}"
     if node.bl_idname != "ShaderNodeBackground":
         report.warn(owner, f"{node.bl_idname} is not supported (only Background); the "

@@ -7,6 +7,7 @@ end, since bpy 4.5 hangs at exit while a Python render engine is still registere
 import math
 import sys
 import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -84,9 +85,18 @@ def add_light(sc, kind, location=(0, 0, 3), energy=1000.0, target=None, **props)
     return obj
 
 
+def set_use_nodes(idblock, value=True):
+    """Blender 5 deprecates use_nodes (always on); set it quietly where it still exists."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        if hasattr(idblock, "use_nodes"):
+            idblock.use_nodes = value
+        return getattr(idblock, "use_nodes", True)
+
+
 def node_material(name, shader="ShaderNodeBsdfDiffuse", **inputs):
     mat = bpy.data.materials.new(name)
-    mat.use_nodes = True
+    set_use_nodes(mat)
     tree = mat.node_tree
     tree.nodes.clear()
     out = tree.nodes.new("ShaderNodeOutputMaterial")
@@ -162,4 +172,4 @@ def assert_agrees_with_cycles(sc, tmp_path, whitted_samples=16, cycles_samples=5
 
 
 __all__ = ["add_camera", "add_light", "add_plane", "add_sphere", "assert_agrees_with_cycles",
-           "bpy", "math", "node_material", "render_pixels", "to_display"]
+           "bpy", "math", "node_material", "render_pixels", "set_use_nodes", "to_display"]

@@ -4,7 +4,8 @@ import time
 import numpy as np
 import pytest
 
-from conftest import add_camera, add_light, add_plane, add_sphere, bpy, node_material, render_pixels
+from conftest import (add_camera, add_light, add_plane, add_sphere, bpy, node_material,
+                      render_pixels, set_use_nodes)
 
 
 @pytest.fixture
@@ -21,11 +22,11 @@ def last_stats():
     return engine.LAST_STATS
 
 
-def test_registered_engine_settings_and_panels(whitted):
+def test_registered_engine_settings_and_panels(scene):
     engine_cls = next(c for c in bpy.types.RenderEngine.__subclasses__()
                       if getattr(c, "bl_idname", None) == "WHITTED")
     assert engine_cls.bl_label == "Whitted" and engine_cls.bl_use_shading_nodes_custom is False
-    settings = bpy.context.scene.whitted
+    settings = scene.whitted
     assert (settings.samples, settings.max_depth) == (4, 8)
     assert "WHITTED" in bpy.types.DATA_PT_lens.COMPAT_ENGINES
     assert "WHITTED" in bpy.types.RENDER_PT_format.COMPAT_ENGINES
@@ -97,7 +98,7 @@ def test_border_render_matches_the_full_render(lit, tmp_path, crop):
 def test_empty_scene_renders_the_world(scene, tmp_path):
     add_camera(scene, (0, -5, 0), (0, 0, 0))
     world = bpy.data.worlds.new("w")
-    world.use_nodes = True
+    set_use_nodes(world)
     world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.1, 0.2, 0.3, 1)
     scene.world = world
     image = render_pixels(scene, tmp_path)

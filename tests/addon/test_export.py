@@ -4,7 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from conftest import add_camera, add_light, add_plane, add_sphere, bpy, node_material
+from conftest import (add_camera, add_light, add_plane, add_sphere, bpy, node_material,
+                      set_use_nodes)
 
 
 def exported(whitted):
@@ -240,12 +241,11 @@ def test_camera_fov_fit_shift_and_ortho(framed, whitted):
 def test_world_colour_and_strength(framed, whitted):
     world = bpy.data.worlds.new("w")
     framed.world = world
-    world.use_nodes = True
+    set_use_nodes(world)
     bg = world.node_tree.nodes["Background"]
     bg.inputs["Color"].default_value = (0.2, 0.4, 0.6, 1)
     bg.inputs["Strength"].default_value = 0.5
     assert np.allclose(exported(whitted).scene.world.color, (0.1, 0.2, 0.3))
-    world.use_nodes = False
     world.color = (0.3, 0.2, 0.1)
-    if not world.use_nodes:      # Blender 5 has no node-less worlds
+    if not set_use_nodes(world, False):      # Blender 5 has no node-less worlds
         assert np.allclose(exported(whitted).scene.world.color, (0.3, 0.2, 0.1))
