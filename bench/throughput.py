@@ -29,6 +29,7 @@ from core.generators import uv_sphere  # noqa: E402
 from core.image import write_image  # noqa: E402
 from core.scenefile import load_scene_with_settings  # noqa: E402
 from core.shapes import plane_basis  # noqa: E402
+from sections import update_section  # noqa: E402
 
 SCENES = ("three_spheres", "glass_stack", "terrain")
 
@@ -103,7 +104,7 @@ def in_subprocess(*args) -> dict:
 
 
 def write_report(rows, scaling, big, path: Path, quick: bool) -> None:
-    lines = ["# Performance", "",
+    lines = ["## Rendering throughput (bench/throughput.py)", "",
              "Measured by `bench/throughput.py`" + (" --quick" if quick else "") +
              " on this project's 2-core machine (one run; these machines are noisy).", "",
              "## Whole renderer against raw embreex", "",
@@ -156,7 +157,7 @@ def write_report(rows, scaling, big, path: Path, quick: bool) -> None:
               "## Pictures", "", "![three spheres](images/three_spheres.png)", "",
               "![glass stack](images/glass_stack.png)", "", "![terrain](images/terrain.png)",
               ""]
-    path.write_text("\n".join(lines))
+    update_section(path, "throughput", lines)
     path.with_suffix(".json").write_text(json.dumps({"rows": rows, "scaling": scaling,
                                                      "big": big}, indent=1) + "\n")
 

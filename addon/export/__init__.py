@@ -32,10 +32,15 @@ class _Materials:
         self.scene = scene
         self.report = report
         self._index: dict = {}
+        self._slots: dict = {}
 
     def slots_of(self, obj) -> np.ndarray:
-        mats = [slot.material for slot in obj.material_slots] or [None]
-        return np.array([self.index(m) for m in mats], dtype=np.int64)
+        """Scene material per slot of obj; instances of one object share the answer."""
+        key = (obj.original.as_pointer(), obj.data.as_pointer() if obj.data else 0)
+        if key not in self._slots:
+            mats = [slot.material for slot in obj.material_slots] or [None]
+            self._slots[key] = np.array([self.index(m) for m in mats], dtype=np.int64)
+        return self._slots[key]
 
     def index(self, mat) -> int:
         key = mat.as_pointer() if mat is not None else None
@@ -86,11 +91,7 @@ def export_scene(depsgraph, test_break=None) -> Exported:
 
 
 def _add_geometry(meshes: MeshCollector, materials: _Materials, obj, matrix, depsgraph) -> int:
-    local = meshes.local_mesh(obj, depsgraph)
-    if local is None:
-        return 0
-    meshes.add_instance(local, matrix, materials.slots_of(obj))
-    return 1
+    return int(meshes.add(obj, depsgraph, matrix, materials.slots_of(obj)))
 
 
 def _renders(inst) -> bool:
