@@ -18,8 +18,12 @@ CHUNK_RAYS = 16384
 LAST_STATS: dict = {}
 
 
-def stats_line(done: int, total: int, export_seconds: float) -> str:
-    return f"Whitted: tracing {done:,}/{total:,} pixels (export took {export_seconds:.2f} s)"
+def rays_text(rays: dict) -> str:
+    return " | ".join(f"{kind} {count:,}" for kind, count in rays.items() if count)
+
+
+def stats_line(done: int, total: int, rays: dict) -> str:
+    return f"Whitted: tracing pixel {done:,}/{total:,} | rays: {rays_text(rays)}"
 
 
 class WhittedRenderEngine(bpy.types.RenderEngine):
@@ -68,17 +72,18 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
                            opaque=not scene.render.film_transparent)
         stop = threading.Event()
 
-        def on_chunk(first_pixel, rgba):
+        total = writer.width * writer.height
+
+        def on_chunk(first_pixel, rgba, rays):
             writer.add(first_pixel, rgba)
+            done = first_pixel + len(rgba)
+            self.update_progress(done / total)
+            self.update_stats("", stats_line(done, total, rays))
             if self.escape_pressed():
                 stop.set()
 
-        def progress(done, total):
-            self.update_progress(done / total)
-            self.update_stats("", stats_line(done, total, export_seconds))
-
-        result = core_render(exported.scene, settings, progress=progress, cancel=stop.is_set,
-                             on_chunk=on_chunk, window=exported.window)
+        result = core_render(exported.scene, settings, cancel=stop.is_set, on_chunk=on_chunk,
+                             window=exported.window)
         writer.finish(result.passes)
         LAST_STATS.clear()
         LAST_STATS.update(result.stats, export_seconds=export_seconds,
@@ -89,7 +94,7 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
 
     @staticmethod
     def summary(stats: dict, export_seconds: float) -> str:
-        rays = " | ".join(f"{k} {v:,}" for k, v in stats["rays"].items() if v)
+        rays = rays_text(stats["rays"])
         plan = stats["plan"]
         effects = [name for name in ("reflection", "refraction") if plan.get(name)]
         state = "cancelled" if stats["cancelled"] else "done"

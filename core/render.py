@@ -24,8 +24,9 @@ class RenderResult:
     stats: dict
     passes: dict = field(default_factory=dict)   # "depth" (H, W), "normal" (H, W, 3)
 
-# on_chunk(first_pixel, rgba): a run of finished window pixels, row-major, as (n, 4) float32
-ChunkCallback = Callable[[int, np.ndarray], None]
+# on_chunk(first_pixel, rgba, rays): a run of finished window pixels, row-major, as (n, 4)
+# float32, and the rays traced so far per kind
+ChunkCallback = Callable[[int, np.ndarray, dict], None]
 
 
 def pixel_ranges(pixel_count: int, samples: int, chunk_size: int) -> list[tuple[int, int]]:
@@ -79,7 +80,7 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
             counters.merge(part.counters)
             done += span.stop - span.start
             if on_chunk is not None:
-                on_chunk(span.start, film.rgba[span])
+                on_chunk(span.start, film.rgba[span], dict(counters.rays))
             if progress is not None:
                 progress(done, total)
 

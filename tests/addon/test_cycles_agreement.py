@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from conftest import (add_camera, add_light, add_plane, add_sphere, assert_agrees_with_cycles,
+from blender_helpers import (add_camera, add_light, add_plane, add_sphere, assert_agrees_with_cycles,
                       bpy, node_material)
 
 

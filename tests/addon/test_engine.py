@@ -4,7 +4,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import (add_camera, add_light, add_plane, add_sphere, bpy, node_material,
+from blender_helpers import (add_camera, add_light, add_plane, add_sphere, bpy, node_material,
                       render_pixels, set_use_nodes)
 
 

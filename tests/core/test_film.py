@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import core
-from conftest import three_spheres, top_down_camera
+from core_helpers import three_spheres, top_down_camera
 
 
 def test_window_renders_exactly_the_pixels_of_the_full_image():
@@ -49,8 +49,9 @@ def test_on_chunk_delivers_every_pixel_once_in_order_of_the_image():
     seen = np.zeros((24 * 32, 4), dtype=np.float32)
     calls = []
 
-    def on_chunk(first, rgba):
+    def on_chunk(first, rgba, rays):
         calls.append((first, len(rgba)))
+        assert rays["camera"] == (first + len(rgba)) * 4     # running totals
         seen[first:first + len(rgba)] = rgba
 
     result = core.render(scene, core.RenderSettings(samples=4, chunk_size=400, threads=2),

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import core
-from conftest import pixel_centres_on_floor, top_down_camera
+from core_helpers import pixel_centres_on_floor, top_down_camera
 
 ALBEDO = 0.8
 

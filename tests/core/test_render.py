@@ -2,7 +2,7 @@
 import numpy as np
 
 import core
-from conftest import three_spheres, top_down_camera
+from core_helpers import three_spheres, top_down_camera
 
 
 def test_design_api_example_runs_as_written():

@@ -7,7 +7,7 @@ import pytest
 from PIL import Image
 
 import core
-from conftest import ROOT
+from core_helpers import ROOT
 
 
 def test_bundled_scenes_load(root):
