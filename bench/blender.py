@@ -103,7 +103,36 @@ def demo_overhead(width: int, height: int, runs: int) -> dict:
             "engine_wall_s": stats["wall_seconds"], "overhead": blender_s / core_s - 1.0}
 
 
-def report_lines(rows: list, overhead: dict) -> list[str]:
+def side_by_side_with_cycles(width: int, height: int, cycles_samples: int) -> dict:
+    """The demo through WHITTED and through Cycles in the Whitted domain, as one picture."""
+    from PIL import Image
+    scene = demo.build(width, height)
+    scene.whitted.samples = 16
+    shots, seconds = {}, {}
+    for engine in ("WHITTED", "CYCLES"):
+        if engine == "CYCLES":
+            scene.render.engine = "CYCLES"
+            c = scene.cycles
+            c.device, c.samples, c.use_denoising, c.use_adaptive_sampling = "CPU", cycles_samples, False, False
+            c.diffuse_bounces, c.caustics_reflective, c.caustics_refractive = 0, False, False
+            c.glossy_bounces = c.transmission_bounces = c.max_bounces = 8
+            c.sample_clamp_indirect, c.blur_glossy = 0.0, 0.0
+            c.pixel_filter_type, c.filter_width = "BOX", 1.0
+        path = ROOT / "out" / f"compare-{engine.lower()}.png"
+        scene.render.filepath = str(path)
+        start = time.perf_counter()
+        bpy.ops.render.render(write_still=True)
+        seconds[engine] = time.perf_counter() - start
+        shots[engine] = Image.open(path).convert("RGB")
+    both = Image.new("RGB", (2 * width, height))
+    both.paste(shots["WHITTED"], (0, 0))
+    both.paste(shots["CYCLES"], (width, 0))
+    both.save(ROOT / "docs" / "images" / "whitted-vs-cycles.png")
+    return {"size": f"{width}x{height}", "whitted_s": seconds["WHITTED"],
+            "cycles_s": seconds["CYCLES"], "cycles_samples": cycles_samples}
+
+
+def report_lines(rows: list, overhead: dict, picture: dict) -> list[str]:
     lines = ["## The Blender side (bench/blender.py)", "",
              "Measured by `.venv/bin/python bench/blender.py` (bpy 4.5) on this project's "
              "2-core machine; medians of repeated runs in one process.", "",
@@ -129,7 +158,16 @@ def report_lines(rows: list, overhead: dict) -> list[str]:
               "The Blender figure includes Blender's own render pipeline (depsgraph, render "
               "result, the image editor's buffers) and the per-row tiles the engine writes "
               "as it goes. Target ≤ 10 %: "
-              + ("met." if overhead["overhead"] <= 0.10 else "not met.")]
+              + ("met." if overhead["overhead"] <= 0.10 else "not met."), "",
+              "### The demo through Whitted and through Cycles", "",
+              "![Whitted left, Cycles right](images/whitted-vs-cycles.png)", "",
+              f"*Left: WHITTED, 16 samples, {picture['whitted_s']:.1f} s. Right: Cycles in "
+              f"the Whitted domain (diffuse bounces 0, caustics off, box filter), "
+              f"{picture['cycles_samples']} samples, {picture['cycles_s']:.1f} s. "
+              f"{picture['size']}, Standard view transform, same scene file.* The exposure "
+              "matches; the highlights differ by model: Whitted's Blinn-Phong lobe on the "
+              "rough clay against Cycles' GGX, and Cycles' metal Fresnel (F82) brightening "
+              "the mirror towards grazing angles (docs/blender-mapping.md)."]
     return lines
 
 
@@ -149,13 +187,16 @@ def main() -> None:
                                  runs=1 if args.quick else 5)
         print(f"demo: Blender {overhead['blender_s']:.2f} s, core {overhead['core_s']:.2f} s, "
               f"overhead {100 * overhead['overhead']:+.1f} %")
+        picture = side_by_side_with_cycles(*((160, 90) if args.quick else (480, 270)),
+                                           cycles_samples=16 if args.quick else 512)
+        print(f"picture: Whitted {picture['whitted_s']:.1f} s, Cycles {picture['cycles_s']:.1f} s")
     finally:
         whitted.unregister()
     if not args.quick:
         docs = ROOT / "docs"
-        update_section(docs / "performance.md", "blender", report_lines(rows, overhead))
+        update_section(docs / "performance.md", "blender", report_lines(rows, overhead, picture))
         (docs / "performance-blender.json").write_text(
-            json.dumps({"export": rows, "demo": overhead}, indent=1) + "\n")
+            json.dumps({"export": rows, "demo": overhead, "picture": picture}, indent=1) + "\n")
         print("wrote docs/performance.md (section: blender)")
 
 

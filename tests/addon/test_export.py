@@ -87,6 +87,19 @@ def test_geometry_nodes_instances(framed, whitted):
     assert corners == {(-1, -1), (-1, 1), (1, -1), (1, 1)}
 
 
+def test_particle_instances(framed, whitted):
+    bpy.ops.mesh.primitive_cube_add(size=0.2, location=(0, 0, -5))
+    cube = bpy.context.object
+    emitter = add_plane(2.0)
+    emitter.modifiers.new("hair", "PARTICLE_SYSTEM")
+    settings = emitter.particle_systems[0].settings
+    settings.type, settings.count = "HAIR", 10
+    settings.render_type, settings.instance_object = "OBJECT", cube
+    result = exported(whitted)
+    # The emitter, the cube itself and its ten particle copies.
+    assert result.objects == 12 and result.triangles == 2 + 11 * 12
+
+
 def test_text_and_curves_export_through_their_evaluated_mesh(framed, whitted):
     bpy.ops.object.text_add()
     bpy.ops.curve.primitive_bezier_circle_add(location=(0, 0, 2))
