@@ -30,26 +30,42 @@ class Lobes:
     transmit: np.ndarray = field(default_factory=lambda: np.zeros(3))
     ior: float = 1.5
     emission: np.ndarray = field(default_factory=lambda: np.zeros(3))
-    texture: object = None
+    texture: object = None      # replaces `diffuse` where set, times texture_weight
+    texture_weight: np.ndarray = field(default_factory=lambda: np.ones(3))
 
     def scaled(self, w: float) -> "Lobes":
         return Lobes(self.diffuse * w, self.specular * w, self.shininess, self.reflect * w,
-                     self.transmit * w, self.ior, self.emission * w, self.texture)
+                     self.transmit * w, self.ior, self.emission * w, self.texture,
+                     self.texture_weight * w)
 
     def plus(self, other: "Lobes") -> "Lobes":
         # Exponent and IOR come from whichever side actually has that lobe.
         shininess = other.shininess if other.specular.any() else self.shininess
         ior = other.ior if other.transmit.any() else self.ior
+        textured = self if self.texture is not None else other
         return Lobes(self.diffuse + other.diffuse, self.specular + other.specular, shininess,
                      self.reflect + other.reflect, self.transmit + other.transmit, ior,
-                     self.emission + other.emission, self.texture or other.texture)
+                     self.emission + other.emission, textured.texture, textured.texture_weight)
 
     def material(self, name: str) -> Material:
         clip = lambda c: tuple(float(v) for v in np.clip(c, 0.0, None))
         return Material(diffuse=clip(self.diffuse), specular=clip(self.specular),
                         shininess=self.shininess, reflect=clip(self.reflect),
                         transmit=clip(self.transmit), ior=self.ior, emission=clip(self.emission),
-                        texture=self.texture, name=name)
+                        texture=weighted_texture(self.texture, self.texture_weight), name=name)
+
+
+def weighted_texture(texture, weight: np.ndarray):
+    """The texture times a per-channel weight (a Principled BSDF's diffuse share, a Mix
+    factor), baked in: core textures replace the diffuse colour rather than scale it."""
+    if texture is None or np.allclose(weight, 1.0):
+        return texture
+    if isinstance(texture, CheckerTexture):
+        return CheckerTexture(color1=tuple(texture.color1 * weight),
+                              color2=tuple(texture.color2 * weight), scale=texture.scale)
+    # No path: the weighted pixels are no longer the file's.
+    return ImageTexture(pixels=texture.pixels * weight.astype(np.float32), path=None,
+                        colorspace=texture.colorspace)
 
 
 def roughness_to_shininess(roughness: float) -> float:
@@ -109,7 +125,9 @@ class _Walker:
         level = self.value(node, "Specular IOR Level", "Specular", default=0.5)
         dielectric = (1.0 - metallic) * (1.0 - transmission)
         f0 = min(1.0, fresnel_f0(ior) * 2.0 * level)
-        lobes = Lobes(diffuse=base * dielectric * (1.0 - f0), texture=texture,
+        diffuse_share = dielectric * (1.0 - f0)
+        lobes = Lobes(diffuse=base * diffuse_share, texture=texture,
+                      texture_weight=np.full(3, diffuse_share),
                       transmit=base * (1.0 - metallic) * transmission, ior=max(ior, 1e-3))
         self._specular_lobe(lobes, metallic * base + dielectric * f0, roughness)
         self._coat(node, lobes)
@@ -133,7 +151,7 @@ class _Walker:
             return
         coat_f0 = fresnel_f0(self.value(node, "Coat IOR", default=1.5)) * weight
         under = 1.0 - coat_f0
-        for name in ("diffuse", "specular", "reflect", "transmit"):
+        for name in ("diffuse", "specular", "reflect", "transmit", "texture_weight"):
             setattr(lobes, name, getattr(lobes, name) * under)
         self._specular_lobe(lobes, np.full(3, coat_f0),
                             self.value(node, "Coat Roughness", "Clearcoat Roughness"))
