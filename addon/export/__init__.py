@@ -76,7 +76,7 @@ def export_scene(depsgraph, test_break=None) -> Exported:
             if obj.type != "MESH" and not inst.is_instance:
                 not_meshes.append((obj, inst.matrix_world.copy()))
                 continue
-            if inst.is_instance and inst.parent is not None:
+            if inst.is_instance and inst.parent is not None and obj.type == "MESH":
                 mesh_parents.add(inst.parent.original.as_pointer())
             objects += _add_geometry(meshes, materials, obj, inst.matrix_world, depsgraph)
     for obj, matrix in not_meshes:
