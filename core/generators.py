@@ -70,6 +70,11 @@ def uv_sphere(center=(0, 0, 0), radius=1.0, segments=64, rings=32, smooth=True):
     phi = np.linspace(0, 2 * math.pi, seg + 1)
     th, ph = np.meshgrid(theta, phi, indexing="ij")
     n = np.stack([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)], -1)
+    # Make the seam and the poles exact: sin(π) and sin(2π) are 1e-16, not 0, which
+    # would leave cracks and a pinhole that rays aimed at those vertices slip through.
+    n[:, -1] = n[:, 0]
+    n[0] = (0.0, 0.0, 1.0)
+    n[-1] = (0.0, 0.0, -1.0)
     normals = n.reshape(-1, 3)
     uvs = np.stack([ph / (2 * math.pi), 1 - th / math.pi], -1).reshape(-1, 2)
     cols = seg + 1

@@ -13,6 +13,7 @@ import numpy as np
 
 from .accel import Geometry
 from .film import MISS_DEPTH, ChunkPixels
+from .media import Media, media_holding
 from .optics import FRESNEL_MODELS, dot, reflect, refract, total_internal_reflection
 from .plan import EffectPlan
 from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, stratified, uniform
@@ -31,19 +32,20 @@ class RayBatch:
     beta: np.ndarray     # (N,3) throughput from the camera
     sample: np.ndarray   # (N,) which sample of the chunk the ray adds to
     key: np.ndarray      # (N,) uint64 global sample key, for random numbers
-    ior: np.ndarray      # (N,) index of refraction of the medium the ray travels in
+    media: Media         # the dielectrics each ray is inside (core/media.py)
 
     def __len__(self) -> int:
         return len(self.o)
 
     def take(self, idx) -> "RayBatch":
         return RayBatch(self.o[idx], self.d[idx], self.tmax[idx], self.beta[idx],
-                        self.sample[idx], self.key[idx], self.ior[idx])
+                        self.sample[idx], self.key[idx], self.media.take(idx))
 
     @staticmethod
     def concat(batches: list) -> "RayBatch":
-        fields = ("o", "d", "tmax", "beta", "sample", "key", "ior")
-        return RayBatch(*(np.concatenate([getattr(b, f) for b in batches]) for f in fields))
+        fields = ("o", "d", "tmax", "beta", "sample", "key")
+        arrays = (np.concatenate([getattr(b, f) for b in batches]) for f in fields)
+        return RayBatch(*arrays, Media.concat([b.media for b in batches]))
 
 
 @dataclass
@@ -84,6 +86,9 @@ class Tracer:
         self.camera = scene.camera
         self.world_color = scene.world.color
         self.fresnel = FRESNEL_MODELS[settings.fresnel]
+        self.camera_media = (media_holding(self.camera.position, geometry,
+                                           self.table.transmit.max(axis=1) > 0)
+                             if plan.refraction else [])
 
     # -- camera ------------------------------------------------------------------------------
     def camera_rays(self, first_pixel: int, last_pixel: int) -> RayBatch:
@@ -108,7 +113,7 @@ class Tracer:
         o, d, tmax = self.camera.generate_rays(px + fx, py + fy)
         n = len(local)
         return RayBatch(np.ascontiguousarray(o), d, tmax, np.ones((n, 3)),
-                        np.arange(n), key, np.ones(n))
+                        np.arange(n), key, Media.holding(n, self.camera_media))
 
     def trace_chunk(self, first_pixel: int, last_pixel: int) -> ChunkResult:
         counters = Counters()
@@ -152,7 +157,13 @@ class Tracer:
             surf = self.geometry.surface(hits.take(idx), active.o, active.d)
             front = dot(active.d, surf.ng) < 0
             facing = np.where(front, 1.0, -1.0)[:, None]
-            sp = ShadingPoints(p=surf.p, ng=surf.ng * facing, ns=surf.ns * facing, wo=-active.d,
+            ng = surf.ng * facing
+            ns = surf.ns * facing
+            # An interpolated normal can face away from the viewer near a silhouette;
+            # the flat normal is used there rather than shading the back of the surface.
+            away = dot(-active.d, ns) <= 0
+            ns[away] = ng[away]
+            sp = ShadingPoints(p=surf.p, ng=ng, ns=ns, wo=-active.d,
                                material=surf.material,
                                albedo=self.table.albedo(surf.material, surf.uv), keys=active.key)
             if depth == 0:
@@ -164,17 +175,17 @@ class Tracer:
             _accumulate(L, active.sample, active.beta * local)
             if depth >= self.plan.max_depth or not self.plan.reflection:
                 return None
-            return self._spawn(active, sp, front, counters)
+            return self._spawn(active, sp, counters)
 
-    def _spawn(self, rays: RayBatch, sp: ShadingPoints, front, counters: Counters):
+    def _spawn(self, rays: RayBatch, sp: ShadingPoints, counters: Counters):
         m = sp.material
         reflect_w = self.table.reflect[m].copy()
         refract_w = None
-        eta = None
+        eta = beyond = None
         if self.plan.refraction:
             kt = self.table.transmit[m]
-            n_inside = np.where(front, self.table.ior[m], 1.0)
-            eta = n_inside / rays.ior
+            n_here, n_beyond, beyond = rays.media.crossing(m, self.table.ior)
+            eta = n_beyond / n_here
             cos_i = np.clip(dot(sp.wo, sp.ns), 0.0, 1.0)
             F = self.fresnel(cos_i, eta)
             reflect_w += kt * F[:, None]
@@ -191,7 +202,8 @@ class Tracer:
             beta_t = rays.beta * refract_w
             keep = np.flatnonzero(beta_t.max(axis=1) > cutoff)
             if len(keep):
-                batches.append(self._refraction_rays(rays, sp, keep, beta_t[keep], eta[keep]))
+                batches.append(self._refraction_rays(rays, sp, keep, beta_t[keep], eta[keep],
+                                                     beyond.take(keep)))
                 counters.rays["refraction"] += len(keep)
         return RayBatch.concat(batches) if batches else None
 
@@ -205,10 +217,10 @@ class Tracer:
         o = offset_origin(sp.p[keep], ng)
         n = len(keep)
         return RayBatch(o, r, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
-                        rays.ior[keep])
+                        rays.media.take(keep))
 
     @staticmethod
-    def _refraction_rays(rays, sp, keep, beta, eta):
+    def _refraction_rays(rays, sp, keep, beta, eta, media):
         d, ns, ng = rays.d[keep], sp.ns[keep], sp.ng[keep]
         t = refract(d, ns, eta)
         above = dot(t, ng) >= 0     # must cross the geometric surface
@@ -217,4 +229,4 @@ class Tracer:
         o = offset_origin(sp.p[keep], -ng)
         n = len(keep)
         return RayBatch(o, t, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
-                        rays.ior[keep] * eta)
+                        media)
