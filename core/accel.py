@@ -137,6 +137,32 @@ class Geometry:
             blocked |= np.isfinite(plane_t(o, d, self.plane_point[i], self.plane_normal[i], tmax))
         return blocked
 
+    def transmittance(self, o: np.ndarray, d: np.ndarray, tmax: np.ndarray,
+                      shadow_transmit: np.ndarray, max_layers: int = 64) -> np.ndarray:
+        """(N,3) share of light that crosses o → o + tmax·d, through clear IOR-1 surfaces
+        (each multiplies by its `shadow_transmit` colour; any other surface blocks)."""
+        from .spawn import offset_origin
+        T = np.ones((len(o), 3))
+        o, remaining = o.copy(), tmax.copy()
+        alive = np.arange(len(o))
+        for _ in range(max_layers):
+            if not len(alive):
+                break
+            hits = self.intersect(o[alive], d[alive], remaining[alive])
+            found = hits.found
+            alive_hit = alive[found]
+            if not len(alive_hit):
+                break
+            surf = self.surface(hits.take(np.flatnonzero(found)), o[alive_hit], d[alive_hit])
+            T[alive_hit] *= shadow_transmit[surf.material]
+            facing = np.sign(dot(surf.ng, d[alive_hit]))[:, None]
+            o[alive_hit] = offset_origin(surf.p, surf.ng * np.where(facing == 0, 1.0, facing))
+            remaining[alive_hit] -= hits.t[found]
+            alive = alive_hit[(T[alive_hit].max(axis=1) > 0) & (remaining[alive_hit] > 0)]
+        else:
+            T[alive] = 0.0      # still crossing layers after max_layers: call it blocked
+        return T
+
     # -- shading points ----------------------------------------------------------------------
     def surface(self, hits: Hits, o: np.ndarray, d: np.ndarray) -> Surface:
         """Shading data for rays that hit (callers pass only those)."""

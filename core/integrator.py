@@ -23,6 +23,10 @@ from .shading import MaterialTable, ShadingPoints, local_light
 from .spawn import offset_origin
 from .stats import Counters
 
+# Index-matched crossings cost no depth; this many of them per path at most, so that no
+# pathological scene (coincident surfaces, say) can loop.
+FREE_CROSSINGS = 64
+
 
 @dataclass
 class RayBatch:
@@ -32,6 +36,7 @@ class RayBatch:
     beta: np.ndarray     # (N,3) throughput from the camera
     sample: np.ndarray   # (N,) which sample of the chunk the ray adds to
     key: np.ndarray      # (N,) uint64 global sample key, for random numbers
+    depth: np.ndarray    # (N,) bounces so far; crossing an index-matched interface is free
     media: Media         # the dielectrics each ray is inside (core/media.py)
 
     def __len__(self) -> int:
@@ -39,11 +44,11 @@ class RayBatch:
 
     def take(self, idx) -> "RayBatch":
         return RayBatch(self.o[idx], self.d[idx], self.tmax[idx], self.beta[idx],
-                        self.sample[idx], self.key[idx], self.media.take(idx))
+                        self.sample[idx], self.key[idx], self.depth[idx], self.media.take(idx))
 
     @staticmethod
     def concat(batches: list) -> "RayBatch":
-        fields = ("o", "d", "tmax", "beta", "sample", "key")
+        fields = ("o", "d", "tmax", "beta", "sample", "key", "depth")
         arrays = (np.concatenate([getattr(b, f) for b in batches]) for f in fields)
         return RayBatch(*arrays, Media.concat([b.media for b in batches]))
 
@@ -112,8 +117,8 @@ class Tracer:
                                 uniform(key, DIM_PIXEL_Y, seed))
         o, d, tmax = self.camera.generate_rays(px + fx, py + fy)
         n = len(local)
-        return RayBatch(np.ascontiguousarray(o), d, tmax, np.ones((n, 3)),
-                        np.arange(n), key, Media.holding(n, self.camera_media))
+        return RayBatch(np.ascontiguousarray(o), d, tmax, np.ones((n, 3)), np.arange(n), key,
+                        np.zeros(n, np.int32), Media.holding(n, self.camera_media))
 
     def trace_chunk(self, first_pixel: int, last_pixel: int) -> ChunkResult:
         counters = Counters()
@@ -134,15 +139,19 @@ class Tracer:
         return ChunkResult(pixels, counters)
 
     # -- one bounce of the wavefront ---------------------------------------------------------
-    def _trace(self, rays: RayBatch, depth: int, L, first: FirstHits, counters: Counters) -> None:
+    def _trace(self, rays: RayBatch, generation: int, L, first: FirstHits,
+               counters: Counters) -> None:
+        """Trace `rays`, the `generation`-th wavefront (0: camera rays), and their children."""
         step = self.settings.chunk_size
         for start in range(0, len(rays), step):
             piece = rays.take(slice(start, start + step)) if len(rays) > step else rays
-            children = self._bounce(piece, depth, L, first, counters)
-            if children is not None and len(children):
-                self._trace(children, depth + 1, L, first, counters)
+            children = self._bounce(piece, generation, L, first, counters)
+            if (children is not None and len(children)
+                    and generation < self.plan.max_depth + FREE_CROSSINGS):
+                self._trace(children, generation + 1, L, first, counters)
 
-    def _bounce(self, rays: RayBatch, depth: int, L, first: FirstHits, counters: Counters):
+    def _bounce(self, rays: RayBatch, generation: int, L, first: FirstHits,
+                counters: Counters):
         with counters.timed("intersect"):
             hits = self.geometry.intersect(rays.o, rays.d, rays.tmax)
         found = hits.found
@@ -166,20 +175,22 @@ class Tracer:
             sp = ShadingPoints(p=surf.p, ng=ng, ns=ns, wo=-active.d,
                                material=surf.material,
                                albedo=self.table.albedo(surf.material, surf.uv), keys=active.key)
-            if depth == 0:
-                first.record(active.sample, (sp.p - self.camera.position) @ self.camera.forward,
-                             sp.ns)
+            seen = active.depth == 0
+            if seen.any():
+                first.record(active.sample[seen], (sp.p[seen] - self.camera.position)
+                             @ self.camera.forward, sp.ns[seen])
             local = local_light(sp, self.table, self.scene.lights, self.world_color, self.plan,
-                                self.geometry, self.settings.area_samples, depth,
+                                self.geometry, self.settings.area_samples, generation,
                                 self.settings.seed, counters)
             _accumulate(L, active.sample, active.beta * local)
-            if depth >= self.plan.max_depth or not self.plan.reflection:
+            if not self.plan.reflection:
                 return None
             return self._spawn(active, sp, counters)
 
     def _spawn(self, rays: RayBatch, sp: ShadingPoints, counters: Counters):
         m = sp.material
-        reflect_w = self.table.reflect[m].copy()
+        deeper = (rays.depth < self.plan.max_depth)[:, None]
+        reflect_w = self.table.reflect[m] * deeper
         refract_w = None
         eta = beyond = None
         if self.plan.refraction:
@@ -188,8 +199,11 @@ class Tracer:
             eta = n_beyond / n_here
             cos_i = np.clip(dot(sp.wo, sp.ns), 0.0, 1.0)
             F = self.fresnel(cos_i, eta)
-            reflect_w += kt * F[:, None]
-            refract_w = kt * (1.0 - F)[:, None]
+            # Between media of one index nothing bends or reflects: such a crossing is no
+            # bounce (an IOR-1 object is invisible at any depth).
+            free = (eta == 1.0)[:, None]
+            reflect_w = reflect_w + kt * F[:, None] * deeper
+            refract_w = kt * (1.0 - F)[:, None] * (deeper | free)
             refract_w[total_internal_reflection(cos_i, eta)] = 0.0
         batches = []
         cutoff = self.settings.cutoff
@@ -203,7 +217,8 @@ class Tracer:
             keep = np.flatnonzero(beta_t.max(axis=1) > cutoff)
             if len(keep):
                 batches.append(self._refraction_rays(rays, sp, keep, beta_t[keep], eta[keep],
-                                                     beyond.take(keep)))
+                                                     beyond.take(keep),
+                                                     rays.depth[keep] + (eta[keep] != 1.0)))
                 counters.rays["refraction"] += len(keep)
         return RayBatch.concat(batches) if batches else None
 
@@ -217,10 +232,10 @@ class Tracer:
         o = offset_origin(sp.p[keep], ng)
         n = len(keep)
         return RayBatch(o, r, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
-                        rays.media.take(keep))
+                        rays.depth[keep] + 1, rays.media.take(keep))
 
     @staticmethod
-    def _refraction_rays(rays, sp, keep, beta, eta, media):
+    def _refraction_rays(rays, sp, keep, beta, eta, media, depth):
         d, ns, ng = rays.d[keep], sp.ns[keep], sp.ng[keep]
         t = refract(d, ns, eta)
         above = dot(t, ng) >= 0     # must cross the geometric surface
@@ -229,4 +244,4 @@ class Tracer:
         o = offset_origin(sp.p[keep], -ng)
         n = len(keep)
         return RayBatch(o, t, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
-                        media)
+                        depth, media)

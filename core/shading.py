@@ -36,6 +36,9 @@ class MaterialTable:
         self.ambient_is_albedo = np.array([m.ambient is None for m in materials], dtype=bool)
         self.shininess = np.array([m.shininess for m in materials], dtype=np.float64)
         self.ior = np.array([m.ior for m in materials], dtype=np.float64)
+        # Clear materials of IOR 1 bend nothing: shadow rays pass through them, tinted.
+        see_through = (self.transmit.max(axis=1) > 0) & (self.ior == 1.0)
+        self.shadow_transmit = np.where(see_through[:, None], self.transmit, 0.0)
         self.textures = [(i, m.texture) for i, m in enumerate(materials) if m.texture is not None]
 
     def albedo(self, material: np.ndarray, uv: np.ndarray) -> np.ndarray:
@@ -66,12 +69,13 @@ def local_light(sp: ShadingPoints, table: MaterialTable, lights, world_color, pl
     L = table.emission[m] + ambient * world_color
     for li in plan.lit_lights:
         L += _one_light(sp, table, lights[li], li, li in plan.shadow_lights, plan.highlights,
-                        geometry, area_samples, depth, seed, counters)
+                        plan.transparent_shadows, geometry, area_samples, depth, seed,
+                        counters)
     return L
 
 
-def _one_light(sp, table, light, li, shadows, highlights, geometry, area_samples, depth, seed,
-               counters):
+def _one_light(sp, table, light, li, shadows, highlights, transparent_shadows, geometry,
+               area_samples, depth, seed, counters):
     k = len(sp.p)
     count = area_samples if light.has_extent else 1
     tile = (lambda a: np.tile(a, (count,) + (1,) * (a.ndim - 1))) if count > 1 else (lambda a: a)
@@ -83,17 +87,22 @@ def _one_light(sp, table, light, li, shadows, highlights, geometry, area_samples
     wi, dist, E = light.incident(p, u1, u2)
     cos = dot(ns, wi)
     lit = (cos > 0) & (dot(ng, wi) > 0) & (E.max(axis=1) > 0)
+    visibility = np.repeat(lit[:, None].astype(np.float64), 3, axis=1)
     if shadows:
         sel = np.flatnonzero(lit)
         with counters.timed("shadow"):
             origin = offset_origin(p[sel], ng[sel])
-            blocked = geometry.occluded(origin, wi[sel], dist[sel] * SHADOW_END)
-        lit[sel[blocked]] = False
+            end = dist[sel] * SHADOW_END
+            blocked = np.flatnonzero(geometry.occluded(origin, wi[sel], end))
+            visibility[sel[blocked]] = 0.0
+            if transparent_shadows and len(blocked):
+                visibility[sel[blocked]] = geometry.transmittance(
+                    origin[blocked], wi[sel[blocked]], end[blocked], table.shadow_transmit)
         counters.rays["shadow"] += len(sel)
     brdf = tile(sp.albedo) * INV_PI
     if highlights:
         brdf = brdf + _blinn_phong(table, tile(sp.material), ns, wi, tile(sp.wo))
-    contrib = np.where(lit[:, None], brdf * E * cos[:, None], 0.0)
+    contrib = brdf * E * cos[:, None] * visibility
     if count > 1:
         contrib = contrib.reshape(count, k, 3).sum(axis=0) / count
     return contrib

@@ -11,8 +11,8 @@ import numpy as np
 
 ORIGIN = 1.0 / 32.0
 FLOAT_SCALE = 1.0 / 65536.0
-INT_SCALE = 256.0
-# A shadow ray stops this fraction short of the light: the same 256 float32 ULPs, relative.
+INT_SCALE = 32.0
+# A shadow ray stops this fraction short of the light: the same number of float32 ULPs.
 SHADOW_END = 1.0 - INT_SCALE * 2.0 ** -23
 
 
