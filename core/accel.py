@@ -14,6 +14,7 @@ from .embree import new_scene
 from .optics import dot, normalize
 from .scene import Scene
 from .shapes import plane_basis, plane_t, sphere_t, sphere_uv
+from .spawn import offset_origin, scene_scale
 
 MISS, TRIANGLE, SPHERE, PLANE = 0, 1, 2, 3
 FAR = np.float32(3.0e38)
@@ -60,6 +61,19 @@ class Geometry:
         self.plane_axes = [plane_basis(n) for n in self.plane_normal]
         self.sphere_id0 = len(scene.meshes)
         self.plane_id0 = self.sphere_id0 + len(scene.spheres)
+        self.offset_scale = scene_scale(self._extent())
+
+    def _extent(self) -> float:
+        """The largest coordinate magnitude of anything a ray can hit."""
+        parts = [np.abs(self.vertices).max(initial=0.0),
+                 (np.abs(self.sphere_center).max(axis=1, initial=0.0)
+                  + self.sphere_radius).max(initial=0.0),
+                 np.abs(self.plane_point).max(initial=0.0)]
+        return float(max(parts))
+
+    def spawn(self, p: np.ndarray, n: np.ndarray) -> np.ndarray:
+        """Ray origins just off the surface at p, on the side of n (core/spawn.py)."""
+        return offset_origin(p, n, self.offset_scale)
 
     # -- construction ------------------------------------------------------------------------
     def _build_meshes(self, meshes) -> None:
@@ -141,7 +155,6 @@ class Geometry:
                       shadow_transmit: np.ndarray, max_layers: int = 64) -> np.ndarray:
         """(N,3) share of light that crosses o → o + tmax·d, through clear IOR-1 surfaces
         (each multiplies by its `shadow_transmit` colour; any other surface blocks)."""
-        from .spawn import offset_origin
         T = np.ones((len(o), 3))
         o, remaining = o.copy(), tmax.copy()
         alive = np.arange(len(o))
@@ -156,7 +169,7 @@ class Geometry:
             surf = self.surface(hits.take(np.flatnonzero(found)), o[alive_hit], d[alive_hit])
             T[alive_hit] *= shadow_transmit[surf.material]
             facing = np.sign(dot(surf.ng, d[alive_hit]))[:, None]
-            o[alive_hit] = offset_origin(surf.p, surf.ng * np.where(facing == 0, 1.0, facing))
+            o[alive_hit] = self.spawn(surf.p, surf.ng * np.where(facing == 0, 1.0, facing))
             remaining[alive_hit] -= hits.t[found]
             alive = alive_hit[(T[alive_hit].max(axis=1) > 0) & (remaining[alive_hit] > 0)]
         else:

@@ -20,7 +20,6 @@ from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, stratified, uniform
 from .scene import Scene
 from .settings import RenderSettings
 from .shading import MaterialTable, ShadingPoints, local_light
-from .spawn import offset_origin
 from .stats import Counters
 
 # Index-matched crossings cost no depth; this many of them per path at most, so that no
@@ -210,38 +209,38 @@ class Tracer:
         beta_r = rays.beta * reflect_w
         keep = np.flatnonzero(beta_r.max(axis=1) > cutoff)
         if len(keep):
-            batches.append(self._reflection_rays(rays, sp, keep, beta_r[keep]))
+            batches.append(self._reflection_rays(rays, sp, keep, beta_r[keep], self.geometry))
             counters.rays["reflection"] += len(keep)
         if refract_w is not None:
             beta_t = rays.beta * refract_w
             keep = np.flatnonzero(beta_t.max(axis=1) > cutoff)
             if len(keep):
                 batches.append(self._refraction_rays(rays, sp, keep, beta_t[keep], eta[keep],
-                                                     beyond.take(keep),
+                                                     self.geometry, beyond.take(keep),
                                                      rays.depth[keep] + (eta[keep] != 1.0)))
                 counters.rays["refraction"] += len(keep)
         return RayBatch.concat(batches) if batches else None
 
     @staticmethod
-    def _reflection_rays(rays, sp, keep, beta):
+    def _reflection_rays(rays, sp, keep, beta, geometry):
         d, ns, ng = rays.d[keep], sp.ns[keep], sp.ng[keep]
         r = reflect(d, ns)
         below = dot(r, ng) <= 0     # a shading normal may tilt the mirror ray under the surface
         if below.any():
             r[below] = reflect(d[below], ng[below])
-        o = offset_origin(sp.p[keep], ng)
+        o = geometry.spawn(sp.p[keep], ng)
         n = len(keep)
         return RayBatch(o, r, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
                         rays.depth[keep] + 1, rays.media.take(keep))
 
     @staticmethod
-    def _refraction_rays(rays, sp, keep, beta, eta, media, depth):
+    def _refraction_rays(rays, sp, keep, beta, eta, geometry, media, depth):
         d, ns, ng = rays.d[keep], sp.ns[keep], sp.ng[keep]
         t = refract(d, ns, eta)
         above = dot(t, ng) >= 0     # must cross the geometric surface
         if above.any():
             t[above] = refract(d[above], ng[above], eta[above])
-        o = offset_origin(sp.p[keep], -ng)
+        o = geometry.spawn(sp.p[keep], -ng)
         n = len(keep)
         return RayBatch(o, t, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
                         depth, media)

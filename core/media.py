@@ -86,7 +86,7 @@ def media_holding(point: np.ndarray, geometry, transmissive: np.ndarray,
     an odd count means the point is inside. The direction is skewed off the axes so the
     ray does not run along the edges of axis-aligned meshes.
     """
-    from .spawn import leaving_side, offset_origin
+    from .spawn import leaving_side
     d = np.array([[0.5773, 0.5774, 0.5775]])
     d /= np.linalg.norm(d)
     o = np.asarray(point, dtype=np.float64).reshape(1, 3)
@@ -97,7 +97,7 @@ def media_holding(point: np.ndarray, geometry, transmissive: np.ndarray,
             break
         surf = geometry.surface(hits, o, d)
         crossings.append(int(surf.material[0]))
-        o = offset_origin(surf.p, leaving_side(surf.ng, d))
+        o = geometry.spawn(surf.p, leaving_side(surf.ng, d))
     inside = [m for m in dict.fromkeys(crossings)
               if transmissive[m] and crossings.count(m) % 2 == 1]
     # The farthest crossing belongs to the outermost medium.

@@ -54,7 +54,8 @@ def sphere_uv(local: np.ndarray) -> np.ndarray:
 
 def plane_basis(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Tangent axes of a plane; for +Z they are +X and +Y, so uv = world xy on a floor."""
-    helper = np.array([0.0, 1.0, 0.0]) if abs(normal[0]) < 0.9 else np.array([1.0, 0.0, 0.0])
+    # The helper must not be (nearly) parallel to the normal, or the axes come out NaN.
+    helper = np.array([0.0, 1.0, 0.0]) if abs(normal[1]) < 0.9 else np.array([0.0, 0.0, 1.0])
     tangent_v = helper - (helper @ normal) * normal
     tangent_v /= np.linalg.norm(tangent_v)
     tangent_u = np.cross(tangent_v, normal)

@@ -16,15 +16,28 @@ INT_SCALE = 32.0
 SHADOW_END = 1.0 - INT_SCALE * 2.0 ** -23
 
 
-def offset_origin(p: np.ndarray, n: np.ndarray) -> np.ndarray:
-    """Move points p off their surface along unit normals n (already on the leaving side)."""
+def offset_origin(p: np.ndarray, n: np.ndarray, scale: float = 1.0) -> np.ndarray:
+    """Move points p off their surface along unit normals n (already on the leaving side).
+
+    `scale` shrinks the near-origin region and its fixed step for scenes smaller than a
+    unit (see scene_scale): W&B's constants assume coordinates of order 1, and in a scene
+    a thousandth of that size their fixed step would be a visible gap.
+    """
     p32 = np.ascontiguousarray(p, dtype=np.float32)
     n32 = n.astype(np.float32)
     of_i = (INT_SCALE * n32).astype(np.int32)
     p_bits = p32.view(np.int32)
     moved = np.where(p32 < 0, p_bits - of_i, p_bits + of_i).view(np.float32)
-    near_origin = np.abs(p32) < ORIGIN
-    return np.where(near_origin, p32 + np.float32(FLOAT_SCALE) * n32, moved).astype(np.float64)
+    near_origin = np.abs(p32) < np.float32(ORIGIN * scale)
+    step = np.float32(FLOAT_SCALE * scale)
+    return np.where(near_origin, p32 + step * n32, moved).astype(np.float64)
+
+
+def scene_scale(extent: float) -> float:
+    """The power of two at or above the scene's largest coordinate, but at most 1."""
+    if not np.isfinite(extent) or extent <= 0:
+        return 1.0
+    return float(min(1.0, 2.0 ** np.ceil(np.log2(extent))))
 
 
 def leaving_side(ng: np.ndarray, direction: np.ndarray) -> np.ndarray:
