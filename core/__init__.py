@@ -1,6 +1,6 @@
 """Whitted core: a wavefront Whitted-style ray tracer on NumPy and Embree. No Blender here."""
 from .camera import Camera
-from .errors import SceneError, SettingsError
+from .errors import SceneError, SceneWarning, SettingsError
 from .lights import AreaLight, PointLight, SpotLight, SunLight
 from .material import CheckerTexture, ImageTexture, Material
 from .render import RenderResult, render
@@ -10,7 +10,7 @@ from .settings import RenderSettings
 
 __all__ = [
     "AreaLight", "Camera", "CheckerTexture", "ImageTexture", "Material", "PointLight",
-    "RenderResult", "RenderSettings", "Scene", "SceneError", "SettingsError", "SpotLight",
+    "RenderResult", "RenderSettings", "Scene", "SceneError", "SceneWarning", "SettingsError", "SpotLight",
     "SunLight", "World", "load_scene", "render", "save_scene",
 ]
 

@@ -7,3 +7,7 @@ class SceneError(ValueError):
 
 class SettingsError(ValueError):
     """A render setting is out of range."""
+
+
+class SceneWarning(UserWarning):
+    """Something in the scene was replaced by a stand-in (a missing texture, say)."""

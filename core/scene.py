@@ -16,6 +16,7 @@ from .lights import AreaLight, Light, PointLight, SpotLight, SunLight
 from .material import Material
 
 LIGHT_TYPES = (PointLight, SpotLight, SunLight, AreaLight)
+MAX_VERTICES = 2**31 - 1
 
 
 @dataclass
@@ -110,6 +111,10 @@ class Scene:
     def add_mesh(self, vertices, triangles, material=None, *, normals=None, uvs=None,
                  name: str = "") -> int:
         where = f"mesh {len(self.meshes)}" + (f" ({name!r})" if name else "")
+        if len(vertices) > MAX_VERTICES:     # checked before any copy of a huge array
+            raise SceneError(f"{where}: {len(vertices):,} vertices, more than the "
+                             f"{MAX_VERTICES:,} that Embree's 32-bit indices can address; "
+                             f"split the mesh")
         verts = _float_array(vertices, 3, f"{where}: vertices")
         tris = self._triangle_indices(triangles, len(verts), where)
         mats = self._triangle_materials(material, len(tris), where)

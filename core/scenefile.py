@@ -3,12 +3,13 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from .camera import Camera
-from .errors import SceneError
+from .errors import SceneError, SceneWarning
 from .generators import GENERATORS
 from .lights import AreaLight, PointLight, SpotLight, SunLight
 from .material import CheckerTexture, ImageTexture, Material
@@ -39,6 +40,9 @@ OBJECT_KEYS = {
 }
 TOP_KEYS = {"format", "version", "camera", "world", "materials", "objects", "lights", "render"}
 RENDER_KEYS = {"samples", "max_depth", "cutoff", "area_samples", "seed", "fresnel"}
+
+
+MISSING_TEXTURE = (1.0, 0.0, 1.0)
 
 
 def _check_keys(obj, allowed: set, where: str, required: set = frozenset()) -> None:
@@ -118,7 +122,11 @@ class _Loader:
             _check_keys(spec, {"type", "path", "colorspace"}, self.where(where), {"path"})
             path = self.base / spec["path"]
             if not path.is_file():
-                raise SceneError(self.where(f"{where}: image file {str(path)!r} not found"))
+                # Render on with Blender's stand-in for a missing image: loud magenta.
+                warnings.warn(self.where(f"{where}: image file {str(path)!r} not found; "
+                                         f"magenta is used instead"), SceneWarning,
+                              stacklevel=2)
+                return CheckerTexture(color1=MISSING_TEXTURE, color2=MISSING_TEXTURE)
             try:
                 return ImageTexture.from_file(str(path), spec.get("colorspace", "sRGB"))
             except SceneError as exc:

@@ -105,3 +105,76 @@ def test_other_bad_values():
         core.Scene().add_mesh(VERTS, TRI, material=3)
     with pytest.raises(core.SceneError, match=r"mesh 0: normals has 2 rows, vertices 3"):
         core.Scene().add_mesh(VERTS, TRI, normals=np.ones((2, 3)))
+
+
+def test_empty_mesh_is_refused_by_name():
+    with pytest.raises(core.SceneError, match=r"mesh 0 \('lid'\): has no triangles"):
+        core.Scene().add_mesh(VERTS, np.zeros((0, 3), int), name="lid")
+
+
+def test_zero_radius_sphere():
+    with pytest.raises(core.SceneError, match=r"sphere 0 \('dot'\): radius: must be > 0"):
+        core.Scene().add_sphere((0, 0, 0), 0.0, name="dot")
+
+
+def test_negative_colour_names_the_field():
+    with pytest.raises(core.SceneError, match=r"material 'paint': diffuse: .*>= 0"):
+        core.Material(name="paint", diffuse=(0.5, -0.1, 0.2))
+    with pytest.raises(core.SceneError, match=r"SunLight 'sun': color"):
+        core.SunLight(color=(1, -1, 1), name="sun")
+
+
+def test_nan_in_a_light_names_the_light_and_field():
+    with pytest.raises(core.SceneError, match=r"PointLight 'lamp': position: must be finite"):
+        core.PointLight(position=(0, math.nan, 1), name="lamp")
+    with pytest.raises(core.SceneError, match=r"SpotLight 'cone': spot_size"):
+        core.SpotLight(spot_size=math.nan, name="cone")
+
+
+@pytest.mark.parametrize("fov", [0.0, -10.0, 180.0, 250.0])
+def test_field_of_view_out_of_range(fov):
+    with pytest.raises(core.SceneError, match=r"camera: fov_y"):
+        core.Camera(fov_y=fov)
+
+
+def test_missing_texture_file_falls_back_with_a_warning(tmp_path):
+    doc = {"format": "whitted-scene", "version": 1,
+           "camera": {"eye": [0, -4, 2], "target": [0, 0, 0], "width": 8, "height": 8},
+           "materials": {"wood": {"texture": {"type": "image", "path": "gone.png"}}},
+           "objects": [{"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1],
+                        "material": "wood"}]}
+    path = tmp_path / "scene.json"
+    path.write_text(json.dumps(doc))
+    with pytest.warns(core.SceneWarning, match=r"materials.wood.texture: image file .*gone.png"):
+        scene = core.load_scene(path)
+    image = core.render(scene, core.RenderSettings(samples=1)).image
+    assert np.all(np.isfinite(image))
+
+
+def test_mesh_too_large_for_32_bit_indices():
+    # A view of one row repeated: 2^31 vertices without the 48 GB.
+    huge = np.broadcast_to(np.zeros(3), (2**31, 3))
+    with pytest.raises(core.SceneError, match=r"mesh 0 \('city'\): 2,147,483,648 vertices.*32-bit"):
+        core.Scene().add_mesh(huge, TRI, name="city")
+
+
+def test_cancel_midway_returns_the_part_done():
+    scene = core.load_scene(core_scene_path("three_spheres.json"))
+    scene.camera = scene.camera.with_resolution(64, 48)
+    calls = {"n": 0}
+
+    def cancel():
+        calls["n"] += 1
+        return calls["n"] > 3           # three chunks, then Esc
+
+    result = core.render(scene, core.RenderSettings(samples=1, chunk_size=256, threads=1),
+                         cancel=cancel)
+    assert result.stats["cancelled"] is True
+    done = result.image[..., 3].reshape(-1)
+    assert done[:3 * 256].max() == 1.0 and np.all(result.image.reshape(-1, 4)[3 * 256:] == 0)
+    assert np.all(np.isfinite(result.image))
+
+
+def core_scene_path(name):
+    from core_helpers import ROOT
+    return ROOT / "scenes" / name
