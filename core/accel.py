@@ -14,7 +14,7 @@ from .embree import new_scene
 from .optics import dot, normalize
 from .scene import Scene
 from .shapes import plane_basis, plane_t, sphere_t, sphere_uv
-from .spawn import offset_origin, scene_scale
+from .spawn import SHADOW_END, offset_origin, scene_scale
 
 MISS, TRIANGLE, SPHERE, PLANE = 0, 1, 2, 3
 FAR = np.float32(3.0e38)
@@ -50,7 +50,8 @@ class Surface:
 class Geometry:
     """Everything a ray can hit, built once per render."""
 
-    def __init__(self, scene: Scene):
+    def __init__(self, scene: Scene, offset_epsilon: float = 0.0):
+        self.offset_epsilon = float(offset_epsilon)
         self._build_meshes(scene.meshes)
         self.sphere_center = np.array([s.center for s in scene.spheres]).reshape(-1, 3)
         self.sphere_radius = np.array([s.radius for s in scene.spheres], dtype=np.float64)
@@ -73,7 +74,15 @@ class Geometry:
 
     def spawn(self, p: np.ndarray, n: np.ndarray) -> np.ndarray:
         """Ray origins just off the surface at p, on the side of n (core/spawn.py)."""
+        if self.offset_epsilon > 0:
+            return p + self.offset_epsilon * n
         return offset_origin(p, n, self.offset_scale)
+
+    def shadow_end(self, distance: np.ndarray) -> np.ndarray:
+        """Where a shadow ray towards a light `distance` away stops, short of the light."""
+        if self.offset_epsilon > 0:
+            return np.maximum(distance - self.offset_epsilon, 0.0)
+        return distance * SHADOW_END
 
     # -- construction ------------------------------------------------------------------------
     def _build_meshes(self, meshes) -> None:

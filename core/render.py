@@ -55,7 +55,7 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     window = check_window(window, scene.camera.width, scene.camera.height)
     counters = Counters()
     with counters.timed("build"):
-        geometry = Geometry(scene)
+        geometry = Geometry(scene, settings.offset_epsilon)
         plan = make_plan(scene, settings)
         tracer = Tracer(scene, settings, geometry, plan, window)
 

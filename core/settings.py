@@ -18,6 +18,9 @@ class RenderSettings:
     seed: int = 0
     chunk_size: int = 65536     # rays per wavefront batch; bounds memory at any resolution
     fresnel: str = "exact"      # "exact" or "schlick"
+    # 0: Wächter & Binder's ULP offsets (core/spawn.py). > 0: the textbook fixed epsilon,
+    # in scene units, kept to measure what the robust method buys (docs/robustness.md).
+    offset_epsilon: float = 0.0
 
     def validate(self) -> None:
         def whole(name, low):
@@ -33,6 +36,9 @@ class RenderSettings:
         whole("chunk_size", 1)
         if not (0.0 <= float(self.cutoff) < 1.0):
             raise SettingsError(f"RenderSettings.cutoff must be in [0, 1), got {self.cutoff!r}")
+        if not (0.0 <= float(self.offset_epsilon) < float("inf")):
+            raise SettingsError(f"RenderSettings.offset_epsilon must be >= 0 and finite, "
+                                f"got {self.offset_epsilon!r}")
         if self.fresnel not in FRESNEL_MODELS:
             raise SettingsError(f"RenderSettings.fresnel must be one of "
                                 f"{sorted(FRESNEL_MODELS)}, got {self.fresnel!r}")

@@ -16,7 +16,6 @@ from .accel import Geometry
 from .optics import dot, normalize
 from .plan import EffectPlan
 from .sampling import light_dimension, stratified, uniform
-from .spawn import SHADOW_END
 from .stats import Counters
 
 INV_PI = 1.0 / math.pi
@@ -92,7 +91,7 @@ def _one_light(sp, table, light, li, shadows, highlights, transparent_shadows, g
         sel = np.flatnonzero(lit)
         with counters.timed("shadow"):
             origin = geometry.spawn(p[sel], ng[sel])
-            end = dist[sel] * SHADOW_END
+            end = geometry.shadow_end(dist[sel])
             blocked = np.flatnonzero(geometry.occluded(origin, wi[sel], end))
             visibility[sel[blocked]] = 0.0
             if transparent_shadows and len(blocked):

@@ -39,8 +39,8 @@ def sphere_t(o, d, center, radius: float, tmax) -> np.ndarray:
 
 def plane_t(o, d, point, normal, tmax) -> np.ndarray:
     denom = d @ normal
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = ((point - o) @ normal) / denom
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        t = ((point - o) @ normal) / denom      # inf or NaN where parallel: not kept
     ok = (denom != 0) & (t > 0) & (t < tmax)
     return np.where(ok, t, np.inf)
 

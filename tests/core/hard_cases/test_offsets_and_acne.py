@@ -29,6 +29,16 @@ def test_lit_plane_has_no_acne_far_from_the_origin(offset):
     assert np.allclose(image, 0.5 / np.pi * SUN * cos, rtol=1e-5)
 
 
+def test_a_fixed_epsilon_shows_the_acne_this_suite_looks_for():
+    """The acne test can fail: with the textbook fixed epsilon (1e-5 scene units) the
+    same plane 1e4 from the origin has self-shadowed pixels."""
+    scene = lit_plane(1e4)
+    image = core.render(scene, core.RenderSettings(samples=1, threads=1,
+                                                   offset_epsilon=1e-5)).image[..., 0]
+    cos = 1.0 / np.linalg.norm([-0.3, -0.2, -1.0])
+    assert np.mean(~np.isclose(image, 0.5 / np.pi * SUN * cos, rtol=1e-5)) > 0.05
+
+
 @pytest.mark.parametrize("scale_exp", [-6, -3, 0, 3, 6])
 def test_spawned_rays_never_hit_their_own_triangle(scale_exp):
     """pbrt-v4's re-intersection test: rays leaving a triangle from points on it must not

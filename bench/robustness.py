@@ -1,0 +1,124 @@
+"""Robust offsets against a fixed epsilon: the same scenes rendered both ways, pictures
+and time. Writes docs/images/robustness-offsets.png and its section of docs/robustness.md.
+
+    .venv/bin/python bench/robustness.py
+"""
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).parent))
+
+import core  # noqa: E402
+from core.generators import box, uv_sphere  # noqa: E402
+from core.image import to_png_bytes  # noqa: E402
+from sections import update_section  # noqa: E402
+
+EPSILON = 1e-4          # a common textbook choice, in scene units
+WIDTH, HEIGHT = 320, 200
+
+
+def still_life(scale: float, offset: float) -> core.Scene:
+    """A sphere, a box standing a hair above the floor, a floor; scaled, then moved."""
+    shift = np.array([offset, offset, offset])
+    scene = core.Scene()
+    v, t, n, _ = uv_sphere((0, 0, scale), scale, 48, 24)
+    scene.add_mesh(v + shift, t, core.Material(diffuse=(0.8, 0.3, 0.2)), normals=n)
+    v, t, _, _ = box((1.8 * scale, 0.4 * scale, 0.505 * scale), (scale, scale, scale))
+    scene.add_mesh(v + shift, t, core.Material(diffuse=(0.2, 0.5, 0.8)))
+    q = np.array([[-6, -6, 0], [6, -6, 0], [6, 6, 0], [-6, 6, 0]]) * scale
+    scene.add_mesh(q + shift, np.array([[0, 1, 2], [0, 2, 3]]),
+                   core.Material(diffuse=(0.7, 0.7, 0.7)))
+    scene.add_light(core.SunLight(direction=(-1, 0.6, -0.8), strength=2.5))
+    scene.camera = core.Camera.look_at(eye=np.array([0.3, -6, 2.5]) * scale + shift,
+                                       target=np.array([0.6, 0, 0.6]) * scale + shift,
+                                       width=WIDTH, height=HEIGHT)
+    return scene
+
+
+CASES = [("unit scale", 1.0, 0.0), ("far from the origin (1e4)", 1.0, 1e4),
+         ("a thousandth of the size", 1e-3, 0.0)]
+
+
+def timed_render(scene, epsilon: float, runs: int = 3):
+    settings = core.RenderSettings(samples=4, threads=2, offset_epsilon=epsilon)
+    times, result = [], None
+    for _ in range(runs):
+        start = time.perf_counter()
+        result = core.render(scene, settings)
+        times.append(time.perf_counter() - start)
+    return result, statistics.median(times)
+
+
+def case_table() -> list[str]:
+    """Every hard case with its docstring (what it guards against), read from the tests."""
+    import ast
+    lines = ["## The hard cases (tests/core/hard_cases)", "",
+             "Each test's docstring, as written in the suite: what it asserts and the "
+             "failure it guards against. `make test` runs them all.", "",
+             "| test | what it guards against |", "|---|---|"]
+    for path in sorted((ROOT / "tests" / "core" / "hard_cases").glob("test_*.py")):
+        for node in ast.parse(path.read_text()).body:
+            if isinstance(node, ast.FunctionDef) and node.name.startswith("test_"):
+                doc = " ".join((ast.get_docstring(node) or "").split())
+                params = [d for d in node.decorator_list if isinstance(d, ast.Call)
+                          and getattr(d.func, "attr", "") == "parametrize"]
+                cases = f" ×{len(params[0].args[1].elts)}" if params else ""
+                lines.append(f"| `{path.stem}::{node.name}`{cases} | {doc} |")
+    return lines
+
+
+def main() -> None:
+    from PIL import Image, ImageDraw
+    rows, tiles = [], []
+    for label, scale, offset in CASES:
+        scene = still_life(scale, offset)
+        robust, t_robust = timed_render(scene, 0.0)
+        fixed, t_fixed = timed_render(scene, EPSILON)
+        diff = np.abs(robust.image[..., :3] - fixed.image[..., :3]).max(axis=2)
+        changed = float(np.mean(diff > 1 / 255))
+        rows.append((label, t_robust, t_fixed, changed))
+        tiles.append([to_png_bytes(robust.image), to_png_bytes(fixed.image)])
+        print(f"{label}: robust {t_robust:.2f} s, epsilon {t_fixed:.2f} s, "
+              f"{100 * changed:.1f} % of pixels differ", flush=True)
+    sheet = Image.new("RGB", (2 * WIDTH, len(CASES) * (HEIGHT + 18)), "white")
+    draw = ImageDraw.Draw(sheet)
+    for r, (pair, (label, *_)) in enumerate(zip(tiles, rows)):
+        y = r * (HEIGHT + 18)
+        for c, (pixels, name) in enumerate(zip(pair, ("Waechter & Binder", f"epsilon {EPSILON:g}"))):
+            sheet.paste(Image.fromarray(pixels[..., :3]), (c * WIDTH, y + 18))
+            draw.text((c * WIDTH + 4, y + 3), f"{label}: {name}", fill="black")
+    out = ROOT / "docs" / "images" / "robustness-offsets.png"
+    sheet.save(out)
+    lines = ["## Robust offsets against a fixed epsilon (bench/robustness.py)", "",
+             f"The same still life (a mesh sphere, a box standing 0.5 % of its size above "
+             f"the floor, sun light; {WIDTH}×{HEIGHT}, 4 samples, 2 threads) rendered with "
+             f"Wächter & Binder's offsets (left) and with a fixed epsilon of {EPSILON:g} "
+             f"scene units (right), at unit scale, moved 1e4 from the origin, and shrunk "
+             f"to a thousandth.", "",
+             "![offsets against epsilon](images/robustness-offsets.png)", "",
+             "| case | robust s | epsilon s | pixels that differ by > 1/255 |",
+             "|---|---|---|---|"]
+    for label, t_robust, t_fixed, changed in rows:
+        lines.append(f"| {label} | {t_robust:.2f} | {t_fixed:.2f} | {100 * changed:.1f} % |")
+    lines += ["", "Medians of three runs in one process. The epsilon that looks right at unit "
+              "scale leaves acne (self-shadowed speckles) far from the origin, where float32 "
+              "spacing exceeds it, and at a thousandth of the size it is as large as the "
+              "gap under the box, so shadow rays start past the occluders: the contact "
+              "shadows go and light leaks. The robust offset costs about the same time "
+              "(a few integer operations per spawned ray)."]
+    doc = ROOT / "docs" / "robustness.md"
+    update_section(doc, "cases", case_table(), title="# Robustness")
+    update_section(doc, "offsets", lines, title="# Robustness")
+    print(f"wrote {out.relative_to(ROOT)} and docs/robustness.md")
+
+
+if __name__ == "__main__":
+    main()
