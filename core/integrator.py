@@ -58,6 +58,15 @@ class ChunkResult:
     counters: Counters
 
 
+@dataclass
+class Dielectric:
+    """What a batch of transmissive hits sends on (see Tracer._dielectric)."""
+    reflect_w: np.ndarray    # (K,3) weight of the mirror ray
+    refract_w: np.ndarray    # (K,3) weight of the refracted ray
+    eta: np.ndarray          # (K,) n beyond / n here
+    beyond: Media            # the media on the far side
+
+
 class FirstHits:
     """Per camera sample: whether, how deep along the view axis and with what normal it hit."""
 
@@ -188,38 +197,45 @@ class Tracer:
 
     def _spawn(self, rays: RayBatch, sp: ShadingPoints, counters: Counters):
         m = sp.material
-        deeper = (rays.depth < self.plan.max_depth)[:, None]
-        reflect_w = self.table.reflect[m] * deeper
-        refract_w = None
-        eta = beyond = None
-        if self.plan.refraction:
-            kt = self.table.transmit[m]
-            n_here, n_beyond, beyond = rays.media.crossing(m, self.table.ior)
-            eta = n_beyond / n_here
-            cos_i = np.clip(dot(sp.wo, sp.ns), 0.0, 1.0)
-            F = self.fresnel(cos_i, eta)
-            # Between media of one index nothing bends or reflects: such a crossing is no
-            # bounce (an IOR-1 object is invisible at any depth).
-            free = (eta == 1.0)[:, None]
-            reflect_w = reflect_w + kt * F[:, None] * deeper
-            refract_w = kt * (1.0 - F)[:, None] * (deeper | free)
-            refract_w[total_internal_reflection(cos_i, eta)] = 0.0
+        deeper = rays.depth < self.plan.max_depth
         batches = []
         cutoff = self.settings.cutoff
+        reflect_w = self.table.reflect[m] * deeper[:, None]
+        clear = (np.flatnonzero(self.table.transmit[m].max(axis=1) > 0) if self.plan.refraction
+                 else np.zeros(0, np.int64))
+        if len(clear):
+            glass = self._dielectric(rays.take(clear), sp.ns[clear], m[clear], deeper[clear])
+            reflect_w[clear] += glass.reflect_w
         beta_r = rays.beta * reflect_w
         keep = np.flatnonzero(beta_r.max(axis=1) > cutoff)
         if len(keep):
             batches.append(self._reflection_rays(rays, sp, keep, beta_r[keep], self.geometry))
             counters.rays["reflection"] += len(keep)
-        if refract_w is not None:
-            beta_t = rays.beta * refract_w
-            keep = np.flatnonzero(beta_t.max(axis=1) > cutoff)
-            if len(keep):
-                batches.append(self._refraction_rays(rays, sp, keep, beta_t[keep], eta[keep],
-                                                     self.geometry, beyond.take(keep),
-                                                     rays.depth[keep] + (eta[keep] != 1.0)))
-                counters.rays["refraction"] += len(keep)
+        if len(clear):
+            beta_t = rays.beta[clear] * glass.refract_w
+            sub = np.flatnonzero(beta_t.max(axis=1) > cutoff)
+            if len(sub):
+                keep = clear[sub]
+                batches.append(self._refraction_rays(
+                    rays, sp, keep, beta_t[sub], glass.eta[sub], self.geometry,
+                    glass.beyond.take(sub), rays.depth[keep] + (glass.eta[sub] != 1.0)))
+                counters.rays["refraction"] += len(sub)
         return RayBatch.concat(batches) if batches else None
+
+    def _dielectric(self, rays: RayBatch, ns, m, deeper) -> "Dielectric":
+        """Fresnel split at transmissive hits: reflected and refracted weights, η, media."""
+        kt = self.table.transmit[m]
+        n_here, n_beyond, beyond = rays.media.crossing(m, self.table.ior)
+        eta = n_beyond / n_here
+        cos_i = np.clip(dot(-rays.d, ns), 0.0, 1.0)
+        F = self.fresnel(cos_i, eta)
+        # Between media of one index nothing bends or reflects: such a crossing is no
+        # bounce (an IOR-1 object is invisible at any depth).
+        free = eta == 1.0
+        reflect_w = kt * (F * deeper)[:, None]
+        refract_w = kt * ((1.0 - F) * (deeper | free))[:, None]
+        refract_w[total_internal_reflection(cos_i, eta)] = 0.0
+        return Dielectric(reflect_w, refract_w, eta, beyond)
 
     @staticmethod
     def _reflection_rays(rays, sp, keep, beta, geometry):

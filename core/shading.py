@@ -86,22 +86,26 @@ def _one_light(sp, table, light, li, shadows, highlights, transparent_shadows, g
     wi, dist, E = light.incident(p, u1, u2)
     cos = dot(ns, wi)
     lit = (cos > 0) & (dot(ng, wi) > 0) & (E.max(axis=1) > 0)
-    visibility = np.repeat(lit[:, None].astype(np.float64), 3, axis=1)
+    tint = None      # (K,3) shadow transmittance, only where clear objects can tint light
     if shadows:
         sel = np.flatnonzero(lit)
         with counters.timed("shadow"):
             origin = geometry.spawn(p[sel], ng[sel])
             end = geometry.shadow_end(dist[sel])
             blocked = np.flatnonzero(geometry.occluded(origin, wi[sel], end))
-            visibility[sel[blocked]] = 0.0
+            lit[sel[blocked]] = False
             if transparent_shadows and len(blocked):
-                visibility[sel[blocked]] = geometry.transmittance(
+                tint = lit[:, None].astype(np.float64).repeat(3, axis=1)
+                tint[sel[blocked]] = geometry.transmittance(
                     origin[blocked], wi[sel[blocked]], end[blocked], table.shadow_transmit)
         counters.rays["shadow"] += len(sel)
     brdf = tile(sp.albedo) * INV_PI
     if highlights:
         brdf = brdf + _blinn_phong(table, tile(sp.material), ns, wi, tile(sp.wo))
-    contrib = brdf * E * cos[:, None] * visibility
+    if tint is None:
+        contrib = np.where(lit[:, None], brdf * E * cos[:, None], 0.0)
+    else:
+        contrib = brdf * E * cos[:, None] * tint
     if count > 1:
         contrib = contrib.reshape(count, k, 3).sum(axis=0) / count
     return contrib
