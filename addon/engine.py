@@ -8,9 +8,10 @@ import traceback
 import bpy
 
 from ..core import render as core_render
+from ..core.plan import EffectPlan
 from ..core.errors import SceneError, SettingsError
 from .export import ExportCancelled, export_scene
-from .result import RowWriter
+from .result import EFFECT_PASSES, RowWriter
 
 # Rays per batch: small enough that a chunk finishes (and Esc is seen) well within 0.5 s.
 CHUNK_RAYS = 16384
@@ -39,6 +40,9 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
             self.register_pass(scene, renderlayer, "Depth", 1, "Z", "VALUE")
         if renderlayer.use_pass_normal:
             self.register_pass(scene, renderlayer, "Normal", 3, "XYZ", "VECTOR")
+        if scene.whitted.effect_passes:
+            for name, channels, chan_id, kind in EFFECT_PASSES.values():
+                self.register_pass(scene, renderlayer, name, channels, chan_id, kind)
 
     def escape_pressed(self) -> bool:
         """Blender's Esc test, called from the main thread only (between chunks)."""
@@ -84,24 +88,27 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
 
         result = core_render(exported.scene, settings, cancel=stop.is_set, on_chunk=on_chunk,
                              window=exported.window)
-        writer.finish(result.passes)
+        writer.finish(result.image, result.passes)
         LAST_STATS.clear()
         LAST_STATS.update(result.stats, export_seconds=export_seconds,
                           objects=exported.objects, triangles=exported.triangles,
                           warnings=list(exported.warnings),
                           wall_seconds=time.perf_counter() - start)
         self.update_stats("", self.summary(result.stats, export_seconds))
+        self.report({"INFO"}, f"Whitted plan: {exported_plan_summary(result.stats)}; "
+                              f"rays: {rays_text(result.stats['rays'])}")
 
     @staticmethod
     def summary(stats: dict, export_seconds: float) -> str:
-        rays = rays_text(stats["rays"])
-        plan = stats["plan"]
-        effects = [name for name in ("reflection", "refraction") if plan.get(name)]
         state = "cancelled" if stats["cancelled"] else "done"
         return (f"Whitted {state} in {stats['seconds']['total']:.2f} s "
-                f"(export {export_seconds:.2f} s) | rays: {rays} | "
-                f"effects: {', '.join(effects) or 'direct light only'}, "
-                f"depth {plan.get('max_depth')}")
+                f"(export {export_seconds:.2f} s) | rays: {rays_text(stats['rays'])} | "
+                f"{stats['samples_per_pixel']:.1f} samples/pixel | "
+                f"plan: {exported_plan_summary(stats)}")
+
+
+def exported_plan_summary(stats: dict) -> str:
+    return EffectPlan(**stats["plan"]).summary()
 
 
 def register() -> None:

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import bpy
-from bpy.props import FloatProperty, IntProperty, PointerProperty
+from bpy.props import BoolProperty, FloatProperty, IntProperty, PointerProperty
 
 from ..core import RenderSettings
 
@@ -27,10 +27,26 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
         description="Shadow rays per area light (or soft point and spot light) per "
                     "shading point")
 
+    adaptive_threshold: FloatProperty(
+        name="Adaptive Threshold", default=_DEFAULTS.adaptive_threshold, min=0.0, max=1.0,
+        soft_max=0.2, precision=3, step=0.1,
+        description="Pixels whose samples differ by more than this, or that see different "
+                    "objects or a sub-pixel object, get up to Max Samples. 0 turns it off")
+    max_samples: IntProperty(
+        name="Max Samples", default=_DEFAULTS.max_samples, min=2, max=4096, soft_max=256,
+        description="Samples per pixel where adaptive anti-aliasing refines")
+    effect_passes: BoolProperty(
+        name="Effect Passes", default=False,
+        description="Write the Whitted Direct, Reflection and Refraction passes (summing to "
+                    "Combined) and Whitted Rays (rays traced per pixel)")
+
     def render_settings(self, threads: int) -> RenderSettings:
+        adaptive = self.adaptive_threshold > 0 and self.max_samples > self.samples
         return RenderSettings(samples=self.samples, max_depth=self.max_depth,
                               cutoff=self.cutoff, area_samples=self.area_samples,
-                              threads=threads)
+                              threads=threads,
+                              adaptive_threshold=self.adaptive_threshold if adaptive else 0.0,
+                              max_samples=self.max_samples)
 
 
 def register() -> None:

@@ -55,8 +55,12 @@ class RowWriter:
     def _write_pass(target, rows: np.ndarray) -> None:
         fill_rect(target.rect, rows.reshape(-1, target.channels))
 
-    def finish(self, passes: dict) -> None:
-        """Write the whole window once more, now with the Depth and Normal passes."""
+    def finish(self, image: np.ndarray, passes: dict) -> None:
+        """Write the whole window once more: the final image (adaptive anti-aliasing may
+        have refined pixels since they were first shown) and the passes."""
+        self._pending[:] = image.reshape(-1, 4)
+        if self.opaque:
+            self._pending[:, 3] = 1.0
         self._write_rows(0, self.height, blender_passes(passes))
 
 
@@ -73,8 +77,18 @@ def _bottom_up(image: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(image[::-1], dtype=np.float32)
 
 
+# Whitted's own passes (core name → Blender pass name, channels, chan_id, type).
+EFFECT_PASSES = {"direct": ("Whitted Direct", 3, "RGB", "COLOR"),
+                 "reflection": ("Whitted Reflection", 3, "RGB", "COLOR"),
+                 "refraction": ("Whitted Refraction", 3, "RGB", "COLOR"),
+                 "rays": ("Whitted Rays", 1, "X", "VALUE")}
+
+
 def blender_passes(passes: dict) -> dict:
     """Core pass arrays under the names Blender gives the same passes."""
     depth = passes["depth"]
-    return {"Depth": np.where(depth >= MISS_DEPTH, MISS_DEPTH, depth),
-            "Normal": passes["normal"]}
+    named = {"Depth": np.where(depth >= MISS_DEPTH, MISS_DEPTH, depth),
+             "Normal": passes["normal"]}
+    for key, (name, *_rest) in EFFECT_PASSES.items():
+        named[name] = passes[key]
+    return named

@@ -31,7 +31,12 @@ class WHITTED_PT_sampling(WhittedPanel, bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         layout.use_property_split = True
-        layout.prop(context.scene.whitted, "samples")
+        settings = context.scene.whitted
+        layout.prop(settings, "samples")
+        layout.prop(settings, "adaptive_threshold")
+        row = layout.row()
+        row.active = settings.adaptive_threshold > 0
+        row.prop(settings, "max_samples")
 
 
 class WHITTED_PT_light_paths(WhittedPanel, bpy.types.Panel):
@@ -46,7 +51,17 @@ class WHITTED_PT_light_paths(WhittedPanel, bpy.types.Panel):
         layout.prop(settings, "area_samples")
 
 
-CLASSES = (WHITTED_PT_sampling, WHITTED_PT_light_paths)
+class WHITTED_PT_passes(WhittedPanel, bpy.types.Panel):
+    bl_label = "Whitted Passes"
+    bl_context = "view_layer"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(context.scene.whitted, "effect_passes")
+
+
+CLASSES = (WHITTED_PT_sampling, WHITTED_PT_light_paths, WHITTED_PT_passes)
 _opened: list = []
 
 

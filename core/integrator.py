@@ -12,11 +12,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .accel import Geometry
-from .film import MISS_DEPTH, ChunkPixels
+from .film import ChunkPixels
 from .media import Media, media_holding
 from .optics import FRESNEL_MODELS, dot, reflect, refract, total_internal_reflection
 from .plan import EffectPlan
 from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, stratified, uniform
+from .samples import DIRECT, REFLECTION, REFRACTION, SampleBuffers
 from .scene import Scene
 from .settings import RenderSettings
 from .shading import MaterialTable, ShadingPoints, local_light
@@ -36,6 +37,7 @@ class RayBatch:
     sample: np.ndarray   # (N,) which sample of the chunk the ray adds to
     key: np.ndarray      # (N,) uint64 global sample key, for random numbers
     depth: np.ndarray    # (N,) bounces so far; crossing an index-matched interface is free
+    branch: np.ndarray   # (N,) DIRECT, REFLECTION or REFRACTION: how the camera ray split
     media: Media         # the dielectrics each ray is inside (core/media.py)
 
     def __len__(self) -> int:
@@ -43,11 +45,12 @@ class RayBatch:
 
     def take(self, idx) -> "RayBatch":
         return RayBatch(self.o[idx], self.d[idx], self.tmax[idx], self.beta[idx],
-                        self.sample[idx], self.key[idx], self.depth[idx], self.media.take(idx))
+                        self.sample[idx], self.key[idx], self.depth[idx], self.branch[idx],
+                        self.media.take(idx))
 
     @staticmethod
     def concat(batches: list) -> "RayBatch":
-        fields = ("o", "d", "tmax", "beta", "sample", "key", "depth")
+        fields = ("o", "d", "tmax", "beta", "sample", "key", "depth", "branch")
         arrays = (np.concatenate([getattr(b, f) for b in batches]) for f in fields)
         return RayBatch(*arrays, Media.concat([b.media for b in batches]))
 
@@ -56,6 +59,7 @@ class RayBatch:
 class ChunkResult:
     pixels: ChunkPixels
     counters: Counters
+    refine: np.ndarray | None = None    # pixels whose samples disagree (adaptive AA)
 
 
 @dataclass
@@ -65,26 +69,6 @@ class Dielectric:
     refract_w: np.ndarray    # (K,3) weight of the refracted ray
     eta: np.ndarray          # (K,) n beyond / n here
     beyond: Media            # the media on the far side
-
-
-class FirstHits:
-    """Per camera sample: whether, how deep along the view axis and with what normal it hit."""
-
-    def __init__(self, n: int):
-        self.hit = np.zeros(n)
-        self.depth = np.full(n, MISS_DEPTH)
-        self.normal = np.zeros((n, 3))
-
-    def record(self, sample, axis_depth, ns) -> None:
-        self.hit[sample] = 1.0
-        self.depth[sample] = axis_depth
-        self.normal[sample] = ns
-
-
-def _accumulate(L: np.ndarray, sample: np.ndarray, value: np.ndarray) -> None:
-    n = len(L)
-    for c in range(3):
-        L[:, c] += np.bincount(sample, weights=value[:, c], minlength=n)
 
 
 class Tracer:
@@ -104,20 +88,22 @@ class Tracer:
                              if plan.refraction else [])
 
     # -- camera ------------------------------------------------------------------------------
-    def camera_rays(self, first_pixel: int, last_pixel: int) -> RayBatch:
-        """Camera rays for window pixels first_pixel..last_pixel (row-major in the window).
+    def camera_rays(self, pixels: np.ndarray, spp: int, extra: bool = False) -> RayBatch:
+        """`spp` stratified camera rays through each window pixel (row-major indices).
 
         Random numbers are keyed by the pixel's place in the full image, so a border
-        render shows exactly the pixels of the full render.
+        render shows exactly the pixels of the full render; `extra` samples (adaptive
+        anti-aliasing's second pass) get keys of their own.
         """
-        spp = self.settings.samples
         x0, y0, x1, _ = self.window
-        local = np.repeat(np.arange(first_pixel, last_pixel, dtype=np.int64), spp)
+        local = np.repeat(pixels.astype(np.int64), spp)
         px = x0 + local % (x1 - x0)
         py = y0 + local // (x1 - x0)
-        which = np.tile(np.arange(spp, dtype=np.int64), last_pixel - first_pixel)
+        which = np.tile(np.arange(spp, dtype=np.int64), len(pixels))
         key = ((py * self.camera.width + px) * spp + which).astype(np.uint64)
-        if spp == 1:
+        if extra:
+            key |= np.uint64(1 << 62)
+        if spp == 1 and not extra:
             fx = fy = np.full(len(local), 0.5)
         else:
             seed = self.settings.seed
@@ -126,47 +112,47 @@ class Tracer:
         o, d, tmax = self.camera.generate_rays(px + fx, py + fy)
         n = len(local)
         return RayBatch(np.ascontiguousarray(o), d, tmax, np.ones((n, 3)), np.arange(n), key,
-                        np.zeros(n, np.int32), Media.holding(n, self.camera_media))
+                        np.zeros(n, np.int32), np.full(n, DIRECT, np.int8),
+                        Media.holding(n, self.camera_media))
 
     def trace_chunk(self, first_pixel: int, last_pixel: int) -> ChunkResult:
+        return self.trace_pixels(np.arange(first_pixel, last_pixel), self.settings.samples)
+
+    def trace_pixels(self, pixels: np.ndarray, spp: int, extra: bool = False) -> ChunkResult:
         counters = Counters()
         with counters.timed("camera"):
-            rays = self.camera_rays(first_pixel, last_pixel)
+            rays = self.camera_rays(pixels, spp, extra)
         counters.rays["camera"] += len(rays)
-        L = np.zeros((len(rays), 3))
-        first = FirstHits(len(rays))
-        self._trace(rays, 0, L, first, counters)
+        buf = SampleBuffers(len(rays))
+        self._trace(rays, 0, buf, counters)
         with counters.timed("film"):
-            spp = self.settings.samples
-            n = last_pixel - first_pixel
-            pixels = ChunkPixels(first_pixel,
-                                 rgb=L.reshape(n, spp, 3).mean(axis=1),
-                                 alpha=first.hit.reshape(n, spp).mean(axis=1),
-                                 depth=first.depth.reshape(n, spp).min(axis=1),
-                                 normal=first.normal.reshape(n, spp, 3).mean(axis=1))
-        return ChunkResult(pixels, counters)
+            refine = (buf.disagreement(spp, self.settings.adaptive_threshold)
+                      if self.settings.adaptive_threshold > 0 and not extra else None)
+            return ChunkResult(buf.to_pixels(pixels, spp), counters, refine)
 
     # -- one bounce of the wavefront ---------------------------------------------------------
-    def _trace(self, rays: RayBatch, generation: int, L, first: FirstHits,
+    def _trace(self, rays: RayBatch, generation: int, buf: SampleBuffers,
                counters: Counters) -> None:
         """Trace `rays`, the `generation`-th wavefront (0: camera rays), and their children."""
         step = self.settings.chunk_size
         for start in range(0, len(rays), step):
             piece = rays.take(slice(start, start + step)) if len(rays) > step else rays
-            children = self._bounce(piece, generation, L, first, counters)
+            children = self._bounce(piece, generation, buf, counters)
             if (children is not None and len(children)
                     and generation < self.plan.max_depth + FREE_CROSSINGS):
-                self._trace(children, generation + 1, L, first, counters)
+                self._trace(children, generation + 1, buf, counters)
 
-    def _bounce(self, rays: RayBatch, generation: int, L, first: FirstHits,
+    def _bounce(self, rays: RayBatch, generation: int, buf: SampleBuffers,
                 counters: Counters):
         with counters.timed("intersect"):
             hits = self.geometry.intersect(rays.o, rays.d, rays.tmax)
         found = hits.found
         with counters.timed("shade"):
+            buf.count(rays.sample)
             missed = ~found
             if missed.any() and np.any(self.world_color > 0):
-                _accumulate(L, rays.sample[missed], rays.beta[missed] * self.world_color)
+                buf.add(rays.sample[missed], rays.branch[missed],
+                        rays.beta[missed] * self.world_color)
             if not found.any():
                 return None
             idx = np.flatnonzero(found)
@@ -185,12 +171,15 @@ class Tracer:
                                albedo=self.table.albedo(surf.material, surf.uv), keys=active.key)
             seen = active.depth == 0
             if seen.any():
-                first.record(active.sample[seen], (sp.p[seen] - self.camera.position)
-                             @ self.camera.forward, sp.ns[seen])
-            local = local_light(sp, self.table, self.scene.lights, self.world_color, self.plan,
-                                self.geometry, self.settings.area_samples, generation,
-                                self.settings.seed, counters)
-            _accumulate(L, active.sample, active.beta * local)
+                identity = surf.object_id[seen].astype(np.int64) * 65536 + surf.material[seen]
+                buf.record_first_hit(active.sample[seen], (sp.p[seen] - self.camera.position)
+                                     @ self.camera.forward, sp.ns[seen], identity)
+            local, shadow_rays = local_light(sp, self.table, self.scene.lights,
+                                             self.world_color, self.plan, self.geometry,
+                                             self.settings.area_samples, generation,
+                                             self.settings.seed, counters)
+            buf.add(active.sample, active.branch, active.beta * local)
+            buf.count(active.sample, shadow_rays)
             if not self.plan.reflection:
                 return None
             return self._spawn(active, sp, counters)
@@ -247,7 +236,8 @@ class Tracer:
         o = geometry.spawn(sp.p[keep], ng)
         n = len(keep)
         return RayBatch(o, r, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
-                        rays.depth[keep] + 1, rays.media.take(keep))
+                        rays.depth[keep] + 1, _child_branch(rays.branch[keep], REFLECTION),
+                        rays.media.take(keep))
 
     @staticmethod
     def _refraction_rays(rays, sp, keep, beta, eta, geometry, media, depth):
@@ -259,4 +249,9 @@ class Tracer:
         o = geometry.spawn(sp.p[keep], -ng)
         n = len(keep)
         return RayBatch(o, t, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
-                        depth, media)
+                        depth, _child_branch(rays.branch[keep], REFRACTION), media)
+
+
+def _child_branch(parent: np.ndarray, kind: int) -> np.ndarray:
+    """Camera rays' children start a branch; deeper rays stay in their parent's."""
+    return np.where(parent == DIRECT, kind, parent).astype(np.int8)

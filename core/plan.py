@@ -1,6 +1,20 @@
-"""The effect plan: what a scene can call for, decided before any ray is traced."""
+"""The effect plan: what a scene can call for, decided before any ray is traced.
+
+Each field switches a stage of the integrator on or off, or bounds it, from the scene and
+the settings alone, so that no ray is traced that cannot change the picture:
+
+- a light that is black delivers nothing; it needs shadow rays only if it casts shadows
+  and something could stand between it and a lit point (a lone plane or a lone sphere,
+  being convex, cannot shade itself);
+- reflection and refraction stages exist only if some material reflects or transmits;
+- the recursion depth is the settings' limit, unless less provably suffices: a single
+  convex mirror (sphere or plane) and nothing else specular sends every mirror ray on to
+  non-specular surfaces, so one bounce is all; mirrors alone, of reflectance at most r,
+  stop mattering once r^depth falls below the cutoff.
+"""
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -17,6 +31,7 @@ class EffectPlan:
     refraction: bool = False
     highlights: bool = False
     max_depth: int = 0
+    depth_reason: str = ""
     smooth_normals: bool = False
     textures: bool = False
     area_sampling: bool = False
@@ -25,20 +40,59 @@ class EffectPlan:
     def as_dict(self) -> dict:
         return asdict(self)
 
+    def summary(self) -> str:
+        """One line for a status bar: which effects run, and how deep."""
+        effects = [name for name in ("reflection", "refraction", "highlights", "textures",
+                                     "area_sampling", "transparent_shadows") if getattr(self, name)]
+        shadows = f"shadows from {len(self.shadow_lights)}/{len(self.lit_lights)} lights"
+        return (f"{shadows}; {', '.join(effects).replace('_', ' ') or 'direct light only'}; "
+                f"depth {self.max_depth}" + (f" ({self.depth_reason})" if self.depth_reason
+                                             else ""))
+
+
+def _shape_materials(scene: Scene) -> list[set]:
+    """The set of materials of each shape (mesh, sphere, plane), with its kind."""
+    shapes = [("mesh", set(np.unique(m.materials).tolist())) for m in scene.meshes]
+    shapes += [("sphere", {s.material}) for s in scene.spheres]
+    shapes += [("plane", {p.material}) for p in scene.planes]
+    return shapes
+
+
+def _useful_depth(scene: Scene, settings: RenderSettings) -> tuple[int, str]:
+    mats = scene.materials
+    specular = {i for i, m in enumerate(mats) if m.is_specular}
+    if not specular:
+        return 0, "nothing reflects or transmits"
+    limit = settings.max_depth
+    if any(np.any(mats[i].transmit > 0) for i in specular):
+        return limit, ""
+    specular_shapes = [(kind, ms) for kind, ms in _shape_materials(scene) if ms & specular]
+    if len(specular_shapes) == 1 and specular_shapes[0][0] in ("sphere", "plane"):
+        return min(limit, 1), "one convex mirror"
+    r = max(float(np.max(mats[i].reflect)) for i in specular)
+    if 0 < settings.cutoff and r < 1:
+        needed = math.ceil(math.log(settings.cutoff) / math.log(r)) if r > 0 else 1
+        if needed < limit:
+            return needed, f"mirrors of reflectance ≤ {r:g} fall below the cutoff"
+    return limit, ""
+
 
 def make_plan(scene: Scene, settings: RenderSettings) -> EffectPlan:
     mats = scene.materials
     lit = [i for i, light in enumerate(scene.lights) if not light.is_black]
-    has_shapes = bool(scene.meshes or scene.spheres or scene.planes)
-    reflection = any(np.any(m.reflect > 0) or np.any(m.transmit > 0) for m in mats)
+    shapes = len(scene.meshes) + len(scene.spheres) + len(scene.planes)
+    can_occlude = bool(scene.meshes) or shapes > 1
+    reflection = any(m.is_specular for m in mats)
     refraction = any(np.any(m.transmit > 0) for m in mats)
+    depth, reason = _useful_depth(scene, settings)
     return EffectPlan(
-        shadow_lights=[i for i in lit if scene.lights[i].cast_shadow and has_shapes],
+        shadow_lights=[i for i in lit if scene.lights[i].cast_shadow and can_occlude],
         lit_lights=lit,
         reflection=reflection,
         refraction=refraction,
         highlights=bool(lit) and any(np.any(m.specular > 0) for m in mats),
-        max_depth=settings.max_depth if reflection else 0,
+        max_depth=depth,
+        depth_reason=reason,
         smooth_normals=any(m.normals is not None for m in scene.meshes),
         textures=any(m.texture is not None for m in mats),
         area_sampling=any(scene.lights[i].has_extent for i in lit),

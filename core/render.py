@@ -4,11 +4,13 @@ from __future__ import annotations
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Callable
 
 import numpy as np
 
 from .accel import Geometry
+from .adaptive import adaptive_jobs, neighbour_contrast, small_object_pixels
 from .errors import SceneError
 from .film import Film, check_window
 from .integrator import Tracer
@@ -22,7 +24,9 @@ from .stats import Counters
 class RenderResult:
     image: np.ndarray   # (H, W, 4) float32, linear, scene-referred, row 0 at the top
     stats: dict
-    passes: dict = field(default_factory=dict)   # "depth" (H, W), "normal" (H, W, 3)
+    # "depth" (H, W), "normal" (H, W, 3), "direct" / "reflection" / "refraction" (H, W, 3)
+    # summing to the image, "rays" and "samples" (H, W) per pixel
+    passes: dict = field(default_factory=dict)
 
 # on_chunk(first_pixel, rgba, rays): a run of finished window pixels, row-major, as (n, 4)
 # float32, and the rays traced so far per kind
@@ -62,45 +66,55 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     film = Film(window)
     total = film.pixel_count
     ranges = pixel_ranges(total, settings.samples, settings.chunk_size)
-    cancelled = False
+    threads = min(settings.thread_count, len(ranges))
+    state = {"cancelled": False, "done": 0}
+    refine = np.zeros(total, dtype=bool)
 
-    def run(span):
+    def run(job):
         if cancel is not None and cancel():
             return None
-        return tracer.trace_chunk(*span)
+        return job()
 
-    def collect(results):
-        nonlocal cancelled
-        done = 0
+    def collect(results, first_pass: bool):
         for part in results:
             if part is None:
-                cancelled = True
+                state["cancelled"] = True
                 continue
-            span = film.store(part.pixels)
+            film.store(part.pixels)
             counters.merge(part.counters)
-            done += span.stop - span.start
+            if not first_pass:
+                continue
+            px = part.pixels.pixels
+            if part.refine is not None:
+                refine[px] = part.refine
+            state["done"] += len(px)
             if on_chunk is not None:
-                on_chunk(span.start, film.rgba[span], dict(counters.rays))
+                on_chunk(int(px[0]), film.rgba[px[0]:px[-1] + 1], dict(counters.rays))
             if progress is not None:
-                progress(done, total)
+                progress(state["done"], total)
 
-    threads = min(settings.thread_count, len(ranges))
-    if threads <= 1:
-        collect(map(run, ranges))
-    else:
-        with ThreadPoolExecutor(max_workers=threads) as pool:
-            collect(pool.map(run, ranges))
+    first = [partial(tracer.trace_chunk, a, b) for a, b in ranges]
+    with ThreadPoolExecutor(max_workers=max(threads, 1)) as pool:
+        collect(pool.map(run, first) if threads > 1 else map(run, first), True)
+        adaptive = settings.adaptive_threshold > 0 and not state["cancelled"]
+        if adaptive:
+            refine |= small_object_pixels(scene, window)
+            refine |= neighbour_contrast(film.rgba, film.width, film.height,
+                                         settings.adaptive_threshold)
+            second = adaptive_jobs(tracer, np.flatnonzero(refine), settings)
+            collect(pool.map(run, second) if threads > 1 else map(run, second), False)
 
     counters.seconds["total"] = time.perf_counter() - start
     stats = {
         "rays": dict(counters.rays),
         "seconds": dict(counters.seconds),
         "plan": plan.as_dict(),
-        "samples_per_pixel": settings.samples,
+        "samples_per_pixel": float(film.samples.mean()),
+        "refined_pixels": int(refine.sum()) if settings.adaptive_threshold > 0 else 0,
         "pixels": total,
         "threads": threads,
         "chunks": len(ranges),
-        "cancelled": cancelled,
+        "cancelled": state["cancelled"],
         "nonfinite_pixels": film.nonfinite_pixels,
         "window": window,
     }

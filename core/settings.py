@@ -21,6 +21,10 @@ class RenderSettings:
     # 0: Wächter & Binder's ULP offsets (core/spawn.py). > 0: the textbook fixed epsilon,
     # in scene units, kept to measure what the robust method buys (docs/robustness.md).
     offset_epsilon: float = 0.0
+    # Adaptive anti-aliasing: pixels whose `samples` disagree by more than this (in [0, 1]
+    # display units) or saw different objects get `max_samples` in all. 0: off.
+    adaptive_threshold: float = 0.0
+    max_samples: int = 16
 
     def validate(self) -> None:
         def whole(name, low):
@@ -34,6 +38,13 @@ class RenderSettings:
         whole("area_samples", 1)
         whole("seed", 0)
         whole("chunk_size", 1)
+        whole("max_samples", 1)
+        if not (0.0 <= float(self.adaptive_threshold) <= 1.0):
+            raise SettingsError(f"RenderSettings.adaptive_threshold must be in [0, 1], got "
+                                f"{self.adaptive_threshold!r}")
+        if self.adaptive_threshold > 0 and self.max_samples <= self.samples:
+            raise SettingsError(f"RenderSettings.max_samples ({self.max_samples}) must exceed "
+                                f"samples ({self.samples}) when adaptive_threshold is on")
         if not (0.0 <= float(self.cutoff) < 1.0):
             raise SettingsError(f"RenderSettings.cutoff must be in [0, 1), got {self.cutoff!r}")
         if not (0.0 <= float(self.offset_epsilon) < float("inf")):

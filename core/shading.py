@@ -62,15 +62,20 @@ class ShadingPoints:
 
 def local_light(sp: ShadingPoints, table: MaterialTable, lights, world_color, plan: EffectPlan,
                 geometry: Geometry, area_samples: int, depth: int, seed: int,
-                counters: Counters) -> np.ndarray:
+                counters: Counters):
+    """Radiance leaving each shading point towards the viewer, and the shadow rays each
+    point traced for it."""
     m = sp.material
     ambient = np.where(table.ambient_is_albedo[m][:, None], sp.albedo, table.ambient[m])
     L = table.emission[m] + ambient * world_color
+    shadow_rays = np.zeros(len(m))
     for li in plan.lit_lights:
-        L += _one_light(sp, table, lights[li], li, li in plan.shadow_lights, plan.highlights,
-                        plan.transparent_shadows, geometry, area_samples, depth, seed,
-                        counters)
-    return L
+        contrib, rays = _one_light(sp, table, lights[li], li, li in plan.shadow_lights,
+                                   plan.highlights, plan.transparent_shadows, geometry,
+                                   area_samples, depth, seed, counters)
+        L += contrib
+        shadow_rays += rays
+    return L, shadow_rays
 
 
 def _one_light(sp, table, light, li, shadows, highlights, transparent_shadows, geometry,
@@ -85,7 +90,12 @@ def _one_light(sp, table, light, li, shadows, highlights, transparent_shadows, g
                         uniform(keys, light_dimension(depth, li, 1), seed))
     wi, dist, E = light.incident(p, u1, u2)
     cos = dot(ns, wi)
-    lit = (cos > 0) & (dot(ng, wi) > 0) & (E.max(axis=1) > 0)
+    # No shadow ray where the light is behind the surface, outside a spot's cone (E = 0),
+    # or the surface would not reflect it anyway (black diffuse and no highlight).
+    responds = tile(sp.albedo).max(axis=1) > 0
+    if highlights:
+        responds |= table.specular[tile(sp.material)].max(axis=1) > 0
+    lit = (cos > 0) & (dot(ng, wi) > 0) & (E.max(axis=1) > 0) & responds
     tint = None      # (K,3) shadow transmittance, only where clear objects can tint light
     if shadows:
         sel = np.flatnonzero(lit)
@@ -99,6 +109,9 @@ def _one_light(sp, table, light, li, shadows, highlights, transparent_shadows, g
                 tint[sel[blocked]] = geometry.transmittance(
                     origin[blocked], wi[sel[blocked]], end[blocked], table.shadow_transmit)
         counters.rays["shadow"] += len(sel)
+        traced = np.bincount(sel % k, minlength=k)
+    else:
+        traced = np.zeros(k)
     brdf = tile(sp.albedo) * INV_PI
     if highlights:
         brdf = brdf + _blinn_phong(table, tile(sp.material), ns, wi, tile(sp.wo))
@@ -108,7 +121,7 @@ def _one_light(sp, table, light, li, shadows, highlights, transparent_shadows, g
         contrib = brdf * E * cos[:, None] * tint
     if count > 1:
         contrib = contrib.reshape(count, k, 3).sum(axis=0) / count
-    return contrib
+    return contrib, traced
 
 
 def _blinn_phong(table, m, ns, wi, wo):

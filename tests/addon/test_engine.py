@@ -153,30 +153,59 @@ def test_passes_are_not_written_unless_the_view_layer_asks(lit, tmp_path, monkey
     assert written == []
 
 
-def test_esc_stops_the_render_within_half_a_second(lit, tmp_path, whitted):
+def test_esc_stops_the_render_within_half_a_second(lit, tmp_path, whitted, monkeypatch):
+    # Esc is simulated by patching the engine's own check (subclassing a registered RNA
+    # class, the other way, confuses bpy's class registry).
     from whitted.addon.engine import WhittedRenderEngine
     marks = {}
 
-    class Breaking(WhittedRenderEngine):
-        bl_idname = "WHITTED_TEST_BREAK"
-        bl_label = "Whitted (Esc after 0.3 s)"
+    def escape_pressed(self):
+        now = time.perf_counter()
+        marks.setdefault("first", now)
+        return now - marks["first"] > 0.3      # Esc goes down 0.3 s into the render
 
-        def escape_pressed(self):
-            now = time.perf_counter()
-            marks.setdefault("first", now)
-            return now - marks["first"] > 0.3      # Esc goes down 0.3 s into the render
-
+    monkeypatch.setattr(WhittedRenderEngine, "escape_pressed", escape_pressed)
     lit.render.resolution_x, lit.render.resolution_y = 640, 480
     lit.whitted.samples = 16
-    bpy.utils.register_class(Breaking)
-    try:
-        lit.render.engine = Breaking.bl_idname
-        render_pixels(lit, tmp_path)
-        returned = time.perf_counter()
-    finally:
-        lit.render.engine = "WHITTED"
-        bpy.utils.unregister_class(Breaking)
+    render_pixels(lit, tmp_path)
+    returned = time.perf_counter()
     stats = last_stats()
     assert stats["cancelled"] is True
     # From the moment Esc went down, not from when the engine first noticed it.
     assert returned - (marks["first"] + 0.3) < 0.5
+
+
+def test_effect_passes_sum_to_combined_and_count_rays(lit, tmp_path, monkeypatch):
+    from whitted.addon.result import RowWriter
+    mirror = node_material("mirror", "ShaderNodeBsdfGlossy", Roughness=0.0)
+    lit.objects["Sphere"].data.materials[0] = mirror
+    lit.whitted.effect_passes = True
+    held = {}
+    original = RowWriter._write_pass
+
+    def write_and_read_back(target, rows):
+        original(target, rows)
+        flat = np.empty(rows.size, dtype=np.float32)
+        target.rect.foreach_get(flat)
+        held[target.name] = flat
+
+    monkeypatch.setattr(RowWriter, "_write_pass", staticmethod(write_and_read_back))
+    image = render_pixels(lit, tmp_path)
+    parts = [held[f"Whitted {name}"].reshape(48, 48, 3)[::-1]
+             for name in ("Direct", "Reflection", "Refraction")]
+    assert np.abs(sum(parts) - image[..., :3]).max() <= 1e-5
+    assert parts[1].max() > 0 and parts[2].max() == 0        # a mirror, no glass
+    from whitted.addon import engine
+    rays = sum(engine.LAST_STATS["rays"].values())
+    assert held["Whitted Rays"].sum() == pytest.approx(rays)
+
+
+def test_adaptive_sampling_setting_reaches_the_renderer(lit, tmp_path):
+    lit.whitted.samples = 2
+    lit.whitted.adaptive_threshold = 0.05
+    lit.whitted.max_samples = 32
+    render_pixels(lit, tmp_path)
+    from whitted.addon import engine
+    stats = engine.LAST_STATS
+    assert 0 < stats["refined_pixels"] < 48 * 48
+    assert 2 < stats["samples_per_pixel"] < 32

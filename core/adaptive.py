@@ -1,0 +1,80 @@
+"""Adaptive anti-aliasing in the spirit of Whitted (1980): after a first pass, pixels whose
+samples disagree, or that an object smaller than a pixel or two may cover, get more.
+
+Disagreement is judged per chunk as it is traced (core/samples.py). Small objects are
+found up front: each sphere, and each mesh by its bounding sphere, is projected into the
+image, and if it spans less than SMALL_PIXELS the pixels its disk touches are refined.
+So a thin sphere that every first-pass sample happened to miss is still found.
+"""
+from __future__ import annotations
+
+from functools import partial
+
+import numpy as np
+
+SMALL_PIXELS = 2.0
+
+
+def bounding_spheres(scene) -> list[tuple[np.ndarray, float]]:
+    spheres = [(s.center, s.radius) for s in scene.spheres]
+    for mesh in scene.meshes:
+        lo, hi = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
+        spheres.append(((lo + hi) / 2, float(np.linalg.norm(hi - lo) / 2)))
+    return spheres
+
+
+def small_object_pixels(scene, window) -> np.ndarray:
+    """Window pixels (row-major) that a sub-pixel object's projected disk touches."""
+    cam = scene.camera
+    x0, y0, x1, y1 = window
+    mask = np.zeros((y1 - y0, x1 - x0), dtype=bool)
+    half_w, half_h = cam.view_half_extent
+    for center, radius in bounding_spheres(scene):
+        v = np.asarray(center) - cam.position
+        z = float(v @ cam.forward)
+        if cam.projection == "perspective":
+            if z <= radius:
+                continue        # behind the camera, or around it: not small
+            scale = 1.0 / z
+        else:
+            scale = 1.0
+        # Film coordinates in pixels (x right, y down), shift included.
+        shift = 2 * max(half_w, half_h)
+        sx = (v @ cam.right) * scale - cam.shift_x * shift
+        sy = (v @ cam.up) * scale - cam.shift_y * shift
+        px = (sx / half_w + 1) / 2 * cam.width
+        py = (1 - sy / half_h) / 2 * cam.height
+        r_px = radius * scale / half_h * cam.height / 2
+        if r_px >= SMALL_PIXELS:
+            continue
+        reach = r_px + 1.0
+        xs = slice(max(int(np.floor(px - reach)) - x0, 0), max(int(np.ceil(px + reach)) - x0, 0))
+        ys = slice(max(int(np.floor(py - reach)) - y0, 0), max(int(np.ceil(py + reach)) - y0, 0))
+        mask[ys, xs] = True
+    return mask.reshape(-1)
+
+
+def neighbour_contrast(rgba: np.ndarray, width: int, height: int,
+                       threshold: float) -> np.ndarray:
+    """Pixels that differ from a 4-neighbour by more than `threshold` (clipped to [0, 1]).
+
+    Whitted compared the corners a pixel shares with its neighbours; this is the same test
+    on pixel means. It catches an edge that all of one pixel's first samples missed but
+    the next pixel's saw."""
+    rgb = np.clip(rgba[:, :3], 0.0, 1.0).reshape(height, width, 3)
+    jump_x = np.abs(np.diff(rgb, axis=1)).max(axis=2) > threshold
+    jump_y = np.abs(np.diff(rgb, axis=0)).max(axis=2) > threshold
+    mask = np.zeros((height, width), dtype=bool)
+    mask[:, 1:] |= jump_x
+    mask[:, :-1] |= jump_x
+    mask[1:, :] |= jump_y
+    mask[:-1, :] |= jump_y
+    return mask.reshape(-1)
+
+
+def adaptive_jobs(tracer, pixels: np.ndarray, settings) -> list:
+    """The second pass: the refined pixels, in chunks of about chunk_size camera rays."""
+    extra = settings.max_samples - settings.samples
+    per_chunk = max(1, settings.chunk_size // extra)
+    return [partial(tracer.trace_pixels, pixels[i:i + per_chunk], extra, True)
+            for i in range(0, len(pixels), per_chunk)]

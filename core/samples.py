@@ -1,0 +1,63 @@
+"""Per-sample buffers of one traced batch of camera samples, and their reduction to pixels.
+
+Radiance is kept per *branch* of the ray tree: what the camera ray's own hit gathered
+(direct), and what arrived through a reflection or a refraction ray spawned there. The
+three always sum to the image, and are the "Whitted Direct/Reflection/Refraction" passes.
+Every ray traced for a sample is counted too (the "Whitted Rays" pass).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .film import MISS_DEPTH, ChunkPixels
+
+DIRECT, REFLECTION, REFRACTION = 0, 1, 2
+BRANCHES = ("direct", "reflection", "refraction")
+NO_OBJECT = -1
+
+
+class SampleBuffers:
+    def __init__(self, n: int):
+        self.n = n
+        self.L = np.zeros((len(BRANCHES) * n, 3))    # radiance, branch-major
+        self.hit = np.zeros(n)
+        self.depth = np.full(n, MISS_DEPTH)
+        self.normal = np.zeros((n, 3))
+        self.identity = np.full(n, NO_OBJECT, dtype=np.int64)   # what the camera ray saw
+        self.rays = np.zeros(n)
+
+    def add(self, sample: np.ndarray, branch: np.ndarray, value: np.ndarray) -> None:
+        index = branch.astype(np.int64) * self.n + sample
+        for c in range(3):
+            self.L[:, c] += np.bincount(index, weights=value[:, c], minlength=len(self.L))
+
+    def count(self, sample: np.ndarray, weights=None) -> None:
+        self.rays += np.bincount(sample, weights=weights, minlength=self.n)
+
+    def record_first_hit(self, sample, axis_depth, ns, identity) -> None:
+        self.hit[sample] = 1.0
+        self.depth[sample] = axis_depth
+        self.normal[sample] = ns
+        self.identity[sample] = identity
+
+    def branch_radiance(self) -> np.ndarray:
+        """(3, n, 3): radiance per branch per sample."""
+        return self.L.reshape(len(BRANCHES), self.n, 3)
+
+    def to_pixels(self, pixels: np.ndarray, spp: int) -> ChunkPixels:
+        """Means over each pixel's `spp` consecutive samples (rays: the sum)."""
+        k = len(pixels)
+        per = self.branch_radiance().reshape(len(BRANCHES), k, spp, 3).mean(axis=2)
+        return ChunkPixels(pixels=pixels, spp=spp, rgb=per.sum(axis=0),
+                           alpha=self.hit.reshape(k, spp).mean(axis=1),
+                           depth=self.depth.reshape(k, spp).min(axis=1),
+                           normal=self.normal.reshape(k, spp, 3).mean(axis=1),
+                           branches=per, rays=self.rays.reshape(k, spp).sum(axis=1))
+
+    def disagreement(self, spp: int, threshold: float) -> np.ndarray:
+        """Pixels whose samples differ by more than `threshold` in some channel (values
+        clipped to [0, 1], the displayable range) or saw different objects."""
+        rgb = np.clip(self.branch_radiance().sum(axis=0), 0.0, 1.0).reshape(-1, spp, 3)
+        spread = (rgb.max(axis=1) - rgb.min(axis=1)).max(axis=1)
+        ids = self.identity.reshape(-1, spp)
+        return (spread > threshold) | (ids.min(axis=1) != ids.max(axis=1))
