@@ -114,7 +114,11 @@ def _one_light(sp, table, light, li, shadows, highlights, transparent_shadows, g
         traced = np.zeros(k)
     brdf = tile(sp.albedo) * INV_PI
     if highlights:
-        brdf = brdf + _blinn_phong(table, tile(sp.material), ns, wi, tile(sp.wo))
+        m = tile(sp.material)
+        shiny = np.flatnonzero(lit & (table.specular[m].max(axis=1) > 0))   # no work for black
+        if len(shiny):
+            brdf[shiny] += _blinn_phong(table, m[shiny], ns[shiny], wi[shiny],
+                                        tile(sp.wo)[shiny])
     if tint is None:
         contrib = np.where(lit[:, None], brdf * E * cos[:, None], 0.0)
     else:
