@@ -27,6 +27,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--height", type=int, help="image height in pixels")
     r.add_argument("--threads", type=int, default=0, help="worker threads (0: one per core)")
     r.add_argument("--area-samples", type=int, help="shadow rays per area light sample")
+    r.add_argument("--adaptive", type=float, metavar="THRESHOLD",
+                   help="adaptive anti-aliasing: refine pixels whose samples differ by more")
+    r.add_argument("--max-samples", type=int, help="samples per refined pixel (--adaptive)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
@@ -49,7 +52,9 @@ def _settings(file_defaults: dict, args) -> RenderSettings:
     known = {f.name for f in fields(RenderSettings)}
     values = {k: v for k, v in file_defaults.items() if k in known}
     for name, value in (("samples", args.samples), ("max_depth", args.max_depth),
-                        ("area_samples", args.area_samples)):
+                        ("area_samples", args.area_samples),
+                        ("adaptive_threshold", args.adaptive),
+                        ("max_samples", args.max_samples)):
         if value is not None:
             values[name] = value
     values["threads"] = args.threads

@@ -39,7 +39,8 @@ OBJECT_KEYS = {
     "generated": {"type", "name", "generator", "params", "material"},
 }
 TOP_KEYS = {"format", "version", "camera", "world", "materials", "objects", "lights", "render"}
-RENDER_KEYS = {"samples", "max_depth", "cutoff", "area_samples", "seed", "fresnel"}
+RENDER_KEYS = {"samples", "max_depth", "cutoff", "area_samples", "seed", "fresnel",
+               "adaptive_threshold", "max_samples"}
 
 
 MISSING_TEXTURE = (1.0, 0.0, 1.0)

@@ -102,3 +102,16 @@ def test_fractional_material_indices_are_an_error(tmp_path):
     with pytest.raises(core.SceneError, match=r"objects\[0\] \(mesh\): material_indices must "
                                               r"be whole numbers"):
         core.load_scene(path)
+
+
+def test_cli_adaptive_flags_reach_the_renderer(tmp_path, capsys):
+    from core.__main__ import main
+    from core_helpers import ROOT
+    out = tmp_path / "a.png"
+    code = main(["render", str(ROOT / "scenes" / "three_spheres.json"), "-o", str(out),
+                 "--width", "32", "--height", "18", "--samples", "1", "--adaptive", "0.05",
+                 "--max-samples", "8", "--quiet"])
+    assert code == 0 and out.exists()
+    assert main(["render", str(ROOT / "scenes" / "three_spheres.json"), "-o", str(out),
+                 "--samples", "4", "--adaptive", "0.05", "--max-samples", "4"]) == 2
+    assert "max_samples" in capsys.readouterr().err
