@@ -118,6 +118,7 @@ class MeshCollector:
         self.poll = poll
         self._cache: dict = {}          # mesh key → LocalMesh (or None: no faces)
         self._instances: dict = {}      # mesh key → [(matrix, slot materials)]
+        self._corners = 0
 
     def add(self, obj, depsgraph, matrix, slot_materials: np.ndarray) -> bool:
         """Record one instance of obj's evaluated mesh; False if it has no faces."""
@@ -126,8 +127,14 @@ class MeshCollector:
                obj.original.as_pointer())
         if key not in self._cache:
             self._cache[key] = _read_object(obj, depsgraph)
-        if self._cache[key] is None:
+        local = self._cache[key]
+        if local is None:
             return False
+        self._corners += len(local.positions)
+        if self._corners > MAX_CORNERS:     # before any of it is transformed and copied
+            raise SceneError(f"object {obj.name!r}: the scene passes {MAX_CORNERS:,} face "
+                             f"corners here, more than Embree's 32-bit indices allow; "
+                             f"render fewer instances or simplify the meshes")
         self._instances.setdefault(key, []).append((matrix.copy(), slot_materials))
         return True
 
@@ -137,10 +144,6 @@ class MeshCollector:
                  for key, instances in self._instances.items()]
         if not parts:
             return None
-        corners = sum(len(p[0]) for p in parts)
-        if corners > MAX_CORNERS:
-            raise SceneError(f"the scene has {corners:,} face corners, more than Embree's "
-                             f"32-bit indices allow ({MAX_CORNERS:,})")
         offsets = np.cumsum([0] + [len(p[0]) for p in parts[:-1]])
         positions, normals, uvs, triangles, materials = zip(*parts)
         any_uv = any(u is not None for u in uvs)

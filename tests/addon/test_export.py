@@ -262,3 +262,14 @@ def test_world_colour_and_strength(framed, whitted):
     world.color = (0.3, 0.2, 0.1)
     if not set_use_nodes(world, False):      # Blender 5 has no node-less worlds
         assert np.allclose(exported(whitted).scene.world.color, (0.3, 0.2, 0.1))
+
+
+def test_too_many_corners_for_32_bit_indices_names_the_object(framed, whitted, monkeypatch):
+    from whitted.addon.export import mesh
+    from whitted.core import SceneError
+    monkeypatch.setattr(mesh, "MAX_CORNERS", 30)     # a cube has 24 corners
+    bpy.ops.mesh.primitive_cube_add(location=(0, 0, 0))
+    bpy.ops.mesh.primitive_cube_add(location=(3, 0, 0))
+    bpy.context.object.name = "second"
+    with pytest.raises(SceneError, match="object 'second'.*32-bit"):
+        exported(whitted)
