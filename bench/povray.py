@@ -39,7 +39,7 @@ def material(m: core.Material) -> str:
         lines.append(f"pigment {{ {rgb(m.transmit)} filter 1 }}")
     else:
         lines.append(f"pigment {{ {rgb(m.diffuse)} }}")
-    finish = [f"diffuse {1 / math.pi:.6g}", "ambient 1"]
+    finish = [f"diffuse {1 / math.pi:.6g}", f"ambient {_ambient(m)}"]
     if np.any(m.specular > 0):
         # Blinn with exponent 1/roughness; the normalisation of Whitted's lobe, at its peak.
         ks = float(np.max(m.specular)) * (m.shininess + 8) / (8 * math.pi)
@@ -53,6 +53,15 @@ def material(m: core.Material) -> str:
     if np.any(m.transmit > 0):
         body += f" interior {{ ior {m.ior:.6g} }}"
     return body
+
+
+def _ambient(m: core.Material) -> str:
+    """POV-Ray multiplies ambient by the pigment; Whitted's ambient albedo may differ from
+    the diffuse one, so the finish carries their ratio."""
+    if m.ambient is None or isinstance(m.texture, core.CheckerTexture):
+        return "1"
+    ratio = np.where(m.diffuse > 0, m.ambient / np.where(m.diffuse > 0, m.diffuse, 1), 0)
+    return rgb(ratio)
 
 
 def light(l) -> str:
