@@ -40,7 +40,8 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
             self.register_pass(scene, renderlayer, "Depth", 1, "Z", "VALUE")
         if renderlayer.use_pass_normal:
             self.register_pass(scene, renderlayer, "Normal", 3, "XYZ", "VECTOR")
-        if scene.whitted.effect_passes:
+        settings = getattr(scene, "whitted", None)
+        if settings is not None and settings.effect_passes:
             for name, channels, chan_id, kind in EFFECT_PASSES.values():
                 self.register_pass(scene, renderlayer, name, channels, chan_id, kind)
 

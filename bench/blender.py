@@ -7,6 +7,7 @@ overhead over core.render on the demo scene. Runs inside bpy (the project's venv
 from __future__ import annotations
 
 import argparse
+from datetime import date
 import json
 import statistics
 import sys
@@ -134,8 +135,9 @@ def side_by_side_with_cycles(width: int, height: int, cycles_samples: int) -> di
 
 def report_lines(rows: list, overhead: dict, picture: dict) -> list[str]:
     lines = ["## The Blender side (bench/blender.py)", "",
-             "Measured by `.venv/bin/python bench/blender.py` (bpy 4.5) on this project's "
-             "2-core machine; medians of repeated runs in one process.", "",
+             f"Measured by `.venv/bin/python bench/blender.py` (bpy 4.5) on "
+             f"{date.today().isoformat()} on this project's 2-core machine; medians of "
+             f"repeated runs in one process.", "",
              "### Export", "",
              "`export_scene(depsgraph)`: every instance through `foreach_get` into NumPy, "
              "one vertex per face corner, merged into one core mesh.", "",

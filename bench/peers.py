@@ -8,6 +8,7 @@ Writes its section of docs/performance.md and side-by-side pictures.
 from __future__ import annotations
 
 import argparse
+from datetime import date
 import shutil
 import subprocess
 import sys
@@ -102,7 +103,8 @@ def main() -> None:
     if args.quick:
         return
     lines = ["## Against POV-Ray 3.7 (bench/peers.py)", "",
-             f"`.venv/bin/python bench/peers.py`: {w}×{h}, 2 threads, one run, wall time "
+             f"`.venv/bin/python bench/peers.py` on {date.today().isoformat()} on this "
+             f"project's 2-core machine: {w}×{h}, 2 threads, one run, wall time "
              f"with scene loading. POV-Ray {' '.join(POV_AA)} (adaptive anti-aliasing, "
              f"threshold 0.3, up to 3 levels); Whitted adaptive 1 → 16 samples at threshold "
              f"0.05. Same scene file exported by `bench/povray.py`, same depth.", "",

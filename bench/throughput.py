@@ -11,6 +11,7 @@ its own process so that peak RSS belongs to it alone. Writes docs/performance.md
 from __future__ import annotations
 
 import argparse
+from datetime import date
 import json
 import resource
 import subprocess
@@ -106,7 +107,8 @@ def in_subprocess(*args) -> dict:
 def write_report(rows, scaling, big, path: Path, quick: bool) -> None:
     lines = ["## Rendering throughput (bench/throughput.py)", "",
              "Measured by `bench/throughput.py`" + (" --quick" if quick else "") +
-             " on this project's 2-core machine (one run; these machines are noisy).", "",
+             f" on {date.today().isoformat()} on this project's 2-core machine (one run; "
+             "these machines are noisy).", "",
              "## Whole renderer against raw embreex", "",
              "Renderer rays/s counts every ray it traced (camera, shadow, reflection, "
              "refraction) over the wall time of `core.render`, NumPy shading included. Raw "
