@@ -8,18 +8,18 @@ map. Writes docs/effects.md and its pictures.
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).parent))
 
 import core  # noqa: E402
 from core.image import linear_to_srgb, write_image  # noqa: E402
+from timing import timed_render  # noqa: E402
 
 DIFFUSE = [(0.8, 0.3, 0.2), (0.3, 0.7, 0.3), (0.25, 0.35, 0.8)]
 REF_SAMPLES = 128
@@ -47,15 +47,6 @@ def scene_at(step: int, width: int, height: int) -> core.Scene:
     scene.camera = core.Camera.look_at(eye=(0, -8, 2.6), target=(0, 0, 0.9), fov_y=38,
                                        width=width, height=height)
     return scene
-
-
-def timed(scene, settings, runs: int):
-    times, result = [], None
-    for _ in range(runs):
-        start = time.perf_counter()
-        result = core.render(scene, settings)
-        times.append(time.perf_counter() - start)
-    return result, statistics.median(times)
 
 
 def rmse(image, reference) -> float:
@@ -87,7 +78,7 @@ def main() -> None:
     rows = []
     for step, name in enumerate(STEPS):
         settings = core.RenderSettings(samples=4, max_depth=8, threads=2)
-        result, seconds = timed(scene_at(step, w, h), settings, runs)
+        result, seconds = timed_render(scene_at(step, w, h), settings, runs)
         rows.append((name, seconds, result.stats["rays"], result.stats["plan"]))
         if not args.quick:
             write_image(result.image, images / f"effects-{step}.png")
@@ -100,13 +91,13 @@ def main() -> None:
                                                  max_depth=8, threads=2)).image
     uniform = []
     for spp in (1, 2, 4, 8, 16, 32):
-        res, sec = timed(final, core.RenderSettings(samples=spp, max_depth=8, threads=2), 1)
+        res, sec = timed_render(final, core.RenderSettings(samples=spp, max_depth=8, threads=2), 1)
         uniform.append((spp, sec, rmse(res.image, ref), res.stats["samples_per_pixel"]))
     adaptive = []
     for base, threshold, top in ((1, 0.05, 16), (2, 0.05, 32), (4, 0.02, 64)):
         settings = core.RenderSettings(samples=base, max_depth=8, threads=2,
                                        adaptive_threshold=threshold, max_samples=top)
-        res, sec = timed(final, settings, 1)
+        res, sec = timed_render(final, settings, 1)
         adaptive.append((f"{base} → {top} at {threshold:g}", sec, rmse(res.image, ref),
                          res.stats["samples_per_pixel"], res))
     if args.quick:

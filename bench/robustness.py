@@ -5,9 +5,7 @@ and time. Writes docs/images/robustness-offsets.png and its section of docs/robu
 """
 from __future__ import annotations
 
-import statistics
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +18,7 @@ import core  # noqa: E402
 from core.generators import box, uv_sphere  # noqa: E402
 from core.image import to_png_bytes  # noqa: E402
 from sections import update_section  # noqa: E402
+from timing import timed_render  # noqa: E402
 
 EPSILON = 1e-4          # a common textbook choice, in scene units
 WIDTH, HEIGHT = 320, 200
@@ -47,14 +46,9 @@ CASES = [("unit scale", 1.0, 0.0), ("far from the origin (1e4)", 1.0, 1e4),
          ("a thousandth of the size", 1e-3, 0.0)]
 
 
-def timed_render(scene, epsilon: float, runs: int = 3):
-    settings = core.RenderSettings(samples=4, threads=2, offset_epsilon=epsilon)
-    times, result = [], None
-    for _ in range(runs):
-        start = time.perf_counter()
-        result = core.render(scene, settings)
-        times.append(time.perf_counter() - start)
-    return result, statistics.median(times)
+def render_with(scene, epsilon: float, runs: int = 3):
+    return timed_render(scene, core.RenderSettings(samples=4, threads=2,
+                                                   offset_epsilon=epsilon), runs)
 
 
 def case_table() -> list[str]:
@@ -80,8 +74,8 @@ def main() -> None:
     rows, tiles = [], []
     for label, scale, offset in CASES:
         scene = still_life(scale, offset)
-        robust, t_robust = timed_render(scene, 0.0)
-        fixed, t_fixed = timed_render(scene, EPSILON)
+        robust, t_robust = render_with(scene, 0.0)
+        fixed, t_fixed = render_with(scene, EPSILON)
         diff = np.abs(robust.image[..., :3] - fixed.image[..., :3]).max(axis=2)
         changed = float(np.mean(diff > 1 / 255))
         rows.append((label, t_robust, t_fixed, changed))
