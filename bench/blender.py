@@ -96,7 +96,8 @@ def demo_overhead(width: int, height: int, runs: int) -> dict:
             "engine_wall_s": stats["wall_seconds"], "overhead": blender_s / core_s - 1.0}
 
 
-def side_by_side_with_cycles(width: int, height: int, cycles_samples: int) -> dict:
+def side_by_side_with_cycles(width: int, height: int, cycles_samples: int,
+                             target: Path) -> dict:
     """The demo through WHITTED and through Cycles in the Whitted domain, as one picture."""
     from PIL import Image
     scene = demo.build(width, height)
@@ -120,7 +121,8 @@ def side_by_side_with_cycles(width: int, height: int, cycles_samples: int) -> di
     both = Image.new("RGB", (2 * width, height))
     both.paste(shots["WHITTED"], (0, 0))
     both.paste(shots["CYCLES"], (width, 0))
-    both.save(ROOT / "docs" / "images" / "whitted-vs-cycles.png")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    both.save(target)
     return {"size": f"{width}x{height}", "whitted_s": seconds["WHITTED"],
             "cycles_s": seconds["CYCLES"], "cycles_samples": cycles_samples}
 
@@ -181,8 +183,9 @@ def main() -> None:
                                  runs=1 if args.quick else 5)
         print(f"demo: Blender {overhead['blender_s']:.2f} s, core {overhead['core_s']:.2f} s, "
               f"overhead {100 * overhead['overhead']:+.1f} %")
-        picture = side_by_side_with_cycles(*((160, 90) if args.quick else (480, 270)),
-                                           cycles_samples=16 if args.quick else 512)
+        picture = side_by_side_with_cycles(
+            *((160, 90) if args.quick else (480, 270)), cycles_samples=16 if args.quick else 512,
+            target=ROOT / ("out" if args.quick else "docs/images") / "whitted-vs-cycles.png")
         print(f"picture: Whitted {picture['whitted_s']:.1f} s, Cycles {picture['cycles_s']:.1f} s")
     finally:
         whitted.unregister()
