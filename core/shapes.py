@@ -23,18 +23,21 @@ def sphere_t(o, d, center, radius: float, tmax) -> np.ndarray:
     b = dot(oc, d)
     f = oc - b[:, None] * d
     disc = radius * radius - dot(f, f)
+    t = np.full(len(o), np.inf)
+    idx = np.flatnonzero(disc >= 0)       # most rays pass by: solve only for the rest
+    if not len(idx):
+        return t
+    b, disc, oc = b[idx], disc[idx], oc[idx]
     c = dot(oc, oc) - radius * radius
-    hit = disc >= 0
-    root = np.sqrt(np.where(hit, disc, 0.0))
-    q = -b - np.where(b >= 0, 1.0, -1.0) * root
+    q = -b - np.where(b >= 0, 1.0, -1.0) * np.sqrt(disc)
     with np.errstate(divide="ignore", invalid="ignore"):
         t_a = np.where(q != 0, c / q, 0.0)
-    t_b = q
-    t_near = np.minimum(t_a, t_b)
-    t_far = np.maximum(t_a, t_b)
-    t = np.where(t_near > 0, t_near, t_far)
-    ok = hit & (t > 0) & (t < tmax)
-    return np.where(ok, t, np.inf)
+    t_near = np.minimum(t_a, q)
+    t_far = np.maximum(t_a, q)
+    hit_t = np.where(t_near > 0, t_near, t_far)
+    ok = (hit_t > 0) & (hit_t < tmax[idx])
+    t[idx[ok]] = hit_t[ok]
+    return t
 
 
 def plane_t(o, d, point, normal, tmax) -> np.ndarray:
