@@ -14,7 +14,7 @@ from .embree import new_scene
 from .optics import dot, normalize
 from .scene import Scene
 from .shapes import plane_basis, plane_t, sphere_t, sphere_uv
-from .spawn import SHADOW_END, offset_origin, scene_scale
+from .spawn import SHADOW_END, leaving_side, offset_origin, scene_scale
 
 MISS, TRIANGLE, SPHERE, PLANE = 0, 1, 2, 3
 FAR = np.float32(3.0e38)
@@ -177,8 +177,7 @@ class Geometry:
                 break
             surf = self.surface(hits.take(np.flatnonzero(found)), o[alive_hit], d[alive_hit])
             T[alive_hit] *= shadow_transmit[surf.material]
-            facing = np.sign(dot(surf.ng, d[alive_hit]))[:, None]
-            o[alive_hit] = self.spawn(surf.p, surf.ng * np.where(facing == 0, 1.0, facing))
+            o[alive_hit] = self.spawn(surf.p, leaving_side(surf.ng, d[alive_hit]))
             remaining[alive_hit] -= hits.t[found]
             alive = alive_hit[(T[alive_hit].max(axis=1) > 0) & (remaining[alive_hit] > 0)]
         else:

@@ -92,9 +92,10 @@ def _one_light(sp, table, light, li, shadows, highlights, transparent_shadows, g
     cos = dot(ns, wi)
     # No shadow ray where the light is behind the surface, outside a spot's cone (E = 0),
     # or the surface would not reflect it anyway (black diffuse and no highlight).
-    responds = tile(sp.albedo).max(axis=1) > 0
-    if highlights:
-        responds |= table.specular[tile(sp.material)].max(axis=1) > 0
+    albedo = tile(sp.albedo)
+    m = tile(sp.material)
+    shiny = (table.specular[m].max(axis=1) > 0) if highlights else np.zeros(len(m), bool)
+    responds = (albedo.max(axis=1) > 0) | shiny
     lit = (cos > 0) & (dot(ng, wi) > 0) & (E.max(axis=1) > 0) & responds
     tint = None      # (K,3) shadow transmittance, only where clear objects can tint light
     if shadows:
@@ -112,13 +113,10 @@ def _one_light(sp, table, light, li, shadows, highlights, transparent_shadows, g
         traced = np.bincount(sel % k, minlength=k)
     else:
         traced = np.zeros(k)
-    brdf = tile(sp.albedo) * INV_PI
-    if highlights:
-        m = tile(sp.material)
-        shiny = np.flatnonzero(lit & (table.specular[m].max(axis=1) > 0))   # no work for black
-        if len(shiny):
-            brdf[shiny] += _blinn_phong(table, m[shiny], ns[shiny], wi[shiny],
-                                        tile(sp.wo)[shiny])
+    brdf = albedo * INV_PI
+    lobe = np.flatnonzero(lit & shiny)      # no highlight work where specular is black
+    if len(lobe):
+        brdf[lobe] += _blinn_phong(table, m[lobe], ns[lobe], wi[lobe], tile(sp.wo)[lobe])
     if tint is None:
         contrib = np.where(lit[:, None], brdf * E * cos[:, None], 0.0)
     else:
