@@ -121,9 +121,9 @@ def test_scene_errors_reach_the_user_as_a_report(lit, tmp_path):
         render_pixels(lit, tmp_path)
 
 
-def test_depth_and_normal_passes(lit, tmp_path, whitted, monkeypatch):
-    layer = bpy.context.view_layer
-    layer.use_pass_z = layer.use_pass_normal = True
+@pytest.fixture
+def pass_buffers(monkeypatch):
+    """Every pass the engine writes, as Blender's pass buffer holds it afterwards."""
     from whitted.addon.result import RowWriter
     held = {}
     original = RowWriter._write_pass
@@ -131,11 +131,18 @@ def test_depth_and_normal_passes(lit, tmp_path, whitted, monkeypatch):
     def write_and_read_back(target, rows):
         original(target, rows)
         flat = np.empty(rows.size, dtype=np.float32)
-        target.rect.foreach_get(flat)            # what Blender's pass now holds
+        target.rect.foreach_get(flat)
         held[target.name] = flat
 
     monkeypatch.setattr(RowWriter, "_write_pass", staticmethod(write_and_read_back))
+    return held
+
+
+def test_depth_and_normal_passes(lit, tmp_path, pass_buffers):
+    layer = bpy.context.view_layer
+    layer.use_pass_z = layer.use_pass_normal = True
     render_pixels(lit, tmp_path)
+    held = pass_buffers
     depth = held["Depth"].reshape(48, 48)[::-1]
     normal = held["Normal"].reshape(48, 48, 3)[::-1]
     assert depth[0, 0] == pytest.approx(1e10)                  # sky
@@ -175,22 +182,12 @@ def test_esc_stops_the_render_within_half_a_second(lit, tmp_path, whitted, monke
     assert returned - (marks["first"] + 0.3) < 0.5
 
 
-def test_effect_passes_sum_to_combined_and_count_rays(lit, tmp_path, monkeypatch):
-    from whitted.addon.result import RowWriter
+def test_effect_passes_sum_to_combined_and_count_rays(lit, tmp_path, pass_buffers):
     mirror = node_material("mirror", "ShaderNodeBsdfGlossy", Roughness=0.0)
     lit.objects["Sphere"].data.materials[0] = mirror
     lit.whitted.effect_passes = True
-    held = {}
-    original = RowWriter._write_pass
-
-    def write_and_read_back(target, rows):
-        original(target, rows)
-        flat = np.empty(rows.size, dtype=np.float32)
-        target.rect.foreach_get(flat)
-        held[target.name] = flat
-
-    monkeypatch.setattr(RowWriter, "_write_pass", staticmethod(write_and_read_back))
     image = render_pixels(lit, tmp_path)
+    held = pass_buffers
     parts = [held[f"Whitted {name}"].reshape(48, 48, 3)[::-1]
              for name in ("Direct", "Reflection", "Refraction")]
     assert np.abs(sum(parts) - image[..., :3]).max() <= 1e-5
