@@ -27,7 +27,7 @@ def rgb(c) -> str:
     return f"rgb <{r:.6g}, {g:.6g}, {b:.6g}>"
 
 
-def material(m: core.Material) -> str:
+def texture(m: core.Material) -> str:
     lines = []
     if isinstance(m.texture, core.CheckerTexture):
         t = m.texture
@@ -49,10 +49,14 @@ def material(m: core.Material) -> str:
     elif np.any(m.reflect > 0):
         finish.append(f"reflection {{ {rgb(m.reflect)} }}")
     lines.append("finish { " + " ".join(finish) + " }")
-    body = "texture { " + " ".join(lines) + " }"
+    return "texture { " + " ".join(lines) + " }"
+
+
+def material(m: core.Material) -> str:
+    """Texture, and for a dielectric the interior that carries its IOR."""
     if np.any(m.transmit > 0):
-        body += f" interior {{ ior {m.ior:.6g} }}"
-    return body
+        return f"{texture(m)} interior {{ ior {m.ior:.6g} }}"
+    return texture(m)
 
 
 def _ambient(m: core.Material) -> str:
@@ -91,7 +95,7 @@ def mesh(m, materials) -> str:
         out.append(f"normal_vectors {{ {len(m.normals)},")
         out.append(",".join(v(n) for n in m.normals) + " }")
     ids = np.unique(m.materials)
-    textures = [material(materials[i]).split(" interior")[0] for i in ids]
+    textures = [texture(materials[i]) for i in ids]
     out.append(f"texture_list {{ {len(ids)}, " + " ".join(textures) + " }")
     slot = {int(i): k for k, i in enumerate(ids)}
     out.append(f"face_indices {{ {len(m.triangles)},")
