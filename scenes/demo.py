@@ -120,11 +120,23 @@ def build(width=960, height=540):
     return scene
 
 
+def inside_blender_binary() -> bool:
+    """True under `blender … --python demo.py`, False under the bpy wheel's Python."""
+    return "--python" in sys.argv
+
+
+def script_args(argv: list) -> list:
+    """This script's own arguments: after `--` (Blender keeps its flags in sys.argv)."""
+    if "--" in argv:
+        return argv[argv.index("--") + 1:]
+    return [] if inside_blender_binary() else argv[1:]
+
+
 def main(argv):
     whitted = load_addon()
     scene = build()
-    if bpy.app.background and not argv:
-        return          # inside `blender -b … --python demo.py -E WHITTED -f 1`: Blender renders
+    if inside_blender_binary() and not argv:
+        return          # `blender -b … --python demo.py -E WHITTED -f 1`: Blender renders
     out = Path(argv[0] if argv else ROOT / "out" / "demo.png").resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
     scene.render.filepath = str(out)
@@ -136,7 +148,4 @@ def main(argv):
 
 
 if __name__ == "__main__":
-    args = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else sys.argv[1:]
-    if bpy.app.binary_path and "--python" in sys.argv:
-        args = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
-    main(args)
+    main(script_args(sys.argv))
