@@ -95,14 +95,15 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
 
     first = [partial(tracer.trace_chunk, a, b) for a, b in ranges]
     with ThreadPoolExecutor(max_workers=max(threads, 1)) as pool:
-        collect(pool.map(run, first) if threads > 1 else map(run, first), True)
+        dispatch = pool.map if threads > 1 else map     # one thread: no hand-offs
+        collect(dispatch(run, first), True)
         adaptive = settings.adaptive_threshold > 0 and not state["cancelled"]
         if adaptive:
             refine |= small_object_pixels(scene, window)
             refine |= neighbour_contrast(film.rgba, film.width, film.height,
                                          settings.adaptive_threshold)
             second = adaptive_jobs(tracer, np.flatnonzero(refine), settings)
-            collect(pool.map(run, second) if threads > 1 else map(run, second), False)
+            collect(dispatch(run, second), False)
 
     counters.seconds["total"] = time.perf_counter() - start
     stats = {
