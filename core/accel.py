@@ -7,10 +7,12 @@ hits into shading points: position, geometric and shading normals, uv, material.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 from .embree import new_scene
 
+from .arrays import channel_max, rows
 from .optics import dot, normalize
 from .scene import Scene
 from .shapes import plane_basis, plane_t, sphere_t, sphere_uv
@@ -33,7 +35,7 @@ class Hits:
         return self.kind != MISS
 
     def take(self, idx) -> "Hits":
-        return Hits(self.t[idx], self.kind[idx], self.index[idx], self.u[idx], self.v[idx])
+        return Hits(*(rows(a, idx) for a in (self.t, self.kind, self.index, self.u, self.v)))
 
 
 @dataclass
@@ -153,11 +155,24 @@ class Geometry:
         if self.embree is not None and len(o):
             blocked |= self.embree.occluded(o.astype(np.float32), d.astype(np.float32),
                                             np.minimum(tmax, FAR).astype(np.float32))
-        for i in range(len(self.sphere_radius)):
-            blocked |= np.isfinite(sphere_t(o, d, self.sphere_center[i],
-                                            self.sphere_radius[i], tmax))
-        for i in range(len(self.plane_point)):
-            blocked |= np.isfinite(plane_t(o, d, self.plane_point[i], self.plane_normal[i], tmax))
+        # Each analytic shape is tested only on the rays nothing has blocked yet.
+        shapes = ([partial(sphere_t, center=c, radius=r)
+                   for c, r in zip(self.sphere_center, self.sphere_radius)]
+                  + [partial(plane_t, point=q, normal=n)
+                     for q, n in zip(self.plane_point, self.plane_normal)])
+        open_ = np.flatnonzero(~blocked) if blocked.any() else None
+        for shape_t in shapes:
+            if open_ is None:
+                hit = np.isfinite(shape_t(o, d, tmax=tmax))
+                open_ = np.flatnonzero(~hit)
+            else:
+                hit = np.isfinite(shape_t(rows(o, open_), rows(d, open_), tmax=tmax[open_]))
+                open_ = open_[~hit]
+            if not len(open_):
+                break
+        if open_ is not None:
+            blocked[:] = True
+            blocked[open_] = False
         return blocked
 
     def transmittance(self, o: np.ndarray, d: np.ndarray, tmax: np.ndarray,
@@ -179,7 +194,7 @@ class Geometry:
             T[alive_hit] *= shadow_transmit[surf.material]
             o[alive_hit] = self.spawn(surf.p, leaving_side(surf.ng, d[alive_hit]))
             remaining[alive_hit] -= hits.t[found]
-            alive = alive_hit[(T[alive_hit].max(axis=1) > 0) & (remaining[alive_hit] > 0)]
+            alive = alive_hit[(channel_max(T[alive_hit]) > 0) & (remaining[alive_hit] > 0)]
         else:
             T[alive] = 0.0      # still crossing layers after max_layers: call it blocked
         return T
@@ -195,14 +210,14 @@ class Geometry:
         material = np.zeros(n, dtype=np.int32)
         object_id = np.zeros(n, dtype=np.int32)
 
-        tri = hits.kind == TRIANGLE
-        if tri.any():
+        tri = np.flatnonzero(hits.kind == TRIANGLE)
+        if len(tri):
             self._triangle_surface(hits, tri, p, ng, ns, uv, material, object_id)
-        sph = hits.kind == SPHERE
-        if sph.any():
+        sph = np.flatnonzero(hits.kind == SPHERE)
+        if len(sph):
             idx = hits.index[sph]
-            c, r = self.sphere_center[idx], self.sphere_radius[idx]
-            local = normalize(p[sph] - c)
+            c, r = rows(self.sphere_center, idx), self.sphere_radius[idx]
+            local = normalize(rows(p, sph) - c)
             p[sph] = c + r[:, None] * local   # re-project: o + t·d drifts off the surface
             ng[sph] = ns[sph] = local
             uv[sph] = sphere_uv(local)
@@ -213,7 +228,7 @@ class Geometry:
             for i in np.unique(hits.index[pl]):
                 sel = np.flatnonzero(pl & (hits.index == i))
                 tu, tv = self.plane_axes[i]
-                rel = p[sel] - self.plane_point[i]
+                rel = rows(p, sel) - self.plane_point[i]
                 p[sel] -= (rel @ self.plane_normal[i])[:, None] * self.plane_normal[i]
                 ng[sel] = ns[sel] = self.plane_normal[i]
                 uv[sel] = np.stack([rel @ tu, rel @ tv], axis=1)
@@ -225,19 +240,19 @@ class Geometry:
         prim = hits.index[sel]
         b1, b2 = hits.u[sel][:, None], hits.v[sel][:, None]
         b0 = 1.0 - b1 - b2
-        corners = self.triangles[prim]
-        v0, v1, v2 = (self.vertices[corners[:, k]] for k in range(3))
+        corners = rows(self.triangles, prim)
+        v0, v1, v2 = (rows(self.vertices, corners[:, k]) for k in range(3))
         # Barycentric interpolation is more accurate than o + t·d far from the origin.
         p[sel] = b0 * v0 + b1 * v1 + b2 * v2
-        face = self.tri_normal[prim]
+        face = rows(self.tri_normal, prim)
         ng[sel] = face
         shading = face.copy()
         smooth = self.tri_smooth[prim]
         if smooth.any():
             vn = self.vertex_normals
             c = corners[smooth]
-            interp = (b0[smooth] * vn[c[:, 0]] + b1[smooth] * vn[c[:, 1]]
-                      + b2[smooth] * vn[c[:, 2]])
+            interp = (b0[smooth] * rows(vn, c[:, 0]) + b1[smooth] * rows(vn, c[:, 1])
+                      + b2[smooth] * rows(vn, c[:, 2]))
             length = np.sqrt(dot(interp, interp))
             usable = length > 1e-12
             interp[usable] /= length[usable, None]
@@ -245,6 +260,7 @@ class Geometry:
             shading[smooth] = interp
         ns[sel] = shading
         vt = self.vertex_uvs
-        uv[sel] = b0 * vt[corners[:, 0]] + b1 * vt[corners[:, 1]] + b2 * vt[corners[:, 2]]
+        uv[sel] = (b0 * rows(vt, corners[:, 0]) + b1 * rows(vt, corners[:, 1])
+                   + b2 * rows(vt, corners[:, 2]))
         material[sel] = self.tri_material[prim]
         object_id[sel] = self.tri_mesh[prim]

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .accel import Geometry
+from .arrays import channel_max, rows
 from .film import ChunkPixels
 from .media import Media, media_holding
 from .optics import FRESNEL_MODELS, dot, reflect, refract, total_internal_reflection
@@ -44,9 +45,9 @@ class RayBatch:
         return len(self.o)
 
     def take(self, idx) -> "RayBatch":
-        return RayBatch(self.o[idx], self.d[idx], self.tmax[idx], self.beta[idx],
-                        self.sample[idx], self.key[idx], self.depth[idx], self.branch[idx],
-                        self.media.take(idx))
+        return RayBatch(rows(self.o, idx), rows(self.d, idx), rows(self.tmax, idx),
+                        rows(self.beta, idx), rows(self.sample, idx), rows(self.key, idx),
+                        rows(self.depth, idx), rows(self.branch, idx), self.media.take(idx))
 
     @staticmethod
     def concat(batches: list) -> "RayBatch":
@@ -84,7 +85,7 @@ class Tracer:
         self.world_color = scene.world.color
         self.fresnel = FRESNEL_MODELS[settings.fresnel]
         self.camera_media = (media_holding(self.camera.position, geometry,
-                                           self.table.transmit.max(axis=1) > 0)
+                                           self.table.clear)
                              if plan.refraction else [])
 
     # -- camera ------------------------------------------------------------------------------
@@ -149,10 +150,10 @@ class Tracer:
         found = hits.found
         with counters.timed("shade"):
             buf.count(rays.sample)
-            missed = ~found
-            if missed.any() and np.any(self.world_color > 0):
-                buf.add(rays.sample[missed], rays.branch[missed],
-                        rays.beta[missed] * self.world_color)
+            if np.any(self.world_color > 0) and not found.all():
+                missed = np.flatnonzero(~found)
+                buf.add(rows(rays.sample, missed), rows(rays.branch, missed),
+                        rows(rays.beta, missed) * self.world_color)
             if not found.any():
                 return None
             idx = np.flatnonzero(found)
@@ -165,15 +166,17 @@ class Tracer:
             # An interpolated normal can face away from the viewer near a silhouette;
             # the flat normal is used there rather than shading the back of the surface.
             away = dot(-active.d, ns) <= 0
-            ns[away] = ng[away]
+            np.copyto(ns, ng, where=away[:, None])
             sp = ShadingPoints(p=surf.p, ng=ng, ns=ns, wo=-active.d,
                                material=surf.material,
                                albedo=self.table.albedo(surf.material, surf.uv), keys=active.key)
-            seen = active.depth == 0
-            if seen.any():
-                identity = surf.object_id[seen].astype(np.int64) * 65536 + surf.material[seen]
-                buf.record_first_hit(active.sample[seen], (sp.p[seen] - self.camera.position)
-                                     @ self.camera.forward, sp.ns[seen], identity)
+            seen = np.flatnonzero(active.depth == 0)
+            if len(seen):
+                identity = (rows(surf.object_id, seen).astype(np.int64) * 65536
+                            + rows(surf.material, seen))
+                axis_depth = (rows(sp.p, seen) - self.camera.position) @ self.camera.forward
+                buf.record_first_hit(rows(active.sample, seen), axis_depth, rows(sp.ns, seen),
+                                     identity)
             local, shadow_rays = local_light(sp, self.table, self.scene.lights,
                                              self.world_color, self.plan, self.geometry,
                                              self.settings.area_samples, generation,
@@ -189,31 +192,33 @@ class Tracer:
         deeper = rays.depth < self.plan.max_depth
         batches = []
         cutoff = self.settings.cutoff
-        reflect_w = self.table.reflect[m] * deeper[:, None]
-        clear = (np.flatnonzero(self.table.transmit[m].max(axis=1) > 0) if self.plan.refraction
+        reflect_w = rows(self.table.reflect, m) * deeper[:, None]
+        clear = (np.flatnonzero(self.table.clear[m]) if self.plan.refraction
                  else np.zeros(0, np.int64))
         if len(clear):
-            glass = self._dielectric(rays.take(clear), sp.ns[clear], m[clear], deeper[clear])
+            glass = self._dielectric(rays.take(clear), rows(sp.ns, clear), m[clear],
+                                     deeper[clear])
             reflect_w[clear] += glass.reflect_w
         beta_r = rays.beta * reflect_w
-        keep = np.flatnonzero(beta_r.max(axis=1) > cutoff)
+        keep = np.flatnonzero(channel_max(beta_r) > cutoff)
         if len(keep):
-            batches.append(self._reflection_rays(rays, sp, keep, beta_r[keep], self.geometry))
+            batches.append(self._reflection_rays(rays, sp, keep, rows(beta_r, keep),
+                                                 self.geometry))
             counters.rays["reflection"] += len(keep)
         if len(clear):
-            beta_t = rays.beta[clear] * glass.refract_w
-            sub = np.flatnonzero(beta_t.max(axis=1) > cutoff)
+            beta_t = rows(rays.beta, clear) * glass.refract_w
+            sub = np.flatnonzero(channel_max(beta_t) > cutoff)
             if len(sub):
                 keep = clear[sub]
                 batches.append(self._refraction_rays(
-                    rays, sp, keep, beta_t[sub], glass.eta[sub], self.geometry,
+                    rays, sp, keep, rows(beta_t, sub), glass.eta[sub], self.geometry,
                     glass.beyond.take(sub), rays.depth[keep] + (glass.eta[sub] != 1.0)))
                 counters.rays["refraction"] += len(sub)
         return RayBatch.concat(batches) if batches else None
 
     def _dielectric(self, rays: RayBatch, ns, m, deeper) -> "Dielectric":
         """Fresnel split at transmissive hits: reflected and refracted weights, η, media."""
-        kt = self.table.transmit[m]
+        kt = rows(self.table.transmit, m)
         n_here, n_beyond, beyond = rays.media.crossing(m, self.table.ior)
         eta = n_beyond / n_here
         cos_i = np.clip(dot(-rays.d, ns), 0.0, 1.0)
@@ -228,12 +233,12 @@ class Tracer:
 
     @staticmethod
     def _reflection_rays(rays, sp, keep, beta, geometry):
-        d, ns, ng = rays.d[keep], sp.ns[keep], sp.ng[keep]
+        d, ns, ng = rows(rays.d, keep), rows(sp.ns, keep), rows(sp.ng, keep)
         r = reflect(d, ns)
         below = dot(r, ng) <= 0     # a shading normal may tilt the mirror ray under the surface
         if below.any():
             r[below] = reflect(d[below], ng[below])
-        o = geometry.spawn(sp.p[keep], ng)
+        o = geometry.spawn(rows(sp.p, keep), ng)
         n = len(keep)
         return RayBatch(o, r, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
                         rays.depth[keep] + 1, _child_branch(rays.branch[keep], REFLECTION),
@@ -241,12 +246,12 @@ class Tracer:
 
     @staticmethod
     def _refraction_rays(rays, sp, keep, beta, eta, geometry, media, depth):
-        d, ns, ng = rays.d[keep], sp.ns[keep], sp.ng[keep]
+        d, ns, ng = rows(rays.d, keep), rows(sp.ns, keep), rows(sp.ng, keep)
         t = refract(d, ns, eta)
         above = dot(t, ng) >= 0     # must cross the geometric surface
         if above.any():
             t[above] = refract(d[above], ng[above], eta[above])
-        o = geometry.spawn(sp.p[keep], -ng)
+        o = geometry.spawn(rows(sp.p, keep), -ng)
         n = len(keep)
         return RayBatch(o, t, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
                         depth, _child_branch(rays.branch[keep], REFRACTION), media)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .accel import Geometry
+from .arrays import channel_max, rows
 from .optics import dot, normalize
 from .plan import EffectPlan
 from .sampling import light_dimension, stratified, uniform
@@ -35,13 +36,15 @@ class MaterialTable:
         self.ambient_is_albedo = np.array([m.ambient is None for m in materials], dtype=bool)
         self.shininess = np.array([m.shininess for m in materials], dtype=np.float64)
         self.ior = np.array([m.ior for m in materials], dtype=np.float64)
+        self.clear = self.transmit.max(axis=1) > 0          # refracts (or lets light by)
+        self.shiny = self.specular.max(axis=1) > 0          # has a highlight
         # Clear materials of IOR 1 bend nothing: shadow rays pass through them, tinted.
-        see_through = (self.transmit.max(axis=1) > 0) & (self.ior == 1.0)
+        see_through = self.clear & (self.ior == 1.0)
         self.shadow_transmit = np.where(see_through[:, None], self.transmit, 0.0)
         self.textures = [(i, m.texture) for i, m in enumerate(materials) if m.texture is not None]
 
     def albedo(self, material: np.ndarray, uv: np.ndarray) -> np.ndarray:
-        rho = self.diffuse[material]
+        rho = rows(self.diffuse, material)
         for i, texture in self.textures:
             sel = material == i
             if sel.any():
@@ -66,8 +69,12 @@ def local_light(sp: ShadingPoints, table: MaterialTable, lights, world_color, pl
     """Radiance leaving each shading point towards the viewer, and the shadow rays each
     point traced for it."""
     m = sp.material
-    ambient = np.where(table.ambient_is_albedo[m][:, None], sp.albedo, table.ambient[m])
-    L = table.emission[m] + ambient * world_color
+    if np.any(world_color > 0):
+        ambient = np.where(table.ambient_is_albedo[m][:, None], sp.albedo,
+                           rows(table.ambient, m))
+        L = rows(table.emission, m) + ambient * world_color
+    else:
+        L = rows(table.emission, m)
     shadow_rays = np.zeros(len(m))
     for li in plan.lit_lights:
         contrib, rays = _one_light(sp, table, lights[li], li, li in plan.shadow_lights,
@@ -94,21 +101,23 @@ def _one_light(sp, table, light, li, shadows, highlights, transparent_shadows, g
     # or the surface would not reflect it anyway (black diffuse and no highlight).
     albedo = tile(sp.albedo)
     m = tile(sp.material)
-    shiny = (table.specular[m].max(axis=1) > 0) if highlights else np.zeros(len(m), bool)
-    responds = (albedo.max(axis=1) > 0) | shiny
-    lit = (cos > 0) & (dot(ng, wi) > 0) & (E.max(axis=1) > 0) & responds
+    shiny = table.shiny[m] if highlights else np.zeros(len(m), bool)
+    responds = (channel_max(albedo) > 0) | shiny
+    lit = (cos > 0) & (dot(ng, wi) > 0) & (channel_max(E) > 0) & responds
     tint = None      # (K,3) shadow transmittance, only where clear objects can tint light
     if shadows:
         sel = np.flatnonzero(lit)
         with counters.timed("shadow"):
-            origin = geometry.spawn(p[sel], ng[sel])
+            wi_sel = rows(wi, sel)
+            origin = geometry.spawn(rows(p, sel), rows(ng, sel))
             end = geometry.shadow_end(dist[sel])
-            blocked = np.flatnonzero(geometry.occluded(origin, wi[sel], end))
+            blocked = np.flatnonzero(geometry.occluded(origin, wi_sel, end))
             lit[sel[blocked]] = False
             if transparent_shadows and len(blocked):
                 tint = lit[:, None].astype(np.float64).repeat(3, axis=1)
                 tint[sel[blocked]] = geometry.transmittance(
-                    origin[blocked], wi[sel[blocked]], end[blocked], table.shadow_transmit)
+                    rows(origin, blocked), rows(wi_sel, blocked), end[blocked],
+                    table.shadow_transmit)
         counters.rays["shadow"] += len(sel)
         traced = np.bincount(sel % k, minlength=k)
     else:
@@ -116,7 +125,8 @@ def _one_light(sp, table, light, li, shadows, highlights, transparent_shadows, g
     brdf = albedo * INV_PI
     lobe = np.flatnonzero(lit & shiny)      # no highlight work where specular is black
     if len(lobe):
-        brdf[lobe] += _blinn_phong(table, m[lobe], ns[lobe], wi[lobe], tile(sp.wo)[lobe])
+        brdf[lobe] += _blinn_phong(table, m[lobe], rows(ns, lobe), rows(wi, lobe),
+                                   rows(tile(sp.wo), lobe))
     if tint is None:
         contrib = np.where(lit[:, None], brdf * E * cos[:, None], 0.0)
     else:
@@ -127,7 +137,7 @@ def _one_light(sp, table, light, li, shadows, highlights, transparent_shadows, g
 
 
 def _blinn_phong(table, m, ns, wi, wo):
-    ks = table.specular[m]
+    ks = rows(table.specular, m)
     n = table.shininess[m]
     h = normalize(wi + wo)
     cos_h = np.clip(dot(ns, h), 0.0, 1.0)
