@@ -31,7 +31,8 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
         name="Adaptive Threshold", default=_DEFAULTS.adaptive_threshold, min=0.0, max=1.0,
         soft_max=0.2, precision=3, step=0.1,
         description="Pixels whose samples differ by more than this, or that see different "
-                    "objects or a sub-pixel object, get up to Max Samples. 0 turns it off")
+                    "objects or a sub-pixel object, get four times the samples, again while "
+                    "they still differ, up to Max Samples. 0 turns it off")
     max_samples: IntProperty(
         name="Max Samples", default=_DEFAULTS.max_samples, min=2, max=4096, soft_max=256,
         description="Samples per pixel where adaptive anti-aliasing refines")

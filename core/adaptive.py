@@ -1,5 +1,8 @@
 """Adaptive anti-aliasing in the spirit of Whitted (1980): after a first pass, pixels whose
-samples disagree, or that an object smaller than a pixel or two may cover, get more.
+samples disagree, or that an object smaller than a pixel or two may cover, get more, in
+stages of four times as many samples; a pixel goes on to the next stage only while its
+samples still disagree, so a pixel beside an edge that its samples show does not cross it
+stops early.
 
 Disagreement is judged per chunk as it is traced (core/samples.py). Small objects are
 found up front: each sphere, and each mesh by its bounding sphere, is projected into the
@@ -72,9 +75,25 @@ def neighbour_contrast(rgba: np.ndarray, width: int, height: int,
     return mask.reshape(-1)
 
 
-def adaptive_jobs(tracer, pixels: np.ndarray, settings) -> list:
-    """The second pass: the refined pixels, in chunks of about chunk_size camera rays."""
-    extra = settings.max_samples - settings.samples
-    per_chunk = max(1, settings.chunk_size // extra)
-    return [partial(tracer.trace_pixels, pixels[i:i + per_chunk], extra, True)
+def refinement_stages(samples: int, max_samples: int) -> list[int]:
+    """Extra samples per refined pixel at each stage: totals grow fourfold (Whitted's
+    subdivision of a pixel into four) up to max_samples, e.g. 1 -> 4 -> 16 gives [3, 12]."""
+    totals = [samples]
+    while totals[-1] < max_samples:
+        totals.append(min(totals[-1] * 4, max_samples))
+    return [b - a for a, b in zip(totals, totals[1:])]
+
+
+def mean_shift(before: np.ndarray, added: np.ndarray, threshold: float) -> np.ndarray:
+    """Pixels whose new samples' mean moved more than `threshold` from the old mean (both
+    clipped to [0, 1]): the old and new samples disagree even if each set agrees."""
+    jump = np.abs(np.clip(before, 0.0, 1.0) - np.clip(added, 0.0, 1.0))
+    return np.maximum(np.maximum(jump[:, 0], jump[:, 1]), jump[:, 2]) > threshold
+
+
+def adaptive_jobs(tracer, pixels: np.ndarray, extra: int, stage: int, chunk_size: int) -> list:
+    """One refinement stage: `extra` samples for each pixel, in chunks of about
+    chunk_size camera rays."""
+    per_chunk = max(1, chunk_size // extra)
+    return [partial(tracer.trace_pixels, pixels[i:i + per_chunk], extra, stage)
             for i in range(0, len(pixels), per_chunk)]

@@ -27,6 +27,8 @@ from .stats import Counters
 # Index-matched crossings cost no depth; this many of them per path at most, so that no
 # pathological scene (coincident surfaces, say) can loop.
 FREE_CROSSINGS = 64
+# Sample keys are (pixel · spp + sample) | stage << STAGE_BIT: room for 2^56 samples.
+STAGE_BIT = 56
 
 
 @dataclass
@@ -89,12 +91,12 @@ class Tracer:
                              if plan.refraction else [])
 
     # -- camera ------------------------------------------------------------------------------
-    def camera_rays(self, pixels: np.ndarray, spp: int, extra: bool = False) -> RayBatch:
+    def camera_rays(self, pixels: np.ndarray, spp: int, stage: int = 0) -> RayBatch:
         """`spp` stratified camera rays through each window pixel (row-major indices).
 
         Random numbers are keyed by the pixel's place in the full image, so a border
-        render shows exactly the pixels of the full render; `extra` samples (adaptive
-        anti-aliasing's second pass) get keys of their own.
+        render shows exactly the pixels of the full render; each later `stage` of
+        adaptive anti-aliasing gets keys of its own.
         """
         x0, y0, x1, _ = self.window
         local = np.repeat(pixels.astype(np.int64), spp)
@@ -102,9 +104,8 @@ class Tracer:
         py = y0 + local // (x1 - x0)
         which = np.tile(np.arange(spp, dtype=np.int64), len(pixels))
         key = ((py * self.camera.width + px) * spp + which).astype(np.uint64)
-        if extra:
-            key |= np.uint64(1 << 62)
-        if spp == 1 and not extra:
+        key |= np.uint64(stage) << np.uint64(STAGE_BIT)
+        if spp == 1 and not stage:
             fx = fy = np.full(len(local), 0.5)
         else:
             seed = self.settings.seed
@@ -119,16 +120,16 @@ class Tracer:
     def trace_chunk(self, first_pixel: int, last_pixel: int) -> ChunkResult:
         return self.trace_pixels(np.arange(first_pixel, last_pixel), self.settings.samples)
 
-    def trace_pixels(self, pixels: np.ndarray, spp: int, extra: bool = False) -> ChunkResult:
+    def trace_pixels(self, pixels: np.ndarray, spp: int, stage: int = 0) -> ChunkResult:
         counters = Counters()
         with counters.timed("camera"):
-            rays = self.camera_rays(pixels, spp, extra)
+            rays = self.camera_rays(pixels, spp, stage)
         counters.rays["camera"] += len(rays)
         buf = SampleBuffers(len(rays))
         self._trace(rays, 0, buf, counters)
         with counters.timed("film"):
             refine = (buf.disagreement(spp, self.settings.adaptive_threshold)
-                      if self.settings.adaptive_threshold > 0 and not extra else None)
+                      if self.settings.adaptive_threshold > 0 else None)
             return ChunkResult(buf.to_pixels(pixels, spp), counters, refine)
 
     # -- one bounce of the wavefront ---------------------------------------------------------

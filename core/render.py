@@ -10,7 +10,8 @@ from typing import Callable
 import numpy as np
 
 from .accel import Geometry
-from .adaptive import adaptive_jobs, neighbour_contrast, small_object_pixels
+from .adaptive import (adaptive_jobs, mean_shift, neighbour_contrast, refinement_stages,
+                       small_object_pixels)
 from .errors import SceneError
 from .film import Film, check_window
 from .integrator import Tracer
@@ -80,13 +81,16 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
             if part is None:
                 state["cancelled"] = True
                 continue
+            px = part.pixels.pixels
+            if part.refine is not None:
+                refine[px] = part.refine
+                if not first_pass:
+                    refine[px] |= mean_shift(film.rgba[px, :3], part.pixels.rgb,
+                                             settings.adaptive_threshold)
             film.store(part.pixels)
             counters.merge(part.counters)
             if not first_pass:
                 continue
-            px = part.pixels.pixels
-            if part.refine is not None:
-                refine[px] = part.refine
             state["done"] += len(px)
             if on_chunk is not None:
                 on_chunk(int(px[0]), film.rgba[px[0]:px[-1] + 1], dict(counters.rays))
@@ -97,13 +101,21 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     with ThreadPoolExecutor(max_workers=max(threads, 1)) as pool:
         dispatch = pool.map if threads > 1 else map     # one thread: no hand-offs
         collect(dispatch(run, first), True)
-        adaptive = settings.adaptive_threshold > 0 and not state["cancelled"]
-        if adaptive:
-            refine |= small_object_pixels(scene, window)
-            refine |= neighbour_contrast(film.rgba, film.width, film.height,
-                                         settings.adaptive_threshold)
-            second = adaptive_jobs(tracer, np.flatnonzero(refine), settings)
-            collect(dispatch(run, second), False)
+        if settings.adaptive_threshold > 0 and not state["cancelled"]:
+            # Samples that all missed a sub-pixel object cannot tell it is there: its
+            # pixels go through every stage.
+            small = small_object_pixels(scene, window)
+            refine |= small | neighbour_contrast(film.rgba, film.width, film.height,
+                                                 settings.adaptive_threshold)
+            refined = refine.copy()
+            stages = refinement_stages(settings.samples, settings.max_samples)
+            for stage, extra in enumerate(stages, start=1):
+                pixels = np.flatnonzero(refine | small)
+                if not len(pixels) or state["cancelled"]:
+                    break
+                collect(dispatch(run, adaptive_jobs(tracer, pixels, extra, stage,
+                                                    settings.chunk_size)), False)
+            refine = refined
 
     counters.seconds["total"] = time.perf_counter() - start
     stats = {

@@ -22,7 +22,8 @@ class RenderSettings:
     # in scene units, kept to measure what the robust method buys (docs/robustness.md).
     offset_epsilon: float = 0.0
     # Adaptive anti-aliasing: pixels whose `samples` disagree by more than this (in [0, 1]
-    # display units) or saw different objects get `max_samples` in all. 0: off.
+    # display units) or saw different objects get four times as many, and so on while
+    # they still disagree, up to `max_samples` (core/adaptive.py). 0: off.
     adaptive_threshold: float = 0.0
     max_samples: int = 16
 
