@@ -65,6 +65,8 @@ class Geometry:
         self.sphere_id0 = len(scene.meshes)
         self.plane_id0 = self.sphere_id0 + len(scene.spheres)
         self.offset_scale = scene_scale(self._extent())
+        # Texture coordinates matter only to textured materials; without any, uv stays 0.
+        self.needs_uv = any(m.texture is not None for m in scene.materials)
 
     def _extent(self) -> float:
         """The largest coordinate magnitude of anything a ray can hit."""
@@ -220,7 +222,8 @@ class Geometry:
             local = normalize(rows(p, sph) - c)
             p[sph] = c + r[:, None] * local   # re-project: o + t·d drifts off the surface
             ng[sph] = ns[sph] = local
-            uv[sph] = sphere_uv(local)
+            if self.needs_uv:
+                uv[sph] = sphere_uv(local)
             material[sph] = self.sphere_material[idx]
             object_id[sph] = self.sphere_id0 + idx
         pl = hits.kind == PLANE
@@ -231,7 +234,8 @@ class Geometry:
                 rel = rows(p, sel) - self.plane_point[i]
                 p[sel] -= (rel @ self.plane_normal[i])[:, None] * self.plane_normal[i]
                 ng[sel] = ns[sel] = self.plane_normal[i]
-                uv[sel] = np.stack([rel @ tu, rel @ tv], axis=1)
+                if self.needs_uv:
+                    uv[sel] = np.stack([rel @ tu, rel @ tv], axis=1)
                 material[sel] = self.plane_material[i]
                 object_id[sel] = self.plane_id0 + i
         return Surface(p, ng, ns, uv, material, object_id)
@@ -259,8 +263,9 @@ class Geometry:
             interp[~usable] = face[smooth][~usable]
             shading[smooth] = interp
         ns[sel] = shading
-        vt = self.vertex_uvs
-        uv[sel] = (b0 * rows(vt, corners[:, 0]) + b1 * rows(vt, corners[:, 1])
-                   + b2 * rows(vt, corners[:, 2]))
+        if self.needs_uv:
+            vt = self.vertex_uvs
+            uv[sel] = (b0 * rows(vt, corners[:, 0]) + b1 * rows(vt, corners[:, 1])
+                       + b2 * rows(vt, corners[:, 2]))
         material[sel] = self.tri_material[prim]
         object_id[sel] = self.tri_mesh[prim]

@@ -27,9 +27,11 @@ class SampleBuffers:
         self.rays = np.zeros(n)
 
     def add(self, sample: np.ndarray, branch: np.ndarray, value: np.ndarray) -> None:
-        index = branch.astype(np.int64) * self.n + sample
-        for c in range(3):
-            self.L[:, c] += np.bincount(index, weights=value[:, c], minlength=len(self.L))
+        # One unbuffered scatter-add over the flat buffer: samples repeat within a batch
+        # (a ray's reflected and refracted children), so plain indexing would drop some.
+        index = (branch.astype(np.int64) * self.n + sample) * 3
+        flat = (index[:, None] + np.arange(3)).ravel()
+        np.add.at(self.L.reshape(-1), flat, np.ascontiguousarray(value).ravel())
 
     def count(self, sample: np.ndarray, weights=None) -> None:
         self.rays += np.bincount(sample, weights=weights, minlength=self.n)
