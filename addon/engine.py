@@ -9,6 +9,7 @@ import bpy
 
 from ..core import render as core_render
 from ..core.plan import EffectPlan
+from ..core.stats import time_split_text
 from ..core.errors import SceneError, SettingsError
 from .export import ExportCancelled, export_scene
 from .result import EFFECT_PASSES, RowWriter
@@ -98,6 +99,8 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
         self.update_stats("", self.summary(result.stats, export_seconds))
         self.report({"INFO"}, f"Whitted plan: {exported_plan_summary(result.stats)}; "
                               f"rays: {rays_text(result.stats['rays'])}")
+        self.report({"INFO"}, f"Whitted time {result.stats['seconds']['total']:.2f} s, "
+                              f"{time_split_text(result.stats)}")
 
     @staticmethod
     def summary(stats: dict, export_seconds: float) -> str:

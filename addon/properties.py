@@ -1,15 +1,54 @@
 """scene.whitted: the quality knobs, with the defaults and ranges of core.RenderSettings."""
 from __future__ import annotations
 
+import math
+
 import bpy
-from bpy.props import BoolProperty, FloatProperty, IntProperty, PointerProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty
 
 from ..core import RenderSettings
+from ..core.presets import PRESETS, preset_costs
 
 _DEFAULTS = RenderSettings()
+_PRESET_TEXT = {"draft": "aliased edges, shallow mirrors: for placing things",
+                "preview": "edges refined where they show, glass traced through",
+                "final": "within a step of 8-bit colour of the reference on most pixels"}
+
+
+def _preset_items():
+    costs = preset_costs()
+    items = [("CUSTOM", "Custom", "The knobs below, as set", 0)]
+    for i, name in enumerate(PRESETS, start=1):
+        cost = (f" Measured: {costs[name]:.2g}x Final's render time (docs/accuracy.md)"
+                if name in costs else "")
+        items.append((name.upper(), name.title(), f"{_PRESET_TEXT[name]}.{cost}", i))
+    return items
+
+
+def _matches(settings, values: dict) -> bool:
+    return all(math.isclose(getattr(settings, k), v, rel_tol=1e-5, abs_tol=1e-9)
+               for k, v in values.items())
+
+
+def _get_preset(settings) -> int:
+    """The preset the knobs equal now (0, Custom, once any knob is changed by hand)."""
+    for i, values in enumerate(PRESETS.values(), start=1):
+        if _matches(settings, values):
+            return i
+    return 0
+
+
+def _set_preset(settings, index: int) -> None:
+    if index > 0:
+        for key, value in list(PRESETS.values())[index - 1].items():
+            setattr(settings, key, value)
 
 
 class WhittedSceneSettings(bpy.types.PropertyGroup):
+    preset: EnumProperty(
+        name="Preset", items=_preset_items(), get=_get_preset, set=_set_preset,
+        description="Quality preset chosen from the accuracy/time study: sets the knobs "
+                    "below")
     samples: IntProperty(
         name="Samples", default=_DEFAULTS.samples, min=1, max=4096, soft_max=64,
         description="Camera rays per pixel, stratified and jittered (anti-aliasing)")

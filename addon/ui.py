@@ -32,6 +32,7 @@ class WHITTED_PT_sampling(WhittedPanel, bpy.types.Panel):
         layout = self.layout
         layout.use_property_split = True
         settings = context.scene.whitted
+        layout.prop(settings, "preset")
         layout.prop(settings, "samples")
         layout.prop(settings, "adaptive_threshold")
         row = layout.row()

@@ -100,18 +100,13 @@ def side_by_side_with_cycles(width: int, height: int, cycles_samples: int,
                              target: Path) -> dict:
     """The demo through WHITTED and through Cycles in the Whitted domain, as one picture."""
     from PIL import Image
+    from whitted.addon.cycles_domain import use_cycles_in_whitted_domain
     scene = demo.build(width, height)
     scene.whitted.samples = 16
     shots, seconds = {}, {}
     for engine in ("WHITTED", "CYCLES"):
         if engine == "CYCLES":
-            scene.render.engine = "CYCLES"
-            c = scene.cycles
-            c.device, c.samples, c.use_denoising, c.use_adaptive_sampling = "CPU", cycles_samples, False, False
-            c.diffuse_bounces, c.caustics_reflective, c.caustics_refractive = 0, False, False
-            c.glossy_bounces = c.transmission_bounces = c.max_bounces = 8
-            c.sample_clamp_indirect, c.blur_glossy = 0.0, 0.0
-            c.pixel_filter_type, c.filter_width = "BOX", 1.0
+            use_cycles_in_whitted_domain(scene, cycles_samples)
         path = ROOT / "out" / f"compare-{engine.lower()}.png"
         scene.render.filepath = str(path)
         start = time.perf_counter()

@@ -18,7 +18,8 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).parent))
 
 import core  # noqa: E402
-from core.image import linear_to_srgb, write_image  # noqa: E402
+from core.image import write_image  # noqa: E402
+from metrics import rmse  # noqa: E402
 from timing import timed_render  # noqa: E402
 
 DIFFUSE = [(0.8, 0.3, 0.2), (0.3, 0.7, 0.3), (0.25, 0.35, 0.8)]
@@ -47,12 +48,6 @@ def scene_at(step: int, width: int, height: int) -> core.Scene:
     scene.camera = core.Camera.look_at(eye=(0, -8, 2.6), target=(0, 0, 0.9), fov_y=38,
                                        width=width, height=height)
     return scene
-
-
-def rmse(image, reference) -> float:
-    a = linear_to_srgb(np.clip(image[..., :3], 0, 1))
-    b = linear_to_srgb(np.clip(reference[..., :3], 0, 1))
-    return float(np.sqrt(np.mean((a - b) ** 2)))
 
 
 def heat_map(rays: np.ndarray, path: Path) -> None:

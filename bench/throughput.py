@@ -2,10 +2,11 @@
 
 For each bundled scene at 1920x1080 (4 samples): wall time, rays per kind, renderer rays/s,
 raw embreex rays/s (closest-hit queries of the same count, same chunking and threads),
-peak RSS; the 2-thread / 1-thread speed-up; peak RSS at 3840x2160. Each measurement runs in
-its own process so that peak RSS belongs to it alone. Writes docs/performance.md.
+peak RSS; the 2-thread / 1-thread speed-up at 960x540; time per pixel from 640x480 to
+3840x2160 (and peak RSS there); the terrain at 60k and 1M triangles. Each measurement runs
+in its own process so that peak RSS belongs to it alone. Writes docs/performance.md.
 
-    .venv/bin/python bench/throughput.py            # the full run (about 10 minutes)
+    .venv/bin/python bench/throughput.py            # the full run (about 8 minutes)
     .venv/bin/python bench/throughput.py --quick    # 480x270, for a smoke test
 """
 from __future__ import annotations
@@ -16,6 +17,7 @@ import json
 import resource
 import subprocess
 import sys
+import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -76,8 +78,13 @@ def raw_embree_rays_per_second(scene, ray_count: int, threads: int, chunk: int) 
     return traced / (time.perf_counter() - start)
 
 
+def scene_path(name: str) -> Path:
+    """A bundled scene by name, or a scene file by path (the triangle-scaling variants)."""
+    return Path(name) if name.endswith(".json") else ROOT / "scenes" / f"{name}.json"
+
+
 def measure_one(name: str, width: int, height: int, threads: int, raw: bool) -> dict:
-    scene, defaults = load_scene_with_settings(ROOT / "scenes" / f"{name}.json")
+    scene, defaults = load_scene_with_settings(scene_path(name))
     scene.camera = scene.camera.with_resolution(width, height)
     settings = core.RenderSettings(samples=4, max_depth=defaults.get("max_depth", 8),
                                    threads=threads)
@@ -86,14 +93,14 @@ def measure_one(name: str, width: int, height: int, threads: int, raw: bool) -> 
     wall = time.perf_counter() - start
     rays = result.stats["rays"]
     total = sum(rays.values())
-    out = {"scene": name, "width": width, "height": height, "threads": threads,
+    out = {"scene": Path(name).stem, "width": width, "height": height, "threads": threads,
            "wall_s": wall, "rays": rays, "rays_per_s": total / wall,
            "seconds": result.stats["seconds"], "triangles": scene.triangle_count,
            "peak_rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
     if raw:
         out["raw_embree_rays_per_s"] = raw_embree_rays_per_second(
             scene, total, settings.thread_count, settings.chunk_size)
-    if width == 1920 and threads != 1:
+    if width == 1920 and threads != 1 and not name.endswith(".json"):
         write_image(result.image, ROOT / "docs" / "images" / f"{name}.png")
     return out
 
@@ -104,12 +111,29 @@ def in_subprocess(*args) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def write_report(rows, scaling, big, path: Path, quick: bool) -> None:
+def terrain_variant(resolution: int, folder: Path) -> Path:
+    """The terrain scene with a grid of `resolution`² vertices: 2·(resolution−1)² triangles."""
+    doc = json.loads((ROOT / "scenes" / "terrain.json").read_text())
+    for obj in doc["objects"]:
+        if obj.get("generator") == "terrain":
+            obj["params"]["resolution"] = resolution
+    path = folder / f"terrain_{resolution}.json"
+    path.write_text(json.dumps(doc))
+    return path
+
+
+def verdict(ok: bool) -> str:
+    return "met" if ok else "not met"
+
+
+def write_report(m: dict, path: Path, quick: bool) -> None:
+    rows = m["rows"]
     lines = ["## Rendering throughput (bench/throughput.py)", "",
-             "Measured by `bench/throughput.py`" + (" --quick" if quick else "") +
-             f" on {date.today().isoformat()} on this project's 2-core machine (one run; "
-             "these machines are noisy).", "",
-             "## Whole renderer against raw embreex", "",
+             "Measured by `.venv/bin/python bench/throughput.py`" + (" --quick" if quick else "")
+             + f" on {date.today().isoformat()} on this project's 2-core machine (one run; "
+             "these machines are noisy). Every measurement runs in a fresh process; 4 "
+             "samples per pixel, no adaptive anti-aliasing.", "",
+             "### Whole renderer against raw embreex", "",
              "Renderer rays/s counts every ray it traced (camera, shadow, reflection, "
              "refraction) over the wall time of `core.render`, NumPy shading included. Raw "
              "embreex is `run()` closest-hit queries alone, on the same number of rays, the "
@@ -125,43 +149,58 @@ def write_report(rows, scaling, big, path: Path, quick: bool) -> None:
                      f"{ry['reflection']:,} | {ry['refraction']:,} | "
                      f"{r['rays_per_s'] / 1e6:.2f} | {r['raw_embree_rays_per_s'] / 1e6:.2f} | "
                      f"{100 * share:.0f} % | {r['peak_rss_mib']:.0f} |")
-    lines += ["", "Time per stage (seconds summed over threads) for each scene:", "",
+    lines += ["", "Time per stage (seconds summed over threads):", "",
               "| scene | build | camera | intersect | shadow | shade | film |",
               "|---|---|---|---|---|---|---|"]
     for r in rows:
         s = r["seconds"]
         lines.append(f"| {r['scene']} | " + " | ".join(f"{s[k]:.2f}" for k in
                      ("build", "camera", "intersect", "shadow", "shade", "film")) + " |")
-    lines += ["", "## Threads", "", "| scene | 1 thread s | 2 threads s | speed-up |",
-              "|---|---|---|---|"]
-    for name, one, two in scaling:
+    lines += ["", f"### Threads ({m['threads_size']})", "",
+              "| scene | 1 thread s | 2 threads s | speed-up |", "|---|---|---|---|"]
+    for name, one, two in m["scaling"]:
         lines.append(f"| {name} | {one:.1f} | {two:.1f} | {one / two:.2f}x |")
+    small, big = m["pixels"]
+    per_px = lambda r: r["wall_s"] / (r["width"] * r["height"])
+    pixel_growth = per_px(big) / per_px(small) - 1
+    few, many = m["triangles"]
+    tri_growth = many["wall_s"] / few["wall_s"] - 1
+    lines += ["", "### Pixels and triangles", "",
+              "| case | size | triangles | wall s | µs per pixel |", "|---|---|---|---|---|"]
+    for r in (small, big, few, many):
+        lines.append(f"| {r['scene']} | {r['width']}x{r['height']} | {r['triangles']:,} | "
+                     f"{r['wall_s']:.1f} | {1e6 * per_px(r):.2f} |")
     shares = [r["rays_per_s"] / r["raw_embree_rays_per_s"] for r in rows]
-    speedups = [one / two for _, one, two in scaling]
-    verdict = lambda ok: "met" if ok else "not met"
-    lines += ["", "## Targets (issue 2)", "",
-              "| target | reached | |", "|---|---|---|",
-              f"| renderer rays/s >= 50 % of raw embreex | {min(shares) * 100:.0f}–"
-              f"{max(shares) * 100:.0f} % | {verdict(min(shares) >= 0.5)} |",
-              f"| 2 threads >= 1.7x one thread | {min(speedups):.2f}–{max(speedups):.2f}x | "
-              f"{verdict(min(speedups) >= 1.7)} |",
-              f"| {big['width']}x{big['height']} at 4 samples below 2 GiB peak RSS | "
-              f"{big['peak_rss_mib']:.0f} MiB | {verdict(big['peak_rss_mib'] < 2048)} |", "",
-              "Where the time goes: the stage table shows shading (NumPy, float64, on (N, 3) "
-              "arrays) costing several times the Embree queries, and NumPy's many short "
-              "operations hold the GIL between `run()` calls, which caps the two-thread "
-              "speed-up. The terrain, where Embree's traversal of a 1M-triangle mesh is a "
-              "larger share of the work, comes closest to the throughput target."]
-    lines += ["", "## Memory at high resolution", "",
-              f"{big['scene']} at {big['width']}x{big['height']}, 4 samples: peak RSS "
-              f"{big['peak_rss_mib']:.0f} MiB, {big['wall_s']:.1f} s. Rays are traced in "
-              f"chunks of `chunk_size` (65,536), so only the image grows with resolution.", "",
-              "## Pictures", "", "![three spheres](images/three_spheres.png)", "",
-              "![glass stack](images/glass_stack.png)", "", "![terrain](images/terrain.png)",
-              ""]
+    speedups = [one / two for _, one, two in m["scaling"]]
+    lines += ["", "### Targets (issue 6)", "", "| target | reached | |", "|---|---|---|",
+              f"| renderer rays/s >= 60 % of raw embreex | {min(shares) * 100:.0f}–"
+              f"{max(shares) * 100:.0f} % | {verdict(min(shares) >= 0.6)} |",
+              f"| 2 threads >= 1.8x one thread | {min(speedups):.2f}–{max(speedups):.2f}x | "
+              f"{verdict(min(speedups) >= 1.8)} |",
+              f"| time per pixel within 10 % from {small['width']}x{small['height']} to "
+              f"{big['width']}x{big['height']} | {100 * pixel_growth:+.0f} % | "
+              f"{verdict(abs(pixel_growth) <= 0.1)} |",
+              f"| <= 30 % more time from {few['triangles']:,} to {many['triangles']:,} "
+              f"triangles | {100 * tri_growth:+.0f} % | {verdict(tri_growth <= 0.3)} |",
+              f"| {big['width']}x{big['height']} at 4 samples below 1.5 GiB peak RSS | "
+              f"{big['peak_rss_mib']:.0f} MiB | {verdict(big['peak_rss_mib'] < 1536)} |", ""]
+    lines += WHERE_THE_TIME_GOES + ["", "### Pictures", "",
+                                    "![three spheres](images/three_spheres.png)", "",
+                                    "![glass stack](images/glass_stack.png)", "",
+                                    "![terrain](images/terrain.png)", ""]
     update_section(path, "throughput", lines)
-    path.with_suffix(".json").write_text(json.dumps({"rows": rows, "scaling": scaling,
-                                                     "big": big}, indent=1) + "\n")
+    path.with_suffix(".json").write_text(json.dumps(m, indent=1) + "\n")
+
+
+WHERE_THE_TIME_GOES = [
+    "Where the time goes: the stage table shows NumPy shading costing several times the "
+    "Embree queries. Every stage is a handful of whole-array operations on (N, 3) float64 "
+    "arrays, so each ray is read and written to memory some dozens of times, where Embree "
+    "touches it once; the share of raw Embree throughput is bounded by that ratio, not by "
+    "Python overhead (chunks hold 65,536 rays). Between Embree calls NumPy's short "
+    "operations take turns at the GIL, which is what keeps two threads under 2x. The "
+    "terrain's build (embreex's `TriangleMesh` copies a 1M-triangle mesh in about 1 s) is "
+    "the fixed cost that makes triangles show in the wall time."]
 
 
 def main() -> None:
@@ -174,21 +213,30 @@ def main() -> None:
         print(json.dumps(measure_one(name, int(w), int(h), int(th), raw == "1")))
         return
     w, h = (480, 270) if args.quick else (1920, 1080)
-    rows, scaling = [], []
+    mw, mh = (320, 180) if args.quick else (960, 540)     # thread and triangle scaling
+    m = {"rows": [], "scaling": [], "threads_size": f"{mw}x{mh}"}
     for name in SCENES:
         row = in_subprocess(name, w, h, 2, 1)
-        one = in_subprocess(name, w, h, 1, 0)
-        rows.append(row)
-        scaling.append((name, one["wall_s"], row["wall_s"]))
+        m["rows"].append(row)
         print(f"{name}: {row['wall_s']:.1f} s, {row['rays_per_s'] / 1e6:.2f} Mrays/s "
-              f"(raw embreex {row['raw_embree_rays_per_s'] / 1e6:.2f}), 1 thread "
-              f"{one['wall_s']:.1f} s, peak RSS {row['peak_rss_mib']:.0f} MiB", flush=True)
-    bw, bh = (960, 540) if args.quick else (3840, 2160)
-    big = in_subprocess("three_spheres", bw, bh, 2, 0)
-    print(f"three_spheres {bw}x{bh}: peak RSS {big['peak_rss_mib']:.0f} MiB, "
-          f"{big['wall_s']:.1f} s")
+              f"(raw embreex {row['raw_embree_rays_per_s'] / 1e6:.2f}), peak RSS "
+              f"{row['peak_rss_mib']:.0f} MiB", flush=True)
+        one, two = in_subprocess(name, mw, mh, 1, 0), in_subprocess(name, mw, mh, 2, 0)
+        m["scaling"].append((name, one["wall_s"], two["wall_s"]))
+        print(f"  {mw}x{mh}: 1 thread {one['wall_s']:.1f} s, 2 threads {two['wall_s']:.1f} s",
+              flush=True)
+    sizes = [(160, 120), (960, 540)] if args.quick else [(640, 480), (3840, 2160)]
+    m["pixels"] = [in_subprocess("three_spheres", sw, sh, 2, 0) for sw, sh in sizes]
+    for r in m["pixels"]:
+        print(f"three_spheres {r['width']}x{r['height']}: {r['wall_s']:.1f} s, peak RSS "
+              f"{r['peak_rss_mib']:.0f} MiB", flush=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        m["triangles"] = [in_subprocess(terrain_variant(res, Path(tmp)), mw, mh, 2, 0)
+                          for res in (174, 709)]
+    for r in m["triangles"]:
+        print(f"terrain {r['triangles']:,} triangles: {r['wall_s']:.1f} s", flush=True)
     target = ROOT / "docs" / ("performance-quick.md" if args.quick else "performance.md")
-    write_report(rows, scaling, big, target, args.quick)
+    write_report(m, target, args.quick)
     print(f"wrote {target}")
 
 

@@ -3,14 +3,15 @@ from .camera import Camera
 from .errors import SceneError, SceneWarning, SettingsError
 from .lights import AreaLight, PointLight, SpotLight, SunLight
 from .material import CheckerTexture, ImageTexture, Material
+from .presets import PRESET_NAMES, preset_settings
 from .render import RenderResult, render
 from .scene import Scene, World
 from .scenefile import load_scene, save_scene
 from .settings import RenderSettings
 
 __all__ = [
-    "AreaLight", "Camera", "CheckerTexture", "ImageTexture", "Material", "PointLight",
+    "AreaLight", "Camera", "CheckerTexture", "ImageTexture", "Material", "PRESET_NAMES", "PointLight",
     "RenderResult", "RenderSettings", "Scene", "SceneError", "SceneWarning", "SettingsError", "SpotLight",
-    "SunLight", "World", "load_scene", "render", "save_scene",
+    "SunLight", "World", "load_scene", "preset_settings", "render", "save_scene",
 ]
 

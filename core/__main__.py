@@ -8,9 +8,11 @@ from dataclasses import fields
 
 from .errors import SceneError, SettingsError
 from .image import write_image
+from .presets import PRESET_NAMES, PRESETS
 from .render import render
 from .scenefile import load_scene_with_settings
 from .settings import RenderSettings
+from .stats import time_split_text
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -30,6 +32,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--adaptive", type=float, metavar="THRESHOLD",
                    help="adaptive anti-aliasing: refine pixels whose samples differ by more")
     r.add_argument("--max-samples", type=int, help="samples per refined pixel (--adaptive)")
+    r.add_argument("--preset", choices=PRESET_NAMES,
+                   help="quality preset (docs/accuracy.md); the flags above override it")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
 
@@ -51,6 +55,8 @@ class ProgressBar:
 def _settings(file_defaults: dict, args) -> RenderSettings:
     known = {f.name for f in fields(RenderSettings)}
     values = {k: v for k, v in file_defaults.items() if k in known}
+    if args.preset:
+        values.update(PRESETS[args.preset])
     for name, value in (("samples", args.samples), ("max_depth", args.max_depth),
                         ("area_samples", args.area_samples),
                         ("adaptive_threshold", args.adaptive),
@@ -81,6 +87,7 @@ def main(argv=None) -> int:
     rays = ", ".join(f"{k} {v:,}" for k, v in s["rays"].items())
     print(f"{args.output}: {scene.camera.width}x{scene.camera.height}, "
           f"{s['seconds']['total']:.2f} s, rays: {rays}", file=sys.stderr)
+    print(f"time {time_split_text(s)}", file=sys.stderr)
     return 0
 
 

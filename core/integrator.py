@@ -19,6 +19,7 @@ from .optics import FRESNEL_MODELS, dot, reflect, refract, total_internal_reflec
 from .plan import EffectPlan
 from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, stratified, uniform
 from .samples import DIRECT, REFLECTION, REFRACTION, SampleBuffers
+from .stats import CAMERA
 from .scene import Scene
 from .settings import RenderSettings
 from .shading import MaterialTable, ShadingPoints, local_light
@@ -41,6 +42,7 @@ class RayBatch:
     key: np.ndarray      # (N,) uint64 global sample key, for random numbers
     depth: np.ndarray    # (N,) bounces so far; crossing an index-matched interface is free
     branch: np.ndarray   # (N,) DIRECT, REFLECTION or REFRACTION: how the camera ray split
+    kind: np.ndarray     # (N,) the ray itself: CAMERA, REFLECTION or REFRACTION
     media: Media         # the dielectrics each ray is inside (core/media.py)
 
     def __len__(self) -> int:
@@ -49,11 +51,12 @@ class RayBatch:
     def take(self, idx) -> "RayBatch":
         return RayBatch(rows(self.o, idx), rows(self.d, idx), rows(self.tmax, idx),
                         rows(self.beta, idx), rows(self.sample, idx), rows(self.key, idx),
-                        rows(self.depth, idx), rows(self.branch, idx), self.media.take(idx))
+                        rows(self.depth, idx), rows(self.branch, idx), rows(self.kind, idx),
+                        self.media.take(idx))
 
     @staticmethod
     def concat(batches: list) -> "RayBatch":
-        fields = ("o", "d", "tmax", "beta", "sample", "key", "depth", "branch")
+        fields = ("o", "d", "tmax", "beta", "sample", "key", "depth", "branch", "kind")
         arrays = (np.concatenate([getattr(b, f) for b in batches]) for f in fields)
         return RayBatch(*arrays, Media.concat([b.media for b in batches]))
 
@@ -115,7 +118,7 @@ class Tracer:
         n = len(local)
         return RayBatch(np.ascontiguousarray(o), d, tmax, np.ones((n, 3)), np.arange(n), key,
                         np.zeros(n, np.int32), np.full(n, DIRECT, np.int8),
-                        Media.holding(n, self.camera_media))
+                        np.full(n, CAMERA, np.int8), Media.holding(n, self.camera_media))
 
     def trace_chunk(self, first_pixel: int, last_pixel: int) -> ChunkResult:
         return self.trace_pixels(np.arange(first_pixel, last_pixel), self.settings.samples)
@@ -139,7 +142,8 @@ class Tracer:
         step = self.settings.chunk_size
         for start in range(0, len(rays), step):
             piece = rays.take(slice(start, start + step)) if len(rays) > step else rays
-            children = self._bounce(piece, generation, buf, counters)
+            with counters.per_effect(piece.kind):
+                children = self._bounce(piece, generation, buf, counters)
             if (children is not None and len(children)
                     and generation < self.plan.max_depth + FREE_CROSSINGS):
                 self._trace(children, generation + 1, buf, counters)
@@ -243,7 +247,7 @@ class Tracer:
         n = len(keep)
         return RayBatch(o, r, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
                         rays.depth[keep] + 1, _child_branch(rays.branch[keep], REFLECTION),
-                        rays.media.take(keep))
+                        np.full(n, REFLECTION, np.int8), rays.media.take(keep))
 
     @staticmethod
     def _refraction_rays(rays, sp, keep, beta, eta, geometry, media, depth):
@@ -255,7 +259,8 @@ class Tracer:
         o = geometry.spawn(rows(sp.p, keep), -ng)
         n = len(keep)
         return RayBatch(o, t, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
-                        depth, _child_branch(rays.branch[keep], REFRACTION), media)
+                        depth, _child_branch(rays.branch[keep], REFRACTION),
+                        np.full(n, REFRACTION, np.int8), media)
 
 
 def _child_branch(parent: np.ndarray, kind: int) -> np.ndarray:

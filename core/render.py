@@ -18,7 +18,7 @@ from .integrator import Tracer
 from .plan import make_plan
 from .scene import Scene
 from .settings import RenderSettings
-from .stats import Counters
+from .stats import EFFECTS, Counters
 
 
 @dataclass
@@ -88,6 +88,11 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
                     refine[px] |= mean_shift(film.rgba[px, :3], part.pixels.rgb,
                                              settings.adaptive_threshold)
             film.store(part.pixels)
+            if not first_pass:      # all the refinement's work is anti-aliasing's cost
+                effects = part.counters.effects
+                effects["adaptive"] = sum(effects.values())
+                for name in EFFECTS[:-1]:
+                    effects[name] = 0.0
             counters.merge(part.counters)
             if not first_pass:
                 continue
@@ -121,6 +126,7 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     stats = {
         "rays": dict(counters.rays),
         "seconds": dict(counters.seconds),
+        "effect_seconds": dict(counters.effects),
         "plan": plan.as_dict(),
         "samples_per_pixel": float(film.samples.mean()),
         "refined_pixels": int(refine.sum()) if settings.adaptive_threshold > 0 else 0,

@@ -1,11 +1,23 @@
-"""Ray counts and stage times of one render (or of one chunk, merged afterwards)."""
+"""Ray counts, stage times and effect times of one render (or of one chunk, merged).
+
+Stages say what kind of work the time went to (Embree queries, shading, ...); effects say
+which effect of the image it bought: the camera rays' own hits, shadows, reflection,
+refraction, and adaptive anti-aliasing's extra samples (the last is timed by core.render).
+A bounce that traces reflected and refracted rays together is shared between the two in
+proportion to their numbers; shadow rays' time is the shadow stage, wherever it happened.
+"""
 from __future__ import annotations
 
 import time
 from contextlib import contextmanager
 
+import numpy as np
+
 RAY_KINDS = ("camera", "shadow", "reflection", "refraction")
 STAGES = ("build", "camera", "intersect", "shadow", "shade", "film", "total")
+EFFECTS = ("camera", "shadows", "reflection", "refraction", "adaptive")
+CAMERA = 0     # RayBatch.kind of camera rays; REFLECTION and REFRACTION follow (samples.py)
+_TRACED_KINDS = ("camera", "reflection", "refraction")
 
 
 class Counters:
@@ -14,6 +26,7 @@ class Counters:
     def __init__(self):
         self.rays = dict.fromkeys(RAY_KINDS, 0)
         self.seconds = dict.fromkeys(STAGES, 0.0)
+        self.effects = dict.fromkeys(EFFECTS, 0.0)
         self._nested = []   # per open stage: seconds spent in stages opened inside it
 
     @contextmanager
@@ -29,8 +42,40 @@ class Counters:
             if self._nested:
                 self._nested[-1] += elapsed
 
+    @contextmanager
+    def per_effect(self, kind: np.ndarray):
+        """Time a bounce of rays of the given kinds (camera, reflection, refraction)."""
+        start, shadow_before = time.perf_counter(), self.seconds["shadow"]
+        try:
+            yield
+        finally:
+            shadow = self.seconds["shadow"] - shadow_before
+            rest = time.perf_counter() - start - shadow
+            self.effects["shadows"] += shadow
+            share = np.bincount(kind, minlength=3) / max(len(kind), 1)
+            for name, part in zip(_TRACED_KINDS, share):
+                self.effects[name] += rest * float(part)
+
     def merge(self, other: "Counters") -> None:
         for k, v in other.rays.items():
             self.rays[k] += v
         for k, v in other.seconds.items():
             self.seconds[k] += v
+        for k, v in other.effects.items():
+            self.effects[k] += v
+
+
+def shares_text(seconds: dict, keys) -> str:
+    """'shadows 41 %, reflection 20 %, ...' for the given keys, largest first, zeros left out."""
+    total = sum(seconds.get(k, 0.0) for k in keys)
+    if total <= 0:
+        return "none"
+    parts = sorted(((seconds.get(k, 0.0), k) for k in keys), reverse=True)
+    return ", ".join(f"{k} {100 * v / total:.0f} %" for v, k in parts if v > 0)
+
+
+def time_split_text(stats: dict) -> str:
+    """Where a render's time went, by effect and by stage (from core.render's stats)."""
+    stages = [s for s in STAGES if s != "total"]
+    return (f"by effect: {shares_text(stats['effect_seconds'], EFFECTS)}; "
+            f"by stage: {shares_text(stats['seconds'], stages)}")

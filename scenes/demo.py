@@ -60,6 +60,42 @@ def checker(name, color1, color2, scale):
     return mat
 
 
+def bsdf(name, node_type, **inputs):
+    """A material of one BSDF node (Diffuse, Glossy, Glass) feeding the output."""
+    mat = bpy.data.materials.new(name)
+    mat.use_nodes = True
+    nodes = mat.node_tree.nodes
+    nodes.remove(nodes["Principled BSDF"])
+    node = nodes.new(node_type)
+    for key, value in inputs.items():
+        node.inputs[key].default_value = value
+    mat.node_tree.links.new(node.outputs[0], nodes["Material Output"].inputs["Surface"])
+    return mat
+
+
+def agreeing_materials():
+    """The demo's materials as BSDFs that Whitted and Cycles (in the Whitted domain) model
+    alike: Lambert clay, an ideal mirror without Fresnel, smooth glass, a Lambert checker."""
+    floor = checker("floor", (0.8, 0.8, 0.8), (0.1, 0.1, 0.1), 40.0)
+    nodes, links = floor.node_tree.nodes, floor.node_tree.links
+    diffuse = nodes.new("ShaderNodeBsdfDiffuse")
+    links.new(nodes["Checker Texture"].outputs["Color"], diffuse.inputs["Color"])
+    links.new(diffuse.outputs[0], nodes["Material Output"].inputs["Surface"])
+    return {"clay": bsdf("clay", "ShaderNodeBsdfDiffuse", Color=(0.8, 0.25, 0.2, 1.0)),
+            "mirror": bsdf("mirror", "ShaderNodeBsdfGlossy", Color=(0.9, 0.9, 0.9, 1.0),
+                           Roughness=0.0),
+            "glass": bsdf("glass", "ShaderNodeBsdfGlass", Color=(1.0, 1.0, 1.0, 1.0),
+                          Roughness=0.0, IOR=1.5),
+            "floor": floor}
+
+
+def demo_materials():
+    return {"clay": principled("clay", (0.8, 0.25, 0.2), roughness=0.4),
+            "mirror": principled("mirror", (0.9, 0.9, 0.9), metallic=1.0, roughness=0.0),
+            "glass": principled("glass", (1.0, 1.0, 1.0), roughness=0.0, transmission=1.0),
+            "floor": checker("floor", (0.8, 0.8, 0.8), (0.1, 0.1, 0.1), 40.0)}
+
+
 def sphere(name, location, material):
     bpy.ops.mesh.primitive_uv_sphere_add(segments=64, ring_count=32, radius=1.0,
                                          location=location)
@@ -76,18 +112,18 @@ def look_at(obj, target):
     obj.rotation_euler = direction.to_track_quat("-Z", "Y").to_euler()
 
 
-def build(width=960, height=540):
+def build(width=960, height=540, agree=False):
+    """The demo scene; `agree`: with agreeing_materials() instead of Principled ones."""
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
-    sphere("clay", (2.3, 0.6, 1.0), principled("clay", (0.8, 0.25, 0.2), roughness=0.4))
-    sphere("mirror", (-2.3, 0.6, 1.0), principled("mirror", (0.9, 0.9, 0.9), metallic=1.0,
-                                                 roughness=0.0))
-    sphere("glass", (0.0, -0.4, 1.0), principled("glass", (1.0, 1.0, 1.0), roughness=0.0,
-                                                 transmission=1.0))
+    materials = agreeing_materials() if agree else demo_materials()
+    sphere("clay", (2.3, 0.6, 1.0), materials["clay"])
+    sphere("mirror", (-2.3, 0.6, 1.0), materials["mirror"])
+    sphere("glass", (0.0, -0.4, 1.0), materials["glass"])
     bpy.ops.mesh.primitive_plane_add(size=40.0)
     floor = bpy.context.object
     floor.name = "floor"
-    floor.data.materials.append(checker("floor", (0.8, 0.8, 0.8), (0.1, 0.1, 0.1), 40.0))
+    floor.data.materials.append(materials["floor"])
 
     key = bpy.data.objects.new("key", bpy.data.lights.new("key", "POINT"))
     key.data.energy = 1500.0

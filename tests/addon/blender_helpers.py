@@ -112,22 +112,8 @@ def to_display(image):
 
 
 def use_cycles_in_whitted_domain(sc, samples):
-    """Cycles restricted to what Whitted models: no indirect diffuse, no caustics."""
-    sc.render.engine = "CYCLES"
-    c = sc.cycles
-    c.device = "CPU"
-    c.samples = samples
-    c.use_adaptive_sampling = False
-    c.use_denoising = False
-    c.diffuse_bounces = 0
-    c.glossy_bounces = c.transmission_bounces = c.max_bounces = 8
-    c.transparent_max_bounces = 8
-    c.caustics_reflective = c.caustics_refractive = False
-    c.sample_clamp_direct = c.sample_clamp_indirect = 0.0
-    c.blur_glossy = 0.0
-    c.pixel_filter_type = "BOX"
-    c.filter_width = 1.0
-    c.seed = 1
+    from whitted.addon.cycles_domain import use_cycles_in_whitted_domain as use
+    use(sc, samples)
 
 
 def assert_agrees_with_cycles(sc, tmp_path, whitted_samples=16, cycles_samples=512,

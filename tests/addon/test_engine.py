@@ -206,3 +206,20 @@ def test_adaptive_sampling_setting_reaches_the_renderer(lit, tmp_path):
     stats = engine.LAST_STATS
     assert 0 < stats["refined_pixels"] < 48 * 48
     assert 2 < stats["samples_per_pixel"] < 32
+
+
+def test_preset_sets_the_knobs_and_turns_custom_when_one_is_changed(scene):
+    from whitted.core.presets import PRESETS
+    settings = scene.whitted
+    assert settings.preset == "CUSTOM"           # the defaults are no preset
+    settings.preset = "FINAL"
+    assert settings.preset == "FINAL"
+    for key, value in PRESETS["final"].items():
+        assert getattr(settings, key) == pytest.approx(value, rel=1e-5)
+    settings.samples += 1
+    assert settings.preset == "CUSTOM"
+    settings.preset = "DRAFT"
+    assert (settings.samples, settings.max_depth) == (PRESETS["draft"]["samples"],
+                                                      PRESETS["draft"]["max_depth"])
+    items = settings.bl_rna.properties["preset"].enum_items
+    assert [i.identifier for i in items] == ["CUSTOM", "DRAFT", "PREVIEW", "FINAL"]

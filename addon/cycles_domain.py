@@ -1,0 +1,29 @@
+"""Cycles restricted to what Whitted models, for comparing the two on one scene.
+
+Whitted traces direct light, perfect mirror reflection and refraction. Cycles with no
+diffuse bounces and no caustics computes the same light transport (docs/blender-mapping.md),
+so its converged image is the one Whitted aims for; the tests, bench/blender.py and
+bench/accuracy.py set Cycles up through this one function.
+"""
+from __future__ import annotations
+
+
+def use_cycles_in_whitted_domain(scene, samples: int, seed: int = 1) -> None:
+    """Switch `scene` to Cycles on the CPU with `samples` samples and Whitted's light paths:
+    no diffuse bounces or caustics, 8 glossy and transmission bounces, no clamping, no
+    denoising or adaptive sampling, and a one-pixel box filter as Whitted's pixels are."""
+    scene.render.engine = "CYCLES"
+    c = scene.cycles
+    c.device = "CPU"
+    c.samples = samples
+    c.seed = seed
+    c.use_adaptive_sampling = False
+    c.use_denoising = False
+    c.diffuse_bounces = 0
+    c.glossy_bounces = c.transmission_bounces = c.max_bounces = 8
+    c.transparent_max_bounces = 8
+    c.caustics_reflective = c.caustics_refractive = False
+    c.sample_clamp_direct = c.sample_clamp_indirect = 0.0
+    c.blur_glossy = 0.0
+    c.pixel_filter_type = "BOX"
+    c.filter_width = 1.0

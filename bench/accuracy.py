@@ -1,0 +1,163 @@
+"""What accuracy costs in time: every quality knob swept against a reference render.
+
+For each study scene: a reference (many samples, deep recursion, no cutoff, many area-light
+samples), then each knob varied alone from the scene's own settings, the presets, and
+(on the demo scene, whose Blender materials Whitted and Cycles model alike) Cycles in the
+Whitted domain from 1 to 4096 samples. Each setting: median wall time, rays traced, and
+its error against the reference after sRGB encoding (bench/metrics.py). Writes
+docs/accuracy.md, docs/accuracy.json, the plots in docs/images/accuracy-*.png, and
+core/preset_costs.json (each preset's time relative to Final, which the Blender panel
+quotes).
+
+    .venv/bin/python bench/accuracy.py            # the study (about 13 minutes)
+    .venv/bin/python bench/accuracy.py --quick    # tiny images, writes under out/ (CI)
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from dataclasses import dataclass, replace
+from datetime import date
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(Path(__file__).parent))
+
+import core  # noqa: E402
+from core.presets import PRESETS  # noqa: E402
+from core.scenefile import load_scene_with_settings  # noqa: E402
+from metrics import errors, pareto_front  # noqa: E402
+
+
+@dataclass
+class Study:
+    """How big the study is: the full one, or --quick for CI."""
+    size: tuple[int, int]
+    reference_samples: int
+    samples: tuple
+    max_samples: int
+    runs: int
+    cycles_samples: tuple
+    demo_size: tuple[int, int]
+    demo_reference_samples: int
+
+
+FULL = Study((192, 108), 256, (1, 2, 4, 8, 16, 64), 64, 3,
+             (1, 4, 16, 64, 256, 1024, 4096), (160, 90), 1024)
+QUICK = Study((48, 27), 16, (1, 4), 16, 1, (1, 16), (48, 27), 16)
+SCENE_FILES = ("three_spheres", "glass_stack", "terrain")
+LONG_RUN_S = 5.0     # settings slower than this are timed once: noise matters less there
+
+
+def reference_settings(base: core.RenderSettings, study: Study) -> core.RenderSettings:
+    return replace(base, samples=study.reference_samples, max_depth=16, cutoff=0.0,
+                   area_samples=64, adaptive_threshold=0.0, fresnel="exact")
+
+
+def sweep(base: core.RenderSettings, scene: core.Scene, study: Study) -> list[tuple]:
+    """(knob, label, settings): each knob alone from `base`, then the presets. Knobs the
+    scene gives no work to (area samples without an area light) are left out."""
+    rows = [("samples", str(n), replace(base, samples=n)) for n in study.samples]
+    for threshold in (0.1, 0.05, 0.02):
+        rows.append(("adaptive", f"1 → {study.max_samples} at {threshold:g}",
+                     replace(base, samples=1, adaptive_threshold=threshold,
+                             max_samples=study.max_samples)))
+    rows += [("max_depth", str(d), replace(base, max_depth=d)) for d in (1, 2, 3, 4, 8, 16)]
+    rows += [("cutoff", f"{c:g}", replace(base, cutoff=c)) for c in (0.1, 0.01, 1e-3, 0.0)]
+    if any(light.has_extent for light in scene.lights):
+        rows += [("area_samples", str(n), replace(base, area_samples=n)) for n in (1, 4, 16, 64)]
+    rows += [("fresnel", f, replace(base, fresnel=f)) for f in ("exact", "schlick")]
+    rows += [("preset", name, core.preset_settings(name, base)) for name in PRESETS]
+    return rows
+
+
+def measure(scene, settings, reference, runs: int, render=core.render) -> dict:
+    times, result = [], None
+    for _ in range(runs):
+        start = time.perf_counter()
+        result = render(scene, settings)
+        times.append(time.perf_counter() - start)
+        if times[0] > LONG_RUN_S:
+            break
+    return {"seconds": statistics.median(times), "runs": len(times),
+            "rays": int(sum(result.stats["rays"].values())),
+            **errors(result.image, reference)}
+
+
+def study_scene(name: str, scene, base, study: Study, render=core.render,
+                reference_samples: int | None = None) -> dict:
+    """Reference, sweep and Pareto front of one scene (`render`: the core to use)."""
+    start = time.perf_counter()
+    ref_settings = reference_settings(base, study)
+    if reference_samples:
+        ref_settings = replace(ref_settings, samples=reference_samples)
+    ref = render(scene, ref_settings)
+    rows = []
+    for knob, label, settings in sweep(base, scene, study):
+        row = {"knob": knob, "setting": label,
+               **measure(scene, settings, ref.image, study.runs, render)}
+        rows.append(row)
+        print(f"  {name} {knob} {label}: {row['seconds']:.2f} s, RMSE {row['rmse']:.4f}",
+              flush=True)
+    front = pareto_front([(r["seconds"], r["rmse"]) for r in rows])
+    for i in front:
+        rows[i]["pareto"] = True
+    return {"scene": name, "size": [scene.camera.width, scene.camera.height], "rows": rows,
+            "reference": {"samples": ref_settings.samples, "max_depth": 16, "cutoff": 0,
+                          "area_samples": 64, "seconds": ref.stats["seconds"]["total"]},
+            "reference_image": ref.image,
+            "study_seconds": time.perf_counter() - start}
+
+
+def study_scenes(study: Study) -> list[dict]:
+    from effects import scene_at     # the effects scene with an area light
+    results = []
+    for name in SCENE_FILES:
+        scene, defaults = load_scene_with_settings(ROOT / "scenes" / f"{name}.json")
+        scene.camera = scene.camera.with_resolution(*study.size)
+        results.append(study_scene(name, scene, core.RenderSettings(**defaults), study))
+    area = scene_at(4, *study.size)
+    results.append(study_scene("area_light", area, core.RenderSettings(), study))
+    return results
+
+
+def preset_costs(results: list[dict]) -> dict[str, float]:
+    """Each preset's time over Final's, the geometric mean over the scenes."""
+    costs = {}
+    for name in PRESETS:
+        ratios = []
+        for r in results:
+            t = {row["setting"]: row["seconds"] for row in r["rows"] if row["knob"] == "preset"}
+            ratios.append(t[name] / t["final"])
+        costs[name] = float(statistics.geometric_mean(ratios))
+    return costs
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--no-cycles", action="store_true", help="skip the Blender/Cycles part")
+    args = ap.parse_args()
+    study = QUICK if args.quick else FULL
+    start = time.perf_counter()
+    results = study_scenes(study)
+    demo = None
+    if not args.no_cycles:
+        from accuracy_cycles import demo_in_subprocess
+        demo = demo_in_subprocess(args.quick)
+    from accuracy_report import write_all
+    out = ROOT / ("out/accuracy-quick" if args.quick else "docs")
+    costs = preset_costs(results)
+    write_all(out, results, demo, costs, study, quick=args.quick,
+              elapsed=time.perf_counter() - start)
+    if not args.quick:
+        (ROOT / "core" / "preset_costs.json").write_text(json.dumps(costs, indent=1) + "\n")
+    print(f"study done in {time.perf_counter() - start:.0f} s; wrote {out}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,43 @@
+"""Quality presets Draft / Preview / Final, chosen from the accuracy/time study.
+
+Each preset is a point on the Pareto front of error against time that bench/accuracy.py
+measures on the bundled scenes (docs/accuracy.md). The same run writes each preset's time
+relative to Final into preset_costs.json beside this file, which the Blender panel quotes.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+from .errors import SettingsError
+from .settings import RenderSettings
+
+PRESETS: dict[str, dict] = {
+    # Aliased edges, shallow mirrors: for placing objects and lights.
+    "draft": dict(samples=1, adaptive_threshold=0.0, max_depth=3, cutoff=1e-2,
+                  area_samples=4),
+    # Edges refined where they show, glass traced through.
+    "preview": dict(samples=1, adaptive_threshold=0.1, max_samples=16, max_depth=6,
+                    cutoff=3e-3, area_samples=8),
+    # Within 1/255 of the reference on most pixels of the bundled scenes.
+    "final": dict(samples=4, adaptive_threshold=0.03, max_samples=64, max_depth=10,
+                  cutoff=1e-3, area_samples=16),
+}
+PRESET_NAMES = tuple(PRESETS)
+COSTS_FILE = Path(__file__).with_name("preset_costs.json")
+
+
+def preset_settings(name: str, base: RenderSettings | None = None) -> RenderSettings:
+    """`base` (default settings if None) with the quality knobs of preset `name`."""
+    if name not in PRESETS:
+        raise SettingsError(f"unknown preset {name!r}: choose one of {', '.join(PRESET_NAMES)}")
+    return replace(base or RenderSettings(), **PRESETS[name])
+
+
+def preset_costs() -> dict[str, float]:
+    """Each preset's measured render time relative to Final ({} before the first study)."""
+    try:
+        return {k: float(v) for k, v in json.loads(COSTS_FILE.read_text()).items()}
+    except (OSError, ValueError):
+        return {}
