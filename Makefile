@@ -12,7 +12,7 @@ STAMP313 := $(VENV313)/.installed
 BLENDER_DEPS := out/blender-deps
 TIMEOUT := timeout --kill-after=30
 
-.PHONY: setup demo demo-core test test-core test-addon test-addon-313 test-blender dist bench clean
+.PHONY: setup demo demo-core test test-core test-bench test-addon test-addon-313 test-blender dist bench study clean
 
 setup: $(STAMP)
 
@@ -33,10 +33,15 @@ demo: $(STAMP)
 demo-core: $(STAMP)
 	$(PY) -m core render scenes/three_spheres.json -o out/demo-core.png
 
-test: test-core test-addon test-addon-313 test-blender
+test: test-core test-bench test-addon test-addon-313 test-blender
 
 test-core: $(STAMP)
 	$(TIMEOUT) 1200 $(PY) -m pytest -q --timeout=600 tests/core
+
+# The benchmarks' own logic, and the accuracy study in its --quick form (about a minute).
+test-bench: $(STAMP)
+	$(TIMEOUT) 600 $(PY) -m pytest -q --timeout=300 tests/bench
+	$(TIMEOUT) 600 $(PY) bench/accuracy.py --quick
 
 test-addon: $(STAMP) dist
 	$(TIMEOUT) 1800 $(PY) -m pytest -q --timeout=600 tests/addon
@@ -59,6 +64,9 @@ dist: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) bench/throughput.py
+
+study: $(STAMP)
+	$(PY) bench/accuracy.py
 
 clean:
 	rm -rf $(VENV) $(VENV313) out dist wheels

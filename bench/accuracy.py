@@ -44,11 +44,16 @@ class Study:
     cycles_samples: tuple
     demo_size: tuple[int, int]
     demo_reference_samples: int
+    thresholds: tuple = (0.1, 0.05, 0.02)
+    depths: tuple = (1, 2, 3, 4, 8, 16)
+    cutoffs: tuple = (0.1, 0.01, 1e-3, 0.0)
+    area_samples: tuple = (1, 4, 16, 64)
 
 
 FULL = Study((192, 108), 256, (1, 2, 4, 8, 16, 64), 64, 3,
              (1, 4, 16, 64, 256, 1024, 4096), (160, 90), 1024)
-QUICK = Study((48, 27), 16, (1, 4), 16, 1, (1, 16), (48, 27), 16)
+QUICK = Study((32, 18), 16, (1, 4), 16, 1, (1, 16), (48, 27), 16, thresholds=(0.05,),
+              depths=(1, 8), cutoffs=(0.1, 0.0), area_samples=(1, 16))
 SCENE_FILES = ("three_spheres", "glass_stack", "terrain")
 LONG_RUN_S = 5.0     # settings slower than this are timed once: noise matters less there
 
@@ -62,14 +67,15 @@ def sweep(base: core.RenderSettings, scene: core.Scene, study: Study) -> list[tu
     """(knob, label, settings): each knob alone from `base`, then the presets. Knobs the
     scene gives no work to (area samples without an area light) are left out."""
     rows = [("samples", str(n), replace(base, samples=n)) for n in study.samples]
-    for threshold in (0.1, 0.05, 0.02):
+    for threshold in study.thresholds:
         rows.append(("adaptive", f"1 → {study.max_samples} at {threshold:g}",
                      replace(base, samples=1, adaptive_threshold=threshold,
                              max_samples=study.max_samples)))
-    rows += [("max_depth", str(d), replace(base, max_depth=d)) for d in (1, 2, 3, 4, 8, 16)]
-    rows += [("cutoff", f"{c:g}", replace(base, cutoff=c)) for c in (0.1, 0.01, 1e-3, 0.0)]
+    rows += [("max_depth", str(d), replace(base, max_depth=d)) for d in study.depths]
+    rows += [("cutoff", f"{c:g}", replace(base, cutoff=c)) for c in study.cutoffs]
     if any(light.has_extent for light in scene.lights):
-        rows += [("area_samples", str(n), replace(base, area_samples=n)) for n in (1, 4, 16, 64)]
+        rows += [("area_samples", str(n), replace(base, area_samples=n))
+                 for n in study.area_samples]
     rows += [("fresnel", f, replace(base, fresnel=f)) for f in ("exact", "schlick")]
     rows += [("preset", name, core.preset_settings(name, base)) for name in PRESETS]
     return rows
@@ -102,7 +108,7 @@ def study_scene(name: str, scene, base, study: Study, render=core.render,
                **measure(scene, settings, ref.image, study.runs, render)}
         rows.append(row)
         print(f"  {name} {knob} {label}: {row['seconds']:.2f} s, RMSE {row['rmse']:.4f}",
-              flush=True)
+              file=sys.stderr, flush=True)
     front = pareto_front([(r["seconds"], r["rmse"]) for r in rows])
     for i in front:
         rows[i]["pareto"] = True

@@ -55,7 +55,8 @@ def cycles_rows(scene, reference, sample_counts, folder: Path) -> list[dict]:
         row = {"knob": "cycles", "setting": str(n), "seconds": float(np.median(times)),
                "runs": len(times), **errors(read_render(folder / f"cycles-{n}.exr"), reference)}
         rows.append(row)
-        print(f"  demo cycles {n}: {row['seconds']:.2f} s, RMSE {row['rmse']:.4f}", flush=True)
+        print(f"  demo cycles {n}: {row['seconds']:.2f} s, RMSE {row['rmse']:.4f}",
+              file=sys.stderr, flush=True)
     return rows
 
 
@@ -84,7 +85,7 @@ def demo_in_subprocess(quick: bool) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "demo.pickle"
         cmd = [sys.executable, __file__, str(out)] + (["--quick"] if quick else [])
-        subprocess.run(cmd, check=True)
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)   # Blender's log
         return pickle.loads(out.read_bytes())
 
 
