@@ -10,9 +10,9 @@ from ..core import RenderSettings
 from ..core.presets import PRESETS, preset_costs
 
 _DEFAULTS = RenderSettings()
-_PRESET_TEXT = {"draft": "aliased edges, shallow mirrors: for placing things",
-                "preview": "edges refined where they show, glass traced through",
-                "final": "within a step of 8-bit colour of the reference on most pixels"}
+_PRESET_TEXT = {"draft": "1 sample, 3 bounces: for placing objects and lights",
+                "preview": "4 samples, 12 bounces",
+                "final": "16 samples, 16 bounces"}
 
 
 def _preset_items():

@@ -44,23 +44,33 @@ class Study:
     cycles_samples: tuple
     demo_size: tuple[int, int]
     demo_reference_samples: int
-    thresholds: tuple = (0.1, 0.05, 0.02)
+    thresholds: tuple = (0.1, 0.03, 0.01)
     depths: tuple = (1, 2, 3, 4, 8, 16)
-    cutoffs: tuple = (0.1, 0.01, 1e-3, 0.0)
+    cutoffs: tuple = (0.1, 0.01, 1e-3, 1e-4)
     area_samples: tuple = (1, 4, 16, 64)
 
 
-FULL = Study((192, 108), 256, (1, 2, 4, 8, 16, 64), 64, 3,
-             (1, 4, 16, 64, 256, 1024, 4096), (160, 90), 1024)
+FULL = Study((160, 90), 256, (1, 2, 4, 8, 16, 64), 64, 3,
+             (1, 4, 16, 64, 256, 1024, 4096), (160, 90), 512)
 QUICK = Study((32, 18), 16, (1, 4), 16, 1, (1, 16), (48, 27), 16, thresholds=(0.05,),
               depths=(1, 8), cutoffs=(0.1, 0.0), area_samples=(1, 16))
 SCENE_FILES = ("three_spheres", "glass_stack", "terrain")
-LONG_RUN_S = 5.0     # settings slower than this are timed once: noise matters less there
+LONG_RUN_S = 2.0     # settings slower than this are timed once: noise matters less there
+
+
+# Branches below this weight are left out of the reference: with no cutoff at all the glass
+# stack's ray tree doubles at each of 16 levels, and at 1e-4 a branch would need radiance
+# above 40 to move an 8-bit pixel by one step.
+REFERENCE_CUTOFF = 1e-4
+# The glass stack's and the area light's references take a quarter of the samples: at 256
+# either alone would take longer than the whole study may.
+REFERENCE_SAMPLES = {"glass_stack": 64, "area_light": 64}
 
 
 def reference_settings(base: core.RenderSettings, study: Study) -> core.RenderSettings:
-    return replace(base, samples=study.reference_samples, max_depth=16, cutoff=0.0,
-                   area_samples=64, adaptive_threshold=0.0, fresnel="exact")
+    return replace(base, samples=study.reference_samples, max_depth=16,
+                   cutoff=REFERENCE_CUTOFF, area_samples=64, adaptive_threshold=0.0,
+                   fresnel="exact")
 
 
 def sweep(base: core.RenderSettings, scene: core.Scene, study: Study) -> list[tuple]:
@@ -68,8 +78,8 @@ def sweep(base: core.RenderSettings, scene: core.Scene, study: Study) -> list[tu
     scene gives no work to (area samples without an area light) are left out."""
     rows = [("samples", str(n), replace(base, samples=n)) for n in study.samples]
     for threshold in study.thresholds:
-        rows.append(("adaptive", f"1 → {study.max_samples} at {threshold:g}",
-                     replace(base, samples=1, adaptive_threshold=threshold,
+        rows.append(("adaptive", f"{base.samples} → {study.max_samples} at {threshold:g}",
+                     replace(base, adaptive_threshold=threshold,
                              max_samples=study.max_samples)))
     rows += [("max_depth", str(d), replace(base, max_depth=d)) for d in study.depths]
     rows += [("cutoff", f"{c:g}", replace(base, cutoff=c)) for c in study.cutoffs]
@@ -113,7 +123,8 @@ def study_scene(name: str, scene, base, study: Study, render=core.render,
     for i in front:
         rows[i]["pareto"] = True
     return {"scene": name, "size": [scene.camera.width, scene.camera.height], "rows": rows,
-            "reference": {"samples": ref_settings.samples, "max_depth": 16, "cutoff": 0,
+            "reference": {"samples": ref_settings.samples, "max_depth": 16,
+                          "cutoff": REFERENCE_CUTOFF,
                           "area_samples": 64, "seconds": ref.stats["seconds"]["total"]},
             "reference_image": ref.image,
             "study_seconds": time.perf_counter() - start}
@@ -125,9 +136,13 @@ def study_scenes(study: Study) -> list[dict]:
     for name in SCENE_FILES:
         scene, defaults = load_scene_with_settings(ROOT / "scenes" / f"{name}.json")
         scene.camera = scene.camera.with_resolution(*study.size)
-        results.append(study_scene(name, scene, core.RenderSettings(**defaults), study))
+        results.append(study_scene(name, scene, core.RenderSettings(**defaults), study,
+                                   reference_samples=REFERENCE_SAMPLES.get(name)
+                                   if study is FULL else None))
     area = scene_at(4, *study.size)
-    results.append(study_scene("area_light", area, core.RenderSettings(), study))
+    results.append(study_scene("area_light", area, core.RenderSettings(), study,
+                               reference_samples=REFERENCE_SAMPLES["area_light"]
+                               if study is FULL else None))
     return results
 
 

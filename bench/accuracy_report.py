@@ -63,6 +63,23 @@ def table(rows: list[dict]) -> list[str]:
     return lines
 
 
+def knob_summary(results: list[dict]) -> list[str]:
+    """Per knob and scene: the span of error and of time across the knob's settings."""
+    lines = ["| knob | scene | RMSE, first → last setting | time s, first → last | "
+             "settings |", "|---|---|---|---|---|"]
+    knobs = [k for k in KNOB_STYLE if k not in ("preset", "cycles")]
+    for knob in knobs:
+        for r in results:
+            rows = [row for row in r["rows"] if row["knob"] == knob]
+            if not rows:
+                continue
+            lines.append(f"| {knob} | {r['scene']} | {rows[0]['rmse']:.4f} → "
+                         f"{rows[-1]['rmse']:.4f} | {rows[0]['seconds']:.2f} → "
+                         f"{rows[-1]['seconds']:.2f} | "
+                         f"{', '.join(row['setting'] for row in rows)} |")
+    return lines
+
+
 def time_to_reach(curve: list[dict], target: float) -> float | None:
     """Seconds a sample sweep needs to reach RMSE `target`, interpolated log-log between
     the two runs that bracket it; None if no run reached it."""
@@ -86,7 +103,7 @@ def headline(demo: dict) -> tuple[list[str], list[dict]]:
     for h in rows:
         c = h["cycles_s"]
         lines.append(f"| {h['setting']} | {h['rmse']:.4f} | {h['whitted_s']:.2f} | "
-                     + (f"{c:.2f} | {c / h['whitted_s']:.0f}x |" if c else
+                     + (f"{c:.2f} | {c / h['whitted_s']:.2g}x |" if c else
                         f"not reached at {demo['cycles'][-1]['setting']} samples | — |"))
     return lines, rows
 
@@ -108,17 +125,20 @@ def write_all(out: Path, results, demo, costs, study, quick: bool, elapsed: floa
              f"Measured by `.venv/bin/python {command}` on {date.today().isoformat()} on this "
              f"project's 2-core machine, 2 threads; the whole study took {elapsed / 60:.1f} "
              f"minutes. Errors are against a reference render of the same scene "
-             f"({study.reference_samples} samples per pixel, depth 16, no cutoff, 64 area-light "
-             "samples, exact Fresnel) and are measured after sRGB encoding, in [0, 1]: RMSE, "
+             "(samples per pixel as each table says, depth 16, cutoff 1e-4, 64 area-light "
+             "samples, exact Fresnel; with no cutoff the glass stack's ray tree would double "
+             "at each of the 16 levels, and a branch of weight 1e-4 would need radiance above "
+             "40 to move an 8-bit pixel) and are measured after sRGB encoding, in [0, 1]: RMSE, "
              "the largest absolute error, PSNR, and the share of pixels that differ from the "
              "reference by more than one 8-bit step. Each knob is varied alone from the scene's "
              "own settings (4 samples, its depth, cutoff 1e-3, 16 area-light samples); times "
-             "are medians of 3 runs (1 for runs over 5 s) and include building the scene.", ""]
+             "are medians of 3 runs (1 for runs over 2 s) and include building the scene.", ""]
     if demo:
         hl, hrows = headline(demo)
         lines += ["## Whitted against Cycles", "", "![error against time](images/accuracy-demo.png)",
                   "", f"The demo scene built in Blender with materials both renderers model "
-                  f"alike (Lambert clay and checker floor, an ideal mirror, smooth glass), "
+                  f"alike (Lambert clay and checker floor, an ideal mirror, smooth glass; no world light, "
+                  "which Whitted adds as unshadowed ambient, and a sun of no angular size), "
                   f"{demo['size'][0]}x{demo['size'][1]}. Whitted renders the add-on's export "
                   "through `core.render` (the add-on adds 2.5 % on top, docs/performance.md); "
                   "Cycles runs in the Whitted domain (no diffuse bounces, no caustics, box "
@@ -129,11 +149,20 @@ def write_all(out: Path, results, demo, costs, study, quick: bool, elapsed: floa
                   "Cycles converges to it, and what error Cycles keeps at its most samples is "
                   "its noise plus whatever the models still disagree on.", ""] + hl + [""]
     if costs:
-        lines += ["## Presets", "", "Draft, Preview and Final (core/presets.py, the Blender "
-                  "Sampling panel) are points on the Pareto fronts below. Their time relative "
-                  "to Final, the geometric mean over the scenes of this study:", "",
-                  "| preset | time / Final |", "|---|---|"]
-        lines += [f"| {name} | {cost:.2f} |" for name, cost in costs.items()] + [""]
+        studied = results + ([demo] if demo else [])
+        lines += ["## Presets", "", "Draft, Preview and Final (core/presets.py, `--preset`, the "
+                  "Blender Sampling panel) were chosen from the Pareto fronts below. Their time "
+                  "relative to Final is the geometric mean over the core scenes of this study; "
+                  "the last column names the scenes on whose front each preset lies.", "",
+                  "| preset | time / Final | on the Pareto front of |", "|---|---|---|"]
+        for name, cost in costs.items():
+            on = [r["scene"] for r in studied for row in r["rows"]
+                  if row["knob"] == "preset" and row["setting"] == name and row.get("pareto")]
+            lines.append(f"| {name} | {cost:.2f} | {', '.join(on) or 'none'} |")
+        lines.append("")
+    lines += ["## What each knob buys", "", "Each knob alone, from its first setting to its "
+              "last, on each scene (the full rows are in the scene sections below):", ""]
+    lines += knob_summary(results + ([demo] if demo else [])) + [""]
     for r in results + ([demo] if demo else []):
         lines += [f"## {r['scene']} ({r['size'][0]}x{r['size'][1]})", "",
                   f"![{r['scene']}](images/accuracy-{r['scene']}.png)", "",

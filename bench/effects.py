@@ -124,7 +124,8 @@ def write_report(rows, uniform, adaptive, size, aa_size) -> None:
               f"On the glass step at {aa_size[0]}×{aa_size[1]}, one run each. Error is the "
               f"RMSE of the sRGB image against a {REF_SAMPLES}-sample uniform render. Adaptive: a first pass of *base* samples; pixels whose samples "
               "differ by more than the threshold, that differ from a neighbour by as much, "
-              "that saw two objects, or that a sub-pixel object may cover get up to *max*.",
+              "that saw two objects, or that a sub-pixel object may cover get four times as "
+              "many, and again while their samples still disagree, up to *max*.",
               "", "| uniform samples | time s | RMSE |", "|---|---|---|"]
     for spp, sec, err, _ in uniform:
         lines.append(f"| {spp} | {sec:.2f} | {err:.4f} |")

@@ -32,6 +32,18 @@ SCENES = ("three_spheres", "glass_stack", "terrain")
 POV_AA = ["+A0.3", "+AM2", "+R3"]
 
 
+
+WHY = ("Why the 3x target is met only on the terrain: POV-Ray is compiled C++ that follows "
+       "each ray recursively in registers and cache, at well under a microsecond per ray on "
+       "analytic spheres. Whitted's shading is whole-array NumPy, about 1 µs per ray on these "
+       "2 cores (docs/performance.md, throughput), so on three analytic spheres with two "
+       "lights POV-Ray stays ahead. Whitted wins where the work is ray casting against many "
+       "triangles, which Embree does faster than POV-Ray's mesh2 (and POV-Ray spends seconds "
+       "parsing 1M triangles), and draws level on the glass stack (18k triangles, depth 10). "
+       "Closing the rest would take compiled shading "
+       "(Numba or C), which this project keeps out: its add-on ships as pure Python plus the "
+       "embreex wheels.")
+
 def whitted(name: str, w: int, h: int, threads: int) -> tuple[float, dict, np.ndarray]:
     start = time.perf_counter()
     scene, defaults = load_scene_with_settings(ROOT / "scenes" / f"{name}.json")
@@ -122,7 +134,7 @@ def main() -> None:
               "POV-Ray shades highlights on the inside faces of glass too; its highlight "
               "is Blinn's without Whitted's energy normalisation (matched at the peak); its "
               "spot falloff ramps between `radius` and `falloff` rather than Cycles' "
-              "smoothstep."]
+              "smoothstep.", "", WHY]
     update_section(ROOT / "docs" / "performance.md", "peers", lines)
     print("wrote docs/performance.md (section: peers)")
 

@@ -14,15 +14,16 @@ from .errors import SettingsError
 from .settings import RenderSettings
 
 PRESETS: dict[str, dict] = {
-    # Aliased edges, shallow mirrors: for placing objects and lights.
-    "draft": dict(samples=1, adaptive_threshold=0.0, max_depth=3, cutoff=1e-2,
+    # One sample, shallow mirrors and glass: for placing objects and lights.
+    "draft": dict(samples=1, adaptive_threshold=0.0, max_depth=3, cutoff=3e-2,
                   area_samples=4),
-    # Edges refined where they show, glass traced through.
-    "preview": dict(samples=1, adaptive_threshold=0.1, max_samples=16, max_depth=6,
-                    cutoff=3e-3, area_samples=8),
-    # Within 1/255 of the reference on most pixels of the bundled scenes.
-    "final": dict(samples=4, adaptive_threshold=0.03, max_samples=64, max_depth=10,
-                  cutoff=1e-3, area_samples=16),
+    # Four samples; glass traced through, branches under 1 % left out (the study finds
+    # them invisible on the glass stack).
+    "preview": dict(samples=4, adaptive_threshold=0.0, max_depth=12, cutoff=1e-2,
+                    area_samples=8),
+    # Sixteen samples, the reference's depth.
+    "final": dict(samples=16, adaptive_threshold=0.0, max_depth=16, cutoff=3e-3,
+                  area_samples=16),
 }
 PRESET_NAMES = tuple(PRESETS)
 COSTS_FILE = Path(__file__).with_name("preset_costs.json")

@@ -75,7 +75,9 @@ def bsdf(name, node_type, **inputs):
 
 def agreeing_materials():
     """The demo's materials as BSDFs that Whitted and Cycles (in the Whitted domain) model
-    alike: Lambert clay, an ideal mirror without Fresnel, smooth glass, a Lambert checker."""
+    alike: Lambert clay, an ideal mirror without Fresnel, smooth glass, a Lambert checker.
+    build(agree=True) also turns off what the two light differently: the world's light and
+    the sun's angular size."""
     floor = checker("floor", (0.8, 0.8, 0.8), (0.1, 0.1, 0.1), 40.0)
     nodes, links = floor.node_tree.nodes, floor.node_tree.links
     diffuse = nodes.new("ShaderNodeBsdfDiffuse")
@@ -133,6 +135,8 @@ def build(width=960, height=540, agree=False):
     sun.data.energy = 1.5
     sun.data.color = (1.0, 0.95, 0.85)
     sun.rotation_euler = Vector((1.0, -1.5, 2.0)).to_track_quat("Z", "Y").to_euler()
+    if agree:
+        sun.data.angle = 0.0        # Whitted's sun is a direction; Cycles' a disk in mirrors
     camera = bpy.data.objects.new("camera", bpy.data.cameras.new("camera"))
     camera.location = (0.0, -8.0, 2.6)
     look_at(camera, (0.0, 0.0, 0.9))
@@ -143,7 +147,9 @@ def build(width=960, height=540, agree=False):
     scene.camera = camera
 
     world = bpy.data.worlds.new("world")
-    world.color = (0.05, 0.06, 0.09)
+    # Whitted lights with the world colour as unshadowed ambient; Cycles shadows it (the
+    # clay's underside, the floor at contact): the agreeing scene has no world light.
+    world.color = (0.0, 0.0, 0.0) if agree else (0.05, 0.06, 0.09)
     scene.world = world
     scene.render.engine = "WHITTED"
     scene.render.resolution_x, scene.render.resolution_y = width, height

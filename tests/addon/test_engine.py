@@ -52,6 +52,7 @@ def test_render_fills_the_image_and_reports_stats(lit, tmp_path):
     stats = last_stats()
     assert stats["rays"]["camera"] == 48 * 48 * 2 and stats["rays"]["shadow"] > 0
     assert stats["objects"] == 2 and stats["warnings"] == []
+    assert stats["effect_seconds"]["camera"] > 0 and stats["effect_seconds"]["shadows"] > 0
 
 
 def test_transparent_film_keeps_alpha(lit, tmp_path):
@@ -223,3 +224,5 @@ def test_preset_sets_the_knobs_and_turns_custom_when_one_is_changed(scene):
                                                       PRESETS["draft"]["max_depth"])
     items = settings.bl_rna.properties["preset"].enum_items
     assert [i.identifier for i in items] == ["CUSTOM", "DRAFT", "PREVIEW", "FINAL"]
+    # The measured cost from bench/accuracy.py (core/preset_costs.json) is in the tooltip.
+    assert "x Final's render time" in items["DRAFT"].description
