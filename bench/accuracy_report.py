@@ -140,7 +140,7 @@ def write_all(out: Path, results, demo, costs, study, quick: bool, elapsed: floa
                   f"alike (Lambert clay and checker floor, an ideal mirror, smooth glass; no world light, "
                   "which Whitted adds as unshadowed ambient, and a sun of no angular size), "
                   f"{demo['size'][0]}x{demo['size'][1]}. Whitted renders the add-on's export "
-                  "through `core.render` (the add-on adds 2.5 % on top, docs/performance.md); "
+                  "through `core.render` (the add-on adds a few per cent on top, docs/performance.md); "
                   "Cycles runs in the Whitted domain (no diffuse bounces, no caustics, box "
                   "filter; addon/cycles_domain.py) at "
                   f"{', '.join(r['setting'] for r in demo['cycles'])} samples, timed around "

@@ -3,10 +3,10 @@
 For each bundled scene at 1920x1080 (4 samples): wall time, rays per kind, renderer rays/s,
 raw embreex rays/s (closest-hit queries of the same count, same chunking and threads),
 peak RSS; the 2-thread / 1-thread speed-up at 960x540; time per pixel from 640x480 to
-3840x2160 (and peak RSS there); the terrain at 60k and 1M triangles. Each measurement runs
+3840x2160 (and peak RSS there); the terrain at 60k and 1M triangles at 1920x1080. Each measurement runs
 in its own process so that peak RSS belongs to it alone. Writes docs/performance.md.
 
-    .venv/bin/python bench/throughput.py            # the full run (about 8 minutes)
+    .venv/bin/python bench/throughput.py            # the full run (about 9 minutes)
     .venv/bin/python bench/throughput.py --quick    # 480x270, for a smoke test
 """
 from __future__ import annotations
@@ -166,10 +166,12 @@ def write_report(m: dict, path: Path, quick: bool) -> None:
     few, many = m["triangles"]
     tri_growth = many["wall_s"] / few["wall_s"] - 1
     lines += ["", "### Pixels and triangles", "",
-              "| case | size | triangles | wall s | µs per pixel |", "|---|---|---|---|---|"]
+              "| case | size | triangles | wall s | of which build s | µs per pixel |",
+              "|---|---|---|---|---|---|"]
     for r in (small, big, few, many):
         lines.append(f"| {r['scene']} | {r['width']}x{r['height']} | {r['triangles']:,} | "
-                     f"{r['wall_s']:.1f} | {1e6 * per_px(r):.2f} |")
+                     f"{r['wall_s']:.1f} | {r['seconds']['build']:.2f} | "
+                     f"{1e6 * per_px(r):.2f} |")
     shares = [r["rays_per_s"] / r["raw_embree_rays_per_s"] for r in rows]
     speedups = [one / two for _, one, two in m["scaling"]]
     lines += ["", "### Targets (issue 6)", "", "| target | reached | |", "|---|---|---|",
@@ -230,8 +232,8 @@ def main() -> None:
     for r in m["pixels"]:
         print(f"three_spheres {r['width']}x{r['height']}: {r['wall_s']:.1f} s, peak RSS "
               f"{r['peak_rss_mib']:.0f} MiB", flush=True)
-    with tempfile.TemporaryDirectory() as tmp:
-        m["triangles"] = [in_subprocess(terrain_variant(res, Path(tmp)), mw, mh, 2, 0)
+    with tempfile.TemporaryDirectory() as tmp:     # at the full size, as the issue's figures
+        m["triangles"] = [in_subprocess(terrain_variant(res, Path(tmp)), w, h, 2, 0)
                           for res in (174, 709)]
     for r in m["triangles"]:
         print(f"terrain {r['triangles']:,} triangles: {r['wall_s']:.1f} s", flush=True)
