@@ -58,83 +58,107 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
         raise SceneError(f"render: expected a core.Scene, got {type(scene).__name__}")
     scene.validate()
     window = check_window(window, scene.camera.width, scene.camera.height)
-    counters = Counters()
-    with counters.timed("build"):
-        geometry = Geometry(scene, settings.offset_epsilon)
-        plan = make_plan(scene, settings)
-        tracer = Tracer(scene, settings, geometry, plan, window)
+    job = _RenderJob(scene, settings, window, progress, cancel, on_chunk)
+    with ThreadPoolExecutor(max_workers=max(job.threads, 1)) as pool:
+        dispatch = pool.map if job.threads > 1 else map     # one thread: no hand-offs
+        job.first_pass(dispatch)
+        if settings.adaptive_threshold > 0 and not job.cancelled:
+            job.refine_in_stages(dispatch)
+    job.counters.seconds["total"] = time.perf_counter() - start
+    return RenderResult(image=job.film.image(), stats=job.stats(), passes=job.film.passes())
 
-    film = Film(window)
-    total = film.pixel_count
-    ranges = pixel_ranges(total, settings.samples, settings.chunk_size)
-    threads = min(settings.thread_count, len(ranges))
-    state = {"cancelled": False, "done": 0}
-    refine = np.zeros(total, dtype=bool)
 
-    def run(job):
-        if cancel is not None and cancel():
+class _RenderJob:
+    """One render's film, counters and adaptive state, filled pass by pass."""
+
+    def __init__(self, scene, settings, window, progress, cancel, on_chunk):
+        self.scene, self.settings, self.window = scene, settings, window
+        self.progress, self.cancel, self.on_chunk = progress, cancel, on_chunk
+        self.counters = Counters()
+        with self.counters.timed("build"):
+            geometry = Geometry(scene, settings.offset_epsilon)
+            self.plan = make_plan(scene, settings)
+            self.tracer = Tracer(scene, settings, geometry, self.plan, window)
+        self.film = Film(window)
+        self.ranges = pixel_ranges(self.film.pixel_count, settings.samples,
+                                   settings.chunk_size)
+        self.threads = min(settings.thread_count, len(self.ranges))
+        self.cancelled = False
+        self.done = 0
+        self.refine = np.zeros(self.film.pixel_count, dtype=bool)   # for the next stage
+        self.refined = self.refine                                   # ever refined
+
+    def run(self, job):
+        if self.cancel is not None and self.cancel():
             return None
         return job()
 
-    def collect(results, first_pass: bool):
-        for part in results:
-            if part is None:
-                state["cancelled"] = True
-                continue
-            px = part.pixels.pixels
-            if part.refine is not None:
-                refine[px] = part.refine
-                if not first_pass:
-                    refine[px] |= mean_shift(film.rgba[px, :3], part.pixels.rgb,
-                                             settings.adaptive_threshold)
-            film.store(part.pixels)
-            if not first_pass:      # all the refinement's work is anti-aliasing's cost
-                effects = part.counters.effects
-                effects["adaptive"] = sum(effects.values())
-                for name in EFFECTS[:-1]:
-                    effects[name] = 0.0
-            counters.merge(part.counters)
-            if not first_pass:
-                continue
-            state["done"] += len(px)
-            if on_chunk is not None:
-                on_chunk(int(px[0]), film.rgba[px[0]:px[-1] + 1], dict(counters.rays))
-            if progress is not None:
-                progress(state["done"], total)
+    def first_pass(self, dispatch) -> None:
+        jobs = [partial(self.tracer.trace_chunk, a, b) for a, b in self.ranges]
+        for part in dispatch(self.run, jobs):
+            if self.store(part, first=True):
+                self.report(part.pixels.pixels)
 
-    first = [partial(tracer.trace_chunk, a, b) for a, b in ranges]
-    with ThreadPoolExecutor(max_workers=max(threads, 1)) as pool:
-        dispatch = pool.map if threads > 1 else map     # one thread: no hand-offs
-        collect(dispatch(run, first), True)
-        if settings.adaptive_threshold > 0 and not state["cancelled"]:
-            # Samples that all missed a sub-pixel object cannot tell it is there: its
-            # pixels go through every stage.
-            small = small_object_pixels(scene, window)
-            refine |= small | neighbour_contrast(film.rgba, film.width, film.height,
-                                                 settings.adaptive_threshold)
-            refined = refine.copy()
-            stages = refinement_stages(settings.samples, settings.max_samples)
-            for stage, extra in enumerate(stages, start=1):
-                pixels = np.flatnonzero(refine | small)
-                if not len(pixels) or state["cancelled"]:
-                    break
-                collect(dispatch(run, adaptive_jobs(tracer, pixels, extra, stage,
-                                                    settings.chunk_size)), False)
-            refine = refined
+    def refine_in_stages(self, dispatch) -> None:
+        """Adaptive anti-aliasing: stages of fourfold samples while pixels disagree."""
+        film, settings = self.film, self.settings
+        # Samples that all missed a sub-pixel object cannot tell it is there: its pixels
+        # go through every stage.
+        small = small_object_pixels(self.scene, self.window)
+        self.refine |= small | neighbour_contrast(film.rgba, film.width, film.height,
+                                                  settings.adaptive_threshold)
+        self.refined = self.refine.copy()
+        for stage, extra in enumerate(refinement_stages(settings.samples,
+                                                        settings.max_samples), start=1):
+            pixels = np.flatnonzero(self.refine | small)
+            if not len(pixels) or self.cancelled:
+                break
+            jobs = adaptive_jobs(self.tracer, pixels, extra, stage, settings.chunk_size)
+            for part in dispatch(self.run, jobs):
+                self.store(part, first=False)
 
-    counters.seconds["total"] = time.perf_counter() - start
-    stats = {
-        "rays": dict(counters.rays),
-        "seconds": dict(counters.seconds),
-        "effect_seconds": dict(counters.effects),
-        "plan": plan.as_dict(),
-        "samples_per_pixel": float(film.samples.mean()),
-        "refined_pixels": int(refine.sum()) if settings.adaptive_threshold > 0 else 0,
-        "pixels": total,
-        "threads": threads,
-        "chunks": len(ranges),
-        "cancelled": state["cancelled"],
-        "nonfinite_pixels": film.nonfinite_pixels,
-        "window": window,
-    }
-    return RenderResult(image=film.image(), stats=stats, passes=film.passes())
+    def store(self, part, first: bool) -> bool:
+        """Put a traced chunk on the film; False if it was cancelled instead."""
+        if part is None:
+            self.cancelled = True
+            return False
+        px = part.pixels.pixels
+        if part.refine is not None:
+            self.refine[px] = part.refine
+            if not first:
+                self.refine[px] |= mean_shift(self.film.rgba[px, :3], part.pixels.rgb,
+                                              self.settings.adaptive_threshold)
+        self.film.store(part.pixels)
+        if not first:      # all the refinement's work is anti-aliasing's cost
+            effects = part.counters.effects
+            effects["adaptive"] = sum(effects.values())
+            for name in EFFECTS[:-1]:
+                effects[name] = 0.0
+        self.counters.merge(part.counters)
+        return True
+
+    def report(self, px: np.ndarray) -> None:
+        self.done += len(px)
+        if self.on_chunk is not None:
+            self.on_chunk(int(px[0]), self.film.rgba[px[0]:px[-1] + 1],
+                          dict(self.counters.rays))
+        if self.progress is not None:
+            self.progress(self.done, self.film.pixel_count)
+
+    def stats(self) -> dict:
+        c, film = self.counters, self.film
+        return {
+            "rays": dict(c.rays),
+            "seconds": dict(c.seconds),
+            "effect_seconds": dict(c.effects),
+            "plan": self.plan.as_dict(),
+            "samples_per_pixel": float(film.samples.mean()),
+            "refined_pixels": (int(self.refined.sum())
+                               if self.settings.adaptive_threshold > 0 else 0),
+            "pixels": film.pixel_count,
+            "threads": self.threads,
+            "chunks": len(self.ranges),
+            "cancelled": self.cancelled,
+            "nonfinite_pixels": film.nonfinite_pixels,
+            "window": self.window,
+        }
