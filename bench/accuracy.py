@@ -48,12 +48,13 @@ class Study:
     depths: tuple = (1, 2, 3, 4, 8, 16)
     cutoffs: tuple = (0.1, 0.01, 1e-3, 1e-4)
     area_samples: tuple = (1, 4, 16, 64)
+    offsets: tuple = (0.0, 1e-4, 1e-2)
 
 
 FULL = Study((160, 90), 256, (1, 2, 4, 8, 16, 64), 64, 3,
              (1, 4, 16, 64, 256, 1024, 4096), (160, 90), 512)
 QUICK = Study((32, 18), 16, (1, 4), 16, 1, (1, 16), (48, 27), 16, thresholds=(0.05,),
-              depths=(1, 8), cutoffs=(0.1, 0.0), area_samples=(1, 16))
+              depths=(1, 8), cutoffs=(0.1, 0.0), area_samples=(1, 16), offsets=(0.0, 1e-2))
 SCENE_FILES = ("three_spheres", "glass_stack", "terrain")
 LONG_RUN_S = 2.0     # settings slower than this are timed once: noise matters less there
 
@@ -87,6 +88,9 @@ def sweep(base: core.RenderSettings, scene: core.Scene, study: Study) -> list[tu
         rows += [("area_samples", str(n), replace(base, area_samples=n))
                  for n in study.area_samples]
     rows += [("fresnel", f, replace(base, fresnel=f)) for f in ("exact", "schlick")]
+    # The textbook fixed offset against the robust one (0), docs/robustness.md.
+    rows += [("offset", "robust" if e == 0 else f"epsilon {e:g}",
+              replace(base, offset_epsilon=e)) for e in study.offsets]
     rows += [("preset", name, core.preset_settings(name, base)) for name in PRESETS]
     return rows
 

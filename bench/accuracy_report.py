@@ -11,6 +11,7 @@ import numpy as np
 KNOB_STYLE = {"samples": ("o", "tab:blue"), "adaptive": ("s", "tab:green"),
               "max_depth": ("^", "tab:orange"), "cutoff": ("v", "tab:purple"),
               "area_samples": ("D", "tab:brown"), "fresnel": ("x", "tab:gray"),
+              "offset": ("1", "tab:olive"),
               "preset": ("*", "tab:red"), "cycles": ("P", "black")}
 TABLE_HEAD = ["| knob | setting | time s | rays | RMSE | max abs | PSNR dB | pixels off > 1/255 "
               "| Pareto |", "|---|---|---|---|---|---|---|---|---|"]
@@ -184,4 +185,7 @@ NOTES = ["## Reading the tables", "",
          "- *area samples* appears only for the scene with an area light: elsewhere the knob "
          "changes no ray (the effect plan skips it), so there is nothing to measure.",
          "- *fresnel*: Schlick's approximation against the exact dielectric Fresnel terms.",
+         "- *offset*: where secondary rays start, Wächter & Binder's robust float32 offset "
+         "against the textbook fixed epsilon (in scene units); docs/robustness.md shows the "
+         "acne and light leaks the epsilon gives at other scales.",
          "- A Pareto point is one that no other setting beats on both time and error."]
