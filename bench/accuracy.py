@@ -9,7 +9,7 @@ docs/accuracy.md, docs/accuracy.json, the plots in docs/images/accuracy-*.png, a
 core/preset_costs.json (each preset's time relative to Final, which the Blender panel
 quotes).
 
-    .venv/bin/python bench/accuracy.py            # the study (about 13 minutes)
+    .venv/bin/python bench/accuracy.py            # the study (about 12 minutes)
     .venv/bin/python bench/accuracy.py --quick    # tiny images, writes under out/ (CI)
 """
 from __future__ import annotations
