@@ -60,8 +60,8 @@ LONG_RUN_S = 2.0     # settings slower than this are timed once: noise matters l
 
 
 # Branches below this weight are left out of the reference: with no cutoff at all the glass
-# stack's ray tree doubles at each of 16 levels, and at 1e-4 a branch would need radiance
-# above 40 to move an 8-bit pixel by one step.
+# stack's ray tree doubles at each of 16 levels; a branch of weight 1e-4 adds a ten-thousandth
+# of the radiance it brings back (the swept cutoffs end there, ten times below the default).
 REFERENCE_CUTOFF = 1e-4
 # The glass stack's and the area light's references take a quarter of the samples: at 256
 # either alone would take longer than the whole study may.
