@@ -3,9 +3,15 @@
 Whitted traces direct light, perfect mirror reflection and refraction. Cycles with no
 diffuse bounces and no caustics computes the same light transport (docs/blender-mapping.md),
 so its converged image is the one Whitted aims for; the tests, bench/blender.py and
-bench/accuracy.py set Cycles up through this one function.
+bench/accuracy.py set Cycles up through this one function, and read renders back through
+read_render.
 """
 from __future__ import annotations
+
+from pathlib import Path
+
+import bpy
+import numpy as np
 
 
 def use_cycles_in_whitted_domain(scene, samples: int, seed: int = 1) -> None:
@@ -27,3 +33,15 @@ def use_cycles_in_whitted_domain(scene, samples: int, seed: int = 1) -> None:
     c.blur_glossy = 0.0
     c.pixel_filter_type = "BOX"
     c.filter_width = 1.0
+
+
+def read_render(path: Path) -> np.ndarray:
+    """An image file Blender wrote (a float EXR, say) as linear (H, W, 4), row 0 at the top."""
+    image = bpy.data.images.load(str(path))
+    try:
+        w, h = image.size
+        flat = np.empty(w * h * 4, dtype=np.float32)
+        image.pixels.foreach_get(flat)
+    finally:
+        bpy.data.images.remove(image)
+    return flat.reshape(h, w, 4)[::-1]

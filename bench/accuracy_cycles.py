@@ -22,23 +22,11 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "scenes"))
 
 
-def read_render(path: Path) -> np.ndarray:
-    import bpy
-    image = bpy.data.images.load(str(path))
-    try:
-        w, h = image.size
-        flat = np.empty(w * h * 4, dtype=np.float32)
-        image.pixels.foreach_get(flat)
-    finally:
-        bpy.data.images.remove(image)
-    return flat.reshape(h, w, 4)[::-1]
-
-
 def cycles_rows(scene, reference, sample_counts, folder: Path) -> list[dict]:
     import bpy
     from accuracy import LONG_RUN_S
     from metrics import errors
-    from whitted.addon.cycles_domain import use_cycles_in_whitted_domain
+    from whitted.addon.cycles_domain import read_render, use_cycles_in_whitted_domain
     scene.render.image_settings.file_format = "OPEN_EXR"
     scene.render.image_settings.color_depth = "32"
     rows = []

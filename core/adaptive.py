@@ -15,6 +15,8 @@ from functools import partial
 
 import numpy as np
 
+from .arrays import channel_max
+
 SMALL_PIXELS = 2.0
 
 
@@ -88,7 +90,7 @@ def mean_shift(before: np.ndarray, added: np.ndarray, threshold: float) -> np.nd
     """Pixels whose new samples' mean moved more than `threshold` from the old mean (both
     clipped to [0, 1]): the old and new samples disagree even if each set agrees."""
     jump = np.abs(np.clip(before, 0.0, 1.0) - np.clip(added, 0.0, 1.0))
-    return np.maximum(np.maximum(jump[:, 0], jump[:, 1]), jump[:, 2]) > threshold
+    return channel_max(jump) > threshold
 
 
 def adaptive_jobs(tracer, pixels: np.ndarray, extra: int, stage: int, chunk_size: int) -> list:

@@ -27,14 +27,8 @@ def render_pixels(sc, tmp_path, name="render"):
     path = tmp_path / f"{name}-{sc.render.engine.lower()}.exr"
     sc.render.filepath = str(path)
     bpy.ops.render.render(write_still=True)
-    image = bpy.data.images.load(str(path))
-    try:
-        w, h = image.size
-        flat = np.empty(w * h * 4, dtype=np.float32)
-        image.pixels.foreach_get(flat)
-    finally:
-        bpy.data.images.remove(image)
-    return flat.reshape(h, w, 4)[::-1]
+    from whitted.addon.cycles_domain import read_render
+    return read_render(path)
 
 
 def add_camera(sc, location, target, ortho_scale=None, lens=50.0):
@@ -107,8 +101,8 @@ def add_sphere(location, radius=1.0, material=None, segments=64, rings=32):
 
 def to_display(image):
     """Linear → sRGB (Blender's "Standard" view), the space Cycles' own tests compare in."""
-    rgb = np.clip(image[..., :3], 0.0, 1.0)
-    return np.where(rgb <= 0.0031308, rgb * 12.92, 1.055 * rgb ** (1 / 2.4) - 0.055)
+    from whitted.core.image import linear_to_srgb
+    return linear_to_srgb(image[..., :3])
 
 
 def use_cycles_in_whitted_domain(sc, samples):
