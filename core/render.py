@@ -9,7 +9,7 @@ from typing import Callable
 
 import numpy as np
 
-from .accel import Geometry
+from . import backend
 from .adaptive import (adaptive_jobs, mean_shift, neighbour_contrast, refinement_stages,
                        small_object_pixels)
 from .errors import SceneError
@@ -44,12 +44,14 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
            progress: Callable[[int, int], None] | None = None,
            cancel: Callable[[], bool] | None = None,
            on_chunk: ChunkCallback | None = None,
-           window: tuple[int, int, int, int] | None = None) -> RenderResult:
+           window: tuple[int, int, int, int] | None = None,
+           notify: Callable[[str], None] | None = None) -> RenderResult:
     """Render `scene`, or only the pixel `window` (x0, y0, x1, y1) of it, row 0 at the top.
 
     progress(done_pixels, total_pixels) and on_chunk are called after each chunk, on the
     calling thread; when cancel() returns True the remaining chunks are skipped (left
-    black) and stats["cancelled"] says so. The image is the window's size.
+    black) and stats["cancelled"] says so. The image is the window's size. notify(text)
+    hears of slow one-off work before it starts (compiling the kernels after an install).
     """
     start = time.perf_counter()
     settings = settings or RenderSettings()
@@ -58,6 +60,7 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
         raise SceneError(f"render: expected a core.Scene, got {type(scene).__name__}")
     scene.validate()
     window = check_window(window, scene.camera.width, scene.camera.height)
+    kernels = backend.prepare(notify)
     job = _RenderJob(scene, settings, window, progress, cancel, on_chunk)
     with ThreadPoolExecutor(max_workers=max(job.threads, 1)) as pool:
         dispatch = pool.map if job.threads > 1 else map     # one thread: no hand-offs
@@ -65,7 +68,8 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
         if settings.adaptive_threshold > 0 and not job.cancelled:
             job.refine_in_stages(dispatch)
     job.counters.seconds["total"] = time.perf_counter() - start
-    return RenderResult(image=job.film.image(), stats=job.stats(), passes=job.film.passes())
+    stats = job.stats() | kernels
+    return RenderResult(image=job.film.image(), stats=stats, passes=job.film.passes())
 
 
 class _RenderJob:
@@ -76,9 +80,11 @@ class _RenderJob:
         self.progress, self.cancel, self.on_chunk = progress, cancel, on_chunk
         self.counters = Counters()
         with self.counters.timed("build"):
-            geometry = Geometry(scene, settings.offset_epsilon)
+            stages = backend.stages_class()
+            geometry = stages.geometry_class(scene, settings.offset_epsilon)
             self.plan = make_plan(scene, settings)
-            self.tracer = Tracer(scene, settings, geometry, self.plan, window)
+            self.tracer = Tracer(stages(scene, settings, geometry, self.plan, window),
+                                 settings, self.plan)
         self.film = Film(window)
         self.ranges = pixel_ranges(self.film.pixel_count, settings.samples,
                                    settings.chunk_size)

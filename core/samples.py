@@ -10,9 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from .film import MISS_DEPTH, ChunkPixels
+from .rays import BRANCHES
 
-DIRECT, REFLECTION, REFRACTION = 0, 1, 2
-BRANCHES = ("direct", "reflection", "refraction")
 NO_OBJECT = -1
 
 
@@ -33,14 +32,17 @@ class SampleBuffers:
         flat = (index[:, None] + np.arange(3)).ravel()
         np.add.at(self.L.reshape(-1), flat, np.ascontiguousarray(value).ravel())
 
-    def count(self, sample: np.ndarray, weights=None) -> None:
-        self.rays += np.bincount(sample, weights=weights, minlength=self.n)
+    def count(self, sample: np.ndarray) -> None:
+        """One more ray traced for each of these samples."""
+        self.rays += np.bincount(sample, minlength=self.n)
 
-    def record_first_hit(self, sample, axis_depth, ns, identity) -> None:
+    def record_first_hit(self, sample, p, ns, object_id, material, camera) -> None:
+        """What each camera sample sees first: depth, normal, and which object and
+        material (adaptive anti-aliasing refines where samples saw different ones)."""
         self.hit[sample] = 1.0
-        self.depth[sample] = axis_depth
+        self.depth[sample] = (p - camera.position) @ camera.forward
         self.normal[sample] = ns
-        self.identity[sample] = identity
+        self.identity[sample] = object_id.astype(np.int64) * 65536 + material
 
     def branch_radiance(self) -> np.ndarray:
         """(3, n, 3): radiance per branch per sample."""

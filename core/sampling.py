@@ -30,6 +30,11 @@ def _scalar_hash(*values: int) -> np.uint32:
     return h
 
 
+def dimension_salt(dimension: int, seed: int = 0) -> int:
+    """What a sample key is mixed with for one dimension (the compiled kernels take it)."""
+    return int(_scalar_hash(dimension, seed))
+
+
 def uniform(keys: np.ndarray, dimension: int, seed: int = 0) -> np.ndarray:
     """One uniform number in [0, 1) per key for the given dimension."""
     k = np.asarray(keys, dtype=np.uint64)

@@ -1,9 +1,11 @@
-"""Local lighting at shading points (the seed's section 5, in Cycles' light units).
+"""Local lighting at shading points (the seed's section 5, in Cycles' light units): the
+NumPy reference of the direct-light stage (core/kernels/light.py is the compiled one).
 
 L = emission + ambient·world + Σ_lights (ρ/π + k_s·(n+8)/(8π)·(N·H)^n) · E · cosθ · visibility
 
 The highlight is a normalised Blinn-Phong lobe, so that it neither adds nor loses energy as
-the shininess changes. Visibility comes from one batched shadow query per light.
+the shininess changes. Direct light does not trace: each lit light sample becomes a shadow
+ray carrying the radiance it adds if nothing blocks it (core/rays.py ShadowBatch).
 """
 from __future__ import annotations
 
@@ -12,12 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .accel import Geometry
 from .arrays import channel_max, rows
 from .optics import dot, normalize
-from .plan import EffectPlan
+from .rays import ShadowBatch
 from .sampling import light_dimension, stratified, uniform
-from .stats import Counters
 
 INV_PI = 1.0 / math.pi
 
@@ -60,80 +60,78 @@ class ShadingPoints:
     wo: np.ndarray       # unit vectors towards the viewer
     material: np.ndarray
     albedo: np.ndarray
-    keys: np.ndarray     # sample keys for random numbers
+    object_id: np.ndarray   # which shape (mesh, sphere, plane) the point lies on
 
 
-def local_light(sp: ShadingPoints, table: MaterialTable, lights, world_color, plan: EffectPlan,
-                geometry: Geometry, area_samples: int, depth: int, seed: int,
-                counters: Counters):
-    """Radiance leaving each shading point towards the viewer, and the shadow rays each
-    point traced for it."""
+def emitted(sp: ShadingPoints, table: MaterialTable, world_color: np.ndarray) -> np.ndarray:
+    """What leaves each point without a light: emission, plus ambient times the world."""
     m = sp.material
+    L = rows(table.emission, m)
     if np.any(world_color > 0):
         ambient = np.where(table.ambient_is_albedo[m][:, None], sp.albedo,
                            rows(table.ambient, m))
-        L = rows(table.emission, m) + ambient * world_color
-    else:
-        L = rows(table.emission, m)
-    shadow_rays = np.zeros(len(m))
-    for li in plan.lit_lights:
-        contrib, rays = _one_light(sp, table, lights[li], li, li in plan.shadow_lights,
-                                   plan.highlights, plan.transparent_shadows, geometry,
-                                   area_samples, depth, seed, counters)
-        L += contrib
-        shadow_rays += rays
-    return L, shadow_rays
+        L = L + ambient * world_color
+    return L
 
 
-def _one_light(sp, table, light, li, shadows, highlights, transparent_shadows, geometry,
-               area_samples, depth, seed, counters):
-    k = len(sp.p)
-    count = area_samples if light.has_extent else 1
-    tile = (lambda a: np.tile(a, (count,) + (1,) * (a.ndim - 1))) if count > 1 else (lambda a: a)
-    p, ng, ns = tile(sp.p), tile(sp.ng), tile(sp.ns)
-    keys = np.tile(sp.keys, count)
-    which = np.repeat(np.arange(count), k)
-    u1, u2 = stratified(which, count, uniform(keys, light_dimension(depth, li, 0), seed),
-                        uniform(keys, light_dimension(depth, li, 1), seed))
+def sample_counts(beta: np.ndarray, generation: int, area_samples: int,
+                  has_extent: bool) -> np.ndarray:
+    """Light samples per shading point: all for what the camera sees directly, fewer where
+    a deeper ray's throughput is small (at least one); one for a point or sun light."""
+    n = len(beta)
+    if not has_extent:
+        return np.ones(n, np.int64)
+    if generation == 0:
+        return np.full(n, area_samples, np.int64)
+    scaled = np.ceil(area_samples * channel_max(beta)).astype(np.int64)
+    return np.clip(scaled, 1, area_samples)
+
+
+def direct_light(sp: ShadingPoints, beta, sample, branch, key, table: MaterialTable, light,
+                 li: int, highlights: bool, generation: int, area_samples: int, seed: int,
+                 geometry) -> ShadowBatch:
+    """The shadow rays of every lit sample of one light, with what each adds."""
+    counts = sample_counts(beta, generation, area_samples, light.has_extent)
+    parts = []
+    for count in np.unique(counts):
+        sel = np.flatnonzero(counts == count)
+        parts.append(_light_samples(sp, beta, sample, branch, key, table, light, li,
+                                    highlights, generation, seed, geometry, sel, int(count)))
+    if not parts:
+        return ShadowBatch(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3)),
+                           np.zeros(0, np.int64), np.zeros(0, np.int8))
+    return ShadowBatch.concat(parts)
+
+
+def _light_samples(sp, beta, sample, branch, key, table, light, li, highlights, generation,
+                   seed, geometry, sel, count):
+    """`count` stratified samples of the light at each of the points `sel`."""
+    idx = np.tile(sel, count)
+    which = np.repeat(np.arange(count), len(sel))
+    p, ng, ns = rows(sp.p, idx), rows(sp.ng, idx), rows(sp.ns, idx)
+    keys = key[idx]
+    u1, u2 = stratified(which, count, uniform(keys, light_dimension(generation, li, 0), seed),
+                        uniform(keys, light_dimension(generation, li, 1), seed))
     wi, dist, E = light.incident(p, u1, u2)
     cos = dot(ns, wi)
+    albedo = rows(sp.albedo, idx)
+    m = sp.material[idx]
+    shiny = table.shiny[m] if highlights else np.zeros(len(m), bool)
     # No shadow ray where the light is behind the surface, outside a spot's cone (E = 0),
     # or the surface would not reflect it anyway (black diffuse and no highlight).
-    albedo = tile(sp.albedo)
-    m = tile(sp.material)
-    shiny = table.shiny[m] if highlights else np.zeros(len(m), bool)
     responds = (channel_max(albedo) > 0) | shiny
-    lit = (cos > 0) & (dot(ng, wi) > 0) & (channel_max(E) > 0) & responds
-    tint = None      # (K,3) shadow transmittance, only where clear objects can tint light
-    if shadows:
-        sel = np.flatnonzero(lit)
-        with counters.timed("shadow"):
-            wi_sel = rows(wi, sel)
-            origin = geometry.spawn(rows(p, sel), rows(ng, sel))
-            end = geometry.shadow_end(dist[sel])
-            blocked = np.flatnonzero(geometry.occluded(origin, wi_sel, end))
-            lit[sel[blocked]] = False
-            if transparent_shadows and len(blocked):
-                tint = lit[:, None].astype(np.float64).repeat(3, axis=1)
-                tint[sel[blocked]] = geometry.transmittance(
-                    rows(origin, blocked), rows(wi_sel, blocked), end[blocked],
-                    table.shadow_transmit)
-        counters.rays["shadow"] += len(sel)
-        traced = np.bincount(sel % k, minlength=k)
-    else:
-        traced = np.zeros(k)
-    brdf = albedo * INV_PI
-    lobe = np.flatnonzero(lit & shiny)      # no highlight work where specular is black
+    lit = np.flatnonzero((cos > 0) & (dot(ng, wi) > 0) & (channel_max(E) > 0) & responds)
+    brdf = rows(albedo, lit) * INV_PI
+    lobe = np.flatnonzero(shiny[lit])      # no highlight work where specular is black
     if len(lobe):
-        brdf[lobe] += _blinn_phong(table, m[lobe], rows(ns, lobe), rows(wi, lobe),
-                                   rows(tile(sp.wo), lobe))
-    if tint is None:
-        contrib = np.where(lit[:, None], brdf * E * cos[:, None], 0.0)
-    else:
-        contrib = brdf * E * cos[:, None] * tint
-    if count > 1:
-        contrib = contrib.reshape(count, k, 3).sum(axis=0) / count
-    return contrib, traced
+        at = lit[lobe]
+        brdf[lobe] += _blinn_phong(table, m[at], rows(ns, at), rows(wi, at),
+                                   rows(sp.wo, idx[at]))
+    src = idx[lit]
+    L = rows(beta, src) * (brdf * rows(E, lit) * cos[lit, None] / count)
+    wi_lit = np.ascontiguousarray(rows(wi, lit))
+    return ShadowBatch(geometry.spawn(rows(p, lit), rows(ng, lit)), wi_lit,
+                       geometry.shadow_end(dist[lit]), L, sample[src], branch[src])
 
 
 def _blinn_phong(table, m, ns, wi, wo):

@@ -13,11 +13,10 @@ from contextlib import contextmanager
 
 import numpy as np
 
-RAY_KINDS = ("camera", "shadow", "reflection", "refraction")
-STAGES = ("build", "camera", "intersect", "shadow", "shade", "film", "total")
+from .rays import RAY_KINDS, TRACED_KINDS
+
+STAGES = ("build", "camera", "intersect", "shadow", "shade", "spawn", "film", "total")
 EFFECTS = ("camera", "shadows", "reflection", "refraction", "adaptive")
-CAMERA = 0     # RayBatch.kind of camera rays; REFLECTION and REFRACTION follow (samples.py)
-_TRACED_KINDS = ("camera", "reflection", "refraction")
 
 
 class Counters:
@@ -52,9 +51,9 @@ class Counters:
             shadow = self.seconds["shadow"] - shadow_before
             rest = time.perf_counter() - start - shadow
             self.effects["shadows"] += shadow
-            share = np.bincount(kind, minlength=3) / max(len(kind), 1)
-            for name, part in zip(_TRACED_KINDS, share):
-                self.effects[name] += rest * float(part)
+            share = np.bincount(kind, minlength=len(TRACED_KINDS)) / max(len(kind), 1)
+            for k in TRACED_KINDS:
+                self.effects[k.label] += rest * float(share[k])
 
     def merge(self, other: "Counters") -> None:
         for k, v in other.rays.items():

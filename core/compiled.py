@@ -1,0 +1,208 @@
+"""The wavefront's stages as Numba kernels (core/kernels/): the default back end.
+
+Each class overrides its NumPy reference (core/stages.py, core/accel.py, core/samples.py)
+method for method with the same arguments and results; Python is left to allocate the
+arrays and to call Embree, once per batch per query.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .accel import FAR, TRIANGLE, Geometry, Hits, Surface
+from .lights import AreaLight, PointLight, SpotLight, SunLight
+from .media import Media
+from .rays import RayBatch, ShadowBatch
+from .samples import SampleBuffers
+from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, dimension_salt, light_dimension
+from .shading import ShadingPoints
+from .spawn import SHADOW_END
+from .stages import NumpyStages
+from .kernels import camera as kcamera, film as kfilm, geometry as kgeom, light as klight, \
+    spawn as kspawn
+
+_FRESNEL = {"exact": kspawn.EXACT, "schlick": kspawn.SCHLICK}
+
+
+class CompiledGeometry(Geometry):
+    """Embree for triangles as before; spheres, planes, surfaces and offsets compiled."""
+
+    def intersect(self, o, d, tmax) -> Hits:
+        n = len(o)
+        t = np.array(tmax, dtype=np.float64, copy=True)
+        kind = np.zeros(n, dtype=np.int8)
+        index = np.full(n, -1, dtype=np.int64)
+        u = np.zeros(n)
+        v = np.zeros(n)
+        if self.embree is not None and n:
+            res = self.embree.intersect(o.astype(np.float32), d.astype(np.float32),
+                                        np.minimum(t, FAR).astype(np.float32))
+            geom = res["geomID"]
+            got = geom >= 0
+            t[got] = res["tfar"][got]
+            kind[got] = TRIANGLE
+            index[got] = self.tri_offset[geom[got]] + res["primID"][got]
+            u[got] = res["u"][got]
+            v[got] = res["v"][got]
+        kgeom.closest_shapes(o, d, t, kind, index, self.sphere_center, self.sphere_radius,
+                             self.plane_point, self.plane_normal)
+        return Hits(t, kind, index, u, v)
+
+    def occluded(self, o, d, tmax) -> np.ndarray:
+        if self.embree is not None and len(o):
+            blocked = self.embree.occluded(o.astype(np.float32), d.astype(np.float32),
+                                           np.minimum(tmax, FAR).astype(np.float32))
+        else:
+            blocked = np.zeros(len(o), dtype=bool)
+        kgeom.occluded_shapes(o, d, tmax, blocked, self.sphere_center, self.sphere_radius,
+                              self.plane_point, self.plane_normal)
+        return blocked
+
+    def surface(self, hits: Hits, o, d, face: bool = False) -> Surface:
+        n = len(o)
+        p, ng, ns = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+        uv = np.zeros((n, 2))
+        material = np.empty(n, np.int32)
+        object_id = np.empty(n, np.int32)
+        kgeom.surface(hits.t, hits.kind, hits.index, hits.u, hits.v, o, d, self.vertices,
+                      self.triangles, self.tri_normal, self.tri_smooth, self.vertex_normals,
+                      self.vertex_uvs, self.tri_material, self.tri_mesh, self.sphere_center,
+                      self.sphere_radius, self.sphere_material, self.plane_point,
+                      self.plane_normal, self.plane_u, self.plane_v, self.plane_material,
+                      self.sphere_id0, self.plane_id0, self.needs_uv, face,
+                      p, ng, ns, uv, material, object_id)
+        return Surface(p, ng, ns, uv, material, object_id)
+
+    def spawn(self, p, n) -> np.ndarray:
+        return kgeom.offset_rows(np.ascontiguousarray(p, np.float64),
+                                 np.ascontiguousarray(n, np.float64), 1.0,
+                                 self.offset_scale, self.offset_epsilon)
+
+    @property
+    def plane_u(self) -> np.ndarray:
+        return np.array([a[0] for a in self.plane_axes]).reshape(-1, 3)
+
+    @property
+    def plane_v(self) -> np.ndarray:
+        return np.array([a[1] for a in self.plane_axes]).reshape(-1, 3)
+
+
+class CompiledSampleBuffers(SampleBuffers):
+    def add(self, sample, branch, value) -> None:
+        kfilm.add_radiance(self.L, self.n, sample, branch, np.ascontiguousarray(value))
+
+    def count(self, sample) -> None:
+        kfilm.count_rays(self.rays, sample)
+
+    def disagreement(self, spp: int, threshold: float) -> np.ndarray:
+        return kfilm.disagreement(self.L, self.identity, self.n, spp, float(threshold))
+
+
+def light_params(light) -> np.ndarray:
+    """A light as the flat parameter vector core/kernels/light.py reads."""
+    L = np.zeros(klight.PARAMS)
+    put = lambda at, value: L.__setitem__(slice(at, at + np.size(value)), value)
+    put(klight.COLOR, light.color)
+    if isinstance(light, SunLight):
+        put(klight.TYPE, klight.SUN)
+        put(klight.DIR, light.direction)
+        put(klight.POWER, light.strength)
+        return L
+    put(klight.POS, light.position)
+    put(klight.POWER, light.power)
+    if isinstance(light, AreaLight):
+        put(klight.TYPE, klight.AREA)
+        put(klight.DIR, light.direction)
+        put(klight.AXIS_U, light.axis_u)
+        put(klight.AXIS_V, light.axis_v)
+        put(klight.SIZE_X, light.size_x)
+        put(klight.SIZE_Y, light.size_y)
+        put(klight.DISK, float(light.shape in ("DISK", "ELLIPSE")))
+        return L
+    put(klight.RADIUS, light.radius)
+    if isinstance(light, SpotLight):
+        put(klight.TYPE, klight.SPOT)
+        put(klight.DIR, light.direction)
+        put(klight.COS_HALF, math.cos(light.spot_size / 2))
+        put(klight.BLEND, light.blend)
+    else:
+        assert isinstance(light, PointLight), type(light)
+        put(klight.TYPE, klight.POINT)
+    return L
+
+
+class NumbaStages(NumpyStages):
+    name = "numba"
+    geometry_class = CompiledGeometry
+    buffers_class = CompiledSampleBuffers
+
+    def __init__(self, scene, settings, geometry, plan, window):
+        super().__init__(scene, settings, geometry, plan, window)
+        self.lights = [light_params(light) for light in scene.lights]
+        self.camera_salts = (dimension_salt(DIM_PIXEL_X, settings.seed),
+                             dimension_salt(DIM_PIXEL_Y, settings.seed))
+
+    def camera_rays(self, pixels, spp, stage=0) -> RayBatch:
+        cam = self.camera
+        x0, y0, x1, _ = self.window
+        half_w, half_h = cam.view_half_extent
+        o, d, tmax, key = kcamera.camera_rays(
+            pixels.astype(np.int64), spp, stage, x0, y0, x1 - x0, cam.width, cam.height,
+            spp == 1 and not stage, *map(np.uint64, self.camera_salts), cam.position,
+            cam.forward, cam.right, cam.up, half_w, half_h, cam.shift_x, cam.shift_y,
+            cam.projection == "perspective", cam.clip_start, cam.clip_end)
+        return self._camera_batch(o, d, tmax, key)
+
+    def escaped(self, buf, rays, hits) -> None:
+        if np.any(self.world_color > 0):
+            kfilm.add_world(buf.L, buf.n, rays.sample, rays.branch, rays.beta, hits.found,
+                            self.world_color)
+
+    def surface(self, rays, hits) -> ShadingPoints:
+        surf = self.geometry.surface(hits, rays.o, rays.d, face=True)
+        return ShadingPoints(p=surf.p, ng=surf.ng, ns=surf.ns, wo=-rays.d,
+                             material=surf.material,
+                             albedo=self.table.albedo(surf.material, surf.uv),
+                             object_id=surf.object_id)
+
+    def direct_light(self, sp, rays, li, generation) -> ShadowBatch:
+        s, light, geometry = self.settings, self.scene.lights[li], self.geometry
+        counts = klight.sample_counts(rays.beta, generation, s.area_samples, light.has_extent)
+        n = int(counts.sum())
+        o, d, L = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+        tmax = np.empty(n)
+        sample = np.empty(n, np.int64)
+        branch = np.empty(n, np.int8)
+        salts = (np.uint64(dimension_salt(light_dimension(generation, li, axis), s.seed))
+                 for axis in (0, 1))
+        lit = klight.direct_light(
+            sp.p, sp.ng, sp.ns, np.ascontiguousarray(sp.wo), sp.albedo, sp.material, rays.key,
+            rays.beta, rays.sample, rays.branch, counts, *salts, self.lights[li],
+            self.table.shiny, self.table.specular, self.table.shininess, self.plan.highlights,
+            geometry.offset_scale, geometry.offset_epsilon, SHADOW_END,
+            o, d, tmax, L, sample, branch)
+        return ShadowBatch(o[:lit], d[:lit], tmax[:lit], L[:lit], sample[:lit], branch[:lit])
+
+    def spawn(self, rays, sp) -> RayBatch | None:
+        k = len(rays)
+        w_r, w_t, eta = np.empty((k, 3)), np.empty((k, 3)), np.empty(k)
+        beyond = np.full((k, rays.media.stack.shape[1]), -1, np.int32)
+        table, plan, s = self.table, self.plan, self.settings
+        d = np.ascontiguousarray(rays.d)
+        n_r, n_t = kspawn.split(d, rays.beta, rays.depth, rays.media.stack, sp.p, sp.ng,
+                                sp.ns, sp.material, table.reflect, table.transmit, table.ior,
+                                table.clear, plan.max_depth, plan.refraction,
+                                _FRESNEL[s.fresnel], s.cutoff, w_r, w_t, eta, beyond)
+        n = n_r + n_t
+        if not n:
+            return None
+        out = RayBatch(np.empty((n, 3)), np.empty((n, 3)), np.full(n, np.inf),
+                       np.empty((n, 3)), np.empty(n, np.int64), np.empty(n, np.uint64),
+                       np.empty(n, np.int32), np.empty(n, np.int8), np.empty(n, np.int8),
+                       Media(np.empty((n, beyond.shape[1]), np.int32)))
+        kspawn.emit(d, sp.p, sp.ng, sp.ns, rays.sample, rays.key, rays.depth, rays.branch,
+                    rays.media.stack, w_r, w_t, eta, beyond, self.geometry.offset_scale,
+                    self.geometry.offset_epsilon, out.o, out.d, out.beta, out.sample, out.key,
+                    out.depth, out.branch, out.kind, out.media.stack)
+        return out

@@ -1,0 +1,11 @@
+"""Compiled per-ray kernels (Numba): the renderer's default back end.
+
+Every kernel is `@kernel`: nopython, no GIL (so the render's thread pool scales), cached
+on disk (compiled once per install), no fast-math (results match the NumPy reference
+back end to about 1e-12), and NumPy's error model (x/0 is inf, not an exception), which
+is what the reference computes too. This package is imported only by core/backend.py,
+after it has decided Numba is usable.
+"""
+from numba import njit
+
+kernel = njit(nogil=True, cache=True, fastmath=False, error_model="numpy")

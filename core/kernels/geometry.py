@@ -1,0 +1,200 @@
+"""Analytic shapes, surface reconstruction and ray-origin offsets (core/shapes.py,
+core/accel.py and core/spawn.py compiled; the same formulas in the same order)."""
+import math
+
+import numpy as np
+
+from . import kernel
+
+MISS, TRIANGLE, SPHERE, PLANE = 0, 1, 2, 3
+_ORIGIN = 1.0 / 32.0
+_FLOAT_SCALE = 1.0 / 65536.0
+_INT_SCALE = np.float32(32.0)
+
+
+@kernel
+def _dot(a, i, b, j):
+    return a[i, 0] * b[j, 0] + a[i, 1] * b[j, 1] + a[i, 2] * b[j, 2]
+
+
+@kernel
+def sphere_hit(ox, oy, oz, dx, dy, dz, cx, cy, cz, r, tmax):
+    """Nearest t in (0, tmax) on a sphere, inf if none (shapes.sphere_t)."""
+    ocx, ocy, ocz = ox - cx, oy - cy, oz - cz
+    b = ocx * dx + ocy * dy + ocz * dz
+    fx, fy, fz = ocx - b * dx, ocy - b * dy, ocz - b * dz
+    disc = r * r - (fx * fx + fy * fy + fz * fz)
+    if not disc >= 0:
+        return np.inf
+    c = (ocx * ocx + ocy * ocy + ocz * ocz) - r * r
+    q = -b - (1.0 if b >= 0 else -1.0) * math.sqrt(disc)
+    t_a = c / q if q != 0 else 0.0
+    t_near, t_far = min(t_a, q), max(t_a, q)
+    t = t_near if t_near > 0 else t_far
+    return t if (t > 0 and t < tmax) else np.inf
+
+
+@kernel
+def plane_hit(ox, oy, oz, dx, dy, dz, px, py, pz, nx, ny, nz, tmax):
+    denom = dx * nx + dy * ny + dz * nz
+    if denom == 0:
+        return np.inf
+    t = ((px - ox) * nx + (py - oy) * ny + (pz - oz) * nz) / denom
+    return t if (t > 0 and t < tmax) else np.inf
+
+
+@kernel
+def closest_shapes(o, d, t, kind, index, centers, radii, points, normals):
+    """Lower t (in place) to the nearest sphere or plane hit, recording which shape."""
+    for i in range(len(o)):
+        ox, oy, oz, dx, dy, dz = o[i, 0], o[i, 1], o[i, 2], d[i, 0], d[i, 1], d[i, 2]
+        for s in range(len(radii)):
+            ts = sphere_hit(ox, oy, oz, dx, dy, dz, centers[s, 0], centers[s, 1],
+                            centers[s, 2], radii[s], t[i])
+            if ts < t[i]:
+                t[i], kind[i], index[i] = ts, SPHERE, s
+        for s in range(len(points)):
+            tp = plane_hit(ox, oy, oz, dx, dy, dz, points[s, 0], points[s, 1], points[s, 2],
+                           normals[s, 0], normals[s, 1], normals[s, 2], t[i])
+            if tp < t[i]:
+                t[i], kind[i], index[i] = tp, PLANE, s
+        if kind[i] == MISS:
+            t[i] = np.inf
+
+
+@kernel
+def occluded_shapes(o, d, tmax, blocked, centers, radii, points, normals):
+    """Mark (in place) rays that a sphere or plane blocks before tmax."""
+    for i in range(len(o)):
+        if blocked[i]:
+            continue
+        ox, oy, oz, dx, dy, dz = o[i, 0], o[i, 1], o[i, 2], d[i, 0], d[i, 1], d[i, 2]
+        for s in range(len(radii)):
+            if sphere_hit(ox, oy, oz, dx, dy, dz, centers[s, 0], centers[s, 1],
+                          centers[s, 2], radii[s], tmax[i]) < np.inf:
+                blocked[i] = True
+                break
+        if blocked[i]:
+            continue
+        for s in range(len(points)):
+            if plane_hit(ox, oy, oz, dx, dy, dz, points[s, 0], points[s, 1], points[s, 2],
+                         normals[s, 0], normals[s, 1], normals[s, 2], tmax[i]) < np.inf:
+                blocked[i] = True
+                break
+
+
+@kernel
+def _triangle(i, prim, b1, b2, verts, tris, face_n, smooth, vnormals, vuvs, needs_uv,
+              p, ng, ns, uv):
+    b0 = 1.0 - b1 - b2
+    c0, c1, c2 = tris[prim, 0], tris[prim, 1], tris[prim, 2]
+    for k in range(3):
+        # Barycentric interpolation is more accurate than o + t·d far from the origin.
+        p[i, k] = b0 * verts[c0, k] + b1 * verts[c1, k] + b2 * verts[c2, k]
+        ng[i, k] = face_n[prim, k]
+        ns[i, k] = face_n[prim, k]
+    if smooth[prim]:
+        x = b0 * vnormals[c0, 0] + b1 * vnormals[c1, 0] + b2 * vnormals[c2, 0]
+        y = b0 * vnormals[c0, 1] + b1 * vnormals[c1, 1] + b2 * vnormals[c2, 1]
+        z = b0 * vnormals[c0, 2] + b1 * vnormals[c1, 2] + b2 * vnormals[c2, 2]
+        length = math.sqrt(x * x + y * y + z * z)
+        if length > 1e-12:
+            ns[i, 0], ns[i, 1], ns[i, 2] = x / length, y / length, z / length
+    if needs_uv:
+        for k in range(2):
+            uv[i, k] = b0 * vuvs[c0, k] + b1 * vuvs[c1, k] + b2 * vuvs[c2, k]
+
+
+@kernel
+def surface(t, kind, index, u, v, o, d, verts, tris, face_n, smooth, vnormals, vuvs,
+            tri_material, tri_mesh, centers, radii, sphere_material, points, normals,
+            plane_u, plane_v, plane_material, sphere_id0, plane_id0, needs_uv, face,
+            p, ng, ns, uv, material, object_id):
+    """Shading points of hits (all found), as Geometry.surface; with `face`, normals
+    turned towards the ray as the surface stage does (core/stages.py)."""
+    for i in range(len(t)):
+        s = index[i]
+        if kind[i] == TRIANGLE:
+            _triangle(i, s, u[i], v[i], verts, tris, face_n, smooth, vnormals, vuvs,
+                      needs_uv, p, ng, ns, uv)
+            material[i] = tri_material[s]
+            object_id[i] = tri_mesh[s]
+        elif kind[i] == SPHERE:
+            lx = o[i, 0] + t[i] * d[i, 0] - centers[s, 0]
+            ly = o[i, 1] + t[i] * d[i, 1] - centers[s, 1]
+            lz = o[i, 2] + t[i] * d[i, 2] - centers[s, 2]
+            length = math.sqrt(lx * lx + ly * ly + lz * lz)
+            if length > 0:
+                lx, ly, lz = lx / length, ly / length, lz / length
+            r = radii[s]
+            p[i, 0], p[i, 1], p[i, 2] = centers[s, 0] + r * lx, centers[s, 1] + r * ly, \
+                centers[s, 2] + r * lz
+            ng[i, 0], ng[i, 1], ng[i, 2] = lx, ly, lz
+            ns[i, 0], ns[i, 1], ns[i, 2] = lx, ly, lz
+            if needs_uv:
+                uv[i, 0] = 0.5 + math.atan2(ly, lx) / (2 * math.pi)
+                uv[i, 1] = 0.5 + math.asin(min(max(lz, -1.0), 1.0)) / math.pi
+            material[i] = sphere_material[s]
+            object_id[i] = sphere_id0 + s
+        else:
+            rel0 = o[i, 0] + t[i] * d[i, 0] - points[s, 0]
+            rel1 = o[i, 1] + t[i] * d[i, 1] - points[s, 1]
+            rel2 = o[i, 2] + t[i] * d[i, 2] - points[s, 2]
+            along = rel0 * normals[s, 0] + rel1 * normals[s, 1] + rel2 * normals[s, 2]
+            for k in range(3):
+                p[i, k] = o[i, k] + t[i] * d[i, k] - along * normals[s, k]
+                ng[i, k] = normals[s, k]
+                ns[i, k] = normals[s, k]
+            if needs_uv:
+                uv[i, 0] = rel0 * plane_u[s, 0] + rel1 * plane_u[s, 1] + rel2 * plane_u[s, 2]
+                uv[i, 1] = rel0 * plane_v[s, 0] + rel1 * plane_v[s, 1] + rel2 * plane_v[s, 2]
+            material[i] = plane_material[s]
+            object_id[i] = plane_id0 + s
+        if face:
+            _face_the_ray(i, d, ng, ns)
+
+
+@kernel
+def _face_the_ray(i, d, ng, ns):
+    facing = 1.0 if _dot(d, i, ng, i) < 0 else -1.0
+    for k in range(3):
+        ng[i, k] *= facing
+        ns[i, k] *= facing
+    # An interpolated normal can face away from the viewer near a silhouette; the flat
+    # normal is used there rather than shading the back of the surface.
+    if -_dot(d, i, ns, i) <= 0:
+        for k in range(3):
+            ns[i, k] = ng[i, k]
+
+
+@kernel
+def offset_one(out, i, n, j, sign, scale, epsilon, p32, bits):
+    """Move the point out[i] off its surface along sign·n[j], in place (spawn.offset_origin,
+    or the fixed epsilon when epsilon > 0). Works in float32, as Embree sees the origins;
+    p32 is a scratch float32[3] and bits its int32 view."""
+    if epsilon > 0:
+        for k in range(3):
+            out[i, k] = out[i, k] + epsilon * (sign * n[j, k])
+        return
+    near = np.float32(_ORIGIN * scale)
+    step = np.float32(_FLOAT_SCALE * scale)
+    for k in range(3):
+        p32[k] = np.float32(out[i, k])
+        n32 = np.float32(sign * n[j, k])
+        if abs(p32[k]) < near:
+            out[i, k] = np.float64(p32[k] + step * n32)
+        else:
+            of_i = np.int32(_INT_SCALE * n32)
+            bits[k] = bits[k] - of_i if p32[k] < 0 else bits[k] + of_i
+            out[i, k] = np.float64(p32[k])
+
+
+@kernel
+def offset_rows(p, n, sign, scale, epsilon):
+    """Origins just off the surface at each p[i], on the side of sign·n[i]."""
+    out = p.copy()
+    p32 = np.empty(3, np.float32)
+    bits = p32.view(np.int32)
+    for i in range(len(p)):
+        offset_one(out, i, n, i, sign, scale, epsilon, p32, bits)
+    return out

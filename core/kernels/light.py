@@ -1,0 +1,171 @@
+"""Direct light from one light at a batch of shading points (core/lights.py and
+core/shading.py compiled): it returns the shadow rays to trace, each carrying the radiance
+it adds if nothing blocks it. No geometry is queried here."""
+import math
+
+import numpy as np
+
+from . import kernel
+from .geometry import offset_one
+from .random import grid_shape, uniform
+
+POINT, SPOT, SUN, AREA = 0, 1, 2, 3
+# Layout of a light's parameter vector (LightParams in core/compiled.py writes it).
+TYPE, POS, DIR, AXIS_U, AXIS_V, COLOR, POWER, RADIUS, SIZE_X, SIZE_Y, DISK, COS_HALF, \
+    BLEND = 0, 1, 4, 7, 10, 13, 16, 17, 18, 19, 20, 21, 22
+PARAMS = 23
+_INV_PI = 1.0 / math.pi
+_FOUR_PI = 4.0 * math.pi
+
+
+@kernel
+def _disk(u1, u2):
+    """Concentric map of the unit square onto the unit disk (Shirley & Chiu)."""
+    a, b = 2 * u1 - 1, 2 * u2 - 1
+    if a == 0 and b == 0:
+        return 0.0, 0.0
+    if abs(a) > abs(b):
+        r, phi = a, (math.pi / 4) * (b / a)
+    else:
+        r, phi = b, math.pi / 2 - (math.pi / 4) * (a / b)
+    return r * math.cos(phi), r * math.sin(phi)
+
+
+@kernel
+def _unit(vx, vy, vz):
+    length = math.sqrt(vx * vx + vy * vy + vz * vz)
+    s = length if length > 0 else 1.0
+    return vx / s, vy / s, vz / s
+
+
+@kernel
+def _toward(qx, qy, qz, p, i):
+    """Unit vector from p[i] to q and the distance (0 vector at distance 0)."""
+    vx, vy, vz = qx - p[i, 0], qy - p[i, 1], qz - p[i, 2]
+    dist = math.sqrt(vx * vx + vy * vy + vz * vz)
+    s = dist if dist > 0 else 1.0
+    return vx / s, vy / s, vz / s, dist
+
+
+@kernel
+def _point_sample(L, p, i, u1, u2):
+    qx, qy, qz = L[POS], L[POS + 1], L[POS + 2]
+    if L[RADIUS] > 0:
+        # A disk of the light's radius facing the shading point: its silhouette.
+        ax, ay, az = _unit(p[i, 0] - qx, p[i, 1] - qy, p[i, 2] - qz)
+        sign = 1.0 if az >= 0 else -1.0
+        a = -1.0 / (sign + az)
+        b = ax * ay * a
+        tx, ty, tz = 1 + sign * ax * ax * a, sign * b, -sign * ax
+        sx, sy, sz = b, sign + ay * ay * a, -ay
+        dx, dy = _disk(u1, u2)
+        r = L[RADIUS]
+        qx += r * (dx * tx + dy * sx)
+        qy += r * (dx * ty + dy * sy)
+        qz += r * (dx * tz + dy * sz)
+    wx, wy, wz, dist = _toward(qx, qy, qz, p, i)
+    falloff = 1.0 / (dist * dist) if dist > 0 else 0.0
+    att = 1.0
+    if L[TYPE] == SPOT:
+        cos_a = -(wx * L[DIR] + wy * L[DIR + 1] + wz * L[DIR + 2])
+        cos_half = L[COS_HALF]
+        if L[BLEND] == 0:
+            att = 1.0 if cos_a > cos_half else 0.0
+        else:
+            x = min(max((cos_a - cos_half) / (L[BLEND] * (1 - cos_half)), 0.0), 1.0)
+            att = x * x * (3 - 2 * x)
+    return wx, wy, wz, dist, L[POWER] / _FOUR_PI * falloff * att
+
+
+@kernel
+def _area_sample(L, p, i, u1, u2):
+    if L[DISK]:
+        dx, dy = _disk(u1, u2)
+        dx, dy = dx * 0.5, dy * 0.5
+    else:
+        dx, dy = u1 - 0.5, u2 - 0.5
+    ex, ey = dx * L[SIZE_X], dy * L[SIZE_Y]
+    qx = L[POS] + ex * L[AXIS_U] + ey * L[AXIS_V]
+    qy = L[POS + 1] + ex * L[AXIS_U + 1] + ey * L[AXIS_V + 1]
+    qz = L[POS + 2] + ex * L[AXIS_U + 2] + ey * L[AXIS_V + 2]
+    wx, wy, wz, dist = _toward(qx, qy, qz, p, i)
+    cos_light = max(-(wx * L[DIR] + wy * L[DIR + 1] + wz * L[DIR + 2]), 0.0)
+    falloff = 1.0 / (dist * dist) if dist > 0 else 0.0
+    # Radiance P/(πA) times the solid angle A·cos/d² of this sample's share of the light.
+    return wx, wy, wz, dist, L[POWER] / math.pi * cos_light * falloff
+
+
+@kernel
+def _incident(L, p, i, u1, u2):
+    """(wi, distance, irradiance scale) of one light sample; E = scale · colour."""
+    kind = L[TYPE]
+    if kind == SUN:
+        return -L[DIR], -L[DIR + 1], -L[DIR + 2], np.inf, L[POWER]
+    if kind == AREA:
+        return _area_sample(L, p, i, u1, u2)
+    return _point_sample(L, p, i, u1, u2)
+
+
+@kernel
+def sample_counts(beta, generation, area_samples, has_extent):
+    """Samples per shading point: all of them for what the camera sees directly, fewer
+    where the throughput is small (at least one), none to choose for a point light."""
+    n = len(beta)
+    counts = np.ones(n, np.int64)
+    if not has_extent:
+        return counts
+    for i in range(n):
+        if generation == 0:
+            counts[i] = area_samples
+        else:
+            b = max(beta[i, 0], max(beta[i, 1], beta[i, 2]))
+            counts[i] = max(1, min(area_samples, int(math.ceil(area_samples * b))))
+    return counts
+
+
+@kernel
+def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, counts,
+                 salt0, salt1, L, shiny, specular, shininess, highlights, scale, epsilon,
+                 shadow_end, o_out, d_out, tmax_out, L_out, sample_out, branch_out):
+    """Fill the shadow-ray arrays with every lit light sample; return how many.
+
+    A sample is lit where the light is in front of both normals, delivers something and
+    the surface reflects anything at all (non-black diffuse or a highlight)."""
+    E = L[COLOR:COLOR + 3]
+    p32 = np.empty(3, np.float32)
+    bits = p32.view(np.int32)
+    s = 0
+    for i in range(len(p)):
+        m = material[i]
+        has_lobe = highlights and shiny[m]
+        if not has_lobe and max(albedo[i, 0], max(albedo[i, 1], albedo[i, 2])) <= 0:
+            continue
+        count = counts[i]
+        cols, rows = grid_shape(count)
+        for j in range(count):
+            u1 = (j % cols + uniform(key[i], salt0)) / cols
+            u2 = (j // cols + uniform(key[i], salt1)) / rows
+            wx, wy, wz, dist, e = _incident(L, p, i, u1, u2)
+            cos = ns[i, 0] * wx + ns[i, 1] * wy + ns[i, 2] * wz
+            if not (cos > 0 and ng[i, 0] * wx + ng[i, 1] * wy + ng[i, 2] * wz > 0
+                    and e * max(E[0], max(E[1], E[2])) > 0):
+                continue
+            lobe = 0.0
+            if has_lobe:
+                hx, hy, hz = wx + wo[i, 0], wy + wo[i, 1], wz + wo[i, 2]
+                h = math.sqrt(hx * hx + hy * hy + hz * hz)
+                h = h if h > 0 else 1.0
+                cos_h = min(max((ns[i, 0] * hx + ns[i, 1] * hy + ns[i, 2] * hz) / h, 0.0), 1.0)
+                n = shininess[m]
+                lobe = (n + 8.0) / (8.0 * math.pi) * cos_h ** n
+            for k in range(3):
+                brdf = albedo[i, k] * _INV_PI + specular[m, k] * lobe
+                L_out[s, k] = beta[i, k] * (brdf * (e * E[k]) * cos / count)
+                o_out[s, k] = p[i, k]
+            d_out[s, 0], d_out[s, 1], d_out[s, 2] = wx, wy, wz
+            offset_one(o_out, s, ng, i, 1.0, scale, epsilon, p32, bits)
+            tmax_out[s] = max(dist - epsilon, 0.0) if epsilon > 0 else dist * shadow_end
+            sample_out[s] = sample[i]
+            branch_out[s] = branch[i]
+            s += 1
+    return s

@@ -1,0 +1,130 @@
+"""The wavefront's stages on the NumPy reference back end.
+
+Each method is one stage of core/integrator.py's loop over one batch; core/compiled.py
+overrides them with Numba kernels, same arguments, same results (to about 1e-12). Tests
+run both and compare; `WHITTED_BACKEND=numpy` renders with this one.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .accel import Geometry, Hits
+from .arrays import rows
+from .media import Media, media_holding
+from .optics import FRESNEL_MODELS, dot
+from .plan import EffectPlan
+from .rays import Branch, RayBatch, RayKind, ShadowBatch
+from .samples import SampleBuffers
+from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, stratified, uniform
+from .scatter import spawn_rays
+from .scene import Scene
+from .settings import RenderSettings
+from .shading import MaterialTable, ShadingPoints, direct_light, emitted
+
+# Sample keys are (pixel · spp + sample) | stage << STAGE_BIT: room for 2^56 samples.
+STAGE_BIT = 56
+
+
+class NumpyStages:
+    name = "numpy"
+    geometry_class = Geometry
+    buffers_class = SampleBuffers
+
+    def __init__(self, scene: Scene, settings: RenderSettings, geometry: Geometry,
+                 plan: EffectPlan, window: tuple[int, int, int, int]):
+        self.scene, self.settings, self.geometry, self.plan = scene, settings, geometry, plan
+        self.window = window
+        self.camera = scene.camera
+        self.table = MaterialTable(scene.materials)
+        self.world_color = scene.world.color
+        self.fresnel = FRESNEL_MODELS[settings.fresnel]
+        self.camera_media = (media_holding(self.camera.position, geometry, self.table.clear)
+                             if plan.refraction else [])
+
+    def buffers(self, n: int) -> SampleBuffers:
+        return self.buffers_class(n)
+
+    # -- generate camera rays ----------------------------------------------------------------
+    def camera_rays(self, pixels: np.ndarray, spp: int, stage: int = 0) -> RayBatch:
+        """`spp` stratified camera rays through each window pixel (row-major indices).
+
+        Random numbers are keyed by the pixel's place in the full image, so a border
+        render shows exactly the pixels of the full render; each later `stage` of
+        adaptive anti-aliasing gets keys of its own.
+        """
+        x0, y0, x1, _ = self.window
+        local = np.repeat(pixels.astype(np.int64), spp)
+        px = x0 + local % (x1 - x0)
+        py = y0 + local // (x1 - x0)
+        which = np.tile(np.arange(spp, dtype=np.int64), len(pixels))
+        key = ((py * self.camera.width + px) * spp + which).astype(np.uint64)
+        key |= np.uint64(stage) << np.uint64(STAGE_BIT)
+        if spp == 1 and not stage:
+            fx = fy = np.full(len(local), 0.5)
+        else:
+            seed = self.settings.seed
+            fx, fy = stratified(which, spp, uniform(key, DIM_PIXEL_X, seed),
+                                uniform(key, DIM_PIXEL_Y, seed))
+        o, d, tmax = self.camera.generate_rays(px + fx, py + fy)
+        return self._camera_batch(np.ascontiguousarray(o), d, tmax, key)
+
+    def _camera_batch(self, o, d, tmax, key) -> RayBatch:
+        n = len(o)
+        return RayBatch(o, d, tmax, np.ones((n, 3)), np.arange(n), key,
+                        np.zeros(n, np.int32), np.full(n, Branch.DIRECT, np.int8),
+                        np.full(n, RayKind.CAMERA, np.int8), Media.holding(n, self.camera_media))
+
+    # -- intersect closest, escaped rays --------------------------------------------------------
+    def intersect(self, rays: RayBatch) -> Hits:
+        return self.geometry.intersect(rays.o, rays.d, rays.tmax)
+
+    def escaped(self, buf: SampleBuffers, rays: RayBatch, hits: Hits) -> None:
+        """Rays that hit nothing add the world colour."""
+        if np.any(self.world_color > 0) and not hits.found.all():
+            missed = np.flatnonzero(~hits.found)
+            buf.add(rows(rays.sample, missed), rows(rays.branch, missed),
+                    rows(rays.beta, missed) * self.world_color)
+
+    # -- surface -----------------------------------------------------------------------------
+    def surface(self, rays: RayBatch, hits: Hits) -> ShadingPoints:
+        """Shading points of hits (all found), normals on the side the ray came from."""
+        surf = self.geometry.surface(hits, rays.o, rays.d)
+        facing = np.where(dot(rays.d, surf.ng) < 0, 1.0, -1.0)[:, None]
+        ng = surf.ng * facing
+        ns = surf.ns * facing
+        # An interpolated normal can face away from the viewer near a silhouette;
+        # the flat normal is used there rather than shading the back of the surface.
+        np.copyto(ns, ng, where=(dot(-rays.d, ns) <= 0)[:, None])
+        return ShadingPoints(p=surf.p, ng=ng, ns=ns, wo=-rays.d, material=surf.material,
+                             albedo=self.table.albedo(surf.material, surf.uv),
+                             object_id=surf.object_id)
+
+    def emitted(self, sp: ShadingPoints) -> np.ndarray:
+        return emitted(sp, self.table, self.world_color)
+
+    # -- direct light, shadows ---------------------------------------------------------------
+    def direct_light(self, sp: ShadingPoints, rays: RayBatch, li: int,
+                     generation: int) -> ShadowBatch:
+        s = self.settings
+        return direct_light(sp, rays.beta, rays.sample, rays.branch, rays.key, self.table,
+                            self.scene.lights[li], li, self.plan.highlights, generation,
+                            s.area_samples, s.seed, self.geometry)
+
+    def unblocked(self, shadow: ShadowBatch) -> ShadowBatch:
+        """The shadow rays that reach their light, their radiance tinted by any clear
+        IOR-1 surfaces they crossed."""
+        geometry = self.geometry
+        blocked = geometry.occluded(shadow.o, shadow.d, shadow.tmax)
+        if not self.plan.transparent_shadows or not blocked.any():
+            return shadow.take(np.flatnonzero(~blocked))
+        b = np.flatnonzero(blocked)
+        T = geometry.transmittance(rows(shadow.o, b), rows(shadow.d, b), shadow.tmax[b],
+                                   self.table.shadow_transmit)
+        L = shadow.L.copy()
+        L[b] *= T
+        return ShadowBatch(shadow.o, shadow.d, shadow.tmax, L, shadow.sample, shadow.branch)
+
+    # -- spawn reflection and refraction rays --------------------------------------------------
+    def spawn(self, rays: RayBatch, sp: ShadingPoints) -> RayBatch | None:
+        return spawn_rays(rays, sp, self.table, self.geometry, self.plan.max_depth,
+                          self.settings.cutoff, self.plan.refraction, self.fresnel)
