@@ -103,19 +103,19 @@ class Tracer:
             return None
         with counters.timed("spawn"):
             children = st.spawn(rays, sp)
-        if children is not None:
-            kinds = np.bincount(children.kind, minlength=len(RayKind))
-            for kind in (RayKind.REFLECTION, RayKind.REFRACTION):
-                counters.rays[kind.label] += int(kinds[kind])
+            if children is not None:
+                kinds = np.bincount(children.kind, minlength=len(RayKind))
+                for kind in (RayKind.REFLECTION, RayKind.REFRACTION):
+                    counters.rays[kind.label] += int(kinds[kind])
         return children
 
     def _direct_light(self, sp, rays, li, generation, buf, counters) -> None:
         with counters.timed("shade"):
             shadow = self.stages.direct_light(sp, rays, li, generation)
         if li in self.plan.shadow_lights:
-            counters.rays[RayKind.SHADOW.label] += len(shadow)
-            buf.count(shadow.sample)
             with counters.timed("shadow"):
+                counters.rays[RayKind.SHADOW.label] += len(shadow)
+                buf.count(shadow.sample)
                 shadow = self.stages.unblocked(shadow)
-        with counters.timed("film"):
+        with counters.timed("shade"):
             buf.add(shadow.sample, shadow.branch, shadow.L)

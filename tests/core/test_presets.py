@@ -36,8 +36,9 @@ def test_effect_times_cover_the_tracing_and_name_anti_aliasing():
     assert set(effects) == set(EFFECTS)
     assert all(v > 0 for v in effects.values())       # the scene uses every effect
     traced = sum(v for k, v in result.stats["seconds"].items() if k in
-                 ("intersect", "shadow", "shade"))
-    # Effects split the bounces' time (intersect, shadows, shading) and nothing else.
+                 ("intersect", "shadow", "shade", "spawn"))
+    # Effects split the bounces' time (intersect, shadows, shading, spawning) and
+    # nothing else.
     assert sum(effects.values()) == pytest.approx(traced, rel=0.05)
     text = time_split_text(result.stats)
     assert text.startswith("by effect: ") and "adaptive" in text and "by stage: " in text

@@ -132,17 +132,17 @@ def test_progress_and_cancel():
 
 def test_chunk_size_bounds_every_batch():
     """Wavefronts are split so no stage sees more rays than chunk_size."""
-    from core.accel import Geometry
+    stages = core.backend.stages_class()
     seen = []
-    original = Geometry.intersect
+    original = stages.intersect
 
-    def spy(self, o, d, tmax):
-        seen.append(len(o))
-        return original(self, o, d, tmax)
+    def spy(self, rays):
+        seen.append(len(rays))
+        return original(self, rays)
 
-    Geometry.intersect = spy
+    stages.intersect = spy
     try:
         core.render(three_spheres(64, 48), core.RenderSettings(samples=4, chunk_size=500))
     finally:
-        Geometry.intersect = original
+        stages.intersect = original
     assert max(seen) <= 500 and len(seen) > 10

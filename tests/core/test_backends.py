@@ -1,0 +1,174 @@
+"""The compiled back end against the NumPy reference: stage by stage on random batches,
+and on whole renders of every bundled scene (radiance within 1e-6, the same rays)."""
+import math
+
+import numpy as np
+import pytest
+
+import core
+from core.accel import Geometry
+from core.generators import uv_sphere
+from core.compiled import CompiledGeometry, NumbaStages
+from core.plan import make_plan
+from core.stages import NumpyStages
+from core.warmup import warm_scene
+from core_helpers import ROOT
+
+RTOL = 1e-6
+
+
+def both(scene, settings=None):
+    """The same scene's stages on each back end."""
+    settings = settings or core.RenderSettings()
+    plan = make_plan(scene, settings)
+    window = (0, 0, scene.camera.width, scene.camera.height)
+    return (NumpyStages(scene, settings, Geometry(scene, settings.offset_epsilon), plan,
+                        window),
+            NumbaStages(scene, settings, CompiledGeometry(scene, settings.offset_epsilon), plan,
+                        window))
+
+
+def close(a, b, rtol=1e-9):
+    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
+    assert a.shape == b.shape
+    assert np.allclose(a, b, rtol=rtol, atol=rtol), np.abs(a - b).max()
+
+
+def random_scene(seed):
+    rng = np.random.default_rng(seed)
+    scene = warm_scene()
+    vertices, triangles, normals, uvs = uv_sphere(center=rng.normal(size=3), radius=0.7,
+                                                  segments=12, rings=8)
+    scene.add_mesh(vertices, triangles, material=1, normals=normals, uvs=uvs)
+    scene.camera = core.Camera.look_at(eye=(0.3, -5, 2.5), target=(0, 0, 0.8), width=40,
+                                       height=30, fov_y=60)
+    return scene
+
+
+def random_rays(stages, n, seed):
+    rng = np.random.default_rng(seed)
+    rays = stages.camera_rays(np.arange(stages.camera.width * stages.camera.height), 2)
+    pick = rng.integers(0, len(rays), n)
+    rays = rays.take(pick)
+    rays.beta = rng.uniform(0.0, 1.0, (n, 3))
+    rays.sample = np.arange(n)
+    return rays
+
+
+@pytest.fixture(scope="module", params=[0, 1, 2])
+def pair(request):
+    scene = random_scene(request.param)
+    settings = core.RenderSettings(area_samples=5, cutoff=1e-3)
+    return both(scene, settings), request.param
+
+
+def hits_of(stages, rays):
+    hits = stages.intersect(rays)
+    found = np.flatnonzero(hits.found)
+    return rays.take(found), hits.take(found)
+
+
+def test_camera_rays_agree(pair):
+    (ref, fast), _ = pair
+    for spp, stage in ((1, 0), (4, 0), (3, 2)):
+        a = ref.camera_rays(np.arange(50, 900, 7), spp, stage)
+        b = fast.camera_rays(np.arange(50, 900, 7), spp, stage)
+        close(a.o, b.o), close(a.d, b.d), close(a.tmax, b.tmax)
+        assert np.array_equal(a.key, b.key)
+
+
+def test_intersection_and_occlusion_agree(pair):
+    (ref, fast), seed = pair
+    rays = random_rays(ref, 3000, seed)
+    a, b = ref.intersect(rays), fast.intersect(rays)
+    assert np.array_equal(a.kind, b.kind) and np.array_equal(a.index, b.index)
+    close(a.t, b.t)
+    tmax = np.where(np.isfinite(a.t), a.t * 0.999, 50.0)
+    assert np.array_equal(ref.geometry.occluded(rays.o, rays.d, tmax),
+                          fast.geometry.occluded(rays.o, rays.d, tmax))
+
+
+def test_surfaces_agree(pair):
+    (ref, fast), seed = pair
+    rays, hits = hits_of(ref, random_rays(ref, 3000, seed))
+    a, b = ref.surface(rays, hits), fast.surface(rays, hits)
+    for name in ("p", "ng", "ns", "albedo"):
+        close(getattr(a, name), getattr(b, name))
+    assert np.array_equal(a.material, b.material)
+    assert np.array_equal(a.object_id, b.object_id)
+
+
+@pytest.mark.parametrize("generation", [0, 2])
+def test_direct_light_of_every_light_kind_agrees(pair, generation):
+    (ref, fast), seed = pair
+    rays, hits = hits_of(ref, random_rays(ref, 2000, seed))
+    sp = ref.surface(rays, hits)
+    for li in range(len(ref.scene.lights)):
+        a, b = ref.direct_light(sp, rays, li, generation), fast.direct_light(sp, rays, li,
+                                                                              generation)
+        assert len(a) == len(b) > 0
+        # The reference groups samples by count; compare in one order.
+        ia = np.lexsort((a.d[:, 0], a.sample))
+        ib = np.lexsort((b.d[:, 0], b.sample))
+        for name in ("o", "d", "tmax", "L", "sample", "branch"):
+            close(getattr(a, name)[ia], getattr(b, name)[ib])
+        close(ref.unblocked(a).L.sum(axis=0), fast.unblocked(b).L.sum(axis=0))
+
+
+def test_spawned_rays_agree(pair):
+    (ref, fast), seed = pair
+    rays, hits = hits_of(ref, random_rays(ref, 3000, seed))
+    rays.depth = np.random.default_rng(seed).integers(0, 3, len(rays)).astype(np.int32)
+    sp = ref.surface(rays, hits)
+    a, b = ref.spawn(rays, sp), fast.spawn(rays, sp)
+    assert len(a) == len(b) > 0
+    for name in ("o", "d", "beta"):
+        close(getattr(a, name), getattr(b, name))
+    for name in ("sample", "key", "depth", "branch", "kind"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert np.array_equal(a.media.stack, b.media.stack)
+
+
+def render_with(backend, monkeypatch, scene, settings):
+    monkeypatch.setenv("WHITTED_BACKEND", backend)
+    result = core.render(scene, settings)
+    assert result.stats["backend"] == backend
+    return result
+
+
+def bundled_scenes():
+    for name in ("three_spheres", "glass_stack", "terrain"):
+        scene = core.load_scene(ROOT / "scenes" / f"{name}.json")
+        scene.camera = scene.camera.with_resolution(96, 54)
+        yield name, scene
+    yield "every stage", random_scene(3)
+
+
+@pytest.mark.parametrize("name,scene", list(bundled_scenes()), ids=lambda v: v
+                         if isinstance(v, str) else "")
+def test_whole_renders_agree(name, scene, monkeypatch):
+    settings = core.RenderSettings(samples=2, adaptive_threshold=0.05, max_samples=8,
+                                   area_samples=4, threads=2)
+    a = render_with("numpy", monkeypatch, scene, settings)
+    b = render_with("numba", monkeypatch, scene, settings)
+    assert a.stats["rays"] == b.stats["rays"]
+    close(a.image, b.image, RTOL)
+    for key in a.passes:
+        close(a.passes[key], b.passes[key], RTOL)
+
+
+def test_forcing_an_unknown_backend_is_a_clear_error(monkeypatch):
+    monkeypatch.setenv("WHITTED_BACKEND", "fortran")
+    with pytest.raises(RuntimeError, match="WHITTED_BACKEND must be one of"):
+        core.render(random_scene(0), core.RenderSettings(samples=1))
+
+
+def test_fresnel_models_agree():
+    from core.kernels.spawn import EXACT, SCHLICK, fresnel
+    from core.optics import fresnel_dielectric, fresnel_schlick
+    cos = np.linspace(0, 1, 101)
+    for eta in (1 / 1.5, 1.0, 1.33, 2.4):
+        etas = np.full_like(cos, eta)
+        close([fresnel(c, eta, EXACT) for c in cos], fresnel_dielectric(cos, etas))
+        close([fresnel(c, eta, SCHLICK) for c in cos], fresnel_schlick(cos, etas))
+    assert math.isclose(fresnel(1.0, 1.5, EXACT), 0.04)
