@@ -19,8 +19,10 @@ from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, dimension_salt, light_dimension
 from .shading import ShadingPoints
 from .spawn import SHADOW_END
 from .stages import NumpyStages
-from .kernels import camera as kcamera, film as kfilm, geometry as kgeom, light as klight, \
-    spawn as kspawn
+from .film import ChunkPixels, Film
+from .kernels import batch as kbatch, camera as kcamera, film as kfilm, geometry as kgeom, \
+    light as klight, spawn as kspawn, texture as ktexture
+from .material import CheckerTexture
 
 _FRESNEL = {"exact": kspawn.EXACT, "schlick": kspawn.SCHLICK}
 
@@ -95,8 +97,42 @@ class CompiledSampleBuffers(SampleBuffers):
     def count(self, sample) -> None:
         kfilm.count_rays(self.rays, sample)
 
+    def record_first_hits(self, seen, sample, sp, camera) -> None:
+        kfilm.record_first_hits(seen, sample, sp.p, sp.ns, sp.object_id, sp.material,
+                                camera.position, camera.forward, self.hit, self.depth,
+                                self.normal, self.identity)
+
     def disagreement(self, spp: int, threshold: float) -> np.ndarray:
         return kfilm.disagreement(self.L, self.identity, self.n, spp, float(threshold))
+
+    def to_pixels(self, pixels, spp) -> ChunkPixels:
+        k = len(pixels)
+        rgb, normal, branches = np.empty((k, 3)), np.empty((k, 3)), np.empty((3, k, 3))
+        alpha, depth, rays = np.empty(k), np.empty(k), np.empty(k)
+        kfilm.to_pixels(self.L, self.hit, self.depth, self.normal, self.rays, spp, rgb, alpha,
+                        depth, normal, branches, rays)
+        return ChunkPixels(pixels=pixels, spp=spp, rgb=rgb, alpha=alpha, depth=depth,
+                           normal=normal, branches=branches, rays=rays)
+
+
+class CompiledFilm(Film):
+    def store(self, part: ChunkPixels) -> None:
+        self.nonfinite_pixels += kfilm.store(
+            part.pixels.astype(np.int64), part.spp, part.rgb, part.alpha, part.depth,
+            part.normal, part.branches, part.rays, self.rgba, self.depth, self.normal,
+            self.branches, self.rays, self.samples)
+
+
+def albedo(table, material, uv) -> np.ndarray:
+    """MaterialTable.albedo with the texture lookups compiled."""
+    rho = np.take(table.diffuse, material, axis=0)
+    for i, texture in table.textures:
+        if isinstance(texture, CheckerTexture):
+            ktexture.checker(material, uv, i, texture.color1, texture.color2, texture.scale,
+                             rho)
+        else:
+            ktexture.image(material, uv, i, texture.pixels, rho)
+    return rho
 
 
 def light_params(light) -> np.ndarray:
@@ -136,6 +172,7 @@ class NumbaStages(NumpyStages):
     name = "numba"
     geometry_class = CompiledGeometry
     buffers_class = CompiledSampleBuffers
+    film_class = CompiledFilm
 
     def __init__(self, scene, settings, geometry, plan, window):
         super().__init__(scene, settings, geometry, plan, window)
@@ -159,12 +196,23 @@ class NumbaStages(NumpyStages):
             kfilm.add_world(buf.L, buf.n, rays.sample, rays.branch, rays.beta, hits.found,
                             self.world_color)
 
+    def compact(self, rays, idx) -> RayBatch:
+        arrays = kbatch.compact(idx, rays.o, rays.d, rays.tmax, rays.beta, rays.sample,
+                                rays.key, rays.depth, rays.branch, rays.kind, rays.media.stack)
+        return RayBatch(*arrays[:-1], Media(arrays[-1]))
+
     def surface(self, rays, hits) -> ShadingPoints:
         surf = self.geometry.surface(hits, rays.o, rays.d, face=True)
         return ShadingPoints(p=surf.p, ng=surf.ng, ns=surf.ns, wo=-rays.d,
                              material=surf.material,
-                             albedo=self.table.albedo(surf.material, surf.uv),
+                             albedo=albedo(self.table, surf.material, surf.uv),
                              object_id=surf.object_id)
+
+    def add_emitted(self, buf, rays, sp) -> None:
+        t = self.table
+        kfilm.add_emitted(buf.L, buf.n, rays.sample, rays.branch, rays.beta, sp.material,
+                          sp.albedo, t.emission, t.ambient, t.ambient_is_albedo,
+                          self.world_color)
 
     def direct_light(self, sp, rays, li, generation) -> ShadowBatch:
         s, light, geometry = self.settings, self.scene.lights[li], self.geometry

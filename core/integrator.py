@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .arrays import rows
 from .film import ChunkPixels
 from .rays import RayBatch, RayKind
 from .samples import SampleBuffers
@@ -87,16 +86,15 @@ class Tracer:
             found = np.flatnonzero(hits.found)
             if not len(found):
                 return None
-            rays = rays.take(found)
+            rays = st.compact(rays, found)
             sp = st.surface(rays, hits.take(found))
             # What the camera sees first: its own hit, or what lies behind surfaces that
             # bend nothing (index-matched crossings keep depth 0).
             seen = np.flatnonzero(rays.depth == 0)
             if len(seen):
-                buf.record_first_hit(rays.sample[seen], rows(sp.p, seen), rows(sp.ns, seen),
-                                     sp.object_id[seen], sp.material[seen], st.camera)
+                buf.record_first_hits(seen, rays.sample, sp, st.camera)
             if self.glows:
-                buf.add(rays.sample, rays.branch, rays.beta * st.emitted(sp))
+                st.add_emitted(buf, rays, sp)
         for li in self.plan.lit_lights:
             self._direct_light(sp, rays, li, generation, buf, counters)
         if not self.plan.reflection:
@@ -116,6 +114,6 @@ class Tracer:
             with counters.timed("shadow"):
                 counters.rays[RayKind.SHADOW.label] += len(shadow)
                 buf.count(shadow.sample)
-                shadow = self.stages.unblocked(shadow)
+                self.stages.trace_shadows(shadow)
         with counters.timed("shade"):
             buf.add(shadow.sample, shadow.branch, shadow.L)

@@ -13,7 +13,7 @@ from . import backend
 from .adaptive import (adaptive_jobs, mean_shift, neighbour_contrast, refinement_stages,
                        small_object_pixels)
 from .errors import SceneError
-from .film import Film, check_window
+from .film import check_window
 from .integrator import Tracer
 from .plan import make_plan
 from .scene import Scene
@@ -85,7 +85,7 @@ class _RenderJob:
             self.plan = make_plan(scene, settings)
             self.tracer = Tracer(stages(scene, settings, geometry, self.plan, window),
                                  settings, self.plan)
-        self.film = Film(window)
+        self.film = stages.film_class(window)
         self.ranges = pixel_ranges(self.film.pixel_count, settings.samples,
                                    settings.chunk_size)
         self.threads = min(settings.thread_count, len(self.ranges))

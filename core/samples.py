@@ -36,13 +36,15 @@ class SampleBuffers:
         """One more ray traced for each of these samples."""
         self.rays += np.bincount(sample, minlength=self.n)
 
-    def record_first_hit(self, sample, p, ns, object_id, material, camera) -> None:
-        """What each camera sample sees first: depth, normal, and which object and
-        material (adaptive anti-aliasing refines where samples saw different ones)."""
-        self.hit[sample] = 1.0
-        self.depth[sample] = (p - camera.position) @ camera.forward
-        self.normal[sample] = ns
-        self.identity[sample] = object_id.astype(np.int64) * 65536 + material
+    def record_first_hits(self, seen: np.ndarray, sample: np.ndarray, sp, camera) -> None:
+        """What the camera samples of the shading points `seen` see first: depth, normal,
+        and which object and material (adaptive anti-aliasing refines where samples saw
+        different ones)."""
+        s = sample[seen]
+        self.hit[s] = 1.0
+        self.depth[s] = (sp.p[seen] - camera.position) @ camera.forward
+        self.normal[s] = sp.ns[seen]
+        self.identity[s] = sp.object_id[seen].astype(np.int64) * 65536 + sp.material[seen]
 
     def branch_radiance(self) -> np.ndarray:
         """(3, n, 3): radiance per branch per sample."""

@@ -10,6 +10,7 @@ import numpy as np
 
 from .accel import Geometry, Hits
 from .arrays import rows
+from .film import Film
 from .media import Media, media_holding
 from .optics import FRESNEL_MODELS, dot
 from .plan import EffectPlan
@@ -29,6 +30,7 @@ class NumpyStages:
     name = "numpy"
     geometry_class = Geometry
     buffers_class = SampleBuffers
+    film_class = Film
 
     def __init__(self, scene: Scene, settings: RenderSettings, geometry: Geometry,
                  plan: EffectPlan, window: tuple[int, int, int, int]):
@@ -99,8 +101,11 @@ class NumpyStages:
                              albedo=self.table.albedo(surf.material, surf.uv),
                              object_id=surf.object_id)
 
-    def emitted(self, sp: ShadingPoints) -> np.ndarray:
-        return emitted(sp, self.table, self.world_color)
+    def compact(self, rays: RayBatch, idx: np.ndarray) -> RayBatch:
+        return rays.take(idx)
+
+    def add_emitted(self, buf: SampleBuffers, rays: RayBatch, sp: ShadingPoints) -> None:
+        buf.add(rays.sample, rays.branch, rays.beta * emitted(sp, self.table, self.world_color))
 
     # -- direct light, shadows ---------------------------------------------------------------
     def direct_light(self, sp: ShadingPoints, rays: RayBatch, li: int,
@@ -110,19 +115,18 @@ class NumpyStages:
                             self.scene.lights[li], li, self.plan.highlights, generation,
                             s.area_samples, s.seed, self.geometry)
 
-    def unblocked(self, shadow: ShadowBatch) -> ShadowBatch:
-        """The shadow rays that reach their light, their radiance tinted by any clear
-        IOR-1 surfaces they crossed."""
+    def trace_shadows(self, shadow: ShadowBatch) -> None:
+        """Zero (in place) the radiance of shadow rays that do not reach their light, and
+        tint what crosses clear IOR-1 surfaces on the way."""
         geometry = self.geometry
         blocked = geometry.occluded(shadow.o, shadow.d, shadow.tmax)
-        if not self.plan.transparent_shadows or not blocked.any():
-            return shadow.take(np.flatnonzero(~blocked))
+        if not self.plan.transparent_shadows:
+            shadow.L[blocked] = 0.0
+            return
         b = np.flatnonzero(blocked)
-        T = geometry.transmittance(rows(shadow.o, b), rows(shadow.d, b), shadow.tmax[b],
-                                   self.table.shadow_transmit)
-        L = shadow.L.copy()
-        L[b] *= T
-        return ShadowBatch(shadow.o, shadow.d, shadow.tmax, L, shadow.sample, shadow.branch)
+        if len(b):
+            shadow.L[b] *= geometry.transmittance(rows(shadow.o, b), rows(shadow.d, b),
+                                                  shadow.tmax[b], self.table.shadow_transmit)
 
     # -- spawn reflection and refraction rays --------------------------------------------------
     def spawn(self, rays: RayBatch, sp: ShadingPoints) -> RayBatch | None:

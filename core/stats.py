@@ -17,6 +17,7 @@ from .rays import RAY_KINDS, TRACED_KINDS
 
 STAGES = ("build", "camera", "intersect", "shadow", "shade", "spawn", "film", "total")
 EFFECTS = ("camera", "shadows", "reflection", "refraction", "adaptive")
+BOUNCE_STAGES = ("intersect", "shadow", "shade", "spawn")   # what one bounce's time is
 
 
 class Counters:
@@ -43,13 +44,16 @@ class Counters:
 
     @contextmanager
     def per_effect(self, kind: np.ndarray):
-        """Time a bounce of rays of the given kinds (camera, reflection, refraction)."""
-        start, shadow_before = time.perf_counter(), self.seconds["shadow"]
+        """Share the stage time of a bounce of rays of the given kinds (camera, reflection,
+        refraction) between those effects; its shadow rays' time goes to shadows."""
+        before = [self.seconds[k] for k in BOUNCE_STAGES]
         try:
             yield
         finally:
-            shadow = self.seconds["shadow"] - shadow_before
-            rest = time.perf_counter() - start - shadow
+            spent = dict(zip(BOUNCE_STAGES, (self.seconds[k] - b
+                                             for k, b in zip(BOUNCE_STAGES, before))))
+            shadow = spent.pop("shadow")
+            rest = sum(spent.values())
             self.effects["shadows"] += shadow
             share = np.bincount(kind, minlength=len(TRACED_KINDS)) / max(len(kind), 1)
             for k in TRACED_KINDS:

@@ -53,3 +53,95 @@ def disagreement(L, identity, n, spp, threshold):
             if hi[k] - lo[k] > threshold:
                 out[px] = True
     return out
+
+
+@kernel
+def add_emitted(L, n, sample, branch, beta, material, albedo, emission, ambient,
+                ambient_is_albedo, world):
+    """Emission, plus ambient (the albedo unless set) times the world, times throughput."""
+    for i in range(len(sample)):
+        m = material[i]
+        row = branch[i] * n + sample[i]
+        for k in range(3):
+            a = albedo[i, k] if ambient_is_albedo[m] else ambient[m, k]
+            L[row, k] += beta[i, k] * (emission[m, k] + a * world[k])
+
+
+@kernel
+def record_first_hits(rows_, sample, p, ns, object_id, material, position, forward, hit,
+                      depth, normal, identity):
+    """What the camera samples see first (SampleBuffers.record_first_hit)."""
+    for j in range(len(rows_)):
+        i = rows_[j]
+        s = sample[i]
+        hit[s] = 1.0
+        depth[s] = ((p[i, 0] - position[0]) * forward[0] + (p[i, 1] - position[1]) * forward[1]
+                    + (p[i, 2] - position[2]) * forward[2])
+        for k in range(3):
+            normal[s, k] = ns[i, k]
+        identity[s] = np.int64(object_id[i]) * 65536 + material[i]
+
+
+@kernel
+def to_pixels(L, hit, depth, normal, rays, spp, rgb, alpha, depth_out, normal_out,
+              branches, rays_out):
+    """Means over each pixel's spp consecutive samples (rays: the sum, depth: nearest)."""
+    n = len(hit)
+    for px in range(n // spp):
+        first = px * spp
+        alpha[px] = 0.0
+        rays_out[px] = 0.0
+        depth_out[px] = depth[first]
+        for k in range(3):
+            rgb[px, k] = 0.0
+            normal_out[px, k] = 0.0
+        for j in range(spp):
+            s = first + j
+            alpha[px] += hit[s]
+            rays_out[px] += rays[s]
+            depth_out[px] = min(depth_out[px], depth[s])
+            for k in range(3):
+                normal_out[px, k] += normal[s, k]
+        alpha[px] /= spp
+        for k in range(3):
+            normal_out[px, k] /= spp
+        for b in range(3):
+            for k in range(3):
+                total = 0.0
+                for j in range(spp):
+                    total += L[b * n + first + j, k]
+                branches[b, px, k] = total / spp
+                rgb[px, k] += branches[b, px, k]
+
+
+@kernel
+def store(px, spp, rgb, alpha, depth, normal, branches, rays, film_rgba, film_depth,
+          film_normal, film_branches, film_rays, film_samples):
+    """Blend a set of pixels into the film by sample count (Film.store); a pixel that is
+    not finite is zeroed instead. Returns how many were."""
+    bad = 0
+    for j in range(len(px)):
+        i = px[j]
+        before = np.float64(film_samples[i])
+        w_old = before / (before + spp)
+        w_new = 1.0 - w_old
+        for k in range(3):
+            film_rgba[i, k] = film_rgba[i, k] * w_old + rgb[j, k] * w_new
+            film_normal[i, k] = film_normal[i, k] * w_old + normal[j, k] * w_new
+            for b in range(3):
+                film_branches[b, i, k] = film_branches[b, i, k] * w_old + branches[b, j, k] * w_new
+        film_rgba[i, 3] = film_rgba[i, 3] * w_old + alpha[j] * w_new
+        film_depth[i] = min(film_depth[i], depth[j])
+        film_rays[i] += rays[j]
+        film_samples[i] += spp
+        finite = True
+        for k in range(4):
+            finite = finite and np.isfinite(film_rgba[i, k])
+        if not finite:
+            bad += 1
+            for k in range(4):
+                film_rgba[i, k] = 0.0
+            for b in range(3):
+                for k in range(3):
+                    film_branches[b, i, k] = 0.0
+    return bad

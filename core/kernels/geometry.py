@@ -5,6 +5,7 @@ import math
 import numpy as np
 
 from . import kernel
+from .bits import bits_float, float_bits
 
 MISS, TRIANGLE, SPHERE, PLANE = 0, 1, 2, 3
 _ORIGIN = 1.0 / 32.0
@@ -168,10 +169,9 @@ def _face_the_ray(i, d, ng, ns):
 
 
 @kernel
-def offset_one(out, i, n, j, sign, scale, epsilon, p32, bits):
+def offset_one(out, i, n, j, sign, scale, epsilon):
     """Move the point out[i] off its surface along sign·n[j], in place (spawn.offset_origin,
-    or the fixed epsilon when epsilon > 0). Works in float32, as Embree sees the origins;
-    p32 is a scratch float32[3] and bits its int32 view."""
+    or the fixed epsilon when epsilon > 0). Works in float32, as Embree sees the origins."""
     if epsilon > 0:
         for k in range(3):
             out[i, k] = out[i, k] + epsilon * (sign * n[j, k])
@@ -179,22 +179,21 @@ def offset_one(out, i, n, j, sign, scale, epsilon, p32, bits):
     near = np.float32(_ORIGIN * scale)
     step = np.float32(_FLOAT_SCALE * scale)
     for k in range(3):
-        p32[k] = np.float32(out[i, k])
+        p32 = np.float32(out[i, k])
         n32 = np.float32(sign * n[j, k])
-        if abs(p32[k]) < near:
-            out[i, k] = np.float64(p32[k] + step * n32)
+        if abs(p32) < near:
+            out[i, k] = np.float64(p32 + step * n32)
         else:
             of_i = np.int32(_INT_SCALE * n32)
-            bits[k] = bits[k] - of_i if p32[k] < 0 else bits[k] + of_i
-            out[i, k] = np.float64(p32[k])
+            bits = float_bits(p32)
+            moved = np.int32(bits - of_i) if p32 < 0 else np.int32(bits + of_i)
+            out[i, k] = np.float64(bits_float(moved))
 
 
 @kernel
 def offset_rows(p, n, sign, scale, epsilon):
     """Origins just off the surface at each p[i], on the side of sign·n[i]."""
     out = p.copy()
-    p32 = np.empty(3, np.float32)
-    bits = p32.view(np.int32)
     for i in range(len(p)):
-        offset_one(out, i, n, i, sign, scale, epsilon, p32, bits)
+        offset_one(out, i, n, i, sign, scale, epsilon)
     return out

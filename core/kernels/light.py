@@ -132,8 +132,6 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
     A sample is lit where the light is in front of both normals, delivers something and
     the surface reflects anything at all (non-black diffuse or a highlight)."""
     E = L[COLOR:COLOR + 3]
-    p32 = np.empty(3, np.float32)
-    bits = p32.view(np.int32)
     s = 0
     for i in range(len(p)):
         m = material[i]
@@ -163,7 +161,7 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
                 L_out[s, k] = beta[i, k] * (brdf * (e * E[k]) * cos / count)
                 o_out[s, k] = p[i, k]
             d_out[s, 0], d_out[s, 1], d_out[s, 2] = wx, wy, wz
-            offset_one(o_out, s, ng, i, 1.0, scale, epsilon, p32, bits)
+            offset_one(o_out, s, ng, i, 1.0, scale, epsilon)
             tmax_out[s] = max(dist - epsilon, 0.0) if epsilon > 0 else dist * shadow_end
             sample_out[s] = sample[i]
             branch_out[s] = branch[i]

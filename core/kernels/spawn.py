@@ -148,8 +148,6 @@ def emit(d, p, ng, ns, sample, key, depth, branch, stack, w_r, w_t, eta, beyond,
          epsilon, o, dir_, beta, sample_out, key_out, depth_out, branch_out, kind_out,
          stack_out):
     """Write the reflection rays, then the refraction rays, that `split` kept."""
-    p32 = np.empty(3, np.float32)
-    bits = p32.view(np.int32)
     s = 0
     for pass_ in range(2):
         for i in range(len(d)):
@@ -176,7 +174,7 @@ def emit(d, p, ng, ns, sample, key, depth, branch, stack, w_r, w_t, eta, beyond,
             for k in range(3):
                 o[s, k] = p[i, k]
                 beta[s, k] = w[i, k]
-            offset_one(o, s, ng, i, sign, scale, epsilon, p32, bits)
+            offset_one(o, s, ng, i, sign, scale, epsilon)
             sample_out[s] = sample[i]
             key_out[s] = key[i]
             branch_out[s] = _child(branch[i], REFLECTION + pass_)

@@ -39,7 +39,9 @@ def random_scene(seed):
     scene = warm_scene()
     vertices, triangles, normals, uvs = uv_sphere(center=rng.normal(size=3), radius=0.7,
                                                   segments=12, rings=8)
-    scene.add_mesh(vertices, triangles, material=1, normals=normals, uvs=uvs)
+    photo = scene.add_material(core.Material(
+        specular=0.3, texture=core.ImageTexture(pixels=rng.uniform(0, 1, (7, 5, 3)))))
+    scene.add_mesh(vertices, triangles, material=photo, normals=normals, uvs=uvs)
     scene.camera = core.Camera.look_at(eye=(0.3, -5, 2.5), target=(0, 0, 0.8), width=40,
                                        height=30, fov_y=60)
     return scene
@@ -112,7 +114,8 @@ def test_direct_light_of_every_light_kind_agrees(pair, generation):
         ib = np.lexsort((b.d[:, 0], b.sample))
         for name in ("o", "d", "tmax", "L", "sample", "branch"):
             close(getattr(a, name)[ia], getattr(b, name)[ib])
-        close(ref.unblocked(a).L.sum(axis=0), fast.unblocked(b).L.sum(axis=0))
+        ref.trace_shadows(a), fast.trace_shadows(b)
+        close(a.L.sum(axis=0), b.L.sum(axis=0))
 
 
 def test_spawned_rays_agree(pair):
