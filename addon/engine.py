@@ -8,6 +8,7 @@ import traceback
 import bpy
 
 from ..core import render as core_render
+from . import kernel_cache
 from ..core.plan import EffectPlan
 from ..core.stats import time_split_text
 from ..core.errors import SceneError, SettingsError
@@ -70,8 +71,8 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
         export_seconds = time.perf_counter() - start
         for warning in exported.warnings:
             self.report({"WARNING"}, f"Whitted: {warning}")
-        settings = scene.whitted.render_settings(threads=scene.render.threads)
-        settings.chunk_size = CHUNK_RAYS
+        settings = scene.whitted.render_settings(threads=scene.render.threads,
+                                                 chunk_size=CHUNK_RAYS)
         camera = exported.scene.camera
         window = exported.window or (0, 0, camera.width, camera.height)
         writer = RowWriter(self, window, depsgraph.view_layer.name,
@@ -89,7 +90,8 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
                 stop.set()
 
         result = core_render(exported.scene, settings, cancel=stop.is_set, on_chunk=on_chunk,
-                             window=exported.window)
+                             window=exported.window,
+                             notify=lambda text: self.update_stats("", text))
         writer.finish(result.image, result.passes)
         LAST_STATS.clear()
         LAST_STATS.update(result.stats, export_seconds=export_seconds,
@@ -101,6 +103,16 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
                               f"rays: {rays_text(result.stats['rays'])}")
         self.report({"INFO"}, f"Whitted time {result.stats['seconds']['total']:.2f} s, "
                               f"{time_split_text(result.stats)}")
+        self.report_backend(result.stats)
+
+    def report_backend(self, stats: dict) -> None:
+        """Which back end traced, and what compiling its kernels cost in this session."""
+        if stats.get("backend_warning"):
+            self.report({"WARNING"}, f"Whitted: {stats['backend_warning']}")
+        if stats.get("kernel_seconds"):
+            how = ("compiled (once per install)" if stats["kernels_compiled"]
+                   else "loaded from the cache")
+            self.report({"INFO"}, f"Whitted: kernels {how} in {stats['kernel_seconds']:.1f} s")
 
     @staticmethod
     def summary(stats: dict, export_seconds: float) -> str:
@@ -116,6 +128,7 @@ def exported_plan_summary(stats: dict) -> str:
 
 
 def register() -> None:
+    kernel_cache.use_extension_cache(__package__.rsplit(".", 1)[0])
     bpy.utils.register_class(WhittedRenderEngine)
 
 

@@ -80,11 +80,11 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
         description="Write the Whitted Direct, Reflection and Refraction passes (summing to "
                     "Combined) and Whitted Rays (rays traced per pixel)")
 
-    def render_settings(self, threads: int) -> RenderSettings:
+    def render_settings(self, threads: int, chunk_size: int) -> RenderSettings:
         adaptive = self.adaptive_threshold > 0 and self.max_samples > self.samples
         return RenderSettings(samples=self.samples, max_depth=self.max_depth,
                               cutoff=self.cutoff, area_samples=self.area_samples,
-                              threads=threads,
+                              threads=threads, chunk_size=chunk_size,
                               adaptive_threshold=self.adaptive_threshold if adaptive else 0.0,
                               max_samples=self.max_samples)
 

@@ -20,13 +20,14 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "scenes"))
+sys.path.insert(0, str(HERE.parent / "tests" / "support"))   # cycles_domain
 
 
 def cycles_rows(scene, reference, sample_counts, folder: Path) -> list[dict]:
     import bpy
     from accuracy import LONG_RUN_S
     from metrics import errors
-    from whitted.addon.cycles_domain import read_render, use_cycles_in_whitted_domain
+    from cycles_domain import read_render, use_cycles_in_whitted_domain
     scene.render.image_settings.file_format = "OPEN_EXR"
     scene.render.image_settings.color_depth = "32"
     rows = []
@@ -58,7 +59,8 @@ def study_demo(quick: bool) -> dict:
         bscene = demo.build(*study.demo_size, agree=True)
         depsgraph = __import__("bpy").context.evaluated_depsgraph_get()
         exported = export_scene(depsgraph)
-        base = bscene.whitted.render_settings(threads=0)
+        base = bscene.whitted.render_settings(
+            threads=0, chunk_size=whitted.core.RenderSettings().chunk_size)
         result = study_scene("demo", exported.scene, base, study, render=whitted.core.render,
                              reference_samples=study.demo_reference_samples)
         with tempfile.TemporaryDirectory() as tmp:

@@ -143,7 +143,7 @@ def write_all(out: Path, results, demo, costs, study, quick: bool, elapsed: floa
                   f"{demo['size'][0]}x{demo['size'][1]}. Whitted renders the add-on's export "
                   "through `core.render` (the add-on adds a few per cent on top, docs/performance.md); "
                   "Cycles runs in the Whitted domain (no diffuse bounces, no caustics, box "
-                  "filter; addon/cycles_domain.py) at "
+                  "filter; tests/support/cycles_domain.py) at "
                   f"{', '.join(r['setting'] for r in demo['cycles'])} samples, timed around "
                   "`bpy.ops.render.render` (sync and BVH included). The reference is Whitted "
                   f"at {demo['reference']['samples']} samples: where the two models agree, "

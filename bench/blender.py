@@ -16,6 +16,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scenes"))
+sys.path.insert(0, str(ROOT / "tests" / "support"))   # cycles_domain
 sys.path.insert(0, str(Path(__file__).parent))
 
 import bpy  # noqa: E402
@@ -82,8 +83,8 @@ def demo_overhead(width: int, height: int, runs: int) -> dict:
     scene = demo.build(width, height)
     scene.render.filepath = str(ROOT / "out" / "bench-demo.png")
     exported = export_scene(bpy.context.evaluated_depsgraph_get())
-    settings = scene.whitted.render_settings(threads=scene.render.threads)
-    settings.chunk_size = engine.CHUNK_RAYS
+    settings = scene.whitted.render_settings(threads=scene.render.threads,
+                                             chunk_size=engine.CHUNK_RAYS)
     # Interleaved, so that drift in the machine's speed hits both sides alike.
     blender_times, core_times = [], []
     for _ in range(runs):
@@ -100,7 +101,7 @@ def side_by_side_with_cycles(width: int, height: int, cycles_samples: int,
                              target: Path) -> dict:
     """The demo through WHITTED and through Cycles in the Whitted domain, as one picture."""
     from PIL import Image
-    from whitted.addon.cycles_domain import use_cycles_in_whitted_domain
+    from cycles_domain import use_cycles_in_whitted_domain
     scene = demo.build(width, height)
     scene.whitted.samples = 16
     shots, seconds = {}, {}

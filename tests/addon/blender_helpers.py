@@ -20,6 +20,7 @@ from mathutils import Vector  # noqa: E402
 _LINK_DIR = Path(tempfile.mkdtemp(prefix="whitted-addon-"))
 (_LINK_DIR / "whitted").symlink_to(ROOT, target_is_directory=True)
 sys.path.insert(0, str(_LINK_DIR))
+sys.path.insert(0, str(ROOT / "tests" / "support"))   # cycles_domain: Cycles set up as Whitted
 
 
 def render_pixels(sc, tmp_path, name="render"):
@@ -27,7 +28,7 @@ def render_pixels(sc, tmp_path, name="render"):
     path = tmp_path / f"{name}-{sc.render.engine.lower()}.exr"
     sc.render.filepath = str(path)
     bpy.ops.render.render(write_still=True)
-    from whitted.addon.cycles_domain import read_render
+    from cycles_domain import read_render
     return read_render(path)
 
 
@@ -106,7 +107,7 @@ def to_display(image):
 
 
 def use_cycles_in_whitted_domain(sc, samples):
-    from whitted.addon.cycles_domain import use_cycles_in_whitted_domain as use
+    from cycles_domain import use_cycles_in_whitted_domain as use
     use(sc, samples)
 
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from core import embree
-from core.reference import intersect_triangles
+from brute_force import intersect_triangles
 
 BACKENDS = ["embreex"] + (["embree3"] if ctypes.util.find_library("embree3") else [])
 

@@ -3,7 +3,7 @@ import numpy as np
 
 import core
 from core.accel import Geometry
-from core.reference import intersect_triangles
+from brute_force import intersect_triangles
 
 
 # Embree sees float32 data; the reference gets the same float32-rounded numbers, so any

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 import core
 from core.embree import new_scene
-from core.reference import intersect_triangles
+from brute_force import intersect_triangles
 
 settings.register_profile("ci", max_examples=30, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow])

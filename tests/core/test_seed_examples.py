@@ -66,7 +66,7 @@ def test_plane_hit_and_parallel_ray():
 
 
 def test_triangle_hit_through_embree_and_reference():
-    from core.reference import intersect_triangles
+    from brute_force import intersect_triangles
     verts = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
     tris = np.array([[0, 1, 2]])
     o = np.array([[0.25, 0.25, 3.0], [0.75, 0.75, 3.0]])
