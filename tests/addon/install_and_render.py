@@ -34,7 +34,10 @@ try:
     report.update(mean=float(pixels.reshape(-1, 4)[:, :3].mean()),
                   finite=bool(np.isfinite(pixels).all()),
                   engine_module=sys.modules[module].__file__,
-                  embreex=sys.modules["embreex"].__file__)
+                  backend=sys.modules[f"{module}.addon.engine"].LAST_STATS["backend"],
+                  numba_cache=os.environ.get("NUMBA_CACHE_DIR", ""),
+                  **{name: sys.modules[name].__file__ for name in ("embreex", "numba",
+                                                                   "llvmlite")})
 finally:
     bpy.ops.preferences.addon_disable(module=module)     # bpy 4.5 hangs at exit otherwise
 print("RESULT " + json.dumps(report))
