@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 from datetime import date
 import json
+import os
 import resource
 import subprocess
 import sys
@@ -88,12 +89,14 @@ def measure_one(name: str, width: int, height: int, threads: int, raw: bool) -> 
     scene.camera = scene.camera.with_resolution(width, height)
     settings = core.RenderSettings(samples=4, max_depth=defaults.get("max_depth", 8),
                                    threads=threads)
+    core.backend.prepare()      # the kernels' one-off compile is timed on its own
     start = time.perf_counter()
     result = core.render(scene, settings)
     wall = time.perf_counter() - start
     rays = result.stats["rays"]
     total = sum(rays.values())
     out = {"scene": Path(name).stem, "width": width, "height": height, "threads": threads,
+           "kernel_seconds": result.stats["kernel_seconds"],
            "wall_s": wall, "rays": rays, "rays_per_s": total / wall,
            "seconds": result.stats["seconds"], "triangles": scene.triangle_count,
            "peak_rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
@@ -105,10 +108,22 @@ def measure_one(name: str, width: int, height: int, threads: int, raw: bool) -> 
     return out
 
 
-def in_subprocess(*args) -> dict:
+def in_subprocess(*args, backend: str = "numba", cache: str | None = None) -> dict:
     cmd = [sys.executable, __file__, "--one", *map(str, args)]
-    done = subprocess.run(cmd, capture_output=True, text=True, check=True)
-    return json.loads(done.stdout.strip().splitlines()[-1])
+    env = dict(os.environ, WHITTED_BACKEND=backend)
+    if cache:
+        env["NUMBA_CACHE_DIR"] = cache
+    done = subprocess.run(cmd, capture_output=True, text=True, check=True, env=env)
+    return json.loads(done.stdout.strip().splitlines()[-1]) | {"backend": backend}
+
+
+def compile_times() -> tuple[float, float]:
+    """Seconds to make the kernels ready in a fresh process: with an empty Numba cache
+    (a new install), then with the cache that run left."""
+    with tempfile.TemporaryDirectory() as cache:
+        cold, cached = (in_subprocess("three_spheres", 32, 18, 1, 0, cache=cache)
+                        for _ in range(2))
+    return cold["kernel_seconds"], cached["kernel_seconds"]
 
 
 def terrain_variant(resolution: int, folder: Path) -> Path:
@@ -128,35 +143,46 @@ def verdict(ok: bool) -> str:
 
 def write_report(m: dict, path: Path, quick: bool) -> None:
     rows = m["rows"]
+    compiled = [r for r in rows if r["backend"] == "numba"]
     lines = ["## Rendering throughput (bench/throughput.py)", "",
              "Measured by `.venv/bin/python bench/throughput.py`" + (" --quick" if quick else "")
              + f" on {date.today().isoformat()} on this project's 2-core machine (one run; "
              "these machines are noisy). Every measurement runs in a fresh process; 4 "
-             "samples per pixel, no adaptive anti-aliasing.", "",
+             "samples per pixel, no adaptive anti-aliasing. `numba` is the compiled back "
+             "end (the default), `numpy` the NumPy reference (`WHITTED_BACKEND=numpy`).", "",
              "### Whole renderer against raw embreex", "",
              "Renderer rays/s counts every ray it traced (camera, shadow, reflection, "
-             "refraction) over the wall time of `core.render`, NumPy shading included. Raw "
-             "embreex is `run()` closest-hit queries alone, on the same number of rays, the "
-             "same chunk size and thread count, measured in the same process right after.", "",
-             "| scene | triangles | size | wall s | camera | shadow | reflection | refraction "
-             "| renderer Mrays/s | raw embreex Mrays/s | share | peak RSS MiB |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "refraction) over the wall time of `core.render` (the kernels' one-off compile "
+             "excluded, see below). Raw embreex is `run()` closest-hit queries alone, on the "
+             "same number of rays, the same chunk size and thread count, measured in the same "
+             "process right after; spheres are 20k-triangle meshes there.", "",
+             "| scene | back end | triangles | size | wall s | camera | shadow | reflection "
+             "| refraction | renderer Mrays/s | raw embreex Mrays/s | share | peak RSS MiB |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         ry = r["rays"]
         share = r["rays_per_s"] / r["raw_embree_rays_per_s"]
-        lines.append(f"| {r['scene']} | {r['triangles']:,} | {r['width']}x{r['height']} | "
-                     f"{r['wall_s']:.1f} | {ry['camera']:,} | {ry['shadow']:,} | "
-                     f"{ry['reflection']:,} | {ry['refraction']:,} | "
+        lines.append(f"| {r['scene']} | {r['backend']} | {r['triangles']:,} | "
+                     f"{r['width']}x{r['height']} | {r['wall_s']:.1f} | {ry['camera']:,} | "
+                     f"{ry['shadow']:,} | {ry['reflection']:,} | {ry['refraction']:,} | "
                      f"{r['rays_per_s'] / 1e6:.2f} | {r['raw_embree_rays_per_s'] / 1e6:.2f} | "
                      f"{100 * share:.0f} % | {r['peak_rss_mib']:.0f} |")
+    stages = ("build", "camera", "intersect", "shadow", "shade", "spawn", "film")
     lines += ["", "Time per stage (seconds summed over threads):", "",
-              "| scene | build | camera | intersect | shadow | shade | film |",
-              "|---|---|---|---|---|---|---|"]
+              "| scene | back end | " + " | ".join(stages) + " |",
+              "|---|---|" + "---|" * len(stages)]
     for r in rows:
-        s = r["seconds"]
-        lines.append(f"| {r['scene']} | " + " | ".join(f"{s[k]:.2f}" for k in
-                     ("build", "camera", "intersect", "shadow", "shade", "film")) + " |")
-    lines += ["", f"### Threads ({m['threads_size']})", "",
+        sec = r["seconds"]
+        lines.append(f"| {r['scene']} | {r['backend']} | "
+                     + " | ".join(f"{sec.get(k, 0.0):.2f}" for k in stages) + " |")
+    cold, cached = m["compile"]
+    lines += ["", "### Compiling the kernels", "",
+              f"A fresh process with an empty Numba cache (the first render after an "
+              f"install) spent {cold:.1f} s compiling every kernel; the next process loaded "
+              f"them from the cache in {cached:.2f} s. `core.backend.prepare()` does this "
+              f"once per process, before the first render (the Blender status bar says "
+              f"\"compiling kernels, once per install\").", ""]
+    lines += [f"### Threads ({m['threads_size']}, compiled back end)", "",
               "| scene | 1 thread s | 2 threads s | speed-up |", "|---|---|---|---|"]
     for name, one, two in m["scaling"]:
         lines.append(f"| {name} | {one:.1f} | {two:.1f} | {one / two:.2f}x |")
@@ -165,44 +191,34 @@ def write_report(m: dict, path: Path, quick: bool) -> None:
     pixel_growth = per_px(big) / per_px(small) - 1
     few, many = m["triangles"]
     tri_growth = many["wall_s"] / few["wall_s"] - 1
-    lines += ["", "### Pixels and triangles", "",
-              "| case | size | triangles | wall s | of which build s | µs per pixel |",
-              "|---|---|---|---|---|---|"]
+    lines += ["", "### Pixels and triangles (compiled back end)", "",
+              "| case | size | triangles | wall s | of which build s | µs per pixel | "
+              "peak RSS MiB |", "|---|---|---|---|---|---|---|"]
     for r in (small, big, few, many):
         lines.append(f"| {r['scene']} | {r['width']}x{r['height']} | {r['triangles']:,} | "
                      f"{r['wall_s']:.1f} | {r['seconds']['build']:.2f} | "
-                     f"{1e6 * per_px(r):.2f} |")
-    shares = [r["rays_per_s"] / r["raw_embree_rays_per_s"] for r in rows]
+                     f"{1e6 * per_px(r):.2f} | {r['peak_rss_mib']:.0f} |")
+    shares = [r["rays_per_s"] / r["raw_embree_rays_per_s"] for r in compiled]
     speedups = [one / two for _, one, two in m["scaling"]]
-    lines += ["", "### Targets (issue 6)", "", "| target | reached | |", "|---|---|---|",
+    rss = {(r["scene"], r["backend"]): r["peak_rss_mib"] for r in rows}
+    rss_ratio = max(rss[(n, "numba")] / rss[(n, "numpy")] for n in SCENES)
+    lines += ["", "### Targets (issue 12)", "", "| target | reached | |", "|---|---|---|",
               f"| renderer rays/s >= 60 % of raw embreex | {min(shares) * 100:.0f}–"
               f"{max(shares) * 100:.0f} % | {verdict(min(shares) >= 0.6)} |",
               f"| 2 threads >= 1.8x one thread | {min(speedups):.2f}–{max(speedups):.2f}x | "
               f"{verdict(min(speedups) >= 1.8)} |",
+              f"| peak RSS unchanged or lower than the NumPy back end | at most "
+              f"{rss_ratio:.2f}x | {verdict(rss_ratio <= 1.05)} |",
               f"| time per pixel within 10 % from {small['width']}x{small['height']} to "
               f"{big['width']}x{big['height']} | {100 * pixel_growth:+.0f} % | "
               f"{verdict(abs(pixel_growth) <= 0.1)} |",
               f"| <= 30 % more time from {few['triangles']:,} to {many['triangles']:,} "
-              f"triangles | {100 * tri_growth:+.0f} % | {verdict(tri_growth <= 0.3)} |",
-              f"| {big['width']}x{big['height']} at 4 samples below 1.5 GiB peak RSS | "
-              f"{big['peak_rss_mib']:.0f} MiB | {verdict(big['peak_rss_mib'] < 1536)} |", ""]
-    lines += WHERE_THE_TIME_GOES + ["", "### Pictures", "",
-                                    "![three spheres](images/three_spheres.png)", "",
-                                    "![glass stack](images/glass_stack.png)", "",
-                                    "![terrain](images/terrain.png)", ""]
+              f"triangles | {100 * tri_growth:+.0f} % | {verdict(tri_growth <= 0.3)} |", ""]
+    lines += ["### Pictures", "", "![three spheres](images/three_spheres.png)", "",
+              "![glass stack](images/glass_stack.png)", "", "![terrain](images/terrain.png)",
+              ""]
     update_section(path, "throughput", lines)
     path.with_suffix(".json").write_text(json.dumps(m, indent=1) + "\n")
-
-
-WHERE_THE_TIME_GOES = [
-    "Where the time goes: the stage table shows NumPy shading costing several times the "
-    "Embree queries. Every stage is a handful of whole-array operations on (N, 3) float64 "
-    "arrays, so each ray is read and written to memory some dozens of times, where Embree "
-    "touches it once; the share of raw Embree throughput is bounded by that ratio, not by "
-    "Python overhead (chunks hold 65,536 rays). Between Embree calls NumPy's short "
-    "operations take turns at the GIL, which is what keeps two threads under 2x. The "
-    "terrain's build (embreex's `TriangleMesh` copies a 1M-triangle mesh in about 1 s) is "
-    "the fixed cost that makes triangles show in the wall time."]
 
 
 def main() -> None:
@@ -217,12 +233,16 @@ def main() -> None:
     w, h = (480, 270) if args.quick else (1920, 1080)
     mw, mh = (320, 180) if args.quick else (960, 540)     # thread and triangle scaling
     m = {"rows": [], "scaling": [], "threads_size": f"{mw}x{mh}"}
+    m["compile"] = compile_times()
+    print(f"kernels: cold {m['compile'][0]:.1f} s, cached {m['compile'][1]:.2f} s", flush=True)
     for name in SCENES:
-        row = in_subprocess(name, w, h, 2, 1)
-        m["rows"].append(row)
-        print(f"{name}: {row['wall_s']:.1f} s, {row['rays_per_s'] / 1e6:.2f} Mrays/s "
-              f"(raw embreex {row['raw_embree_rays_per_s'] / 1e6:.2f}), peak RSS "
-              f"{row['peak_rss_mib']:.0f} MiB", flush=True)
+        for backend in ("numba", "numpy"):
+            row = in_subprocess(name, w, h, 2, 1, backend=backend)
+            m["rows"].append(row)
+            print(f"{name} ({backend}): {row['wall_s']:.1f} s, "
+                  f"{row['rays_per_s'] / 1e6:.2f} Mrays/s (raw embreex "
+                  f"{row['raw_embree_rays_per_s'] / 1e6:.2f}), peak RSS "
+                  f"{row['peak_rss_mib']:.0f} MiB", flush=True)
         one, two = in_subprocess(name, mw, mh, 1, 0), in_subprocess(name, mw, mh, 2, 0)
         m["scaling"].append((name, one["wall_s"], two["wall_s"]))
         print(f"  {mw}x{mh}: 1 thread {one['wall_s']:.1f} s, 2 threads {two['wall_s']:.1f} s",

@@ -33,23 +33,12 @@ def small_object_pixels(scene, window) -> np.ndarray:
     cam = scene.camera
     x0, y0, x1, y1 = window
     mask = np.zeros((y1 - y0, x1 - x0), dtype=bool)
-    half_w, half_h = cam.view_half_extent
     for center, radius in bounding_spheres(scene):
-        v = np.asarray(center) - cam.position
-        z = float(v @ cam.forward)
         if cam.projection == "perspective":
-            if z <= radius:
+            if float((np.asarray(center) - cam.position) @ cam.forward) <= radius:
                 continue        # behind the camera, or around it: not small
-            scale = 1.0 / z
-        else:
-            scale = 1.0
-        # Film coordinates in pixels (x right, y down), shift included.
-        shift = 2 * max(half_w, half_h)
-        sx = (v @ cam.right) * scale - cam.shift_x * shift
-        sy = (v @ cam.up) * scale - cam.shift_y * shift
-        px = (sx / half_w + 1) / 2 * cam.width
-        py = (1 - sy / half_h) / 2 * cam.height
-        r_px = radius * scale / half_h * cam.height / 2
+        px, py, pixels_per_unit = cam.project(center)
+        r_px = radius * pixels_per_unit
         if r_px >= SMALL_PIXELS:
             continue
         reach = r_px + 1.0
@@ -99,3 +88,46 @@ def adaptive_jobs(tracer, pixels: np.ndarray, extra: int, stage: int, chunk_size
     per_chunk = max(1, chunk_size // extra)
     return [partial(tracer.trace_pixels, pixels[i:i + per_chunk], extra, stage)
             for i in range(0, len(pixels), per_chunk)]
+
+
+class AdaptiveSampler:
+    """Which pixels get more samples, stage after stage, for one render's film."""
+
+    def __init__(self, scene, settings, window, pixel_count: int):
+        self.scene, self.settings, self.window = scene, settings, window
+        self.threshold = settings.adaptive_threshold
+        self.refine = np.zeros(pixel_count, dtype=bool)   # for the next stage
+        self.refined = self.refine                         # ever refined
+
+    @property
+    def on(self) -> bool:
+        return self.threshold > 0
+
+    def stages(self, tracer, film):
+        """The jobs of each refinement stage in turn, chosen after the stage before it
+        has been stored (the caller stores each stage's parts through `update`)."""
+        # Samples that all missed a sub-pixel object cannot tell it is there: its pixels
+        # go through every stage.
+        small = small_object_pixels(self.scene, self.window)
+        self.refine |= small | neighbour_contrast(film.rgba, film.width, film.height,
+                                                  self.threshold)
+        self.refined = self.refine.copy()
+        s = self.settings
+        for stage, extra in enumerate(refinement_stages(s.samples, s.max_samples), start=1):
+            pixels = np.flatnonzero(self.refine | small)
+            if not len(pixels):
+                return
+            yield adaptive_jobs(tracer, pixels, extra, stage, s.chunk_size)
+
+    def update(self, part, film, first: bool) -> None:
+        """Note which of a traced part's pixels still disagree, before it is stored."""
+        if part.refine is None:
+            return
+        px = part.pixels.pixels
+        self.refine[px] = part.refine
+        if not first:
+            self.refine[px] |= mean_shift(film.rgba[px, :3], part.pixels.rgb, self.threshold)
+
+    @property
+    def refined_pixels(self) -> int:
+        return int(self.refined.sum()) if self.on else 0

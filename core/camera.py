@@ -81,6 +81,22 @@ class Camera:
                   else self.ortho_height / 2)
         return half_h * self.width / self.height, half_h
 
+    def project(self, point) -> tuple[float, float, float] | None:
+        """Where a world point lands on the film, in pixels (x right, y down), and how many
+        pixels one scene unit there spans; None behind a perspective camera."""
+        v = np.asarray(point, dtype=np.float64) - self.position
+        z = float(v @ self.forward)
+        if self.projection == "perspective" and z <= 0:
+            return None
+        scale = 1.0 / z if self.projection == "perspective" else 1.0
+        half_w, half_h = self.view_half_extent
+        shift = 2 * max(half_w, half_h)
+        sx = (v @ self.right) * scale - self.shift_x * shift
+        sy = (v @ self.up) * scale - self.shift_y * shift
+        px = (sx / half_w + 1) / 2 * self.width
+        py = (1 - sy / half_h) / 2 * self.height
+        return float(px), float(py), scale / half_h * self.height / 2
+
     def generate_rays(self, px: np.ndarray, py: np.ndarray):
         """Rays through film positions (px right, py down, in pixels).
 

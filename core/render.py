@@ -10,8 +10,7 @@ from typing import Callable
 import numpy as np
 
 from . import backend
-from .adaptive import (adaptive_jobs, mean_shift, neighbour_contrast, refinement_stages,
-                       small_object_pixels)
+from .adaptive import AdaptiveSampler
 from .errors import SceneError
 from .film import check_window
 from .integrator import Tracer
@@ -65,7 +64,7 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     with ThreadPoolExecutor(max_workers=max(job.threads, 1)) as pool:
         dispatch = pool.map if job.threads > 1 else map     # one thread: no hand-offs
         job.first_pass(dispatch)
-        if settings.adaptive_threshold > 0 and not job.cancelled:
+        if job.adaptive.on and not job.cancelled:
             job.refine_in_stages(dispatch)
     job.counters.seconds["total"] = time.perf_counter() - start
     stats = job.stats() | kernels
@@ -91,8 +90,7 @@ class _RenderJob:
         self.threads = min(settings.thread_count, len(self.ranges))
         self.cancelled = False
         self.done = 0
-        self.refine = np.zeros(self.film.pixel_count, dtype=bool)   # for the next stage
-        self.refined = self.refine                                   # ever refined
+        self.adaptive = AdaptiveSampler(scene, settings, window, self.film.pixel_count)
 
     def run(self, job):
         if self.cancel is not None and self.cancel():
@@ -107,19 +105,9 @@ class _RenderJob:
 
     def refine_in_stages(self, dispatch) -> None:
         """Adaptive anti-aliasing: stages of fourfold samples while pixels disagree."""
-        film, settings = self.film, self.settings
-        # Samples that all missed a sub-pixel object cannot tell it is there: its pixels
-        # go through every stage.
-        small = small_object_pixels(self.scene, self.window)
-        self.refine |= small | neighbour_contrast(film.rgba, film.width, film.height,
-                                                  settings.adaptive_threshold)
-        self.refined = self.refine.copy()
-        for stage, extra in enumerate(refinement_stages(settings.samples,
-                                                        settings.max_samples), start=1):
-            pixels = np.flatnonzero(self.refine | small)
-            if not len(pixels) or self.cancelled:
+        for jobs in self.adaptive.stages(self.tracer, self.film):
+            if self.cancelled:
                 break
-            jobs = adaptive_jobs(self.tracer, pixels, extra, stage, settings.chunk_size)
             for part in dispatch(self.run, jobs):
                 self.store(part, first=False)
 
@@ -128,12 +116,7 @@ class _RenderJob:
         if part is None:
             self.cancelled = True
             return False
-        px = part.pixels.pixels
-        if part.refine is not None:
-            self.refine[px] = part.refine
-            if not first:
-                self.refine[px] |= mean_shift(self.film.rgba[px, :3], part.pixels.rgb,
-                                              self.settings.adaptive_threshold)
+        self.adaptive.update(part, self.film, first)
         self.film.store(part.pixels)
         if not first:      # all the refinement's work is anti-aliasing's cost
             effects = part.counters.effects
@@ -159,8 +142,7 @@ class _RenderJob:
             "effect_seconds": dict(c.effects),
             "plan": self.plan.as_dict(),
             "samples_per_pixel": float(film.samples.mean()),
-            "refined_pixels": (int(self.refined.sum())
-                               if self.settings.adaptive_threshold > 0 else 0),
+            "refined_pixels": self.adaptive.refined_pixels,
             "pixels": film.pixel_count,
             "threads": self.threads,
             "chunks": len(self.ranges),

@@ -37,20 +37,17 @@ def disagreement(L, identity, n, spp, threshold):
     pixels = n // spp
     out = np.zeros(pixels, np.bool_)
     for px in range(pixels):
-        lo = np.full(3, np.inf)
-        hi = np.full(3, -np.inf)
-        first = identity[px * spp]
-        for j in range(spp):
-            s = px * spp + j
-            if identity[s] != first:
-                out[px] = True
-            for k in range(3):
-                v = L[s, k] + L[n + s, k] + L[2 * n + s, k]
-                v = min(max(v, 0.0), 1.0)
-                lo[k] = min(lo[k], v)
-                hi[k] = max(hi[k], v)
+        first = px * spp
         for k in range(3):
-            if hi[k] - lo[k] > threshold:
+            lo, hi = np.inf, -np.inf
+            for j in range(spp):
+                s = first + j
+                v = min(max(L[s, k] + L[n + s, k] + L[2 * n + s, k], 0.0), 1.0)
+                lo, hi = min(lo, v), max(hi, v)
+            if hi - lo > threshold:
+                out[px] = True
+        for j in range(spp):
+            if identity[first + j] != identity[first]:
                 out[px] = True
     return out
 
