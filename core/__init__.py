@@ -1,4 +1,5 @@
 """Whitted core: a wavefront Whitted-style ray tracer on NumPy and Embree. No Blender here."""
+from .bundle import load_bundle, save_bundle
 from .camera import Camera
 from .errors import SceneError, SceneWarning, SettingsError
 from .lights import AreaLight, PointLight, SpotLight, SunLight
@@ -12,6 +13,6 @@ from .settings import RenderSettings
 __all__ = [
     "AreaLight", "Camera", "CheckerTexture", "ImageTexture", "Material", "PRESET_NAMES", "PointLight",
     "RenderResult", "RenderSettings", "Scene", "SceneError", "SceneWarning", "SettingsError", "SpotLight",
-    "SunLight", "World", "load_scene", "preset_settings", "render", "save_scene",
+    "SunLight", "World", "load_bundle", "load_scene", "preset_settings", "render", "save_bundle", "save_scene",
 ]
 

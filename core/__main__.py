@@ -6,6 +6,7 @@ import sys
 import time
 from dataclasses import fields
 
+from .distributed_cli import add_distributed_command, run_distributed
 from .errors import SceneError, SettingsError
 from .image import write_image
 from .presets import PRESET_NAMES, PRESETS
@@ -35,6 +36,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--preset", choices=PRESET_NAMES,
                    help="quality preset (docs/accuracy.md); the flags above override it")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_distributed_command(sub)
     return p
 
 
@@ -69,6 +71,8 @@ def _settings(file_defaults: dict, args) -> RenderSettings:
 
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
+    if args.command == "distributed":
+        return run_distributed(args)
     try:
         scene, defaults = load_scene_with_settings(args.scene)
         if args.width is not None or args.height is not None:
