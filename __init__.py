@@ -17,6 +17,16 @@ bl_info = {   # read by Blender before 4.2, which knows add-ons but not extensio
 def register():
     from .addon import register as register_addon
     register_addon()
+    # As an extension the package is bl_ext.<repo>.whitted: `import whitted` in a
+    # --python-expr (export_bundles below) should find it under its short name too.
+    import sys
+    sys.modules.setdefault("whitted", sys.modules[__name__])
+
+
+def export_bundles(frames=None, out="//bundles"):
+    """One core scene bundle per frame (addon/bundles.py; docs/distributed.md)."""
+    from .addon.bundles import export_bundles as export
+    return export(frames=frames, out=out)
 
 
 def unregister():

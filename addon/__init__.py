@@ -1,7 +1,7 @@
 """The Blender side of Whitted: engine, export, properties, panels. Imports bpy and core."""
-from . import engine, properties, ui
+from . import bundles, engine, properties, ui
 
-_MODULES = (properties, engine, ui)
+_MODULES = (properties, engine, ui, bundles)
 
 
 def register() -> None:

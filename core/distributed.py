@@ -14,6 +14,7 @@ import os
 import socket
 import tempfile
 import time
+import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable, Iterator
@@ -67,10 +68,12 @@ class OnDask:
 
         pending = iter(enumerate(argument_lists))
         index = {}
+        job = uuid.uuid4().hex[:8]
 
         def submit_next(queue):
             for i, args in pending:
-                future = self.client.submit(fn, *args, pure=False)
+                # The key names the task: "whitted-render_tile-<index>-<job>".
+                future = self.client.submit(fn, *args, key=f"whitted-{fn.__name__}-{i}-{job}")
                 index[future.key] = i
                 queue.add(future)
                 return
