@@ -45,6 +45,8 @@ def add_distributed_command(subparsers) -> None:
                        help="start N worker processes on 127.0.0.1 and stop them afterwards")
     where.add_argument("--in-process", action="store_true",
                        help="no cluster: render every task here (a farm's one task per frame)")
+    d.add_argument("--frame", type=int, metavar="N",
+                   help="with --frames: the #### in its pattern is this frame number")
     d.add_argument("-o", "--output", required=True,
                    help="image (.png or .npy); frames: with #### for the frame number")
     d.add_argument("--linear", help="also write the linear image here (.npy; #### for frames)")
@@ -83,6 +85,8 @@ def _check_arguments(args) -> None:
     if args.frames and tile_only:
         raise SettingsError(f"--frames renders each bundle with its own settings; "
                             f"{tile_only[0]} applies to tiles only")
+    if args.frame is not None and not (args.frames and "#" in args.frames):
+        raise SettingsError("--frame N fills the #### of a --frames pattern; give one")
     if args.local_workers is not None and args.local_workers < 1:
         raise SettingsError(f"--local-workers must be at least 1, got {args.local_workers}")
     if args.threads < 0:
@@ -160,10 +164,10 @@ def _numbered(pattern: str, frame) -> str:
 # -- frames ----------------------------------------------------------------------------------
 def _frames(runner, args) -> str:
     from .distributed import render_frames
-    bundles = sorted(glob.glob(args.frames)) or ([args.frames] if Path(args.frames).is_dir()
-                                                 else [])
+    pattern = _numbered(args.frames, args.frame)
+    bundles = sorted(glob.glob(pattern)) or ([pattern] if Path(pattern).is_dir() else [])
     if not bundles:
-        raise SettingsError(f"--frames {args.frames!r}: no bundle folder matches")
+        raise SettingsError(f"--frames {pattern!r}: no bundle folder matches")
     if len(bundles) > 1 and "#" not in args.output:
         raise SettingsError(f"-o {args.output!r}: {len(bundles)} frames need a #### in the "
                             f"name for the frame number")
