@@ -11,3 +11,7 @@ class SettingsError(ValueError):
 
 class SceneWarning(UserWarning):
     """Something in the scene was replaced by a stand-in (a missing texture, say)."""
+
+
+class BudgetWarning(UserWarning):
+    """The render settings were changed to fit the memory budget (a smaller chunk size)."""

@@ -8,8 +8,10 @@ import math
 
 import numpy as np
 
-from .checks import number, positive_int, vec3
+from .checks import flag, number, positive_int, vec3, whole
 from .errors import SceneError
+from .limits import (MAX_COORDINATE, MAX_SEED, MAX_SPHERE_RINGS, MAX_SPHERE_SEGMENTS,
+                     MAX_TERRAIN_OCTAVES, MAX_TERRAIN_RESOLUTION)
 
 
 def terrain(size=20.0, resolution=709, height=1.5, octaves=6, seed=1, center=(0, 0, 0)):
@@ -20,14 +22,12 @@ def terrain(size=20.0, resolution=709, height=1.5, octaves=6, seed=1, center=(0,
     analytic gradient, so shading is smooth. 2·(resolution − 1)² triangles: 709 gives
     1,002,528.
     """
-    size = number(size, "terrain: size", low=0, low_open=True)
-    res = positive_int(resolution, "terrain: resolution")
-    if res < 2:
-        raise SceneError("terrain: resolution must be >= 2")
+    size = number(size, "terrain: size", low=0, low_open=True, high=MAX_COORDINATE)
+    res = whole(resolution, "terrain: resolution", low=2, high=MAX_TERRAIN_RESOLUTION)
     height = number(height, "terrain: height")
-    octaves = positive_int(octaves, "terrain: octaves")
+    octaves = positive_int(octaves, "terrain: octaves", high=MAX_TERRAIN_OCTAVES)
     c = vec3(center, "terrain: center")
-    rng = np.random.default_rng(int(seed))
+    rng = np.random.default_rng(whole(seed, "terrain: seed", low=0, high=MAX_SEED))
     angles = rng.uniform(0, 2 * math.pi, octaves)
     phases = rng.uniform(0, 2 * math.pi, octaves)
     axis = np.linspace(-size / 2, size / 2, res)
@@ -61,11 +61,10 @@ def _grid_triangles(cols: int, rows: int) -> np.ndarray:
 def uv_sphere(center=(0, 0, 0), radius=1.0, segments=64, rings=32, smooth=True):
     """A latitude/longitude sphere: 2·segments·(rings − 1) triangles, outward winding."""
     c = vec3(center, "uv_sphere: center")
-    r = number(radius, "uv_sphere: radius", low=0, low_open=True)
-    seg = positive_int(segments, "uv_sphere: segments")
-    rings = positive_int(rings, "uv_sphere: rings")
-    if seg < 3 or rings < 2:
-        raise SceneError("uv_sphere: needs segments >= 3 and rings >= 2")
+    r = number(radius, "uv_sphere: radius", low=0, low_open=True, high=MAX_COORDINATE)
+    seg = whole(segments, "uv_sphere: segments", low=3, high=MAX_SPHERE_SEGMENTS)
+    rings = whole(rings, "uv_sphere: rings", low=2, high=MAX_SPHERE_RINGS)
+    smooth = flag(smooth, "uv_sphere: smooth")
     theta = np.linspace(0, math.pi, rings + 1)            # from the north pole down
     phi = np.linspace(0, 2 * math.pi, seg + 1)
     th, ph = np.meshgrid(theta, phi, indexing="ij")

@@ -12,6 +12,7 @@ import numpy as np
 from .accel import Geometry
 from .adaptive import (adaptive_jobs, mean_shift, neighbour_contrast, refinement_stages,
                        small_object_pixels)
+from .budget import fit as fit_budget
 from .errors import SceneError
 from .film import Film, check_window
 from .integrator import Tracer
@@ -58,6 +59,8 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
         raise SceneError(f"render: expected a core.Scene, got {type(scene).__name__}")
     scene.validate()
     window = check_window(window, scene.camera.width, scene.camera.height)
+    # Before any work: the estimated peak memory must fit (a smaller chunk, or an error).
+    settings = fit_budget(scene, settings, (window[2] - window[0]) * (window[3] - window[1]))
     job = _RenderJob(scene, settings, window, progress, cancel, on_chunk)
     with ThreadPoolExecutor(max_workers=max(job.threads, 1)) as pool:
         dispatch = pool.map if job.threads > 1 else map     # one thread: no hand-offs

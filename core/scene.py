@@ -13,6 +13,7 @@ from .camera import Camera
 from .checks import colour, number, unit3, vec3
 from .errors import SceneError
 from .lights import AreaLight, Light, PointLight, SpotLight, SunLight
+from .limits import MAX_COORDINATE, MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE
 from .material import Material
 
 LIGHT_TYPES = (PointLight, SpotLight, SunLight, AreaLight)
@@ -59,18 +60,40 @@ def _first_bad_row(mask: np.ndarray) -> int:
     return int(np.flatnonzero(mask.reshape(len(mask), -1).any(axis=1))[0])
 
 
-def _float_array(value, columns: int, where: str) -> np.ndarray:
+def _numeric(value, where: str) -> np.ndarray:
+    """An array of numbers as given: strings and booleans are refused, not converted."""
     try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise SceneError(f"{where}: expected an array of numbers") from None
+        arr = np.asarray(value)
+    except ValueError:              # ragged rows
+        raise SceneError(f"{where}: rows of different lengths") from None
+    if arr.dtype.kind not in "iuf":
+        raise SceneError(f"{where}: expected an array of numbers, got {arr.dtype.name} "
+                         f"elements")
+    return arr
+
+
+def _float_array(value, columns: int, where: str, limit: float | None = None) -> np.ndarray:
+    arr = _numeric(value, where).astype(np.float64)
     if arr.ndim != 2 or arr.shape[1] != columns:
         raise SceneError(f"{where}: expected shape (N, {columns}), got {arr.shape}")
     bad = ~np.isfinite(arr)
     if bad.any():
         row = _first_bad_row(bad)
         raise SceneError(f"{where}[{row}] is not finite: {arr[row].tolist()}")
+    if limit is not None:
+        far = np.abs(arr) > limit
+        if far.any():
+            row = _first_bad_row(far)
+            raise SceneError(f"{where}[{row}] = {arr[row].tolist()} lies beyond ±{limit:g}, "
+                             f"where float32 geometry breaks down")
     return np.ascontiguousarray(arr)
+
+
+def _within_reach(point: np.ndarray, where: str) -> np.ndarray:
+    if np.any(np.abs(point) > MAX_COORDINATE):
+        raise SceneError(f"{where}: {point.tolist()} lies beyond ±{MAX_COORDINATE:g}, where "
+                         f"float32 geometry breaks down")
+    return point
 
 
 @dataclass
@@ -111,11 +134,12 @@ class Scene:
     def add_mesh(self, vertices, triangles, material=None, *, normals=None, uvs=None,
                  name: str = "") -> int:
         where = f"mesh {len(self.meshes)}" + (f" ({name!r})" if name else "")
-        if len(vertices) > MAX_VERTICES:     # checked before any copy of a huge array
+        vertices = _numeric(vertices, f"{where}: vertices")     # no copy of an array
+        if vertices.ndim and len(vertices) > MAX_VERTICES:     # checked before any copy of a huge array
             raise SceneError(f"{where}: {len(vertices):,} vertices, more than the "
                              f"{MAX_VERTICES:,} that Embree's 32-bit indices can address; "
                              f"split the mesh")
-        verts = _float_array(vertices, 3, f"{where}: vertices")
+        verts = _float_array(vertices, 3, f"{where}: vertices", MAX_COORDINATE)
         tris = self._triangle_indices(triangles, len(verts), where)
         mats = self._triangle_materials(material, len(tris), where)
         if normals is not None:
@@ -133,7 +157,7 @@ class Scene:
 
     @staticmethod
     def _triangle_indices(triangles, vertex_count: int, where: str) -> np.ndarray:
-        arr = np.asarray(triangles)
+        arr = _numeric(triangles, f"{where}: triangles")
         if arr.size == 0:
             raise SceneError(f"{where}: has no triangles")
         if arr.ndim != 2 or arr.shape[1] != 3:
@@ -165,14 +189,14 @@ class Scene:
 
     def add_sphere(self, center, radius, material=None, *, name: str = "") -> int:
         where = f"sphere {len(self.spheres)}" + (f" ({name!r})" if name else "")
-        c = vec3(center, f"{where}: center")
-        r = number(radius, f"{where}: radius", low=0, low_open=True)
+        c = _within_reach(vec3(center, f"{where}: center"), f"{where}: center")
+        r = number(radius, f"{where}: radius", low=0, low_open=True, high=MAX_COORDINATE)
         self.spheres.append(Sphere(c, r, self._material_index(material, where), name))
         return len(self.spheres) - 1
 
     def add_plane(self, point, normal, material=None, *, name: str = "") -> int:
         where = f"plane {len(self.planes)}" + (f" ({name!r})" if name else "")
-        p = vec3(point, f"{where}: point")
+        p = _within_reach(vec3(point, f"{where}: point"), f"{where}: point")
         n = unit3(normal, f"{where}: normal")
         self.planes.append(Plane(p, n, self._material_index(material, where), name))
         return len(self.planes) - 1
@@ -195,6 +219,17 @@ class Scene:
                              f"{type(self.camera).__name__}")
         if not isinstance(self.world, World):
             raise SceneError(f"scene.world must be a core.World, got {type(self.world).__name__}")
+        self._check_resolution()
+        _within_reach(self.camera.position, "camera: position")
+        for i, light in enumerate(self.lights):
+            if hasattr(light, "position"):
+                _within_reach(light.position, f"lights[{i}] ({type(light).__name__}): position")
+
+    def _check_resolution(self) -> None:
+        w, h = self.camera.width, self.camera.height
+        if max(w, h) > MAX_IMAGE_SIDE or w * h > MAX_IMAGE_PIXELS:
+            raise SceneError(f"camera: {w}x{h} is beyond the limits of {MAX_IMAGE_SIDE} pixels "
+                             f"a side and {MAX_IMAGE_PIXELS:,} pixels in all")
 
     @property
     def triangle_count(self) -> int:

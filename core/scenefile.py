@@ -1,4 +1,9 @@
-"""Scene files: versioned JSON (docs/scene-format.md), checked key by key on load."""
+"""Scene files: versioned JSON, defined by core/scene.schema.json (docs/scene-format.md).
+
+Loading checks the whole document against the schema and reports every error with its
+path, then builds the scene through the Python API, which checks what a schema cannot
+(indices in range, a camera frame that exists) and reports every bad part.
+"""
 from __future__ import annotations
 
 import json
@@ -9,227 +14,205 @@ from pathlib import Path
 import numpy as np
 
 from .camera import Camera
+from .checks import is_whole, short, type_phrase
 from .errors import SceneError, SceneWarning
 from .generators import GENERATORS
+from .image import TextureUnusable
 from .lights import AreaLight, PointLight, SpotLight, SunLight
+from .limits import MAX_REPORTED_ERRORS, MAX_SCENE_FILE_BYTES
 from .material import CheckerTexture, ImageTexture, Material
+from .paths import confined
 from .scene import Scene, World
+from .schema import nesting_error, number_errors, schema, schema_errors
 
 FORMAT = "whitted-scene"
 VERSION = 1
 
 LIGHTS = {"point": PointLight, "spot": SpotLight, "sun": SunLight, "area": AreaLight}
-LIGHT_KEYS = {
-    "point": {"position", "color", "power", "radius", "cast_shadow", "name"},
-    "spot": {"position", "color", "power", "radius", "cast_shadow", "name", "direction",
-             "spot_size", "blend"},
-    "sun": {"direction", "color", "strength", "cast_shadow", "name"},
-    "area": {"position", "direction", "axis_u", "size_x", "size_y", "shape", "color", "power",
-             "cast_shadow", "name"},
-}
-MATERIAL_KEYS = {"diffuse", "specular", "shininess", "reflect", "transmit", "ior", "emission",
-                 "ambient", "texture"}
-CAMERA_KEYS = {"eye", "target", "position", "forward", "up", "fov_y", "width", "height",
-               "projection", "ortho_height", "shift_x", "shift_y", "clip_start", "clip_end"}
-OBJECT_KEYS = {
-    "sphere": {"type", "name", "center", "radius", "material"},
-    "plane": {"type", "name", "point", "normal", "material"},
-    "mesh": {"type", "name", "vertices", "triangles", "normals", "uvs", "material",
-             "materials", "material_indices"},
-    "generated": {"type", "name", "generator", "params", "material"},
-}
-TOP_KEYS = {"format", "version", "camera", "world", "materials", "objects", "lights", "render"}
-RENDER_KEYS = {"samples", "max_depth", "cutoff", "area_samples", "seed", "fresnel",
-               "adaptive_threshold", "max_samples"}
-
-
 MISSING_TEXTURE = (1.0, 0.0, 1.0)
+RENDER_KEYS = frozenset(schema()["$defs"]["render"]["properties"])
 
 
-def _check_keys(obj, allowed: set, where: str, required: set = frozenset()) -> None:
-    if not isinstance(obj, dict):
-        raise SceneError(f"{where}: expected an object, got {type(obj).__name__}")
-    unknown = sorted(set(obj) - allowed)
-    if unknown:
-        raise SceneError(f"{where}: unknown key {unknown[0]!r}; expected one of "
-                         f"{', '.join(sorted(allowed))}")
-    missing = sorted(required - set(obj))
-    if missing:
-        raise SceneError(f"{where}: missing key {missing[0]!r}")
+def _light_keys(kind: str) -> list[str]:
+    """What `save_scene` writes for a light: its schema's keys (the schema defines them)."""
+    return sorted(k for k in schema()["$defs"][f"{kind}_light"]["properties"] if k != "type")
+
+
+def _reject_constant(name: str):
+    raise SceneError(f"{name} is not a number JSON allows; write a finite number")
 
 
 class _Loader:
-    def __init__(self, path: Path):
-        self.path = path
+    def __init__(self, path: Path, allow_outside: bool = False):
+        self.path, self.allow_outside = path, allow_outside
         self.base = path.parent
+        self.problems: list[str] = []
 
     def where(self, *parts) -> str:
         return f"{self.path.name}: " + "".join(parts)
 
-    def load(self) -> tuple[Scene, dict]:
+    def fail(self, problems: list[str]):
+        shown = problems[:MAX_REPORTED_ERRORS]
+        if len(problems) == 1:
+            return SceneError(self.where(problems[0]))
+        more = len(problems) - len(shown)
+        lines = [f"{len(problems)} errors:"] + [f"  {p}" for p in shown]
+        return SceneError(self.where("\n".join(lines + ([f"  ... and {more} more"] if more else []))))
+
+    # -- reading and checking ----------------------------------------------------------------
+    def document(self) -> dict:
         try:
-            doc = json.loads(self.path.read_text())
+            size = self.path.stat().st_size
+            if size > MAX_SCENE_FILE_BYTES:
+                raise SceneError(f"{self.path}: {size:,} bytes; a scene file may hold at most "
+                                 f"{MAX_SCENE_FILE_BYTES:,} (generate large meshes instead)")
+            raw = self.path.read_bytes()
+        except OSError as exc:
+            raise SceneError(f"{self.path}: cannot be read ({exc.strerror})") from None
+        deep = nesting_error(raw)
+        if deep:
+            raise SceneError(self.where(deep))
+        try:
+            doc = json.loads(raw, parse_constant=_reject_constant)
         except json.JSONDecodeError as exc:
             raise SceneError(f"{self.path}: not valid JSON (line {exc.lineno}, column "
                              f"{exc.colno}: {exc.msg})") from None
-        except OSError as exc:
-            raise SceneError(f"{self.path}: cannot be read ({exc.strerror})") from None
-        _check_keys(doc, TOP_KEYS, self.where("top level"), {"format", "version", "camera"})
-        if doc["format"] != FORMAT:
-            raise SceneError(self.where(f"format must be {FORMAT!r}, got {doc['format']!r}"))
-        if doc["version"] != VERSION:
-            raise SceneError(self.where(f"version {doc['version']!r} is not supported; this "
-                                        f"build reads version {VERSION}"))
+        except UnicodeDecodeError:
+            raise SceneError(f"{self.path}: not valid JSON (not UTF-8 text)") from None
+        except SceneError as exc:
+            raise SceneError(self.where(str(exc))) from None
+        if not isinstance(doc, dict):
+            raise SceneError(self.where(f"top level: {type_phrase(doc, 'object')}"))
+        if doc.get("format") != FORMAT:
+            raise SceneError(self.where(f"format must be {FORMAT!r}, got "
+                                        f"{short(doc.get('format'))}"))
+        if doc.get("version") != VERSION or not is_whole(doc["version"]):
+            raise SceneError(self.where(f"version {short(doc.get('version'))} is not "
+                                        f"supported; this build reads version {VERSION}"))
+        problems = schema_errors(doc) + number_errors(doc)
+        if problems:
+            raise self.fail(problems)
+        return doc
+
+    def load(self) -> tuple[Scene, dict]:
+        doc = self.document()
         scene = Scene()
         names = self.materials(scene, doc.get("materials", {}))
         for i, obj in enumerate(doc.get("objects", [])):
-            self.object(scene, obj, i, names)
+            self.attempt(f"objects[{i}] ({obj['type']})", self.object, scene, obj, names)
         for i, spec in enumerate(doc.get("lights", [])):
-            self.light(scene, spec, i)
-        scene.camera = self.camera(doc["camera"])
-        world = doc.get("world", {})
-        _check_keys(world, {"color"}, self.where("world"))
-        scene.world = self._build(World, world, "world")
-        render = doc.get("render", {})
-        _check_keys(render, RENDER_KEYS, self.where("render"))
-        return scene, render
+            self.attempt(f"lights[{i}] ({spec['type']})", self.light, scene, spec)
+        scene.camera = self.attempt("", self.camera, doc["camera"])
+        scene.world = self.attempt("", lambda w: World(**w), doc.get("world", {}))
+        if not self.problems:
+            self.attempt("", scene.validate)
+        if self.problems:
+            raise self.fail(self.problems)
+        return scene, doc.get("render", {})
 
-    def _build(self, cls, kwargs: dict, where: str):
+    def attempt(self, where: str, build, *args):
+        """build(*args), or None with its SceneError noted: every bad part is reported."""
         try:
-            return cls(**kwargs)
+            return build(*args)
         except SceneError as exc:
-            raise SceneError(self.where(f"{where}: {exc}")) from None
+            self.problems.append(f"{where}: {exc}" if where else str(exc))
+            return None
 
-    def materials(self, scene: Scene, specs) -> dict:
-        if not isinstance(specs, dict):
-            raise SceneError(self.where("materials: expected an object of name → material"))
+    # -- building (the document is valid: only what a schema cannot say is checked here) -----
+    def materials(self, scene: Scene, specs: dict) -> dict:
         names = {}
         for name, spec in specs.items():
             where = f"materials.{name}"
-            _check_keys(spec, MATERIAL_KEYS, self.where(where))
             spec = dict(spec)
             if "texture" in spec:
-                spec["texture"] = self.texture(spec["texture"], f"{where}.texture")
-            names[name] = scene.add_material(self._build(Material, {**spec, "name": name}, where))
+                spec["texture"] = self.attempt(f"{where}.texture", self.texture,
+                                               spec["texture"], f"{where}.texture")
+                if spec["texture"] is None:
+                    continue
+            material = self.attempt("", lambda: Material(**spec, name=name))
+            if material is not None:
+                names[name] = scene.add_material(material)
         return names
 
-    def texture(self, spec, where: str):
-        kind = spec.get("type") if isinstance(spec, dict) else None
-        if kind == "checker":
-            _check_keys(spec, {"type", "color1", "color2", "scale"}, self.where(where))
-            return self._build(CheckerTexture, {k: v for k, v in spec.items() if k != "type"},
-                               where)
-        if kind == "image":
-            _check_keys(spec, {"type", "path", "colorspace"}, self.where(where), {"path"})
-            path = self.base / spec["path"]
-            if not path.is_file():
-                # Render on with Blender's stand-in for a missing image: loud magenta.
-                warnings.warn(self.where(f"{where}: image file {str(path)!r} not found; "
-                                         f"magenta is used instead"), SceneWarning,
-                              stacklevel=2)
-                return CheckerTexture(color1=MISSING_TEXTURE, color2=MISSING_TEXTURE)
-            try:
-                return ImageTexture.from_file(str(path), spec.get("colorspace", "sRGB"))
-            except SceneError as exc:
-                raise SceneError(self.where(f"{where}: {exc}")) from None
-        raise SceneError(self.where(f"{where}: type must be 'checker' or 'image', got {kind!r}"))
+    def texture(self, spec: dict, where: str):
+        args = {k: v for k, v in spec.items() if k != "type"}
+        if spec["type"] == "checker":
+            return CheckerTexture(**args)
+        path = confined(self.base, spec["path"], "path", self.allow_outside)
+        try:
+            return ImageTexture.from_file(str(path), spec.get("colorspace", "sRGB"))
+        except TextureUnusable as exc:
+            # Render on with Blender's stand-in for a missing image: loud magenta.
+            warnings.warn(self.where(f"{where}: {exc}; magenta is used instead"),
+                          SceneWarning, stacklevel=2)
+            return CheckerTexture(color1=MISSING_TEXTURE, color2=MISSING_TEXTURE)
 
-    def material_ref(self, name, names: dict, where: str):
+    def material_ref(self, name, names: dict):
         if name is None:
             return None
         if name not in names:
-            raise SceneError(self.where(f"{where}: material {name!r} is not defined; defined: "
-                                        f"{', '.join(names) or 'none'}"))
+            raise SceneError(f"material {name!r} is not defined; defined: "
+                             f"{', '.join(names) or 'none'}")
         return names[name]
 
-    def object(self, scene: Scene, obj, i: int, names: dict) -> None:
-        kind = obj.get("type") if isinstance(obj, dict) else None
-        where = f"objects[{i}]" + (f" ({kind})" if kind else "")
-        if kind not in OBJECT_KEYS:
-            raise SceneError(self.where(f"{where}: type must be one of "
-                                        f"{', '.join(OBJECT_KEYS)}, got {kind!r}"))
-        _check_keys(obj, OBJECT_KEYS[kind], self.where(where))
-        name = obj.get("name", "")
-        try:
-            if kind == "sphere":
-                scene.add_sphere(obj.get("center"), obj.get("radius"),
-                                 self.material_ref(obj.get("material"), names, where), name=name)
-            elif kind == "plane":
-                scene.add_plane(obj.get("point"), obj.get("normal"),
-                                self.material_ref(obj.get("material"), names, where), name=name)
-            elif kind == "mesh":
-                self.mesh(scene, obj, where, names, name)
-            else:
-                self.generated(scene, obj, where, names, name)
-        except SceneError as exc:
-            msg = str(exc)
-            raise SceneError(msg if msg.startswith(self.path.name) else
-                             self.where(f"{where}: {msg}")) from None
+    def object(self, scene: Scene, obj: dict, names: dict) -> None:
+        kind, name = obj["type"], obj.get("name", "")
+        material = self.material_ref(obj.get("material"), names)
+        if kind == "sphere":
+            scene.add_sphere(obj["center"], obj["radius"], material, name=name)
+        elif kind == "plane":
+            scene.add_plane(obj["point"], obj["normal"], material, name=name)
+        elif kind == "mesh":
+            self.mesh(scene, obj, "", names, name)
+        else:
+            gen, params = obj["generator"], obj.get("params", {})
+            verts, tris, normals, uvs = GENERATORS[gen](**params)
+            mesh = scene.add_mesh(verts, tris, material, normals=normals, uvs=uvs, name=name)
+            scene.meshes[mesh].source = {"generator": gen, "params": params}
 
-    def mesh(self, scene, obj, where, names, name):
-        material = self.material_ref(obj.get("material"), names, where)
-        if "material_indices" in obj:
-            palette = [self.material_ref(n, names, where) for n in obj.get("materials", [])]
-            idx = np.asarray(obj["material_indices"])
-            if idx.size and not np.issubdtype(idx.dtype, np.integer):
-                raise SceneError("material_indices must be whole numbers")
-            if idx.size and (idx.min() < 0 or idx.max() >= len(palette)):
-                raise SceneError(f"material_indices refer outside materials (0.."
-                                 f"{len(palette) - 1})")
-            material = np.asarray(palette, dtype=np.int64)[idx]
-        scene.add_mesh(obj.get("vertices"), obj.get("triangles"), material,
+    def mesh(self, scene: Scene, obj: dict, where: str, names: dict, name: str) -> None:
+        """A hook: core/bundle.py's loader fills the arrays in from its .npz first."""
+        material = (self.palette(obj, names) if "material_indices" in obj
+                    else self.material_ref(obj.get("material"), names))
+        scene.add_mesh(obj["vertices"], obj["triangles"], material,
                        normals=obj.get("normals"), uvs=obj.get("uvs"), name=name)
 
-    def generated(self, scene, obj, where, names, name):
-        gen = obj.get("generator")
-        if gen not in GENERATORS:
-            raise SceneError(f"generator must be one of {', '.join(GENERATORS)}, got {gen!r}")
-        params = obj.get("params", {})
-        try:
-            verts, tris, normals, uvs = GENERATORS[gen](**params)
-        except TypeError as exc:
-            raise SceneError(f"params for {gen}: {exc}") from None
-        mesh = scene.add_mesh(verts, tris, self.material_ref(obj.get("material"), names, where),
-                              normals=normals, uvs=uvs, name=name)
-        scene.meshes[mesh].source = {"generator": gen, "params": params}
+    def palette(self, obj: dict, names: dict) -> np.ndarray:
+        palette = [self.material_ref(n, names) for n in obj.get("materials", [])]
+        idx = np.asarray(obj["material_indices"], dtype=np.int64)
+        if len(idx) and idx.max() >= len(palette):
+            i = int(np.argmax(idx >= len(palette)))
+            raise SceneError(f"material_indices[{i}] = {idx[i]} refers outside materials "
+                             f"(0..{len(palette) - 1})")
+        return np.asarray(palette, dtype=np.int64)[idx]
 
-    def light(self, scene: Scene, spec, i: int) -> None:
-        kind = spec.get("type") if isinstance(spec, dict) else None
-        where = f"lights[{i}]" + (f" ({kind})" if kind else "")
-        if kind not in LIGHTS:
-            raise SceneError(self.where(f"{where}: type must be one of {', '.join(LIGHTS)}, "
-                                        f"got {kind!r}"))
-        _check_keys(spec, LIGHT_KEYS[kind] | {"type"}, self.where(where))
+    def light(self, scene: Scene, spec: dict) -> None:
         args = {k: v for k, v in spec.items() if k != "type"}
-        if kind == "spot" and "spot_size" in args:
+        if spec["type"] == "spot" and "spot_size" in args:
             args["spot_size"] = math.radians(args["spot_size"])   # degrees in files
-        scene.add_light(self._build(LIGHTS[kind], args, where))
+        scene.add_light(LIGHTS[spec["type"]](**args))
 
-    def camera(self, spec) -> Camera:
-        _check_keys(spec, CAMERA_KEYS, self.where("camera"))
+    def camera(self, spec: dict) -> Camera:
         args = dict(spec)
         if args.get("clip_end") is None:
             args.pop("clip_end", None)
-        try:
-            if "target" in args or "eye" in args:
-                if "position" in args or "forward" in args:
-                    raise SceneError("give either eye/target or position/forward, not both")
-                return Camera.look_at(args.pop("eye", (0, -8, 3)), args.pop("target", (0, 0, 0)),
-                                      **args)
-            return Camera(**args)
-        except SceneError as exc:
-            raise SceneError(self.where(f"camera: {exc}")) from None
-        except TypeError as exc:
-            raise SceneError(self.where(f"camera: {exc}")) from None
+        if "target" in args or "eye" in args:
+            if "position" in args or "forward" in args:
+                raise SceneError("camera: give either eye/target or position/forward, not both")
+            return Camera.look_at(args.pop("eye", (0, -8, 3)), args.pop("target", (0, 0, 0)),
+                                  **args)
+        return Camera(**args)
 
 
-def load_scene_with_settings(path) -> tuple[Scene, dict]:
-    """The scene and the file's "render" defaults (a dict of RenderSettings fields)."""
-    return _Loader(Path(path)).load()
+def load_scene_with_settings(path, *, allow_outside: bool = False) -> tuple[Scene, dict]:
+    """The scene and the file's "render" defaults (a dict of RenderSettings fields).
+
+    Texture paths must stay inside the scene file's folder unless allow_outside."""
+    return _Loader(Path(path), allow_outside).load()
 
 
-def load_scene(path) -> Scene:
-    return load_scene_with_settings(path)[0]
+def load_scene(path, *, allow_outside: bool = False) -> Scene:
+    return load_scene_with_settings(path, allow_outside=allow_outside)[0]
 
 
 # -- writing ---------------------------------------------------------------------------------
@@ -237,7 +220,15 @@ def _list(a) -> list:
     return np.asarray(a).tolist()
 
 
-def _material_doc(m: Material, where: str) -> dict:
+def _texture_path(path: str, base: Path | None) -> str:
+    """Relative to the scene file's folder where it lies inside it (what loading allows)."""
+    path = Path(path).resolve()
+    if base is not None and base.resolve() in path.parents:
+        return path.relative_to(base.resolve()).as_posix()
+    return str(path)
+
+
+def _material_doc(m: Material, where: str, base: Path | None) -> dict:
     doc = {k: _list(getattr(m, k)) for k in ("diffuse", "specular", "reflect", "transmit",
                                               "emission")}
     doc.update(shininess=m.shininess, ior=m.ior)
@@ -250,7 +241,7 @@ def _material_doc(m: Material, where: str) -> dict:
         if not m.texture.path:
             raise SceneError(f"{where}: an image texture made from pixels, not a file, cannot be "
                              f"saved; use ImageTexture.from_file")
-        doc["texture"] = {"type": "image", "path": str(Path(m.texture.path).resolve()),
+        doc["texture"] = {"type": "image", "path": _texture_path(m.texture.path, base),
                           "colorspace": m.texture.colorspace}
     return doc
 
@@ -258,7 +249,7 @@ def _material_doc(m: Material, where: str) -> dict:
 def _light_doc(light) -> dict:
     kind = {PointLight: "point", SpotLight: "spot", SunLight: "sun", AreaLight: "area"}[type(light)]
     doc = {"type": kind}
-    for key in sorted(LIGHT_KEYS[kind]):
+    for key in _light_keys(kind):
         value = getattr(light, key)
         doc[key] = _list(value) if isinstance(value, np.ndarray) else value
     if kind == "spot":
@@ -275,7 +266,8 @@ def _camera_doc(cam: Camera) -> dict:
     return doc
 
 
-def scene_document(scene: Scene) -> dict:
+def scene_document(scene: Scene, base: Path | None = None) -> dict:
+    """The scene as a document; texture paths relative to `base` (the file's folder)."""
     scene.validate()
     names = [m.name or f"material_{i}" for i, m in enumerate(scene.materials)]
     if len(set(names)) != len(names):
@@ -308,7 +300,7 @@ def scene_document(scene: Scene) -> dict:
         "format": FORMAT, "version": VERSION,
         "camera": _camera_doc(scene.camera),
         "world": {"color": _list(scene.world.color)},
-        "materials": {names[i]: _material_doc(m, f"material {names[i]!r}")
+        "materials": {names[i]: _material_doc(m, f"material {names[i]!r}", base)
                       for i, m in enumerate(scene.materials)},
         "objects": objects,
         "lights": [_light_doc(light) for light in scene.lights],
@@ -317,5 +309,5 @@ def scene_document(scene: Scene) -> dict:
 
 def save_scene(scene: Scene, path) -> Path:
     path = Path(path)
-    path.write_text(json.dumps(scene_document(scene), indent=1) + "\n")
+    path.write_text(json.dumps(scene_document(scene, path.parent), indent=1) + "\n")
     return path

@@ -4,7 +4,9 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
+from .checks import is_real, is_whole
 from .errors import SettingsError
+from .limits import MAX_AREA_SAMPLES, MAX_CHUNK_SIZE, MAX_DEPTH, MAX_SAMPLES, MAX_SEED
 from .optics import FRESNEL_MODELS
 
 
@@ -26,20 +28,29 @@ class RenderSettings:
     # they still disagree, up to `max_samples` (core/adaptive.py). 0: off.
     adaptive_threshold: float = 0.0
     max_samples: int = 16
+    # Bytes the render may use at its peak (core/budget.py); 0: 75 % of physical memory.
+    memory_limit: int = 0
 
     def validate(self) -> None:
-        def whole(name, low):
+        def whole(name, low, high=None):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < low:
-                raise SettingsError(f"RenderSettings.{name} must be a whole number >= {low}, "
-                                    f"got {value!r}")
-        whole("samples", 1)
-        whole("max_depth", 0)
+            if not is_whole(value) or value < low or (high is not None and value > high):
+                upper = f" and <= {high:,}" if high is not None else ""
+                raise SettingsError(f"RenderSettings.{name} must be a whole number >= {low}"
+                                    f"{upper}, got {value!r}")
+        whole("samples", 1, MAX_SAMPLES)
+        # A hard bound, not a quality choice: the integrator recurses once per bounce.
+        whole("max_depth", 0, MAX_DEPTH)
         whole("threads", 0)
-        whole("area_samples", 1)
-        whole("seed", 0)
-        whole("chunk_size", 1)
-        whole("max_samples", 1)
+        whole("area_samples", 1, MAX_AREA_SAMPLES)
+        whole("seed", 0, MAX_SEED)
+        whole("chunk_size", 1, MAX_CHUNK_SIZE)
+        whole("max_samples", 1, MAX_SAMPLES)
+        whole("memory_limit", 0)
+        for name in ("adaptive_threshold", "cutoff", "offset_epsilon"):
+            if not is_real(getattr(self, name)):
+                raise SettingsError(f"RenderSettings.{name} must be a number, got "
+                                    f"{getattr(self, name)!r}")
         if not (0.0 <= float(self.adaptive_threshold) <= 1.0):
             raise SettingsError(f"RenderSettings.adaptive_threshold must be in [0, 1], got "
                                 f"{self.adaptive_threshold!r}")
@@ -57,4 +68,6 @@ class RenderSettings:
 
     @property
     def thread_count(self) -> int:
-        return self.threads or os.cpu_count() or 1
+        """Worker threads: as asked, but never more than the cores (more only cost memory)."""
+        cores = os.cpu_count() or 1
+        return min(self.threads, cores) if self.threads else cores

@@ -37,7 +37,7 @@ def test_ior_not_positive(ior):
 
 
 def test_zero_resolution():
-    with pytest.raises(core.SceneError, match=r"camera: width: must be a whole number > 0"):
+    with pytest.raises(core.SceneError, match=r"camera: width: must be >= 1, got 0"):
         core.Camera.look_at((0, -5, 0), (0, 0, 0), width=0, height=10)
 
 
@@ -54,9 +54,13 @@ def test_unknown_key_in_scene_file(tmp_path):
            "objects": [{"type": "sphere", "center": [0, 0, 0], "radious": 1}]}
     path = tmp_path / "typo.json"
     path.write_text(json.dumps(doc))
-    with pytest.raises(core.SceneError,
-                       match=r"typo.json: objects\[0\] \(sphere\): unknown key 'radious'"):
+    with pytest.raises(core.SceneError) as err:
         core.load_scene(path)
+    assert str(err.value).splitlines() == [
+        "typo.json: 2 errors:",
+        "  objects[0] (sphere): unknown key 'radious'; expected one of center, material, name, "
+        "radius, type",
+        "  objects[0] (sphere): missing key 'radius'"]
 
 
 def test_undefined_material_in_scene_file(tmp_path):
@@ -99,7 +103,7 @@ def test_other_bad_values():
         core.PointLight(power=-5, name="key")
     with pytest.raises(core.SceneError, match=r"camera: up .* is parallel to the view"):
         core.Camera.look_at((0, 0, 5), (0, 0, 0), up=(0, 0, 1))
-    with pytest.raises(core.SceneError, match=r"material 'x': diffuse: must be finite"):
+    with pytest.raises(core.SceneError, match=r"material 'x': diffuse\[0\]: must be finite"):
         core.Material(name="x", diffuse=(math.inf, 0, 0))
     with pytest.raises(core.SceneError, match=r"mesh 0: material 3 is not one of the 0"):
         core.Scene().add_mesh(VERTS, TRI, material=3)
@@ -118,14 +122,14 @@ def test_zero_radius_sphere():
 
 
 def test_negative_colour_names_the_field():
-    with pytest.raises(core.SceneError, match=r"material 'paint': diffuse: .*>= 0"):
+    with pytest.raises(core.SceneError, match=r"material 'paint': diffuse\[1\]: must be >= 0, got -0.1"):
         core.Material(name="paint", diffuse=(0.5, -0.1, 0.2))
     with pytest.raises(core.SceneError, match=r"SunLight 'sun': color"):
         core.SunLight(color=(1, -1, 1), name="sun")
 
 
 def test_nan_in_a_light_names_the_light_and_field():
-    with pytest.raises(core.SceneError, match=r"PointLight 'lamp': position: must be finite"):
+    with pytest.raises(core.SceneError, match=r"PointLight 'lamp': position\[1\]: must be finite"):
         core.PointLight(position=(0, math.nan, 1), name="lamp")
     with pytest.raises(core.SceneError, match=r"SpotLight 'cone': spot_size"):
         core.SpotLight(spot_size=math.nan, name="cone")

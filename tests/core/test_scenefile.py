@@ -87,7 +87,7 @@ def test_cli_rejects_zero_width(tmp_path, root):
                           str(tmp_path / "x.png"), "--width", "0"], cwd=ROOT,
                          capture_output=True, text=True, timeout=60)
     assert run.returncode == 2
-    assert "error: camera: width: must be a whole number > 0, got 0" in run.stderr
+    assert "error: camera: width: must be >= 1, got 0" in run.stderr
 
 
 def test_fractional_material_indices_are_an_error(tmp_path):
@@ -99,8 +99,8 @@ def test_fractional_material_indices_are_an_error(tmp_path):
                         "material_indices": [0.5]}]}
     path = tmp_path / "m.json"
     path.write_text(json.dumps(doc))
-    with pytest.raises(core.SceneError, match=r"objects\[0\] \(mesh\): material_indices must "
-                                              r"be whole numbers"):
+    with pytest.raises(core.SceneError, match=r"objects\[0\] \(mesh\).material_indices\[0\]: "
+                                              r"0.5 is not of type 'integer'"):
         core.load_scene(path)
 
 

@@ -1,0 +1,118 @@
+"""The render budget: peak memory estimated before any work, held under a limit.
+
+The estimate is a sum of parts measured with peak RSS on three_spheres.json (mirror, glass,
+two lights, depth 8) plus an area light, on this machine (bench/robustness.py prints the
+estimate beside the measured peak for several settings):
+
+- the film, ~76 bytes per pixel (core/film.py), and ~50 more while an 8-bit PNG is encoded;
+- each thread's chunk in flight: ~500 bytes per ray for the wavefront of rays, their hits,
+  shading points and children, and ~300 per ray for each area-light shadow sample, since
+  every shading point's area samples are traced together;
+- the geometry: Embree's BVH and our copies, ~150 bytes per triangle.
+
+When the estimate is over the limit, the chunk size is lowered until it fits (the image is
+the same at any chunk size) and a BudgetWarning says so; when even the smallest chunk does
+not fit, SettingsError names the knob to lower.
+"""
+from __future__ import annotations
+
+import os
+import warnings
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from .errors import BudgetWarning, SettingsError
+from .settings import RenderSettings
+
+BASE_BYTES = 64 * 2**20         # interpreter, NumPy, Embree before the first ray
+FILM_BYTES_PER_PIXEL = 76 + 50
+RAY_BYTES = 500
+SHADOW_SAMPLE_BYTES = 300
+TRIANGLE_BYTES = 150
+MIN_CHUNK_SIZE = 1024
+DEFAULT_SHARE = 0.75            # of physical memory, when no limit is given
+GiB = 2**30
+
+
+def physical_memory() -> int | None:
+    """Bytes of RAM this process may use: the machine's, or its cgroup's if lower."""
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (AttributeError, ValueError, OSError):
+        return None
+    try:
+        cgroup = Path("/sys/fs/cgroup/memory.max").read_text().strip()
+        if cgroup.isdigit():
+            total = min(total, int(cgroup))
+    except OSError:
+        pass
+    return total
+
+
+def memory_limit(settings: RenderSettings) -> int | None:
+    if settings.memory_limit:
+        return settings.memory_limit
+    total = physical_memory()
+    return None if total is None else int(total * DEFAULT_SHARE)
+
+
+@dataclass
+class Estimate:
+    film: int
+    per_thread: int
+    threads: int
+    geometry: int
+
+    @property
+    def total(self) -> int:
+        return BASE_BYTES + self.film + self.geometry + self.per_thread * self.threads
+
+
+def estimate(scene, settings: RenderSettings, pixels: int) -> Estimate:
+    """Peak bytes of a render of `pixels` pixels with `settings`."""
+    deepest = max(settings.samples, settings.max_samples if settings.adaptive_threshold > 0
+                  else 0)
+    # A chunk holds whole pixels, so at least one pixel's samples.
+    rays = max(settings.chunk_size, deepest)
+    extended = any(getattr(light, "has_extent", False) for light in scene.lights)
+    shadow = SHADOW_SAMPLE_BYTES * settings.area_samples if extended else 0
+    per_thread = rays * (RAY_BYTES + shadow)
+    chunks = -(-pixels // max(1, settings.chunk_size // settings.samples))
+    return Estimate(film=pixels * FILM_BYTES_PER_PIXEL, per_thread=per_thread,
+                    threads=max(1, min(settings.thread_count, chunks)),
+                    geometry=scene.triangle_count * TRIANGLE_BYTES)
+
+
+def fit(scene, settings: RenderSettings, pixels: int) -> RenderSettings:
+    """`settings`, with a smaller chunk size if that is what it takes to fit the limit."""
+    limit = memory_limit(settings)
+    if limit is None:
+        return settings
+    first = estimate(scene, settings, pixels)
+    if first.total <= limit:
+        return settings
+    chunk = settings.chunk_size
+    while chunk > MIN_CHUNK_SIZE:
+        chunk = max(MIN_CHUNK_SIZE, chunk // 2)
+        smaller = replace(settings, chunk_size=chunk)
+        if estimate(scene, smaller, pixels).total <= limit:
+            warnings.warn(f"chunk size lowered from {settings.chunk_size:,} to {chunk:,} rays "
+                          f"to fit the memory limit of {limit / GiB:.2f} GiB (estimated peak "
+                          f"{first.total / GiB:.2f} GiB at {settings.chunk_size:,})",
+                          BudgetWarning, stacklevel=3)
+            return smaller
+    raise SettingsError(_over_budget(estimate(scene, replace(settings, chunk_size=chunk),
+                                              pixels), settings, pixels, limit))
+
+
+def _over_budget(est: Estimate, settings: RenderSettings, pixels: int, limit: int) -> str:
+    parts = {"the resolution (film)": est.film,
+             "threads, samples or area_samples (rays in flight)": est.per_thread * est.threads,
+             "the triangle count (geometry)": est.geometry}
+    biggest = max(parts, key=parts.get)
+    return (f"render needs about {est.total / GiB:.2f} GiB at its peak, more than the memory "
+            f"limit of {limit / GiB:.2f} GiB, even at chunk_size {MIN_CHUNK_SIZE}: film "
+            f"{est.film / GiB:.2f} GiB for {pixels:,} pixels, {est.per_thread / GiB:.3f} GiB "
+            f"per thread x {est.threads} threads (samples {settings.samples}, area_samples "
+            f"{settings.area_samples}), geometry {est.geometry / GiB:.2f} GiB; lower "
+            f"{biggest}, or raise the limit (--memory-limit, RenderSettings.memory_limit)")

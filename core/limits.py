@@ -1,0 +1,38 @@
+"""Hard limits on what one input may ask for, in one place (docs/robustness.md lists them).
+
+Each bounds a cost that grows with a single number from the input, so that a small file
+cannot ask for unbounded memory, time or recursion. The scene schema (scene.schema.json)
+states the same numbers; tests/core/test_schema.py keeps the two in step.
+"""
+import numpy as np
+
+# Image side and pixel count: the film holds ~76 bytes per pixel (core/film.py), so 2^28
+# pixels (16384²) is ~20 GB before any ray is traced; the render budget decides below that.
+MAX_IMAGE_SIDE = 32768
+MAX_IMAGE_PIXELS = 2**28
+MAX_SAMPLES = 65536             # camera samples per pixel, also max_samples (adaptive)
+MAX_AREA_SAMPLES = 4096         # shadow rays per area light per shading point
+# The integrator recurses once per wavefront generation (core/integrator.py); 256 bounces
+# plus its 64 free index-matched crossings stay far below Python's recursion limit.
+MAX_DEPTH = 256
+MAX_THREADS = 1024              # asked-for threads; the render also caps them at the cores
+MAX_CHUNK_SIZE = 2**24          # rays per wavefront batch
+MAX_SEED = 2**63 - 1
+
+# Scene files and their contents.
+MAX_SCENE_FILE_BYTES = 512 * 2**20
+MAX_JSON_NESTING = 32           # a valid scene nests at most 5 deep
+MAX_REPORTED_ERRORS = 20        # the rest of a bad file's errors are counted, not listed
+# Coordinates and lengths: meshes render right up to 1e11 of scale and break at 1e12
+# (issue 13's measurements); past that a sphere or mesh may silently vanish.
+MAX_COORDINATE = 1e12
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+# Generators (core/generators.py): each bounds the triangles one object can ask for.
+MAX_TERRAIN_RESOLUTION = 2049   # 8.4 M triangles, ~1.3 GB while generated
+MAX_TERRAIN_OCTAVES = 24        # past 24 doublings a 1 m wave is below float precision
+MAX_SPHERE_SEGMENTS = 4096
+MAX_SPHERE_RINGS = 2048
+
+# Textures: decoded to float32 RGB (12 bytes per pixel); 8192² is 805 MB.
+MAX_TEXTURE_PIXELS = 8192 * 8192
