@@ -12,7 +12,7 @@ STAMP313 := $(VENV313)/.installed
 BLENDER_DEPS := out/blender-deps
 TIMEOUT := timeout --kill-after=30
 
-.PHONY: setup demo demo-core test test-core test-bench test-addon test-addon-313 test-blender dist bench study clean
+.PHONY: setup demo demo-core test test-core test-bench test-addon test-addon-313 test-blender test-distributed dist bench study clean
 
 setup: $(STAMP)
 
@@ -33,10 +33,15 @@ demo: $(STAMP)
 demo-core: $(STAMP)
 	$(PY) -m core render scenes/three_spheres.json -o out/demo-core.png
 
-test: test-core test-bench test-addon test-addon-313 test-blender
+test: test-core test-bench test-addon test-addon-313 test-blender test-distributed
 
 test-core: $(STAMP)
 	$(TIMEOUT) 1200 $(PY) -m pytest -q --timeout=600 tests/core
+
+# Frames and tiles on a 2-worker Dask LocalCluster on 127.0.0.1 against serial renders,
+# the OpenJD template, bundles from Blender (about a minute; docs/distributed.md).
+test-distributed: $(STAMP)
+	BLENDER_DEPS=$(abspath $(BLENDER_DEPS)) $(TIMEOUT) 600 $(PY) -m pytest -q --timeout=300 tests/distributed
 
 # The benchmarks' own logic, and the accuracy study in its --quick form (about a minute).
 test-bench: $(STAMP)

@@ -43,6 +43,9 @@ def test_a_headless_blender_34_worker_with_the_addon_enabled(tmp_path):
     (scripts / "addons").mkdir(parents=True)
     (scripts / "addons" / "whitted").symlink_to(ROOT, target_is_directory=True)
     deps = os.environ.get("BLENDER_DEPS", str(ROOT / "out" / "blender-deps"))
+    if not Path(deps, "numpy").is_dir():
+        pytest.skip(f"numpy and embreex for Blender's Python are not in {deps} "
+                    f"(make test-blender installs them)")
     env = dict(os.environ, BLENDER_USER_SCRIPTS=str(scripts), PYTHONPATH=deps)
     small = ("import bpy; r = bpy.context.scene.render; "
              "r.resolution_x, r.resolution_y, r.resolution_percentage = 32, 24, 100")
