@@ -1,0 +1,254 @@
+"""Distribution on Dask, measured on this machine: its overhead, tile balance, bundles.
+
+    .venv/bin/python bench/distributed.py            # about 10 minutes on 2 cores
+
+1. three_spheres at 1920x1080 (the file's settings): 1 process x 2 threads against 2 local
+   Dask workers x 1 thread each, in 4x4 tiles; every distributed image is checked bit for
+   bit against the serial one.
+2. Makespan of equal-area against cost-balanced tiles (2x1: one tile per worker, and 4x4).
+3. The 1M-triangle terrain as a bundle: save and load time, size; the same scene as plain
+   JSON lists (save_scene) for comparison; scattering it to the workers.
+4. From these figures, on paper: 8 / 64 / 512 workers for an animation and a 16K frame.
+
+Writes docs/performance-distributed.json and its section of docs/performance.md.
+OpenBLAS is held to one thread (Dask's nanny does the same for its workers), so that its
+spinning threads do not eat the second core (../shared/ENVIRONMENT.md).
+"""
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import json  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from dataclasses import replace  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+# This file's folder first on sys.path would make it the `distributed` package, here and in
+# the spawned workers: import the benchmarks' helpers through the bench namespace instead.
+sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != ROOT / "bench"]
+sys.path.insert(0, str(ROOT))
+
+import core  # noqa: E402
+from core.distributed import dask_runner, render_tiles  # noqa: E402
+from core.scenefile import load_scene_with_settings  # noqa: E402
+from core.tiles import Assembly, balanced_tiles, draft_cost, grid_tiles  # noqa: E402
+from bench.sections import update_section  # noqa: E402
+from bench.timing import median_seconds  # noqa: E402
+
+DOCS = ROOT / "docs"
+RESULTS = DOCS / "performance-distributed.json"
+WIDTH, HEIGHT = 1920, 1080
+# Bytes per pixel that come back to the client: RGBA, depth, normal, rays, samples, and the
+# direct / reflection / refraction passes, all float32 or int32.
+PASS_BYTES = 4 * (4 + 1 + 3 + 1 + 1 + 3 * 3)
+GIGABIT = 117e6            # bytes/s one 1 Gbit/s link carries in practice
+PIXELS_16K = 15360 * 8640
+
+
+def frame_scene():
+    scene, defaults = load_scene_with_settings(ROOT / "scenes" / "three_spheres.json")
+    scene.camera = scene.camera.with_resolution(WIDTH, HEIGHT)
+    return scene, core.RenderSettings(**defaults)
+
+
+def serial(scene, settings) -> tuple[core.RenderResult, float]:
+    start = time.perf_counter()
+    result = core.render(scene, replace(settings, threads=2))
+    return result, time.perf_counter() - start
+
+
+def tiled(runner, scene, settings, windows, reference) -> dict:
+    out = render_tiles(runner, scene, replace(settings, threads=1), windows)
+    same = np.array_equal(out.image, reference.image) and all(
+        np.array_equal(out.passes[k], v) for k, v in reference.passes.items())
+    tile_seconds = [t.seconds for t in out.tiles]
+    build = [t.stats["seconds"].get("build", 0.0) for t in out.tiles]
+    return {"tiles": len(windows), "makespan_s": out.makespan, "identical": bool(same),
+            "tile_seconds_max": max(tile_seconds), "tile_seconds_min": min(tile_seconds),
+            "tile_seconds_sum": sum(tile_seconds), "build_seconds_sum": sum(build)}
+
+
+def frame_measurements() -> dict:
+    scene, settings = frame_scene()
+    reference, serial_s = serial(scene, settings)
+    m = {"scene": "three_spheres", "size": [WIDTH, HEIGHT], "settings": settings.__dict__,
+         "serial_2_threads_s": serial_s}
+    print(f"serial 1 process x 2 threads: {serial_s:.1f} s", flush=True)
+    start = time.perf_counter()
+    with dask_runner(local_workers=2) as runner:
+        m["cluster_start_s"] = time.perf_counter() - start
+        warm = replace(scene, camera=scene.camera.with_resolution(64, 36))
+        render_tiles(runner, warm, settings, grid_tiles(64, 36, 2, 1))   # imports, kernels
+        start = time.perf_counter()
+        cost = draft_cost(scene, replace(settings, threads=2))
+        m["draft_pass_s"] = time.perf_counter() - start
+        for grid in ((4, 4), (2, 1)):
+            name = f"{grid[0]}x{grid[1]}"
+            m[f"equal_{name}"] = tiled(runner, scene, settings, grid_tiles(WIDTH, HEIGHT, *grid),
+                                       reference)
+            m[f"balanced_{name}"] = tiled(runner, scene, settings, balanced_tiles(cost, *grid),
+                                          reference)
+            print(f"{name}: equal-area {m[f'equal_{name}']['makespan_s']:.1f} s, balanced "
+                  f"{m[f'balanced_{name}']['makespan_s']:.1f} s", flush=True)
+    m["assembly_s"] = assembly_seconds(reference)
+    return m
+
+
+def assembly_seconds(reference) -> float:
+    """Client time to place 16 tiles of every pass into the 1080p frame (no transfer)."""
+    from core.tiles import TileResult
+    tiles = [TileResult(w, reference.image[w[1]:w[3], w[0]:w[2]],
+                        {k: v[w[1]:w[3], w[0]:w[2]] for k, v in reference.passes.items()}, {})
+             for w in grid_tiles(WIDTH, HEIGHT, 4, 4)]
+
+    def assemble():
+        frame = Assembly(WIDTH, HEIGHT)
+        for t in tiles:
+            frame.add(t)
+    return median_seconds(assemble, 3)
+
+
+def bundle_measurements() -> dict:
+    scene = core.load_scene(ROOT / "scenes" / "terrain.json")
+    m = {"triangles": scene.triangle_count}
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp) / "terrain.whitted"
+        m["save_s"] = median_seconds(lambda: core.save_bundle(scene, folder), 3)
+        m["load_s"] = median_seconds(lambda: core.load_bundle(folder), 3)
+        m["bytes"] = sum(p.stat().st_size for p in folder.rglob("*") if p.is_file())
+        as_json = Path(tmp) / "terrain_lists.json"
+        plain = replace(scene, meshes=[replace(mesh, source=None) for mesh in scene.meshes])
+        m["json_save_s"] = median_seconds(lambda: core.save_scene(plain, as_json), 1)
+        m["json_load_s"] = median_seconds(lambda: core.load_scene(as_json), 1)
+        m["json_bytes"] = as_json.stat().st_size
+        with dask_runner(local_workers=2) as runner:
+            m["scatter_2_workers_s"] = median_seconds(lambda: runner.scatter(scene), 3)
+    print(f"bundle: save {m['save_s']:.2f} s, load {m['load_s']:.2f} s, "
+          f"{m['bytes'] / 1e6:.1f} MB; JSON lists {m['json_save_s']:.1f} / "
+          f"{m['json_load_s']:.1f} s, {m['json_bytes'] / 1e6:.0f} MB", flush=True)
+    return m
+
+
+# -- on paper --------------------------------------------------------------------------------
+def projections(frame: dict, bundle: dict) -> list[dict]:
+    """Speed-up for N workers from the measured per-worker rate, the bundle's size and the
+    bytes each pixel sends back, over 1 Gbit/s links; every term is named."""
+    per_pixel_s = frame["equal_4x4"]["tile_seconds_sum"] / (WIDTH * HEIGHT)  # 1 thread
+    frame_s = per_pixel_s * WIDTH * HEIGHT                 # one 1080p frame on one worker
+    bundle_s = bundle["bytes"] / GIGABIT                   # a 1M-triangle frame's bundle
+    rows = []
+    for workers in (8, 64, 512):
+        # Animation: frames are independent; the client's link sends every bundle.
+        send = workers * bundle_s                          # per round of `workers` frames
+        anim = workers * frame_s / max(frame_s, send)
+        # One 16K frame: tiles spread over the workers; the scene is scattered once
+        # (Dask's broadcast goes worker to worker: log2 N hops) and every pixel comes back.
+        render_16k = per_pixel_s * PIXELS_16K / workers
+        scatter = bundle_s * max(1.0, np.log2(workers))
+        gather = PIXELS_16K * PASS_BYTES / GIGABIT
+        total = render_16k + scatter + gather
+        rows.append({"workers": workers, "animation_speedup": anim,
+                     "frame16k_render_s": render_16k, "frame16k_scatter_s": scatter,
+                     "frame16k_gather_s": gather,
+                     "frame16k_speedup": per_pixel_s * PIXELS_16K / total})
+    return rows
+
+
+def crossovers(frame: dict, bundle: dict) -> dict:
+    """Worker counts where the link time equals the render time."""
+    frame_s = frame["equal_4x4"]["tile_seconds_sum"]
+    gather = PIXELS_16K * PASS_BYTES / GIGABIT
+    return {"animation": frame_s / (bundle["bytes"] / GIGABIT),
+            "gather": frame_s / (WIDTH * HEIGHT) * PIXELS_16K / gather}
+
+
+def section(frame: dict, bundle: dict, paper: list[dict]) -> list[str]:
+    crossover = crossovers(frame, bundle)
+    e44, b44, e21, b21 = (frame[k] for k in ("equal_4x4", "balanced_4x4", "equal_2x1",
+                                             "balanced_2x1"))
+    mb = bundle["bytes"] / 1e6
+    lines = [
+        "## Distributed on Dask (bench/distributed.py)", "",
+        f"`.venv/bin/python bench/distributed.py` on this 2-core machine (shared with other "
+        f"work while it ran, so single runs carry a few per cent of noise). three_spheres at "
+        f"{WIDTH}x{HEIGHT} with the file's settings ({frame['settings']['samples']} samples, "
+        f"depth {frame['settings']['max_depth']}); every distributed image was compared with "
+        f"the serial one: identical bit for bit in every pass: "
+        f"{all(frame[k]['identical'] for k in ('equal_4x4', 'balanced_4x4', 'equal_2x1', 'balanced_2x1'))}.",
+        "",
+        "| run | wall / makespan | slowest tile | fastest tile |",
+        "|---|---:|---:|---:|",
+        f"| 1 process x 2 threads (`core.render`) | {frame['serial_2_threads_s']:.1f} s | | |",
+    ]
+    for name, r in (("4x4 equal-area", e44), ("4x4 cost-balanced", b44),
+                    ("2x1 equal-area", e21), ("2x1 cost-balanced", b21)):
+        lines.append(f"| 2 Dask workers x 1 thread, {name} | {r['makespan_s']:.1f} s | "
+                     f"{r['tile_seconds_max']:.1f} s | {r['tile_seconds_min']:.1f} s |")
+    overhead = e44["makespan_s"] / frame["serial_2_threads_s"] - 1
+    lines += [
+        "",
+        f"Distribution costs {100 * overhead:+.0f} % against threads in one process (4x4 "
+        f"equal-area tiles): each tile rebuilds the geometry "
+        f"({e44['build_seconds_sum']:.2f} s summed over 16 tiles) and renders a one-pixel "
+        f"halo, the tiles travel back with all passes ({PASS_BYTES} bytes per pixel; "
+        f"assembling 16 tiles took {frame['assembly_s'] * 1e3:.0f} ms), and the LocalCluster "
+        f"took {frame['cluster_start_s']:.1f} s to start (not in the makespan). The "
+        f"cost-balanced layout comes from a Draft pass at a quarter of the resolution "
+        f"({frame['draft_pass_s']:.2f} s, not in the makespan). One tile per worker (2x1): "
+        f"equal-area {e21['makespan_s']:.1f} s, cost-balanced {b21['makespan_s']:.1f} s; "
+        f"16 tiles (4x4), where Dask hands a tile to whichever worker is free: "
+        f"{e44['makespan_s']:.1f} s against {b44['makespan_s']:.1f} s.",
+        "",
+        f"Scene bundle of the {bundle['triangles']:,}-triangle terrain: save "
+        f"{bundle['save_s']:.2f} s, load {bundle['load_s']:.2f} s (median of 3), {mb:.1f} MB "
+        f"(arrays uncompressed in .npz; each file's SHA-256 is checked on load). The same "
+        f"scene as JSON lists (`save_scene` with the arrays inline): save "
+        f"{bundle['json_save_s']:.1f} s, load {bundle['json_load_s']:.1f} s, "
+        f"{bundle['json_bytes'] / 1e6:.0f} MB. Scattering it to 2 local workers: "
+        f"{bundle['scatter_2_workers_s']:.2f} s.",
+        "",
+        "On paper, from these figures (one worker renders a 1080p frame of this scene in "
+        f"{e44['tile_seconds_sum']:.0f} s of one core; links of 1 Gbit/s, "
+        f"{GIGABIT / 1e6:.0f} MB/s; a 1M-triangle bundle, {mb:.0f} MB, per frame):", "",
+        "| workers | animation speed-up | 16K frame: render | scatter | gather | speed-up |",
+        "|---:|---:|---:|---:|---:|---:|",
+    ]
+    for r in paper:
+        lines.append(f"| {r['workers']} | {r['animation_speedup']:.0f}x | "
+                     f"{r['frame16k_render_s']:.0f} s | {r['frame16k_scatter_s']:.1f} s | "
+                     f"{r['frame16k_gather_s']:.0f} s | {r['frame16k_speedup']:.0f}x |")
+    lines += [
+        "",
+        "An animation scales with the workers until the client's link cannot send bundles as "
+        "fast as frames finish: each worker needs one bundle per frame time, so from "
+        f"{crossover['animation']:.0f} workers on (frame time / bundle transfer time) the "
+        "link is the limit; a shared file system or bundles copied ahead moves it. A 16K "
+        f"frame (15360x8640) sends {PIXELS_16K * PASS_BYTES / 1e9:.1f} GB of passes back to "
+        "the client; at 1 Gbit/s that gather outlasts the render from "
+        f"{crossover['gather']:.0f} workers on, the scatter of the scene (Dask's broadcast "
+        "goes from worker to worker) stays small beside it. So beyond a few dozen workers "
+        "the client's network is the bottleneck of a large frame: fewer passes sent back, "
+        "or tiles written where they are rendered, would move it.",
+    ]
+    return lines
+
+
+def main() -> None:
+    frame = frame_measurements()
+    bundle = bundle_measurements()
+    paper = projections(frame, bundle)
+    RESULTS.write_text(json.dumps({"frame": frame, "bundle": bundle, "paper": paper},
+                                  indent=1, default=str) + "\n")
+    update_section(DOCS / "performance.md", "distributed", section(frame, bundle, paper))
+    print(f"wrote {RESULTS} and docs/performance.md", flush=True)
+
+
+if __name__ == "__main__":
+    main()
