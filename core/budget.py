@@ -34,6 +34,10 @@ DEFAULT_SHARE = 0.75            # of physical memory, when no limit is given
 GiB = 2**30
 
 
+def size_text(n: int) -> str:
+    return f"{n / GiB:.2f} GiB" if n >= GiB else f"{n / 2**20:.0f} MiB"
+
+
 def physical_memory() -> int | None:
     """Bytes of RAM this process may use: the machine's, or its cgroup's if lower."""
     try:
@@ -97,8 +101,8 @@ def fit(scene, settings: RenderSettings, pixels: int) -> RenderSettings:
         smaller = replace(settings, chunk_size=chunk)
         if estimate(scene, smaller, pixels).total <= limit:
             warnings.warn(f"chunk size lowered from {settings.chunk_size:,} to {chunk:,} rays "
-                          f"to fit the memory limit of {limit / GiB:.2f} GiB (estimated peak "
-                          f"{first.total / GiB:.2f} GiB at {settings.chunk_size:,})",
+                          f"to fit the memory limit of {size_text(limit)} (estimated peak "
+                          f"{size_text(first.total)} at {settings.chunk_size:,})",
                           BudgetWarning, stacklevel=3)
             return smaller
     raise SettingsError(_over_budget(estimate(scene, replace(settings, chunk_size=chunk),
@@ -110,9 +114,9 @@ def _over_budget(est: Estimate, settings: RenderSettings, pixels: int, limit: in
              "threads, samples or area_samples (rays in flight)": est.per_thread * est.threads,
              "the triangle count (geometry)": est.geometry}
     biggest = max(parts, key=parts.get)
-    return (f"render needs about {est.total / GiB:.2f} GiB at its peak, more than the memory "
-            f"limit of {limit / GiB:.2f} GiB, even at chunk_size {MIN_CHUNK_SIZE}: film "
-            f"{est.film / GiB:.2f} GiB for {pixels:,} pixels, {est.per_thread / GiB:.3f} GiB "
-            f"per thread x {est.threads} threads (samples {settings.samples}, area_samples "
-            f"{settings.area_samples}), geometry {est.geometry / GiB:.2f} GiB; lower "
-            f"{biggest}, or raise the limit (--memory-limit, RenderSettings.memory_limit)")
+    return (f"render needs about {size_text(est.total)} at its peak, more than the memory "
+            f"limit of {size_text(limit)}, even at chunk_size {MIN_CHUNK_SIZE}: film "
+            f"{size_text(est.film)} for {pixels:,} pixels, {size_text(est.per_thread)} per "
+            f"thread x {est.threads} threads (samples {settings.samples}, area_samples "
+            f"{settings.area_samples}), geometry {size_text(est.geometry)}; lower {biggest}, "
+            f"or raise the limit (--memory-limit, RenderSettings.memory_limit)")

@@ -27,12 +27,16 @@ def type_phrase(value, *types: str) -> str:
     return f"{short(value)} is not of type {', '.join(repr(t) for t in types)}"
 
 
+def _bound(x) -> str:
+    return f"{x:,}" if isinstance(x, int) else f"{x:g}"
+
+
 def minimum_phrase(value, low, exclusive: bool) -> str:
-    return f"must be {'>' if exclusive else '>='} {low:,}, got {short(value)}"
+    return f"must be {'>' if exclusive else '>='} {_bound(low)}, got {short(value)}"
 
 
 def maximum_phrase(value, high, exclusive: bool) -> str:
-    return f"must be {'<' if exclusive else '<='} {high:,}, got {short(value)}"
+    return f"must be {'<' if exclusive else '<='} {_bound(high)}, got {short(value)}"
 
 
 def length_phrase(expected: int, got: int) -> str:

@@ -105,9 +105,9 @@ def check_writable(path) -> None:
     """Raise ValueError unless `path` can take an image: a known type, not a folder, and a
     folder (or the nearest folder that exists above it) where we may create files."""
     path = Path(path)
-    output_type(path)
     if path.is_dir():
         raise ValueError(f"{path}: is a folder; give a file name ending in .png or .npy")
+    output_type(path)
     folder = path.parent
     while not folder.exists():
         folder = folder.parent

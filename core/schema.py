@@ -37,16 +37,9 @@ def _validator():
     return cls(schema())
 
 
-def json_path(parts) -> str:
-    """('lights', 2, 'spot_size') -> 'lights[2].spot_size'."""
-    out = ""
-    for p in parts:
-        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
-    return out or "top level"
-
-
 def _labelled_path(doc, parts) -> str:
-    """The path, with the kind of each typed object on it: 'objects[0] (sphere).radius'."""
+    """('lights', 2, 'spot_size') -> 'lights[2] (spot).spot_size': the path, with the
+    kind of each typed object on it."""
     out, node = "", doc
     for p in parts:
         out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
@@ -110,7 +103,7 @@ def number_errors(doc) -> list[str]:
         elif is_real(node):
             problem = float_phrase(node)
             if problem:
-                out.append(f"{json_path(path)}: {problem}")
+                out.append(f"{_labelled_path(doc, path)}: {problem}")
     return out
 
 
