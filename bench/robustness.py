@@ -1,10 +1,13 @@
-"""Robust offsets against a fixed epsilon: the same scenes rendered both ways, pictures
-and time. Writes docs/images/robustness-offsets.png and its section of docs/robustness.md.
+"""Robustness, measured: robust offsets against a fixed epsilon (pictures and time), every
+kind of bad input in bench/bad_inputs.py through the CLI (exit status, message, traceback,
+image written), and peak memory against the render budget's estimate (bench/memory.py).
+Writes docs/images/robustness-offsets.png and those sections of docs/robustness.md.
 
-    .venv/bin/python bench/robustness.py
+    .venv/bin/python bench/robustness.py [--only offsets,bad-input,memory]
 """
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -69,7 +72,69 @@ def case_table() -> list[str]:
     return lines
 
 
-def main() -> None:
+def bad_input_section() -> list[str]:
+    """Every case of bench/bad_inputs.py through `python -m core render`, as a table."""
+    import tempfile
+    from bad_inputs import CASES, run_case
+    outcomes = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for i, case in enumerate(CASES):
+            outcomes.append(run_case(case, Path(tmp) / f"case{i}", ROOT))
+            print(f"{case.category}: {case.label}: exit {outcomes[-1].code}, "
+                  f"{outcomes[-1].verdict}", flush=True)
+    tracebacks = sum(o.traceback for o in outcomes)
+    silent = sum(o.verdict == "SILENT WRONG IMAGE" for o in outcomes)
+    wrong = [o for o in outcomes if o.verdict != "as expected"]
+    categories = sorted({c.category for c in CASES}, key=[c.category for c in CASES].index)
+    lines = ["## Bad input through the CLI (bench/bad_inputs.py)", "",
+             f"Each kind of bad or extreme input below was put through `python -m core "
+             f"render scene.json -o out.png` in a process of its own by "
+             f"`bench/robustness.py --only bad-input`: {len(CASES)} kinds in "
+             f"{len(categories)} categories. Result: {tracebacks} tracebacks, {silent} silent "
+             f"wrong images, {len(wrong)} outcomes other than the one expected. *Expected* "
+             f"is `error` (exit status 2 and an `error:` line, no image), `warning` (an image, "
+             f"exit 0 and a `warning:` line) or `ok` (an image, exit 0); the message is the "
+             f"first such line, as printed.", ""]
+    for category in categories:
+        lines += [f"### {category}", "", "| input | expected | exit | message | verdict |",
+                  "|---|---|---|---|---|"]
+        for o in outcomes:
+            if o.case.category == category:
+                text = o.message.replace("|", "\\|").replace("\n", " ")
+                text = text if len(text) <= 170 else text[:167] + "…"
+                lines.append(f"| {o.case.label} | {o.case.expect} | {o.code} | `{text}` | "
+                             f"{o.verdict} |")
+        lines.append("")
+    return lines
+
+
+def memory_section() -> list[str]:
+    from memory import CONFIGS, measure_in_child
+    import os
+    rows = []
+    for config in CONFIGS:
+        rows.append(measure_in_child(config))
+        print(json.dumps(rows[-1]), flush=True)
+    lines = ["## Peak memory against the render budget (bench/memory.py)", "",
+             f"three_spheres.json (depth 8, samples 1) in a fresh process per row, peak RSS "
+             f"from getrusage, beside core/budget.py's estimate before the render "
+             f"({os.cpu_count()} cores here; `bench/robustness.py --only memory`).", "",
+             "| pixels | chunk size (used) | threads asked (used) | area light samples | "
+             "memory limit | estimate MiB | peak RSS MiB | seconds |",
+             "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        asked = r.get("chunk_size", 65536)
+        chunk = f"{asked:,}" + (f" ({r['chunk_size_used']:,})" if r["chunk_size_used"] != asked
+                                else "")
+        limit = f"{r['memory_limit'] / 2**20:.0f} MiB" if r.get("memory_limit") else "default"
+        lines.append(f"| {r['width']}×{r['height']} | {chunk} | {r.get('threads', 1)} "
+                     f"({r['threads_used']}) | {r.get('area_samples', 0) if r.get('area_light') else '—'} | "
+                     f"{limit} | {r['estimate_mib']:.0f} | {r['peak_mib']:.0f} | "
+                     f"{r['seconds']:.1f} |")
+    return lines
+
+
+def offsets_section() -> list[str]:
     from PIL import Image, ImageDraw
     rows, tiles = [], []
     for label, scale, offset in CASES:
@@ -108,10 +173,25 @@ def main() -> None:
               "gap under the box, so shadow rays start past the occluders: the contact "
               "shadows go and light leaks. The robust offset costs about the same time "
               "(a few integer operations per spawned ray)."]
+    print(f"wrote {out.relative_to(ROOT)}")
+    return lines
+
+
+SECTIONS = {"offsets": offsets_section, "bad-input": bad_input_section,
+            "memory": memory_section}
+
+
+def main() -> None:
+    import argparse
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--only", default=",".join(SECTIONS),
+                        help=f"comma-separated sections: {', '.join(SECTIONS)}")
+    chosen = parser.parse_args().only.split(",")
     doc = ROOT / "docs" / "robustness.md"
     update_section(doc, "cases", case_table(), title="# Robustness")
-    update_section(doc, "offsets", lines, title="# Robustness")
-    print(f"wrote {out.relative_to(ROOT)} and docs/robustness.md")
+    for name in chosen:
+        update_section(doc, name, SECTIONS[name](), title="# Robustness")
+    print(f"wrote docs/robustness.md ({', '.join(chosen)})")
 
 
 if __name__ == "__main__":

@@ -5,9 +5,9 @@ two lights, depth 8) plus an area light, on this machine (bench/robustness.py pr
 estimate beside the measured peak for several settings):
 
 - the film, ~76 bytes per pixel (core/film.py), and ~50 more while an 8-bit PNG is encoded;
-- each thread's chunk in flight: ~500 bytes per ray for the wavefront of rays, their hits,
-  shading points and children, and ~300 per ray for each area-light shadow sample, since
-  every shading point's area samples are traced together;
+- each thread's chunk in flight: 560–790 bytes per ray measured (800 taken) for the
+  wavefront of rays, their hits, shading points and children, and ~300 per ray for each
+  area-light shadow sample, since every shading point's area samples are traced together;
 - the geometry: Embree's BVH and our copies, ~150 bytes per triangle.
 
 When the estimate is over the limit, the chunk size is lowered until it fits (the image is
@@ -26,7 +26,7 @@ from .settings import RenderSettings
 
 BASE_BYTES = 64 * 2**20         # interpreter, NumPy, Embree before the first ray
 FILM_BYTES_PER_PIXEL = 76 + 50
-RAY_BYTES = 500
+RAY_BYTES = 800
 SHADOW_SAMPLE_BYTES = 300
 TRIANGLE_BYTES = 150
 MIN_CHUNK_SIZE = 1024

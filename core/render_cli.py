@@ -150,6 +150,8 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
 def run_render(args) -> int:
     with warnings.catch_warnings():
         warnings.simplefilter("always")
+        # NumPy's word for a float32 overflow; the non-finite pixel report says it better.
+        warnings.filterwarnings("ignore", "overflow encountered", RuntimeWarning)
         warnings.showwarning = _show_warning
         try:
             return _render(args)

@@ -182,3 +182,19 @@ def test_cancel_midway_returns_the_part_done():
 def core_scene_path(name):
     from core_helpers import ROOT
     return ROOT / "scenes" / name
+
+
+def test_the_deepest_allowed_depth_renders_without_recursion_error():
+    """max_depth is capped at 256 because the integrator recurses once per bounce: between
+    two perfect mirrors every ray goes all the way, on worker threads too."""
+    scene = core.Scene()
+    mirror = core.Material(diffuse=0, reflect=1, emission=0.001)
+    scene.add_plane((0, 0, -1), (0, 0, 1), mirror)
+    scene.add_plane((0, 0, 1), (0, 0, -1), mirror)
+    scene.camera = core.Camera(position=(0, 0, 0), forward=(0, 0.05, 1), up=(0, 1, 0),
+                               width=2, height=2)
+    result = core.render(scene, core.RenderSettings(samples=1, max_depth=256, cutoff=0.0,
+                                                    threads=2, chunk_size=2))
+    assert result.stats["rays"]["reflection"] == 4 * 256
+    with pytest.raises(core.SettingsError, match=r"max_depth must be .* <= 256, got 257"):
+        core.render(scene, core.RenderSettings(max_depth=257))
