@@ -62,6 +62,11 @@ def is_real(value) -> bool:
     return (isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)))
 
 
+def _is_sequence(value) -> bool:
+    return hasattr(value, "__len__") and hasattr(value, "__getitem__") and not isinstance(
+        value, (str, bytes, dict))
+
+
 def is_whole(value) -> bool:
     return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
 
@@ -84,7 +89,7 @@ def vec3(value, where: str) -> np.ndarray:
     """A 3-vector of float32-representable numbers (kept as float64), or a SceneError."""
     if isinstance(value, np.ndarray):
         items = value.reshape(-1).tolist() if value.dtype.kind in "iuf" else [value]
-    elif isinstance(value, (list, tuple)):
+    elif _is_sequence(value):       # a list, a tuple, Blender's Vector or colour array
         items = list(value)
     else:
         raise SceneError(f"{where}: {type_phrase(value, 'array')}")
@@ -106,7 +111,7 @@ def colour(value, where: str) -> np.ndarray:
     """RGB as 3 non-negative numbers; a single number means grey."""
     if is_real(value):
         return np.full(3, number(value, where, low=0), dtype=np.float64)
-    if not isinstance(value, (list, tuple, np.ndarray)):
+    if not (isinstance(value, np.ndarray) or _is_sequence(value)):
         raise SceneError(f"{where}: {type_phrase(value, 'number', 'array')}")
     c = vec3(value, where)
     for i, x in enumerate(c):

@@ -134,8 +134,8 @@ class Scene:
     def add_mesh(self, vertices, triangles, material=None, *, normals=None, uvs=None,
                  name: str = "") -> int:
         where = f"mesh {len(self.meshes)}" + (f" ({name!r})" if name else "")
-        vertices = _numeric(vertices, f"{where}: vertices")     # no copy of an array
-        if vertices.ndim and len(vertices) > MAX_VERTICES:     # checked before any copy of a huge array
+        vertices = _numeric(vertices, f"{where}: vertices")     # an array as it is, no copy
+        if vertices.ndim and len(vertices) > MAX_VERTICES:     # before any copy of it
             raise SceneError(f"{where}: {len(vertices):,} vertices, more than the "
                              f"{MAX_VERTICES:,} that Embree's 32-bit indices can address; "
                              f"split the mesh")

@@ -56,8 +56,10 @@ class _Loader:
         if len(problems) == 1:
             return SceneError(self.where(problems[0]))
         more = len(problems) - len(shown)
-        lines = [f"{len(problems)} errors:"] + [f"  {p}" for p in shown]
-        return SceneError(self.where("\n".join(lines + ([f"  ... and {more} more"] if more else []))))
+        lines = [f"{len(problems)} errors:", *(f"  {p}" for p in shown)]
+        if more:
+            lines.append(f"  ... and {more} more")
+        return SceneError(self.where("\n".join(lines)))
 
     # -- reading and checking ----------------------------------------------------------------
     def document(self) -> dict:

@@ -122,7 +122,8 @@ def test_zero_radius_sphere():
 
 
 def test_negative_colour_names_the_field():
-    with pytest.raises(core.SceneError, match=r"material 'paint': diffuse\[1\]: must be >= 0, got -0.1"):
+    with pytest.raises(core.SceneError,
+                       match=r"material 'paint': diffuse\[1\]: must be >= 0, got -0.1"):
         core.Material(name="paint", diffuse=(0.5, -0.1, 0.2))
     with pytest.raises(core.SceneError, match=r"SunLight 'sun': color"):
         core.SunLight(color=(1, -1, 1), name="sun")

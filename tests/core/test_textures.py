@@ -141,3 +141,12 @@ def test_an_exr_with_infinite_pixels_is_an_error(tmp_path):
 
 def test_unusable_is_one_error_type():
     assert issubclass(TextureUnusable, core.SceneError)
+
+
+def test_saved_texture_paths_are_relative_so_the_saved_scene_loads_again(tmp_path):
+    png(tmp_path / "wood.png")
+    scene = core.load_scene(scene_with_texture(tmp_path, "wood.png"))
+    saved = core.save_scene(scene, tmp_path / "copy.json")
+    doc = json.loads(saved.read_text())
+    assert doc["materials"]["wood"]["texture"]["path"] == "wood.png"
+    assert np.array_equal(texture_pixels(core.load_scene(saved)), texture_pixels(scene))
