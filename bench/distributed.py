@@ -1,13 +1,14 @@
 """Distribution on Dask, measured on this machine: its overhead, tile balance, bundles.
 
     .venv/bin/python bench/distributed.py            # about 10 minutes on 2 cores
+    .venv/bin/python bench/distributed.py --json-lists   # + the scene as JSON lists (minutes)
 
 1. three_spheres at 1920x1080 (the file's settings): 1 process x 2 threads against 2 local
    Dask workers x 1 thread each, in 4x4 tiles; every distributed image is checked bit for
    bit against the serial one.
-2. Makespan of equal-area against cost-balanced tiles (2x1: one tile per worker, and 4x4).
-3. The 1M-triangle terrain as a bundle: save and load time, size; the same scene as plain
-   JSON lists (save_scene) for comparison; scattering it to the workers.
+2. Makespan of equal-area against cost-balanced tiles (1x2: one tile per worker, and 4x4).
+3. The 1M-triangle terrain as a bundle: save and load time, size; scattering it to the
+   workers; with --json-lists, the same scene as plain JSON lists (save_scene) beside it.
 4. From these figures, on paper: 8 / 64 / 512 workers for an animation and a 16K frame.
 
 Writes docs/performance-distributed.json and its section of docs/performance.md.
@@ -79,7 +80,7 @@ def frame_measurements() -> dict:
     scene, settings = frame_scene()
     reference, serial_s = serial(scene, settings)
     m = {"scene": "three_spheres", "size": [WIDTH, HEIGHT], "settings": settings.__dict__,
-         "serial_2_threads_s": serial_s}
+         "serial_2_threads_s": serial_s, "load_average_before": os.getloadavg()[0]}
     print(f"serial 1 process x 2 threads: {serial_s:.1f} s", flush=True)
     start = time.perf_counter()
     with dask_runner(local_workers=2) as runner:
@@ -89,7 +90,7 @@ def frame_measurements() -> dict:
         start = time.perf_counter()
         cost = draft_cost(scene, replace(settings, threads=2))
         m["draft_pass_s"] = time.perf_counter() - start
-        for grid in ((4, 4), (2, 1)):
+        for grid in ((4, 4), (1, 2)):
             name = f"{grid[0]}x{grid[1]}"
             m[f"equal_{name}"] = tiled(runner, scene, settings, grid_tiles(WIDTH, HEIGHT, *grid),
                                        reference)
@@ -97,6 +98,9 @@ def frame_measurements() -> dict:
                                           reference)
             print(f"{name}: equal-area {m[f'equal_{name}']['makespan_s']:.1f} s, balanced "
                   f"{m[f'balanced_{name}']['makespan_s']:.1f} s", flush=True)
+    # Once more after the tiles, so that a change in the machine's load shows.
+    m["serial_2_threads_after_s"] = serial(scene, settings)[1]
+    m["load_average_after"] = os.getloadavg()[0]
     m["assembly_s"] = assembly_seconds(reference)
     return m
 
@@ -115,7 +119,7 @@ def assembly_seconds(reference) -> float:
     return median_seconds(assemble, 3)
 
 
-def bundle_measurements() -> dict:
+def bundle_measurements(json_lists: bool) -> dict:
     scene = core.load_scene(ROOT / "scenes" / "terrain.json")
     m = {"triangles": scene.triangle_count}
     with tempfile.TemporaryDirectory() as tmp:
@@ -123,16 +127,24 @@ def bundle_measurements() -> dict:
         m["save_s"] = median_seconds(lambda: core.save_bundle(scene, folder), 3)
         m["load_s"] = median_seconds(lambda: core.load_bundle(folder), 3)
         m["bytes"] = sum(p.stat().st_size for p in folder.rglob("*") if p.is_file())
-        as_json = Path(tmp) / "terrain_lists.json"
-        plain = replace(scene, meshes=[replace(mesh, source=None) for mesh in scene.meshes])
-        m["json_save_s"] = median_seconds(lambda: core.save_scene(plain, as_json), 1)
-        m["json_load_s"] = median_seconds(lambda: core.load_scene(as_json), 1)
-        m["json_bytes"] = as_json.stat().st_size
+        if json_lists:
+            m.update(json_list_measurements(scene, Path(tmp)))
         with dask_runner(local_workers=2) as runner:
             m["scatter_2_workers_s"] = median_seconds(lambda: runner.scatter(scene), 3)
     print(f"bundle: save {m['save_s']:.2f} s, load {m['load_s']:.2f} s, "
-          f"{m['bytes'] / 1e6:.1f} MB; JSON lists {m['json_save_s']:.1f} / "
-          f"{m['json_load_s']:.1f} s, {m['json_bytes'] / 1e6:.0f} MB", flush=True)
+          f"{m['bytes'] / 1e6:.1f} MB", flush=True)
+    return m
+
+
+def json_list_measurements(scene, folder: Path) -> dict:
+    """The same scene as a plain scene file with the arrays inline (minutes: --json-lists)."""
+    as_json = folder / "terrain_lists.json"
+    plain = replace(scene, meshes=[replace(mesh, source=None) for mesh in scene.meshes])
+    m = {"json_save_s": median_seconds(lambda: core.save_scene(plain, as_json), 1),
+         "json_load_s": median_seconds(lambda: core.load_scene(as_json), 1),
+         "json_bytes": as_json.stat().st_size}
+    print(f"JSON lists: save {m['json_save_s']:.1f} s, load {m['json_load_s']:.1f} s, "
+          f"{m['json_bytes'] / 1e6:.0f} MB", flush=True)
     return m
 
 
@@ -171,8 +183,8 @@ def crossovers(frame: dict, bundle: dict) -> dict:
 
 def section(frame: dict, bundle: dict, paper: list[dict]) -> list[str]:
     crossover = crossovers(frame, bundle)
-    e44, b44, e21, b21 = (frame[k] for k in ("equal_4x4", "balanced_4x4", "equal_2x1",
-                                             "balanced_2x1"))
+    e44, b44, e12, b12 = (frame[k] for k in ("equal_4x4", "balanced_4x4", "equal_1x2",
+                                             "balanced_1x2"))
     mb = bundle["bytes"] / 1e6
     lines = [
         "## Distributed on Dask (bench/distributed.py)", "",
@@ -181,38 +193,44 @@ def section(frame: dict, bundle: dict, paper: list[dict]) -> list[str]:
         f"{WIDTH}x{HEIGHT} with the file's settings ({frame['settings']['samples']} samples, "
         f"depth {frame['settings']['max_depth']}); every distributed image was compared with "
         f"the serial one: identical bit for bit in every pass: "
-        f"{all(frame[k]['identical'] for k in ('equal_4x4', 'balanced_4x4', 'equal_2x1', 'balanced_2x1'))}.",
+        f"{all(frame[k]['identical'] for k in ('equal_4x4', 'balanced_4x4', 'equal_1x2', 'balanced_1x2'))}.",
         "",
         "| run | wall / makespan | slowest tile | fastest tile |",
         "|---|---:|---:|---:|",
-        f"| 1 process x 2 threads (`core.render`) | {frame['serial_2_threads_s']:.1f} s | | |",
+        f"| 1 process x 2 threads (`core.render`), before | {frame['serial_2_threads_s']:.1f} s | | |",
+        f"| 1 process x 2 threads, after the tiles | {frame['serial_2_threads_after_s']:.1f} s | | |",
     ]
     for name, r in (("4x4 equal-area", e44), ("4x4 cost-balanced", b44),
-                    ("2x1 equal-area", e21), ("2x1 cost-balanced", b21)):
+                    ("1x2 equal-area", e12), ("1x2 cost-balanced", b12)):
         lines.append(f"| 2 Dask workers x 1 thread, {name} | {r['makespan_s']:.1f} s | "
                      f"{r['tile_seconds_max']:.1f} s | {r['tile_seconds_min']:.1f} s |")
-    overhead = e44["makespan_s"] / frame["serial_2_threads_s"] - 1
+    serial_s = (frame["serial_2_threads_s"] + frame["serial_2_threads_after_s"]) / 2
+    overhead = e44["makespan_s"] / serial_s - 1
     lines += [
         "",
-        f"Distribution costs {100 * overhead:+.0f} % against threads in one process (4x4 "
-        f"equal-area tiles): each tile rebuilds the geometry "
+        f"One-minute load average {frame['load_average_before']:.1f} before and "
+        f"{frame['load_average_after']:.1f} after (2 cores). Distribution costs "
+        f"{100 * overhead:+.0f} % against threads in one process (4x4 equal-area tiles "
+        f"against the mean of the two serial runs): each tile rebuilds the geometry "
         f"({e44['build_seconds_sum']:.2f} s summed over 16 tiles) and renders a one-pixel "
         f"halo, the tiles travel back with all passes ({PASS_BYTES} bytes per pixel; "
         f"assembling 16 tiles took {frame['assembly_s'] * 1e3:.0f} ms), and the LocalCluster "
         f"took {frame['cluster_start_s']:.1f} s to start (not in the makespan). The "
         f"cost-balanced layout comes from a Draft pass at a quarter of the resolution "
-        f"({frame['draft_pass_s']:.2f} s, not in the makespan). One tile per worker (2x1): "
-        f"equal-area {e21['makespan_s']:.1f} s, cost-balanced {b21['makespan_s']:.1f} s; "
+        f"({frame['draft_pass_s']:.2f} s, not in the makespan). One tile per worker (1x2: the "
+        f"top half is mostly sky, the bottom half the spheres and floor): equal-area "
+        f"{e12['makespan_s']:.1f} s, cost-balanced {b12['makespan_s']:.1f} s; "
         f"16 tiles (4x4), where Dask hands a tile to whichever worker is free: "
         f"{e44['makespan_s']:.1f} s against {b44['makespan_s']:.1f} s.",
         "",
         f"Scene bundle of the {bundle['triangles']:,}-triangle terrain: save "
         f"{bundle['save_s']:.2f} s, load {bundle['load_s']:.2f} s (median of 3), {mb:.1f} MB "
-        f"(arrays uncompressed in .npz; each file's SHA-256 is checked on load). The same "
-        f"scene as JSON lists (`save_scene` with the arrays inline): save "
-        f"{bundle['json_save_s']:.1f} s, load {bundle['json_load_s']:.1f} s, "
-        f"{bundle['json_bytes'] / 1e6:.0f} MB. Scattering it to 2 local workers: "
-        f"{bundle['scatter_2_workers_s']:.2f} s.",
+        f"(arrays uncompressed in .npz; each file's SHA-256 is checked on load)."
+        + (f" The same scene as JSON lists (`save_scene` with the arrays inline, "
+           f"`--json-lists`): save {bundle['json_save_s']:.1f} s, load "
+           f"{bundle['json_load_s']:.1f} s, {bundle['json_bytes'] / 1e6:.0f} MB."
+           if "json_save_s" in bundle else "")
+        + f" Scattering it to 2 local workers: {bundle['scatter_2_workers_s']:.2f} s.",
         "",
         "On paper, from these figures (one worker renders a 1080p frame of this scene in "
         f"{e44['tile_seconds_sum']:.0f} s of one core; links of 1 Gbit/s, "
@@ -242,7 +260,7 @@ def section(frame: dict, bundle: dict, paper: list[dict]) -> list[str]:
 
 def main() -> None:
     frame = frame_measurements()
-    bundle = bundle_measurements()
+    bundle = bundle_measurements("--json-lists" in sys.argv[1:])
     paper = projections(frame, bundle)
     RESULTS.write_text(json.dumps({"frame": frame, "bundle": bundle, "paper": paper},
                                   indent=1, default=str) + "\n")

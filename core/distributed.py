@@ -109,9 +109,7 @@ def dask_runner(scheduler: str | None = None, local_workers: int | None = None,
         if scheduler:
             client = _connect(Client, scheduler, timeout)
         else:
-            cluster = LocalCluster(n_workers=local_workers, threads_per_worker=threads_per_worker,
-                                   processes=True, host="127.0.0.1", dashboard_address=None,
-                                   silence_logs=40)
+            cluster = _local_cluster(LocalCluster, local_workers, threads_per_worker)
             client = Client(cluster)
         with client:
             _wait_for_workers(client, scheduler, timeout)
@@ -120,6 +118,18 @@ def dask_runner(scheduler: str | None = None, local_workers: int | None = None,
     finally:
         if cluster is not None:
             cluster.close()
+
+
+def _local_cluster(cluster_class, workers: int, threads_per_worker: int):
+    try:
+        return cluster_class(n_workers=workers, threads_per_worker=threads_per_worker,
+                             processes=True, host="127.0.0.1", dashboard_address=None,
+                             silence_logs=40)
+    except Exception as exc:     # Dask raises plain exceptions when a worker cannot start
+        raise DistributedError(
+            f"could not start {workers} local Dask workers ({type(exc).__name__}: {exc}); "
+            f"worker processes are spawned, so the calling script must be a file with an "
+            f"`if __name__ == \"__main__\":` guard") from None
 
 
 def _connect(client_class, scheduler: str, timeout: float):
