@@ -11,6 +11,7 @@ import numpy as np
 
 from . import backend
 from .adaptive import AdaptiveSampler
+from .budget import fit as fit_budget
 from .errors import SceneError
 from .film import check_window
 from .integrator import Tracer
@@ -59,6 +60,8 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
         raise SceneError(f"render: expected a core.Scene, got {type(scene).__name__}")
     scene.validate()
     window = check_window(window, scene.camera.width, scene.camera.height)
+    # Before any work: the estimated peak memory must fit (a smaller chunk, or an error).
+    settings = fit_budget(scene, settings, (window[2] - window[0]) * (window[3] - window[1]))
     kernels = backend.prepare(notify)
     job = _RenderJob(scene, settings, window, progress, cancel, on_chunk)
     with ThreadPoolExecutor(max_workers=max(job.threads, 1)) as pool:
