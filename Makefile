@@ -35,8 +35,10 @@ demo-core: $(STAMP)
 
 test: test-core test-bench test-addon test-addon-313 test-blender test-distributed
 
+# Twice: on the compiled back end (the default) and on the NumPy reference.
 test-core: $(STAMP)
 	$(TIMEOUT) 1200 $(PY) -m pytest -q --timeout=600 tests/core
+	WHITTED_BACKEND=numpy $(TIMEOUT) 1200 $(PY) -m pytest -q --timeout=600 tests/core
 
 # Frames and tiles on a 2-worker Dask LocalCluster on 127.0.0.1 against serial renders,
 # the OpenJD template, bundles from Blender (about a minute; docs/distributed.md).
@@ -59,8 +61,8 @@ test-addon-313:
 # The real binary: Debian's `blender` package, as CI installs it (apt-get install blender).
 test-blender: $(STAMP)
 	@if command -v blender >/dev/null; then \
-	  [ -d $(BLENDER_DEPS) ] || /usr/bin/python3 -m pip install --quiet --target $(BLENDER_DEPS) \
-	    numpy==1.26.4 embreex==4.4.0.post1; \
+	  [ -d $(BLENDER_DEPS)/numba ] || /usr/bin/python3 -m pip install --quiet --target $(BLENDER_DEPS) \
+	    numpy==1.26.4 embreex==4.4.0.post1 numba==0.68.1 llvmlite==0.50.0; \
 	  BLENDER_DEPS=$(abspath $(BLENDER_DEPS)) $(TIMEOUT) 900 $(PY) -m pytest -q --timeout=600 tests/blender; \
 	else echo "no blender binary on PATH: the real-binary test is not run (CI installs it)"; fi
 

@@ -118,7 +118,8 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
     def summary(stats: dict, export_seconds: float) -> str:
         state = "cancelled" if stats["cancelled"] else "done"
         return (f"Whitted {state} in {stats['seconds']['total']:.2f} s "
-                f"(export {export_seconds:.2f} s) | rays: {rays_text(stats['rays'])} | "
+                f"(export {export_seconds:.2f} s, {stats['backend']} back end) | "
+                f"rays: {rays_text(stats['rays'])} | "
                 f"{stats['samples_per_pixel']:.1f} samples/pixel | "
                 f"plan: {exported_plan_summary(stats)}")
 

@@ -4,7 +4,9 @@ An installed extension's folder may be read-only and is replaced on every update
 kernels are cached in the extension's user folder instead, once per install (Blender's
 rules forbid shipping byte code). This must happen before Numba is first imported: Numba
 reads NUMBA_CACHE_DIR once. Loaded as a plain add-on (Blender before 4.2, or a linked
-checkout) Whitted leaves Numba's default, the __pycache__ beside the kernels.
+checkout) the cache goes to Blender's user data folder: Numba's default, the __pycache__
+beside the kernels, is shared with `python -m core` in a checkout, and a cache written
+under the module name `core` cannot be loaded under `whitted.core`.
 """
 from __future__ import annotations
 
@@ -18,6 +20,10 @@ def extension_cache_dir(package: str) -> str | None:
     try:
         return bpy.utils.extension_path_user(package, path="numba", create=True)
     except (AttributeError, ValueError, OSError):   # not an extension, or Blender < 4.2
+        pass
+    try:
+        return bpy.utils.user_resource("DATAFILES", path=f"{package}/numba", create=True)
+    except (AttributeError, ValueError, OSError):
         return None
 
 

@@ -78,7 +78,13 @@ def prepare(notify=None) -> dict:
                 notify("Whitted: compiling kernels, once per install")
             start = time.perf_counter()
             from .warmup import warm_up
-            _state["compiled"] = warm_up()
+            try:
+                _state["compiled"] = warm_up()
+            except Exception as exc:     # a broken cache or compiler must not stop renders
+                if os.environ.get("WHITTED_BACKEND") == "numba":
+                    raise
+                _state["numba_error"] = f"its kernels failed ({type(exc).__name__}: {exc})"
+                return prepare(notify)
             _state["seconds"] = time.perf_counter() - start
         return {"backend": name, "kernel_seconds": _state["seconds"],
                 "kernels_compiled": _state["compiled"], "backend_warning": text}

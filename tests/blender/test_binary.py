@@ -2,7 +2,7 @@
 
 Debian's `blender` package (3.4) is what CI installs; it links Embree 3, so this also
 proves that the add-on falls back to core/embree.py's Embree 3 backend there instead of
-crashing on embreex. numpy and embreex come from BLENDER_DEPS (see `make test-blender`).
+crashing on embreex. numpy, embreex and numba come from BLENDER_DEPS (see `make test-blender`).
 """
 import os
 import shutil
@@ -29,6 +29,7 @@ def test_blender_binary_renders_the_demo_headless(tmp_path):
     log = proc.stdout[-4000:] + proc.stderr[-4000:]
     assert proc.returncode == 0, log
     assert "Whitted done" in proc.stdout, log
+    assert "numba back end" in proc.stdout, log       # the compiled kernels ran in 3.4 too
     image = np.asarray(Image.open(tmp_path / "demo-0001.png").convert("RGB"), dtype=float)
     assert image.shape == (540, 960, 3)
     # Sky above, lit spheres and a checker floor below: far from a flat image.

@@ -175,3 +175,15 @@ def test_fresnel_models_agree():
         close([fresnel(c, eta, EXACT) for c in cos], fresnel_dielectric(cos, etas))
         close([fresnel(c, eta, SCHLICK) for c in cos], fresnel_schlick(cos, etas))
     assert math.isclose(fresnel(1.0, 1.5, EXACT), 0.04)
+
+
+def test_without_numba_the_numpy_back_end_renders_and_says_why(monkeypatch, capsys):
+    from core import backend
+    monkeypatch.delenv("WHITTED_BACKEND", raising=False)
+    monkeypatch.setitem(backend._state, "probed", True)
+    monkeypatch.setitem(backend._state, "numba_error", "ImportError: no module named numba")
+    monkeypatch.setitem(backend._state, "warned", False)
+    result = core.render(random_scene(0), core.RenderSettings(samples=1))
+    assert result.stats["backend"] == "numpy"
+    assert "Numba is not usable (ImportError" in result.stats["backend_warning"]
+    assert "NumPy back end" in capsys.readouterr().err
