@@ -8,6 +8,7 @@ Writes its section of docs/performance.md and side-by-side pictures.
 from __future__ import annotations
 
 import argparse
+import re
 from datetime import date
 import shutil
 import subprocess
@@ -23,12 +24,17 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).parent))
 
 import core  # noqa: E402
+from core.generators import uv_sphere  # noqa: E402
 from core.image import write_image  # noqa: E402
 from core.scenefile import load_scene_with_settings  # noqa: E402
 from povray import scene_file  # noqa: E402
 from sections import update_section  # noqa: E402
 
-SCENES = ("three_spheres", "glass_stack", "terrain")
+SCENES = ("three_spheres", "three_spheres_mesh", "glass_stack", "terrain")
+# three_spheres_mesh: the three spheres as smooth meshes of this many segments x rings
+# (3 x 25,280 triangles), so that both renderers intersect triangles, not analytic spheres.
+MESH_SPHERE = (160, 80)
+RAY_KINDS = ("camera", "shadow", "reflection", "refraction")
 POV_AA = ["+A0.3", "+AM2", "+R3"]
 
 
@@ -44,19 +50,31 @@ WHY = ("Why the 3x target is met only on the terrain: POV-Ray is compiled C++ th
        "(Numba or C), which this project keeps out: its add-on ships as pure Python plus the "
        "embreex wheels.")
 
-def whitted(name: str, w: int, h: int, threads: int) -> tuple[float, dict, np.ndarray]:
-    start = time.perf_counter()
-    scene, defaults = load_scene_with_settings(ROOT / "scenes" / f"{name}.json")
+def load(name: str, w: int, h: int):
+    """A bundled scene at w x h, or its tessellated variant (`<scene>_mesh`)."""
+    base = name.removesuffix("_mesh")
+    scene, defaults = load_scene_with_settings(ROOT / "scenes" / f"{base}.json")
     scene.camera = scene.camera.with_resolution(w, h)
+    if name.endswith("_mesh"):
+        spheres, scene.spheres = scene.spheres, []
+        for s in spheres:
+            v, t, n, uv = uv_sphere(s.center, s.radius, *MESH_SPHERE)
+            scene.add_mesh(v, t, material=s.material, normals=n, uvs=uv)
+    return scene, defaults
+
+
+def whitted(name: str, w: int, h: int, threads: int) -> tuple[float, dict, np.ndarray]:
+    core.backend.prepare()     # the kernels' compile (once per install) is not timed here
+    start = time.perf_counter()
+    scene, defaults = load(name, w, h)
     settings = core.RenderSettings(**{**defaults, "samples": 1, "adaptive_threshold": 0.05,
                                       "max_samples": 16, "threads": threads})
     result = core.render(scene, settings)
     return time.perf_counter() - start, result.stats, result.image
 
 
-def povray(name: str, w: int, h: int, threads: int, work: Path) -> tuple[float, float, Path]:
-    scene, defaults = load_scene_with_settings(ROOT / "scenes" / f"{name}.json")
-    scene.camera = scene.camera.with_resolution(w, h)
+def povray(name: str, w: int, h: int, threads: int, work: Path) -> tuple[float, float, Path, dict]:
+    scene, defaults = load(name, w, h)
     pov = work / f"{name}.pov"
     pov.write_text(scene_file(scene, defaults.get("max_depth", core.RenderSettings().max_depth)))
     out = work / f"{name}-povray.png"
@@ -68,7 +86,20 @@ def povray(name: str, w: int, h: int, threads: int, work: Path) -> tuple[float, 
     if done.returncode != 0 or not out.exists():
         raise RuntimeError(f"povray failed on {name}: {done.stderr[-2000:]}")
     parse = _parse_seconds(done.stderr)
-    return seconds, parse, out
+    return seconds, parse, out, povray_rays(done.stderr)
+
+
+def povray_rays(log: str) -> dict:
+    """POV-Ray's own ray counts by kind, from its statistics: camera samples (with
+    anti-aliasing), shadow ray tests, reflected and refracted rays."""
+    found = {}
+    patterns = {"camera": r"Samples:\s+(\d+)", "shadow": r"Shadow Ray Tests:\s+(\d+)",
+                "reflection": r"Reflected Rays:\s+(\d+)",
+                "refraction": r"Refracted Rays:\s+(\d+)"}
+    for kind, pattern in patterns.items():
+        m = re.search(pattern, log)
+        found[kind] = int(m.group(1)) if m else 0
+    return found
 
 
 def _parse_seconds(log: str) -> float:
@@ -105,8 +136,8 @@ def main() -> None:
         work = Path(tmp)
         for name in SCENES:
             t_w, stats, image = whitted(name, w, h, 2)
-            t_p, parse, png = povray(name, w, h, 2, work)
-            rows.append((name, t_w, t_p, parse, stats))
+            t_p, parse, png, pov_rays = povray(name, w, h, 2, work)
+            rows.append((name, t_w, t_p, parse, stats, pov_rays))
             print(f"{name}: Whitted {t_w:.1f} s, POV-Ray {t_p:.1f} s (parse {parse:.0f} s), "
                   f"POV-Ray/Whitted {t_p / t_w:.2f}", flush=True)
             pictures = ROOT / ("out" if args.quick else "docs/images")
@@ -122,10 +153,18 @@ def main() -> None:
              f"0.05. Same scene file exported by `bench/povray.py`, same depth.", "",
              "| scene | Whitted s | POV-Ray s | of which POV-Ray parsing s | Whitted speed-up "
              "| target ≥ 3× |", "|---|---|---|---|---|---|"]
-    for name, t_w, t_p, parse, _ in rows:
+    for name, t_w, t_p, parse, _, _ in rows:
         ratio = t_p / t_w
         lines.append(f"| {name} | {t_w:.1f} | {t_p:.1f} | {parse:.0f} | {ratio:.2f}× | "
                      f"{'met' if ratio >= 3 else f'not met ({3 / ratio:.1f}× short)'} |")
+    lines += ["", "Mean rays per pixel by kind (POV-Ray's from its statistics: camera = its "
+              "anti-aliasing samples, shadow = shadow ray tests):", "",
+              "| scene | renderer | " + " | ".join(RAY_KINDS) + " |",
+              "|---|---|" + "---|" * len(RAY_KINDS)]
+    for name, _, _, _, stats, pov_rays in rows:
+        for who, rays in (("Whitted", stats["rays"]), ("POV-Ray", pov_rays)):
+            lines.append(f"| {name} | {who} | "
+                         + " | ".join(f"{rays[k] / (w * h):.2f}" for k in RAY_KINDS) + " |")
     lines += ["", "Left Whitted, right POV-Ray:", ""]
     lines += [f"![{name}](images/peers-{name}.png)" for name in SCENES]
     lines += ["", "Where the pictures differ by model: POV-Ray lets shadow rays through "

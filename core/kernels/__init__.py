@@ -9,3 +9,7 @@ after it has decided Numba is usable.
 from numba import njit
 
 kernel = njit(nogil=True, cache=True, fastmath=False, error_model="numpy")
+# Helpers that take arrays are inlined by Numba itself: a call that LLVM leaves out of
+# line passes each array as a struct of a dozen scalars, which cost the light kernel half
+# its time.
+helper = njit(nogil=True, cache=True, fastmath=False, error_model="numpy", inline="always")

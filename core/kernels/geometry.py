@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from . import kernel
+from . import helper, kernel
 from .bits import bits_float, float_bits
 
 MISS, TRIANGLE, SPHERE, PLANE = 0, 1, 2, 3
@@ -13,7 +13,7 @@ _FLOAT_SCALE = 1.0 / 65536.0
 _INT_SCALE = np.float32(32.0)
 
 
-@kernel
+@helper
 def _dot(a, i, b, j):
     return a[i, 0] * b[j, 0] + a[i, 1] * b[j, 1] + a[i, 2] * b[j, 2]
 
@@ -84,7 +84,7 @@ def occluded_shapes(o, d, tmax, blocked, centers, radii, points, normals):
                 break
 
 
-@kernel
+@helper
 def _triangle(i, prim, b1, b2, verts, tris, face_n, smooth, vnormals, vuvs, needs_uv,
               p, ng, ns, uv):
     b0 = 1.0 - b1 - b2
@@ -155,7 +155,7 @@ def surface(t, kind, index, u, v, o, d, verts, tris, face_n, smooth, vnormals, v
             _face_the_ray(i, d, ng, ns)
 
 
-@kernel
+@helper
 def _face_the_ray(i, d, ng, ns):
     facing = 1.0 if _dot(d, i, ng, i) < 0 else -1.0
     for k in range(3):
@@ -168,7 +168,7 @@ def _face_the_ray(i, d, ng, ns):
             ns[i, k] = ng[i, k]
 
 
-@kernel
+@helper
 def offset_one(out, i, n, j, sign, scale, epsilon):
     """Move the point out[i] off its surface along sign·n[j], in place (spawn.offset_origin,
     or the fixed epsilon when epsilon > 0). Works in float32, as Embree sees the origins."""

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from . import kernel
+from . import helper, kernel
 from .geometry import offset_one
 from .random import grid_shape, uniform
 
@@ -38,7 +38,7 @@ def _unit(vx, vy, vz):
     return vx / s, vy / s, vz / s
 
 
-@kernel
+@helper
 def _toward(qx, qy, qz, p, i):
     """Unit vector from p[i] to q and the distance (0 vector at distance 0)."""
     vx, vy, vz = qx - p[i, 0], qy - p[i, 1], qz - p[i, 2]
@@ -47,7 +47,7 @@ def _toward(qx, qy, qz, p, i):
     return vx / s, vy / s, vz / s, dist
 
 
-@kernel
+@helper
 def _point_sample(L, p, i, u1, u2):
     qx, qy, qz = L[POS], L[POS + 1], L[POS + 2]
     if L[RADIUS] > 0:
@@ -77,7 +77,7 @@ def _point_sample(L, p, i, u1, u2):
     return wx, wy, wz, dist, L[POWER] / _FOUR_PI * falloff * att
 
 
-@kernel
+@helper
 def _area_sample(L, p, i, u1, u2):
     if L[DISK]:
         dx, dy = _disk(u1, u2)
@@ -95,7 +95,7 @@ def _area_sample(L, p, i, u1, u2):
     return wx, wy, wz, dist, L[POWER] / math.pi * cos_light * falloff
 
 
-@kernel
+@helper
 def _incident(L, p, i, u1, u2):
     """(wi, distance, irradiance scale) of one light sample; E = scale · colour."""
     kind = L[TYPE]

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from . import kernel
+from . import helper, kernel
 from .geometry import offset_one
 
 DEPTH = 4           # core/media.py
@@ -14,7 +14,7 @@ EXACT, SCHLICK = 0, 1
 DIRECT, REFLECTION, REFRACTION = 0, 1, 2
 
 
-@kernel
+@helper
 def _top_ior(stack, i, ior):
     depth = 0
     for k in range(DEPTH):
@@ -22,7 +22,7 @@ def _top_ior(stack, i, ior):
     return ior[stack[i, depth - 1]] if depth > 0 else 1.0
 
 
-@kernel
+@helper
 def _cross(stack, i, m, beyond):
     """Write the stack beyond a surface of material m into beyond[i]; True if leaving m."""
     last = -1
@@ -75,14 +75,14 @@ def fresnel(cos_i, eta, model):
     return 1.0 if math.isnan(f) else f
 
 
-@kernel
+@helper
 def _reflect(d, i, n, j, sign, out, s):
     c = 2.0 * sign * (d[i, 0] * n[j, 0] + d[i, 1] * n[j, 1] + d[i, 2] * n[j, 2])
     for k in range(3):
         out[s, k] = d[i, k] - c * (sign * n[j, k])
 
 
-@kernel
+@helper
 def _refract(d, i, n, j, eta, out, s):
     cos_i = -(d[i, 0] * n[j, 0] + d[i, 1] * n[j, 1] + d[i, 2] * n[j, 2])
     a, b = 1.0 / eta, cos_i / eta - _cos_t(cos_i, eta)
@@ -92,7 +92,7 @@ def _refract(d, i, n, j, eta, out, s):
     out[s, 0], out[s, 1], out[s, 2] = x / length, y / length, z / length
 
 
-@kernel
+@helper
 def _dot3(a, i, b, j):
     return a[i, 0] * b[j, 0] + a[i, 1] * b[j, 1] + a[i, 2] * b[j, 2]
 
