@@ -305,7 +305,10 @@ def run_case(case: Case, folder: Path, root: Path) -> Outcome:
     # argparse words its refusals "python -m core render: error: ...", after the usage line
     said = ([ln for ln in lines if ln.startswith("error:") or ": error: " in ln]
             or [ln for ln in lines if ln.startswith("warning:")] or [run.stderr.strip()[-200:]])
-    message = said[0].replace(f"{folder}/", "")
+    message = said[0]
+    if message.endswith("errors:"):             # "N errors:", then one per line: show the first
+        message += " " + lines[lines.index(message) + 1].strip() + " …"
+    message = message.replace(f"{folder}/", "")
     after = out.stat().st_mtime_ns if out.is_file() else None
     return Outcome(case, run.returncode, message.replace(str(folder), "."),
                    "Traceback" in run.stderr, after is not None and after != before)

@@ -15,7 +15,7 @@ import numpy as np
 
 from .checks import (float_phrase, is_real, is_whole, length_phrase, maximum_phrase,
                      minimum_phrase, short, type_phrase)
-from .limits import MAX_JSON_NESTING
+from .limits import FLOAT32_MAX, MAX_JSON_NESTING
 
 SCHEMA_PATH = Path(__file__).with_name("scene.schema.json")
 
@@ -73,15 +73,86 @@ def _phrase(error) -> str:
     return error.message if len(error.message) < 200 else error.message[:200] + " ..."
 
 
+# -- long arrays -------------------------------------------------------------------------------
+# jsonschema spends ~100 µs on each number: 30 s for a 65,000-triangle mesh. A long array
+# whose rows are alike (numbers, the same count per row) is checked through the rows that
+# stand for it: the first row of each pattern of types, and the rows holding each column's
+# minimum and maximum. If any row breaks the schema, one of those does; its error is
+# reported at its own index, once for each kind of break rather than once for every row.
+LONG = 16
+
+
+def _representatives(node: list) -> list[int] | None:
+    """Indices of the rows of `node` that stand for all of it, or None if not alike."""
+    if len(node) <= LONG:
+        return None
+    rows = node if isinstance(node[0], list) else [[x] for x in node]
+    width = len(rows[0])
+    first_of_pattern, numeric_rows = {}, []
+    for i, row in enumerate(rows):
+        if type(row) is not list or len(row) != width:
+            return None
+        pattern = tuple(type(x) for x in row)
+        if pattern not in first_of_pattern:
+            if not all(t in (int, float, str, bool) for t in pattern):
+                return None
+            first_of_pattern[pattern] = i
+        if all(t is int or t is float for t in pattern):
+            numeric_rows.append(i)
+    extremes = []
+    if numeric_rows:
+        try:
+            values = np.asarray([rows[i] for i in numeric_rows], dtype=np.float64)
+        except (OverflowError, ValueError):
+            return None
+        if not np.all(np.isfinite(values)):
+            return None
+        extremes = [numeric_rows[j] for j in (*np.argmin(values, axis=0).tolist(),
+                                              *np.argmax(values, axis=0).tolist())]
+    return sorted({*first_of_pattern.values(), *extremes})
+
+
+def _reduced(node, path: tuple, cut: dict):
+    """A copy of `node` with each long array of alike rows cut to its representatives,
+    whose original indices go to cut[path]. (Recursive; nesting_error bounds the depth.)"""
+    if isinstance(node, dict):
+        return {k: _reduced(v, (*path, k), cut) for k, v in node.items()}
+    if isinstance(node, list):
+        picks = _representatives(node)
+        if picks is not None:
+            cut[path] = picks
+            return [node[i] for i in picks]
+        return [_reduced(v, (*path, i), cut) for i, v in enumerate(node)]
+    return node
+
+
+def _original_path(path: tuple, cut: dict) -> tuple:
+    for prefix, picks in cut.items():
+        n = len(prefix)
+        if path[:n] == prefix and len(path) > n:
+            return (*prefix, picks[path[n]], *path[n + 1:])
+    return path
+
+
 def schema_errors(doc) -> list[str]:
     """Every way `doc` breaks the schema, as 'path: what is wrong', in document order."""
-    errors = sorted(_validator().iter_errors(doc), key=lambda e: list(map(str, e.absolute_path)))
+    cut: dict = {}
+    found = [(_original_path(tuple(e.absolute_path), cut), e)
+             for e in _validator().iter_errors(_reduced(doc, (), cut))]
     out = []
-    for e in errors:
+    for path, e in sorted(found, key=lambda f: [(isinstance(p, str), p) for p in f[0]]):
         if e.validator in ("allOf", "if", "then"):
             continue
-        out.append(f"{_labelled_path(doc, e.absolute_path)}: {_phrase(e)}")
+        out.append(f"{_labelled_path(doc, path)}: {_phrase(e)}")
     return out
+
+
+def _fits_float32(node: list) -> bool:
+    try:
+        values = np.asarray(node, dtype=np.float64)
+    except (OverflowError, ValueError, TypeError):
+        return False
+    return bool(np.all(np.abs(values) <= FLOAT32_MAX))        # NaN and inf fail
 
 
 def number_errors(doc) -> list[str]:
@@ -95,10 +166,8 @@ def number_errors(doc) -> list[str]:
         if isinstance(node, dict):
             stack.extend(((*path, k), v) for k, v in reversed(list(node.items())))
         elif isinstance(node, list):
-            if node and all(type(x) is float for x in node):       # the common case, fast
-                arr = np.asarray(node)
-                if np.all(np.abs(arr) <= np.finfo(np.float32).max):
-                    continue
+            if _fits_float32(node):           # the common case: a whole array at once
+                continue
             stack.extend(((*path, i), v) for i, v in reversed(list(enumerate(node))))
         elif is_real(node):
             problem = float_phrase(node)

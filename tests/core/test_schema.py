@@ -192,3 +192,26 @@ def test_save_then_load_passes_the_schema(tmp_path):
     scene.add_light(core.SpotLight(spot_size=math.radians(30)))
     again = core.load_scene(core.save_scene(scene, tmp_path / "again.json"))
     assert len(again.lights) == 3
+
+
+def test_a_long_mesh_is_checked_fast_and_each_kind_of_error_named_at_its_row(tmp_path):
+    import time
+    from core.generators import uv_sphere
+    from core.schema import schema_errors
+    v, t, _, _ = uv_sphere(segments=128, rings=64)
+    doc = with_change("objects.0", {"type": "mesh", "vertices": v.tolist(),
+                                    "triangles": t.tolist()})
+    start = time.perf_counter()
+    assert schema_errors(doc) == []
+    assert time.perf_counter() - start < 2     # 0.17 s here; jsonschema on every row: 4.4 s
+    mesh = doc["objects"][0]
+    mesh["triangles"][500][1] = "7"
+    mesh["triangles"][900][1] = "8"                  # the same kind: named once
+    mesh["triangles"][1000][0] = -4
+    mesh["vertices"][5][0] = True
+    mesh["vertices"][300][2] = 1e13
+    assert schema_errors(doc) == [
+        "objects[0] (mesh).triangles[500][1]: '7' is not of type 'integer'",
+        "objects[0] (mesh).triangles[1000][0]: must be >= 0, got -4",
+        "objects[0] (mesh).vertices[5][0]: True is not of type 'number'",
+        "objects[0] (mesh).vertices[300][2]: must be <= 1e+12, got 10000000000000.0"]
