@@ -173,7 +173,11 @@ def _decode_pillow(data: bytes, kind: str, path: Path, colorspace: str) -> np.nd
 
 def _decode_exr(data: bytes, path: Path) -> np.ndarray:
     """OpenEXR through the Academy Software Foundation's bindings; pixels are linear."""
-    import OpenEXR
+    try:
+        import OpenEXR
+    except ImportError:
+        raise SceneError(f"image texture {path}: OpenEXR textures need the OpenEXR package "
+                         f"(requirements.txt)") from None
 
     try:
         (x0, y0), (x1, y1) = OpenEXR.File(io.BytesIO(data), header_only=True).header()[

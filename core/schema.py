@@ -15,6 +15,7 @@ import numpy as np
 
 from .checks import (float_phrase, is_real, is_whole, length_phrase, maximum_phrase,
                      minimum_phrase, short, type_phrase)
+from .errors import SceneError
 from .limits import FLOAT32_MAX, MAX_JSON_NESTING
 
 SCHEMA_PATH = Path(__file__).with_name("scene.schema.json")
@@ -26,7 +27,11 @@ def schema() -> dict:
 
 @lru_cache(maxsize=1)
 def _validator():
-    import jsonschema
+    try:
+        import jsonschema
+    except ImportError:
+        raise SceneError("reading scene files needs the jsonschema package "
+                         "(requirements.txt)") from None
 
     # Strict types: JSON Schema counts 3.0 as an integer; we do not convert it to 3.
     checker = jsonschema.Draft202012Validator.TYPE_CHECKER.redefine_many({
