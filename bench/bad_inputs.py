@@ -304,7 +304,7 @@ def run_case(case: Case, folder: Path, root: Path) -> Outcome:
     lines = run.stderr.splitlines()
     # argparse words its refusals "python -m core render: error: ...", after the usage line
     said = ([ln for ln in lines if ln.startswith("error:") or ": error: " in ln]
-            or [ln for ln in lines if ln.startswith("warning:")] or [run.stderr.strip()[-200:]])
+            or [ln for ln in lines if ln.startswith("warning:")] or lines[:1] or [""])
     message = said[0]
     if message.endswith("errors:"):             # "N errors:", then one per line: show the first
         message += " " + lines[lines.index(message) + 1].strip() + " …"

@@ -126,11 +126,9 @@ class _Loader:
         for name, spec in specs.items():
             where = f"materials.{name}"
             spec = dict(spec)
-            if "texture" in spec:
+            if "texture" in spec:       # if it fails, it is noted and the material kept
                 spec["texture"] = self.attempt(f"{where}.texture", self.texture,
                                                spec["texture"], f"{where}.texture")
-                if spec["texture"] is None:
-                    continue
             material = self.attempt("", lambda: Material(**spec, name=name))
             if material is not None:
                 names[name] = scene.add_material(material)
