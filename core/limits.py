@@ -15,7 +15,6 @@ MAX_AREA_SAMPLES = 4096         # shadow rays per area light per shading point
 # The integrator recurses once per wavefront generation (core/integrator.py); 256 bounces
 # plus its 64 free index-matched crossings stay far below Python's recursion limit.
 MAX_DEPTH = 256
-MAX_THREADS = 1024              # asked-for threads; the render also caps them at the cores
 MAX_CHUNK_SIZE = 2**24          # rays per wavefront batch
 MAX_SEED = 2**63 - 1
 
