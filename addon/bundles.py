@@ -10,7 +10,7 @@ from pathlib import Path
 
 import bpy
 
-from ..core import SceneError, save_bundle
+from ..core import RenderSettings, SceneError, save_bundle
 from .export import export_scene
 
 
@@ -44,7 +44,8 @@ def export_bundles(frames=None, out="//bundles", scene=None) -> list:
     numbers = (frame_numbers(frames) if frames is not None
                else list(range(scene.frame_start, scene.frame_end + 1)))
     folder = bundle_folder(out)
-    settings = scene.whitted.render_settings(threads=0)
+    # Threads and chunk size are the rendering machine's to choose; they change no pixel.
+    settings = scene.whitted.render_settings(threads=0, chunk_size=RenderSettings().chunk_size)
     current, written = scene.frame_current, []
     try:
         for number in numbers:

@@ -15,6 +15,7 @@ import socket
 import tempfile
 import time
 import uuid
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Iterable, Iterator
@@ -28,6 +29,12 @@ from .settings import RenderSettings
 from .tiles import HALO, Assembly, TileResult, render_tile
 
 Progress = Callable[[int, int], None]
+# Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536, which turns off glibc's
+# adaptive mmap threshold: every large NumPy temporary is then a fresh mmap whose pages
+# fault in again. Measured here: a 480x270 render 13.1 s in such a worker, 3.6 s without
+# (3.7 s in a plain process), with 14x the page faults.
+TRIM_SETTING = "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"
+TRIM_VARIABLE = "MALLOC_TRIM_THRESHOLD_"
 
 
 class DistributedError(RuntimeError):
@@ -102,6 +109,7 @@ def dask_runner(scheduler: str | None = None, local_workers: int | None = None,
                 threads_per_worker: int = 1, timeout: float = 30.0):
     """An OnDask runner on the cluster at `scheduler`, or on a LocalCluster of
     `local_workers` processes on 127.0.0.1 that is stopped again on the way out."""
+    import dask
     from distributed import Client, LocalCluster
 
     cluster = None
@@ -109,7 +117,8 @@ def dask_runner(scheduler: str | None = None, local_workers: int | None = None,
         if scheduler:
             client = _connect(Client, scheduler, timeout)
         else:
-            cluster = _local_cluster(LocalCluster, local_workers, threads_per_worker)
+            with dask.config.set({TRIM_SETTING: None}):
+                cluster = _local_cluster(LocalCluster, local_workers, threads_per_worker)
             client = Client(cluster)
         with client:
             _wait_for_workers(client, scheduler, timeout)
@@ -162,6 +171,12 @@ def check_workers(client) -> dict:
             "workers do not run the same renderer as this client, so their pixels would differ: "
             + " | ".join(problems) + ". Install the same checkout and requirements.txt on every "
             "worker (docs/distributed.md)")
+    trimmed = sorted(a for a, v in client.run(os.environ.get, TRIM_VARIABLE).items() if v)
+    if trimmed:
+        warnings.warn(f"{len(trimmed)} worker(s) run with {TRIM_VARIABLE} set (Dask's default), "
+                      f"which makes renders several times slower; start them with the "
+                      f"config in docs/distributed.md ({', '.join(trimmed[:3])})",
+                      RuntimeWarning, stacklevel=2)
     return found
 
 

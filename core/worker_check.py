@@ -1,7 +1,8 @@
 """What a machine renders with: the core's source hash and the versions of what it runs on.
 
-Two machines give the same bits only with the same core and the same NumPy, Embree
-binding and Numba (and CPU architecture), so the client compares this on every worker
+Two machines give the same bits only with the same core, the same NumPy, Embree binding
+and Numba, the same back end switches (WHITTED_BACKEND, WHITTED_EMBREE) and CPU
+architecture, so the client compares this on every worker
 before the first task. This module imports nothing from core and only the standard
 library at the top: it is shipped to workers by value (cloudpickle), so that it also
 answers on a worker whose core is missing or broken.
@@ -11,16 +12,19 @@ from __future__ import annotations
 import hashlib
 import importlib.metadata
 import importlib.util
+import os
 import platform
 from pathlib import Path
 
 PACKAGES = ("numpy", "embreex", "numba", "llvmlite", "pillow", "dask", "distributed")
+SWITCHES = ("WHITTED_BACKEND", "WHITTED_EMBREE")     # environment variables the core reads
 
 
 def environment() -> dict:
     """{"core": source hash or "missing", package: version or "missing", …}."""
     env = {"python": platform.python_version(), "machine": platform.machine(),
            "core": core_source_hash()}
+    env.update({name: os.environ.get(name, "") for name in SWITCHES})
     for name in PACKAGES:
         try:
             env[name] = importlib.metadata.version(name)

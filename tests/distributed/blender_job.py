@@ -33,7 +33,7 @@ try:
     for frame in (1, 2):
         scene.frame_set(frame)
         exported = export_scene(bpy.context.evaluated_depsgraph_get())
-        settings = scene.whitted.render_settings(threads=1)
+        settings = scene.whitted.render_settings(threads=1, chunk_size=65536)
         np.save(out / f"memory_{frame}.npy", render(exported.scene, settings).image)
 finally:
     whitted.unregister()       # bpy 4.5 hangs at exit while an engine is registered

@@ -22,9 +22,14 @@ def has_bpy() -> bool:
 
 
 @pytest.mark.skipif(not has_bpy(), reason="the bpy wheel is not installed (make setup)")
-def test_bundles_from_blender_render_what_blender_exported(tmp_path):
+def test_bundles_from_blender_render_what_blender_exported(tmp_path, monkeypatch):
+    # The NumPy back end on both sides: Numba kernels cached by the plain `core` package do
+    # not load as `whitted.core` (the cache pickles the module name), and compiling them
+    # afresh would take most of a minute.
+    monkeypatch.setenv("WHITTED_BACKEND", "numpy")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
     job = subprocess.run([sys.executable, str(Path(__file__).with_name("blender_job.py")), "--",
-                          str(tmp_path)], capture_output=True, text=True, timeout=240)
+                          str(tmp_path)], capture_output=True, text=True, timeout=240, env=env)
     assert job.returncode == 0, job.stdout[-3000:] + job.stderr[-3000:]
     for frame in (1, 2):
         memory = np.load(tmp_path / f"memory_{frame}.npy")

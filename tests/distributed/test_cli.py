@@ -6,7 +6,7 @@ import sys
 import pytest
 
 from core.__main__ import main
-from helpers import ROOT
+from helpers import ROOT, assert_pngs_equal_serial, write_frames
 
 SCENE = str(ROOT / "scenes" / "three_spheres.json")
 SIZE = ["--width", "240", "--height", "136"]
@@ -27,6 +27,15 @@ def test_tiles_on_local_workers_give_the_render_commands_png_byte_for_byte(tmp_p
                       "--quiet", "-o", str(tmp_path / "serial.png"))
     assert serial.returncode == 0, serial.stderr[-3000:]
     assert (tmp_path / "tiles.png").read_bytes() == (tmp_path / "serial.png").read_bytes()
+
+
+def test_frames_on_local_workers_are_named_by_frame_and_equal_serial(tmp_path):
+    bundles = write_frames(tmp_path / "bundles", 3)
+    run = run_core("distributed", "--frames", str(tmp_path / "bundles" / "frame_*.whitted"),
+                   "--local-workers", "2", "-o", str(tmp_path / "out" / "f_####.png"))
+    assert run.returncode == 0, run.stderr[-3000:]
+    assert "3 frame(s) on 2 worker(s)" in run.stderr
+    assert_pngs_equal_serial(bundles, tmp_path / "out", "f_{frame:04d}.png")
 
 
 @pytest.mark.parametrize("args, message", [

@@ -6,9 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from core.distributed import render_bundle
-from core.image import write_image
-from helpers import ROOT, write_frames
+from helpers import ROOT, assert_pngs_equal_serial, write_frames
 
 OPENJD = shutil.which("openjd") or str(Path(sys.executable).with_name("openjd"))
 
@@ -22,7 +20,4 @@ def test_openjd_run_renders_two_frames_identical_to_serial(tmp_path):
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=240)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert "Chunks run: 2" in proc.stdout
-    for frame, folder in enumerate(bundles, start=1):
-        serial = write_image(render_bundle(folder).image, tmp_path / f"serial_{frame}.png")
-        farm = tmp_path / "out" / f"frame_{frame:04d}.png"
-        assert farm.read_bytes() == serial.read_bytes()
+    assert_pngs_equal_serial(bundles, tmp_path / "out", "frame_{frame:04d}.png")
