@@ -8,6 +8,7 @@ bench/robustness.py runs the configurations below through it.
 from __future__ import annotations
 
 import json
+import os
 import resource
 import subprocess
 import sys
@@ -49,18 +50,20 @@ def measure(config: dict) -> dict:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         fitted = fit(scene, settings, pixels)
+        before = estimate(scene, fitted, pixels).total      # as render() makes it: first
         result = core.render(scene, settings)
-    return {**config, "estimate_mib": estimate(scene, fitted, pixels).total / MiB,
+    return {**config, "estimate_mib": before / MiB,
             "peak_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
             "chunk_size_used": fitted.chunk_size, "threads_used": result.stats["threads"],
             "seconds": result.stats["seconds"]["total"],
             "warnings": sorted({str(w.message) for w in caught})}
 
 
-def measure_in_child(config: dict) -> dict:
+def measure_in_child(config: dict, backend: str) -> dict:
     run = subprocess.run([sys.executable, __file__, json.dumps(config)], capture_output=True,
-                         text=True, timeout=900, check=True)
-    return json.loads(run.stdout.splitlines()[-1])
+                         text=True, timeout=900, check=True,
+                         env={**os.environ, "WHITTED_BACKEND": backend})
+    return {**json.loads(run.stdout.splitlines()[-1]), "backend": backend}
 
 
 if __name__ == "__main__":

@@ -112,38 +112,38 @@ def memory_section() -> list[str]:
     from memory import CONFIGS, measure_in_child
     import os
     rows = []
-    for config in CONFIGS:
-        rows.append(measure_in_child(config))
-        print(json.dumps(rows[-1]), flush=True)
+    for backend in ("numba", "numpy"):
+        for config in CONFIGS:
+            rows.append(measure_in_child(config, backend))
+            print(json.dumps(rows[-1]), flush=True)
     lines = ["## Peak memory against the render budget (bench/memory.py)", "",
              f"three_spheres.json (depth 8, samples 1) in a fresh process per row, peak RSS "
              f"from getrusage, beside core/budget.py's estimate before the render "
              f"({os.cpu_count()} cores here; `bench/robustness.py --only memory`).", "",
-             "| pixels | chunk size (used) | threads asked (used) | area light samples | "
-             "memory limit | estimate MiB | peak RSS MiB | seconds |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| back end | pixels | chunk size (used) | threads asked (used) | area light "
+             "samples | memory limit | estimate MiB | peak RSS MiB | seconds |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         asked = r.get("chunk_size", 65536)
         chunk = f"{asked:,}" + (f" ({r['chunk_size_used']:,})" if r["chunk_size_used"] != asked
                                 else "")
         limit = f"{r['memory_limit'] / 2**20:.0f} MiB" if r.get("memory_limit") else "default"
         area = r.get("area_samples", 16) if r.get("area_light") else "—"
-        lines.append(f"| {r['width']}×{r['height']} | {chunk} | {r.get('threads', 1)} "
-                     f"({r['threads_used']}) | {area} | "
-                     f"{limit} | {r['estimate_mib']:.0f} | {r['peak_mib']:.0f} | "
-                     f"{r['seconds']:.1f} |")
+        lines.append(f"| {r['backend']} | {r['width']}×{r['height']} | {chunk} | "
+                     f"{r.get('threads', 1)} ({r['threads_used']}) | {area} | {limit} | "
+                     f"{r['estimate_mib']:.0f} | {r['peak_mib']:.0f} | {r['seconds']:.1f} |")
     over = [r for r in rows if r["peak_mib"] > r["estimate_mib"]]
     lines += ["", f"The estimate is at or above the measured peak in "
               f"{len(rows) - len(over)} of {len(rows)} rows (it counts ~50 bytes a pixel for "
               f"the PNG encoder, which core.render alone does not use)."]
     for r in rows:
         if r.get("memory_limit"):
-            lines.append(f"With a limit of {r['memory_limit'] / 2**20:.0f} MiB the chunk size "
-                         f"went from {r.get('chunk_size', 65536):,} to "
+            lines.append(f"{r['backend']}: with a limit of {r['memory_limit'] / 2**20:.0f} MiB "
+                         f"the chunk size went from {r.get('chunk_size', 65536):,} to "
                          f"{r['chunk_size_used']:,} rays, with a warning, and the peak was "
                          f"{r['peak_mib']:.0f} MiB.")
         if r.get("threads", 1) >= 1000:
-            lines.append(f"`threads=1000` at {r['width']}×{r['height']} ran "
+            lines.append(f"{r['backend']}: `threads=1000` at {r['width']}×{r['height']} ran "
                          f"{r['threads_used']} threads (the cores) and peaked at "
                          f"{r['peak_mib']:.0f} MiB.")
     return lines

@@ -5,10 +5,15 @@ two lights, depth 8) plus an area light, on this machine (bench/robustness.py pr
 estimate beside the measured peak for several settings):
 
 - the film, ~76 bytes per pixel (core/film.py), and ~50 more while an 8-bit PNG is encoded;
-- each thread's chunk in flight: 560–790 bytes per ray measured (800 taken) for the
-  wavefront of rays, their hits, shading points and children, and ~300 per ray for each
-  area-light shadow sample, since every shading point's area samples are traced together;
-- the geometry: Embree's BVH and our copies, ~150 bytes per triangle.
+- each thread's chunk in flight, for the wavefront of rays, their hits, shading points and
+  children: 560–790 bytes per ray measured with the NumPy back end (800 taken), 400–550
+  with the compiled one (600 taken); and for each area-light shadow sample, since every
+  shading point's area samples are traced together, 290–350 bytes per ray (NumPy; 360
+  taken) or ~60 (compiled; 80 taken);
+- the geometry: Embree's BVH and our copies, ~150 bytes per triangle;
+- what the process holds already (its resident set now: the interpreter, the libraries,
+  the scene, in Blender all of Blender), plus ~64 MiB when the compiled kernels
+  (core/compiled.py) are yet to be loaded, and a 32 MiB margin.
 
 When the estimate is over the limit, the chunk size is lowered until it fits (the image is
 the same at any chunk size) and a BudgetWarning says so; when even the smallest chunk does
@@ -17,6 +22,7 @@ not fit, SettingsError names the knob to lower.
 from __future__ import annotations
 
 import os
+import sys
 import warnings
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -24,10 +30,12 @@ from pathlib import Path
 from .errors import BudgetWarning, SettingsError
 from .settings import RenderSettings
 
-BASE_BYTES = 64 * 2**20         # interpreter, NumPy, Embree before the first ray
+BASE_BYTES = 64 * 2**20         # the process, where its resident set cannot be read
+KERNEL_BYTES = 64 * 2**20       # Numba's compiled kernels, loaded on the first render
+MARGIN_BYTES = 32 * 2**20
 FILM_BYTES_PER_PIXEL = 76 + 50
-RAY_BYTES = 800
-SHADOW_SAMPLE_BYTES = 300
+RAY_BYTES = {"numpy": 800, "numba": 600}               # by back end (core/backend.py)
+SHADOW_SAMPLE_BYTES = {"numpy": 360, "numba": 80}
 TRIANGLE_BYTES = 150
 MIN_CHUNK_SIZE = 1024
 DEFAULT_SHARE = 0.75            # of physical memory, when no limit is given
@@ -60,16 +68,31 @@ def memory_limit(settings: RenderSettings) -> int | None:
     return None if total is None else int(total * DEFAULT_SHARE)
 
 
+def resident_bytes() -> int:
+    """This process's resident set now (Linux), or BASE_BYTES where it cannot be read."""
+    try:
+        pages = int(Path("/proc/self/statm").read_text().split()[1])
+        return pages * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, IndexError, AttributeError):
+        return BASE_BYTES
+
+
+def process_bytes(backend: str) -> int:
+    unloaded = backend == "numba" and "core.compiled" not in sys.modules
+    return resident_bytes() + (KERNEL_BYTES if unloaded else 0) + MARGIN_BYTES
+
+
 @dataclass
 class Estimate:
     film: int
     per_thread: int
     threads: int
     geometry: int
+    process: int
 
     @property
     def total(self) -> int:
-        return BASE_BYTES + self.film + self.geometry + self.per_thread * self.threads
+        return self.process + self.film + self.geometry + self.per_thread * self.threads
 
 
 def estimate(scene, settings: RenderSettings, pixels: int) -> Estimate:
@@ -78,13 +101,16 @@ def estimate(scene, settings: RenderSettings, pixels: int) -> Estimate:
                   else 0)
     # A chunk holds whole pixels, so at least one pixel's samples.
     rays = max(settings.chunk_size, deepest)
+    from .backend import backend_name
+    backend = backend_name()
     extended = any(getattr(light, "has_extent", False) for light in scene.lights)
-    shadow = SHADOW_SAMPLE_BYTES * settings.area_samples if extended else 0
-    per_thread = rays * (RAY_BYTES + shadow)
+    shadow = SHADOW_SAMPLE_BYTES[backend] * settings.area_samples if extended else 0
+    per_thread = rays * (RAY_BYTES[backend] + shadow)
     chunks = -(-pixels // max(1, settings.chunk_size // settings.samples))
     return Estimate(film=pixels * FILM_BYTES_PER_PIXEL, per_thread=per_thread,
                     threads=max(1, min(settings.thread_count, chunks)),
-                    geometry=scene.triangle_count * TRIANGLE_BYTES)
+                    geometry=scene.triangle_count * TRIANGLE_BYTES,
+                    process=process_bytes(backend))
 
 
 def fit(scene, settings: RenderSettings, pixels: int) -> RenderSettings:
@@ -118,5 +144,6 @@ def _over_budget(est: Estimate, settings: RenderSettings, pixels: int, limit: in
             f"limit of {size_text(limit)}, even at chunk_size {MIN_CHUNK_SIZE}: film "
             f"{size_text(est.film)} for {pixels:,} pixels, {size_text(est.per_thread)} per "
             f"thread x {est.threads} threads (samples {settings.samples}, area_samples "
-            f"{settings.area_samples}), geometry {size_text(est.geometry)}; lower {biggest}, "
+            f"{settings.area_samples}), geometry {size_text(est.geometry)}, this process "
+            f"{size_text(est.process)}; lower {biggest}, "
             f"or raise the limit (--memory-limit, RenderSettings.memory_limit)")

@@ -38,7 +38,10 @@ def test_the_chunk_size_shrinks_to_fit_and_the_image_stays_the_same():
     scene = small_scene(256, 192)
     roomy = core.render(scene, core.RenderSettings(samples=1, threads=1))
     assert roomy.stats["chunks"] == 1
-    limit = budget.BASE_BYTES + 40 * MiB           # the film and ~45k rays in flight
+    # Halfway between the peaks at chunk sizes 65,536 and 32,768: the second fits.
+    at = lambda chunk: budget.estimate(scene, core.RenderSettings(
+        samples=1, threads=1, chunk_size=chunk), 256 * 192).total
+    limit = (at(65536) + at(32768)) // 2
     with pytest.warns(BudgetWarning, match=r"chunk size lowered from 65,536 to 32,768 rays "
                                            r"to fit the memory limit"):
         tight = core.render(scene, core.RenderSettings(samples=1, threads=1,
