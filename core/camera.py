@@ -56,7 +56,9 @@ class Camera:
         self.shift_x = number(self.shift_x, "camera: shift_x")
         self.shift_y = number(self.shift_y, "camera: shift_y")
         self.clip_start = number(self.clip_start, "camera: clip_start", low=0)
-        self.clip_end = float(self.clip_end)
+        # Unbounded by default: inf is the one non-finite value that means something here.
+        self.clip_end = (math.inf if self.clip_end == math.inf
+                         else number(self.clip_end, "camera: clip_end", low=0))
         if not self.clip_end > self.clip_start:
             raise SceneError(f"camera: clip_end ({self.clip_end}) must exceed clip_start "
                              f"({self.clip_start})")

@@ -117,10 +117,10 @@ class CompiledSampleBuffers(SampleBuffers):
 
 class CompiledFilm(Film):
     def store(self, part: ChunkPixels) -> None:
-        self.nonfinite_pixels += kfilm.store(
+        self.count_nonfinite(*kfilm.store(
             part.pixels.astype(np.int64), part.spp, part.rgb, part.alpha, part.depth,
             part.normal, part.branches, part.rays, self.rgba, self.depth, self.normal,
-            self.branches, self.rays, self.samples)
+            self.branches, self.rays, self.samples))
 
 
 def albedo(table, material, uv) -> np.ndarray:

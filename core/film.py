@@ -61,6 +61,7 @@ class Film:
         self.rays = np.zeros(n, dtype=np.float32)
         self.samples = np.zeros(n, dtype=np.int32)
         self.nonfinite_pixels = 0
+        self.first_nonfinite: int | None = None   # window pixel index of the first one
 
     @property
     def pixel_count(self) -> int:
@@ -90,7 +91,19 @@ class Film:
         if len(bad):
             self.rgba[bad] = 0.0
             self.branches[:, bad] = 0.0
-            self.nonfinite_pixels += len(bad)
+            self.count_nonfinite(len(bad), int(bad[0]))
+
+    def count_nonfinite(self, count: int, first: int) -> None:
+        self.nonfinite_pixels += count
+        if count and self.first_nonfinite is None:
+            self.first_nonfinite = first
+
+    @property
+    def first_nonfinite_pixel(self) -> tuple[int, int] | None:
+        """(x, y) in the window of the first pixel that came out non-finite, if any."""
+        if self.first_nonfinite is None:
+            return None
+        return self.first_nonfinite % self.width, self.first_nonfinite // self.width
 
     def image(self) -> np.ndarray:
         return self.rgba.reshape(self.height, self.width, 4)

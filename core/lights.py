@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import colour, number, unit3, vec3
+from .checks import colour, flag, number, unit3, vec3
 from .errors import SceneError
 
 FOUR_PI = 4.0 * math.pi
@@ -71,7 +71,7 @@ class PointLight:
         self.color = colour(self.color, f"{where}: color")
         self.power = number(self.power, f"{where}: power", low=0)
         self.radius = number(self.radius, f"{where}: radius", low=0)
-        self.cast_shadow = bool(self.cast_shadow)
+        self.cast_shadow = flag(self.cast_shadow, f"{where}: cast_shadow")
 
     @property
     def has_extent(self) -> bool:
@@ -143,7 +143,7 @@ class SunLight:
         self.direction = unit3(self.direction, f"{where}: direction")
         self.color = colour(self.color, f"{where}: color")
         self.strength = number(self.strength, f"{where}: strength", low=0)
-        self.cast_shadow = bool(self.cast_shadow)
+        self.cast_shadow = flag(self.cast_shadow, f"{where}: cast_shadow")
 
     has_extent = False
 
@@ -195,7 +195,7 @@ class AreaLight:
                              f"{where}: size_y", low=0, low_open=True)
         self.color = colour(self.color, f"{where}: color")
         self.power = number(self.power, f"{where}: power", low=0)
-        self.cast_shadow = bool(self.cast_shadow)
+        self.cast_shadow = flag(self.cast_shadow, f"{where}: cast_shadow")
 
     has_extent = True
 

@@ -151,5 +151,6 @@ class _RenderJob:
             "chunks": len(self.ranges),
             "cancelled": self.cancelled,
             "nonfinite_pixels": film.nonfinite_pixels,
+            "first_nonfinite_pixel": film.first_nonfinite_pixel,
             "window": self.window,
         }

@@ -115,8 +115,9 @@ def to_pixels(L, hit, depth, normal, rays, spp, rgb, alpha, depth_out, normal_ou
 def store(px, spp, rgb, alpha, depth, normal, branches, rays, film_rgba, film_depth,
           film_normal, film_branches, film_rays, film_samples):
     """Blend a set of pixels into the film by sample count (Film.store); a pixel that is
-    not finite is zeroed instead. Returns how many were."""
+    not finite is zeroed instead. Returns how many were, and the first of them (or -1)."""
     bad = 0
+    first_bad = -1
     for j in range(len(px)):
         i = px[j]
         before = np.float64(film_samples[i])
@@ -135,10 +136,12 @@ def store(px, spp, rgb, alpha, depth, normal, branches, rays, film_rgba, film_de
         for k in range(4):
             finite = finite and np.isfinite(film_rgba[i, k])
         if not finite:
+            if bad == 0:
+                first_bad = i
             bad += 1
             for k in range(4):
                 film_rgba[i, k] = 0.0
             for b in range(3):
                 for k in range(3):
                     film_branches[b, i, k] = 0.0
-    return bad
+    return bad, first_bad

@@ -17,6 +17,7 @@ LINUX_ZIP = sorted((ROOT / "dist").glob(f"whitted-*-{PYTHON_TAG}-linux_x64.zip")
 def test_built_zip_installs_and_renders(tmp_path):
     assert LINUX_ZIP, f"dist/whitted-*-{PYTHON_TAG}-linux_x64.zip is missing: run `make dist`"
     env = dict(os.environ, BLENDER_USER_RESOURCES=str(tmp_path / "blender-user"))
+    env.pop("NUMBA_CACHE_DIR", None)     # as a fresh Blender starts (this session set one)
     proc = subprocess.run([sys.executable, str(Path(__file__).with_name("install_and_render.py")),
                            str(LINUX_ZIP[-1]), str(tmp_path)],
                           capture_output=True, text=True, timeout=600, env=env)

@@ -187,3 +187,35 @@ def test_without_numba_the_numpy_back_end_renders_and_says_why(monkeypatch, caps
     assert result.stats["backend"] == "numpy"
     assert "Numba is not usable (ImportError" in result.stats["backend_warning"]
     assert "NumPy back end" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("counts", ["numpy", "numba"])
+def test_light_samples_follow_the_throughput_below_the_camera_hit(counts):
+    from core.kernels.light import sample_counts as compiled
+    from core.shading import sample_counts as reference
+    sample_counts = reference if counts == "numpy" else compiled
+    beta = np.array([[1.0, 1.0, 1.0], [0.25, 0.1, 0.0], [0.01, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    assert sample_counts(beta, 0, 16, True).tolist() == [16, 16, 16, 16]   # camera hits
+    assert sample_counts(beta, 2, 16, True).tolist() == [16, 4, 1, 1]       # at least one
+    assert sample_counts(beta, 2, 16, False).tolist() == [1, 1, 1, 1]       # a point light
+
+
+def test_a_dim_mirror_traces_fewer_area_light_samples(monkeypatch):
+    """Shadow rays from a mirror's reflection: area_samples per hit if the mirror is bright,
+    about area_samples x its reflectance if it is dim."""
+    def shadow_rays(reflectance):
+        scene = core.Scene()
+        floor = scene.add_material(core.Material(diffuse=0.8))
+        mirror = scene.add_material(core.Material(diffuse=0.0, reflect=reflectance))
+        scene.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=floor)
+        scene.add_sphere(center=(0, 0, 1), radius=1, material=mirror)
+        scene.add_light(core.AreaLight(position=(0, -3, 4), size_x=1, power=500))
+        scene.camera = core.Camera.look_at(eye=(0, -6, 1), target=(0, 0, 1), width=32,
+                                           height=24, fov_y=25)
+        return core.render(scene, core.RenderSettings(samples=1, area_samples=16,
+                                                      cutoff=0.0)).stats["rays"]
+    bright, half, dim = shadow_rays(1.0), shadow_rays(0.5), shadow_rays(0.125)
+    assert bright["reflection"] == dim["reflection"] > 0
+    # Each lit hit seen in the mirror takes 16, 8 and 2 samples; the camera's own hits
+    # take 16 in all three renders.
+    assert (bright["shadow"] - half["shadow"]) * 6 == (half["shadow"] - dim["shadow"]) * 8 > 0

@@ -59,3 +59,18 @@ def test_on_chunk_delivers_every_pixel_once_in_order_of_the_image():
     assert len(calls) == result.stats["chunks"] > 1
     assert sum(n for _, n in calls) == 24 * 32
     assert np.array_equal(seen.reshape(24, 32, 4), result.image)
+
+
+def test_radiance_past_float32_is_zeroed_counted_and_located():
+    """Each input fits float32, their sum does not: the film names what it zeroed."""
+    scene = core.Scene()
+    hot = scene.add_material(core.Material(diffuse=1.0, emission=3e38))
+    scene.add_sphere(center=(0, 0, 0), radius=0.5, material=hot)
+    scene.world = core.World(color=(3e38, 3e38, 3e38))
+    scene.camera = core.Camera.look_at(eye=(0, -4, 0), target=(0, 0, 0), width=16, height=16)
+    result = core.render(scene, core.RenderSettings(samples=1))
+    bad = ~np.isfinite(result.image).all(axis=2)
+    assert not bad.any()
+    assert result.stats["nonfinite_pixels"] > 0
+    x, y = result.stats["first_nonfinite_pixel"]
+    assert np.all(result.image[y, x] == 0) and 0 <= x < 16 and 0 <= y < 16

@@ -11,7 +11,7 @@ import core
 from core.embree import new_scene
 from brute_force import intersect_triangles
 
-settings.register_profile("ci", max_examples=30, deadline=None,
+settings.register_profile("ci", max_examples=30, deadline=None, derandomize=True,
                           suppress_health_check=[HealthCheck.too_slow])
 settings.register_profile("long", max_examples=2000, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow])
