@@ -13,13 +13,13 @@ import re
 import sys
 import time
 import warnings
-from dataclasses import fields
+from dataclasses import asdict, fields
 from pathlib import Path
 
 from .errors import SceneError, SettingsError
 from .image import check_writable, rescue_image, write_image
 from .material import ImageTexture
-from .presets import PRESET_NAMES, PRESETS
+from .presets import PRESET_NAMES, preset_settings
 from .render import render
 from .scenefile import load_scene_with_settings
 from .settings import RenderSettings
@@ -80,10 +80,12 @@ class ProgressBar:
 
 
 def settings_from_args(file_defaults: dict, args) -> RenderSettings:
+    """The scene file's settings, then the preset (applied by core.preset_settings, as the
+    API and Blender do), then each flag given."""
     known = {f.name for f in fields(RenderSettings)}
     values = {k: v for k, v in file_defaults.items() if k in known}
     if args.preset:
-        values.update(PRESETS[args.preset])
+        values = asdict(preset_settings(args.preset, RenderSettings(**values)))
     for name, value in (("samples", args.samples), ("max_depth", args.max_depth),
                         ("area_samples", args.area_samples),
                         ("adaptive_threshold", args.adaptive),
