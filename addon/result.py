@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.film import MISS_DEPTH
+from ..core.rays import Branch
 
 
 class RowWriter:
@@ -78,9 +79,7 @@ def _bottom_up(image: np.ndarray) -> np.ndarray:
 
 
 # Whitted's own passes (core name → Blender pass name, channels, chan_id, type).
-EFFECT_PASSES = {"direct": ("Whitted Direct", 3, "RGB", "COLOR"),
-                 "reflection": ("Whitted Reflection", 3, "RGB", "COLOR"),
-                 "refraction": ("Whitted Refraction", 3, "RGB", "COLOR"),
+EFFECT_PASSES = {**{b.label: (f"Whitted {b.label.title()}", 3, "RGB", "COLOR") for b in Branch},
                  "rays": ("Whitted Rays", 1, "X", "VALUE")}
 
 

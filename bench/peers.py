@@ -8,6 +8,7 @@ Writes its section of docs/performance.md and side-by-side pictures.
 from __future__ import annotations
 
 import argparse
+import os
 import re
 from datetime import date
 import shutil
@@ -124,6 +125,12 @@ def side_by_side(ours: np.ndarray, theirs: Path, path: Path) -> None:
     a.unlink()
 
 
+def load_text() -> str:
+    """The machine's load averages: other work on these 2 cores slows both sides."""
+    one, five, _ = os.getloadavg()
+    return f"load average {one:.1f} (1 min) / {five:.1f} (5 min)"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
@@ -132,6 +139,7 @@ def main() -> None:
         sys.exit("povray is not installed: apt-get install povray")
     w, h = (480, 270) if args.quick else (1920, 1080)
     rows = []
+    load_before = load_text()
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         for name in SCENES:
@@ -150,7 +158,10 @@ def main() -> None:
              f"project's 2-core machine: {w}×{h}, 2 threads, one run, wall time "
              f"with scene loading. POV-Ray {' '.join(POV_AA)} (adaptive anti-aliasing, "
              f"threshold 0.3, up to 3 levels); Whitted adaptive 1 → 16 samples at threshold "
-             f"0.05. Same scene file exported by `bench/povray.py`, same depth.", "",
+             f"0.05. Same scene file exported by `bench/povray.py`, same depth. Whitted's "
+             f"kernels were compiled before the clock started (a one-off per install, see "
+             f"the throughput section). Machine: {load_before} before, {load_text()} after "
+             f"(other work on these 2 cores slows both renderers).", "",
              "| scene | Whitted s | POV-Ray s | of which POV-Ray parsing s | Whitted speed-up "
              "| target ≥ 3× |", "|---|---|---|---|---|---|"]
     for name, t_w, t_p, parse, _, _ in rows:

@@ -148,7 +148,8 @@ def write_report(m: dict, path: Path, quick: bool) -> None:
              "Measured by `.venv/bin/python bench/throughput.py`" + (" --quick" if quick else "")
              + f" on {date.today().isoformat()} on this project's 2-core machine (one run; "
              "these machines are noisy). Every measurement runs in a fresh process; 4 "
-             "samples per pixel, no adaptive anti-aliasing. `numba` is the compiled back "
+             f"samples per pixel, no adaptive anti-aliasing; {m['load_before']} before, "
+             f"{m['load_after']} after. `numba` is the compiled back "
              "end (the default), `numpy` the NumPy reference (`WHITTED_BACKEND=numpy`).", "",
              "### Whole renderer against raw embreex", "",
              "Renderer rays/s counts every ray it traced (camera, shadow, reflection, "
@@ -221,6 +222,12 @@ def write_report(m: dict, path: Path, quick: bool) -> None:
     path.with_suffix(".json").write_text(json.dumps(m, indent=1) + "\n")
 
 
+def load_text() -> str:
+    """The machine's load averages: other work on these 2 cores slows both sides."""
+    one, five, _ = os.getloadavg()
+    return f"load average {one:.1f} (1 min) / {five:.1f} (5 min)"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
@@ -232,7 +239,7 @@ def main() -> None:
         return
     w, h = (480, 270) if args.quick else (1920, 1080)
     mw, mh = (320, 180) if args.quick else (960, 540)     # thread and triangle scaling
-    m = {"rows": [], "scaling": [], "threads_size": f"{mw}x{mh}"}
+    m = {"rows": [], "scaling": [], "threads_size": f"{mw}x{mh}", "load_before": load_text()}
     m["compile"] = compile_times()
     print(f"kernels: cold {m['compile'][0]:.1f} s, cached {m['compile'][1]:.2f} s", flush=True)
     for name in SCENES:
@@ -257,6 +264,7 @@ def main() -> None:
                           for res in (174, 709)]
     for r in m["triangles"]:
         print(f"terrain {r['triangles']:,} triangles: {r['wall_s']:.1f} s", flush=True)
+    m["load_after"] = load_text()
     target = ROOT / "docs" / ("performance-quick.md" if args.quick else "performance.md")
     write_report(m, target, args.quick)
     print(f"wrote {target}")

@@ -56,8 +56,13 @@ def neighbour_contrast(rgba: np.ndarray, width: int, height: int,
     on pixel means. It catches an edge that all of one pixel's first samples missed but
     the next pixel's saw."""
     rgb = np.clip(rgba[:, :3], 0.0, 1.0).reshape(height, width, 3)
-    jump_x = np.abs(np.diff(rgb, axis=1)).max(axis=2) > threshold
-    jump_y = np.abs(np.diff(rgb, axis=0)).max(axis=2) > threshold
+    # Channel by channel: max(axis=2) over this strided layout took 40 ms at 1080p.
+    jump_x = np.zeros((height, max(width - 1, 0)), dtype=bool)
+    jump_y = np.zeros((max(height - 1, 0), width), dtype=bool)
+    for c in range(3):
+        channel = rgb[:, :, c]
+        jump_x |= np.abs(np.diff(channel, axis=1)) > threshold
+        jump_y |= np.abs(np.diff(channel, axis=0)) > threshold
     mask = np.zeros((height, width), dtype=bool)
     mask[:, 1:] |= jump_x
     mask[:, :-1] |= jump_x
@@ -109,8 +114,8 @@ class AdaptiveSampler:
         # Samples that all missed a sub-pixel object cannot tell it is there: its pixels
         # go through every stage.
         small = small_object_pixels(self.scene, self.window)
-        self.refine |= small | neighbour_contrast(film.rgba, film.width, film.height,
-                                                  self.threshold)
+        self.refine |= small | tracer.stages.neighbour_contrast(film.rgba, film.width,
+                                                                film.height, self.threshold)
         self.refined = self.refine.copy()
         s = self.settings
         for stage, extra in enumerate(refinement_stages(s.samples, s.max_samples), start=1):

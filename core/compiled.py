@@ -173,6 +173,7 @@ class NumbaStages(NumpyStages):
     geometry_class = CompiledGeometry
     buffers_class = CompiledSampleBuffers
     film_class = CompiledFilm
+    neighbour_contrast = staticmethod(kfilm.neighbour_contrast)
 
     def __init__(self, scene, settings, geometry, plan, window):
         super().__init__(scene, settings, geometry, plan, window)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import SettingsError
+from .rays import Branch
 
 MISS_DEPTH = 1.0e10
 
@@ -112,6 +113,6 @@ class Film:
         h, w = self.height, self.width
         passes = {"depth": self.depth.reshape(h, w), "normal": self.normal.reshape(h, w, 3),
                   "rays": self.rays.reshape(h, w), "samples": self.samples.reshape(h, w)}
-        for b, name in enumerate(("direct", "reflection", "refraction")):
-            passes[name] = self.branches[b].reshape(h, w, 3)
+        for b in Branch:
+            passes[b.label] = self.branches[b].reshape(h, w, 3)
         return passes

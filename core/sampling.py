@@ -6,6 +6,8 @@ work is split into chunks nor on how many threads run it.
 """
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 _M1 = np.uint32(0x7FEB352D)
@@ -30,6 +32,7 @@ def _scalar_hash(*values: int) -> np.uint32:
     return h
 
 
+@lru_cache(maxsize=4096)
 def dimension_salt(dimension: int, seed: int = 0) -> int:
     """What a sample key is mixed with for one dimension (the compiled kernels take it)."""
     return int(_scalar_hash(dimension, seed))

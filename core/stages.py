@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .accel import Geometry, Hits
+from .adaptive import neighbour_contrast
 from .arrays import rows
 from .film import Film
 from .media import Media, media_holding
@@ -42,6 +43,8 @@ class NumpyStages:
         self.fresnel = FRESNEL_MODELS[settings.fresnel]
         self.camera_media = (media_holding(self.camera.position, geometry, self.table.clear)
                              if plan.refraction else [])
+
+    neighbour_contrast = staticmethod(neighbour_contrast)
 
     def buffers(self, n: int) -> SampleBuffers:
         return self.buffers_class(n)

@@ -145,3 +145,25 @@ def store(px, spp, rgb, alpha, depth, normal, branches, rays, film_rgba, film_de
                 for k in range(3):
                     film_branches[b, i, k] = 0.0
     return bad, first_bad
+
+
+@kernel
+def neighbour_contrast(rgba, width, height, threshold):
+    """Pixels that differ from a 4-neighbour by more than threshold in a channel, values
+    clipped to [0, 1] (adaptive.neighbour_contrast)."""
+    mask = np.zeros(width * height, np.bool_)
+    # In float32 throughout, as NumPy compares a float32 film with a Python float.
+    limit, zero, one = np.float32(threshold), np.float32(0.0), np.float32(1.0)
+    for y in range(height):
+        for x in range(width):
+            i = y * width + x
+            for j in (i + 1 if x + 1 < width else -1, i + width if y + 1 < height else -1):
+                if j < 0:
+                    continue
+                for k in range(3):
+                    a = min(max(rgba[i, k], zero), one)
+                    b = min(max(rgba[j, k], zero), one)
+                    if abs(a - b) > limit:
+                        mask[i] = mask[j] = True
+                        break
+    return mask

@@ -219,3 +219,12 @@ def test_a_dim_mirror_traces_fewer_area_light_samples(monkeypatch):
     # Each lit hit seen in the mirror takes 16, 8 and 2 samples; the camera's own hits
     # take 16 in all three renders.
     assert (bright["shadow"] - half["shadow"]) * 6 == (half["shadow"] - dim["shadow"]) * 8 > 0
+
+
+def test_neighbour_contrast_agrees():
+    from core.adaptive import neighbour_contrast
+    from core.kernels.film import neighbour_contrast as compiled
+    rgba = np.random.default_rng(5).uniform(-0.2, 1.3, (37 * 23, 4)).astype(np.float32)
+    for threshold in (0.05, 0.5, 0.9):
+        assert np.array_equal(neighbour_contrast(rgba, 37, 23, threshold),
+                              compiled(rgba, 37, 23, threshold))
