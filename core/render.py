@@ -9,7 +9,7 @@ from typing import Callable
 
 import numpy as np
 
-from . import backend
+from . import allocator, backend
 from .adaptive import AdaptiveSampler
 from .budget import fit as fit_budget
 from .errors import SceneError
@@ -63,12 +63,14 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     # Before any work: the estimated peak memory must fit (a smaller chunk, or an error).
     settings = fit_budget(scene, settings, (window[2] - window[0]) * (window[3] - window[1]))
     kernels = backend.prepare(notify)
+    allocator.keep_freed_memory()
     job = _RenderJob(scene, settings, window, progress, cancel, on_chunk)
     with ThreadPoolExecutor(max_workers=max(job.threads, 1)) as pool:
         dispatch = pool.map if job.threads > 1 else map     # one thread: no hand-offs
         job.first_pass(dispatch)
         if job.adaptive.on and not job.cancelled:
             job.refine_in_stages(dispatch)
+    allocator.release()
     job.counters.seconds["total"] = time.perf_counter() - start
     stats = job.stats() | kernels
     return RenderResult(image=job.film.image(), stats=stats, passes=job.film.passes())
