@@ -59,33 +59,49 @@ def frame_scene():
     return scene, core.RenderSettings(**defaults)
 
 
-def serial(scene, settings) -> tuple[core.RenderResult, float]:
-    start = time.perf_counter()
+def serial(scene, settings) -> tuple[core.RenderResult, float, float]:
+    """The render, its wall time and the CPU seconds it used (all threads)."""
+    start, cpu = time.perf_counter(), time.process_time()
     result = core.render(scene, replace(settings, threads=2))
-    return result, time.perf_counter() - start
+    return result, time.perf_counter() - start, time.process_time() - cpu
+
+
+def process_cpu_seconds() -> float:
+    return time.process_time()
+
+
+def workers_cpu(runner) -> float:
+    """CPU seconds the worker processes have used so far, summed: a measure of the work
+    done that other programs on the machine do not inflate as they do wall time."""
+    return sum(runner.client.run(process_cpu_seconds).values())
 
 
 def tiled(runner, scene, settings, windows, reference) -> dict:
+    cpu = workers_cpu(runner)
     out = render_tiles(runner, scene, replace(settings, threads=1), windows)
+    cpu = workers_cpu(runner) - cpu
     same = np.array_equal(out.image, reference.image) and all(
         np.array_equal(out.passes[k], v) for k, v in reference.passes.items())
     tile_seconds = [t.seconds for t in out.tiles]
     build = [t.stats["seconds"].get("build", 0.0) for t in out.tiles]
     return {"tiles": len(windows), "makespan_s": out.makespan, "identical": bool(same),
+            "workers_cpu_s": cpu,
             "tile_seconds_max": max(tile_seconds), "tile_seconds_min": min(tile_seconds),
             "tile_seconds_sum": sum(tile_seconds), "build_seconds_sum": sum(build)}
 
 
 def frame_measurements() -> dict:
     scene, settings = frame_scene()
-    reference, serial_s = serial(scene, settings)
+    warm = replace(scene, camera=scene.camera.with_resolution(64, 36))
+    core.render(warm, settings)          # compiled kernels loaded (or compiled) first
+    reference, serial_s, serial_cpu = serial(scene, settings)
     m = {"scene": "three_spheres", "size": [WIDTH, HEIGHT], "settings": settings.__dict__,
-         "serial_2_threads_s": serial_s, "load_average_before": os.getloadavg()[0]}
+         "serial_2_threads_s": serial_s, "serial_cpu_s": serial_cpu,
+         "load_average_before": os.getloadavg()[0]}
     print(f"serial 1 process x 2 threads: {serial_s:.1f} s", flush=True)
     start = time.perf_counter()
     with dask_runner(local_workers=2) as runner:
         m["cluster_start_s"] = time.perf_counter() - start
-        warm = replace(scene, camera=scene.camera.with_resolution(64, 36))
         render_tiles(runner, warm, settings, grid_tiles(64, 36, 2, 1))   # imports, kernels
         start = time.perf_counter()
         cost = draft_cost(scene, replace(settings, threads=2))
@@ -99,7 +115,7 @@ def frame_measurements() -> dict:
             print(f"{name}: equal-area {m[f'equal_{name}']['makespan_s']:.1f} s, balanced "
                   f"{m[f'balanced_{name}']['makespan_s']:.1f} s", flush=True)
     # Once more after the tiles, so that a change in the machine's load shows.
-    m["serial_2_threads_after_s"] = serial(scene, settings)[1]
+    _, m["serial_2_threads_after_s"], m["serial_cpu_after_s"] = serial(scene, settings)
     m["load_average_after"] = os.getloadavg()[0]
     m["assembly_s"] = assembly_seconds(reference)
     return m
@@ -152,7 +168,9 @@ def json_list_measurements(scene, folder: Path) -> dict:
 def projections(frame: dict, bundle: dict) -> list[dict]:
     """Speed-up for N workers from the measured per-worker rate, the bundle's size and the
     bytes each pixel sends back, over 1 Gbit/s links; every term is named."""
-    per_pixel_s = frame["equal_4x4"]["tile_seconds_sum"] / (WIDTH * HEIGHT)  # 1 thread
+    # The workers' CPU seconds: one core's rate, less inflated by the machine's other load
+    # than the tiles' wall times.
+    per_pixel_s = frame["equal_4x4"]["workers_cpu_s"] / (WIDTH * HEIGHT)
     frame_s = per_pixel_s * WIDTH * HEIGHT                 # one 1080p frame on one worker
     bundle_s = bundle["bytes"] / GIGABIT                   # a 1M-triangle frame's bundle
     rows = []
@@ -175,7 +193,7 @@ def projections(frame: dict, bundle: dict) -> list[dict]:
 
 def crossovers(frame: dict, bundle: dict) -> dict:
     """Worker counts where the link time equals the render time."""
-    frame_s = frame["equal_4x4"]["tile_seconds_sum"]
+    frame_s = frame["equal_4x4"]["workers_cpu_s"]
     gather = PIXELS_16K * PASS_BYTES / GIGABIT
     return {"animation": frame_s / (bundle["bytes"] / GIGABIT),
             "gather": frame_s / (WIDTH * HEIGHT) * PIXELS_16K / gather}
@@ -188,38 +206,48 @@ def section(frame: dict, bundle: dict, paper: list[dict]) -> list[str]:
     mb = bundle["bytes"] / 1e6
     lines = [
         "## Distributed on Dask (bench/distributed.py)", "",
-        f"`.venv/bin/python bench/distributed.py` on this 2-core machine (shared with other "
-        f"work while it ran, so single runs carry a few per cent of noise). three_spheres at "
+        f"`.venv/bin/python bench/distributed.py` on this 2-core machine, shared with other "
+        f"work while it ran (load averages below): wall times of single runs vary by up to "
+        f"2x here, CPU times much less. three_spheres at "
         f"{WIDTH}x{HEIGHT} with the file's settings ({frame['settings']['samples']} samples, "
-        f"depth {frame['settings']['max_depth']}); every distributed image was compared with "
-        f"the serial one: identical bit for bit in every pass: "
-        f"{all(frame[k]['identical'] for k in ('equal_4x4', 'balanced_4x4', 'equal_1x2', 'balanced_1x2'))}.",
+        f"depth {frame['settings']['max_depth']}); each distributed image and pass was "
+        f"compared with the serial one (np.array_equal): "
+        + ("all identical." if all(frame[k]["identical"] for k in
+                                   ("equal_4x4", "balanced_4x4", "equal_1x2", "balanced_1x2"))
+           else "NOT all identical."),
         "",
-        "| run | wall / makespan | slowest tile | fastest tile |",
-        "|---|---:|---:|---:|",
-        f"| 1 process x 2 threads (`core.render`), before | {frame['serial_2_threads_s']:.1f} s | | |",
-        f"| 1 process x 2 threads, after the tiles | {frame['serial_2_threads_after_s']:.1f} s | | |",
+        "| run | wall / makespan | CPU time | slowest tile | fastest tile |",
+        "|---|---:|---:|---:|---:|",
+        f"| 1 process x 2 threads (`core.render`), before | {frame['serial_2_threads_s']:.1f} s "
+        f"| {frame['serial_cpu_s']:.1f} s | | |",
+        f"| 1 process x 2 threads, after the tiles | {frame['serial_2_threads_after_s']:.1f} s "
+        f"| {frame['serial_cpu_after_s']:.1f} s | | |",
     ]
     for name, r in (("4x4 equal-area", e44), ("4x4 cost-balanced", b44),
                     ("1x2 equal-area", e12), ("1x2 cost-balanced", b12)):
         lines.append(f"| 2 Dask workers x 1 thread, {name} | {r['makespan_s']:.1f} s | "
-                     f"{r['tile_seconds_max']:.1f} s | {r['tile_seconds_min']:.1f} s |")
+                     f"{r['workers_cpu_s']:.1f} s | {r['tile_seconds_max']:.1f} s | "
+                     f"{r['tile_seconds_min']:.1f} s |")
     serial_s = (frame["serial_2_threads_s"] + frame["serial_2_threads_after_s"]) / 2
     overhead = e44["makespan_s"] / serial_s - 1
+    serial_cpu = (frame["serial_cpu_s"] + frame["serial_cpu_after_s"]) / 2
+    cpu_overhead = e44["workers_cpu_s"] / serial_cpu - 1
     lines += [
         "",
         f"One-minute load average {frame['load_average_before']:.1f} before and "
         f"{frame['load_average_after']:.1f} after (2 cores). Distribution costs "
-        f"{100 * overhead:+.0f} % against threads in one process (4x4 equal-area tiles "
-        f"against the mean of the two serial runs): each tile rebuilds the geometry "
+        f"{100 * overhead:+.0f} % of wall time against threads in one process (4x4 "
+        f"equal-area tiles against the mean of the two serial runs) and "
+        f"{100 * cpu_overhead:+.0f} % of CPU time (the workers' CPU seconds against the serial "
+        f"process's; CPU time is what the other programs on the machine inflate least): each tile rebuilds the geometry "
         f"({e44['build_seconds_sum']:.2f} s summed over 16 tiles) and renders a one-pixel "
         f"halo, the tiles travel back with all passes ({PASS_BYTES} bytes per pixel; "
         f"assembling 16 tiles took {frame['assembly_s'] * 1e3:.0f} ms), and the LocalCluster "
         f"took {frame['cluster_start_s']:.1f} s to start (not in the makespan). The "
         f"cost-balanced layout comes from a Draft pass at a quarter of the resolution "
-        f"({frame['draft_pass_s']:.2f} s, not in the makespan). One tile per worker (1x2: the "
-        f"top half is mostly sky, the bottom half the spheres and floor): equal-area "
-        f"{e12['makespan_s']:.1f} s, cost-balanced {b12['makespan_s']:.1f} s; "
+        f"({frame['draft_pass_s']:.2f} s, not in the makespan). One tile per worker (1x2, top "
+        f"and bottom halves): equal-area {e12['makespan_s']:.1f} s, cost-balanced "
+        f"{b12['makespan_s']:.1f} s; "
         f"16 tiles (4x4), where Dask hands a tile to whichever worker is free: "
         f"{e44['makespan_s']:.1f} s against {b44['makespan_s']:.1f} s.",
         "",
@@ -233,7 +261,7 @@ def section(frame: dict, bundle: dict, paper: list[dict]) -> list[str]:
         + f" Scattering it to 2 local workers: {bundle['scatter_2_workers_s']:.2f} s.",
         "",
         "On paper, from these figures (one worker renders a 1080p frame of this scene in "
-        f"{e44['tile_seconds_sum']:.0f} s of one core; links of 1 Gbit/s, "
+        f"{e44['workers_cpu_s']:.0f} s of one core, the workers' CPU time above; links of 1 Gbit/s, "
         f"{GIGABIT / 1e6:.0f} MB/s; a 1M-triangle bundle, {mb:.0f} MB, per frame):", "",
         "| workers | animation speed-up | 16K frame: render | scatter | gather | speed-up |",
         "|---:|---:|---:|---:|---:|---:|",
@@ -251,9 +279,10 @@ def section(frame: dict, bundle: dict, paper: list[dict]) -> list[str]:
         f"frame (15360x8640) sends {PIXELS_16K * PASS_BYTES / 1e9:.1f} GB of passes back to "
         "the client; at 1 Gbit/s that gather outlasts the render from "
         f"{crossover['gather']:.0f} workers on, the scatter of the scene (Dask's broadcast "
-        "goes from worker to worker) stays small beside it. So beyond a few dozen workers "
-        "the client's network is the bottleneck of a large frame: fewer passes sent back, "
-        "or tiles written where they are rendered, would move it.",
+        "goes from worker to worker) stays small beside it. So from there on the client's "
+        "network is the bottleneck of a large frame: fewer passes sent back (the image "
+        "alone is 16 of the 76 bytes), or tiles written where they are rendered, would "
+        "move it.",
     ]
     return lines
 
