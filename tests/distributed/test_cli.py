@@ -29,6 +29,21 @@ def test_tiles_on_local_workers_give_the_render_commands_png_byte_for_byte(tmp_p
     assert (tmp_path / "tiles.png").read_bytes() == (tmp_path / "serial.png").read_bytes()
 
 
+def test_tiles_on_an_existing_cluster_and_in_process_give_the_same_png(cluster, tmp_path):
+    address = cluster.client.scheduler.address
+    small = ["--width", "96", "--height", "64", "--tiles", "3x2"]
+    for where in (["--scheduler", address], ["--in-process"]):
+        run = run_core("distributed", SCENE, *small, *where, "--quiet",
+                       "-o", str(tmp_path / f"{where[0][2:]}.png"))
+        assert run.returncode == 0, run.stderr[-3000:]
+    serial = run_core("render", SCENE, "--width", "96", "--height", "64", "--quiet",
+                      "-o", str(tmp_path / "serial.png"))
+    assert serial.returncode == 0, serial.stderr[-3000:]
+    expected = (tmp_path / "serial.png").read_bytes()
+    assert (tmp_path / "scheduler.png").read_bytes() == expected
+    assert (tmp_path / "in-process.png").read_bytes() == expected
+
+
 def test_frames_on_local_workers_are_named_by_frame_and_equal_serial(tmp_path):
     bundles = write_frames(tmp_path / "bundles", 3)
     run = run_core("distributed", "--frames", str(tmp_path / "bundles" / "frame_*.whitted"),
