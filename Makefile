@@ -41,7 +41,7 @@ test-core: $(STAMP)
 	WHITTED_BACKEND=numpy $(TIMEOUT) 1200 $(PY) -m pytest -q --timeout=600 tests/core
 
 # Frames and tiles on a 2-worker Dask LocalCluster on 127.0.0.1 against serial renders,
-# the OpenJD template, bundles from Blender (about a minute; docs/distributed.md).
+# the OpenJD template, bundles from Blender (about two minutes; docs/distributed.md).
 test-distributed: $(STAMP)
 	BLENDER_DEPS=$(abspath $(BLENDER_DEPS)) $(TIMEOUT) 600 $(PY) -m pytest -q --timeout=300 tests/distributed
 
