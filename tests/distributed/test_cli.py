@@ -85,7 +85,8 @@ def test_a_worker_with_another_core_is_refused_before_any_task(tmp_path):
     with LocalCluster(n_workers=0, host="127.0.0.1", dashboard_address=None) as scheduler:
         worker = subprocess.Popen(
             [sys.executable, "-m", "distributed.cli.dask_worker", scheduler.scheduler_address,
-             "--nthreads", "1", "--no-dashboard"], cwd=tmp_path,
+             "--nthreads", "1", "--host", "127.0.0.1", "--dashboard-address", "127.0.0.1:0"],
+            cwd=tmp_path,
             env={"PATH": "/usr/bin:/bin", "PYTHONPATH": str(tmp_path)},
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         try:
