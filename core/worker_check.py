@@ -16,7 +16,8 @@ import os
 import platform
 from pathlib import Path
 
-PACKAGES = ("numpy", "embreex", "numba", "llvmlite", "pillow", "dask", "distributed")
+PACKAGES = ("numpy", "embreex", "numba", "llvmlite", "pillow", "openexr", "jsonschema", "dask",
+            "distributed")
 SWITCHES = ("WHITTED_BACKEND", "WHITTED_EMBREE")     # environment variables the core reads
 
 
