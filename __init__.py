@@ -9,7 +9,7 @@ bl_info = {   # read by Blender before 4.2, which knows add-ons but not extensio
     "version": (0, 1, 0),
     "blender": (3, 4, 0),
     "location": "Render Properties > Render Engine > Whitted",
-    "description": "Whitted-style recursive ray tracer on NumPy and Embree",
+    "description": "Whitted-style recursive ray tracer on Embree and Numba kernels",
     "category": "Render",
 }
 
@@ -32,3 +32,6 @@ def export_bundles(frames=None, out="//bundles"):
 def unregister():
     from .addon import unregister as unregister_addon
     unregister_addon()
+    import sys
+    if __name__ != "whitted" and sys.modules.get("whitted") is sys.modules[__name__]:
+        del sys.modules["whitted"]      # the alias register() made, and only that

@@ -18,6 +18,9 @@ import numpy as np
 from .arrays import channel_max
 
 SMALL_PIXELS = 2.0
+# How far, in pixels, a pixel's refinement depends on others (neighbour_contrast compares
+# 4-neighbours): a tile rendered with this much halo refines exactly as the whole frame.
+NEIGHBOUR_REACH = 1
 
 
 def bounding_spheres(scene) -> list[tuple[np.ndarray, float]]:

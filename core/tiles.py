@@ -16,11 +16,12 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .adaptive import NEIGHBOUR_REACH
 from .errors import SettingsError
 from .presets import preset_settings
 from .render import render
 
-HALO = 1            # neighbour_contrast compares 4-neighbours: one pixel of reach
+HALO = NEIGHBOUR_REACH     # what adaptive anti-aliasing looks across
 Window = tuple[int, int, int, int]
 
 
