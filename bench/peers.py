@@ -40,28 +40,16 @@ POV_AA = ["+A0.3", "+AM2", "+R3"]
 
 
 
-WHY = ("Why the 3x target is met only on the terrain: POV-Ray is compiled C++ that follows "
-       "each ray recursively in registers and cache, at well under a microsecond per ray on "
-       "analytic spheres. Whitted's shading is whole-array NumPy, about 1 µs per ray on these "
-       "2 cores (docs/performance.md, throughput), so on three analytic spheres with two "
-       "lights POV-Ray stays ahead. Whitted wins where the work is ray casting against many "
-       "triangles, which Embree does faster than POV-Ray's mesh2 (and POV-Ray spends seconds "
-       "parsing 1M triangles), and draws level on the glass stack (18k triangles, depth 10). "
-       "Closing the rest would take compiled shading "
-       "(Numba or C), which this project keeps out: its add-on ships as pure Python plus the "
-       "embreex wheels.")
-
-def load(name: str, w: int, h: int):
-    """A bundled scene at w x h, or its tessellated variant (`<scene>_mesh`)."""
-    base = name.removesuffix("_mesh")
-    scene, defaults = load_scene_with_settings(ROOT / "scenes" / f"{base}.json")
-    scene.camera = scene.camera.with_resolution(w, h)
-    if name.endswith("_mesh"):
-        spheres, scene.spheres = scene.spheres, []
-        for s in spheres:
-            v, t, n, uv = uv_sphere(s.center, s.radius, *MESH_SPHERE)
-            scene.add_mesh(v, t, material=s.material, normals=n, uvs=uv)
-    return scene, defaults
+WHY = ("Where the 3x target is missed, on three analytic spheres: POV-Ray follows each ray "
+       "through three spheres and a plane recursively, in registers, for a few hundred "
+       "nanoseconds a ray. Whitted's wavefront writes every ray's state to memory between "
+       "its stages (about ten per bounce, each compiled, each reading and writing some 100-200 "
+       "bytes a ray) and puts every shadow ray through a batch of its own, so on scenes this "
+       "cheap to intersect the traffic between stages is what it pays for and POV-Ray does "
+       "not. Where rays meet triangles, Embree's BVH beats POV-Ray's mesh2 by far: the same "
+       "spheres as 76k triangles, the glass stack and the terrain are where the target is "
+       "met. Both renderers shared the 2 cores with other work in this run (load averages "
+       "above), which slows both alike, as far as one run can tell.")
 
 
 def whitted(name: str, w: int, h: int, threads: int) -> tuple[float, dict, np.ndarray]:
@@ -91,25 +79,16 @@ def povray(name: str, w: int, h: int, threads: int, work: Path) -> tuple[float, 
 
 
 def povray_rays(log: str) -> dict:
-    """POV-Ray's own ray counts by kind, from its statistics: camera samples (with
-    anti-aliasing), shadow ray tests, reflected and refracted rays."""
-    found = {}
-    patterns = {"camera": r"Samples:\s+(\d+)", "shadow": r"Shadow Ray Tests:\s+(\d+)",
-                "reflection": r"Reflected Rays:\s+(\d+)",
-                "refraction": r"Refracted Rays:\s+(\d+)"}
-    for kind, pattern in patterns.items():
+    """POV-Ray's own ray counts by kind, from its statistics. Its camera rays are the
+    "Pixels" it traced (the corners of adaptive anti-aliasing's grid) plus the extra
+    "Samples"; their sum and the reflected and refracted rays make up its "Rays" total."""
+    def count(pattern: str) -> int:
         m = re.search(pattern, log)
-        found[kind] = int(m.group(1)) if m else 0
-    return found
-
-
-def _parse_seconds(log: str) -> float:
-    for line in log.splitlines():
-        if line.strip().startswith("Parse Time:"):
-            parts = line.split()
-            hours, minutes, seconds = (int(parts[2]), int(parts[4]), int(parts[6]))
-            return hours * 3600 + minutes * 60 + seconds
-    return float("nan")
+        return int(m.group(1)) if m else 0
+    return {"camera": count(r"Pixels:\s+(\d+)") + count(r"Samples:\s+(\d+)"),
+            "shadow": count(r"Shadow Ray Tests:\s+(\d+)"),
+            "reflection": count(r"Reflected Rays:\s+(\d+)"),
+            "refraction": count(r"Refracted Rays:\s+(\d+)")}
 
 
 def side_by_side(ours: np.ndarray, theirs: Path, path: Path) -> None:
@@ -168,8 +147,8 @@ def main() -> None:
         ratio = t_p / t_w
         lines.append(f"| {name} | {t_w:.1f} | {t_p:.1f} | {parse:.0f} | {ratio:.2f}× | "
                      f"{'met' if ratio >= 3 else f'not met ({3 / ratio:.1f}× short)'} |")
-    lines += ["", "Mean rays per pixel by kind (POV-Ray's from its statistics: camera = its "
-              "anti-aliasing samples, shadow = shadow ray tests):", "",
+    lines += ["", "Mean rays per pixel by kind (POV-Ray's from its statistics: camera = the "
+              "pixels and anti-aliasing samples it traced, shadow = shadow ray tests):", "",
               "| scene | renderer | " + " | ".join(RAY_KINDS) + " |",
               "|---|---|" + "---|" * len(RAY_KINDS)]
     for name, _, _, _, stats, pov_rays in rows:
