@@ -124,6 +124,7 @@ class Geometry:
 
     # -- queries -----------------------------------------------------------------------------
     def intersect(self, o: np.ndarray, d: np.ndarray, tmax: np.ndarray) -> Hits:
+        """Nearest hit per ray before tmax: Embree's triangles, then the analytic shapes."""
         n = len(o)
         t = np.array(tmax, dtype=np.float64, copy=True)
         kind = np.zeros(n, dtype=np.int8)
@@ -140,6 +141,11 @@ class Geometry:
             index[got] = self.tri_offset[geom[got]] + res["primID"][got]
             u[got] = res["u"][got]
             v[got] = res["v"][got]
+        self._closest_shapes(o, d, t, kind, index)
+        return Hits(t, kind, index, u, v)
+
+    def _closest_shapes(self, o, d, t, kind, index) -> None:
+        """Lower t (in place) to the nearest sphere or plane hit, noting which shape."""
         for i in range(len(self.sphere_radius)):
             ts = sphere_t(o, d, self.sphere_center[i], self.sphere_radius[i], t)
             closer = ts < t
@@ -149,7 +155,6 @@ class Geometry:
             closer = tp < t
             t[closer], kind[closer], index[closer] = tp[closer], PLANE, i
         t[kind == MISS] = np.inf
-        return Hits(t, kind, index, u, v)
 
     def occluded(self, o: np.ndarray, d: np.ndarray, tmax: np.ndarray) -> np.ndarray:
         """True where something lies strictly between o and o + tmax·d."""
@@ -157,7 +162,12 @@ class Geometry:
         if self.embree is not None and len(o):
             blocked |= self.embree.occluded(o.astype(np.float32), d.astype(np.float32),
                                             np.minimum(tmax, FAR).astype(np.float32))
-        # Each analytic shape is tested only on the rays nothing has blocked yet.
+        self._occluded_shapes(o, d, tmax, blocked)
+        return blocked
+
+    def _occluded_shapes(self, o, d, tmax, blocked) -> None:
+        """Mark (in place) the rays a sphere or plane blocks; each analytic shape is tested
+        only on the rays nothing has blocked yet."""
         shapes = ([partial(sphere_t, center=c, radius=r)
                    for c, r in zip(self.sphere_center, self.sphere_radius)]
                   + [partial(plane_t, point=q, normal=n)
@@ -175,7 +185,6 @@ class Geometry:
         if open_ is not None:
             blocked[:] = True
             blocked[open_] = False
-        return blocked
 
     def transmittance(self, o: np.ndarray, d: np.ndarray, tmax: np.ndarray,
                       shadow_transmit: np.ndarray, max_layers: int = 64) -> np.ndarray:

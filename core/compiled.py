@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .accel import FAR, TRIANGLE, Geometry, Hits, Surface
+from .accel import Geometry, Hits, Surface
 from .lights import AreaLight, PointLight, SpotLight, SunLight
 from .media import Media
 from .rays import RayBatch, ShadowBatch
@@ -30,36 +30,13 @@ _FRESNEL = {"exact": kspawn.EXACT, "schlick": kspawn.SCHLICK}
 class CompiledGeometry(Geometry):
     """Embree for triangles as before; spheres, planes, surfaces and offsets compiled."""
 
-    def intersect(self, o, d, tmax) -> Hits:
-        n = len(o)
-        t = np.array(tmax, dtype=np.float64, copy=True)
-        kind = np.zeros(n, dtype=np.int8)
-        index = np.full(n, -1, dtype=np.int64)
-        u = np.zeros(n)
-        v = np.zeros(n)
-        if self.embree is not None and n:
-            res = self.embree.intersect(o.astype(np.float32), d.astype(np.float32),
-                                        np.minimum(t, FAR).astype(np.float32))
-            geom = res["geomID"]
-            got = geom >= 0
-            t[got] = res["tfar"][got]
-            kind[got] = TRIANGLE
-            index[got] = self.tri_offset[geom[got]] + res["primID"][got]
-            u[got] = res["u"][got]
-            v[got] = res["v"][got]
+    def _closest_shapes(self, o, d, t, kind, index) -> None:
         kgeom.closest_shapes(o, d, t, kind, index, self.sphere_center, self.sphere_radius,
                              self.plane_point, self.plane_normal)
-        return Hits(t, kind, index, u, v)
 
-    def occluded(self, o, d, tmax) -> np.ndarray:
-        if self.embree is not None and len(o):
-            blocked = self.embree.occluded(o.astype(np.float32), d.astype(np.float32),
-                                           np.minimum(tmax, FAR).astype(np.float32))
-        else:
-            blocked = np.zeros(len(o), dtype=bool)
+    def _occluded_shapes(self, o, d, tmax, blocked) -> None:
         kgeom.occluded_shapes(o, d, tmax, blocked, self.sphere_center, self.sphere_radius,
                               self.plane_point, self.plane_normal)
-        return blocked
 
     def surface(self, hits: Hits, o, d, face: bool = False) -> Surface:
         n = len(o)
