@@ -15,27 +15,26 @@ from .arrays import rows
 from .media import Media
 
 
-class RayKind(IntEnum):
-    """What a ray is for; `stats["rays"]` counts each kind under its lower-case name."""
+class _Labelled:
+    @property
+    def label(self) -> str:
+        """The lower-case name that stats, passes and reports use."""
+        return self.name.lower()
+
+
+class RayKind(_Labelled, IntEnum):
+    """What a ray is for; `stats["rays"]` counts each kind under its label."""
     CAMERA = 0
     REFLECTION = 1
     REFRACTION = 2
     SHADOW = 3
 
-    @property
-    def label(self) -> str:
-        return self.name.lower()
 
-
-class Branch(IntEnum):
+class Branch(_Labelled, IntEnum):
     """How the camera ray's tree split: the image is the sum of the three branch passes."""
     DIRECT = 0
     REFLECTION = 1
     REFRACTION = 2
-
-    @property
-    def label(self) -> str:
-        return self.name.lower()
 
 
 RAY_KINDS = tuple(k.label for k in RayKind)
