@@ -12,7 +12,7 @@ STAMP313 := $(VENV313)/.installed
 BLENDER_DEPS := out/blender-deps
 TIMEOUT := timeout --kill-after=30
 
-.PHONY: setup demo demo-core test test-core test-bench test-addon test-addon-313 test-blender test-distributed dist bench study clean
+.PHONY: setup demo demo-core test test-core test-bench test-addon test-addon-313 test-blender test-distributed dist bench study study-headline clean
 
 setup: $(STAMP)
 
@@ -74,6 +74,10 @@ bench: $(STAMP)
 
 study: $(STAMP)
 	$(PY) bench/accuracy.py
+
+# Only the study's headline: Whitted against Cycles on the demo at 640x360 (under 20 minutes).
+study-headline: $(STAMP)
+	$(PY) bench/accuracy.py --headline
 
 clean:
 	rm -rf $(VENV) $(VENV313) out dist wheels

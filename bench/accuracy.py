@@ -11,6 +11,8 @@ quotes).
 
     .venv/bin/python bench/accuracy.py            # the study (about 12 minutes)
     .venv/bin/python bench/accuracy.py --quick    # tiny images, writes under out/ (CI)
+    .venv/bin/python bench/accuracy.py --headline # only Whitted against Cycles at 640x360
+                                                  # (bench/accuracy_headline.py, ~15 minutes)
 """
 from __future__ import annotations
 
@@ -166,7 +168,14 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--no-cycles", action="store_true", help="skip the Blender/Cycles part")
+    ap.add_argument("--headline", action="store_true",
+                    help="only the headline, Whitted against Cycles on the demo at 640x360, "
+                         "into its own section of docs/accuracy.md (bench/accuracy_headline.py)")
     args = ap.parse_args()
+    if args.headline:
+        from accuracy_headline import run
+        run(args.quick)
+        return
     study = QUICK if args.quick else FULL
     start = time.perf_counter()
     results = study_scenes(study)

@@ -109,6 +109,14 @@ def headline(demo: dict) -> tuple[list[str], list[dict]]:
     return lines, rows
 
 
+def kept_sections(path: Path) -> list[str]:
+    """The marked sections (bench/sections.py) of an existing accuracy.md, whole."""
+    import re
+    text = path.read_text() if path.exists() else ""
+    return [m.group(0) for m in
+            re.finditer(r"<!-- begin ([\w.-]+) -->.*?<!-- end \1 -->", text, flags=re.S)]
+
+
 def strip_images(results: list[dict]) -> list[dict]:
     return [{k: v for k, v in r.items() if k != "reference_image"} for r in results]
 
@@ -171,7 +179,13 @@ def write_all(out: Path, results, demo, costs, study, quick: bool, elapsed: floa
                   f"{r['reference']['seconds']:.1f} s.", ""] + table(r["rows"] + r.get("cycles", [])) + [""]
     lines += NOTES
     out.mkdir(parents=True, exist_ok=True)
-    (out / "accuracy.md").write_text("\n".join(lines) + "\n")
+    text = "\n".join(lines) + "\n"
+    kept = kept_sections(out / "accuracy.md")
+    if kept:       # sections other benchmarks own (bench/accuracy_headline.py): kept, on top
+        anchor = "## Whitted against Cycles" if demo else "## Presets"
+        block = "\n\n".join(kept) + "\n\n"
+        text = text.replace(anchor, block + anchor, 1) if anchor in text else text + "\n" + block
+    (out / "accuracy.md").write_text(text)
     doc = {"results": strip_images(results), "demo": strip_images([demo])[0] if demo else None,
            "preset_costs": costs}
     (out / "accuracy.json").write_text(json.dumps(doc, indent=1, default=float) + "\n")

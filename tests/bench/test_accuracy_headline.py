@@ -1,0 +1,76 @@
+"""The headline's arithmetic (bench/accuracy_headline.py): interleaving, time to an error,
+the table's levels, the verdict, and its section of docs/accuracy.md kept by the full study."""
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+
+import accuracy_headline as ah  # noqa: E402
+from accuracy_report import kept_sections  # noqa: E402
+
+
+def rows(points, knob="samples"):
+    return [{"knob": knob, "setting": str(i), "seconds": t, "rmse": e}
+            for i, (t, e) in enumerate(points)]
+
+
+def test_interleave_runs_each_list_in_order_and_side_by_side():
+    w = [("samples", str(n), n, n) for n in (4, 1, 16)]
+    c = [("cycles", str(n), n, n) for n in (1, 4, 16, 64)]
+    order = ah.interleave(w, c)
+    assert len(order) == 7
+    assert [j[2] for k, j in order if k == "whitted"] == [1, 4, 16]
+    assert [j[2] for k, j in order if k == "cycles"] == [1, 4, 16, 64]
+    # the dearest of each list runs last of all, the cheapest first
+    assert {order[-1][1][2], order[-2][1][2]} == {16, 64}
+    assert {order[0][1][2], order[1][1][2]} == {1}
+
+
+def test_time_to_error_reads_the_pareto_front():
+    # a slow point with a worse error is off the front and must not be used
+    r = rows([(1.0, 0.04), (2.0, 0.02), (3.0, 0.05), (4.0, 0.01)])
+    assert ah.time_to_error(r, 0.02) == pytest.approx(2.0)
+    assert ah.time_to_error(r, 0.01) == pytest.approx(4.0)
+    assert ah.time_to_error(r, 0.005) is None
+    assert ah.time_to_error(r, 0.05) == pytest.approx(1.0)     # already below at the fastest
+
+
+def test_comparison_levels_and_the_lowest_error_both_reach():
+    spec = ah.Headline((4, 4), 8, (1,), (), 4, (), (1,), levels=(0.05, 0.01))
+    result = {"rows": rows([(1.0, 0.04), (4.0, 0.008)]),
+              "cycles": rows([(1.0, 0.1), (10.0, 0.03), (100.0, 0.009)], "cycles")}
+    table = ah.comparison(result, spec)
+    assert [t["rmse"] for t in table] == [0.05, 0.01, 0.009]
+    assert "lowest both reach" in table[-1]["level"]
+    assert all(t["ratio"] == pytest.approx(t["cycles_s"] / t["whitted_s"]) for t in table)
+
+
+def test_verdict_needs_three_times_at_every_error_down_to_001():
+    fast = {"rows": rows([(1.0, 0.06), (2.0, 0.005)]),
+            "cycles": rows([(3.5, 0.06), (7.0, 0.005)], "cycles")}
+    assert ah.verdict(fast)["met"] and ah.verdict(fast)["min_ratio"] == pytest.approx(3.5)
+    slow = {"rows": rows([(1.0, 0.06), (2.0, 0.005)]),
+            "cycles": rows([(3.5, 0.06), (5.0, 0.005)], "cycles")}
+    assert not ah.verdict(slow)["met"]
+    short = {"rows": rows([(1.0, 0.06), (2.0, 0.02)]),         # never reaches 0.01
+             "cycles": rows([(30.0, 0.06), (70.0, 0.005)], "cycles")}
+    assert not ah.verdict(short)["met"]
+
+
+def test_the_section_goes_above_the_160x90_headline_and_the_full_study_keeps_it(tmp_path,
+                                                                                monkeypatch):
+    doc = tmp_path / "accuracy.md"
+    doc.write_text("# What accuracy costs in time\n\nintro\n\n## Whitted against Cycles\n\nold\n")
+    ah.place_section(doc, ["## Headline", "", "first"])
+    ah.place_section(doc, ["## Headline", "", "second"])
+    text = doc.read_text()
+    assert text.count("<!-- begin accuracy-demo-640 -->") == 1
+    assert "second" in text and "first" not in text
+    assert text.index("## Headline") < text.index("## Whitted against Cycles")
+    kept = kept_sections(doc)
+    assert len(kept) == 1 and kept[0].startswith("<!-- begin accuracy-demo-640 -->")
+    assert kept[0].endswith("<!-- end accuracy-demo-640 -->")
