@@ -23,7 +23,7 @@ import pickle
 import sys
 import time
 from dataclasses import dataclass
-from datetime import date
+from datetime import date, datetime, timezone
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,7 +60,7 @@ class Headline:
 
 
 # 256 reference samples and Cycles up to 512: what fits 18 minutes on the shared 2-core
-# machine at a load average of 5-7 (Cycles at 1024 samples alone would take about 11).
+# machine at a load average of 3-7 (Cycles at 1024 samples alone would take 8-10 minutes).
 HEADLINE = Headline((640, 360), 256, (1, 2, 4, 8, 16, 32, 64), (0.1,), 64,
                     ("draft", "preview", "final"), (1, 2, 4, 8, 16, 32, 64, 128, 256, 512),
                     runs=3)
@@ -135,11 +135,20 @@ def verdict(result: dict) -> dict:
     if not curve:
         return {"met": False, "min_ratio": None, "at": None}
     level, ratio = min(curve, key=lambda p: p[1])
-    short = [e for e, r in curve if r < TARGET_RATIO]
+    short, spans = [e for e, r in curve if r < TARGET_RATIO], []
+    for e, r in curve:                  # the stretches of the grid under 3x, coarse first
+        if r < TARGET_RATIO:
+            if spans and spans[-1][2]:
+                spans[-1][1] = e
+            else:
+                spans.append([e, e, True])
+        elif spans:
+            spans[-1][2] = False
     return {"met": ratio >= TARGET_RATIO and len(curve) == 41, "min_ratio": ratio, "at": level,
             "max_ratio": max(r for _, r in curve), "bottom": min(e for e, _ in curve),
             "short_from": max(short) if short else None,
-            "short_to": min(short) if short else None}
+            "short_to": min(short) if short else None,
+            "short_spans": [(a, b) for a, b, _ in spans]}
 
 
 def plot(result: dict, spec: Headline, path: Path) -> None:
@@ -288,9 +297,10 @@ def section(result: dict, spec: Headline, command: str, load: dict, elapsed: flo
                      f"{v['bottom']:.3g}{'' if v['bottom'] <= TARGET_RMSE * 1.001 else ' (the lowest error both reach)'} "
                      f"Cycles takes {v['min_ratio']:.2f}x to {v['max_ratio']:.2f}x Whitted's "
                      f"time, least at RMSE {v['at']:.3f}"
-                     + (f"; under 3x between RMSE {v['short_from']:.3f} and "
-                        f"{v['short_to']:.3f} (on a grid of 41 errors)." if v["short_from"]
-                        else "."))
+                     + ("; under 3x " + " and ".join(
+                         f"at RMSE {a:.3f}" if abs(a - b) < 1e-12 else
+                         f"from RMSE {a:.3f} to {b:.3f}" for a, b in v["short_spans"])
+                        + " (on a log grid of 41 errors)." if v["short_spans"] else "."))
     lines += ["", "| renderer | setting | time s | runs | RMSE | max abs | PSNR dB "
               "| pixels off > 1/255 | load | Pareto |", "|---|---|---|---|---|---|---|---|---|---|"]
     wf, cf = {id(r) for r in front(w)}, {id(r) for r in front(c)}
@@ -320,23 +330,64 @@ def run(quick: bool) -> dict:
     elapsed = time.perf_counter() - start
     loads = [r["load"] for r in result["rows"] + result["cycles"]]
     load = {"before": before, "mean": sum(loads) / len(loads), "after": os.getloadavg()[0]}
+    finished = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M")
     raw = ROOT / "out" / f"accuracy-headline{'-quick' if quick else ''}.pickle"
     raw.parent.mkdir(parents=True, exist_ok=True)
-    raw.write_bytes(pickle.dumps({"result": result, "load": load, "elapsed": elapsed}))
-    return report(result, quick, load, elapsed)
+    raw.write_bytes(pickle.dumps({"result": result, "load": load, "elapsed": elapsed,
+                                  "finished": finished}))
+    return report(result, quick, load, elapsed, finished)
 
 
-def report(result: dict, quick: bool, load: dict, elapsed: float) -> dict:
-    """The plot, the section, the JSON of one run (`report_again` redoes them from out/)."""
+def summary(result: dict, spec: Headline, load: dict, elapsed: float, finished: str) -> dict:
+    """One run in a line of the repeats table."""
+    v = verdict(result)
+    return {"finished": finished, "reference_samples": result["reference"]["samples"],
+            "cycles_max": max(int(r["setting"]) for r in result["cycles"]),
+            "load_mean": load["mean"], "elapsed_s": elapsed, "min_ratio": v["min_ratio"],
+            "ratios": {t["level"].split()[0]: t["ratio"] for t in comparison(result, spec)
+                       if "lowest" not in t["level"]}}
+
+
+def repeats(history: list[dict], spec: Headline) -> list[str]:
+    levels = [f"{v:g}" for v in spec.levels]
+    lines = ["Every run of this headline so far (the table and plot above are the last one's): "
+             "Cycles' time over Whitted's at each error, and the least of it between RMSE 0.05 "
+             "and 0.01.", "",
+             "| run finished (UTC) | reference samples | Cycles up to | mean load | "
+             + " | ".join(f"RMSE {lv}" for lv in levels) + " | least, 0.05 to 0.01 | met |",
+             "|---|---|---|---|" + "---|" * len(levels) + "---|---|"]
+    for h in history:
+        m = h["min_ratio"]
+        lines.append(f"| {h['finished']} | {h['reference_samples']} | {h['cycles_max']} | "
+                     f"{h['load_mean']:.1f} | "
+                     + " | ".join(fmt(h["ratios"].get(lv)) + ("x" if h["ratios"].get(lv) else "")
+                                  for lv in levels)
+                     + f" | {fmt(m)}x | {'yes' if m and m >= TARGET_RATIO else 'no'} |")
+    return lines
+
+
+def report(result: dict, quick: bool, load: dict, elapsed: float, finished: str) -> dict:
+    """The plot, the section, the JSON of one run (`report_again` redoes them from out/).
+    The JSON keeps a line for every run (`history`), which the section tabulates."""
     spec = QUICK_HEADLINE if quick else HEADLINE
     out = ROOT / ("out/accuracy-headline-quick" if quick else "docs")
     command = ".venv/bin/python bench/accuracy.py --headline" + (" --quick" if quick else "")
+    path = out / "accuracy-demo-640.json"
+    try:
+        history = json.loads(path.read_text()).get("history", [])
+    except (OSError, ValueError):
+        history = []
+    history = sorted([h for h in history if h["finished"] != finished]
+                     + [summary(result, spec, load, elapsed, finished)],
+                     key=lambda h: h["finished"])
     plot(result, spec, out / "images" / PLOT)
-    place_section(out / "accuracy.md", section(result, spec, command, load, elapsed))
+    place_section(out / "accuracy.md", section(result, spec, command, load, elapsed)
+                  + [""] + repeats(history, spec))
     doc = {k: v for k, v in result.items() if k != "reference_image"}
-    doc.update(load=load, elapsed_s=elapsed, command=command,
-               comparison=comparison(result, spec), verdict=verdict(result))
-    (out / "accuracy-demo-640.json").write_text(json.dumps(doc, indent=1, default=float) + "\n")
+    doc.update(load=load, elapsed_s=elapsed, command=command, finished=finished,
+               comparison=comparison(result, spec), verdict=verdict(result), history=history)
+    out.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(doc, indent=1, default=float) + "\n")
     for t in doc["comparison"]:
         print(f"RMSE {t['level']}: Whitted {fmt(t['whitted_s'])} s, Cycles "
               f"{fmt(t['cycles_s'])} s, ratio {fmt(t['ratio'])}")
@@ -346,9 +397,11 @@ def report(result: dict, quick: bool, load: dict, elapsed: float) -> dict:
 
 def report_again(quick: bool) -> dict:
     """The report of the last run, from the raw results it kept under out/."""
-    raw = pickle.loads((ROOT / "out" / f"accuracy-headline{'-quick' if quick else ''}.pickle")
-                       .read_bytes())
-    return report(raw["result"], quick, raw["load"], raw["elapsed"])
+    path = ROOT / "out" / f"accuracy-headline{'-quick' if quick else ''}.pickle"
+    raw = pickle.loads(path.read_bytes())
+    finished = raw.get("finished") or datetime.fromtimestamp(
+        path.stat().st_mtime, timezone.utc).strftime("%Y-%m-%d %H:%M")
+    return report(raw["result"], quick, raw["load"], raw["elapsed"], finished)
 
 
 if __name__ == "__main__":
