@@ -12,7 +12,7 @@ quotes).
     .venv/bin/python bench/accuracy.py            # the study (about 12 minutes)
     .venv/bin/python bench/accuracy.py --quick    # tiny images, writes under out/ (CI)
     .venv/bin/python bench/accuracy.py --headline # only Whitted against Cycles at 640x360
-                                                  # (bench/accuracy_headline.py, ~15 minutes)
+                                                  # (bench/accuracy_headline.py, 13-18 minutes)
 """
 from __future__ import annotations
 

@@ -3,14 +3,14 @@
 The demo scene built in Blender with materials both renderers model alike (as
 bench/accuracy_cycles.py builds it for the full study), a high-sample Whitted reference,
 Whitted's sample counts, adaptive settings and presets, and Cycles in the Whitted domain at
-1 to 1024 samples, timed in one Blender process and interleaved (bench/accuracy_cycles.py,
+1 to 512 samples, timed in one Blender process and interleaved (bench/accuracy_cycles.py,
 `headline_demo`). From the two error-against-time curves: for each error level the time each
 renderer needs, their ratio, and the verdict against the target of issue 12 (Whitted in at
 most a third of Cycles' time at every error down to RMSE 0.01). Writes its own section of
 docs/accuracy.md (bench/sections.py), docs/images/accuracy-demo-640.png and
 docs/accuracy-demo-640.json; the per-knob sweeps of the bundled scenes are not redone.
 
-    .venv/bin/python bench/accuracy.py --headline           # about 15 minutes, 2 cores
+    .venv/bin/python bench/accuracy.py --headline           # 13-14 minutes on 2 cores, at most 18
     .venv/bin/python bench/accuracy.py --headline --quick   # 160x90, a minute, under out/
     .venv/bin/python bench/accuracy_headline.py --report-only [--quick]   # re-report the last
 """
