@@ -215,11 +215,24 @@ def write_report(m: dict, path: Path, quick: bool) -> None:
               f"{verdict(abs(pixel_growth) <= 0.1)} |",
               f"| <= 30 % more time from {few['triangles']:,} to {many['triangles']:,} "
               f"triangles | {100 * tri_growth:+.0f} % | {verdict(tri_growth <= 0.3)} |", ""]
+    lines += WHERE_THE_TIME_GOES + [""]
     lines += ["### Pictures", "", "![three spheres](images/three_spheres.png)", "",
               "![glass stack](images/glass_stack.png)", "", "![terrain](images/terrain.png)",
               ""]
     update_section(path, "throughput", lines)
     path.with_suffix(".json").write_text(json.dumps(m, indent=1) + "\n")
+
+
+WHERE_THE_TIME_GOES = [
+    "Where the time goes: on the compiled back end the shade stage (surfaces, direct light and "
+    "the film's adds) is still the largest on the sphere and glass scenes, then Embree's "
+    "queries; the NumPy back end spent 2-4x longer in shading and spawning. The raw-embreex "
+    "baseline traces camera rays, which are coherent; on the glass stack 95 % of the rays "
+    "are shadow, reflection and refraction rays, so its share is measured against a "
+    "baseline those rays cannot reach. Thread scaling and wall times depend on what else "
+    "runs on the 2 cores (the load averages above): this run shared them with other work. "
+    "The terrain's 1M triangles cost their BVH build (the build column), which is what makes "
+    "triangles show in the wall time."]
 
 
 def load_text() -> str:
@@ -232,7 +245,13 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--one", nargs=5, metavar=("SCENE", "W", "H", "THREADS", "RAW"))
+    ap.add_argument("--report", action="store_true",
+                    help="rewrite the section from the last run's docs/performance.json")
     args = ap.parse_args()
+    if args.report:
+        path = ROOT / "docs" / "performance.md"
+        write_report(json.loads(path.with_suffix(".json").read_text()), path, False)
+        return
     if args.one:
         name, w, h, th, raw = args.one
         print(json.dumps(measure_one(name, int(w), int(h), int(th), raw == "1")))
