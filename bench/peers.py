@@ -37,9 +37,6 @@ SCENES = ("three_spheres", "three_spheres_mesh", "glass_stack", "terrain")
 MESH_SPHERE = (160, 80)
 RAY_KINDS = ("camera", "shadow", "reflection", "refraction")
 POV_AA = ["+A0.3", "+AM2", "+R3"]
-
-
-
 WHY = ("Where the 3x target is missed, on three analytic spheres: POV-Ray follows each ray "
        "through three spheres and a plane recursively, in registers, for a few hundred "
        "nanoseconds a ray. Whitted's wavefront writes every ray's state to memory between "
@@ -50,6 +47,19 @@ WHY = ("Where the 3x target is missed, on three analytic spheres: POV-Ray follow
        "spheres as 76k triangles, the glass stack and the terrain are where the target is "
        "met. Both renderers shared the 2 cores with other work in this run (load averages "
        "above), which slows both alike, as far as one run can tell.")
+
+
+def load(name: str, w: int, h: int):
+    """A bundled scene at w x h, or its tessellated variant (`<scene>_mesh`)."""
+    base = name.removesuffix("_mesh")
+    scene, defaults = load_scene_with_settings(ROOT / "scenes" / f"{base}.json")
+    scene.camera = scene.camera.with_resolution(w, h)
+    if name.endswith("_mesh"):
+        spheres, scene.spheres = scene.spheres, []
+        for s in spheres:
+            v, t, n, uv = uv_sphere(s.center, s.radius, *MESH_SPHERE)
+            scene.add_mesh(v, t, material=s.material, normals=n, uvs=uv)
+    return scene, defaults
 
 
 def whitted(name: str, w: int, h: int, threads: int) -> tuple[float, dict, np.ndarray]:
@@ -89,6 +99,15 @@ def povray_rays(log: str) -> dict:
             "shadow": count(r"Shadow Ray Tests:\s+(\d+)"),
             "reflection": count(r"Reflected Rays:\s+(\d+)"),
             "refraction": count(r"Refracted Rays:\s+(\d+)")}
+
+
+def _parse_seconds(log: str) -> float:
+    for line in log.splitlines():
+        if line.strip().startswith("Parse Time:"):
+            parts = line.split()
+            hours, minutes, seconds = (int(parts[2]), int(parts[4]), int(parts[6]))
+            return hours * 3600 + minutes * 60 + seconds
+    return float("nan")
 
 
 def side_by_side(ours: np.ndarray, theirs: Path, path: Path) -> None:
