@@ -7,11 +7,16 @@ arrays and to call Embree, once per batch per query.
 from __future__ import annotations
 
 import math
+from functools import cached_property
 
 import numpy as np
 
 from .accel import Geometry, Hits, Surface
+from .film import ChunkPixels, Film
+from .kernels import batch as kbatch, camera as kcamera, film as kfilm, geometry as kgeom, \
+    light as klight, spawn as kspawn, texture as ktexture
 from .lights import AreaLight, PointLight, SpotLight, SunLight
+from .material import CheckerTexture
 from .media import Media
 from .rays import RayBatch, ShadowBatch
 from .samples import SampleBuffers
@@ -19,10 +24,6 @@ from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, dimension_salt, light_dimension
 from .shading import ShadingPoints
 from .spawn import SHADOW_END
 from .stages import NumpyStages
-from .film import ChunkPixels, Film
-from .kernels import batch as kbatch, camera as kcamera, film as kfilm, geometry as kgeom, \
-    light as klight, spawn as kspawn, texture as ktexture
-from .material import CheckerTexture
 
 _FRESNEL = {"exact": kspawn.EXACT, "schlick": kspawn.SCHLICK}
 
@@ -58,11 +59,11 @@ class CompiledGeometry(Geometry):
                                  np.ascontiguousarray(n, np.float64), 1.0,
                                  self.offset_scale, self.offset_epsilon)
 
-    @property
+    @cached_property
     def plane_u(self) -> np.ndarray:
         return np.array([a[0] for a in self.plane_axes]).reshape(-1, 3)
 
-    @property
+    @cached_property
     def plane_v(self) -> np.ndarray:
         return np.array([a[1] for a in self.plane_axes]).reshape(-1, 3)
 
