@@ -22,7 +22,6 @@ import statistics
 import sys
 import time
 from dataclasses import dataclass, replace
-from datetime import date
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -6,7 +6,6 @@ import math
 from datetime import date
 from pathlib import Path
 
-import numpy as np
 
 KNOB_STYLE = {"samples": ("o", "tab:blue"), "adaptive": ("s", "tab:green"),
               "max_depth": ("^", "tab:orange"), "cutoff": ("v", "tab:purple"),

@@ -3,7 +3,6 @@ the Fresnel split at clear surfaces, the stack of media each ray is in, the thro
 cutoff, and the offset origins of the new rays."""
 import math
 
-import numpy as np
 
 from . import helper, kernel
 from .geometry import offset_one

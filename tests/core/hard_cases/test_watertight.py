@@ -3,7 +3,7 @@ import numpy as np
 
 import core
 from core.embree import new_scene
-from core.generators import box, uv_sphere
+from core.generators import uv_sphere
 from core.spawn import leaving_side, offset_origin
 from scenes import add_box, quad, render
 

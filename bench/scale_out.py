@@ -1,7 +1,7 @@
 """Distribution on Dask, measured on this machine: its overhead, tile balance, bundles.
 
-    .venv/bin/python bench/distributed.py            # about 10 minutes on 2 cores
-    .venv/bin/python bench/distributed.py --json-lists   # + the scene as JSON lists (minutes)
+    .venv/bin/python bench/scale_out.py            # about 10 minutes on 2 cores
+    .venv/bin/python bench/scale_out.py --json-lists   # + the scene as JSON lists (minutes)
 
 1. three_spheres at 1920x1080 (the file's settings): 1 process x 2 threads against 2 local
    Dask workers x 1 thread each, in 4x4 tiles; every distributed image is checked bit for
@@ -205,8 +205,8 @@ def section(frame: dict, bundle: dict, paper: list[dict]) -> list[str]:
                                              "balanced_1x2"))
     mb = bundle["bytes"] / 1e6
     lines = [
-        "## Distributed on Dask (bench/distributed.py)", "",
-        f"`.venv/bin/python bench/distributed.py` on this 2-core machine, shared with other "
+        "## Distributed on Dask (bench/scale_out.py)", "",
+        f"`.venv/bin/python bench/scale_out.py` on this 2-core machine, shared with other "
         f"work while it ran (load averages below): wall times of single runs vary by up to "
         f"2x here, CPU times much less. three_spheres at "
         f"{WIDTH}x{HEIGHT} with the file's settings ({frame['settings']['samples']} samples, "
