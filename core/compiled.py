@@ -23,7 +23,7 @@ from .samples import SampleBuffers
 from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, dimension_salt, light_dimension
 from .shading import ShadingPoints
 from .spawn import SHADOW_END
-from .stages import NumpyStages
+from .stages import STAGE_BIT, NumpyStages
 
 _FRESNEL = {"exact": kspawn.EXACT, "schlick": kspawn.SCHLICK}
 
@@ -164,8 +164,9 @@ class NumbaStages(NumpyStages):
         x0, y0, x1, _ = self.window
         half_w, half_h = cam.view_half_extent
         o, d, tmax, key = kcamera.camera_rays(
-            pixels.astype(np.int64), spp, stage, x0, y0, x1 - x0, cam.width, cam.height,
-            spp == 1 and not stage, *map(np.uint64, self.camera_salts), cam.position,
+            pixels.astype(np.int64), spp, np.uint64(stage) << np.uint64(STAGE_BIT), x0, y0,
+            x1 - x0, cam.width, cam.height, spp == 1 and not stage,
+            *map(np.uint64, self.camera_salts), cam.position,
             cam.forward, cam.right, cam.up, half_w, half_h, cam.shift_x, cam.shift_y,
             cam.projection == "perspective", cam.clip_start, cam.clip_end)
         return self._camera_batch(o, d, tmax, key)

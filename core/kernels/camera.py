@@ -7,11 +7,10 @@ import numpy as np
 from . import kernel
 from .random import grid_shape, uniform
 
-STAGE_BIT = np.uint64(56)
 
 
 @kernel
-def camera_rays(pixels, spp, stage, x0, y0, window_width, image_width, image_height,
+def camera_rays(pixels, spp, stage_bits, x0, y0, window_width, image_width, image_height,
                 centred, salt_x, salt_y, position, forward, right, up, half_w, half_h,
                 shift_x, shift_y, perspective, clip_start, clip_end):
     n = len(pixels) * spp
@@ -21,7 +20,6 @@ def camera_rays(pixels, spp, stage, x0, y0, window_width, image_width, image_hei
     key = np.empty(n, np.uint64)
     cols, rows = grid_shape(spp)
     shift_scale = 2 * max(half_w, half_h)
-    stage_bits = np.uint64(stage) << STAGE_BIT
     for a in range(len(pixels)):
         px = x0 + pixels[a] % window_width
         py = y0 + pixels[a] // window_width

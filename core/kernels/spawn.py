@@ -3,20 +3,24 @@ the Fresnel split at clear surfaces, the stack of media each ray is in, the thro
 cutoff, and the offset origins of the new rays."""
 import math
 
-
+from ..media import EMPTY
+from ..rays import Branch, RayKind
 from . import helper, kernel
 from .geometry import offset_one
 
-DEPTH = 4           # core/media.py
-EMPTY = -1
 EXACT, SCHLICK = 0, 1
-DIRECT, REFLECTION, REFRACTION = 0, 1, 2
+DIRECT = int(Branch.DIRECT)
+# A reflection ray's kind and the branch it starts are the same number, and so are a
+# refraction ray's: `emit` writes REFLECTION + 0 or + 1 for both.
+assert int(RayKind.REFLECTION) == int(Branch.REFLECTION) == 1
+assert int(RayKind.REFRACTION) == int(Branch.REFRACTION) == 2
+REFLECTION = int(RayKind.REFLECTION)
 
 
 @helper
 def _top_ior(stack, i, ior):
     depth = 0
-    for k in range(DEPTH):
+    for k in range(stack.shape[1]):
         depth += stack[i, k] != EMPTY
     return ior[stack[i, depth - 1]] if depth > 0 else 1.0
 
@@ -24,26 +28,27 @@ def _top_ior(stack, i, ior):
 @helper
 def _cross(stack, i, m, beyond):
     """Write the stack beyond a surface of material m into beyond[i]; True if leaving m."""
+    size = stack.shape[1]      # media.DEPTH, the slots of a stack
     last = -1
     depth = 0
-    for k in range(DEPTH):
+    for k in range(size):
         if stack[i, k] == m:
             last = k
         depth += stack[i, k] != EMPTY
     if last >= 0:       # leaving: drop the innermost m, close the gap
         j = 0
-        for k in range(DEPTH):
+        for k in range(size):
             if k != last:
                 beyond[i, j] = stack[i, k]
                 j += 1
-        beyond[i, DEPTH - 1] = EMPTY
+        beyond[i, size - 1] = EMPTY
         return True
-    if depth >= DEPTH:  # entering a full stack: the outermost medium drops off
-        for k in range(DEPTH - 1):
+    if depth >= size:   # entering a full stack: the outermost medium drops off
+        for k in range(size - 1):
             beyond[i, k] = stack[i, k + 1]
-        beyond[i, DEPTH - 1] = m
+        beyond[i, size - 1] = m
     else:
-        for k in range(DEPTH):
+        for k in range(size):
             beyond[i, k] = stack[i, k]
         beyond[i, depth] = m
     return False
@@ -160,7 +165,7 @@ def emit(d, p, ng, ns, sample, key, depth, branch, stack, w_r, w_t, eta, beyond,
                     _reflect(d, i, ng, i, 1.0, dir_, s)
                 sign = 1.0
                 depth_out[s] = depth[i] + 1
-                for k in range(4):
+                for k in range(stack.shape[1]):
                     stack_out[s, k] = stack[i, k]
             else:
                 _refract(d, i, ns, i, eta[i], dir_, s)
@@ -168,7 +173,7 @@ def emit(d, p, ng, ns, sample, key, depth, branch, stack, w_r, w_t, eta, beyond,
                     _refract(d, i, ng, i, eta[i], dir_, s)
                 sign = -1.0
                 depth_out[s] = depth[i] + (eta[i] != 1.0)
-                for k in range(4):
+                for k in range(stack.shape[1]):
                     stack_out[s, k] = beyond[i, k]
             for k in range(3):
                 o[s, k] = p[i, k]
