@@ -30,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).parent))
 
-from accuracy_report import time_to_reach  # noqa: E402
+from accuracy_report import save_figure, time_to_reach  # noqa: E402
 from metrics import pareto_front  # noqa: E402
 from sections import update_section  # noqa: E402
 
@@ -222,10 +222,7 @@ def plot(result: dict, spec: Headline, path: Path) -> None:
     bx.set_title("how much sooner Whitted gets there")
     bx.grid(True, which="both", alpha=0.25)
     bx.legend(fontsize=8, loc="best")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def fmt(v: float | None, spec: str = ".2f") -> str:

@@ -16,6 +16,15 @@ TABLE_HEAD = ["| knob | setting | time s | rays | RMSE | max abs | PSNR dB | pix
               "| Pareto |", "|---|---|---|---|---|---|---|---|---|"]
 
 
+def save_figure(fig, path: Path) -> None:
+    """Lay out, write and close a matplotlib figure, making its folder if need be."""
+    import matplotlib.pyplot as plt
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+
+
 def plot(result: dict, path: Path, title: str) -> None:
     import matplotlib
     matplotlib.use("Agg")
@@ -47,10 +56,7 @@ def plot(result: dict, path: Path, title: str) -> None:
     ax.set_title(title)
     ax.grid(True, which="both", alpha=0.25)
     ax.legend(fontsize=8, loc="upper right")
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def table(rows: list[dict]) -> list[str]:
