@@ -13,7 +13,7 @@ from ..core.plan import EffectPlan
 from ..core.stats import time_split_text
 from ..core.errors import SceneError, SettingsError
 from .export import ExportCancelled, export_scene
-from .result import EFFECT_PASSES, RowWriter
+from .result import EFFECT_PASSES, RowWriter, core_passes
 
 # Rays per batch: small enough that a chunk finishes (and Esc is seen) well within 0.5 s.
 CHUNK_RAYS = 16384
@@ -89,10 +89,22 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
             if self.escape_pressed():
                 stop.set()
 
-        result = core_render(exported.scene, settings, cancel=stop.is_set, on_chunk=on_chunk,
-                             window=exported.window,
+        render_thread = threading.get_ident()
+
+        def cancel() -> bool:
+            """Polled between BVH builds and before each chunk; Blender's Esc test only
+            on the thread Blender called render() on, the pool's threads read the flag."""
+            if threading.get_ident() == render_thread and self.escape_pressed():
+                stop.set()
+            return stop.is_set()
+
+        passes = core_passes(depsgraph.view_layer, scene.whitted.effect_passes)
+        result = core_render(exported.scene, settings, cancel=cancel, on_chunk=on_chunk,
+                             window=exported.window, passes=passes,
                              notify=lambda text: self.update_stats("", text))
-        writer.finish(result.image, result.passes)
+        if not result.stats["cancelled"]:
+            writer.finish(result.image, result.passes, cancel=self.escape_pressed,
+                          changed=result.stats["refined_pixels"] > 0)
         LAST_STATS.clear()
         LAST_STATS.update(result.stats, export_seconds=export_seconds,
                           objects=exported.objects, triangles=exported.triangles,

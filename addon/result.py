@@ -1,8 +1,11 @@
 """Core pixels (row 0 at the top) → Blender's render result (row 0 at the bottom).
 
 The core delivers runs of finished pixels in image order; as soon as whole rows are
-done they are written as one tile, so the image fills in top-down while it renders and
-no pixel is copied twice.
+done they are written as one tile, so the image fills in top-down while it renders. The
+writer keeps no copy of the frame: only the part of a row that is not finished yet, and
+one tile at a time on its way to Blender, so at 8000x8000 the film is the only
+full-frame buffer of ours. The final write-back goes in tiles too, and polls cancel
+between them, so Esc returns at once whatever the resolution.
 """
 from __future__ import annotations
 
@@ -10,6 +13,21 @@ import numpy as np
 
 from ..core.film import MISS_DEPTH
 from ..core.rays import Branch
+
+# Pixels per tile of the final write-back: a few milliseconds of foreach_set each.
+TILE_PIXELS = 1 << 20
+
+
+def core_passes(view_layer, effect_passes: bool) -> tuple[str, ...]:
+    """The optional core passes (core.film.OPTIONAL_PASSES) this view layer shows."""
+    wanted = []
+    if view_layer.use_pass_z:
+        wanted.append("depth")
+    if view_layer.use_pass_normal:
+        wanted.append("normal")
+    if effect_passes:
+        wanted += ["effects", "rays"]
+    return tuple(wanted)
 
 
 class RowWriter:
@@ -22,47 +40,61 @@ class RowWriter:
         self.layer_name = layer_name
         self.opaque = opaque      # no transparent film: alpha is 1 everywhere, as in Cycles
         self.rows_written = 0
-        self._pending = np.zeros((self.width * self.height, 4), dtype=np.float32)
-        self._pixels_done = 0
+        # Pixels of the row being finished, which later runs will complete (< one row).
+        self._carry = np.zeros((0, 4), dtype=np.float32)
 
     def add(self, first_pixel: int, rgba: np.ndarray) -> None:
-        end = first_pixel + len(rgba)
-        self._pending[first_pixel:end] = rgba
-        if self.opaque:
-            self._pending[first_pixel:end, 3] = 1.0
-        self._pixels_done = max(self._pixels_done, end)
-        rows_done = self._pixels_done // self.width
-        if rows_done > self.rows_written:
-            self._write_rows(self.rows_written, rows_done)
-            self.rows_written = rows_done
+        """A run of finished pixels; runs come in image order (a gap, after a cancel,
+        drops the unfinished row before it: that part of the image stays black)."""
+        if first_pixel != self.rows_written * self.width + len(self._carry):
+            self._carry = self._carry[:0]
+            self.rows_written = -(-first_pixel // self.width)
+            rgba = rgba[self.rows_written * self.width - first_pixel:]
+        run = np.concatenate([self._carry, rgba]) if len(self._carry) else rgba
+        rows_done = len(run) // self.width
+        if rows_done:
+            last = self.rows_written + rows_done
+            self._write_rows(self.rows_written, last, run[:rows_done * self.width])
+            self.rows_written = last
+        self._carry = np.array(run[rows_done * self.width:], dtype=np.float32)
 
-    def _write_rows(self, first_row: int, last_row: int, passes: dict | None = None) -> None:
+    def _write_rows(self, first_row: int, last_row: int, rgba: np.ndarray,
+                    passes: dict | None = None) -> None:
         """Rows first_row..last_row of the window (top-down) as one bottom-up tile."""
         count = last_row - first_row
         # Result coordinates start at the border's lower-left corner and run up.
         bottom = self.height - last_row
         result = self.engine.begin_result(0, bottom, self.width, count, layer=self.layer_name)
         layer = result.layers[0]
-        rows = slice(first_row * self.width, last_row * self.width)
-        tile = self._pending[rows].reshape(count, self.width, 4)[::-1]
-        fill_rect(layer.passes["Combined"].rect, np.ascontiguousarray(tile).reshape(-1, 4))
+        tile = np.array(rgba.reshape(count, self.width, 4)[::-1], dtype=np.float32)
+        if self.opaque:
+            tile[..., 3] = 1.0
+        fill_rect(layer.passes["Combined"].rect, tile.reshape(-1, 4))
         for name, image in (passes or {}).items():
             target = layer.passes.find_by_name(name, "")
             if target is not None:      # the view layer asked for this pass
-                self._write_pass(target, _bottom_up(image[first_row:last_row]))
+                rows = _bottom_up(image[first_row:last_row])
+                if name == "Depth":
+                    np.minimum(rows, MISS_DEPTH, out=rows)
+                fill_rect(target.rect, rows.reshape(-1, target.channels))
         self.engine.end_result(result)
 
-    @staticmethod
-    def _write_pass(target, rows: np.ndarray) -> None:
-        fill_rect(target.rect, rows.reshape(-1, target.channels))
-
-    def finish(self, image: np.ndarray, passes: dict) -> None:
-        """Write the whole window once more: the final image (adaptive anti-aliasing may
-        have refined pixels since they were first shown) and the passes."""
-        self._pending[:] = image.reshape(-1, 4)
-        if self.opaque:
-            self._pending[:, 3] = 1.0
-        self._write_rows(0, self.height, blender_passes(passes))
+    def finish(self, image: np.ndarray, passes: dict, changed: bool = True,
+               cancel=None) -> bool:
+        """Write the window once more, in tiles: the passes, and the colour if `changed`
+        (adaptive anti-aliasing refined pixels after they were first shown). Stops, and
+        returns False, as soon as cancel() is True between two tiles."""
+        named = blender_passes(passes)
+        if not named and not changed:
+            return True
+        rows_per_tile = max(1, TILE_PIXELS // max(self.width, 1))
+        flat = image.reshape(-1, 4)
+        for first in range(0, self.height, rows_per_tile):
+            if cancel is not None and cancel():
+                return False
+            last = min(first + rows_per_tile, self.height)
+            self._write_rows(first, last, flat[first * self.width:last * self.width], named)
+        return True
 
 
 def fill_rect(rect, pixels: np.ndarray) -> None:
@@ -84,10 +116,14 @@ EFFECT_PASSES = {**{b.label: (f"Whitted {b.label.title()}", 3, "RGB", "COLOR") f
 
 
 def blender_passes(passes: dict) -> dict:
-    """Core pass arrays under the names Blender gives the same passes."""
-    depth = passes["depth"]
-    named = {"Depth": np.where(depth >= MISS_DEPTH, MISS_DEPTH, depth),
-             "Normal": passes["normal"]}
+    """The core's pass arrays that Blender shows, under Blender's names (views, not
+    copies: each tile is converted on its way out)."""
+    named = {}
+    if "depth" in passes:
+        named["Depth"] = passes["depth"]
+    if "normal" in passes:
+        named["Normal"] = passes["normal"]
     for key, (name, *_rest) in EFFECT_PASSES.items():
-        named[name] = passes[key]
+        if key in passes:
+            named[name] = passes[key]
     return named

@@ -3,6 +3,10 @@
 Triangle meshes go to Embree (robust mode, one geometry per mesh); spheres and planes are
 intersected analytically in NumPy; the nearest of all wins. `surface()` then turns the
 hits into shading points: position, geometric and shading normals, uv, material.
+
+Building polls `cancel` before each mesh is handed to Embree and before the BVH is built.
+Embree's own build (the commit) cannot be interrupted: on the 1M-triangle terrain it is
+the longest wait for Esc (docs/robustness.md has the figure).
 """
 from __future__ import annotations
 
@@ -20,6 +24,10 @@ from .spawn import SHADOW_END, leaving_side, offset_origin, scene_scale
 
 MISS, TRIANGLE, SPHERE, PLANE = 0, 1, 2, 3
 FAR = np.float32(3.0e38)
+
+
+class BuildCancelled(Exception):
+    """cancel() turned True while the geometry was being built."""
 
 
 @dataclass
@@ -52,8 +60,9 @@ class Surface:
 class Geometry:
     """Everything a ray can hit, built once per render."""
 
-    def __init__(self, scene: Scene, offset_epsilon: float = 0.0):
+    def __init__(self, scene: Scene, offset_epsilon: float = 0.0, cancel=None):
         self.offset_epsilon = float(offset_epsilon)
+        self._cancel = cancel
         self._build_meshes(scene.meshes)
         self.sphere_center = np.array([s.center for s in scene.spheres]).reshape(-1, 3)
         self.sphere_radius = np.array([s.radius for s in scene.spheres], dtype=np.float64)
@@ -65,22 +74,48 @@ class Geometry:
         self.sphere_id0 = len(scene.meshes)
         self.plane_id0 = self.sphere_id0 + len(scene.spheres)
         self.offset_scale = scene_scale(self._extent())
+        self.frame_table = self._offset_frames()
         # Texture coordinates matter only to textured materials; without any, uv stays 0.
         self.needs_uv = any(m.texture is not None for m in scene.materials)
 
-    def _extent(self) -> float:
-        """The largest coordinate magnitude of anything a ray can hit."""
-        parts = [np.abs(self.vertices).max(initial=0.0),
-                 (np.abs(self.sphere_center).max(axis=1, initial=0.0)
+    def _extent(self, around=(0.0, 0.0, 0.0)) -> float:
+        """The largest coordinate magnitude of anything a ray can hit, seen from `around`."""
+        q = np.asarray(around, dtype=np.float64)
+        parts = [np.abs(self.vertices - q).max(initial=0.0),
+                 (np.abs(self.sphere_center - q).max(axis=1, initial=0.0)
                   + self.sphere_radius).max(initial=0.0),
-                 np.abs(self.plane_point).max(initial=0.0)]
+                 np.abs(self.plane_point - q).max(initial=0.0)]
         return float(max(parts))
 
-    def spawn(self, p: np.ndarray, n: np.ndarray) -> np.ndarray:
-        """Ray origins just off the surface at p, on the side of n (core/spawn.py)."""
+    def _offset_frames(self) -> np.ndarray:
+        """Each object's offset frame (core/spawn.py) as a row (origin x, y, z, scale), by
+        object id: meshes in the world frame; a sphere about its centre at its radius;
+        a plane about its point, at the size of the scene seen from there."""
+        frames = np.zeros((self.plane_id0 + len(self.plane_point), 4))
+        frames[:self.sphere_id0, 3] = self.offset_scale
+        spheres = slice(self.sphere_id0, self.plane_id0)
+        frames[spheres, :3] = self.sphere_center
+        frames[spheres, 3] = [scene_scale(r) for r in self.sphere_radius]
+        for i, q in enumerate(self.plane_point):
+            frames[self.plane_id0 + i] = (*q, scene_scale(self._extent(around=q)))
+        return frames
+
+    def offset_frames(self, object_id: np.ndarray | None, count: int) -> np.ndarray:
+        """(count, 4) offset frames of the points on objects `object_id` (None: the
+        world's frame for all, as for points not on an object of the scene)."""
+        if object_id is None:
+            frames = np.zeros((count, 4))
+            frames[:, 3] = self.offset_scale
+            return frames
+        return np.take(self.frame_table, object_id, axis=0)
+
+    def spawn(self, p: np.ndarray, n: np.ndarray, object_id=None) -> np.ndarray:
+        """Ray origins just off the surface at p, on the side of n (core/spawn.py), in
+        the offset frames of the objects the points lie on."""
         if self.offset_epsilon > 0:
             return p + self.offset_epsilon * n
-        return offset_origin(p, n, self.offset_scale)
+        frames = self.offset_frames(object_id, len(p))
+        return offset_origin(p, n, frames[:, 3], frames[:, :3])
 
     def shadow_end(self, distance: np.ndarray) -> np.ndarray:
         """Where a shadow ray towards a light `distance` away stops, short of the light."""
@@ -89,12 +124,17 @@ class Geometry:
         return distance * SHADOW_END
 
     # -- construction ------------------------------------------------------------------------
+    def _poll_cancel(self) -> None:
+        if self._cancel is not None and self._cancel():
+            raise BuildCancelled()
+
     def _build_meshes(self, meshes) -> None:
         self.embree = new_scene() if meshes else None
         vert_offset = 0
         tri_offsets, verts, tris, mats, normals, uvs, has_normals, mesh_of_tri = \
             [], [], [], [], [], [], [], []
         for i, mesh in enumerate(meshes):
+            self._poll_cancel()
             self.embree.add_triangles(mesh.vertices.astype(np.float32), mesh.triangles)
             tri_offsets.append(sum(len(t) for t in tris))
             verts.append(mesh.vertices)
@@ -120,6 +160,7 @@ class Geometry:
         with np.errstate(invalid="ignore", divide="ignore"):
             self.tri_normal = np.nan_to_num(normalize(np.cross(v1 - v0, v2 - v0)))
         if self.embree is not None:
+            self._poll_cancel()
             self.embree.commit()     # before threads share the scene
 
     # -- queries -----------------------------------------------------------------------------
@@ -203,7 +244,8 @@ class Geometry:
                 break
             surf = self.surface(hits.take(np.flatnonzero(found)), o[alive_hit], d[alive_hit])
             T[alive_hit] *= shadow_transmit[surf.material]
-            o[alive_hit] = self.spawn(surf.p, leaving_side(surf.ng, d[alive_hit]))
+            o[alive_hit] = self.spawn(surf.p, leaving_side(surf.ng, d[alive_hit]),
+                                      surf.object_id)
             remaining[alive_hit] -= hits.t[found]
             alive = alive_hit[(channel_max(T[alive_hit]) > 0) & (remaining[alive_hit] > 0)]
         else:

@@ -104,7 +104,8 @@ class AdaptiveSampler:
     def __init__(self, scene, settings, window, pixel_count: int):
         self.scene, self.settings, self.window = scene, settings, window
         self.threshold = settings.adaptive_threshold
-        self.refine = np.zeros(pixel_count, dtype=bool)   # for the next stage
+        # for the next stage; a byte a pixel, so only when refinement is on
+        self.refine = np.zeros(pixel_count if self.on else 0, dtype=bool)
         self.refined = self.refine                         # ever refined
 
     @property

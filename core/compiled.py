@@ -54,10 +54,10 @@ class CompiledGeometry(Geometry):
                       p, ng, ns, uv, material, object_id)
         return Surface(p, ng, ns, uv, material, object_id)
 
-    def spawn(self, p, n) -> np.ndarray:
+    def spawn(self, p, n, object_id=None) -> np.ndarray:
         return kgeom.offset_rows(np.ascontiguousarray(p, np.float64),
                                  np.ascontiguousarray(n, np.float64), 1.0,
-                                 self.offset_scale, self.offset_epsilon)
+                                 self.offset_frames(object_id, len(p)), self.offset_epsilon)
 
     @cached_property
     def plane_u(self) -> np.ndarray:
@@ -204,11 +204,12 @@ class NumbaStages(NumpyStages):
         branch = np.empty(n, np.int8)
         salts = (np.uint64(dimension_salt(light_dimension(generation, li, axis), s.seed))
                  for axis in (0, 1))
+        frames = geometry.offset_frames(sp.object_id, len(sp.p))
         lit = klight.direct_light(
             sp.p, sp.ng, sp.ns, np.ascontiguousarray(sp.wo), sp.albedo, sp.material, rays.key,
             rays.beta, rays.sample, rays.branch, counts, *salts, self.lights[li],
             self.table.shiny, self.table.specular, self.table.shininess, self.plan.highlights,
-            geometry.offset_scale, geometry.offset_epsilon, SHADOW_END,
+            frames, geometry.offset_epsilon, SHADOW_END,
             o, d, tmax, L, sample, branch)
         return ShadowBatch(o[:lit], d[:lit], tmax[:lit], L[:lit], sample[:lit], branch[:lit])
 
@@ -230,7 +231,8 @@ class NumbaStages(NumpyStages):
                        np.empty(n, np.int32), np.empty(n, np.int8), np.empty(n, np.int8),
                        Media(np.empty((n, beyond.shape[1]), np.int32)))
         kspawn.emit(d, sp.p, sp.ng, sp.ns, rays.sample, rays.key, rays.depth, rays.branch,
-                    rays.media.stack, w_r, w_t, eta, beyond, self.geometry.offset_scale,
+                    rays.media.stack, w_r, w_t, eta, beyond,
+                    self.geometry.offset_frames(sp.object_id, len(sp.p)),
                     self.geometry.offset_epsilon, out.o, out.d, out.beta, out.sample, out.key,
                     out.depth, out.branch, out.kind, out.media.stack)
         return out

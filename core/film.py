@@ -6,6 +6,11 @@ passes of the first hit per pixel: the depth along the camera's view axis (neare
 the pixel's samples, MISS_DEPTH where nothing was hit, as Blender writes it) and the
 average shading normal in world space; the image split by effect (core/samples.py); the
 rays traced and the samples taken per pixel.
+
+Only the colour and the sample counts are always kept (20 bytes a pixel, float32 and
+int32); each other pass is kept only when the caller asks for it (`passes=`), because at
+8000x8000 every 4 bytes a pixel are 256 MB. A pass that is not kept is a zero-length array,
+so the compiled store kernel sees the same types either way.
 """
 from __future__ import annotations
 
@@ -17,6 +22,27 @@ from .errors import SettingsError
 from .rays import Branch
 
 MISS_DEPTH = 1.0e10
+# Passes a render may keep besides colour and samples; "effects" is the image split into
+# direct / reflection / refraction (core.rays.Branch).
+OPTIONAL_PASSES = ("depth", "normal", "effects", "rays")
+
+
+def check_passes(passes) -> frozenset:
+    """The optional passes to keep: all of them for None (the API's default)."""
+    if passes is None:
+        return frozenset(OPTIONAL_PASSES)
+    if isinstance(passes, str):
+        passes = (passes,)
+    try:
+        chosen = frozenset(passes)
+    except TypeError:
+        raise SettingsError(f"render: passes must be a list of names from "
+                            f"{OPTIONAL_PASSES}, got {passes!r}") from None
+    unknown = sorted(str(p) for p in chosen - set(OPTIONAL_PASSES))
+    if unknown:
+        raise SettingsError(f"render: unknown pass {', '.join(unknown)}; "
+                            f"passes are {', '.join(OPTIONAL_PASSES)}")
+    return chosen
 
 
 def full_window(width: int, height: int) -> tuple[int, int, int, int]:
@@ -51,16 +77,18 @@ class ChunkPixels:
 
 
 class Film:
-    def __init__(self, window: tuple[int, int, int, int]):
+    def __init__(self, window: tuple[int, int, int, int], passes=None):
         x0, y0, x1, y1 = window
         self.width, self.height = x1 - x0, y1 - y0
         n = self.width * self.height
+        self.kept = check_passes(passes)
+        size = lambda name: n if name in self.kept else 0
         self.rgba = np.zeros((n, 4), dtype=np.float32)
-        self.depth = np.full(n, MISS_DEPTH, dtype=np.float32)
-        self.normal = np.zeros((n, 3), dtype=np.float32)
-        self.branches = np.zeros((3, n, 3), dtype=np.float32)
-        self.rays = np.zeros(n, dtype=np.float32)
         self.samples = np.zeros(n, dtype=np.int32)
+        self.depth = np.full(size("depth"), MISS_DEPTH, dtype=np.float32)
+        self.normal = np.zeros((size("normal"), 3), dtype=np.float32)
+        self.branches = np.zeros((3, size("effects"), 3), dtype=np.float32)
+        self.rays = np.zeros(size("rays"), dtype=np.float32)
         self.nonfinite_pixels = 0
         self.first_nonfinite: int | None = None   # window pixel index of the first one
 
@@ -78,11 +106,15 @@ class Film:
         blend = lambda old, new: old * w_old + new * w_new
         self.rgba[px, :3] = blend(self.rgba[px, :3], part.rgb)
         self.rgba[px, 3] = blend(self.rgba[px, 3:4], part.alpha[:, None])[:, 0]
-        self.normal[px] = blend(self.normal[px], part.normal)
-        for b in range(3):
-            self.branches[b, px] = blend(self.branches[b, px], part.branches[b])
-        self.depth[px] = np.minimum(self.depth[px], part.depth)
-        self.rays[px] += part.rays
+        if "normal" in self.kept:
+            self.normal[px] = blend(self.normal[px], part.normal)
+        if "effects" in self.kept:
+            for b in range(3):
+                self.branches[b, px] = blend(self.branches[b, px], part.branches[b])
+        if "depth" in self.kept:
+            self.depth[px] = np.minimum(self.depth[px], part.depth)
+        if "rays" in self.kept:
+            self.rays[px] += part.rays
         self.samples[px] += part.spp
         self._zero_nonfinite(px)
 
@@ -91,7 +123,8 @@ class Film:
         bad = px[~np.isfinite(self.rgba[px]).all(axis=1)]
         if len(bad):
             self.rgba[bad] = 0.0
-            self.branches[:, bad] = 0.0
+            if "effects" in self.kept:
+                self.branches[:, bad] = 0.0
             self.count_nonfinite(len(bad), int(bad[0]))
 
     def count_nonfinite(self, count: int, first: int) -> None:
@@ -110,9 +143,16 @@ class Film:
         return self.rgba.reshape(self.height, self.width, 4)
 
     def passes(self) -> dict:
+        """The kept passes as image-shaped views of the film (no copies)."""
         h, w = self.height, self.width
-        passes = {"depth": self.depth.reshape(h, w), "normal": self.normal.reshape(h, w, 3),
-                  "rays": self.rays.reshape(h, w), "samples": self.samples.reshape(h, w)}
-        for b in Branch:
-            passes[b.label] = self.branches[b].reshape(h, w, 3)
+        passes = {"samples": self.samples.reshape(h, w)}
+        if "depth" in self.kept:
+            passes["depth"] = self.depth.reshape(h, w)
+        if "normal" in self.kept:
+            passes["normal"] = self.normal.reshape(h, w, 3)
+        if "rays" in self.kept:
+            passes["rays"] = self.rays.reshape(h, w)
+        if "effects" in self.kept:
+            for b in Branch:
+                passes[b.label] = self.branches[b].reshape(h, w, 3)
         return passes

@@ -97,7 +97,7 @@ def media_holding(point: np.ndarray, geometry, transmissive: np.ndarray,
             break
         surf = geometry.surface(hits, o, d)
         crossings.append(int(surf.material[0]))
-        o = geometry.spawn(surf.p, leaving_side(surf.ng, d))
+        o = geometry.spawn(surf.p, leaving_side(surf.ng, d), surf.object_id)
     inside = [m for m in dict.fromkeys(crossings)
               if transmissive[m] and crossings.count(m) % 2 == 1]
     # The farthest crossing belongs to the outermost medium.

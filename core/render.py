@@ -11,9 +11,10 @@ import numpy as np
 
 from . import allocator, backend
 from .adaptive import AdaptiveSampler
+from .accel import BuildCancelled
 from .budget import fit as fit_budget
 from .errors import SceneError
-from .film import check_window
+from .film import check_passes, check_window
 from .integrator import Tracer
 from .plan import make_plan
 from .scene import Scene
@@ -26,7 +27,8 @@ class RenderResult:
     image: np.ndarray   # (H, W, 4) float32, linear, scene-referred, row 0 at the top
     stats: dict
     # "depth" (H, W), "normal" (H, W, 3), "direct" / "reflection" / "refraction" (H, W, 3)
-    # summing to the image, "rays" and "samples" (H, W) per pixel
+    # summing to the image, "rays" and "samples" (H, W) per pixel; only those asked for
+    # (render's passes=), "samples" always
     passes: dict = field(default_factory=dict)
 
 # on_chunk(first_pixel, rgba, rays): a run of finished window pixels, row-major, as (n, 4)
@@ -45,13 +47,16 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
            cancel: Callable[[], bool] | None = None,
            on_chunk: ChunkCallback | None = None,
            window: tuple[int, int, int, int] | None = None,
-           notify: Callable[[str], None] | None = None) -> RenderResult:
+           notify: Callable[[str], None] | None = None,
+           passes=None) -> RenderResult:
     """Render `scene`, or only the pixel `window` (x0, y0, x1, y1) of it, row 0 at the top.
 
     progress(done_pixels, total_pixels) and on_chunk are called after each chunk, on the
     calling thread; when cancel() returns True the remaining chunks are skipped (left
     black) and stats["cancelled"] says so. The image is the window's size. notify(text)
     hears of slow one-off work before it starts (compiling the kernels after an install).
+    cancel is polled between the meshes' BVH builds too. passes names the optional passes
+    to keep (core.film.OPTIONAL_PASSES; None keeps all): each costs film memory.
     """
     start = time.perf_counter()
     settings = settings or RenderSettings()
@@ -60,11 +65,12 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
         raise SceneError(f"render: expected a core.Scene, got {type(scene).__name__}")
     scene.validate()
     window = check_window(window, scene.camera.width, scene.camera.height)
+    passes = check_passes(passes)
     # Before any work: the estimated peak memory must fit (a smaller chunk, or an error).
     settings = fit_budget(scene, settings, (window[2] - window[0]) * (window[3] - window[1]))
     kernels = backend.prepare(notify)
     allocator.keep_freed_memory()
-    job = _RenderJob(scene, settings, window, progress, cancel, on_chunk)
+    job = _RenderJob(scene, settings, window, progress, cancel, on_chunk, passes)
     with ThreadPoolExecutor(max_workers=max(job.threads, 1)) as pool:
         dispatch = pool.map if job.threads > 1 else map     # one thread: no hand-offs
         job.first_pass(dispatch)
@@ -79,23 +85,32 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
 class _RenderJob:
     """One render's film, counters and adaptive state, filled pass by pass."""
 
-    def __init__(self, scene, settings, window, progress, cancel, on_chunk):
+    def __init__(self, scene, settings, window, progress, cancel, on_chunk, passes):
         self.scene, self.settings, self.window = scene, settings, window
         self.progress, self.cancel, self.on_chunk = progress, cancel, on_chunk
         self.counters = Counters()
+        self.cancelled = False
+        stages = backend.stages_class()
         with self.counters.timed("build"):
-            stages = backend.stages_class()
-            geometry = stages.geometry_class(scene, settings.offset_epsilon)
             self.plan = make_plan(scene, settings)
-            self.tracer = Tracer(stages(scene, settings, geometry, self.plan, window),
-                                 settings, self.plan)
-        self.film = stages.film_class(window)
+            self.tracer = self._build(stages)
+        self.film = stages.film_class(window, passes)
         self.ranges = pixel_ranges(self.film.pixel_count, settings.samples,
                                    settings.chunk_size)
         self.threads = min(settings.thread_count, len(self.ranges))
-        self.cancelled = False
         self.done = 0
         self.adaptive = AdaptiveSampler(scene, settings, window, self.film.pixel_count)
+
+    def _build(self, stages) -> Tracer | None:
+        """The geometry (BVH) and the stages; None if cancelled between mesh builds."""
+        try:
+            geometry = stages.geometry_class(self.scene, self.settings.offset_epsilon,
+                                             cancel=self.cancel)
+        except BuildCancelled:
+            self.cancelled = True
+            return None
+        return Tracer(stages(self.scene, self.settings, geometry, self.plan, self.window),
+                      self.settings, self.plan)
 
     def run(self, job):
         if self.cancel is not None and self.cancel():
@@ -103,6 +118,8 @@ class _RenderJob:
         return job()
 
     def first_pass(self, dispatch) -> None:
+        if self.tracer is None:      # cancelled while building: the film stays black
+            return
         jobs = [partial(self.tracer.trace_chunk, a, b) for a, b in self.ranges]
         for part in dispatch(self.run, jobs):
             if self.store(part, first=True):

@@ -76,7 +76,7 @@ def _reflection_rays(rays, sp, keep, beta, geometry):
     below = dot(r, ng) <= 0     # a shading normal may tilt the mirror ray under the surface
     if below.any():
         r[below] = reflect(d[below], ng[below])
-    o = geometry.spawn(rows(sp.p, keep), ng)
+    o = geometry.spawn(rows(sp.p, keep), ng, sp.object_id[keep])
     n = len(keep)
     return RayBatch(o, r, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
                     rays.depth[keep] + 1, child_branch(rays.branch[keep], Branch.REFLECTION),
@@ -89,7 +89,7 @@ def _refraction_rays(rays, sp, keep, beta, eta, geometry, media, depth):
     above = dot(t, ng) >= 0     # must cross the geometric surface
     if above.any():
         t[above] = refract(d[above], ng[above], eta[above])
-    o = geometry.spawn(rows(sp.p, keep), -ng)
+    o = geometry.spawn(rows(sp.p, keep), -ng, sp.object_id[keep])
     n = len(keep)
     return RayBatch(o, t, np.full(n, np.inf), beta, rays.sample[keep], rays.key[keep],
                     depth, child_branch(rays.branch[keep], Branch.REFRACTION),

@@ -130,7 +130,8 @@ def _light_samples(sp, beta, sample, branch, key, table, light, li, highlights, 
     src = idx[lit]
     L = rows(beta, src) * (brdf * rows(E, lit) * cos[lit, None] / count)
     wi_lit = np.ascontiguousarray(rows(wi, lit))
-    return ShadowBatch(geometry.spawn(rows(p, lit), rows(ng, lit)), wi_lit,
+    o = geometry.spawn(rows(p, lit), rows(ng, lit), sp.object_id[src])
+    return ShadowBatch(o, wi_lit,
                        geometry.shadow_end(dist[lit]), L, sample[src], branch[src])
 
 

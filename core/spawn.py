@@ -3,7 +3,16 @@
 Origins are offset off the surface by the method of Wächter & Binder (Ray Tracing Gems,
 ch. 6): a move of a fixed number of float32 ULPs along the geometric normal, which scales
 with the magnitude of the coordinates, and a small absolute step near the origin where
-ULPs become tiny. Embree works in float32, so the offset is made in float32 too.
+ULPs become tiny.
+
+The move is made in the frame of the object the point lies on (its offset frame: an
+origin and a scale). Triangles are intersected by Embree in float32 world coordinates, so
+their frame is the world's. Spheres and planes are intersected analytically in float64,
+relative to their centre or point: their frame is that centre or point, scaled to the
+sphere's radius or to the scene around the plane. Without it, a glass sphere of radius
+1e-4 at x = 1e3 got an offset of 32 ULPs of 1e3, about 2e-3, so its refraction rays
+started beyond its far side. The moved point is then put back in world coordinates in
+float64 (not rounded to float32): the analytic shapes see it exactly, Embree rounds it.
 """
 from __future__ import annotations
 
@@ -16,21 +25,27 @@ INT_SCALE = 32.0
 SHADOW_END = 1.0 - INT_SCALE * 2.0 ** -23
 
 
-def offset_origin(p: np.ndarray, n: np.ndarray, scale: float = 1.0) -> np.ndarray:
+def offset_origin(p: np.ndarray, n: np.ndarray, scale=1.0, origin=None) -> np.ndarray:
     """Move points p off their surface along unit normals n (already on the leaving side).
 
-    `scale` shrinks the near-origin region and its fixed step for scenes smaller than a
-    unit (see scene_scale): W&B's constants assume coordinates of order 1, and in a scene
-    a thousandth of that size their fixed step would be a visible gap.
+    `scale` (one number, or one per point) shrinks the near-origin region and its fixed
+    step for objects smaller than a unit (see scene_scale): W&B's constants assume
+    coordinates of order 1, and in a scene a thousandth of that size their fixed step
+    would be a visible gap. `origin` (one per point) is the offset frame's origin: the
+    move is made on p - origin. Without one, the result is float32-exact world points.
     """
-    p32 = np.ascontiguousarray(p, dtype=np.float32)
+    local = p if origin is None else p - origin
+    p32 = np.ascontiguousarray(local, dtype=np.float32)
     n32 = n.astype(np.float32)
     of_i = (INT_SCALE * n32).astype(np.int32)
     p_bits = p32.view(np.int32)
     moved = np.where(p32 < 0, p_bits - of_i, p_bits + of_i).view(np.float32)
-    near_origin = np.abs(p32) < np.float32(ORIGIN * scale)
-    step = np.float32(FLOAT_SCALE * scale)
-    return np.where(near_origin, p32 + step * n32, moved).astype(np.float64)
+    scale = np.asarray(scale, dtype=np.float64)
+    scale = scale[:, None] if scale.ndim == 1 else scale
+    near_origin = np.abs(p32) < (ORIGIN * scale).astype(np.float32)
+    step = (FLOAT_SCALE * scale).astype(np.float32)
+    moved = np.where(near_origin, p32 + step * n32, moved).astype(np.float64)
+    return moved if origin is None else origin + moved
 
 
 def scene_scale(extent: float) -> float:

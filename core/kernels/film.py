@@ -115,7 +115,10 @@ def to_pixels(L, hit, depth, normal, rays, spp, rgb, alpha, depth_out, normal_ou
 def store(px, spp, rgb, alpha, depth, normal, branches, rays, film_rgba, film_depth,
           film_normal, film_branches, film_rays, film_samples):
     """Blend a set of pixels into the film by sample count (Film.store); a pixel that is
-    not finite is zeroed instead. Returns how many were, and the first of them (or -1)."""
+    not finite is zeroed instead. Returns how many were, and the first of them (or -1).
+    A pass the film does not keep has length 0 and is skipped."""
+    keep_normal, keep_branches = len(film_normal) > 0, film_branches.shape[1] > 0
+    keep_depth, keep_rays = len(film_depth) > 0, len(film_rays) > 0
     bad = 0
     first_bad = -1
     for j in range(len(px)):
@@ -125,12 +128,17 @@ def store(px, spp, rgb, alpha, depth, normal, branches, rays, film_rgba, film_de
         w_new = 1.0 - w_old
         for k in range(3):
             film_rgba[i, k] = film_rgba[i, k] * w_old + rgb[j, k] * w_new
-            film_normal[i, k] = film_normal[i, k] * w_old + normal[j, k] * w_new
-            for b in range(3):
-                film_branches[b, i, k] = film_branches[b, i, k] * w_old + branches[b, j, k] * w_new
+            if keep_normal:
+                film_normal[i, k] = film_normal[i, k] * w_old + normal[j, k] * w_new
+            if keep_branches:
+                for b in range(3):
+                    film_branches[b, i, k] = (film_branches[b, i, k] * w_old
+                                              + branches[b, j, k] * w_new)
         film_rgba[i, 3] = film_rgba[i, 3] * w_old + alpha[j] * w_new
-        film_depth[i] = min(film_depth[i], depth[j])
-        film_rays[i] += rays[j]
+        if keep_depth:
+            film_depth[i] = min(film_depth[i], depth[j])
+        if keep_rays:
+            film_rays[i] += rays[j]
         film_samples[i] += spp
         finite = True
         for k in range(4):
@@ -141,9 +149,10 @@ def store(px, spp, rgb, alpha, depth, normal, branches, rays, film_rgba, film_de
             bad += 1
             for k in range(4):
                 film_rgba[i, k] = 0.0
-            for b in range(3):
-                for k in range(3):
-                    film_branches[b, i, k] = 0.0
+            if keep_branches:
+                for b in range(3):
+                    for k in range(3):
+                        film_branches[b, i, k] = 0.0
     return bad, first_bad
 
 

@@ -169,31 +169,35 @@ def _face_the_ray(i, d, ng, ns):
 
 
 @helper
-def offset_one(out, i, n, j, sign, scale, epsilon):
+def offset_one(out, i, n, j, sign, frames, epsilon):
     """Move the point out[i] off its surface along sign·n[j], in place (spawn.offset_origin,
-    or the fixed epsilon when epsilon > 0). Works in float32, as Embree sees the origins."""
+    or the fixed epsilon when epsilon > 0). frames[j] is the offset frame of the object
+    shading point j lies on (Geometry.offset_frames: origin x, y, z, scale): the move is
+    made in float32 on out[i] - origin, as Embree sees world points in float32, and put
+    back in world coordinates in float64."""
     if epsilon > 0:
         for k in range(3):
             out[i, k] = out[i, k] + epsilon * (sign * n[j, k])
         return
+    scale = frames[j, 3]
     near = np.float32(_ORIGIN * scale)
     step = np.float32(_FLOAT_SCALE * scale)
     for k in range(3):
-        p32 = np.float32(out[i, k])
+        p32 = np.float32(out[i, k] - frames[j, k])
         n32 = np.float32(sign * n[j, k])
         if abs(p32) < near:
-            out[i, k] = np.float64(p32 + step * n32)
+            moved = p32 + step * n32
         else:
             of_i = np.int32(_INT_SCALE * n32)
             bits = float_bits(p32)
-            moved = np.int32(bits - of_i) if p32 < 0 else np.int32(bits + of_i)
-            out[i, k] = np.float64(bits_float(moved))
+            moved = bits_float(np.int32(bits - of_i) if p32 < 0 else np.int32(bits + of_i))
+        out[i, k] = frames[j, k] + np.float64(moved)
 
 
 @kernel
-def offset_rows(p, n, sign, scale, epsilon):
+def offset_rows(p, n, sign, frames, epsilon):
     """Origins just off the surface at each p[i], on the side of sign·n[i]."""
     out = p.copy()
     for i in range(len(p)):
-        offset_one(out, i, n, i, sign, scale, epsilon)
+        offset_one(out, i, n, i, sign, frames, epsilon)
     return out
