@@ -76,8 +76,12 @@ class RowWriter:
                 rows = _bottom_up(image[first_row:last_row])
                 if name == "Depth":
                     np.minimum(rows, MISS_DEPTH, out=rows)
-                fill_rect(target.rect, rows.reshape(-1, target.channels))
+                self._write_pass(target, rows)
         self.engine.end_result(result)
+
+    @staticmethod
+    def _write_pass(target, rows: np.ndarray) -> None:
+        fill_rect(target.rect, rows.reshape(-1, target.channels))
 
     def finish(self, image: np.ndarray, passes: dict, changed: bool = True,
                cancel=None) -> bool:
