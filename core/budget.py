@@ -4,7 +4,10 @@ The estimate is a sum of parts measured with peak RSS on three_spheres.json (mir
 two lights, depth 8) plus an area light, on this machine (bench/robustness.py prints the
 estimate beside the measured peak for several settings):
 
-- the film, ~76 bytes per pixel (core/film.py), and ~50 more while an 8-bit PNG is encoded;
+- the film (core/film.py): 20 bytes per pixel for the colour and sample counts, 4 for
+  depth, 12 for normals, 36 for the effect passes, 4 for ray counts, by the passes kept
+  (all, 76, unless render() is told otherwise); with all kept, as the CLI does, ~50 more
+  while an 8-bit PNG is encoded;
 - each thread's chunk in flight, for the wavefront of rays, their hits, shading points and
   children: 560–790 bytes per ray measured with the NumPy back end (800 taken), 400–550
   with the compiled one (600 taken); and for each area-light shadow sample, since every
@@ -33,7 +36,8 @@ from .settings import RenderSettings
 BASE_BYTES = 64 * 2**20         # the process, where its resident set cannot be read
 KERNEL_BYTES = 64 * 2**20       # Numba's compiled kernels, loaded on the first render
 MARGIN_BYTES = 32 * 2**20
-FILM_BYTES_PER_PIXEL = 76 + 50
+FILM_BYTES = {"colour": 20, "depth": 4, "normal": 12, "effects": 36, "rays": 4}
+PNG_BYTES_PER_PIXEL = 50
 RAY_BYTES = {"numpy": 800, "numba": 600}               # by back end (core/backend.py)
 SHADOW_SAMPLE_BYTES = {"numpy": 360, "numba": 80}
 TRIANGLE_BYTES = 150
@@ -95,8 +99,16 @@ class Estimate:
         return self.process + self.film + self.geometry + self.per_thread * self.threads
 
 
-def estimate(scene, settings: RenderSettings, pixels: int) -> Estimate:
-    """Peak bytes of a render of `pixels` pixels with `settings`."""
+def film_bytes_per_pixel(passes=None) -> int:
+    """The film's bytes per pixel keeping `passes` (core.film.OPTIONAL_PASSES; None: all,
+    and a PNG encoded afterwards, as the CLI does)."""
+    if passes is None:
+        return sum(FILM_BYTES.values()) + PNG_BYTES_PER_PIXEL
+    return FILM_BYTES["colour"] + sum(FILM_BYTES[name] for name in passes)
+
+
+def estimate(scene, settings: RenderSettings, pixels: int, passes=None) -> Estimate:
+    """Peak bytes of a render of `pixels` pixels with `settings`, keeping `passes`."""
     deepest = max(settings.samples, settings.max_samples if settings.adaptive_threshold > 0
                   else 0)
     # A chunk holds whole pixels, so at least one pixel's samples.
@@ -107,32 +119,32 @@ def estimate(scene, settings: RenderSettings, pixels: int) -> Estimate:
     shadow = SHADOW_SAMPLE_BYTES[backend] * settings.area_samples if extended else 0
     per_thread = rays * (RAY_BYTES[backend] + shadow)
     chunks = -(-pixels // max(1, settings.chunk_size // settings.samples))
-    return Estimate(film=pixels * FILM_BYTES_PER_PIXEL, per_thread=per_thread,
+    return Estimate(film=pixels * film_bytes_per_pixel(passes), per_thread=per_thread,
                     threads=max(1, min(settings.thread_count, chunks)),
                     geometry=scene.triangle_count * TRIANGLE_BYTES,
                     process=process_bytes(backend))
 
 
-def fit(scene, settings: RenderSettings, pixels: int) -> RenderSettings:
+def fit(scene, settings: RenderSettings, pixels: int, passes=None) -> RenderSettings:
     """`settings`, with a smaller chunk size if that is what it takes to fit the limit."""
     limit = memory_limit(settings)
     if limit is None:
         return settings
-    first = estimate(scene, settings, pixels)
+    first = estimate(scene, settings, pixels, passes)
     if first.total <= limit:
         return settings
     chunk = settings.chunk_size
     while chunk > MIN_CHUNK_SIZE:
         chunk = max(MIN_CHUNK_SIZE, chunk // 2)
         smaller = replace(settings, chunk_size=chunk)
-        if estimate(scene, smaller, pixels).total <= limit:
+        if estimate(scene, smaller, pixels, passes).total <= limit:
             warnings.warn(f"chunk size lowered from {settings.chunk_size:,} to {chunk:,} rays "
                           f"to fit the memory limit of {size_text(limit)} (estimated peak "
                           f"{size_text(first.total)} at {settings.chunk_size:,})",
                           BudgetWarning, stacklevel=3)
             return smaller
     raise SettingsError(_over_budget(estimate(scene, replace(settings, chunk_size=chunk),
-                                              pixels), settings, pixels, limit))
+                                              pixels, passes), settings, pixels, limit))
 
 
 def _over_budget(est: Estimate, settings: RenderSettings, pixels: int, limit: int) -> str:

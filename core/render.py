@@ -65,12 +65,13 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
         raise SceneError(f"render: expected a core.Scene, got {type(scene).__name__}")
     scene.validate()
     window = check_window(window, scene.camera.width, scene.camera.height)
-    passes = check_passes(passes)
+    kept = check_passes(passes)
     # Before any work: the estimated peak memory must fit (a smaller chunk, or an error).
-    settings = fit_budget(scene, settings, (window[2] - window[0]) * (window[3] - window[1]))
+    pixels = (window[2] - window[0]) * (window[3] - window[1])
+    settings = fit_budget(scene, settings, pixels, None if passes is None else kept)
     kernels = backend.prepare(notify)
     allocator.keep_freed_memory()
-    job = _RenderJob(scene, settings, window, progress, cancel, on_chunk, passes)
+    job = _RenderJob(scene, settings, window, progress, cancel, on_chunk, kept)
     with ThreadPoolExecutor(max_workers=max(job.threads, 1)) as pool:
         dispatch = pool.map if job.threads > 1 else map     # one thread: no hand-offs
         job.first_pass(dispatch)
