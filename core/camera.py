@@ -1,4 +1,5 @@
-"""Pinhole (perspective) and orthographic cameras; pixel row 0 is the top of the image."""
+"""Pinhole (perspective) and orthographic cameras, optionally with a thin lens (depth of
+field, as Cycles models it); pixel row 0 is the top of the image."""
 from __future__ import annotations
 
 import math
@@ -8,8 +9,13 @@ import numpy as np
 
 from .checks import number, positive_int, unit3, vec3
 from .errors import SceneError
+from .sampling import stratified, uniform
 
 PROJECTIONS = ("perspective", "orthographic")
+MAX_BLADES = 64     # Blender's own limit for aperture blades
+# Random-number dimensions of the lens sample (core/sampling.py keeps 0-15 for the camera):
+# its two coordinates, and the per-pixel shift that pairs lens strata with pixel strata.
+DIM_LENS_U, DIM_LENS_V, DIM_LENS_SHIFT = 2, 3, 4
 
 
 @dataclass
@@ -20,6 +26,10 @@ class Camera:
     vertical extent of the view in scene units (orthographic). shift_x/shift_y move the
     view plane in units of its larger side, as Blender's lens shift does. Rays start at
     clip_start and end at clip_end, measured along the view axis.
+
+    Depth of field: a thin lens of aperture_radius (scene units; 0 is a pinhole) focused on
+    the plane focus_distance along the view axis, its aperture a disk or, with
+    aperture_blades >= 3, a regular polygon turned by aperture_rotation degrees.
     """
     position: tuple = (0.0, -8.0, 3.0)
     forward: tuple = (0.0, 1.0, 0.0)
@@ -33,6 +43,10 @@ class Camera:
     shift_y: float = 0.0
     clip_start: float = 0.0
     clip_end: float = math.inf
+    aperture_radius: float = 0.0
+    focus_distance: float = 10.0
+    aperture_blades: int = 0
+    aperture_rotation: float = 0.0
 
     def __post_init__(self):
         self.position = vec3(self.position, "camera: position")
@@ -62,6 +76,24 @@ class Camera:
         if not self.clip_end > self.clip_start:
             raise SceneError(f"camera: clip_end ({self.clip_end}) must exceed clip_start "
                              f"({self.clip_start})")
+        self._check_lens()
+
+    def _check_lens(self) -> None:
+        self.aperture_radius = number(self.aperture_radius, "camera: aperture_radius", low=0)
+        self.focus_distance = number(self.focus_distance, "camera: focus_distance", low=0,
+                                     low_open=True)
+        blades = self.aperture_blades
+        if isinstance(blades, bool) or not isinstance(blades, (int, np.integer)) or not (
+                blades == 0 or 3 <= blades <= MAX_BLADES):
+            raise SceneError(f"camera: aperture_blades must be 0 (a round aperture) or a whole "
+                             f"number from 3 to {MAX_BLADES}, got {blades!r}")
+        self.aperture_blades = int(blades)
+        self.aperture_rotation = number(self.aperture_rotation, "camera: aperture_rotation")
+
+    @property
+    def has_lens(self) -> bool:
+        """Whether the camera blurs what lies off its plane of focus."""
+        return self.aperture_radius > 0
 
     @classmethod
     def look_at(cls, eye, target, up=(0.0, 0.0, 1.0), fov_y=40.0, width=640, height=480,
@@ -99,8 +131,9 @@ class Camera:
         py = (1 - sy / half_h) / 2 * self.height
         return float(px), float(py), scale / half_h * self.height / 2
 
-    def generate_rays(self, px: np.ndarray, py: np.ndarray):
-        """Rays through film positions (px right, py down, in pixels).
+    def generate_rays(self, px: np.ndarray, py: np.ndarray, lens_u=None, lens_v=None):
+        """Rays through film positions (px right, py down, in pixels), through the lens at
+        the aperture samples (lens_u, lens_v) in [0, 1)² where the camera has a lens.
 
         Returns origins, unit directions and the distance along each ray at which the far
         clip plane lies.
@@ -122,4 +155,55 @@ class Camera:
             along_axis = np.ones(n)
         t_start = self.clip_start / along_axis
         t_end = self.clip_end / along_axis
+        if self.has_lens and lens_u is not None:
+            o, d = self._through_lens(o, d, along_axis, lens_u, lens_v)
         return o + t_start[:, None] * d, d, t_end - t_start
+
+    def _through_lens(self, o, d, along_axis, lens_u, lens_v):
+        """Cycles' thin lens: the ray leaves a point of the aperture for the point where the
+        pinhole ray meets the plane of focus. The clip distances stay those of the pinhole
+        ray, measured along the new one (as Cycles does)."""
+        ax, ay = aperture_point(lens_u, lens_v, self.aperture_blades,
+                                math.radians(self.aperture_rotation))
+        lens = (self.aperture_radius * ax)[:, None] * self.right + \
+            (self.aperture_radius * ay)[:, None] * self.up
+        focus = o + (self.focus_distance / along_axis)[:, None] * d
+        o = o + lens
+        d = focus - o
+        return o, d / np.sqrt(np.einsum("ij,ij->i", d, d))[:, None]
+
+
+def lens_samples(key: np.ndarray, which: np.ndarray, spp: int, seed: int):
+    """Aperture samples in [0, 1)² for camera samples `which` (0..spp-1) of their pixels.
+
+    They are stratified like the pixel samples, so that a pixel's spp samples cover the
+    whole aperture; each pixel pairs lens strata with pixel strata shifted by a random
+    amount of its own, so that no image-wide pattern ties film position to lens position.
+    The disagreement of a blurred pixel's samples is then that of its whole circle of
+    confusion, which is what the adaptive sampler looks at."""
+    pixel_key = key - which.astype(np.uint64)
+    shift = np.floor(uniform(pixel_key, DIM_LENS_SHIFT, seed) * spp).astype(np.int64)
+    return stratified((which + shift) % spp, spp, uniform(key, DIM_LENS_U, seed),
+                      uniform(key, DIM_LENS_V, seed))
+
+
+def aperture_point(u: np.ndarray, v: np.ndarray, blades: int, rotation: float):
+    """A point of the unit aperture from (u, v) in [0, 1)²: Shirley's concentric map onto
+    the disk, or, with blades >= 3, Cycles' uniform sampling of a regular polygon whose
+    corners lie on the unit circle (one triangle per blade, the first turned by rotation)."""
+    if blades == 0:
+        a, b = 2 * u - 1, 2 * v - 1
+        first = np.abs(a) > np.abs(b)
+        r = np.where(first, a, b)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            phi = np.where(first, np.pi / 4 * b / a, np.pi / 2 - np.pi / 4 * a / b)
+        phi = np.where(r == 0, 0.0, phi)
+        return r * np.cos(phi), r * np.sin(phi)
+    corner = np.floor(u * blades)
+    s = np.sqrt(u * blades - corner)
+    t = v * s
+    s = 1 - s
+    half = np.pi / blades
+    x, y = (s + t) * np.cos(half), (s - t) * np.sin(half)
+    turn = rotation + corner * 2 * np.pi / blades
+    return np.cos(turn) * x - np.sin(turn) * y, np.sin(turn) * x + np.cos(turn) * y

@@ -12,6 +12,7 @@ from functools import cached_property
 import numpy as np
 
 from .accel import Geometry, Hits, Surface
+from .camera import DIM_LENS_SHIFT, DIM_LENS_U, DIM_LENS_V
 from .film import ChunkPixels, Film
 from .kernels import batch as kbatch, camera as kcamera, film as kfilm, geometry as kgeom, \
     light as klight, spawn as kspawn, texture as ktexture
@@ -146,6 +147,16 @@ def light_params(light) -> np.ndarray:
     return L
 
 
+def lens_params(camera, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """The thin lens as core/kernels/camera.py reads it: radius, focus distance, blades,
+    rotation (radians); and the salts of its random-number dimensions."""
+    lens = np.array([camera.aperture_radius, camera.focus_distance, camera.aperture_blades,
+                     math.radians(camera.aperture_rotation)])
+    salts = np.array([dimension_salt(dim, seed) for dim in (DIM_LENS_U, DIM_LENS_V,
+                                                              DIM_LENS_SHIFT)], np.uint64)
+    return lens, salts
+
+
 class NumbaStages(NumpyStages):
     name = "numba"
     geometry_class = CompiledGeometry
@@ -158,6 +169,7 @@ class NumbaStages(NumpyStages):
         self.lights = [light_params(light) for light in scene.lights]
         self.camera_salts = (dimension_salt(DIM_PIXEL_X, settings.seed),
                              dimension_salt(DIM_PIXEL_Y, settings.seed))
+        self.lens = lens_params(scene.camera, settings.seed)
 
     def camera_rays(self, pixels, spp, stage=0) -> RayBatch:
         cam = self.camera
@@ -168,7 +180,7 @@ class NumbaStages(NumpyStages):
             x1 - x0, cam.width, cam.height, spp == 1 and not stage,
             *map(np.uint64, self.camera_salts), cam.position,
             cam.forward, cam.right, cam.up, half_w, half_h, cam.shift_x, cam.shift_y,
-            cam.projection == "perspective", cam.clip_start, cam.clip_end)
+            cam.projection == "perspective", cam.clip_start, cam.clip_end, *self.lens)
         return self._camera_batch(o, d, tmax, key)
 
     def escaped(self, buf, rays, hits) -> None:

@@ -7,6 +7,7 @@ the settings alone, so that no ray is traced that cannot change the picture:
   and something could stand between it and a lit point (a lone plane or a lone sphere,
   being convex, cannot shade itself);
 - reflection and refraction stages exist only if some material reflects or transmits;
+- the camera's thin lens (depth of field) is sampled only if it has an aperture;
 - the recursion depth is the settings' limit, unless less provably suffices: a single
   convex mirror (sphere or plane) and nothing else specular sends every mirror ray on to
   non-specular surfaces, so one bounce is all; mirrors alone, of reflectance at most r,
@@ -36,6 +37,7 @@ class EffectPlan:
     textures: bool = False
     area_sampling: bool = False
     transparent_shadows: bool = False   # some clear IOR-1 material lets shadow rays through
+    depth_of_field: bool = False        # the camera has a lens aperture: rays start on it
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -43,7 +45,8 @@ class EffectPlan:
     def summary(self) -> str:
         """One line for a status bar: which effects run, and how deep."""
         effects = [name for name in ("reflection", "refraction", "highlights", "textures",
-                                     "area_sampling", "transparent_shadows") if getattr(self, name)]
+                                     "area_sampling", "transparent_shadows", "depth_of_field")
+                   if getattr(self, name)]
         shadows = f"shadows from {len(self.shadow_lights)}/{len(self.lit_lights)} lights"
         return (f"{shadows}; {', '.join(effects).replace('_', ' ') or 'direct light only'}; "
                 f"depth {self.max_depth}" + (f" ({self.depth_reason})" if self.depth_reason
@@ -97,4 +100,5 @@ def make_plan(scene: Scene, settings: RenderSettings) -> EffectPlan:
         textures=any(m.texture is not None for m in mats),
         area_sampling=any(scene.lights[i].has_extent for i in lit),
         transparent_shadows=any(np.any(m.transmit > 0) and m.ior == 1.0 for m in mats),
+        depth_of_field=scene.camera is not None and scene.camera.has_lens,
     )

@@ -260,7 +260,8 @@ def _light_doc(light) -> dict:
 def _camera_doc(cam: Camera) -> dict:
     doc = {k: _list(getattr(cam, k)) for k in ("position", "forward", "up")}
     for k in ("fov_y", "width", "height", "projection", "ortho_height", "shift_x", "shift_y",
-              "clip_start"):
+              "clip_start", "aperture_radius", "focus_distance", "aperture_blades",
+              "aperture_rotation"):
         doc[k] = getattr(cam, k)
     doc["clip_end"] = None if math.isinf(cam.clip_end) else cam.clip_end
     return doc

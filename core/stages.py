@@ -11,6 +11,7 @@ import numpy as np
 from .accel import Geometry, Hits
 from .adaptive import neighbour_contrast
 from .arrays import rows
+from .camera import lens_samples
 from .film import Film
 from .media import Media, media_holding
 from .optics import FRESNEL_MODELS, dot
@@ -70,7 +71,9 @@ class NumpyStages:
             seed = self.settings.seed
             fx, fy = stratified(which, spp, uniform(key, DIM_PIXEL_X, seed),
                                 uniform(key, DIM_PIXEL_Y, seed))
-        o, d, tmax = self.camera.generate_rays(px + fx, py + fy)
+        lens = (lens_samples(key, which, spp, self.settings.seed) if self.camera.has_lens
+                else (None, None))
+        o, d, tmax = self.camera.generate_rays(px + fx, py + fy, *lens)
         return self._camera_batch(np.ascontiguousarray(o), d, tmax, key)
 
     def _camera_batch(self, o, d, tmax, key) -> RayBatch:

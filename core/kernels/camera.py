@@ -1,18 +1,64 @@
 """Camera rays for a set of window pixels (Tracer.camera_rays and Camera.generate_rays
-compiled): stratified, jittered by the sample's own key, clipped to the clip range."""
+compiled): stratified, jittered by the sample's own key, through the thin lens where the
+camera has one, clipped to the clip range."""
 import math
 
 import numpy as np
 
-from . import kernel
+from . import helper, kernel
 from .random import grid_shape, uniform
 
+
+@helper
+def aperture_point(u, v, blades, rotation):
+    """core.camera.aperture_point for one sample."""
+    if blades == 0:
+        a, b = 2 * u - 1, 2 * v - 1
+        if a == 0 and b == 0:
+            return 0.0, 0.0
+        if abs(a) > abs(b):
+            r, phi = a, math.pi / 4 * b / a
+        else:
+            r, phi = b, math.pi / 2 - math.pi / 4 * a / b
+        return r * math.cos(phi), r * math.sin(phi)
+    corner = math.floor(u * blades)
+    s = math.sqrt(u * blades - corner)
+    t = v * s
+    s = 1 - s
+    half = math.pi / blades
+    x, y = (s + t) * math.cos(half), (s - t) * math.sin(half)
+    turn = rotation + corner * 2 * math.pi / blades
+    return math.cos(turn) * x - math.sin(turn) * y, math.sin(turn) * x + math.cos(turn) * y
+
+
+@helper
+def through_lens(o, d, r, along, lu, lv, right, up, lens):
+    """Camera._through_lens for ray r: aperture radius, focus distance, blades, rotation
+    are lens[0..3]; (lu, lv) the aperture sample."""
+    ax, ay = aperture_point(lu, lv, np.int64(lens[2]), lens[3])
+    to_focus = lens[1] / along
+    length = 0.0
+    for k in range(3):
+        focus = o[r, k] + to_focus * d[r, k]
+        o[r, k] += lens[0] * (ax * right[k] + ay * up[k])
+        d[r, k] = focus - o[r, k]
+        length += d[r, k] ** 2
+    length = math.sqrt(length)
+    for k in range(3):
+        d[r, k] /= length
+
+
+@helper
+def lens_stratum(pixel_key, which, spp, salt_shift):
+    """core.camera.lens_samples' stratum of sample `which`: a shift of the pixel's own."""
+    shift = np.int64(math.floor(uniform(pixel_key, salt_shift) * spp))
+    return (which + shift) % spp
 
 
 @kernel
 def camera_rays(pixels, spp, stage_bits, x0, y0, window_width, image_width, image_height,
                 centred, salt_x, salt_y, position, forward, right, up, half_w, half_h,
-                shift_x, shift_y, perspective, clip_start, clip_end):
+                shift_x, shift_y, perspective, clip_start, clip_end, lens, lens_salts):
     n = len(pixels) * spp
     o = np.empty((n, 3))
     d = np.empty((n, 3))
@@ -23,6 +69,7 @@ def camera_rays(pixels, spp, stage_bits, x0, y0, window_width, image_width, imag
     for a in range(len(pixels)):
         px = x0 + pixels[a] % window_width
         py = y0 + pixels[a] // window_width
+        pixel_key = np.uint64((py * image_width + px) * spp) | stage_bits
         for which in range(spp):
             r = a * spp + which
             key[r] = np.uint64((py * image_width + px) * spp + which) | stage_bits
@@ -47,6 +94,11 @@ def camera_rays(pixels, spp, stage_bits, x0, y0, window_width, image_width, imag
                 for k in range(3):
                     d[r, k] /= length
                 along = d[r, 0] * forward[0] + d[r, 1] * forward[1] + d[r, 2] * forward[2]
+            if lens[0] > 0:
+                j = lens_stratum(pixel_key, which, spp, lens_salts[2])
+                lu = (j % cols + uniform(key[r], lens_salts[0])) / cols
+                lv = (j // cols + uniform(key[r], lens_salts[1])) / rows
+                through_lens(o, d, r, along, lu, lv, right, up, lens)
             t_start = clip_start / along
             for k in range(3):
                 o[r, k] += t_start * d[r, k]
