@@ -14,8 +14,8 @@ import numpy as np
 from .accel import Geometry, Hits, Surface
 from .camera import DIM_LENS_SHIFT, DIM_LENS_U, DIM_LENS_V
 from .film import ChunkPixels, Film
-from .kernels import batch as kbatch, camera as kcamera, film as kfilm, geometry as kgeom, \
-    light as klight, spawn as kspawn, texture as ktexture
+from .kernels import batch as kbatch, camera as kcamera, environment as kenv, film as kfilm, \
+    geometry as kgeom, light as klight, spawn as kspawn, texture as ktexture
 from .lights import AreaLight, PointLight, SpotLight, SunLight
 from .material import CheckerTexture
 from .media import Media
@@ -184,7 +184,12 @@ class NumbaStages(NumpyStages):
         return self._camera_batch(o, d, tmax, key)
 
     def escaped(self, buf, rays, hits) -> None:
-        if np.any(self.world_color > 0):
+        env = self.environment
+        if env is not None:
+            kenv.add_environment(buf.L, buf.n, rays.sample, rays.branch, rays.beta, hits.found,
+                                 np.ascontiguousarray(rays.d), env.matrix, env.offset,
+                                 env.strength, env.image.pixels)
+        elif np.any(self.world_color > 0):
             kfilm.add_world(buf.L, buf.n, rays.sample, rays.branch, rays.beta, hits.found,
                             self.world_color)
 

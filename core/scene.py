@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .camera import Camera
+from .environment import EnvironmentTexture
 from .checks import colour, number, unit3, vec3
 from .errors import SceneError
 from .lights import AreaLight, Light, PointLight, SpotLight, SunLight
@@ -22,11 +23,18 @@ MAX_VERTICES = 2**31 - 1
 
 @dataclass
 class World:
-    """Background radiance seen by rays that escape; also the ambient term's light."""
+    """Background radiance seen by rays that escape; also the ambient term's light.
+
+    With a texture (core.environment), escaped rays see the texture instead, and the
+    colour is only the ambient term's light."""
     color: tuple = (0.0, 0.0, 0.0)
+    texture: EnvironmentTexture | None = None
 
     def __post_init__(self):
         self.color = colour(self.color, "world: color")
+        if self.texture is not None and not isinstance(self.texture, EnvironmentTexture):
+            raise SceneError(f"world: texture must be a core.EnvironmentTexture, got "
+                             f"{type(self.texture).__name__}")
 
 
 @dataclass

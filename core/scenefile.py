@@ -15,6 +15,7 @@ import numpy as np
 
 from .camera import Camera
 from .checks import is_whole, short, type_phrase
+from .environment import EnvironmentTexture
 from .errors import SceneError, SceneWarning
 from .generators import GENERATORS
 from .image import TextureUnusable
@@ -105,7 +106,7 @@ class _Loader:
         for i, spec in enumerate(doc.get("lights", [])):
             self.attempt(f"lights[{i}] ({spec['type']})", self.light, scene, spec)
         scene.camera = self.attempt("", self.camera, doc["camera"])
-        scene.world = self.attempt("", lambda w: World(**w), doc.get("world", {}))
+        scene.world = self.attempt("", self.world, doc.get("world", {}))
         if not self.problems:
             self.attempt("", scene.validate)
         if self.problems:
@@ -146,6 +147,18 @@ class _Loader:
             warnings.warn(self.where(f"{where}: {exc}; magenta is used instead"),
                           SceneWarning, stacklevel=2)
             return CheckerTexture(color1=MISSING_TEXTURE, color2=MISSING_TEXTURE)
+
+    def world(self, spec: dict) -> World:
+        args = dict(spec)
+        if "texture" in args:
+            tex = dict(args["texture"])
+            image = self.texture({"type": "image", "path": tex.pop("path"),
+                                  "colorspace": tex.pop("colorspace", "sRGB")},
+                                 "world.texture")
+            if not isinstance(image, ImageTexture):     # missing: magenta, as for materials
+                image = ImageTexture(pixels=np.reshape(MISSING_TEXTURE, (1, 1, 3)))
+            args["texture"] = EnvironmentTexture(image, **tex)
+        return World(**args)
 
     def material_ref(self, name, names: dict):
         if name is None:
@@ -267,6 +280,19 @@ def _camera_doc(cam: Camera) -> dict:
     return doc
 
 
+def _world_doc(world: World, base: Path | None) -> dict:
+    doc = {"color": _list(world.color)}
+    env = world.texture
+    if env is not None:
+        if not env.image.path:
+            raise SceneError("world: an environment image made from pixels, not a file, cannot "
+                             "be saved; use ImageTexture.from_file")
+        doc["texture"] = {"path": _texture_path(env.image.path, base),
+                          "colorspace": env.image.colorspace, "strength": env.strength,
+                          "matrix": _list(env.matrix), "offset": _list(env.offset)}
+    return doc
+
+
 def scene_document(scene: Scene, base: Path | None = None) -> dict:
     """The scene as a document; texture paths relative to `base` (the file's folder)."""
     scene.validate()
@@ -300,7 +326,7 @@ def scene_document(scene: Scene, base: Path | None = None) -> dict:
     return {
         "format": FORMAT, "version": VERSION,
         "camera": _camera_doc(scene.camera),
-        "world": {"color": _list(scene.world.color)},
+        "world": _world_doc(scene.world, base),
         "materials": {names[i]: _material_doc(m, f"material {names[i]!r}", base)
                       for i, m in enumerate(scene.materials)},
         "objects": objects,

@@ -41,6 +41,7 @@ class NumpyStages:
         self.camera = scene.camera
         self.table = MaterialTable(scene.materials)
         self.world_color = scene.world.color
+        self.environment = scene.world.texture
         self.fresnel = FRESNEL_MODELS[settings.fresnel]
         self.camera_media = (media_holding(self.camera.position, geometry, self.table.clear)
                              if plan.refraction else [])
@@ -87,11 +88,15 @@ class NumpyStages:
         return self.geometry.intersect(rays.o, rays.d, rays.tmax)
 
     def escaped(self, buf: SampleBuffers, rays: RayBatch, hits: Hits) -> None:
-        """Rays that hit nothing add the world colour."""
-        if np.any(self.world_color > 0) and not hits.found.all():
+        """Rays that hit nothing add the world colour, or the environment texture's
+        radiance from their direction."""
+        env = self.environment
+        if (env is not None or np.any(self.world_color > 0)) and not hits.found.all():
             missed = np.flatnonzero(~hits.found)
+            seen = (self.world_color if env is None else
+                    env.radiance(np.ascontiguousarray(rows(rays.d, missed))))
             buf.add(rows(rays.sample, missed), rows(rays.branch, missed),
-                    rows(rays.beta, missed) * self.world_color)
+                    rows(rays.beta, missed) * seen)
 
     # -- surface -----------------------------------------------------------------------------
     def surface(self, rays: RayBatch, hits: Hits) -> ShadingPoints:
