@@ -11,6 +11,7 @@ import numpy as np
 from .accel import Geometry, Hits
 from .adaptive import neighbour_contrast
 from .arrays import rows
+from .camera import lens_samples
 from .film import Film
 from .media import Media, media_holding
 from .optics import FRESNEL_MODELS, dot
@@ -40,6 +41,7 @@ class NumpyStages:
         self.camera = scene.camera
         self.table = MaterialTable(scene.materials)
         self.world_color = scene.world.color
+        self.environment = scene.world.texture
         self.fresnel = FRESNEL_MODELS[settings.fresnel]
         self.camera_media = (media_holding(self.camera.position, geometry, self.table.clear)
                              if plan.refraction else [])
@@ -70,7 +72,9 @@ class NumpyStages:
             seed = self.settings.seed
             fx, fy = stratified(which, spp, uniform(key, DIM_PIXEL_X, seed),
                                 uniform(key, DIM_PIXEL_Y, seed))
-        o, d, tmax = self.camera.generate_rays(px + fx, py + fy)
+        lens = (lens_samples(key, which, spp, self.settings.seed) if self.camera.has_lens
+                else (None, None))
+        o, d, tmax = self.camera.generate_rays(px + fx, py + fy, *lens)
         return self._camera_batch(np.ascontiguousarray(o), d, tmax, key)
 
     def _camera_batch(self, o, d, tmax, key) -> RayBatch:
@@ -84,11 +88,15 @@ class NumpyStages:
         return self.geometry.intersect(rays.o, rays.d, rays.tmax)
 
     def escaped(self, buf: SampleBuffers, rays: RayBatch, hits: Hits) -> None:
-        """Rays that hit nothing add the world colour."""
-        if np.any(self.world_color > 0) and not hits.found.all():
+        """Rays that hit nothing add the world colour, or the environment texture's
+        radiance from their direction."""
+        env = self.environment
+        if (env is not None or np.any(self.world_color > 0)) and not hits.found.all():
             missed = np.flatnonzero(~hits.found)
+            seen = (self.world_color if env is None else
+                    env.radiance(np.ascontiguousarray(rows(rays.d, missed))))
             buf.add(rows(rays.sample, missed), rows(rays.branch, missed),
-                    rows(rays.beta, missed) * self.world_color)
+                    rows(rays.beta, missed) * seen)
 
     # -- surface -----------------------------------------------------------------------------
     def surface(self, rays: RayBatch, hits: Hits) -> ShadingPoints:
