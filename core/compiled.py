@@ -13,14 +13,16 @@ import numpy as np
 
 from .accel import Geometry, Hits, Surface
 from .film import ChunkPixels, Film
+from .emitters import MeshLight
 from .kernels import batch as kbatch, camera as kcamera, film as kfilm, geometry as kgeom, \
-    light as klight, spawn as kspawn, texture as ktexture
+    light as klight, seen as kseen, spawn as kspawn, texture as ktexture
 from .lights import AreaLight, PointLight, SpotLight, SunLight
 from .material import CheckerTexture
 from .media import Media
 from .rays import RayBatch, ShadowBatch
 from .samples import SampleBuffers
 from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, dimension_salt, light_dimension
+from .seen_lights import SWITCH, radiance as seen_light_radiance
 from .shading import ShadingPoints
 from .spawn import SHADOW_END
 from .stages import STAGE_BIT, NumpyStages
@@ -113,10 +115,24 @@ def albedo(table, material, uv) -> np.ndarray:
     return rho
 
 
+def mesh_light_arrays(light) -> tuple:
+    """The emissive triangles as core/kernels/light.py's `mesh` tuple (empty for others):
+    corners (T,9), radiance (T,3), unit normal (T,3), area·total/weight (T,) and the CDF."""
+    if not isinstance(light, MeshLight):
+        return (np.zeros((1, 9)), np.zeros((1, 3)), np.zeros((1, 3)), np.zeros(1), np.ones(1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.where(light.weight > 0, light.area * light.total / light.weight, 0.0)
+    return (np.ascontiguousarray(light.corners.reshape(-1, 9)), light.radiance,
+            np.ascontiguousarray(light.normal), scale, light.cdf)
+
+
 def light_params(light) -> np.ndarray:
     """A light as the flat parameter vector core/kernels/light.py reads."""
     L = np.zeros(klight.PARAMS)
     put = lambda at, value: L.__setitem__(slice(at, at + np.size(value)), value)
+    if isinstance(light, MeshLight):
+        put(klight.TYPE, klight.MESH)
+        return L
     put(klight.COLOR, light.color)
     if isinstance(light, SunLight):
         put(klight.TYPE, klight.SUN)
@@ -146,6 +162,17 @@ def light_params(light) -> np.ndarray:
     return L
 
 
+def seen_params(lights, seen) -> tuple:
+    """The lights rays can see, as core/kernels/seen.py reads them: parameter vectors,
+    visibility per ray kind (K, 3) and radiance (K, 3)."""
+    chosen = [lights[i] for i in seen]
+    params = np.array([light_params(light) for light in chosen]).reshape(-1, klight.PARAMS)
+    switches = np.array([[getattr(light, SWITCH[kind]) for kind in sorted(SWITCH)]
+                         for light in chosen], dtype=np.bool_).reshape(-1, len(SWITCH))
+    glow = np.array([seen_light_radiance(light) for light in chosen]).reshape(-1, 3)
+    return params, switches, glow
+
+
 class NumbaStages(NumpyStages):
     name = "numba"
     geometry_class = CompiledGeometry
@@ -155,7 +182,9 @@ class NumbaStages(NumpyStages):
 
     def __init__(self, scene, settings, geometry, plan, window):
         super().__init__(scene, settings, geometry, plan, window)
-        self.lights = [light_params(light) for light in scene.lights]
+        self.light_params = [light_params(light) for light in self.lights]
+        self.mesh_arrays = [mesh_light_arrays(light) for light in self.lights]
+        self.seen_params = seen_params(self.lights, plan.seen_lights)
         self.camera_salts = (dimension_salt(DIM_PIXEL_X, settings.seed),
                              dimension_salt(DIM_PIXEL_Y, settings.seed))
 
@@ -176,6 +205,12 @@ class NumbaStages(NumpyStages):
             kfilm.add_world(buf.L, buf.n, rays.sample, rays.branch, rays.beta, hits.found,
                             self.world_color)
 
+    def _seen_radiance(self, rays, hits) -> np.ndarray:
+        out = np.zeros((len(rays), 3))
+        kseen.seen_radiance(*self.seen_params, rays.o, rays.d, rays.tmax, rays.kind, hits.t,
+                            out)
+        return out
+
     def compact(self, rays, idx) -> RayBatch:
         arrays = kbatch.compact(idx, rays.o, rays.d, rays.tmax, rays.beta, rays.sample,
                                 rays.key, rays.depth, rays.branch, rays.kind, rays.media.stack)
@@ -195,7 +230,7 @@ class NumbaStages(NumpyStages):
                           self.world_color)
 
     def direct_light(self, sp, rays, li, generation) -> ShadowBatch:
-        s, light, geometry = self.settings, self.scene.lights[li], self.geometry
+        s, light, geometry = self.settings, self.lights[li], self.geometry
         counts = klight.sample_counts(rays.beta, generation, s.area_samples, light.has_extent)
         n = int(counts.sum())
         o, d, L = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
@@ -206,8 +241,8 @@ class NumbaStages(NumpyStages):
                  for axis in (0, 1))
         lit = klight.direct_light(
             sp.p, sp.ng, sp.ns, np.ascontiguousarray(sp.wo), sp.albedo, sp.material, rays.key,
-            rays.beta, rays.sample, rays.branch, counts, *salts, self.lights[li],
-            self.table.shiny, self.table.specular, self.table.shininess, self.plan.highlights,
+            rays.beta, rays.sample, rays.branch, counts, *salts, s.light_sampler == "sobol",
+            self.light_params[li], self.mesh_arrays[li], self.table.shiny, self.table.specular, self.table.shininess, self.plan.highlights,
             geometry.offset_scale, geometry.offset_epsilon, SHADOW_END,
             o, d, tmax, L, sample, branch)
         return ShadowBatch(o[:lit], d[:lit], tmax[:lit], L[:lit], sample[:lit], branch[:lit])

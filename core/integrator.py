@@ -6,7 +6,7 @@ rays one bounce deeper, traced the same way in pieces of at most `chunk_size` ra
 memory stays bounded. The stages themselves live on a back end (core/backend.py): Numba
 kernels, or the NumPy reference.
 
-    generate camera rays → intersect closest → escaped rays → surface → emitted light
+    generate camera rays → intersect closest → lights seen → escaped rays → surface → emitted light
     → direct light (a shadow-ray batch per light) → trace shadows → spawn → film
 """
 from __future__ import annotations
@@ -82,6 +82,8 @@ class Tracer:
             hits = st.intersect(rays)
         with counters.timed("shade"):
             buf.count(rays.sample)
+            if self.plan.seen_lights:
+                st.seen_lights(buf, rays, hits)
             st.escaped(buf, rays, hits)
             found = np.flatnonzero(hits.found)
             if not len(found):

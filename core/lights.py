@@ -55,6 +55,14 @@ def _disk_point(u1: np.ndarray, u2: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return r * np.cos(phi), r * np.sin(phi)
 
 
+VISIBILITY = ("visible_camera", "visible_glossy", "visible_transmission")
+
+
+def _check_visibility(light, where: str) -> None:
+    for name in VISIBILITY:
+        setattr(light, name, flag(getattr(light, name), f"{where}: {name}"))
+
+
 @dataclass
 class PointLight:
     """Blender point light: power P [W] gives E = P/(4π d²). radius > 0 gives soft shadows."""
@@ -64,6 +72,10 @@ class PointLight:
     radius: float = 0.0
     cast_shadow: bool = True
     name: str = ""
+    # Which rays see the light itself (Blender's object Ray Visibility; Cycles' defaults).
+    visible_camera: bool = False
+    visible_glossy: bool = True
+    visible_transmission: bool = True
 
     def __post_init__(self):
         where = _label(self)
@@ -72,6 +84,7 @@ class PointLight:
         self.power = number(self.power, f"{where}: power", low=0)
         self.radius = number(self.radius, f"{where}: radius", low=0)
         self.cast_shadow = flag(self.cast_shadow, f"{where}: cast_shadow")
+        _check_visibility(self, where)
 
     @property
     def has_extent(self) -> bool:
@@ -177,9 +190,14 @@ class AreaLight:
     power: float = 1000.0
     cast_shadow: bool = True
     name: str = ""
+    # Which rays see the light itself (Blender's object Ray Visibility; Cycles' defaults).
+    visible_camera: bool = False
+    visible_glossy: bool = True
+    visible_transmission: bool = True
 
     def __post_init__(self):
         where = _label(self)
+        _check_visibility(self, where)
         self.position = vec3(self.position, f"{where}: position")
         self.direction = unit3(self.direction, f"{where}: direction")
         u = vec3(self.axis_u, f"{where}: axis_u")

@@ -3,7 +3,8 @@
 Each field switches a stage of the integrator on or off, or bounds it, from the scene and
 the settings alone, so that no ray is traced that cannot change the picture:
 
-- a light that is black delivers nothing; it needs shadow rays only if it casts shadows
+- lights are the scene's and one mesh light made of every emissive mesh triangle
+  (core/emitters.py); a light that is black delivers nothing; it needs shadow rays only if it casts shadows
   and something could stand between it and a lit point (a lone plane or a lone sphere,
   being convex, cannot shade itself);
 - reflection and refraction stages exist only if some material reflects or transmits;
@@ -19,7 +20,9 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from .emitters import emissive_triangles, emitting_analytic_shapes
 from .scene import Scene
+from .seen_lights import seen_by_some_ray
 from .settings import RenderSettings
 
 
@@ -36,6 +39,9 @@ class EffectPlan:
     textures: bool = False
     area_sampling: bool = False
     transparent_shadows: bool = False   # some clear IOR-1 material lets shadow rays through
+    emissive_triangles: int = 0         # mesh triangles sampled as a light (the last light)
+    seen_lights: list = field(default_factory=list)   # lights that rays can see (seen_lights.py)
+    notes: list = field(default_factory=list)         # what the scene lacks, said in the report
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -45,9 +51,13 @@ class EffectPlan:
         effects = [name for name in ("reflection", "refraction", "highlights", "textures",
                                      "area_sampling", "transparent_shadows") if getattr(self, name)]
         shadows = f"shadows from {len(self.shadow_lights)}/{len(self.lit_lights)} lights"
+        if self.emissive_triangles:
+            shadows += f" (one of them {self.emissive_triangles} emissive triangles)"
+        if self.seen_lights:
+            effects.append(f"{len(self.seen_lights)} lights seen by rays")
         return (f"{shadows}; {', '.join(effects).replace('_', ' ') or 'direct light only'}; "
                 f"depth {self.max_depth}" + (f" ({self.depth_reason})" if self.depth_reason
-                                             else ""))
+                                             else "") + "".join(f"; {n}" for n in self.notes))
 
 
 def _shape_materials(scene: Scene) -> list[set]:
@@ -77,16 +87,31 @@ def _useful_depth(scene: Scene, settings: RenderSettings) -> tuple[int, str]:
     return limit, ""
 
 
+def _notes(scene: Scene, lit: list) -> list[str]:
+    """Why a scene may render darker than expected, for the render report."""
+    notes = []
+    if not lit:
+        notes.append("no lights and no emissive meshes: only emission and the world are seen"
+                     if scene.lights or scene.meshes else "no lights and no emissive meshes")
+    glowing = emitting_analytic_shapes(scene)
+    if glowing:
+        notes.append(f"{glowing} emissive spheres or planes glow but light nothing "
+                     f"(only meshes are sampled as lights)")
+    return notes
+
+
 def make_plan(scene: Scene, settings: RenderSettings) -> EffectPlan:
     mats = scene.materials
-    lit = [i for i, light in enumerate(scene.lights) if not light.is_black]
+    mesh_light = emissive_triangles(scene)
+    lights = list(scene.lights) + ([mesh_light] if mesh_light is not None else [])
+    lit = [i for i, light in enumerate(lights) if not light.is_black]
     shapes = len(scene.meshes) + len(scene.spheres) + len(scene.planes)
     can_occlude = bool(scene.meshes) or shapes > 1
     reflection = any(m.is_specular for m in mats)
     refraction = any(np.any(m.transmit > 0) for m in mats)
     depth, reason = _useful_depth(scene, settings)
     return EffectPlan(
-        shadow_lights=[i for i in lit if scene.lights[i].cast_shadow and can_occlude],
+        shadow_lights=[i for i in lit if lights[i].cast_shadow and can_occlude],
         lit_lights=lit,
         reflection=reflection,
         refraction=refraction,
@@ -95,6 +120,9 @@ def make_plan(scene: Scene, settings: RenderSettings) -> EffectPlan:
         depth_reason=reason,
         smooth_normals=any(m.normals is not None for m in scene.meshes),
         textures=any(m.texture is not None for m in mats),
-        area_sampling=any(scene.lights[i].has_extent for i in lit),
+        area_sampling=any(lights[i].has_extent for i in lit),
         transparent_shadows=any(np.any(m.transmit > 0) and m.ior == 1.0 for m in mats),
+        emissive_triangles=len(mesh_light) if mesh_light is not None else 0,
+        seen_lights=[i for i in lit if seen_by_some_ray(lights[i], reflection, refraction)],
+        notes=_notes(scene, lit),
     )

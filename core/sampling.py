@@ -66,3 +66,61 @@ DIM_PIXEL_X, DIM_PIXEL_Y = 0, 1
 
 def light_dimension(depth: int, light: int, axis: int) -> int:
     return 16 + (depth * 4096 + light) * 2 + axis
+
+
+# -- low-discrepancy light samples: Owen-scrambled Sobol (Burley 2020) -------------------------
+# A pixel's camera samples have consecutive keys, so the light samples of one pixel
+# (key · count + j) are consecutive points of one (0, 2)-sequence: stratified jointly over
+# all of the pixel's samples, not only within one shading point's grid.
+LIGHT_SAMPLERS = ("sobol", "jitter")
+_U32 = np.uint64(0xFFFFFFFF)
+
+
+def _u32(x) -> np.ndarray:
+    return np.asarray(x, dtype=np.uint64) & _U32
+
+
+def reverse_bits(x: np.ndarray) -> np.ndarray:
+    """The 32 bits of each value in reverse order (as uint64 holding 32 bits)."""
+    x = _u32(x)
+    for shift, mask in ((1, 0x55555555), (2, 0x33333333), (4, 0x0F0F0F0F), (8, 0x00FF00FF)):
+        s, m = np.uint64(shift), np.uint64(mask)
+        x = ((x >> s) & m) | ((x & m) << s)
+    return ((x >> np.uint64(16)) | (x << np.uint64(16))) & _U32
+
+
+def owen_scramble(x: np.ndarray, seed: np.ndarray) -> np.ndarray:
+    """Nested uniform (Owen) scramble of 32-bit fixed-point values: Laine & Karras'
+    hash on the reversed bits, as in Burley's "Practical Hash-based Owen Scrambling"."""
+    x = reverse_bits(x)
+    x = (x + _u32(seed)) & _U32
+    for m in (0x6C50B47C, 0xB82F1E52, 0xC7AFE638, 0x8D22F6E6):
+        x ^= (x * np.uint64(m)) & _U32
+    return reverse_bits(x)
+
+
+def sobol_2d(index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The first two Sobol dimensions (32-bit fixed point) of each index."""
+    index = _u32(index)
+    x1 = np.zeros_like(index)
+    v = np.uint64(1 << 31)
+    for bit in range(32):
+        x1 ^= np.where((index >> np.uint64(bit)) & np.uint64(1), v, np.uint64(0))
+        v ^= v >> np.uint64(1)
+    return reverse_bits(index), x1
+
+
+def _unit(x: np.ndarray) -> np.ndarray:
+    return (x >> np.uint64(8)).astype(np.float64) * (1.0 / (1 << 24))
+
+
+def sobol_light_samples(keys: np.ndarray, which: np.ndarray, count: int, salt0: int,
+                        salt1: int) -> tuple[np.ndarray, np.ndarray]:
+    """Sample `which` of `count` at each sample key, in [0, 1)²: point key·count + which of
+    the scrambled sequence. The key's high half (the adaptive stage) varies the scramble."""
+    k = np.asarray(keys, dtype=np.uint64)
+    index = (k & _U32) * np.uint64(count) + np.asarray(which, np.uint64)
+    high = hash_u32((k >> np.uint64(32)).astype(np.uint32)).astype(np.uint64)
+    x0, x1 = sobol_2d(index)
+    return (_unit(owen_scramble(x0, high ^ np.uint64(salt0))),
+            _unit(owen_scramble(x1, high ^ np.uint64(salt1))))

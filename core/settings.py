@@ -8,6 +8,7 @@ from .checks import is_real, is_whole
 from .errors import SettingsError
 from .limits import MAX_AREA_SAMPLES, MAX_CHUNK_SIZE, MAX_DEPTH, MAX_SAMPLES, MAX_SEED
 from .optics import FRESNEL_MODELS
+from .sampling import LIGHT_SAMPLERS
 
 
 @dataclass
@@ -17,6 +18,9 @@ class RenderSettings:
     threads: int = 0            # 0: one per core
     cutoff: float = 1e-3        # a branch whose throughput is below this is not traced
     area_samples: int = 16      # shadow rays per area (or soft) light per shading point
+    # Where those samples lie: "sobol" (Owen-scrambled, shared across a pixel's samples)
+    # or "jitter" (a jittered grid per shading point); docs/accuracy.md measures both.
+    light_sampler: str = "sobol"
     seed: int = 0
     chunk_size: int = 65536     # rays per wavefront batch; bounds memory at any resolution
     fresnel: str = "exact"      # "exact" or "schlick"
@@ -62,6 +66,9 @@ class RenderSettings:
         if not (0.0 <= float(self.offset_epsilon) < float("inf")):
             raise SettingsError(f"RenderSettings.offset_epsilon must be >= 0 and finite, "
                                 f"got {self.offset_epsilon!r}")
+        if self.light_sampler not in LIGHT_SAMPLERS:
+            raise SettingsError(f"RenderSettings.light_sampler must be one of "
+                                f"{list(LIGHT_SAMPLERS)}, got {self.light_sampler!r}")
         if self.fresnel not in FRESNEL_MODELS:
             raise SettingsError(f"RenderSettings.fresnel must be one of "
                                 f"{sorted(FRESNEL_MODELS)}, got {self.fresnel!r}")

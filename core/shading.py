@@ -15,9 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .arrays import channel_max, rows
+from .emitters import MeshLight, mesh_shadow_end
 from .optics import dot, normalize
 from .rays import ShadowBatch
-from .sampling import light_dimension, stratified, uniform
+from .sampling import dimension_salt, light_dimension, sobol_light_samples, stratified, uniform
 
 INV_PI = 1.0 / math.pi
 
@@ -89,29 +90,37 @@ def sample_counts(beta: np.ndarray, generation: int, area_samples: int,
 
 def direct_light(sp: ShadingPoints, beta, sample, branch, key, table: MaterialTable, light,
                  li: int, highlights: bool, generation: int, area_samples: int, seed: int,
-                 geometry) -> ShadowBatch:
+                 geometry, sampler: str = "sobol") -> ShadowBatch:
     """The shadow rays of every lit sample of one light, with what each adds."""
     counts = sample_counts(beta, generation, area_samples, light.has_extent)
     parts = []
     for count in np.unique(counts):
         sel = np.flatnonzero(counts == count)
         parts.append(_light_samples(sp, beta, sample, branch, key, table, light, li,
-                                    highlights, generation, seed, geometry, sel, int(count)))
+                                    highlights, generation, (seed, sampler), geometry, sel,
+                                    int(count)))
     if not parts:
         return ShadowBatch(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3)),
                            np.zeros(0, np.int64), np.zeros(0, np.int8))
     return ShadowBatch.concat(parts)
 
 
+def light_sample_points(keys, which, count, generation, li, seed, sampler):
+    """Where in the unit square each light sample lies: Owen-scrambled Sobol points shared
+    across the pixel's samples, or (the old way) a jittered grid per shading point."""
+    dims = (light_dimension(generation, li, 0), light_dimension(generation, li, 1))
+    if sampler == "sobol":
+        return sobol_light_samples(keys, which, count, *(dimension_salt(d, seed) for d in dims))
+    return stratified(which, count, uniform(keys, dims[0], seed), uniform(keys, dims[1], seed))
+
+
 def _light_samples(sp, beta, sample, branch, key, table, light, li, highlights, generation,
-                   seed, geometry, sel, count):
+                   seeding, geometry, sel, count):
     """`count` stratified samples of the light at each of the points `sel`."""
     idx = np.tile(sel, count)
     which = np.repeat(np.arange(count), len(sel))
     p, ng, ns = rows(sp.p, idx), rows(sp.ng, idx), rows(sp.ns, idx)
-    keys = key[idx]
-    u1, u2 = stratified(which, count, uniform(keys, light_dimension(generation, li, 0), seed),
-                        uniform(keys, light_dimension(generation, li, 1), seed))
+    u1, u2 = light_sample_points(key[idx], which, count, generation, li, *seeding)
     wi, dist, E = light.incident(p, u1, u2)
     cos = dot(ns, wi)
     albedo = rows(sp.albedo, idx)
@@ -130,8 +139,11 @@ def _light_samples(sp, beta, sample, branch, key, table, light, li, highlights, 
     src = idx[lit]
     L = rows(beta, src) * (brdf * rows(E, lit) * cos[lit, None] / count)
     wi_lit = np.ascontiguousarray(rows(wi, lit))
-    return ShadowBatch(geometry.spawn(rows(p, lit), rows(ng, lit)), wi_lit,
-                       geometry.shadow_end(dist[lit]), L, sample[src], branch[src])
+    origins = geometry.spawn(rows(p, lit), rows(ng, lit))
+    tmax = geometry.shadow_end(dist[lit])
+    if isinstance(light, MeshLight):
+        tmax = mesh_shadow_end(tmax, origins, rows(p, lit))
+    return ShadowBatch(origins, wi_lit, tmax, L, sample[src], branch[src])
 
 
 def _blinn_phong(table, m, ns, wi, wo):

@@ -11,6 +11,7 @@ import numpy as np
 from .accel import Geometry, Hits
 from .adaptive import neighbour_contrast
 from .arrays import rows
+from .emitters import scene_lights
 from .film import Film
 from .media import Media, media_holding
 from .optics import FRESNEL_MODELS, dot
@@ -20,6 +21,7 @@ from .samples import SampleBuffers
 from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, stratified, uniform
 from .scatter import spawn_rays
 from .scene import Scene
+from .seen_lights import seen_radiance
 from .settings import RenderSettings
 from .shading import MaterialTable, ShadingPoints, direct_light, emitted
 
@@ -39,6 +41,7 @@ class NumpyStages:
         self.window = window
         self.camera = scene.camera
         self.table = MaterialTable(scene.materials)
+        self.lights = scene_lights(scene)     # the plan's light indices point in here
         self.world_color = scene.world.color
         self.fresnel = FRESNEL_MODELS[settings.fresnel]
         self.camera_media = (media_holding(self.camera.position, geometry, self.table.clear)
@@ -90,6 +93,17 @@ class NumpyStages:
             buf.add(rows(rays.sample, missed), rows(rays.branch, missed),
                     rows(rays.beta, missed) * self.world_color)
 
+    def seen_lights(self, buf: SampleBuffers, rays: RayBatch, hits: Hits) -> None:
+        """Rays that meet a visible light's shape before any surface add its radiance."""
+        L = self._seen_radiance(rays, hits)
+        met = np.flatnonzero(L.max(axis=1) > 0)
+        if len(met):
+            buf.add(rows(rays.sample, met), rows(rays.branch, met),
+                    rows(rays.beta, met) * rows(L, met))
+
+    def _seen_radiance(self, rays: RayBatch, hits: Hits) -> np.ndarray:
+        return seen_radiance(self.lights, self.plan.seen_lights, rays, hits.t)
+
     # -- surface -----------------------------------------------------------------------------
     def surface(self, rays: RayBatch, hits: Hits) -> ShadingPoints:
         """Shading points of hits (all found), normals on the side the ray came from."""
@@ -115,8 +129,8 @@ class NumpyStages:
                      generation: int) -> ShadowBatch:
         s = self.settings
         return direct_light(sp, rays.beta, rays.sample, rays.branch, rays.key, self.table,
-                            self.scene.lights[li], li, self.plan.highlights, generation,
-                            s.area_samples, s.seed, self.geometry)
+                            self.lights[li], li, self.plan.highlights, generation,
+                            s.area_samples, s.seed, self.geometry, s.light_sampler)
 
     def trace_shadows(self, shadow: ShadowBatch) -> None:
         """Zero (in place) the radiance of shadow rays that do not reach their light, and

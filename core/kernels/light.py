@@ -1,15 +1,16 @@
-"""Direct light from one light at a batch of shading points (core/lights.py and
-core/shading.py compiled): it returns the shadow rays to trace, each carrying the radiance
-it adds if nothing blocks it. No geometry is queried here."""
+"""Direct light from one light at a batch of shading points (core/lights.py,
+core/emitters.py and core/shading.py compiled): it returns the shadow rays to trace, each
+carrying the radiance it adds if nothing blocks it. No geometry is queried here."""
 import math
 
 import numpy as np
 
+from ..emitters import MESH_SHADOW_MARGIN
 from . import helper, kernel
 from .geometry import offset_one
-from .random import grid_shape, uniform
+from .random import grid_shape, sobol_light_sample, uniform
 
-POINT, SPOT, SUN, AREA = 0, 1, 2, 3
+POINT, SPOT, SUN, AREA, MESH = 0, 1, 2, 3, 4
 # Layout of a light's parameter vector (LightParams in core/compiled.py writes it).
 TYPE, POS, DIR, AXIS_U, AXIS_V, COLOR, POWER, RADIUS, SIZE_X, SIZE_Y, DISK, COS_HALF, \
     BLEND = 0, 1, 4, 7, 10, 13, 16, 17, 18, 19, 20, 21, 22
@@ -96,14 +97,52 @@ def _area_sample(L, p, i, u1, u2):
 
 
 @helper
-def _incident(L, p, i, u1, u2):
-    """(wi, distance, irradiance scale) of one light sample; E = scale · colour."""
+def _pick(cdf, u):
+    """The first triangle whose CDF entry exceeds u (np.searchsorted side="right"), and u
+    stretched back to [0, 1) within it (MeshLight.pick)."""
+    lo, hi = 0, len(cdf) - 1
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if cdf[mid] > u:
+            hi = mid
+        else:
+            lo = mid + 1
+    low = cdf[lo - 1] if lo > 0 else 0.0
+    width = cdf[lo] - low
+    v = (u - low) / width if width > 0 else 0.0
+    return lo, min(max(v, 0.0), np.nextafter(1.0, 0.0))
+
+
+@helper
+def _mesh_sample(mesh, p, i, u1, u2):
+    """A point on the emissive triangles, chosen by area × radiance (MeshLight.incident)."""
+    corners, radiance, normal, scale, cdf = mesh
+    t, u = _pick(cdf, u1)
+    root = math.sqrt(u)
+    b1, b2 = 1.0 - root, u2 * root
+    c = corners[t]
+    qx = c[0] + b1 * (c[3] - c[0]) + b2 * (c[6] - c[0])
+    qy = c[1] + b1 * (c[4] - c[1]) + b2 * (c[7] - c[1])
+    qz = c[2] + b1 * (c[5] - c[2]) + b2 * (c[8] - c[2])
+    wx, wy, wz, dist = _toward(qx, qy, qz, p, i)
+    cos_light = abs(wx * normal[t, 0] + wy * normal[t, 1] + wz * normal[t, 2])
+    e = cos_light * scale[t] / (dist * dist) if dist > 0 else 0.0
+    return wx, wy, wz, dist, e * radiance[t, 0], e * radiance[t, 1], e * radiance[t, 2]
+
+
+@helper
+def _incident(L, mesh, p, i, u1, u2):
+    """(wi, distance, irradiance E) of one light sample."""
     kind = L[TYPE]
+    if kind == MESH:
+        return _mesh_sample(mesh, p, i, u1, u2)
     if kind == SUN:
-        return -L[DIR], -L[DIR + 1], -L[DIR + 2], np.inf, L[POWER]
-    if kind == AREA:
-        return _area_sample(L, p, i, u1, u2)
-    return _point_sample(L, p, i, u1, u2)
+        wx, wy, wz, dist, e = -L[DIR], -L[DIR + 1], -L[DIR + 2], np.inf, L[POWER]
+    elif kind == AREA:
+        wx, wy, wz, dist, e = _area_sample(L, p, i, u1, u2)
+    else:
+        wx, wy, wz, dist, e = _point_sample(L, p, i, u1, u2)
+    return wx, wy, wz, dist, e * L[COLOR], e * L[COLOR + 1], e * L[COLOR + 2]
 
 
 @kernel
@@ -142,13 +181,14 @@ def sample_counts(beta, generation, area_samples, has_extent):
 
 @kernel
 def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, counts,
-                 salt0, salt1, L, shiny, specular, shininess, highlights, scale, epsilon,
-                 shadow_end, o_out, d_out, tmax_out, L_out, sample_out, branch_out):
+                 salt0, salt1, sobol, L, mesh, shiny, specular, shininess, highlights, scale,
+                 epsilon, shadow_end, o_out, d_out, tmax_out, L_out, sample_out, branch_out):
     """Fill the shadow-ray arrays with every lit light sample; return how many.
 
     A sample is lit where the light is in front of both normals, delivers something and
-    the surface reflects anything at all (non-black diffuse or a highlight)."""
-    E = L[COLOR:COLOR + 3]
+    the surface reflects anything at all (non-black diffuse or a highlight). `mesh` holds
+    the emissive triangles' arrays (MeshLightArrays in core/compiled.py) for a MESH light."""
+    E = np.empty(3)
     s = 0
     for i in range(len(p)):
         m = material[i]
@@ -158,12 +198,15 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
         count = counts[i]
         cols, rows = grid_shape(count)
         for j in range(count):
-            u1 = (j % cols + uniform(key[i], salt0)) / cols
-            u2 = (j // cols + uniform(key[i], salt1)) / rows
-            wx, wy, wz, dist, e = _incident(L, p, i, u1, u2)
+            if sobol:
+                u1, u2 = sobol_light_sample(key[i], j, count, salt0, salt1)
+            else:
+                u1 = (j % cols + uniform(key[i], salt0)) / cols
+                u2 = (j // cols + uniform(key[i], salt1)) / rows
+            wx, wy, wz, dist, E[0], E[1], E[2] = _incident(L, mesh, p, i, u1, u2)
             cos = ns[i, 0] * wx + ns[i, 1] * wy + ns[i, 2] * wz
             if not (cos > 0 and ng[i, 0] * wx + ng[i, 1] * wy + ng[i, 2] * wz > 0
-                    and e * max(E[0], max(E[1], E[2])) > 0):
+                    and max(E[0], max(E[1], E[2])) > 0):
                 continue
             lobe = 0.0
             if has_lobe:
@@ -174,11 +217,15 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
                 lobe = (shininess[m] + 8.0) / (8.0 * math.pi) * _power(cos_h, shininess[m])
             for k in range(3):
                 brdf = albedo[i, k] * _INV_PI + specular[m, k] * lobe
-                L_out[s, k] = beta[i, k] * (brdf * (e * E[k]) * cos / count)
+                L_out[s, k] = beta[i, k] * (brdf * E[k] * cos / count)
                 o_out[s, k] = p[i, k]
             d_out[s, 0], d_out[s, 1], d_out[s, 2] = wx, wy, wz
             offset_one(o_out, s, ng, i, 1.0, scale, epsilon)
             tmax_out[s] = max(dist - epsilon, 0.0) if epsilon > 0 else dist * shadow_end
+            if L[TYPE] == MESH:
+                moved = math.sqrt((o_out[s, 0] - p[i, 0]) ** 2 + (o_out[s, 1] - p[i, 1]) ** 2
+                                  + (o_out[s, 2] - p[i, 2]) ** 2)
+                tmax_out[s] = max(tmax_out[s] * MESH_SHADOW_MARGIN - moved, 0.0)
             sample_out[s] = sample[i]
             branch_out[s] = branch[i]
             s += 1

@@ -36,3 +36,47 @@ def grid_shape(n):
     while n % cols:
         cols -= 1
     return n // cols, cols
+
+
+_ONE = np.uint64(1)
+_TOP = np.uint64(1 << 31)
+_LK = (np.uint64(0x6C50B47C), np.uint64(0xB82F1E52), np.uint64(0xC7AFE638),
+       np.uint64(0x8D22F6E6))
+_SWAPS = ((np.uint64(1), np.uint64(0x55555555)), (np.uint64(2), np.uint64(0x33333333)),
+          (np.uint64(4), np.uint64(0x0F0F0F0F)), (np.uint64(8), np.uint64(0x00FF00FF)))
+
+
+@kernel
+def reverse_bits(x):
+    """sampling.reverse_bits for one value."""
+    x = x & _MASK
+    for shift, mask in _SWAPS:
+        x = ((x >> shift) & mask) | ((x & mask) << shift)
+    return ((x >> _S16) | (x << _S16)) & _MASK
+
+
+@kernel
+def owen_scramble(x, seed):
+    """sampling.owen_scramble for one value."""
+    x = reverse_bits(x)
+    x = (x + (seed & _MASK)) & _MASK
+    for m in _LK:
+        x ^= (x * m) & _MASK
+    return reverse_bits(x)
+
+
+@kernel
+def sobol_light_sample(key, which, count, salt0, salt1):
+    """sampling.sobol_light_samples for one light sample: (u1, u2) in [0, 1)."""
+    index = ((key & _MASK) * np.uint64(count) + np.uint64(which)) & _MASK
+    high = hash_u32(key >> _S32)
+    x1 = np.uint64(0)
+    v = _TOP
+    for bit in range(32):
+        if (index >> np.uint64(bit)) & _ONE:
+            x1 ^= v
+        v ^= v >> _ONE
+    x0 = reverse_bits(index)
+    u1 = np.float64(owen_scramble(x0, high ^ salt0) >> _S8) * _UNIT
+    u2 = np.float64(owen_scramble(x1, high ^ salt1) >> _S8) * _UNIT
+    return u1, u2
