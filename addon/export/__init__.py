@@ -7,6 +7,7 @@ import numpy as np
 
 from ...core import Scene
 from .camera import border_window, export_camera
+from .emission import report_lighting
 from .light import export_light
 from .material import export_material
 from .mesh import GEOMETRY_TYPES, MeshCollector
@@ -87,6 +88,7 @@ def export_scene(depsgraph, test_break=None) -> Exported:
         vertices, normals, uvs, triangles, material_ids = merged
         scene.add_mesh(vertices, triangles, material_ids, normals=normals, uvs=uvs,
                        name="scene geometry")
+    report_lighting(scene, report)
     return Exported(scene, window, report.warnings, objects, scene.triangle_count)
 
 

@@ -3,7 +3,8 @@
 Power is the light's Power (W) times 2^Exposure where Blender has exposure; an area light
 whose "Normalize" is off gives power per unit area, so it is scaled by the area here.
 The light's local -Z is where it points; an area light's X and Y axes, scaled by the
-object, carry its size.
+object, carry its size. The object's Ray Visibility (camera, glossy, transmission) says
+which rays see an area light or a point or spot light with a radius (core/seen_lights.py).
 """
 from __future__ import annotations
 
@@ -21,6 +22,8 @@ def export_light(obj, matrix, report: ExportReport):
     color = tuple(float(c) for c in light.color)
     power = float(light.energy) * 2.0 ** float(getattr(light, "exposure", 0.0))
     common = dict(color=color, cast_shadow=_casts_shadow(light), name=obj.name)
+    sun_common = dict(common)
+    common.update(_ray_visibility(obj))
     position = tuple(matrix.translation)
     direction = tuple(-matrix.col[2].xyz)
     if getattr(light, "use_temperature", False):
@@ -34,7 +37,7 @@ def export_light(obj, matrix, report: ExportReport):
                          radius=light.shadow_soft_size, spot_size=light.spot_size,
                          blend=light.spot_blend, **common)
     if light.type == "SUN":
-        return SunLight(direction=direction, strength=power, **common)
+        return SunLight(direction=direction, strength=power, **sun_common)
     if light.type == "AREA":
         return _area_light(obj, light, matrix, position, direction, power, common)
     report.warn(f"light {obj.name!r}", f"{light.type.lower()} lights are not supported; "
@@ -53,6 +56,14 @@ def _area_light(obj, light, matrix, position, direction, power, common) -> AreaL
     return AreaLight(position=position, direction=direction,
                      axis_u=tuple(matrix.col[0].xyz.normalized()), size_x=size_x,
                      size_y=size_y, shape=light.shape, power=power, **common)
+
+
+def _ray_visibility(obj) -> dict:
+    """Which rays see the light's shape: the object's Ray Visibility (Cycles: camera off,
+    glossy and transmission on for a new light)."""
+    return {"visible_camera": bool(getattr(obj, "visible_camera", False)),
+            "visible_glossy": bool(getattr(obj, "visible_glossy", True)),
+            "visible_transmission": bool(getattr(obj, "visible_transmission", True))}
 
 
 def _casts_shadow(light) -> bool:

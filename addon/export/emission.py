@@ -1,0 +1,19 @@
+"""Emissive materials as lights: what the render report says about them.
+
+The core makes one mesh light of every triangle whose material emits (core/emitters.py),
+so the exporter only has to hand over each material's emission colour × strength, which
+material.py does. Here: the report lines for scenes that nothing lights, and for emission
+that cannot light (textured emission is taken at its constant colour).
+"""
+from __future__ import annotations
+
+from ...core.emitters import emissive_triangles
+from .report import ExportReport
+
+
+def report_lighting(scene, report: ExportReport) -> None:
+    """Say when neither a light nor an emissive mesh lights the scene."""
+    mesh_light = emissive_triangles(scene)
+    if not scene.lights and mesh_light is None:
+        report.warn("scene", "no lights and no emissive meshes: nothing lights the scene, "
+                    "only the world and emission are seen")
