@@ -13,6 +13,7 @@ import numpy as np
 
 from .accel import Geometry, Hits, Surface
 from .film import ChunkPixels, Film
+from .glossy import glossy_salts
 from .kernels import batch as kbatch, camera as kcamera, film as kfilm, geometry as kgeom, \
     light as klight, spawn as kspawn, texture as ktexture
 from .lights import AreaLight, PointLight, SpotLight, SunLight
@@ -215,13 +216,16 @@ class NumbaStages(NumpyStages):
     def spawn(self, rays, sp) -> RayBatch | None:
         k = len(rays)
         w_r, w_t, eta = np.empty((k, 3)), np.empty((k, 3)), np.empty(k)
+        count_r, count_t = np.empty(k, np.int64), np.empty(k, np.int64)
         beyond = np.full((k, rays.media.stack.shape[1]), -1, np.int32)
         table, plan, s = self.table, self.plan, self.settings
         d = np.ascontiguousarray(rays.d)
         n_r, n_t = kspawn.split(d, rays.beta, rays.depth, rays.media.stack, sp.p, sp.ng,
-                                sp.ns, sp.material, table.reflect, table.transmit, table.ior,
-                                table.clear, plan.max_depth, plan.refraction,
-                                _FRESNEL[s.fresnel], s.cutoff, w_r, w_t, eta, beyond)
+                                sp.ns, sp.material, table.reflect, table.fresnel_reflect,
+                                table.transmit, table.ior, table.clear, table.alpha,
+                                plan.max_depth, plan.refraction, _FRESNEL[s.fresnel],
+                                s.cutoff, s.glossy_samples, w_r, w_t, eta, beyond, count_r,
+                                count_t)
         n = n_r + n_t
         if not n:
             return None
@@ -229,8 +233,16 @@ class NumbaStages(NumpyStages):
                        np.empty((n, 3)), np.empty(n, np.int64), np.empty(n, np.uint64),
                        np.empty(n, np.int32), np.empty(n, np.int8), np.empty(n, np.int8),
                        Media(np.empty((n, beyond.shape[1]), np.int32)))
-        kspawn.emit(d, sp.p, sp.ng, sp.ns, rays.sample, rays.key, rays.depth, rays.branch,
-                    rays.media.stack, w_r, w_t, eta, beyond, self.geometry.offset_scale,
-                    self.geometry.offset_epsilon, out.o, out.d, out.beta, out.sample, out.key,
-                    out.depth, out.branch, out.kind, out.media.stack)
-        return out
+        written = kspawn.emit(
+            d, sp.p, sp.ng, sp.ns, rays.sample, rays.key, rays.depth, rays.branch,
+            rays.media.stack, w_r, w_t, eta, beyond, count_r, count_t, sp.material, rays.beta,
+            table.reflect, table.fresnel_reflect, table.transmit, table.clear,
+            plan.refraction, table.alpha, _FRESNEL[s.fresnel], self.glossy_salts,
+            self.geometry.offset_scale, self.geometry.offset_epsilon, out.o, out.d, out.beta,
+            out.sample, out.key, out.depth, out.branch, out.kind, out.media.stack)
+        # Rough samples that left on the wrong side of the surface were not written.
+        return out if written == n else (out.take(slice(0, written)) if written else None)
+
+    @cached_property
+    def glossy_salts(self) -> np.ndarray:
+        return glossy_salts(self.plan.max_depth, self.settings.seed)

@@ -103,7 +103,7 @@ class Tracer:
             children = st.spawn(rays, sp)
             if children is not None:
                 kinds = np.bincount(children.kind, minlength=len(RayKind))
-                for kind in (RayKind.REFLECTION, RayKind.REFRACTION):
+                for kind in (RayKind.REFLECTION, RayKind.REFRACTION, RayKind.GLOSSY):
                     counters.rays[kind.label] += int(kinds[kind])
         return children
 

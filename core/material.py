@@ -80,8 +80,12 @@ class Material:
     diffuse   Lambert albedo ρ (BRDF ρ/π); a texture, when set, replaces it
     ambient   scales the world colour; None means "the diffuse albedo"
     specular  weight of a normalised Blinn-Phong lobe with exponent `shininess`
-    reflect   perfect-mirror reflectance, independent of angle (metals)
+    reflect   mirror reflectance, independent of angle (metals)
+    fresnel_reflect  weight of an opaque dielectric layer's reflection, whose reflectance
+              follows Fresnel at `ior` (a Principled BSDF's specular layer)
     transmit  dielectric transmission; its reflected share follows Fresnel at `ior`
+    roughness GGX roughness of the reflection and refraction (alpha = roughness², as in
+              Blender); 0 is one mirror ray, above 0 `glossy_samples` rays (core/glossy.py)
     emission  emitted radiance, added where the surface is seen
     """
     diffuse: tuple = (0.8, 0.8, 0.8)
@@ -90,6 +94,8 @@ class Material:
     reflect: tuple = (0.0, 0.0, 0.0)
     transmit: tuple = (0.0, 0.0, 0.0)
     ior: float = 1.5
+    fresnel_reflect: tuple = (0.0, 0.0, 0.0)
+    roughness: float = 0.0
     emission: tuple = (0.0, 0.0, 0.0)
     ambient: tuple | None = None
     texture: Texture | None = None
@@ -101,6 +107,8 @@ class Material:
         self.specular = colour(self.specular, f"{where}: specular")
         self.reflect = colour(self.reflect, f"{where}: reflect")
         self.transmit = colour(self.transmit, f"{where}: transmit")
+        self.fresnel_reflect = colour(self.fresnel_reflect, f"{where}: fresnel_reflect")
+        self.roughness = number(self.roughness, f"{where}: roughness", low=0, high=1)
         self.emission = colour(self.emission, f"{where}: emission")
         self.ambient = None if self.ambient is None else colour(self.ambient, f"{where}: ambient")
         self.shininess = number(self.shininess, f"{where}: shininess", low=0)
@@ -116,4 +124,10 @@ class Material:
     @property
     def is_specular(self) -> bool:
         """True when this material spawns reflection or refraction rays."""
-        return bool(np.any(self.reflect > 0) or np.any(self.transmit > 0))
+        return bool(np.any(self.reflect > 0) or np.any(self.transmit > 0)
+                    or np.any(self.fresnel_reflect > 0))
+
+    @property
+    def is_glossy(self) -> bool:
+        """True when its reflection or refraction is rough (distribution ray traced)."""
+        return self.is_specular and self.roughness > 0

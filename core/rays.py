@@ -28,6 +28,7 @@ class RayKind(_Labelled, IntEnum):
     REFLECTION = 1
     REFRACTION = 2
     SHADOW = 3
+    GLOSSY = 4      # rough reflection or refraction: one of a lobe's stratified rays
 
 
 class Branch(_Labelled, IntEnum):

@@ -6,8 +6,11 @@ from dataclasses import dataclass
 
 from .checks import is_real, is_whole
 from .errors import SettingsError
-from .limits import MAX_AREA_SAMPLES, MAX_CHUNK_SIZE, MAX_DEPTH, MAX_SAMPLES, MAX_SEED
+from .limits import (MAX_AREA_SAMPLES, MAX_CHUNK_SIZE, MAX_DEPTH, MAX_GLOSSY_SAMPLES,
+                     MAX_SAMPLES, MAX_SEED)
 from .optics import FRESNEL_MODELS
+
+TRANSMISSIVE_SHADOWS = ("opaque", "filtered")
 
 
 @dataclass
@@ -17,6 +20,12 @@ class RenderSettings:
     threads: int = 0            # 0: one per core
     cutoff: float = 1e-3        # a branch whose throughput is below this is not traced
     area_samples: int = 16      # shadow rays per area (or soft) light per shading point
+    # Rays per rough reflection or refraction at what the camera sees; fewer where the
+    # lobe's throughput is smaller, one on smooth surfaces (core/glossy.py).
+    glossy_samples: int = 16
+    # What clear objects cast: "opaque" shadows (Whitted 1980) or shadows "filtered" by
+    # their transmission colour and Fresnel, unbent (POV-Ray); see core/accel.py.
+    transmissive_shadows: str = "filtered"
     seed: int = 0
     chunk_size: int = 65536     # rays per wavefront batch; bounds memory at any resolution
     fresnel: str = "exact"      # "exact" or "schlick"
@@ -43,6 +52,7 @@ class RenderSettings:
         whole("max_depth", 0, MAX_DEPTH)
         whole("threads", 0)
         whole("area_samples", 1, MAX_AREA_SAMPLES)
+        whole("glossy_samples", 1, MAX_GLOSSY_SAMPLES)
         whole("seed", 0, MAX_SEED)
         whole("chunk_size", 1, MAX_CHUNK_SIZE)
         whole("max_samples", 1, MAX_SAMPLES)
@@ -62,6 +72,9 @@ class RenderSettings:
         if not (0.0 <= float(self.offset_epsilon) < float("inf")):
             raise SettingsError(f"RenderSettings.offset_epsilon must be >= 0 and finite, "
                                 f"got {self.offset_epsilon!r}")
+        if self.transmissive_shadows not in TRANSMISSIVE_SHADOWS:
+            raise SettingsError(f"RenderSettings.transmissive_shadows must be one of "
+                                f"{list(TRANSMISSIVE_SHADOWS)}, got {self.transmissive_shadows!r}")
         if self.fresnel not in FRESNEL_MODELS:
             raise SettingsError(f"RenderSettings.fresnel must be one of "
                                 f"{sorted(FRESNEL_MODELS)}, got {self.fresnel!r}")

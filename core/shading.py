@@ -31,6 +31,8 @@ class MaterialTable:
         self.specular = stack("specular")
         self.reflect = stack("reflect")
         self.transmit = stack("transmit")
+        self.fresnel_reflect = stack("fresnel_reflect")
+        self.alpha = np.array([m.roughness ** 2 for m in materials], dtype=np.float64)
         self.emission = stack("emission")
         self.ambient = np.array([m.ambient_albedo for m in materials]).reshape(-1, 3)
         self.ambient_is_albedo = np.array([m.ambient is None for m in materials], dtype=bool)

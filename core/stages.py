@@ -18,7 +18,7 @@ from .plan import EffectPlan
 from .rays import Branch, RayBatch, RayKind, ShadowBatch
 from .samples import SampleBuffers
 from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, stratified, uniform
-from .scatter import spawn_rays
+from .scatter import Spawn, spawn_rays
 from .scene import Scene
 from .settings import RenderSettings
 from .shading import MaterialTable, ShadingPoints, direct_light, emitted
@@ -133,5 +133,7 @@ class NumpyStages:
 
     # -- spawn reflection and refraction rays --------------------------------------------------
     def spawn(self, rays: RayBatch, sp: ShadingPoints) -> RayBatch | None:
-        return spawn_rays(rays, sp, self.table, self.geometry, self.plan.max_depth,
-                          self.settings.cutoff, self.plan.refraction, self.fresnel)
+        s = self.settings
+        return spawn_rays(rays, sp, self.table, self.geometry,
+                          Spawn(self.plan.max_depth, s.cutoff, self.plan.refraction,
+                                self.fresnel, s.glossy_samples, s.seed))

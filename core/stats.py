@@ -13,10 +13,10 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from .rays import RAY_KINDS, TRACED_KINDS
+from .rays import RAY_KINDS, TRACED_KINDS, RayKind
 
 STAGES = ("build", "camera", "intersect", "shadow", "shade", "spawn", "film", "total")
-EFFECTS = ("camera", "shadows", "reflection", "refraction", "adaptive")
+EFFECTS = ("camera", "shadows", "reflection", "refraction", "glossy", "adaptive")
 BOUNCE_STAGES = ("intersect", "shadow", "shade", "spawn")   # what one bounce's time is
 
 
@@ -45,7 +45,7 @@ class Counters:
     @contextmanager
     def per_effect(self, kind: np.ndarray):
         """Share the stage time of a bounce of rays of the given kinds (camera, reflection,
-        refraction) between those effects; its shadow rays' time goes to shadows."""
+        refraction, glossy) between those effects; its shadow rays' time goes to shadows."""
         before = [self.seconds[k] for k in BOUNCE_STAGES]
         try:
             yield
@@ -55,7 +55,7 @@ class Counters:
             shadow = spent.pop("shadow")
             rest = sum(spent.values())
             self.effects["shadows"] += shadow
-            share = np.bincount(kind, minlength=len(TRACED_KINDS)) / max(len(kind), 1)
+            share = np.bincount(kind, minlength=len(RayKind)) / max(len(kind), 1)
             for k in TRACED_KINDS:
                 self.effects[k.label] += rest * float(share[k])
 

@@ -1,5 +1,5 @@
 """Every kernel compiled (or loaded from Numba's cache) by one tiny render that reaches
-every stage: each shape and light kind, glass, a mirror, a texture, a see-through surface,
+every stage: each shape and light kind, glass, a mirror, rough glass and gloss, a texture, a see-through surface,
 adaptive anti-aliasing. So a user's first render does not stall halfway through."""
 from __future__ import annotations
 
@@ -15,12 +15,15 @@ def warm_scene():
     glass = scene.add_material(Material(diffuse=0, specular=1, transmit=1, ior=1.5))
     mirror = scene.add_material(Material(diffuse=0.1, reflect=0.8))
     veil = scene.add_material(Material(diffuse=0, transmit=0.5, ior=1.0))
-    floor = scene.add_material(Material(texture=CheckerTexture(), emission=0.01))
+    floor = scene.add_material(Material(texture=CheckerTexture(), emission=0.01,
+                                        fresnel_reflect=1, roughness=0.3))
+    frosted = scene.add_material(Material(diffuse=0, transmit=1, ior=1.3, roughness=0.4))
     quad = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float)
     scene.add_mesh(quad + (0, 0, 0.5), np.array([[0, 1, 2], [0, 2, 3]]), material=veil,
                    normals=np.tile([0.0, 0.0, 1.0], (4, 1)), uvs=quad[:, :2])
     scene.add_sphere(center=(0, 0, 1), radius=0.5, material=glass)
     scene.add_sphere(center=(1, 0, 1), radius=0.3, material=mirror)
+    scene.add_sphere(center=(-1, 0, 1), radius=0.3, material=frosted)
     scene.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=floor)
     scene.add_light(PointLight(position=(2, -2, 4), power=100))
     scene.add_light(PointLight(position=(-2, -2, 4), power=100, radius=0.2))
