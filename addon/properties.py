@@ -65,6 +65,19 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
         soft_max=64,
         description="Shadow rays per area light (or soft point and spot light) per "
                     "shading point")
+    glossy_samples: IntProperty(
+        name="Glossy Samples", default=_DEFAULTS.glossy_samples, min=1, max=256,
+        soft_max=64,
+        description="Rays per rough reflection or refraction that the camera sees; fewer "
+                    "where the lobe carries less light, one on smooth surfaces")
+    transmissive_shadows: EnumProperty(
+        name="Glass Shadows", default=_DEFAULTS.transmissive_shadows.upper(),
+        items=[("FILTERED", "Filtered",
+                "Glass and water let light through, tinted by their transmission colour "
+                "and dimmed by Fresnel, unbent (as POV-Ray does)", 0),
+               ("OPAQUE", "Opaque",
+                "Glass and water cast shadows as solid objects do (as Whitted 1980)", 1)],
+        description="What transmissive objects cast")
 
     adaptive_threshold: FloatProperty(
         name="Adaptive Threshold", default=_DEFAULTS.adaptive_threshold, min=0.0, max=1.0,
@@ -84,6 +97,8 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
         adaptive = self.adaptive_threshold > 0 and self.max_samples > self.samples
         return RenderSettings(samples=self.samples, max_depth=self.max_depth,
                               cutoff=self.cutoff, area_samples=self.area_samples,
+                              glossy_samples=self.glossy_samples,
+                              transmissive_shadows=self.transmissive_shadows.lower(),
                               threads=threads, chunk_size=chunk_size,
                               adaptive_threshold=self.adaptive_threshold if adaptive else 0.0,
                               max_samples=self.max_samples)

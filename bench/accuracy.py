@@ -49,13 +49,15 @@ class Study:
     depths: tuple = (1, 2, 3, 4, 8, 16)
     cutoffs: tuple = (0.1, 0.01, 1e-3, 1e-4)
     area_samples: tuple = (1, 4, 16, 64)
+    glossy_samples: tuple = (1, 4, 16, 64)
     offsets: tuple = (0.0, 1e-4, 1e-2)
 
 
 FULL = Study((160, 90), 256, (1, 2, 4, 8, 16, 64), 64, 3,
              (1, 4, 16, 64, 256, 1024, 4096), (160, 90), 512)
 QUICK = Study((32, 18), 16, (1, 4), 16, 1, (1, 16), (48, 27), 16, thresholds=(0.05,),
-              depths=(1, 8), cutoffs=(0.1, 0.0), area_samples=(1, 16), offsets=(0.0, 1e-2))
+              depths=(1, 8), cutoffs=(0.1, 0.0), area_samples=(1, 16), offsets=(0.0, 1e-2),
+              glossy_samples=(1, 16))
 SCENE_FILES = ("three_spheres", "glass_stack", "terrain")
 LONG_RUN_S = 2.0     # settings slower than this are timed once: noise matters less there
 
@@ -66,13 +68,15 @@ LONG_RUN_S = 2.0     # settings slower than this are timed once: noise matters l
 REFERENCE_CUTOFF = 1e-4
 # The glass stack's and the area light's references take a quarter of the samples: at 256
 # either alone would take longer than the whole study may.
-REFERENCE_SAMPLES = {"glass_stack": 64, "area_light": 64}
+REFERENCE_SAMPLES = {"glass_stack": 64, "area_light": 64, "rough": 64}
+REFERENCE_GLOSSY_SAMPLES = 64
+ROUGHNESS = 0.3     # of the effects scene's mirror and glass in the "rough" study scene
 
 
 def reference_settings(base: core.RenderSettings, study: Study) -> core.RenderSettings:
     return replace(base, samples=study.reference_samples, max_depth=16,
                    cutoff=REFERENCE_CUTOFF, area_samples=64, adaptive_threshold=0.0,
-                   fresnel="exact")
+                   fresnel="exact", glossy_samples=REFERENCE_GLOSSY_SAMPLES)
 
 
 def sweep(base: core.RenderSettings, scene: core.Scene, study: Study) -> list[tuple]:
@@ -88,6 +92,9 @@ def sweep(base: core.RenderSettings, scene: core.Scene, study: Study) -> list[tu
     if any(light.has_extent for light in scene.lights):
         rows += [("area_samples", str(n), replace(base, area_samples=n))
                  for n in study.area_samples]
+    if any(m.is_glossy for m in scene.materials):
+        rows += [("glossy_samples", str(n), replace(base, glossy_samples=n))
+                 for n in study.glossy_samples]
     rows += [("fresnel", f, replace(base, fresnel=f)) for f in ("exact", "schlick")]
     # The textbook fixed offset against the robust one (0), docs/robustness.md.
     rows += [("offset", "robust" if e == 0 else f"epsilon {e:g}",
@@ -148,7 +155,20 @@ def study_scenes(study: Study) -> list[dict]:
     results.append(study_scene("area_light", area, core.RenderSettings(), study,
                                reference_samples=REFERENCE_SAMPLES["area_light"]
                                if study is FULL else None))
+    results.append(study_scene("rough", rough_scene(*study.size), core.RenderSettings(), study,
+                               reference_samples=REFERENCE_SAMPLES["rough"]
+                               if study is FULL else None))
     return results
+
+
+def rough_scene(width: int, height: int) -> core.Scene:
+    """The effects scene with its mirror and glass made rough (glossy_samples' scene)."""
+    from effects import scene_at
+    scene = scene_at(3, width, height)
+    for m in scene.materials:
+        if m.is_specular:
+            m.roughness = ROUGHNESS
+    return scene
 
 
 def preset_costs(results: list[dict]) -> dict[str, float]:

@@ -187,9 +187,10 @@ class Geometry:
             blocked[open_] = False
 
     def transmittance(self, o: np.ndarray, d: np.ndarray, tmax: np.ndarray,
-                      shadow_transmit: np.ndarray, max_layers: int = 64) -> np.ndarray:
-        """(N,3) share of light that crosses o → o + tmax·d, through clear IOR-1 surfaces
-        (each multiplies by its `shadow_transmit` colour; any other surface blocks)."""
+                      shadow_transmit, max_layers: int = 64) -> np.ndarray:
+        """(N,3) share of light that crosses o → o + tmax·d, through clear surfaces: each
+        multiplies by its `shadow_transmit` colour (an (M,3) table), or by what a
+        media.ShadowFilter says; a black one blocks."""
         T = np.ones((len(o), 3))
         o, remaining = o.copy(), tmax.copy()
         alive = np.arange(len(o))
@@ -202,7 +203,11 @@ class Geometry:
             if not len(alive_hit):
                 break
             surf = self.surface(hits.take(np.flatnonzero(found)), o[alive_hit], d[alive_hit])
-            T[alive_hit] *= shadow_transmit[surf.material]
+            if isinstance(shadow_transmit, np.ndarray):
+                T[alive_hit] *= shadow_transmit[surf.material]
+            else:
+                T[alive_hit] *= shadow_transmit.through(alive_hit, surf.material,
+                                                        dot(surf.ng, d[alive_hit]))
             o[alive_hit] = self.spawn(surf.p, leaving_side(surf.ng, d[alive_hit]))
             remaining[alive_hit] -= hits.t[found]
             alive = alive_hit[(channel_max(T[alive_hit]) > 0) & (remaining[alive_hit] > 0)]

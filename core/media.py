@@ -78,6 +78,44 @@ class Media:
         return stack
 
 
+def shadow_filter(transmit: np.ndarray, ior: np.ndarray, mode: str):
+    """What clear materials let through shadow rays, for geometry.transmittance.
+
+    Clear IOR-1 materials always tint shadows (nothing bends there): a colour table. Other
+    clear ones block them ("opaque", Whitted 1980), or ("filtered", as POV-Ray does) pass
+    their transmission colour times 1 − F at each crossing, unbent (no caustics): a
+    ShadowFilter, which follows each ray's media so that an index-matched interface
+    reflects nothing.
+    """
+    clear = transmit.max(axis=1) > 0
+    if mode == "opaque":
+        return np.where((clear & (ior == 1.0))[:, None], transmit, 0.0)
+    return lambda n: ShadowFilter(n, np.where(clear[:, None], transmit, 0.0), ior, clear)
+
+
+class ShadowFilter:
+    """The media of a batch of shadow rays (starting in air) and what each crossing lets
+    through."""
+
+    def __init__(self, n: int, colour: np.ndarray, ior: np.ndarray, clear: np.ndarray):
+        self.media = Media.holding(n)
+        self.colour, self.ior, self.clear = colour, ior, clear
+
+    def through(self, rays: np.ndarray, material: np.ndarray, cos: np.ndarray) -> np.ndarray:
+        from .optics import fresnel_dielectric
+        share = self.colour[material].copy()
+        glass = np.flatnonzero(self.clear[material])
+        if len(glass):
+            at = rays[glass]
+            n_here, n_beyond, beyond = self.media.take(at).crossing(material[glass], self.ior)
+            self.media.stack[at] = beyond.stack
+            eta = n_beyond / n_here
+            # Seen from the denser side: a straight ray finds no total internal reflection.
+            F = fresnel_dielectric(np.abs(cos[glass]), np.maximum(eta, 1.0 / eta))
+            share[glass] *= (1.0 - F)[:, None]
+        return share
+
+
 def media_holding(point: np.ndarray, geometry, transmissive: np.ndarray,
                   max_crossings: int = 256) -> list:
     """Transmissive materials whose closed surfaces hold `point`, outermost first.

@@ -35,7 +35,7 @@ class EffectPlan:
     smooth_normals: bool = False
     textures: bool = False
     area_sampling: bool = False
-    transparent_shadows: bool = False   # some clear IOR-1 material lets shadow rays through
+    transparent_shadows: bool = False   # some clear material lets shadow rays through
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -96,5 +96,6 @@ def make_plan(scene: Scene, settings: RenderSettings) -> EffectPlan:
         smooth_normals=any(m.normals is not None for m in scene.meshes),
         textures=any(m.texture is not None for m in mats),
         area_sampling=any(scene.lights[i].has_extent for i in lit),
-        transparent_shadows=any(np.any(m.transmit > 0) and m.ior == 1.0 for m in mats),
+        transparent_shadows=any(np.any(m.transmit > 0) and (
+            m.ior == 1.0 or settings.transmissive_shadows == "filtered") for m in mats),
     )

@@ -232,6 +232,10 @@ def _material_doc(m: Material, where: str, base: Path | None) -> dict:
     doc = {k: _list(getattr(m, k)) for k in ("diffuse", "specular", "reflect", "transmit",
                                               "emission")}
     doc.update(shininess=m.shininess, ior=m.ior)
+    if m.roughness > 0:
+        doc["roughness"] = m.roughness
+    if np.any(m.fresnel_reflect > 0):
+        doc["fresnel_reflect"] = _list(m.fresnel_reflect)
     if m.ambient is not None:
         doc["ambient"] = _list(m.ambient)
     if isinstance(m.texture, CheckerTexture):

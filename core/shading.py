@@ -40,9 +40,6 @@ class MaterialTable:
         self.ior = np.array([m.ior for m in materials], dtype=np.float64)
         self.clear = self.transmit.max(axis=1) > 0          # refracts (or lets light by)
         self.shiny = self.specular.max(axis=1) > 0          # has a highlight
-        # Clear materials of IOR 1 bend nothing: shadow rays pass through them, tinted.
-        see_through = self.clear & (self.ior == 1.0)
-        self.shadow_transmit = np.where(see_through[:, None], self.transmit, 0.0)
         self.textures = [(i, m.texture) for i, m in enumerate(materials) if m.texture is not None]
 
     def albedo(self, material: np.ndarray, uv: np.ndarray) -> np.ndarray:

@@ -12,7 +12,7 @@ from .accel import Geometry, Hits
 from .adaptive import neighbour_contrast
 from .arrays import rows
 from .film import Film
-from .media import Media, media_holding
+from .media import Media, media_holding, shadow_filter
 from .optics import FRESNEL_MODELS, dot
 from .plan import EffectPlan
 from .rays import Branch, RayBatch, RayKind, ShadowBatch
@@ -41,6 +41,8 @@ class NumpyStages:
         self.table = MaterialTable(scene.materials)
         self.world_color = scene.world.color
         self.fresnel = FRESNEL_MODELS[settings.fresnel]
+        self.shadow_filter = shadow_filter(self.table.transmit, self.table.ior,
+                                           settings.transmissive_shadows)
         self.camera_media = (media_holding(self.camera.position, geometry, self.table.clear)
                              if plan.refraction else [])
 
@@ -120,7 +122,8 @@ class NumpyStages:
 
     def trace_shadows(self, shadow: ShadowBatch) -> None:
         """Zero (in place) the radiance of shadow rays that do not reach their light, and
-        tint what crosses clear IOR-1 surfaces on the way."""
+        tint what crosses clear surfaces on the way (IOR-1 ones always, the others when
+        transmissive_shadows is "filtered")."""
         geometry = self.geometry
         blocked = geometry.occluded(shadow.o, shadow.d, shadow.tmax)
         if not self.plan.transparent_shadows:
@@ -129,7 +132,11 @@ class NumpyStages:
         b = np.flatnonzero(blocked)
         if len(b):
             shadow.L[b] *= geometry.transmittance(rows(shadow.o, b), rows(shadow.d, b),
-                                                  shadow.tmax[b], self.table.shadow_transmit)
+                                                  shadow.tmax[b], self._shadow_filter(len(b)))
+
+    def _shadow_filter(self, n: int):
+        f = self.shadow_filter
+        return f if isinstance(f, np.ndarray) else f(n)
 
     # -- spawn reflection and refraction rays --------------------------------------------------
     def spawn(self, rays: RayBatch, sp: ShadingPoints) -> RayBatch | None:

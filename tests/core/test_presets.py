@@ -34,7 +34,8 @@ def test_effect_times_cover_the_tracing_and_name_anti_aliasing():
                                                     max_samples=8, threads=1))
     effects = result.stats["effect_seconds"]
     assert set(effects) == set(EFFECTS)
-    assert all(v > 0 for v in effects.values())       # the scene uses every effect
+    # The scene uses every effect but rough reflection.
+    assert all(v > 0 for k, v in effects.items() if k != "glossy")
     traced = sum(v for k, v in result.stats["seconds"].items() if k in
                  ("intersect", "shadow", "shade", "spawn"))
     # Effects split the bounces' time (intersect, shadows, shading, spawning) and

@@ -22,7 +22,8 @@ def test_design_api_example_runs_as_written():
     result = core.render(scene, core.RenderSettings(samples=4, max_depth=8, threads=2))
     assert result.image.shape == (48, 64, 4) and result.image.dtype == np.float32
     assert np.all(np.isfinite(result.image))
-    assert set(result.stats["rays"]) == {"camera", "shadow", "reflection", "refraction"}
+    # The design's four kinds, and the kinds added since (rough reflection's "glossy").
+    assert {"camera", "shadow", "reflection", "refraction"} <= set(result.stats["rays"])
     assert result.stats["rays"]["camera"] == 48 * 64 * 4
     assert result.stats["rays"]["refraction"] > 0 and result.stats["rays"]["shadow"] > 0
     for stage in ("build", "intersect", "shade", "total"):

@@ -155,6 +155,7 @@ def test_limits_and_schema_agree():
     assert d["render"]["properties"]["max_samples"]["maximum"] == limits.MAX_SAMPLES
     assert d["render"]["properties"]["max_depth"]["maximum"] == limits.MAX_DEPTH
     assert d["render"]["properties"]["area_samples"]["maximum"] == limits.MAX_AREA_SAMPLES
+    assert d["render"]["properties"]["glossy_samples"]["maximum"] == limits.MAX_GLOSSY_SAMPLES
     assert d["render"]["properties"]["seed"]["maximum"] == limits.MAX_SEED
     assert d["terrain"]["properties"]["resolution"]["maximum"] == limits.MAX_TERRAIN_RESOLUTION
     assert d["terrain"]["properties"]["octaves"]["maximum"] == limits.MAX_TERRAIN_OCTAVES

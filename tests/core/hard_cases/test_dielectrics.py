@@ -111,7 +111,10 @@ def test_index_matched_concentric_spheres_1e5_apart_look_like_one():
         checker_floor(scene)
         for radius in shells:
             scene.add_sphere((0, 0, 1), radius, core.Material(**GLASS))
-        images.append(render(framed(scene), samples=2, max_depth=10, cutoff=0.0).image)
+        # Opaque shadows: a shadow ray through the rim that meets one shell and misses
+        # the other 1e-5 inside is a second, legitimate source of rim pixels that differ.
+        images.append(render(framed(scene), samples=2, max_depth=10, cutoff=0.0,
+                             transmissive_shadows="opaque").image)
     diff = np.abs(srgb(images[0]) - srgb(images[1])).max(axis=2)
     assert (diff > 1 / 255).mean() <= 1e-3 and diff.max() <= 3 / 255
 
