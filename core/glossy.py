@@ -104,3 +104,22 @@ def shadowing_over_masking(cos_o, cos_i, alpha) -> np.ndarray:
     """G2(wo, wi) / G1(wo), height-correlated: the weight of a visible-normal sample."""
     lo = smith_lambda(cos_o, alpha)
     return (1.0 + lo) / (1.0 + lo + smith_lambda(np.abs(cos_i), alpha))
+
+
+def single_scatter_albedo(alpha: float, cos_o: float = 1.0, n: int = 256) -> float:
+    """What a white single-scatter GGX lobe reflects of a uniform sky, ∫ D·G2 /(4 cos_o)
+    dωi (midpoint rule, about 1e-3 accurate at n = 256): 1 minus what Multiscatter GGX
+    gives back."""
+    th = (np.arange(n) + 0.5) / n * (math.pi / 2)
+    ph = (np.arange(2 * n) + 0.5) / (2 * n) * (2 * math.pi)
+    T, P = np.meshgrid(th, ph, indexing="ij")
+    wi = np.stack([np.sin(T) * np.cos(P), np.sin(T) * np.sin(P), np.cos(T)], -1)
+    wo = np.array([math.sqrt(max(1 - cos_o ** 2, 0.0)), 0.0, cos_o])
+    h = wi + wo
+    h /= np.linalg.norm(h, axis=-1, keepdims=True)
+    a2 = max(alpha, 1e-4) ** 2
+    D = a2 / (math.pi * (h[..., 2] ** 2 * (a2 - 1) + 1) ** 2)
+    lam_o = smith_lambda(np.array([cos_o]), np.array([alpha]))[0]
+    G2 = 1.0 / (1.0 + lam_o + smith_lambda(wi[..., 2], np.full(wi.shape[:2], alpha)))
+    f = D * G2 / (4 * cos_o)
+    return float((f * np.sin(T)).sum() * (math.pi / 2 / n) * (math.pi / n))

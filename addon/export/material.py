@@ -7,18 +7,25 @@ docs/blender-mapping.md is the user-facing version of this file.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ...core import CheckerTexture, ImageTexture, Material
+from ...core.glossy import single_scatter_albedo
 from ...core.image import srgb_to_linear
 from .nodes import node_tree_of, surface_source
 from .report import ExportReport
 
-# Below this roughness a specular lobe is a perfect mirror; above it a highlight.
-SHARP_ROUGHNESS = 0.2
 FALLBACK_GREY = (0.8, 0.8, 0.8)
+# Below 1 an IOR says the medium is less dense than air: usually a mesh made inside out.
+INWARD_IOR = 1.0
+# Cycles' Multiscatter GGX keeps the energy that single-scatter GGX (Whitted's) loses; a
+# loss above this share of the light (head-on; a white lobe loses it from roughness 0.36
+# on, a 4 % dielectric layer never) is worth a report line.
+MULTISCATTER_NOTE_LOSS = 0.02
+IOR_FLOOR = 1e-3     # an IOR of 0 (F0 = 1, a white metal) as the core can take it
 
 
 @dataclass
@@ -32,27 +39,40 @@ class Lobes:
     emission: np.ndarray = field(default_factory=lambda: np.zeros(3))
     texture: object = None      # replaces `diffuse` where set, times texture_weight
     texture_weight: np.ndarray = field(default_factory=lambda: np.ones(3))
+    fresnel_reflect: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    roughness: float = 0.0      # of reflect, fresnel_reflect and transmit
 
     def scaled(self, w: float) -> "Lobes":
         return Lobes(self.diffuse * w, self.specular * w, self.shininess, self.reflect * w,
                      self.transmit * w, self.ior, self.emission * w, self.texture,
-                     self.texture_weight * w)
+                     self.texture_weight * w, self.fresnel_reflect * w, self.roughness)
+
+    @property
+    def mirror_weight(self) -> float:
+        return float(np.max(self.reflect + self.fresnel_reflect + self.transmit))
 
     def plus(self, other: "Lobes") -> "Lobes":
-        # Exponent and IOR come from whichever side actually has that lobe.
+        # Exponent and IOR come from whichever side actually has that lobe; the core has one
+        # roughness per material, so two mirror-like lobes share their weighted mean.
         shininess = other.shininess if other.specular.any() else self.shininess
-        ior = other.ior if other.transmit.any() else self.ior
+        ior = other.ior if (other.transmit.any() or other.fresnel_reflect.any()) else self.ior
         textured = self if self.texture is not None else other
+        weights = self.mirror_weight, other.mirror_weight
+        roughness = (float(np.average([self.roughness, other.roughness], weights=weights))
+                     if sum(weights) > 0 else max(self.roughness, other.roughness))
         return Lobes(self.diffuse + other.diffuse, self.specular + other.specular, shininess,
                      self.reflect + other.reflect, self.transmit + other.transmit, ior,
-                     self.emission + other.emission, textured.texture, textured.texture_weight)
+                     self.emission + other.emission, textured.texture, textured.texture_weight,
+                     self.fresnel_reflect + other.fresnel_reflect, roughness)
 
     def material(self, name: str) -> Material:
         clip = lambda c: tuple(float(v) for v in np.clip(c, 0.0, None))
         return Material(diffuse=clip(self.diffuse), specular=clip(self.specular),
                         shininess=self.shininess, reflect=clip(self.reflect),
                         transmit=clip(self.transmit), ior=self.ior, emission=clip(self.emission),
-                        texture=weighted_texture(self.texture, self.texture_weight), name=name)
+                        texture=weighted_texture(self.texture, self.texture_weight),
+                        fresnel_reflect=clip(self.fresnel_reflect),
+                        roughness=float(np.clip(self.roughness, 0.0, 1.0)), name=name)
 
 
 def weighted_texture(texture, weight: np.ndarray):
@@ -78,6 +98,22 @@ def fresnel_f0(ior: float) -> float:
     return ((ior - 1.0) / (ior + 1.0)) ** 2
 
 
+def ior_of_f0(f0: float, below_one: bool) -> float:
+    """The IOR whose head-on reflectance is f0 (on the side of 1 the original was)."""
+    root = math.sqrt(min(max(f0, 0.0), 1.0 - 1e-12))
+    eta = (1.0 + root) / (1.0 - root)
+    return 1.0 / eta if below_one else eta
+
+
+def specular_ior(ior: float, level: float) -> float:
+    """Principled's IOR after Specular IOR Level, as Cycles does it: the head-on
+    reflectance F0(ior) is scaled by 2·level (0.5 leaves the IOR alone, 0 turns the
+    reflection off, 1 doubles it) and turned back into an IOR."""
+    if level == 0.5:
+        return ior
+    return ior_of_f0(fresnel_f0(ior) * 2.0 * level, ior < 1.0)
+
+
 def export_material(mat, report: ExportReport) -> Material:
     if mat is None:
         return Material(diffuse=FALLBACK_GREY, name="(no material)")
@@ -87,9 +123,20 @@ def export_material(mat, report: ExportReport) -> Material:
         # Cycles renders a node-less material as a Diffuse BSDF of its viewport colour.
         return Material(diffuse=tuple(mat.diffuse_color[:3]), name=mat.name)
     source = surface_source(tree)
+    if source is None and has_volume(tree):
+        report.warn(owner, "volume not simulated; object rendered transparent")
+        return Material(diffuse=(0.0, 0.0, 0.0), transmit=(1.0, 1.0, 1.0), ior=1.0,
+                        name=mat.name)     # an index-matched boundary: invisible, unshadowing
     if source is None:
         return Material(diffuse=(0.0, 0.0, 0.0), name=mat.name)   # Cycles shows black
     return _Walker(owner, report).shader(source).material(mat.name)
+
+
+def has_volume(tree) -> bool:
+    """True when something feeds the render output's Volume socket."""
+    output = tree.get_output_node("CYCLES") or tree.get_output_node("ALL")
+    volume = output.inputs.get("Volume") if output is not None else None
+    return volume is not None and volume.is_linked
 
 
 class _Walker:
@@ -124,12 +171,21 @@ class _Walker:
         transmission = self.value(node, "Transmission Weight", "Transmission")
         level = self.value(node, "Specular IOR Level", "Specular", default=0.5)
         dielectric = (1.0 - metallic) * (1.0 - transmission)
-        f0 = min(1.0, fresnel_f0(ior) * 2.0 * level)
+        eta = max(specular_ior(ior, level), IOR_FLOOR)
+        f0 = fresnel_f0(eta)
         diffuse_share = dielectric * (1.0 - f0)
+        tint = self.tint(node)
         lobes = Lobes(diffuse=base * diffuse_share, texture=texture,
                       texture_weight=np.full(3, diffuse_share),
-                      transmit=base * (1.0 - metallic) * transmission, ior=max(ior, 1e-3))
-        self._specular_lobe(lobes, metallic * base + dielectric * f0, roughness)
+                      transmit=base * (1.0 - metallic) * transmission, ior=eta,
+                      # Metals reflect their colour at every angle, the dielectric layer by
+                      # Fresnel at the IOR (Cycles' Principled; F82 tint is left out).
+                      reflect=metallic * base, fresnel_reflect=dielectric * tint,
+                      roughness=roughness)
+        self._highlight(lobes, metallic * base + (1.0 - metallic) * f0 * tint, roughness)
+        self._ior_checks(node, ior, transmission)
+        self._multiscatter_note(node, roughness, lobes.reflect + lobes.transmit
+                                + lobes.fresnel_reflect * f0)
         self._coat(node, lobes)
         lobes.emission = self.emission(node, "Emission Color", "Emission")
         self._unsupported_inputs(node)
@@ -138,12 +194,36 @@ class _Walker:
             return lobes.scaled(alpha).plus(_transparent(1.0 - alpha))
         return lobes
 
-    def _specular_lobe(self, lobes: Lobes, color, roughness: float) -> None:
-        if roughness < SHARP_ROUGHNESS:
-            lobes.reflect = lobes.reflect + color
-        else:
+    def _highlight(self, lobes: Lobes, color, roughness: float) -> None:
+        """Point, spot and sun lights seen in a rough lobe: rays cannot find them, so
+        direct light adds their highlight (a mirror, roughness 0, reflects none)."""
+        if roughness > 0:
             lobes.specular = lobes.specular + color
             lobes.shininess = roughness_to_shininess(roughness)
+
+    def tint(self, node) -> np.ndarray:
+        sock = node.inputs.get("Specular Tint")
+        if sock is None or not hasattr(sock.default_value, "__len__"):
+            return np.ones(3)       # Blender 3.x: a float that blends towards the base colour
+        return self.color(node, "Specular Tint", texture_ok=False)[0]
+
+    def _ior_checks(self, node, ior: float, transmission: float) -> None:
+        if transmission > 0 and ior < INWARD_IOR:
+            self.warn(f"{node.name!r} has IOR {ior:g}, below 1: the mesh's normals may point "
+                      f"inward (Whitted follows the IOR, not the normals)")
+        if ior < IOR_FLOOR:
+            self.warn(f"{node.name!r} has IOR {ior:g}: rendered as IOR {IOR_FLOOR:g}, which "
+                      f"reflects everything as Cycles' F0 = 1 does")
+
+    def _multiscatter_note(self, node, roughness: float, weight) -> None:
+        """`weight`: what the lobe carries head-on, of which single scatter loses a share."""
+        if getattr(node, "distribution", "") != "MULTI_GGX" or roughness <= 0.3:
+            return
+        loss = 1.0 - single_scatter_albedo(roughness ** 2)
+        if loss * float(np.max(weight)) > MULTISCATTER_NOTE_LOSS:
+            self.warn(f"{node.name!r}: Multiscatter GGX is rendered as single-scatter GGX; "
+                      f"at roughness {roughness:g} a white lobe is {100 * loss:.0f} % darker "
+                      f"head-on")
 
     def _coat(self, node, lobes: Lobes) -> None:
         weight = self.value(node, "Coat Weight", "Clearcoat", default=0.0)
@@ -151,10 +231,16 @@ class _Walker:
             return
         coat_f0 = fresnel_f0(self.value(node, "Coat IOR", default=1.5)) * weight
         under = 1.0 - coat_f0
-        for name in ("diffuse", "specular", "reflect", "transmit", "texture_weight"):
+        for name in ("diffuse", "specular", "reflect", "transmit", "texture_weight",
+                     "fresnel_reflect"):
             setattr(lobes, name, getattr(lobes, name) * under)
-        self._specular_lobe(lobes, np.full(3, coat_f0),
-                            self.value(node, "Coat Roughness", "Clearcoat Roughness"))
+        # The coat's reflection joins the base's lobes, at their mean roughness.
+        coat = Lobes(reflect=np.full(3, coat_f0),
+                     roughness=self.value(node, "Coat Roughness", "Clearcoat Roughness"))
+        self._highlight(coat, coat.reflect, coat.roughness)
+        merged = lobes.plus(coat)
+        lobes.reflect, lobes.roughness = merged.reflect, merged.roughness
+        lobes.specular, lobes.shininess = merged.specular, merged.shininess
 
     def _unsupported_inputs(self, node) -> None:
         for name in ("Subsurface Weight", "Subsurface", "Sheen Weight", "Sheen",
@@ -172,15 +258,27 @@ class _Walker:
 
     def glossy(self, node) -> Lobes:
         color, _ = self.color(node, "Color", texture_ok=False)
-        lobes = Lobes()
-        self._specular_lobe(lobes, color, self.value(node, "Roughness"))
+        roughness = self.value(node, "Roughness")
+        lobes = Lobes(reflect=color, roughness=roughness)
+        self._highlight(lobes, color, roughness)
+        self._distribution_note(node, roughness, color)
         return lobes
 
     def glass(self, node) -> Lobes:
         color, _ = self.color(node, "Color", texture_ok=False)
-        if self.value(node, "Roughness") >= SHARP_ROUGHNESS:
-            self.warn("rough glass is rendered as smooth glass")
-        return Lobes(transmit=color, ior=max(self.value(node, "IOR"), 1e-3))
+        roughness = self.value(node, "Roughness")
+        ior = self.value(node, "IOR")
+        lobes = Lobes(transmit=color, ior=max(ior, IOR_FLOOR), roughness=roughness)
+        self._highlight(lobes, color * fresnel_f0(lobes.ior), roughness)
+        self._ior_checks(node, ior, 1.0)
+        self._distribution_note(node, roughness, color)
+        return lobes
+
+    def _distribution_note(self, node, roughness: float, weight) -> None:
+        kind = getattr(node, "distribution", "GGX")
+        if kind in ("BECKMANN", "ASHIKHMIN_SHIRLEY") and roughness > 0:
+            self.warn(f"{node.name!r}: the {kind.title()} distribution is rendered as GGX")
+        self._multiscatter_note(node, roughness, weight)
 
     def emission_node(self, node) -> Lobes:
         return Lobes(emission=self.emission(node, "Color", None))

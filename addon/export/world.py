@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from ...core import World
+from .material import has_volume
 from .nodes import node_tree_of, surface_source
 from .report import ExportReport
 
@@ -15,9 +16,12 @@ def export_world(world, report: ExportReport) -> World:
     if tree is None:
         return World(color=tuple(world.color))
     node = surface_source(tree)
-    if node is None:
-        return World(color=BLACK)     # what Cycles shows for an unconnected world output
     owner = f"world {world.name!r}"
+    if node is None:
+        if has_volume(tree):
+            report.warn(owner, "volume not simulated; the world's volume is ignored and "
+                        "its background is black")
+        return World(color=BLACK)     # what Cycles shows for an unconnected world output
     if node.bl_idname != "ShaderNodeBackground":
         report.warn(owner, f"{node.bl_idname} is not supported (only Background); the "
                     f"world's viewport colour is used")

@@ -23,19 +23,92 @@ def test_polished_metal_is_a_mirror_of_its_colour(whitted):
     assert np.allclose(m.specular, 0) and warnings == []
 
 
-def test_rough_metal_is_a_highlight(whitted):
+def test_rough_metal_is_a_rough_mirror_with_a_highlight(whitted):
     m, _ = export(principled(**{"Base Color": (0.9, 0.6, 0.3, 1), "Metallic": 1.0,
                                 "Roughness": 0.5}))
-    assert np.allclose(m.specular, (0.9, 0.6, 0.3)) and np.allclose(m.reflect, 0)
-    # GGX alpha 0.25 → Blinn-Phong 2/alpha² - 2 = 30
-    assert m.shininess == pytest.approx(30.0)
+    assert np.allclose(m.reflect, (0.9, 0.6, 0.3)) and m.roughness == pytest.approx(0.5)
+    # Lights are found by direct light: GGX alpha 0.25 → Blinn-Phong 2/alpha² - 2 = 30
+    assert np.allclose(m.specular, (0.9, 0.6, 0.3)) and m.shininess == pytest.approx(30.0)
 
 
-def test_default_dielectric_splits_diffuse_and_specular(whitted):
+def test_default_dielectric_is_diffuse_under_a_fresnel_layer(whitted):
     m, _ = export(principled(**{"Base Color": (0.5, 0.5, 0.5, 1), "IOR": 1.5,
                                 "Roughness": 0.5}))
     f0 = 0.04   # ((1.5 - 1) / (1.5 + 1))², times 2 · the default level 0.5
     assert np.allclose(m.diffuse, 0.5 * (1 - f0)) and np.allclose(m.specular, f0)
+    assert np.allclose(m.fresnel_reflect, 1) and np.allclose(m.reflect, 0)
+    assert m.ior == pytest.approx(1.5) and m.roughness == pytest.approx(0.5)
+
+
+def test_specular_ior_level_scales_f0_as_cycles_does(whitted):
+    m, _ = export(principled(**{"IOR": 1.5, "Specular IOR Level": 1.0}))
+    assert ((m.ior - 1) / (m.ior + 1)) ** 2 == pytest.approx(0.08)
+    off, _ = export(principled(**{"IOR": 1.5, "Specular IOR Level": 0.0}))
+    assert off.ior == pytest.approx(1.0)        # no reflection at all
+
+
+def test_ior_0_is_a_white_mirror_layer_not_black(whitted):
+    m, warnings = export(principled(**{"Base Color": (0.2, 0.2, 0.2, 1), "IOR": 0.0,
+                                       "Roughness": 0.5}))
+    assert m.ior == pytest.approx(1e-3) and np.allclose(m.fresnel_reflect, 1)
+    assert np.allclose(m.diffuse, 0, atol=1e-2)     # F0 ≈ 1 leaves nothing to diffuse
+    assert any("IOR 0" in w for w in warnings)
+
+
+def test_ior_below_1_on_glass_warns_of_inward_normals(whitted):
+    _, warnings = export(node_material("g", "ShaderNodeBsdfGlass", IOR=0.7, Roughness=0.0))
+    assert any("normals may point inward" in w for w in warnings)
+    _, fine = export(node_material("g2", "ShaderNodeBsdfGlass", IOR=1.45, Roughness=0.0))
+    assert fine == []
+
+
+def test_rough_glass_is_simulated_without_a_warning(whitted):
+    glass = node_material("frosted", "ShaderNodeBsdfGlass", IOR=1.45, Roughness=0.3)
+    glass.node_tree.nodes["Glass BSDF"].distribution = "GGX"
+    m, warnings = export(glass)
+    assert m.roughness == pytest.approx(0.3) and np.allclose(m.transmit, 1)
+    assert warnings == []
+    p, warnings = export(principled(**{"Transmission Weight": 1.0, "Roughness": 0.3}))
+    assert p.roughness == pytest.approx(0.3) and warnings == []
+
+
+def test_multiscatter_at_high_roughness_is_reported(whitted):
+    mat = principled(**{"Metallic": 1.0, "Roughness": 0.8})
+    mat.node_tree.nodes["Principled BSDF"].distribution = "MULTI_GGX"
+    _, warnings = export(mat)
+    assert len(warnings) == 1 and "Multiscatter GGX" in warnings[0] and "%" in warnings[0]
+
+
+def volume_material(name="fog"):
+    mat = bpy.data.materials.new(name)
+    set_use_nodes(mat)
+    tree = mat.node_tree
+    tree.nodes.clear()
+    out = tree.nodes.new("ShaderNodeOutputMaterial")
+    fog = tree.nodes.new("ShaderNodeVolumePrincipled")
+    tree.links.new(fog.outputs[0], out.inputs["Volume"])
+    return mat
+
+
+def test_a_volume_only_material_is_an_invisible_boundary_and_reported(whitted):
+    m, warnings = export(volume_material())
+    assert np.allclose(m.transmit, 1) and m.ior == 1.0 and np.allclose(m.diffuse, 0)
+    assert warnings == ["material 'fog': volume not simulated; object rendered transparent"]
+
+
+def test_a_volume_only_world_is_ignored_and_reported(whitted):
+    from whitted.addon.export.report import ExportReport
+    from whitted.addon.export.world import export_world
+    world = bpy.data.worlds.new("misty")
+    set_use_nodes(world)
+    tree = world.node_tree
+    tree.nodes.clear()
+    out = tree.nodes.new("ShaderNodeOutputWorld")
+    fog = tree.nodes.new("ShaderNodeVolumeScatter")
+    tree.links.new(fog.outputs[0], out.inputs["Volume"])
+    report = ExportReport()
+    assert np.allclose(export_world(world, report).color, 0)
+    assert len(report.warnings) == 1 and "volume not simulated" in report.warnings[0]
 
 
 def test_principled_glass(whitted):
@@ -59,7 +132,7 @@ def test_simple_bsdfs(whitted):
     assert np.allclose(glass.transmit, (0.9, 1, 1)) and glass.ior == pytest.approx(1.45)
     mirror, _ = export(node_material("m", "ShaderNodeBsdfGlossy", Color=(0.7, 0.7, 0.7, 1),
                                      Roughness=0.05))
-    assert np.allclose(mirror.reflect, 0.7)
+    assert np.allclose(mirror.reflect, 0.7) and mirror.roughness == pytest.approx(0.05)
     lamp, _ = export(node_material("e", "ShaderNodeEmission", Color=(1, 0.5, 0, 1),
                                    Strength=4.0))
     assert np.allclose(lamp.emission, (4, 2, 0)) and np.allclose(lamp.diffuse, 0)
@@ -120,6 +193,7 @@ def test_image_texture_is_decoded_to_linear_with_row_0_at_the_top(whitted):
 def test_textured_principled_keeps_its_diffuse_share(whitted):
     mat = principled(**{"Metallic": 0.5, "Roughness": 0.5})
     tree = mat.node_tree
+    tree.nodes["Principled BSDF"].distribution = "GGX"   # Multiscatter would be reported
     checker = tree.nodes.new("ShaderNodeTexChecker")
     checker.inputs["Color1"].default_value = (1, 1, 1, 1)
     checker.inputs["Color2"].default_value = (0, 0, 0, 1)
