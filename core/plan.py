@@ -39,7 +39,7 @@ class EffectPlan:
     smooth_normals: bool = False
     textures: bool = False
     area_sampling: bool = False
-    transparent_shadows: bool = False   # some clear IOR-1 material lets shadow rays through
+    transparent_shadows: bool = False   # some clear material lets shadow rays through
     depth_of_field: bool = False        # the camera has a lens aperture: rays start on it
     emissive_triangles: int = 0         # mesh triangles sampled as a light (the last light)
     seen_lights: list = field(default_factory=list)   # lights that rays can see (seen_lights.py)
@@ -124,7 +124,8 @@ def make_plan(scene: Scene, settings: RenderSettings) -> EffectPlan:
         smooth_normals=any(m.normals is not None for m in scene.meshes),
         textures=any(m.texture is not None for m in mats),
         area_sampling=any(lights[i].has_extent for i in lit),
-        transparent_shadows=any(np.any(m.transmit > 0) and m.ior == 1.0 for m in mats),
+        transparent_shadows=any(np.any(m.transmit > 0) and (
+            m.ior == 1.0 or settings.transmissive_shadows == "filtered") for m in mats),
         depth_of_field=scene.camera is not None and scene.camera.has_lens,
         emissive_triangles=len(mesh_light) if mesh_light is not None else 0,
         seen_lights=[i for i in lit if seen_by_some_ray(lights[i], reflection, refraction)],
