@@ -14,10 +14,11 @@ import numpy as np
 from .accel import Geometry, Hits, Surface
 from .film import ChunkPixels, Film
 from .kernels import batch as kbatch, camera as kcamera, film as kfilm, geometry as kgeom, \
-    light as klight, spawn as kspawn, texture as ktexture
+    light as klight, nodes as knodes, spawn as kspawn, texture as ktexture
 from .lights import AreaLight, PointLight, SpotLight, SunLight
 from .material import CheckerTexture
 from .media import Media
+from .nodes import ShaderProgram
 from .rays import RayBatch, ShadowBatch
 from .samples import SampleBuffers
 from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, dimension_salt, light_dimension
@@ -101,11 +102,15 @@ class CompiledFilm(Film):
             self.branches, self.rays, self.samples))
 
 
-def albedo(table, material, uv) -> np.ndarray:
-    """MaterialTable.albedo with the texture lookups compiled."""
+def albedo(table, material, uv, p, n) -> np.ndarray:
+    """MaterialTable.albedo with the texture lookups and shader programs compiled."""
     rho = np.take(table.diffuse, material, axis=0)
     for i, texture in table.textures:
-        if isinstance(texture, CheckerTexture):
+        if isinstance(texture, ShaderProgram):
+            knodes.evaluate(material, i, uv, p, n, texture.code, texture.consts,
+                            texture.registers, texture.output, *texture.packed_images, rho)
+            np.maximum(rho, 0.0, out=rho)     # a program may compute negative colours
+        elif isinstance(texture, CheckerTexture):
             ktexture.checker(material, uv, i, texture.color1, texture.color2, texture.scale,
                              rho)
         else:
@@ -185,7 +190,7 @@ class NumbaStages(NumpyStages):
         surf = self.geometry.surface(hits, rays.o, rays.d, face=True)
         return ShadingPoints(p=surf.p, ng=surf.ng, ns=surf.ns, wo=-rays.d,
                              material=surf.material,
-                             albedo=albedo(self.table, surf.material, surf.uv),
+                             albedo=albedo(self.table, surf.material, surf.uv, surf.p, surf.ns),
                              object_id=surf.object_id)
 
     def add_emitted(self, buf, rays, sp) -> None:

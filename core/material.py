@@ -7,6 +7,7 @@ import numpy as np
 
 from .checks import colour, number
 from .errors import SceneError
+from .nodes import ShaderProgram
 
 
 @dataclass
@@ -70,7 +71,8 @@ class ImageTexture:
         return (top * (1 - fy) + bottom * fy).astype(np.float64)
 
 
-Texture = CheckerTexture | ImageTexture
+Texture = CheckerTexture | ImageTexture | ShaderProgram
+TEXTURE_TYPES = (CheckerTexture, ImageTexture, ShaderProgram)
 
 
 @dataclass
@@ -105,8 +107,9 @@ class Material:
         self.ambient = None if self.ambient is None else colour(self.ambient, f"{where}: ambient")
         self.shininess = number(self.shininess, f"{where}: shininess", low=0)
         self.ior = number(self.ior, f"{where}: ior", low=0, low_open=True)
-        if self.texture is not None and not isinstance(self.texture, (CheckerTexture, ImageTexture)):
-            raise SceneError(f"{where}: texture must be a CheckerTexture or ImageTexture, "
+        if self.texture is not None and not isinstance(self.texture, TEXTURE_TYPES):
+            raise SceneError(f"{where}: texture must be a CheckerTexture, ImageTexture or "
+                             f"ShaderProgram, "
                              f"got {type(self.texture).__name__}")
 
     @property

@@ -21,6 +21,7 @@ from .image import TextureUnusable
 from .lights import AreaLight, PointLight, SpotLight, SunLight
 from .limits import MAX_REPORTED_ERRORS, MAX_SCENE_FILE_BYTES
 from .material import CheckerTexture, ImageTexture, Material
+from .nodes import ShaderProgram
 from .paths import confined
 from .scene import Scene, World
 from .schema import nesting_error, number_errors, schema, schema_errors
@@ -237,6 +238,9 @@ def _material_doc(m: Material, where: str, base: Path | None) -> dict:
     if isinstance(m.texture, CheckerTexture):
         doc["texture"] = {"type": "checker", "color1": _list(m.texture.color1),
                           "color2": _list(m.texture.color2), "scale": m.texture.scale}
+    elif isinstance(m.texture, ShaderProgram):
+        raise SceneError(f"{where}: a shader node program cannot be saved in a scene file "
+                         f"yet; render it from Blender")
     elif isinstance(m.texture, ImageTexture):
         if not m.texture.path:
             raise SceneError(f"{where}: an image texture made from pixels, not a file, cannot be "

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .arrays import channel_max, rows
+from .nodes import ShaderProgram
 from .optics import dot, normalize
 from .rays import ShadowBatch
 from .sampling import light_dimension, stratified, uniform
@@ -43,11 +44,17 @@ class MaterialTable:
         self.shadow_transmit = np.where(see_through[:, None], self.transmit, 0.0)
         self.textures = [(i, m.texture) for i, m in enumerate(materials) if m.texture is not None]
 
-    def albedo(self, material: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    def albedo(self, material: np.ndarray, uv: np.ndarray, p=None, n=None) -> np.ndarray:
+        """The diffuse albedo at hits: the material's, or its texture's or shader
+        program's (which may read the hit's position p and shading normal n too)."""
         rho = rows(self.diffuse, material)
         for i, texture in self.textures:
             sel = material == i
-            if sel.any():
+            if not sel.any():
+                continue
+            if isinstance(texture, ShaderProgram):
+                rho[sel] = np.maximum(texture.lookup_hits(uv[sel], p[sel], n[sel]), 0.0)
+            else:
                 rho[sel] = texture.lookup(uv[sel])
         return rho
 

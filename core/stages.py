@@ -101,7 +101,7 @@ class NumpyStages:
         # the flat normal is used there rather than shading the back of the surface.
         np.copyto(ns, ng, where=(dot(-rays.d, ns) <= 0)[:, None])
         return ShadingPoints(p=surf.p, ng=ng, ns=ns, wo=-rays.d, material=surf.material,
-                             albedo=self.table.albedo(surf.material, surf.uv),
+                             albedo=self.table.albedo(surf.material, surf.uv, surf.p, ns),
                              object_id=surf.object_id)
 
     def compact(self, rays: RayBatch, idx: np.ndarray) -> RayBatch:

@@ -1,0 +1,47 @@
+"""Op codes of shader programs (core/nodes), shared by the exporter's compiler, the NumPy
+reference interpreter and the Numba one. Names are Blender's enum identifiers."""
+
+# One instruction is a row of ROW int64s: op, sub, dst, six register operands, k.
+ROW = 10
+OP, SUB, DST, A, B, C, D, E, F, K = range(ROW)
+
+CONST, INPUT, MATH, VMATH, MIX, LERP, TABLE, HSV, BRIGHT, GAMMA, INVERT, SEPARATE, \
+    COMBINE, CLAMP, MAP_RANGE, MAPPING, CHECKER, IMAGE, AFFINE, TO_FLOAT = range(20)
+
+# INPUT sub-codes: what a hit knows about itself.
+IN_UV, IN_POSITION, IN_NORMAL = range(3)
+
+MATH_OPS = ("ADD", "SUBTRACT", "MULTIPLY", "DIVIDE", "MULTIPLY_ADD", "POWER", "LOGARITHM",
+            "SQRT", "INVERSE_SQRT", "ABSOLUTE", "EXPONENT", "MINIMUM", "MAXIMUM", "LESS_THAN",
+            "GREATER_THAN", "SIGN", "COMPARE", "SMOOTH_MIN", "SMOOTH_MAX", "ROUND", "FLOOR",
+            "CEIL", "TRUNC", "FRACT", "MODULO", "FLOORED_MODULO", "WRAP", "SNAP", "PINGPONG",
+            "SINE", "COSINE", "TANGENT", "ARCSINE", "ARCCOSINE", "ARCTANGENT", "ARCTAN2",
+            "SINH", "COSH", "TANH", "RADIANS", "DEGREES")
+VMATH_OPS = ("ADD", "SUBTRACT", "MULTIPLY", "DIVIDE", "MULTIPLY_ADD", "CROSS_PRODUCT",
+             "PROJECT", "REFLECT", "REFRACT", "FACEFORWARD", "DOT_PRODUCT", "DISTANCE",
+             "LENGTH", "SCALE", "NORMALIZE", "ABSOLUTE", "POWER", "SIGN", "MINIMUM",
+             "MAXIMUM", "FLOOR", "CEIL", "FRACTION", "MODULO", "WRAP", "SNAP", "SINE",
+             "COSINE", "TANGENT")
+# Vector Math operations whose result is a float (broadcast to all three channels).
+VMATH_FLOAT = ("DOT_PRODUCT", "DISTANCE", "LENGTH")
+BLEND_MODES = ("MIX", "ADD", "MULTIPLY", "SCREEN", "OVERLAY", "SUBTRACT", "DIVIDE",
+               "DIFFERENCE", "EXCLUSION", "DARKEN", "LIGHTEN", "DODGE", "BURN", "HUE",
+               "SATURATION", "VALUE", "COLOR", "SOFT_LIGHT", "LINEAR_LIGHT")
+CLAMP_TYPES = ("MINMAX", "RANGE")
+MAP_RANGE_TYPES = ("LINEAR", "STEPPED", "SMOOTHSTEP", "SMOOTHERSTEP")
+MAPPING_TYPES = ("POINT", "TEXTURE", "VECTOR", "NORMAL")
+COLOR_MODES = ("RGB", "HSV")          # Separate/Combine Color; XYZ nodes use RGB
+
+# TABLE flags (k holds the table's offset in the constants; sub the flags).
+TABLE_INTERPOLATE, TABLE_EXTRAPOLATE, TABLE_PER_CHANNEL = 1, 2, 4
+TABLE_SIZE = 256                      # Cycles bakes ramps and curves into 256 entries
+# TO_FLOAT sub-codes: Cycles' implicit socket conversions.
+COLOR_TO_FLOAT, VECTOR_TO_FLOAT = 0, 1
+LUMINANCE = (0.2126, 0.7152, 0.0722)  # linear Rec.709, Blender's default scene_linear
+# MIX flag in k: clamp the result to [0, 1].
+MIX_CLAMP = 1
+
+# Register operands each op reads (the builder checks; kernels trust it).
+ARITY = {CONST: 0, INPUT: 0, MATH: 3, VMATH: 4, MIX: 3, LERP: 3, TABLE: 1, HSV: 3, BRIGHT: 3,
+         GAMMA: 2, INVERT: 2, SEPARATE: 1, COMBINE: 3, CLAMP: 3, MAP_RANGE: 6, MAPPING: 4,
+         CHECKER: 4, IMAGE: 1, AFFINE: 1, TO_FLOAT: 1}
