@@ -8,7 +8,8 @@ import numpy as np
 from ...core import Scene
 from .camera import border_window, export_camera
 from .light import export_light
-from .material import export_material
+from .material import export_material, image_to_texture, material_key
+from .shader_nodes import context_of
 from .mesh import GEOMETRY_TYPES, MeshCollector
 from .report import CancelPoll, ExportCancelled, ExportReport
 from .world import export_world
@@ -26,27 +27,51 @@ class Exported:
 
 
 class _Materials:
-    """Blender material → index in the core scene, each exported once."""
+    """Blender material → index in the core scene. A material is exported once, unless
+    its tree reads the object it shades (Object Info, object coordinates): then once per
+    instance, and instances that come out the same share one core material."""
 
     def __init__(self, scene: Scene, report: ExportReport):
         self.scene = scene
         self.report = report
         self._index: dict = {}
         self._slots: dict = {}
+        self._per_object: set = set()     # materials whose trees read the object
+        self._variants: dict = {}         # content key → index, for per-object materials
+        self._images: dict = {}
 
-    def slots_of(self, obj) -> np.ndarray:
-        """Scene material per slot of obj; instances of one object share the answer."""
+    def slots_of(self, obj, make_context) -> np.ndarray:
+        """Scene material per slot of obj; make_context() describes this instance."""
         key = (obj.original.as_pointer(), obj.data.as_pointer() if obj.data else 0)
         if key not in self._slots:
-            mats = [slot.material for slot in obj.material_slots] or [None]
-            self._slots[key] = np.array([self.index(m) for m in mats], dtype=np.int64)
-        return self._slots[key]
+            self._slots[key] = [slot.material for slot in obj.material_slots] or [None]
+        return np.array([self.index(m, make_context) for m in self._slots[key]],
+                        dtype=np.int64)
 
-    def index(self, mat) -> int:
+    def index(self, mat, make_context) -> int:
         key = mat.as_pointer() if mat is not None else None
-        if key not in self._index:
-            self._index[key] = self.scene.add_material(export_material(mat, self.report))
+        if key in self._index:
+            return self._index[key]
+        context = make_context()
+        material = export_material(mat, self.report, context, self.image)
+        if key in self._per_object or context.used:
+            self._per_object.add(key)
+            return self._variant(material)
+        self._index[key] = self.scene.add_material(material)
         return self._index[key]
+
+    def _variant(self, material) -> int:
+        key = material_key(material)
+        if key not in self._variants:
+            self._variants[key] = self.scene.add_material(material)
+        return self._variants[key]
+
+    def image(self, image):
+        key = image.as_pointer()
+        if key not in self._images:
+            owner = f"image {image.name!r}"
+            self._images[key] = image_to_texture(image, lambda m: self.report.warn(owner, m))
+        return self._images[key]
 
 
 def export_scene(depsgraph, test_break=None) -> Exported:
@@ -74,14 +99,17 @@ def export_scene(depsgraph, test_break=None) -> Exported:
                 scene.add_light(light)
         elif obj.type in GEOMETRY_TYPES and _renders(inst):
             if obj.type != "MESH" and not inst.is_instance:
-                not_meshes.append((obj, inst.matrix_world.copy()))
+                matrix = inst.matrix_world.copy()
+                not_meshes.append((obj, matrix, _instance_context(inst)()))
                 continue
             if inst.is_instance and inst.parent is not None and obj.type == "MESH":
                 mesh_parents.add(inst.parent.original.as_pointer())
-            objects += _add_geometry(meshes, materials, obj, inst.matrix_world, depsgraph)
-    for obj, matrix in not_meshes:
+            objects += _add_geometry(meshes, materials, obj, inst.matrix_world, depsgraph,
+                                     _instance_context(inst))
+    for obj, matrix, context in not_meshes:
         if obj.original.as_pointer() not in mesh_parents:
-            objects += _add_geometry(meshes, materials, obj, matrix, depsgraph)
+            objects += _add_geometry(meshes, materials, obj, matrix, depsgraph,
+                                     lambda context=context: context)
     merged = meshes.merged()
     if merged is not None:
         vertices, normals, uvs, triangles, material_ids = merged
@@ -90,8 +118,17 @@ def export_scene(depsgraph, test_break=None) -> Exported:
     return Exported(scene, window, report.warnings, objects, scene.triangle_count)
 
 
-def _add_geometry(meshes: MeshCollector, materials: _Materials, obj, matrix, depsgraph) -> int:
-    return int(meshes.add(obj, depsgraph, matrix, materials.slots_of(obj)))
+def _add_geometry(meshes: MeshCollector, materials: _Materials, obj, matrix, depsgraph,
+                  make_context) -> int:
+    return int(meshes.add(obj, depsgraph, matrix, materials.slots_of(obj, make_context)))
+
+
+def _instance_context(inst):
+    """A maker of the instance's ObjectContext, called only while `inst` is current (the
+    depsgraph reuses it for the next instance) and only for materials that need one."""
+    return lambda: context_of(inst.object, inst.matrix_world,
+                              inst.random_id if inst.is_instance else None,
+                              inst.parent if inst.is_instance else None)
 
 
 def _renders(inst) -> bool:

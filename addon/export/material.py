@@ -12,8 +12,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...core import CheckerTexture, ImageTexture, Material
+from ...core.nodes import ShaderProgram, scaled_program
 from ...core.image import srgb_to_linear
 from .nodes import node_tree_of, surface_source
+from .shader_nodes import NodeCompiler, ObjectContext
 from .report import ExportReport
 
 # Below this roughness a specular lobe is a perfect mirror; above it a highlight.
@@ -60,12 +62,28 @@ def weighted_texture(texture, weight: np.ndarray):
     factor), baked in: core textures replace the diffuse colour rather than scale it."""
     if texture is None or np.allclose(weight, 1.0):
         return texture
+    if isinstance(texture, ShaderProgram):
+        return scaled_program(texture, weight)
     if isinstance(texture, CheckerTexture):
         return CheckerTexture(color1=tuple(texture.color1 * weight),
                               color2=tuple(texture.color2 * weight), scale=texture.scale)
     # No path: the weighted pixels are no longer the file's.
     return ImageTexture(pixels=texture.pixels * weight.astype(np.float32), path=None,
                         colorspace=texture.colorspace)
+
+
+def material_key(m: Material) -> tuple:
+    """What tells two exported materials apart: equal keys render the same."""
+    values = tuple(tuple(np.round(getattr(m, k), 12)) for k in
+                   ("diffuse", "specular", "reflect", "transmit", "emission"))
+    texture = m.texture
+    if isinstance(texture, ShaderProgram):
+        texture = (texture.code.tobytes(), texture.consts.tobytes(),
+                   tuple(id(t) for t in texture.images))
+    elif texture is not None:
+        texture = id(texture)
+    ambient = None if m.ambient is None else tuple(np.round(m.ambient, 12))
+    return values + (m.shininess, m.ior, ambient, texture)
 
 
 def roughness_to_shininess(roughness: float) -> float:
@@ -78,7 +96,11 @@ def fresnel_f0(ior: float) -> float:
     return ((ior - 1.0) / (ior + 1.0)) ** 2
 
 
-def export_material(mat, report: ExportReport) -> Material:
+def export_material(mat, report: ExportReport, context: ObjectContext | None = None,
+                    images=None) -> Material:
+    """The material as core sees it. `context` is the object it shades: a tree that reads
+    it (Object Info, object coordinates) sets context.used, and is then exported once per
+    object. `images` maps a Blender image to its core texture (a cache the caller keeps)."""
     if mat is None:
         return Material(diffuse=FALLBACK_GREY, name="(no material)")
     owner = f"material {mat.name!r}"
@@ -89,13 +111,16 @@ def export_material(mat, report: ExportReport) -> Material:
     source = surface_source(tree)
     if source is None:
         return Material(diffuse=(0.0, 0.0, 0.0), name=mat.name)   # Cycles shows black
-    return _Walker(owner, report).shader(source).material(mat.name)
+    return _Walker(owner, report, context, images).shader(source).material(mat.name)
 
 
 class _Walker:
-    def __init__(self, owner: str, report: ExportReport):
+    def __init__(self, owner: str, report: ExportReport, context=None, images=None):
         self.owner = owner
         self.report = report
+        if images is None:
+            images = lambda image: image_to_texture(image, self.warn)
+        self.nodes = NodeCompiler(self.warn, context, images)
 
     def warn(self, message: str) -> None:
         self.report.warn(self.owner, message)
@@ -209,56 +234,34 @@ class _Walker:
         sock = self._socket(node, *names)
         if sock is None:
             return default
-        if sock.is_linked:
-            self.warn(f"a node feeding {node.name!r} {sock.name} is not supported; its "
-                      f"unlinked value {float(sock.default_value):g} is used")
-        return float(sock.default_value)
+        folded = self.nodes.constant_of(self.nodes.socket(sock))
+        if folded is None:
+            self.warn(f"{node.name!r} {sock.name} varies over the surface, which Whitted "
+                      f"supports for colours only; its unlinked value "
+                      f"{float(sock.default_value):g} is used")
+            return float(sock.default_value)
+        return float(folded[0])
 
     def emission(self, node, color_name: str, old_name: str | None) -> np.ndarray:
         sock = self._socket(node, color_name, old_name)
         if sock is None:
             return np.zeros(3)
-        color = np.array(sock.default_value[:3], dtype=np.float64)
+        color, _ = self.color(node, sock.name, texture_ok=False)
         return color * self.value(node, "Emission Strength", "Strength", default=1.0)
 
     def color(self, node, name: str, texture_ok: bool = True):
-        """The socket's colour and, where a supported texture feeds it, that texture."""
+        """The socket's colour and, where it varies over the surface, the shader program
+        that computes it per hit (core evaluates it in place of the diffuse colour)."""
         sock = node.inputs[name]
-        color = np.array(sock.default_value[:3], dtype=np.float64)
-        if not sock.is_linked:
-            return color, None
-        source = sock.links[0].from_node
-        if texture_ok and source.bl_idname == "ShaderNodeTexImage":
-            return np.ones(3) * 0.8, self.image_texture(source)
-        if texture_ok and source.bl_idname == "ShaderNodeTexChecker":
-            return np.ones(3) * 0.8, self.checker_texture(source)
-        self.warn(f"{source.bl_idname} feeding {node.name!r} {name} is not supported; the "
-                  f"unlinked colour is used")
-        return color, None
-
-    def image_texture(self, node):
-        image = node.image
-        if image is None:
-            self.warn(f"image texture {node.name!r} has no image; grey is used")
-            return CheckerTexture(color1=FALLBACK_GREY, color2=FALLBACK_GREY)
-        return image_to_texture(image, self.warn)
-
-    def checker_texture(self, node):
-        vector = node.inputs["Vector"]
-        if not vector.is_linked or not _is_uv_source(vector.links[0]):
-            self.warn(f"checker {node.name!r} reads generated or other coordinates; Whitted "
-                      f"uses the UV map instead")
-        c1, _ = self.color(node, "Color1", texture_ok=False)
-        c2, _ = self.color(node, "Color2", texture_ok=False)
-        # Blender paints Color1 where the cell indices have odd sum; core paints color2 there.
-        return CheckerTexture(color1=tuple(c2), color2=tuple(c1),
-                              scale=max(self.value(node, "Scale", default=5.0), 1e-6))
-
-
-def _is_uv_source(link) -> bool:
-    node = link.from_node
-    return (node.bl_idname == "ShaderNodeUVMap"
-            or (node.bl_idname == "ShaderNodeTexCoord" and link.from_socket.name == "UV"))
+        value = self.nodes.socket(sock)
+        folded = self.nodes.constant_of(value)
+        if folded is not None:
+            return folded, None
+        if texture_ok:
+            return np.ones(3) * 0.8, self.nodes.program(value, f"{self.owner} {name}")
+        self.warn(f"{node.name!r} {name} varies over the surface, which Whitted supports "
+                  f"for diffuse colours only; the unlinked colour is used")
+        return np.array(sock.default_value[:3], dtype=np.float64), None
 
 
 def _transparent(weight: float, color=None) -> Lobes:

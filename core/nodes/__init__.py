@@ -1,5 +1,5 @@
 """Shader node programs: per-hit colour computations compiled from Blender node trees
 (addon/export/shader_nodes) and run by core/nodes/reference.py or core/kernels/nodes.py."""
-from .program import ProgramBuilder, ShaderProgram, Val
+from .program import ProgramBuilder, ShaderProgram, Val, scaled_program
 
-__all__ = ["ProgramBuilder", "ShaderProgram", "Val"]
+__all__ = ["ProgramBuilder", "ShaderProgram", "Val", "scaled_program"]

@@ -142,3 +142,19 @@ class _Folding:
     """What `apply` reads of a program while folding: the constant table so far."""
     consts: np.ndarray
     images: tuple = ()
+
+
+def scaled_program(program: ShaderProgram, weight) -> ShaderProgram:
+    """The program's result times a per-channel weight (a BSDF's diffuse share)."""
+    w = np.asarray(weight, dtype=np.float64).reshape(-1)
+    w = np.repeat(w, 3) if w.size == 1 else w[:3]
+    if np.allclose(w, 1.0):
+        return program
+    at = len(program.consts)
+    const_reg, out = program.registers, program.registers + 1
+    rows = np.full((2, c.ROW), -1, np.int64)
+    rows[0, [c.OP, c.SUB, c.DST, c.K]] = (c.CONST, 0, const_reg, at)
+    rows[1, [c.OP, c.SUB, c.DST, c.K]] = (c.VMATH, c.VMATH_OPS.index("MULTIPLY"), out, 0)
+    rows[1, [c.A, c.B, c.C, c.D]] = (program.output, const_reg, const_reg, const_reg)
+    return ShaderProgram(np.vstack([program.code, rows]), np.concatenate([program.consts, w]),
+                         program.registers + 2, out, program.images, program.name)

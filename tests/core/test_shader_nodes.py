@@ -218,6 +218,6 @@ def test_program_material_renders_the_same_on_both_back_ends(monkeypatch):
     images = []
     for backend in ("numpy", "numba"):
         monkeypatch.setenv("WHITTED_BACKEND", backend)
-        images.append(core.render(scene, core.RenderSettings(samples=1)).rgba)
+        images.append(core.render(scene, core.RenderSettings(samples=1)).image)
     assert images[0][..., :3].max() > 0.05
     assert np.allclose(images[0], images[1], rtol=1e-6, atol=1e-6)

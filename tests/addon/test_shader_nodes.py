@@ -1,0 +1,197 @@
+"""Shader nodes against Cycles (issue 14, item 6): Object Info Random through a ColorRamp on
+instances (the donut's sprinkles), Mix blend modes, Math and Mapping of a checker, colour
+adjustments; and what falls back is named in the report."""
+import numpy as np
+import pytest
+
+from blender_helpers import (add_camera, add_light, add_plane, assert_agrees_with_cycles,
+                             bpy, node_material)
+
+
+def shader_material(name, build, shader="ShaderNodeBsdfDiffuse", socket="Color"):
+    """A material whose shader's `socket` is fed by build(tree) → an output socket."""
+    mat = node_material(name, shader)
+    tree = mat.node_tree
+    bsdf = next(n for n in tree.nodes if n.bl_idname == shader)
+    tree.links.new(build(tree), bsdf.inputs[socket])
+    return mat
+
+
+def node(tree, kind, **props):
+    n = tree.nodes.new(kind)
+    for key, value in props.items():
+        if key.startswith("in_"):
+            n.inputs[key[3:].replace("_", " ")].default_value = value
+        else:
+            setattr(n, key, value)
+    return n
+
+
+def uv_checker(tree, scale=4.0, c1=(0.9, 0.2, 0.1, 1), c2=(0.1, 0.3, 0.8, 1)):
+    tex = node(tree, "ShaderNodeTexChecker", in_Scale=scale, in_Color1=c1, in_Color2=c2)
+    tree.links.new(node(tree, "ShaderNodeTexCoord").outputs["UV"], tex.inputs["Vector"])
+    return tex
+
+
+def random_ramp_group():
+    """Object Info Random → ColorRamp, inside a node group (groups are expanded)."""
+    group = bpy.data.node_groups.new("random colour", "ShaderNodeTree")
+    if hasattr(group, "interface"):
+        group.interface.new_socket("Color", in_out="OUTPUT", socket_type="NodeSocketColor")
+    else:
+        group.outputs.new("NodeSocketColor", "Color")
+    out = group.nodes.new("NodeGroupOutput")
+    info = group.nodes.new("ShaderNodeObjectInfo")
+    ramp = group.nodes.new("ShaderNodeValToRGB")
+    ramp.color_ramp.elements[0].color = (0.9, 0.1, 0.4, 1)
+    ramp.color_ramp.elements[1].color = (0.1, 0.8, 0.9, 1)
+    ramp.color_ramp.elements.new(0.5).color = (1.0, 0.9, 0.1, 1)
+    group.links.new(info.outputs["Random"], ramp.inputs["Fac"])
+    group.links.new(ramp.outputs["Color"], out.inputs[0])
+    return group
+
+
+def sprinkles(scene, material):
+    """Three objects of their own and three vertex instances of one child, side by side."""
+    for i, name in enumerate(("Cube", "Sprinkle.001", "donut")):
+        plane = add_plane(0.9, location=(i - 1.0, 0.6, 0), material=material)
+        plane.name = name
+    mesh = bpy.data.meshes.new("points")
+    mesh.from_pydata([(-1.0, -0.6, 0), (0.0, -0.6, 0), (1.0, -0.6, 0)], [], [])
+    parent = bpy.data.objects.new("sprinkler", mesh)
+    parent.instance_type = "VERTS"
+    scene.collection.objects.link(parent)
+    child = add_plane(0.9, material=material)
+    child.parent = parent
+    add_camera(scene, (0, 0, 5), (0, 0, 0), ortho_scale=3.2)
+
+
+def test_object_info_random_through_a_ramp_in_a_group(scene, tmp_path):
+    group = random_ramp_group()
+
+    def build(tree):
+        g = tree.nodes.new("ShaderNodeGroup")
+        g.node_tree = group
+        return g.outputs[0]
+    sprinkles(scene, shader_material("sprinkles", build, "ShaderNodeEmission"))
+    from whitted.addon.export import export_scene
+    exported = export_scene(bpy.context.evaluated_depsgraph_get())
+    colours = {tuple(np.round(m.emission, 6)) for m in exported.scene.materials}
+    assert len(colours) == 6, "each instance gets its own random colour"
+    assert exported.warnings == []
+    assert_agrees_with_cycles(scene, tmp_path, whitted_samples=4, cycles_samples=16)
+
+
+def test_random_equals_cycles_hash():
+    from whitted.addon.export.shader_nodes.context import object_random, random_id_of
+    # Measured with the bpy 4.5 wheel's Cycles (Object Info Random into an Emission).
+    assert object_random(random_id_of("Cube", None)) == pytest.approx(0.31314194, abs=1e-7)
+    assert object_random(random_id_of("donut", None)) == pytest.approx(0.6720016, abs=1e-7)
+    assert object_random(random_id_of("x", -33057549)) == pytest.approx(0.9923032, abs=1e-7)
+
+
+BLENDS = ("MIX", "ADD", "MULTIPLY", "SCREEN", "OVERLAY", "SUBTRACT", "DIVIDE", "DIFFERENCE",
+          "EXCLUSION", "DARKEN", "LIGHTEN", "DODGE", "BURN", "HUE", "SATURATION", "VALUE",
+          "COLOR", "SOFT_LIGHT", "LINEAR_LIGHT")
+
+
+def grid_of_planes(scene, materials, columns=5):
+    size = 1.0
+    rows = (len(materials) + columns - 1) // columns
+    for i, mat in enumerate(materials):
+        x, y = i % columns, i // columns
+        add_plane(size * 0.96, location=((x - (columns - 1) / 2) * size,
+                                         ((rows - 1) / 2 - y) * size, 0), material=mat)
+    add_camera(scene, (0, 0, 6), (0, 0, 0), ortho_scale=columns * size)
+    add_light(scene, "SUN", (0, 0, 3), 3.0, angle=0.0)
+    scene.render.resolution_x = scene.render.resolution_y = 64
+
+
+def test_mix_blend_modes(scene, tmp_path):
+    def blend(mode):
+        def build(tree):
+            mix = node(tree, "ShaderNodeMix", data_type="RGBA", blend_type=mode)
+            mix.inputs["Factor_Float"].default_value = 0.7
+            mix.inputs["B_Color"].default_value = (0.3, 0.7, 0.5, 1)
+            tree.links.new(uv_checker(tree, 2.0).outputs["Color"], mix.inputs["A_Color"])
+            return mix.outputs["Result_Color"]
+        return shader_material(f"mix {mode}", build)
+    grid_of_planes(scene, [blend(mode) for mode in BLENDS])
+    assert_agrees_with_cycles(scene, tmp_path, whitted_samples=4, cycles_samples=16)
+
+
+def test_math_and_mapping_of_a_checker(scene, tmp_path):
+    def build(tree):
+        coords = node(tree, "ShaderNodeTexCoord")
+        mapping = node(tree, "ShaderNodeMapping", vector_type="POINT")
+        mapping.inputs["Rotation"].default_value = (0, 0, 0.5)
+        mapping.inputs["Scale"].default_value = (1.5, 0.7, 1)
+        mapping.inputs["Location"].default_value = (0.2, 0.1, 0)
+        tree.links.new(coords.outputs["Object"], mapping.inputs["Vector"])
+        tex = node(tree, "ShaderNodeTexChecker", in_Scale=2.0)
+        tree.links.new(mapping.outputs["Vector"], tex.inputs["Vector"])
+        maths = node(tree, "ShaderNodeMath", operation="MULTIPLY_ADD")
+        maths.inputs[1].default_value = 0.6
+        maths.inputs[2].default_value = 0.2
+        tree.links.new(tex.outputs["Fac"], maths.inputs[0])
+        return maths.outputs[0]
+    add_plane(4.0, material=shader_material("mapped", build))
+    add_camera(scene, (0, 0, 5), (0, 0, 0), ortho_scale=4.0)
+    add_light(scene, "SUN", (0, 0, 3), 3.0, angle=0.0)
+    assert_agrees_with_cycles(scene, tmp_path, whitted_samples=4, cycles_samples=16)
+
+
+def test_colour_adjustments(scene, tmp_path):
+    """HSV, Brightness/Contrast, Gamma, Invert, RGB Curves, Separate/Combine, Map Range,
+    Clamp and Vector Math, one chain per plane."""
+    def chain(kind):
+        def build(tree):
+            colour = uv_checker(tree, 3.0).outputs["Color"]
+            if kind == "hsv":
+                n = node(tree, "ShaderNodeHueSaturation", in_Hue=0.3, in_Saturation=0.6,
+                         in_Value=1.2)
+            elif kind == "bright":
+                n = node(tree, "ShaderNodeBrightContrast", in_Bright=0.1, in_Contrast=0.4)
+            elif kind == "gamma":
+                n = node(tree, "ShaderNodeGamma", in_Gamma=2.2)
+            elif kind == "invert":
+                n = node(tree, "ShaderNodeInvert", in_Fac=0.8)
+            elif kind == "curves":
+                n = node(tree, "ShaderNodeRGBCurve")
+                n.mapping.curves[3].points.new(0.5, 0.8)
+                n.mapping.curves[0].points[1].location = (1.0, 0.6)
+                n.mapping.update()
+            else:
+                sep = node(tree, "ShaderNodeSeparateColor", mode="HSV")
+                tree.links.new(colour, sep.inputs[0])
+                ranged = node(tree, "ShaderNodeMapRange", interpolation_type="SMOOTHSTEP")
+                tree.links.new(sep.outputs[0], ranged.inputs["Value"])
+                clamp = node(tree, "ShaderNodeClamp", in_Min=0.2, in_Max=0.7)
+                tree.links.new(sep.outputs[2], clamp.inputs["Value"])
+                comb = node(tree, "ShaderNodeCombineXYZ")
+                tree.links.new(ranged.outputs[0], comb.inputs[0])
+                tree.links.new(clamp.outputs[0], comb.inputs[1])
+                comb.inputs[2].default_value = 0.3
+                vm = node(tree, "ShaderNodeVectorMath", operation="MULTIPLY")
+                vm.inputs[1].default_value = (0.9, 0.8, 1.1)
+                tree.links.new(comb.outputs[0], vm.inputs[0])
+                return vm.outputs[0]
+            tree.links.new(colour, n.inputs["Color"])
+            return n.outputs["Color"]
+        return shader_material(kind, build)
+    grid_of_planes(scene, [chain(k) for k in ("hsv", "bright", "gamma", "invert", "curves",
+                                              "separate")], columns=3)
+    assert_agrees_with_cycles(scene, tmp_path, whitted_samples=4, cycles_samples=16)
+
+
+def test_unsupported_node_is_named_and_falls_back(whitted):
+    def build(tree):
+        return node(tree, "ShaderNodeTexNoise").outputs["Color"]
+    mat = shader_material("noisy", build)
+    mat.node_tree.nodes["Diffuse BSDF"].inputs["Color"].default_value = (0.2, 0.4, 0.6, 1)
+    from whitted.addon.export.material import export_material
+    from whitted.addon.export.report import ExportReport
+    report = ExportReport()
+    m = export_material(mat, report)
+    assert np.allclose(m.diffuse, (0.2, 0.4, 0.6)) and m.texture is None
+    assert any("ShaderNodeTexNoise" in w for w in report.warnings), report.warnings
