@@ -52,18 +52,23 @@ def random_ramp_group():
 
 
 def sprinkles(scene, material):
-    """Three objects of their own and three vertex instances of one child, side by side."""
+    """Three objects of their own and three collection instances of one plane, their
+    edges on pixel boundaries (48 pixels over 3 units)."""
     for i, name in enumerate(("Cube", "Sprinkle.001", "donut")):
-        plane = add_plane(0.9, location=(i - 1.0, 0.6, 0), material=material)
+        plane = add_plane(0.875, location=(i - 1.0, 0.5, 0), material=material)
         plane.name = name
-    mesh = bpy.data.meshes.new("points")
-    mesh.from_pydata([(-1.0, -0.6, 0), (0.0, -0.6, 0), (1.0, -0.6, 0)], [], [])
-    parent = bpy.data.objects.new("sprinkler", mesh)
-    parent.instance_type = "VERTS"
-    scene.collection.objects.link(parent)
-    child = add_plane(0.9, material=material)
-    child.parent = parent
-    add_camera(scene, (0, 0, 5), (0, 0, 0), ortho_scale=3.2)
+    parts = bpy.data.collections.new("parts")
+    child = add_plane(0.875, material=material)
+    for c in child.users_collection:
+        c.objects.unlink(child)
+    parts.objects.link(child)
+    for i in range(3):
+        inst = bpy.data.objects.new(f"sprinkler{i}", None)
+        inst.instance_type = "COLLECTION"
+        inst.instance_collection = parts
+        inst.location = (i - 1.0, -0.5, 0)
+        scene.collection.objects.link(inst)
+    add_camera(scene, (0, 0, 5), (0, 0, 0), ortho_scale=3.0)
 
 
 def test_object_info_random_through_a_ramp_in_a_group(scene, tmp_path):
