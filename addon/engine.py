@@ -1,40 +1,36 @@
-"""The WHITTED render engine: export the evaluated scene, trace it with core, fill the result."""
+"""The WHITTED render engine: a thin class that forwards Blender's callbacks to the final
+render (addon/final.py) or to the viewport session (addon/viewport.py), as Cycles' and
+BlendLuxCore's engines do."""
 from __future__ import annotations
 
-import threading
-import time
 import traceback
 
 import bpy
 
-from ..core import render as core_render
-from . import kernel_cache
-from ..core.plan import EffectPlan
-from ..core.stats import time_split_text
-from ..core.errors import SceneError, SettingsError
-from .export import ExportCancelled, export_scene
-from .result import EFFECT_PASSES, RowWriter
-
-# Rays per batch: small enough that a chunk finishes (and Esc is seen) well within 0.5 s.
-CHUNK_RAYS = 16384
-# Figures of the last finished render: shown in the panel, read by tests and benchmarks.
-LAST_STATS: dict = {}
-
-
-def rays_text(rays: dict) -> str:
-    return " | ".join(f"{kind} {count:,}" for kind, count in rays.items() if count)
-
-
-def stats_line(done: int, total: int, rays: dict) -> str:
-    return f"Whitted: tracing pixel {done:,}/{total:,} | rays: {rays_text(rays)}"
+from . import final, kernel_cache
+from .draw import ViewportTexture
+from .final import CHUNK_RAYS, LAST_STATS  # noqa: F401 - read by tests and benchmarks
+from .result import EFFECT_PASSES
+from .viewport import ViewportSession, ViewState
 
 
 class WhittedRenderEngine(bpy.types.RenderEngine):
     bl_idname = "WHITTED"
     bl_label = "Whitted"
     bl_use_shading_nodes_custom = False    # Cycles/EEVEE shader nodes show in the editors
-    bl_use_preview = False
+    bl_use_preview = True                  # material, light and world thumbnails by Whitted
     bl_use_eevee_viewport = True           # Material Preview in the viewport draws with EEVEE
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._viewport: ViewportSession | None = None
+        self._texture = ViewportTexture()
+
+    def __del__(self):
+        # Blender frees the engine when Rendered shading ends: stop the thread with it.
+        viewport = getattr(self, "_viewport", None)
+        if viewport is not None:
+            viewport.close()
 
     def update_render_passes(self, scene=None, renderlayer=None):
         self.register_pass(scene, renderlayer, "Combined", 4, "RGBA", "COLOR")
@@ -52,80 +48,39 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
         return self.test_break()
 
     def render(self, depsgraph):
+        final.render(self, depsgraph)
+
+    def view_update(self, context, depsgraph):
         try:
-            self._render(depsgraph)
-        except ExportCancelled:
-            self.update_stats("", "Whitted: cancelled while exporting")
-        except (SceneError, SettingsError) as err:
-            self.report({"ERROR"}, f"Whitted: {err}")
-        except Exception as err:     # never let a bug take Blender down with it
+            if self._viewport is None:
+                # tag_redraw only sets a flag that the window manager polls: the one
+                # call the render thread makes out of core.
+                self._viewport = ViewportSession(notify=self.tag_redraw)
+            self._viewport.update(depsgraph, view=ViewState.of(context.region,
+                                                               context.region_data))
+        except Exception as err:     # a bad scene shows in the status line, not as a crash
+            self._viewport_failed(err)
+
+    def view_draw(self, context, depsgraph):
+        session = self._viewport
+        if session is None:
+            return
+        try:
+            session.set_view(ViewState.of(context.region, context.region_data))
+            if session.waiting_for_resize:
+                self.tag_redraw()            # come back when the size has settled
+            frame, version = session.renderer.buffer.latest()
+            scene = depsgraph.scene
+            self._texture.upload(frame, version, opaque=not scene.render.film_transparent)
+            self._texture.draw(self, scene, context.region.width, context.region.height)
+            self.update_stats("", session.status())
+        except Exception as err:
+            self._viewport_failed(err)
+
+    def _viewport_failed(self, err: Exception) -> None:
+        if not isinstance(err, (final.SceneError, final.SettingsError)):
             traceback.print_exc()
-            self.report({"ERROR"}, f"Whitted: internal error ({type(err).__name__}: {err}); "
-                                   f"the console has the details")
-
-    def _render(self, depsgraph):
-        scene = depsgraph.scene
-        start = time.perf_counter()
-        self.update_stats("", "Whitted: exporting scene")
-        exported = export_scene(depsgraph, self.escape_pressed)
-        export_seconds = time.perf_counter() - start
-        for warning in exported.warnings:
-            self.report({"WARNING"}, f"Whitted: {warning}")
-        settings = scene.whitted.render_settings(threads=scene.render.threads,
-                                                 chunk_size=CHUNK_RAYS)
-        camera = exported.scene.camera
-        window = exported.window or (0, 0, camera.width, camera.height)
-        writer = RowWriter(self, window, depsgraph.view_layer.name,
-                           opaque=not scene.render.film_transparent)
-        stop = threading.Event()
-
-        total = writer.width * writer.height
-
-        def on_chunk(first_pixel, rgba, rays):
-            writer.add(first_pixel, rgba)
-            done = first_pixel + len(rgba)
-            self.update_progress(done / total)
-            self.update_stats("", stats_line(done, total, rays))
-            if self.escape_pressed():
-                stop.set()
-
-        result = core_render(exported.scene, settings, cancel=stop.is_set, on_chunk=on_chunk,
-                             window=exported.window,
-                             notify=lambda text: self.update_stats("", text))
-        writer.finish(result.image, result.passes)
-        LAST_STATS.clear()
-        LAST_STATS.update(result.stats, export_seconds=export_seconds,
-                          objects=exported.objects, triangles=exported.triangles,
-                          warnings=list(exported.warnings),
-                          wall_seconds=time.perf_counter() - start)
-        self.update_stats("", self.summary(result.stats, export_seconds))
-        self.report({"INFO"}, f"Whitted plan: {exported_plan_summary(result.stats)}; "
-                              f"rays: {rays_text(result.stats['rays'])}")
-        self.report({"INFO"}, f"Whitted time {result.stats['seconds']['total']:.2f} s, "
-                              f"{time_split_text(result.stats)}")
-        self.report_backend(result.stats)
-
-    def report_backend(self, stats: dict) -> None:
-        """Which back end traced, and what compiling its kernels cost in this session."""
-        if stats.get("backend_warning"):
-            self.report({"WARNING"}, f"Whitted: {stats['backend_warning']}")
-        if stats.get("kernel_seconds"):
-            how = ("compiled (once per install)" if stats["kernels_compiled"]
-                   else "loaded from the cache")
-            self.report({"INFO"}, f"Whitted: kernels {how} in {stats['kernel_seconds']:.1f} s")
-
-    @staticmethod
-    def summary(stats: dict, export_seconds: float) -> str:
-        state = "cancelled" if stats["cancelled"] else "done"
-        return (f"Whitted {state} in {stats['seconds']['total']:.2f} s "
-                f"(export {export_seconds:.2f} s, {stats['backend']} back end) | "
-                f"rays: {rays_text(stats['rays'])} | "
-                f"{stats['samples_per_pixel']:.1f} samples/pixel | "
-                f"plan: {exported_plan_summary(stats)}")
-
-
-def exported_plan_summary(stats: dict) -> str:
-    return EffectPlan(**stats["plan"]).summary()
+        self.update_stats("", f"Whitted viewport: {err}")
 
 
 def register() -> None:

@@ -75,6 +75,15 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
     max_samples: IntProperty(
         name="Max Samples", default=_DEFAULTS.max_samples, min=2, max=4096, soft_max=256,
         description="Samples per pixel where adaptive anti-aliasing refines")
+    viewport_samples: IntProperty(
+        name="Viewport Samples", default=16, min=1, max=4096, soft_max=64,
+        description="Rendered shading refines up to this many samples per pixel (adaptive "
+                    "anti-aliasing after the full-resolution one-sample picture); 1 stops "
+                    "at that picture")
+    viewport_start_divider: IntProperty(
+        name="Start Resolution", default=8, min=1, max=64, soft_max=16,
+        description="After a change Rendered shading first shows 1/N of the resolution, "
+                    "then halves N until the full resolution")
     effect_passes: BoolProperty(
         name="Effect Passes", default=False,
         description="Write the Whitted Direct, Reflection and Refraction passes (summing to "

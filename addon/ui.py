@@ -38,6 +38,9 @@ class WHITTED_PT_sampling(WhittedPanel, bpy.types.Panel):
         row = layout.row()
         row.active = settings.adaptive_threshold > 0
         row.prop(settings, "max_samples")
+        col = layout.column(heading="Viewport")
+        col.prop(settings, "viewport_samples")
+        col.prop(settings, "viewport_start_divider")
 
 
 class WHITTED_PT_light_paths(WhittedPanel, bpy.types.Panel):

@@ -5,7 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...core import Scene
+from ...core import Camera, Scene
+from .cache import CachedMeshCollector, Changes, ExportCache, read_changes
 from .camera import border_window, export_camera
 from .light import export_light
 from .material import export_material
@@ -13,7 +14,8 @@ from .mesh import GEOMETRY_TYPES, MeshCollector
 from .report import CancelPoll, ExportCancelled, ExportReport
 from .world import export_world
 
-__all__ = ["ExportCancelled", "Exported", "export_scene"]
+__all__ = ["Changes", "ExportCache", "ExportCancelled", "Exported", "export_scene",
+           "read_changes"]
 
 
 @dataclass
@@ -26,11 +28,13 @@ class Exported:
 
 
 class _Materials:
-    """Blender material → index in the core scene, each exported once."""
+    """Blender material → index in the core scene, each exported once (and, with the
+    viewport's cache, kept exported across updates)."""
 
-    def __init__(self, scene: Scene, report: ExportReport):
+    def __init__(self, scene: Scene, report: ExportReport, cache: ExportCache):
         self.scene = scene
         self.report = report
+        self.cache = cache
         self._index: dict = {}
         self._slots: dict = {}
 
@@ -45,31 +49,46 @@ class _Materials:
     def index(self, mat) -> int:
         key = mat.as_pointer() if mat is not None else None
         if key not in self._index:
-            self._index[key] = self.scene.add_material(export_material(mat, self.report))
+            if key not in self.cache.materials:
+                self.cache.materials[key] = export_material(mat, self.report)
+                self.cache.counts["materials"] += 1
+            self._index[key] = self.scene.add_material(self.cache.materials[key])
         return self._index[key]
 
 
-def export_scene(depsgraph, test_break=None) -> Exported:
-    """Export the evaluated scene; raises ExportCancelled if test_break() turns True."""
+def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None,
+                 camera: Camera | None = None) -> Exported:
+    """Export the evaluated scene; raises ExportCancelled if test_break() turns True.
+
+    `cache` (the viewport's) keeps meshes, materials, lights and the world of earlier
+    exports that ExportCache.forget has not dropped; `camera` replaces the scene camera
+    (the viewport's view), which then need not exist.
+    """
     bl_scene = depsgraph.scene
     report = ExportReport()
     poll = CancelPoll(test_break)
+    cache = cache if cache is not None else ExportCache()
+    cache.counts.clear()
     scene = Scene()
-    scene.camera = export_camera(bl_scene, depsgraph, report)
-    window = border_window(bl_scene.render, scene.camera.width, scene.camera.height)
-    scene.world = export_world(bl_scene.world, report)
-    materials = _Materials(scene, report)
-    meshes = MeshCollector(poll)
+    window = None
+    if camera is None:
+        scene.camera = export_camera(bl_scene, depsgraph, report)
+        window = border_window(bl_scene.render, scene.camera.width, scene.camera.height)
+    else:
+        scene.camera = camera
+    scene.world = _world(bl_scene.world, cache, report)
+    materials = _Materials(scene, report, cache)
+    meshes = CachedMeshCollector(poll, cache)
     objects = 0
     # Since geometry sets (Blender 3.0), text, curves and metaballs hand their evaluated
     # mesh to the depsgraph as a mesh instance of their own; only older Blender needs
     # to_mesh() for them. Those wait until every instance has been seen.
-    not_meshes, mesh_parents = [], set()
+    not_meshes, mesh_parents, lights_now = [], set(), {}
     for inst in depsgraph.object_instances:
         poll.tick()
         obj = inst.object
         if obj.type == "LIGHT":
-            light = export_light(obj, inst.matrix_world, report)
+            light = _light(obj, inst.matrix_world, cache, lights_now, report)
             if light is not None:
                 scene.add_light(light)
         elif obj.type in GEOMETRY_TYPES and _renders(inst):
@@ -82,12 +101,31 @@ def export_scene(depsgraph, test_break=None) -> Exported:
     for obj, matrix in not_meshes:
         if obj.original.as_pointer() not in mesh_parents:
             objects += _add_geometry(meshes, materials, obj, matrix, depsgraph)
+    cache.lights = lights_now          # lights that went away are not kept
     merged = meshes.merged()
     if merged is not None:
         vertices, normals, uvs, triangles, material_ids = merged
         scene.add_mesh(vertices, triangles, material_ids, normals=normals, uvs=uvs,
                        name="scene geometry")
     return Exported(scene, window, report.warnings, objects, scene.triangle_count)
+
+
+def _world(world, cache: ExportCache, report: ExportReport):
+    key = world.as_pointer() if world is not None else None
+    if cache.world is None or cache.world[0] != key:
+        cache.world = (key, export_world(world, report))
+        cache.counts["world"] += 1
+    return cache.world[1]
+
+
+def _light(obj, matrix, cache: ExportCache, lights_now: dict, report: ExportReport):
+    """A light instance, exported again only when it moved or the lights changed."""
+    key = (obj.original.as_pointer(), tuple(v for row in matrix for v in row))
+    if key not in cache.lights:
+        cache.lights[key] = export_light(obj, matrix, report)
+        cache.counts["lights"] += 1
+    lights_now[key] = cache.lights[key]
+    return lights_now[key]
 
 
 def _add_geometry(meshes: MeshCollector, materials: _Materials, obj, matrix, depsgraph) -> int:

@@ -1,0 +1,130 @@
+"""The final render (F12, `blender -b … -f`) and the material/light/world thumbnails:
+export the evaluated scene, trace it with core, fill the render result."""
+from __future__ import annotations
+
+import threading
+import time
+import traceback
+
+from ..core import render as core_render
+from ..core.errors import SceneError, SettingsError
+from ..core.plan import EffectPlan
+from ..core.presets import preset_settings
+from ..core.stats import time_split_text
+from .export import ExportCancelled, export_scene
+from .result import RowWriter
+
+# Rays per batch: small enough that a chunk finishes (and Esc is seen) well within 0.5 s.
+CHUNK_RAYS = 16384
+# Figures of the last finished render: shown in the panel, read by tests and benchmarks.
+LAST_STATS: dict = {}
+# Seconds of each thumbnail render (material, light and world previews), newest last.
+PREVIEW_SECONDS: list = []
+
+
+def rays_text(rays: dict) -> str:
+    return " | ".join(f"{kind} {count:,}" for kind, count in rays.items() if count)
+
+
+def stats_line(done: int, total: int, rays: dict) -> str:
+    return f"Whitted: tracing pixel {done:,}/{total:,} | rays: {rays_text(rays)}"
+
+
+def render(engine, depsgraph) -> None:
+    """RenderEngine.render: every failure ends as a report line, never a traceback."""
+    try:
+        if engine.is_preview:
+            _render_preview(engine, depsgraph)
+        else:
+            _render(engine, depsgraph)
+    except ExportCancelled:
+        engine.update_stats("", "Whitted: cancelled while exporting")
+    except (SceneError, SettingsError) as err:
+        engine.report({"ERROR"}, f"Whitted: {err}")
+    except Exception as err:     # never let a bug take Blender down with it
+        traceback.print_exc()
+        engine.report({"ERROR"}, f"Whitted: internal error ({type(err).__name__}: {err}); "
+                                 f"the console has the details")
+
+
+def _trace(engine, depsgraph, exported, settings):
+    """Trace the exported scene into the render result, row by row as chunks finish."""
+    scene = depsgraph.scene
+    camera = exported.scene.camera
+    window = exported.window or (0, 0, camera.width, camera.height)
+    writer = RowWriter(engine, window, depsgraph.view_layer.name,
+                       opaque=not scene.render.film_transparent)
+    stop = threading.Event()
+    total = writer.width * writer.height
+
+    def on_chunk(first_pixel, rgba, rays):
+        writer.add(first_pixel, rgba)
+        done = first_pixel + len(rgba)
+        engine.update_progress(done / total)
+        engine.update_stats("", stats_line(done, total, rays))
+        if engine.escape_pressed():
+            stop.set()
+
+    result = core_render(exported.scene, settings, cancel=stop.is_set, on_chunk=on_chunk,
+                         window=exported.window,
+                         notify=lambda text: engine.update_stats("", text))
+    writer.finish(result.image, result.passes)
+    return result
+
+
+def _render_preview(engine, depsgraph) -> None:
+    """A thumbnail from Blender's preview scene: the Draft preset, no report lines."""
+    start = time.perf_counter()
+    scene = depsgraph.scene
+    exported = export_scene(depsgraph, engine.escape_pressed)
+    base = scene.whitted.render_settings(threads=scene.render.threads, chunk_size=CHUNK_RAYS)
+    _trace(engine, depsgraph, exported, preset_settings("draft", base))
+    PREVIEW_SECONDS.append(time.perf_counter() - start)
+    del PREVIEW_SECONDS[:-64]
+
+
+def _render(engine, depsgraph) -> None:
+    scene = depsgraph.scene
+    start = time.perf_counter()
+    engine.update_stats("", "Whitted: exporting scene")
+    exported = export_scene(depsgraph, engine.escape_pressed)
+    export_seconds = time.perf_counter() - start
+    for warning in exported.warnings:
+        engine.report({"WARNING"}, f"Whitted: {warning}")
+    settings = scene.whitted.render_settings(threads=scene.render.threads,
+                                             chunk_size=CHUNK_RAYS)
+    result = _trace(engine, depsgraph, exported, settings)
+    LAST_STATS.clear()
+    LAST_STATS.update(result.stats, export_seconds=export_seconds,
+                      objects=exported.objects, triangles=exported.triangles,
+                      warnings=list(exported.warnings),
+                      wall_seconds=time.perf_counter() - start)
+    engine.update_stats("", summary(result.stats, export_seconds))
+    engine.report({"INFO"}, f"Whitted plan: {exported_plan_summary(result.stats)}; "
+                            f"rays: {rays_text(result.stats['rays'])}")
+    engine.report({"INFO"}, f"Whitted time {result.stats['seconds']['total']:.2f} s, "
+                            f"{time_split_text(result.stats)}")
+    report_backend(engine, result.stats)
+
+
+def report_backend(engine, stats: dict) -> None:
+    """Which back end traced, and what compiling its kernels cost in this session."""
+    if stats.get("backend_warning"):
+        engine.report({"WARNING"}, f"Whitted: {stats['backend_warning']}")
+    if stats.get("kernel_seconds"):
+        how = ("compiled (once per install)" if stats["kernels_compiled"]
+               else "loaded from the cache")
+        engine.report({"INFO"}, f"Whitted: kernels {how} in {stats['kernel_seconds']:.1f} s")
+
+
+def summary(stats: dict, export_seconds: float) -> str:
+    state = "cancelled" if stats["cancelled"] else "done"
+    return (f"Whitted {state} in {stats['seconds']['total']:.2f} s "
+            f"(export {export_seconds:.2f} s, {stats['backend']} back end) | "
+            f"rays: {rays_text(stats['rays'])} | "
+            f"{stats['samples_per_pixel']:.1f} samples/pixel | "
+            f"plan: {exported_plan_summary(stats)}")
+
+
+def exported_plan_summary(stats: dict) -> str:
+    return EffectPlan(**stats["plan"]).summary()
