@@ -10,6 +10,7 @@ itself (debouncing resizes), and draws the newest finished level (addon/draw.py)
 from __future__ import annotations
 
 import time
+import weakref
 from dataclasses import dataclass
 
 from ..core.progressive import VIEWPORT_CHUNK, ProgressiveRenderer, levels
@@ -20,6 +21,8 @@ from .export.view_camera import view_camera
 # A region that keeps changing size (a dragged editor border) restarts the render only
 # once it has kept one size this long; until then the last picture is stretched.
 RESIZE_DEBOUNCE = 0.15
+# The sessions alive now: the window test and the benchmark watch their levels here.
+LIVE_SESSIONS: "weakref.WeakSet[ViewportSession]" = weakref.WeakSet()
 
 
 @dataclass(frozen=True)
@@ -54,6 +57,7 @@ class ViewportSession:
         self.export_seconds = 0.0
         self.export_counts: dict = {}
         self.restarts = 0
+        LIVE_SESSIONS.add(self)
 
     # -- view_update ------------------------------------------------------------------------
     def update(self, depsgraph, changes: Changes | None = None,

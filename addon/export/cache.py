@@ -45,6 +45,12 @@ def _pointers(idblock) -> set:
 def read_changes(updates) -> Changes:
     """Classify depsgraph.updates (read in view_update, on the main thread)."""
     changes = Changes()
+    updates = list(updates)
+    kinds = {getattr(u.id, "id_type", "") for u in updates}
+    # A material edit also flags the geometry of every object using it (for displacement,
+    # which Whitted does not do): such an object flag is not a geometry change unless its
+    # mesh itself came with it.
+    shading_edit = bool(kinds & ({"MATERIAL"} | SHADING_KINDS)) and not kinds & GEOMETRY_KINDS
     for update in updates:
         idblock = update.id
         kind = getattr(idblock, "id_type", "")
@@ -52,10 +58,12 @@ def read_changes(updates) -> Changes:
             changes.instances = True
             if idblock.type == "LIGHT":
                 changes.lights = True
-            elif update.is_updated_geometry:
+            elif update.is_updated_geometry and not shading_edit:
                 changes.geometry |= _pointers(idblock)
                 if idblock.data is not None:
                     changes.geometry |= _pointers(idblock.data)
+        elif kind == "NODETREE" and getattr(idblock, "is_embedded_data", False):
+            continue          # a material's or world's own tree: its owner is updated too
         elif kind in GEOMETRY_KINDS:
             changes.geometry |= _pointers(idblock)
         elif kind == "MATERIAL":

@@ -1,0 +1,121 @@
+"""core.progressive: the viewport's refinement levels and its restartable render thread."""
+import copy
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import core
+from core.progressive import ProgressiveRenderer, level_camera, levels
+
+
+def small_scene(width=32, height=24):
+    scene = core.Scene()
+    clay = scene.add_material(core.Material(diffuse=(0.8, 0.3, 0.2)))
+    scene.add_sphere(center=(0, 0, 1), radius=1.0, material=clay)
+    scene.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=clay)
+    scene.add_light(core.PointLight(position=(3, -3, 5), power=800.0))
+    scene.camera = core.Camera.look_at(eye=(0, -6, 2), target=(0, 0, 1), width=width,
+                                       height=height)
+    return scene
+
+
+def wait_for(predicate, seconds=600.0):
+    end = time.perf_counter() + seconds
+    while not predicate():
+        assert time.perf_counter() < end, "timed out"
+        time.sleep(0.01)
+
+
+def test_levels_halve_the_divider_then_refine_adaptively():
+    plan = levels(core.RenderSettings(max_depth=3), start_divider=8, samples=16)
+    assert [lv.divider for lv in plan] == [8, 4, 2, 1, 1]
+    assert all(lv.settings.samples == 1 and lv.settings.max_depth == 3 for lv in plan)
+    assert [lv.settings.adaptive_threshold > 0 for lv in plan] == [False] * 4 + [True]
+    assert plan[-1].settings.max_samples == 16
+    assert [lv.divider for lv in levels(core.RenderSettings(), 1, 1)] == [1]
+    with pytest.raises(core.SettingsError):
+        levels(core.RenderSettings(), 0, 4)
+
+
+def test_each_level_is_the_final_render_with_that_levels_settings():
+    scene = small_scene()
+    plan = levels(core.RenderSettings(threads=1), start_divider=4, samples=4)
+    renderer = ProgressiveRenderer()
+    try:
+        renderer.submit(scene, scene.camera, plan)
+        wait_for(lambda: len(renderer.levels_done) == len(plan))
+        frame, _ = renderer.buffer.latest()
+    finally:
+        renderer.close()
+    assert frame.final and frame.level == len(plan) - 1
+    reference = copy.copy(scene)
+    reference.camera = level_camera(scene.camera, 1)
+    expected = core.render(reference, plan[-1].settings).image
+    assert np.array_equal(frame.image, expected)
+
+
+class GatedRender:
+    """A render function that waits, chunk by chunk, until the test lets it go on."""
+
+    def __init__(self):
+        self.calls = []
+        self.go = threading.Event()
+
+    def __call__(self, scene, settings, cancel):
+        self.calls.append(scene.camera.width)
+        while not self.go.is_set():
+            if cancel():
+                return core.RenderResult(np.zeros((1, 1, 4), np.float32), {"cancelled": True})
+            time.sleep(0.005)
+        image = np.zeros((scene.camera.height, scene.camera.width, 4), np.float32)
+        return core.RenderResult(image, {"cancelled": False})
+
+
+def test_a_change_restarts_from_the_coarsest_level_within_one_chunk():
+    scene = small_scene(64, 32)
+    plan = levels(core.RenderSettings(), start_divider=4, samples=1)
+    gate = GatedRender()
+    renderer = ProgressiveRenderer(render_fn=gate)
+    try:
+        renderer.submit(scene, scene.camera, plan)
+        wait_for(lambda: len(gate.calls) == 1)
+        second = renderer.submit(scene, scene.camera, plan)       # the change
+        wait_for(lambda: len(gate.calls) == 2)
+        assert gate.calls == [16, 16]         # the level in flight gave up, level 0 again
+        gate.go.set()
+        wait_for(lambda: len(renderer.levels_done) == len(plan))
+        assert renderer.levels_done == [(second, i) for i in range(len(plan))]
+    finally:
+        renderer.close()
+    assert not renderer.alive
+
+
+def test_close_stops_an_idle_and_a_busy_thread():
+    idle = ProgressiveRenderer()
+    idle.close()
+    assert not idle.alive
+    gate = GatedRender()
+    busy = ProgressiveRenderer(render_fn=gate)
+    scene = small_scene()
+    busy.submit(scene, scene.camera, levels(core.RenderSettings(), 2, 1))
+    wait_for(lambda: gate.calls)
+    busy.close()
+    assert not busy.alive
+
+
+def test_a_failing_render_is_reported_in_the_buffer_not_lost():
+    def broken(scene, settings, cancel):
+        raise core.SceneError("no good")
+    notified = []
+    renderer = ProgressiveRenderer(notify=lambda: notified.append(1), render_fn=broken)
+    scene = small_scene()
+    try:
+        renderer.submit(scene, scene.camera, levels(core.RenderSettings(), 1, 1))
+        wait_for(lambda: renderer.buffer.error)
+    finally:
+        renderer.close()
+    assert "no good" in renderer.buffer.error and notified
+    with pytest.raises(core.SceneError):
+        renderer.submit("not a scene", scene.camera, [])
