@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import time
+from collections import deque
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from functools import partial
@@ -17,6 +18,7 @@ from .errors import SceneError
 from .film import check_passes, check_window
 from .integrator import Tracer
 from .plan import make_plan
+from .rays import RayKind
 from .scene import Scene
 from .settings import RenderSettings
 from .stats import EFFECTS, Counters
@@ -73,7 +75,8 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     allocator.keep_freed_memory()
     job = _RenderJob(scene, settings, window, progress, cancel, on_chunk, kept)
     with ThreadPoolExecutor(max_workers=max(job.threads, 1)) as pool:
-        dispatch = pool.map if job.threads > 1 else map     # one thread: no hand-offs
+        # one thread: no hand-offs
+        dispatch = partial(in_flight_map, pool, job) if job.threads > 1 else map
         job.first_pass(dispatch)
         if job.adaptive.on and not job.cancelled:
             job.refine_in_stages(dispatch)
@@ -81,6 +84,27 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     job.counters.seconds["total"] = time.perf_counter() - start
     stats = job.stats() | kernels
     return RenderResult(image=job.film.image(), stats=stats, passes=job.film.passes())
+
+
+def in_flight_map(pool, job, fn, items):
+    """pool.map that keeps only two jobs a thread submitted and stops submitting once the
+    render is cancelled: pool.map would queue every chunk at once (3,900 at 8000x8000 and
+    1 sample), and after Esc each would still go through a worker to be skipped."""
+    pending = deque()
+    items = iter(items)
+
+    def submit_next() -> None:
+        if not job.stopping():
+            item = next(items, None)
+            if item is not None:
+                pending.append(pool.submit(fn, item))
+
+    for _ in range(2 * job.threads):
+        submit_next()
+    while pending:
+        result = pending.popleft().result()
+        yield result
+        submit_next()
 
 
 class _RenderJob:
@@ -117,6 +141,12 @@ class _RenderJob:
         if self.cancel is not None and self.cancel():
             return None
         return job()
+
+    def stopping(self) -> bool:
+        """Cancelled already, or cancel() says so now (then it is cancelled)."""
+        if not self.cancelled and self.cancel is not None and self.cancel():
+            self.cancelled = True
+        return self.cancelled
 
     def first_pass(self, dispatch) -> None:
         if self.tracer is None:      # cancelled while building: the film stays black
@@ -164,7 +194,8 @@ class _RenderJob:
             "seconds": dict(c.seconds),
             "effect_seconds": dict(c.effects),
             "plan": self.plan.as_dict(),
-            "samples_per_pixel": float(film.samples.mean()),
+            # Every camera sample lands on the film: no pass over the frame's counts.
+            "samples_per_pixel": c.rays[RayKind.CAMERA.label] / film.pixel_count,
             "refined_pixels": self.adaptive.refined_pixels,
             "pixels": film.pixel_count,
             "threads": self.threads,

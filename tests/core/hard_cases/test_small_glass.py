@@ -37,9 +37,12 @@ def share_off(a, b, tolerance=0.016):
     return float((np.abs(srgb(a) - srgb(b)) > tolerance).any(axis=-1).mean())
 
 
-@pytest.mark.parametrize("radius", [1e-4, 1e-2])
-@pytest.mark.parametrize("x", [1.0, 1e3])
+@pytest.mark.parametrize("radius, x", [(1e-4, 1.0), (1e-4, 1e3), (1e-2, 1.0), (1e-2, 1e3)])
 def test_small_glass_sphere_far_from_the_origin_renders_as_at_the_origin(radius, x):
+    """A glass sphere of radius 1e-4 or 1e-2 at x = 1 or 1e3 in front of a checker wall,
+    all sized to the radius, renders like the same scene at the origin (at most 0.2 % of
+    pixels off by more than 0.016 in sRGB; before offsets were made in the object's frame,
+    1e-4 at 1e3 had 35 % off)."""
     at_origin = render(glass_sphere_scene((0, 0, 0), radius), max_depth=6).image
     moved = render(glass_sphere_scene((x, 0, 0), radius), max_depth=6).image
     # The sphere must show refraction at all (else the comparison proves nothing).
