@@ -17,8 +17,8 @@ render result and everything the process holds anyway; Whitted's peak minus it i
 Whitted itself adds, divided by the pixel count for bytes per pixel.
 
 Esc is simulated by patching the engine's escape_pressed to answer True from a moment on
-(`--at` seconds into the render, or as soon as the core render has returned for
-`writeback`); the latency is from that moment to the engine's render() returning.
+(`--at` seconds into the render, or for `writeback` that long after the core render
+has returned, while the tiles go to Blender); the latency is from that moment to the engine's render() returning.
 """
 from __future__ import annotations
 
@@ -119,12 +119,16 @@ def esc(when: str, size: int, at: float) -> dict:
 
     def render_then_mark(*args, **kwargs):
         result = core_render(*args, **kwargs)
+        marks["traced"] = time.perf_counter()
         traced.set()
         return result
 
     def escape_pressed(self):
         now = time.perf_counter()
-        down = traced.is_set() if when == "writeback" else now - marks["start"] >= at
+        if when == "writeback":
+            down = traced.is_set() and now - marks["traced"] >= at
+        else:
+            down = now - marks["start"] >= at
         if down:
             marks.setdefault("esc", now)
         return down
@@ -147,6 +151,7 @@ def esc(when: str, size: int, at: float) -> dict:
             "esc_after_s": marks.get("esc", float("nan")) - marks["start"],
             "latency_s": marks["returned"] - marks.get("esc", float("nan")),
             "render_s": marks["returned"] - marks["start"],
+            "core_render_s": marks.get("traced", float("nan")) - marks["start"],
             "cancelled_in_core": stats.get("cancelled"),
             "camera_rays": stats.get("rays", {}).get("camera")}
 

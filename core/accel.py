@@ -4,9 +4,10 @@ Triangle meshes go to Embree (robust mode, one geometry per mesh); spheres and p
 intersected analytically in NumPy; the nearest of all wins. `surface()` then turns the
 hits into shading points: position, geometric and shading normals, uv, material.
 
-Building polls `cancel` before each mesh is handed to Embree and before the BVH is built.
-Embree's own build (the commit) cannot be interrupted: on the 1M-triangle terrain it is
-the longest wait for Esc (docs/robustness.md has the figure).
+Building polls `cancel` before each piece of a mesh (BVH_PIECE triangles) is handed to
+Embree and before the BVH is built. Embree's own build (the commit) cannot be
+interrupted: on the 1M-triangle terrain it is the longest wait for Esc
+(docs/robustness.md has the figure).
 """
 from __future__ import annotations
 
@@ -24,6 +25,12 @@ from .spawn import SHADOW_END, leaving_side, offset_origin, scene_scale
 
 MISS, TRIANGLE, SPHERE, PLANE = 0, 1, 2, 3
 FAR = np.float32(3.0e38)
+
+
+# Triangles per Embree geometry. embreex copies a mesh into Embree in one call that cannot
+# be interrupted, at about 4 µs of CPU a triangle here (about 4 s for the 1M-triangle
+# terrain); in pieces of this size cancel is polled every quarter second or so.
+BVH_PIECE = 1 << 16
 
 
 class BuildCancelled(Exception):
@@ -128,15 +135,31 @@ class Geometry:
         if self._cancel is not None and self._cancel():
             raise BuildCancelled()
 
+    def _add_to_embree(self, mesh, first_triangle: int, tri_offsets: list) -> None:
+        """Hand a mesh to Embree in pieces of at most BVH_PIECE triangles, polling cancel
+        before each, and note where each piece (an Embree geometry) starts."""
+        vertices = mesh.vertices.astype(np.float32)
+        triangles = mesh.triangles
+        if len(triangles) <= BVH_PIECE:
+            self._poll_cancel()
+            self.embree.add_triangles(vertices, triangles)
+            tri_offsets.append(first_triangle)
+            return
+        for start in range(0, len(triangles), BVH_PIECE):
+            self._poll_cancel()
+            # Each piece gets only the vertices it uses, with the same float32 values, so
+            # edges shared across pieces stay watertight.
+            used, local = np.unique(triangles[start:start + BVH_PIECE], return_inverse=True)
+            self.embree.add_triangles(vertices[used], local.reshape(-1, 3))
+            tri_offsets.append(first_triangle + start)
+
     def _build_meshes(self, meshes) -> None:
         self.embree = new_scene() if meshes else None
         vert_offset = 0
         tri_offsets, verts, tris, mats, normals, uvs, has_normals, mesh_of_tri = \
             [], [], [], [], [], [], [], []
         for i, mesh in enumerate(meshes):
-            self._poll_cancel()
-            self.embree.add_triangles(mesh.vertices.astype(np.float32), mesh.triangles)
-            tri_offsets.append(sum(len(t) for t in tris))
+            self._add_to_embree(mesh, sum(len(t) for t in tris), tri_offsets)
             verts.append(mesh.vertices)
             tris.append(mesh.triangles.astype(np.int64) + vert_offset)
             mats.append(mesh.materials)
@@ -147,6 +170,7 @@ class Geometry:
             mesh_of_tri.append(np.full(len(mesh.triangles), i, dtype=np.int32))
             vert_offset += len(mesh.vertices)
         self.tri_offset = np.array(tri_offsets, dtype=np.int64)
+        self._poll_cancel()
         cat = (lambda parts, shape, dtype: np.concatenate(parts) if parts
                else np.zeros(shape, dtype))
         self.vertices = cat(verts, (0, 3), np.float64)
@@ -156,6 +180,7 @@ class Geometry:
         self.vertex_uvs = cat(uvs, (0, 2), np.float64)
         self.tri_smooth = cat(has_normals, (0,), bool)
         self.tri_mesh = cat(mesh_of_tri, (0,), np.int32)
+        self._poll_cancel()
         v0, v1, v2 = (self.vertices[self.triangles[:, k]] for k in range(3))
         with np.errstate(invalid="ignore", divide="ignore"):
             self.tri_normal = np.nan_to_num(normalize(np.cross(v1 - v0, v2 - v0)))

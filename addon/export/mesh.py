@@ -126,6 +126,7 @@ class MeshCollector:
         key = (obj.data.as_pointer() if obj.type == "MESH" and obj.data else
                obj.original.as_pointer())
         if key not in self._cache:
+            self.poll.now()       # each new mesh is read in one go, however big
             self._cache[key] = _read_object(obj, depsgraph)
         local = self._cache[key]
         if local is None:
@@ -140,8 +141,10 @@ class MeshCollector:
 
     def merged(self):
         """(vertices, normals, uvs or None, triangles, materials), or None if empty."""
-        parts = [self._transformed(self._cache[key], instances)
-                 for key, instances in self._instances.items()]
+        parts = []
+        for key, instances in self._instances.items():
+            self.poll.now()       # between the meshes' batched transforms
+            parts.append(self._transformed(self._cache[key], instances))
         if not parts:
             return None
         offsets = np.cumsum([0] + [len(p[0]) for p in parts[:-1]])

@@ -31,3 +31,8 @@ class CancelPoll:
         self._ticks += 1
         if self._test is not None and self._ticks % self._every == 0 and self._test():
             raise ExportCancelled()
+
+    def now(self) -> None:
+        """Poll at once, before a step that is slow on its own (reading a big mesh)."""
+        if self._test is not None and self._test():
+            raise ExportCancelled()

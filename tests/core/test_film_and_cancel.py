@@ -69,3 +69,24 @@ def test_cancel_while_building_the_geometry_traces_nothing():
     assert result.stats["rays"].get("camera", 0) == 0
     assert len(polls) == 1          # the first poll, before the first mesh, stopped it
     assert not result.image.any()
+
+
+def test_a_mesh_in_embree_pieces_gives_the_same_hits_and_polls_between_them(monkeypatch):
+    from core import accel
+    from core.generators import uv_sphere
+    scene = core.Scene()
+    v, t, n, uv = uv_sphere((0, 0, 0), 1.0, 32, 16, True)
+    scene.add_mesh(v, t, normals=n, uvs=uv)
+    rng = np.random.default_rng(3)
+    o = rng.normal(size=(2000, 3)) * 3
+    d = -o / np.linalg.norm(o, axis=1, keepdims=True) + rng.normal(size=(2000, 3)) * 0.2
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    whole = accel.Geometry(scene).intersect(o, d, np.full(len(o), np.inf))
+    monkeypatch.setattr(accel, "BVH_PIECE", 100)
+    polls = []
+    pieces = accel.Geometry(scene, cancel=lambda: polls.append(1) and False)
+    split = pieces.intersect(o, d, np.full(len(o), np.inf))
+    assert len(t) > 900 and whole.found.sum() > 1000
+    assert np.array_equal(split.index, whole.index)
+    assert np.array_equal(split.t, whole.t)
+    assert len(polls) == -(-len(t) // 100) + 3      # each piece, then three more steps
