@@ -14,8 +14,8 @@ from .sampling import stratified, uniform
 PROJECTIONS = ("perspective", "orthographic")
 MAX_BLADES = 64     # Blender's own limit for aperture blades
 # Random-number dimensions of the lens sample (core/sampling.py keeps 0-15 for the camera):
-# its two coordinates, and the per-pixel shift that pairs lens strata with pixel strata.
-DIM_LENS_U, DIM_LENS_V, DIM_LENS_SHIFT = 2, 3, 4
+# its two coordinates, and the random ranks that pair lens strata with pixel strata.
+DIM_LENS_U, DIM_LENS_V, DIM_LENS_PAIRING = 2, 3, 4
 
 
 @dataclass
@@ -174,16 +174,18 @@ class Camera:
 
 
 def lens_samples(key: np.ndarray, which: np.ndarray, spp: int, seed: int):
-    """Aperture samples in [0, 1)² for camera samples `which` (0..spp-1) of their pixels.
+    """Aperture samples in [0, 1)² for camera samples that come in whole pixels: spp in a
+    row, `which` = 0..spp-1 each.
 
     They are stratified like the pixel samples, so that a pixel's spp samples cover the
-    whole aperture; each pixel pairs lens strata with pixel strata shifted by a random
-    amount of its own, so that no image-wide pattern ties film position to lens position.
+    whole aperture, and each pixel pairs its lens strata with its pixel strata by a random
+    permutation of its own (the rank of a random number per sample): a fixed pairing would
+    tie lens position to film position and leave an error that no sample count removes.
     The disagreement of a blurred pixel's samples is then that of its whole circle of
     confusion, which is what the adaptive sampler looks at."""
-    pixel_key = key - which.astype(np.uint64)
-    shift = np.floor(uniform(pixel_key, DIM_LENS_SHIFT, seed) * spp).astype(np.int64)
-    return stratified((which + shift) % spp, spp, uniform(key, DIM_LENS_U, seed),
+    ranks = np.argsort(np.argsort(uniform(key, DIM_LENS_PAIRING, seed).reshape(-1, spp),
+                                  axis=1, kind="stable"), axis=1, kind="stable").ravel()
+    return stratified(ranks, spp, uniform(key, DIM_LENS_U, seed),
                       uniform(key, DIM_LENS_V, seed))
 
 

@@ -12,7 +12,7 @@ from functools import cached_property
 import numpy as np
 
 from .accel import Geometry, Hits, Surface
-from .camera import DIM_LENS_SHIFT, DIM_LENS_U, DIM_LENS_V
+from .camera import DIM_LENS_PAIRING, DIM_LENS_U, DIM_LENS_V
 from .film import ChunkPixels, Film
 from .kernels import batch as kbatch, camera as kcamera, environment as kenv, film as kfilm, \
     geometry as kgeom, light as klight, spawn as kspawn, texture as ktexture
@@ -152,8 +152,8 @@ def lens_params(camera, seed: int) -> tuple[np.ndarray, np.ndarray]:
     rotation (radians); and the salts of its random-number dimensions."""
     lens = np.array([camera.aperture_radius, camera.focus_distance, camera.aperture_blades,
                      math.radians(camera.aperture_rotation)])
-    salts = np.array([dimension_salt(dim, seed) for dim in (DIM_LENS_U, DIM_LENS_V,
-                                                              DIM_LENS_SHIFT)], np.uint64)
+    salts = np.array([dimension_salt(dim, seed)
+                      for dim in (DIM_LENS_U, DIM_LENS_V, DIM_LENS_PAIRING)], np.uint64)
     return lens, salts
 
 

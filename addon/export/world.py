@@ -1,11 +1,21 @@
-"""World → core.World: the background colour times its strength."""
+"""World → core.World: the background colour times its strength, or an Environment
+Texture (equirectangular, through a Mapping node or none) seen by escaped rays.
+
+An environment lights nothing in Whitted except through what rays see directly and in
+mirrors; the report says so, since Cycles lights diffuse surfaces with it too.
+"""
 from __future__ import annotations
 
-from ...core import World
+import numpy as np
+
+from ...core import EnvironmentTexture, World
+from .material import image_to_texture
 from .nodes import node_tree_of, surface_source
 from .report import ExportReport
 
 BLACK = (0.0, 0.0, 0.0)
+ENVIRONMENT_NOTE = ("the environment texture is seen by camera, reflection and refraction "
+                    "rays only; it lights nothing (Whitted lights with lamps alone)")
 
 
 def export_world(world, report: ExportReport) -> World:
@@ -23,8 +33,87 @@ def export_world(world, report: ExportReport) -> World:
                     f"world's viewport colour is used")
         return World(color=tuple(world.color))
     color, strength = node.inputs["Color"], node.inputs["Strength"]
-    if color.is_linked or strength.is_linked:
-        report.warn(owner, "a texture or node feeding Background is not supported; its "
-                    "unlinked colour and strength are used")
+    if strength.is_linked:
+        report.warn(owner, "a node feeding the Background's Strength is not supported; its "
+                    "unlinked value is used")
+    source = color.links[0].from_node if color.is_linked else None
+    if source is not None and source.bl_idname == "ShaderNodeTexEnvironment":
+        texture = _environment(source, float(strength.default_value), owner, report)
+        if texture is not None:
+            report.warn(owner, ENVIRONMENT_NOTE)
+            return World(color=BLACK, texture=texture)
+    elif source is not None:
+        what = ("the Sky Texture" if source.bl_idname == "ShaderNodeTexSky"
+                else f"{source.bl_idname} feeding the Background")
+        report.warn(owner, f"{what} is not supported; the Background's unlinked colour "
+                    f"and strength are used")
     rgb = tuple(float(c) * float(strength.default_value) for c in color.default_value[:3])
     return World(color=rgb)
+
+
+def _environment(node, strength: float, owner: str, report: ExportReport):
+    """The Environment Texture node as a core texture, or None (reported) if unusable."""
+    if node.image is None:
+        report.warn(owner, "the Environment Texture has no image; the Background's unlinked "
+                    "colour is used")
+        return None
+    if node.projection != "EQUIRECTANGULAR":
+        report.warn(owner, f"{node.projection.lower().replace('_', ' ')} projection is not "
+                    f"supported; the image is mapped as equirectangular")
+    if node.interpolation not in ("Linear", "Smart"):
+        report.warn(owner, f"{node.interpolation} interpolation of the environment is not "
+                    f"supported; linear is used")
+    matrix, offset = _mapping(node.inputs["Vector"], owner, report)
+    image = image_to_texture(node.image, lambda message: report.warn(owner, message))
+    return EnvironmentTexture(image, strength=strength, matrix=matrix, offset=offset)
+
+
+def _mapping(vector, owner: str, report: ExportReport):
+    """What feeds the Vector input, as matrix · direction + offset. Unlinked, and Texture
+    Coordinate's Generated or Normal output (in a world: the ray's direction), are the
+    direction itself; a Mapping node on one of those is its affine map."""
+    identity = (np.eye(3), np.zeros(3))
+    if not vector.is_linked:
+        return identity
+    node = vector.links[0].from_node
+    if node.bl_idname == "ShaderNodeMapping":
+        inner = node.inputs["Vector"]
+        if inner.is_linked and _is_direction(inner.links[0]):
+            return _mapping_matrix(node, owner, report)
+    elif _is_direction(vector.links[0]):
+        return identity
+    report.warn(owner, f"{node.bl_idname} feeding the Environment Texture's vector is not "
+                f"supported; the ray direction is used")
+    return identity
+
+
+def _is_direction(link) -> bool:
+    return (link.from_node.bl_idname == "ShaderNodeTexCoord"
+            and link.from_socket.name in ("Generated", "Normal"))
+
+
+def _mapping_matrix(node, owner: str, report: ExportReport):
+    """Blender's Mapping node: POINT = R·S·v + T, VECTOR = R·S·v, TEXTURE = (R·S)⁻¹·(v − T),
+    NORMAL = R·S⁻¹·v (normalised afterwards, which the lookup does anyway)."""
+    from mathutils import Euler
+    inputs = node.inputs
+    kind = node.vector_type
+    if any(s.is_linked for s in (inputs.get("Location"), inputs.get("Rotation"),
+                                 inputs.get("Scale")) if s is not None):
+        report.warn(owner, "nodes feeding the Mapping node's location, rotation or scale are "
+                    "not supported; their unlinked values are used")
+    rotation = np.array(Euler(inputs["Rotation"].default_value, "XYZ").to_matrix())
+    scale = np.array(inputs["Scale"].default_value, dtype=np.float64)
+    location = (np.array(inputs["Location"].default_value, dtype=np.float64)
+                if "Location" in inputs else np.zeros(3))
+    if kind == "TEXTURE":
+        forward = rotation @ np.diag(scale)
+        if abs(np.linalg.det(forward)) < 1e-12:
+            report.warn(owner, "the Mapping node's scale is zero; it is ignored")
+            return np.eye(3), np.zeros(3)
+        inverse = np.linalg.inv(forward)
+        return inverse, -inverse @ location
+    if kind == "NORMAL":
+        safe = np.where(scale == 0, 1.0, scale)
+        return rotation @ np.diag(1.0 / safe), np.zeros(3)
+    return rotation @ np.diag(scale), (location if kind == "POINT" else np.zeros(3))

@@ -49,10 +49,15 @@ def through_lens(o, d, r, along, lu, lv, right, up, lens):
 
 
 @helper
-def lens_stratum(pixel_key, which, spp, salt_shift):
-    """core.camera.lens_samples' stratum of sample `which`: a shift of the pixel's own."""
-    shift = np.int64(math.floor(uniform(pixel_key, salt_shift) * spp))
-    return (which + shift) % spp
+def lens_strata(key, r0, spp, salt, strata):
+    """core.camera.lens_samples' pairing for the pixel whose samples start at key[r0]:
+    strata[which] = the rank of sample which's random number (stable on ties)."""
+    values = np.empty(spp)
+    for which in range(spp):
+        values[which] = uniform(key[r0 + which], salt)
+    order = np.argsort(values, kind="mergesort")
+    for rank in range(spp):
+        strata[order[rank]] = rank
 
 
 @kernel
@@ -66,13 +71,16 @@ def camera_rays(pixels, spp, stage_bits, x0, y0, window_width, image_width, imag
     key = np.empty(n, np.uint64)
     cols, rows = grid_shape(spp)
     shift_scale = 2 * max(half_w, half_h)
+    strata = np.empty(spp, np.int64)
     for a in range(len(pixels)):
         px = x0 + pixels[a] % window_width
         py = y0 + pixels[a] // window_width
-        pixel_key = np.uint64((py * image_width + px) * spp) | stage_bits
+        for which in range(spp):
+            key[a * spp + which] = np.uint64((py * image_width + px) * spp + which) | stage_bits
+        if lens[0] > 0:
+            lens_strata(key, a * spp, spp, lens_salts[2], strata)
         for which in range(spp):
             r = a * spp + which
-            key[r] = np.uint64((py * image_width + px) * spp + which) | stage_bits
             if centred:
                 fx = fy = 0.5
             else:
@@ -95,7 +103,7 @@ def camera_rays(pixels, spp, stage_bits, x0, y0, window_width, image_width, imag
                     d[r, k] /= length
                 along = d[r, 0] * forward[0] + d[r, 1] * forward[1] + d[r, 2] * forward[2]
             if lens[0] > 0:
-                j = lens_stratum(pixel_key, which, spp, lens_salts[2])
+                j = strata[which]
                 lu = (j % cols + uniform(key[r], lens_salts[0])) / cols
                 lv = (j // cols + uniform(key[r], lens_salts[1])) / rows
                 through_lens(o, d, r, along, lu, lv, right, up, lens)

@@ -155,3 +155,25 @@ def test_the_lens_survives_a_scene_file(tmp_path):
 
 def test_the_back_end_classes_are_the_ones_compared():
     assert issubclass(NumbaStages, NumpyStages)
+
+
+def test_the_lens_noise_falls_with_the_sample_count():
+    """Lens and pixel samples are paired at random per pixel: with a fixed pairing the
+    estimate kept an error of its own that more samples did not remove (RMS 0.015 at 64,
+    256 and 1024 samples on this scene), with the random one it falls as 1/√n."""
+    scene = core.Scene()
+    checker = scene.add_material(core.Material(texture=core.CheckerTexture(
+        color1=(0.7, 0.6, 0.3), color2=(0.25, 0.3, 0.5), scale=4)))
+    scene.add_mesh([[-4, -4, 0], [4, -4, 0], [4, 4, 0], [-4, 4, 0]], [[0, 1, 2], [0, 2, 3]],
+                   material=checker, uvs=[[0, 0], [1, 0], [1, 1], [0, 1]])
+    scene.add_light(core.SunLight(direction=(0, 0, -1), strength=3.0))
+    scene.camera = core.Camera.look_at(eye=(0, -2, 0.6), target=(0, 0, 0), width=24,
+                                       height=24, fov_y=48, aperture_radius=0.2,
+                                       focus_distance=2.088)
+
+    def noise(spp):
+        a, b = (core.render(scene, core.RenderSettings(samples=spp, seed=seed, threads=1))
+                .image[..., :3] for seed in (0, 1))
+        return float(np.sqrt(((a - b) ** 2).mean() / 2))
+    low, high = noise(16), noise(256)
+    assert high < 0.4 * low          # 1/√16 = 0.25 expected; a fixed pairing gives ~1
