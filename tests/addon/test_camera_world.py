@@ -77,8 +77,11 @@ def test_depth_of_field_agrees_with_cycles(scene, tmp_path):
     """A checker floor seen through f/0.1 at 40 mm (a 0.2 m aperture), focused by an
     object in the middle: sharp there, blurred nearer and farther, as Cycles blurs it."""
     # Mild contrast: the blur's noise at a few thousand samples stays below the criterion.
-    checker_floor(scale=16.0, color1=(0.7, 0.6, 0.3, 1), color2=(0.25, 0.3, 0.5, 1))
-    cam = add_camera(scene, (0, -2, 0.6), (0, 0, 0), lens=40.0)
+    # The floor fills the frame: its edge against the black sky would be judged in sRGB
+    # near black, where noise is magnified most.
+    checker_floor(size=16.0, scale=48.0, color1=(0.7, 0.6, 0.3, 1),
+                  color2=(0.25, 0.3, 0.5, 1))
+    cam = add_camera(scene, (0, -1.6, 1.0), (0, 0, 0), lens=40.0)
     cam.data.dof.use_dof, cam.data.dof.aperture_fstop = True, 0.1
     cam.data.dof.focus_object = add_empty(scene, (0, 0, 0), (0, 0, 1))
     add_light(scene, "SUN", (0, 0, 3), 3.0, angle=0.0)
