@@ -113,8 +113,9 @@ def test_an_empty_as_the_camera_agrees_with_cycles(scene, tmp_path):
     add_sphere((0.4, 0, 0.6), 0.6, node_material("red", Color=(0.8, 0.2, 0.1, 1.0)))
     add_light(scene, "SUN", (0, 0, 3), 2.5, target=(0.5, 0.7, 0), angle=0.0)
     scene.camera = add_empty(scene, (1.0, -5, 2.2), (0, 0, 0.4))
-    agreement(*assert_agrees_with_cycles(scene, tmp_path, whitted_samples=16,
-                                         cycles_samples=64))
+    # Enough samples on both sides that the edges' anti-aliasing agrees too.
+    agreement(*assert_agrees_with_cycles(scene, tmp_path, whitted_samples=256,
+                                         cycles_samples=1024))
 
 
 # -- motion blur -----------------------------------------------------------------------------------
