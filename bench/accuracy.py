@@ -29,7 +29,9 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(Path(__file__).parent))
 
 import core  # noqa: E402
+from core.emitters import scene_lights  # noqa: E402
 from core.presets import PRESETS  # noqa: E402
+from core.sampling import LIGHT_SAMPLERS  # noqa: E402
 from core.scenefile import load_scene_with_settings  # noqa: E402
 from metrics import errors, pareto_front  # noqa: E402
 
@@ -85,9 +87,12 @@ def sweep(base: core.RenderSettings, scene: core.Scene, study: Study) -> list[tu
                              max_samples=study.max_samples)))
     rows += [("max_depth", str(d), replace(base, max_depth=d)) for d in study.depths]
     rows += [("cutoff", f"{c:g}", replace(base, cutoff=c)) for c in study.cutoffs]
-    if any(light.has_extent for light in scene.lights):
+    if any(light.has_extent for light in scene_lights(scene)):
         rows += [("area_samples", str(n), replace(base, area_samples=n))
                  for n in study.area_samples]
+        # Where the area-light samples lie (docs/light-sampling.md), at the scene's count.
+        rows += [("light_sampler", name, replace(base, light_sampler=name))
+                 for name in LIGHT_SAMPLERS]
     rows += [("fresnel", f, replace(base, fresnel=f)) for f in ("exact", "schlick")]
     # The textbook fixed offset against the robust one (0), docs/robustness.md.
     rows += [("offset", "robust" if e == 0 else f"epsilon {e:g}",

@@ -9,7 +9,8 @@ from pathlib import Path
 
 KNOB_STYLE = {"samples": ("o", "tab:blue"), "adaptive": ("s", "tab:green"),
               "max_depth": ("^", "tab:orange"), "cutoff": ("v", "tab:purple"),
-              "area_samples": ("D", "tab:brown"), "fresnel": ("x", "tab:gray"),
+              "area_samples": ("D", "tab:brown"), "light_sampler": ("d", "tab:cyan"),
+              "fresnel": ("x", "tab:gray"),
               "offset": ("1", "tab:olive"),
               "preset": ("*", "tab:red"), "cycles": ("P", "black")}
 TABLE_HEAD = ["| knob | setting | time s | rays | RMSE | max abs | PSNR dB | pixels off > 1/255 "

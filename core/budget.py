@@ -103,7 +103,8 @@ def estimate(scene, settings: RenderSettings, pixels: int) -> Estimate:
     rays = max(settings.chunk_size, deepest)
     from .backend import backend_name
     backend = backend_name()
-    extended = any(getattr(light, "has_extent", False) for light in scene.lights)
+    from .emitters import scene_lights
+    extended = any(getattr(light, "has_extent", False) for light in scene_lights(scene))
     shadow = SHADOW_SAMPLE_BYTES[backend] * settings.area_samples if extended else 0
     per_thread = rays * (RAY_BYTES[backend] + shadow)
     chunks = -(-pixels // max(1, settings.chunk_size // settings.samples))
