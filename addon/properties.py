@@ -65,6 +65,13 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
         soft_max=64,
         description="Shadow rays per area light (or soft point and spot light) per "
                     "shading point")
+    light_sampler: EnumProperty(
+        name="Light Sampler", default=_DEFAULTS.light_sampler.upper(),
+        items=[("SOBOL", "Sobol", "Owen-scrambled Sobol points shared by all of a pixel's "
+                "samples: less grain in soft shadows at the same cost (docs/light-sampling.md)",
+                0),
+               ("JITTER", "Jittered Grid", "A jittered grid per shading point, as before", 1)],
+        description="Where the shadow rays of area, mesh and soft lights go")
 
     adaptive_threshold: FloatProperty(
         name="Adaptive Threshold", default=_DEFAULTS.adaptive_threshold, min=0.0, max=1.0,
@@ -84,7 +91,7 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
         adaptive = self.adaptive_threshold > 0 and self.max_samples > self.samples
         return RenderSettings(samples=self.samples, max_depth=self.max_depth,
                               cutoff=self.cutoff, area_samples=self.area_samples,
-                              threads=threads, chunk_size=chunk_size,
+                              light_sampler=self.light_sampler.lower(), threads=threads, chunk_size=chunk_size,
                               adaptive_threshold=self.adaptive_threshold if adaptive else 0.0,
                               max_samples=self.max_samples)
 

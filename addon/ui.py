@@ -50,6 +50,7 @@ class WHITTED_PT_light_paths(WhittedPanel, bpy.types.Panel):
         layout.prop(settings, "max_depth")
         layout.prop(settings, "cutoff")
         layout.prop(settings, "area_samples")
+        layout.prop(settings, "light_sampler")
 
 
 class WHITTED_PT_passes(WhittedPanel, bpy.types.Panel):

@@ -204,6 +204,9 @@ NOTES = ["## Reading the tables", "",
          "each other or stacked glass; below the scene's own depth, interreflections go black.",
          "- *area samples* appears only for the scene with an area light: elsewhere the knob "
          "changes no ray (the effect plan skips it), so there is nothing to measure.",
+         "- *light sampler*: where the area-light samples lie, Owen-scrambled Sobol points "
+         "shared by a pixel's samples against the jittered grid of each shading point "
+         "(docs/light-sampling.md), at the scene's sample counts.",
          "- *fresnel*: Schlick's approximation against the exact dielectric Fresnel terms.",
          "- *offset*: where secondary rays start, Wächter & Binder's robust float32 offset "
          "against the textbook fixed epsilon (in scene units); docs/robustness.md shows the "

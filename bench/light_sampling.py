@@ -15,9 +15,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import statistics
 import sys
 import time
+from datetime import date
 from pathlib import Path
 
 import numpy as np
@@ -48,7 +50,7 @@ def area_light(size):
     scene = core.Scene()
     _floor_and_sphere(scene)
     scene.add_light(core.AreaLight(position=(0.8, 0.5, 2.2), direction=(-0.3, -0.2, -1),
-                                   size_x=1.5, power=600.0))
+                                   size_x=1.5, power=150.0))
     scene.camera = scene.camera.with_resolution(*size)
     return scene
 
@@ -56,7 +58,7 @@ def area_light(size):
 def mesh_light(size):
     scene = core.Scene()
     _floor_and_sphere(scene)
-    glow = scene.add_material(core.Material(diffuse=(0, 0, 0), emission=(30.0, 27.0, 22.0)))
+    glow = scene.add_material(core.Material(diffuse=(0, 0, 0), emission=(8.0, 7.0, 5.5)))
     scene.add_mesh([[-0.2, 0.8, 1.8], [1.4, 0.8, 1.8], [1.4, 1.2, 2.4], [-0.2, 1.2, 2.4]],
                    [[0, 2, 1], [0, 3, 2]], glow)
     scene.camera = scene.camera.with_resolution(*size)
@@ -66,7 +68,7 @@ def mesh_light(size):
 def soft_point(size):
     scene = core.Scene()
     _floor_and_sphere(scene)
-    scene.add_light(core.PointLight(position=(1.0, 0.6, 2.0), power=800.0, radius=0.4))
+    scene.add_light(core.PointLight(position=(1.0, 0.6, 2.0), power=200.0, radius=0.4))
     scene.camera = scene.camera.with_resolution(*size)
     return scene
 
@@ -147,21 +149,85 @@ def crop(size, path: Path) -> None:
     Image.fromarray((np.clip(strip, 0, 1) * 255 + 0.5).astype(np.uint8)).save(path)
 
 
+def ratios(rows) -> list[float]:
+    """Sobol's RMSE over the jittered grid's, per scene and sample counts."""
+    by = {}
+    for r in rows:
+        by.setdefault((r["scene"], r["samples"], r["area_samples"]), {})[r["sampler"]] = r
+    return [p["sobol"]["rmse"] / p["jitter"]["rmse"] for p in by.values()]
+
+
+def time_savings(rows) -> list[float]:
+    """For each Sobol render, the jittered grid's time to the same RMSE (log-log between
+    the jitter renders around it, on its Pareto front) over Sobol's time."""
+    out = []
+    for scene in SCENES:
+        pts = sorted((r["seconds"], r["rmse"]) for r in rows
+                     if r["scene"] == scene and r["sampler"] == "jitter")
+        front = [p for i, p in enumerate(pts) if all(q[1] > p[1] for q in pts[:i])]
+        for r in rows:
+            if r["scene"] != scene or r["sampler"] != "sobol":
+                continue
+            for (t0, e0), (t1, e1) in zip(front, front[1:]):
+                if e1 <= r["rmse"] <= e0:
+                    f = math.log(r["rmse"] / e0) / math.log(e1 / e0)
+                    out.append(math.exp(math.log(t0) + f * math.log(t1 / t0)) / r["seconds"])
+    return out
+
+
+def write_doc(doc: dict, path: Path) -> None:
+    rows, (w, h) = doc["rows"], doc["size"]
+    low, high = min(ratios(rows)), max(ratios(rows))
+    saved = sorted(time_savings(rows))
+    median_saved = saved[len(saved) // 2] if saved else float("nan")
+    text = [
+        "# Soft shadows: where the light samples go", "",
+        f"Measured by `OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/light_sampling.py` on "
+        f"{doc['date']} on this project's shared 2-core machine, {w}x{h}, one thread, "
+        f"{doc['backend']} back end; times are medians of {doc['runs']} runs. Errors are "
+        f"RMSE after sRGB against a reference of 64 camera × 64 light samples (jittered grid, "
+        f"another seed).", "",
+        "*jitter* is the light sampler before issue 14: a jittered grid of the light samples "
+        "at each shading point, drawn independently for each camera sample. *Sobol* "
+        "(the default now) takes the light samples of all of a pixel's camera samples from "
+        "one Owen-scrambled Sobol sequence (Burley 2020's hash-based scramble, "
+        "core/sampling.py and core/kernels/random.py), so that together they are "
+        "stratified in the light's square: with 4 camera samples × 4 light samples, the "
+        "pixel's 16 shadow rays are a (0, 4, 2)-net.", "",
+        f"**Sobol's RMSE is {low:.2f}–{high:.2f} of the jittered grid's at the same samples**, "
+        "at the same cost per sample (the times differ by the machine's load, not the "
+        f"sampler). At equal error, the jittered grid took {saved[0]:.2f}–{saved[-1]:.2f}x "
+        f"Sobol's time (median {median_saved:.2f}x, over the {len(saved)} Sobol renders whose "
+        "error lies within the jittered grid's range; log-log between the jitter renders "
+        "around it). Soft shadows are not noise-free: at the default 4 camera samples × "
+        "16 light samples the grain left is the RMSE in the table.", "",
+        "![RMSE against time, jitter and Sobol](images/light-sampling.png)", "",
+        "Area-light scene at 4 × 4 samples: jittered grid, Sobol, reference:", "",
+        "![jitter, Sobol, reference](images/light-sampling-crop.png)", "",
+        *table(rows), ""]
+    path.write_text("\n".join(text))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--doc-only", action="store_true",
+                        help="rewrite the .md from the .json of the last run")
     args = parser.parse_args()
     size, grid, runs = ((32, 24), QUICK_GRID, 1) if args.quick else ((128, 96), GRID, 3)
     docs = ROOT / ("out/light-sampling" if args.quick else "docs")
     (docs / "images").mkdir(parents=True, exist_ok=True)
-    rows = study(size, grid, runs)
-    (docs / "light-sampling.json").write_text(json.dumps(
-        {"size": size, "runs": runs, "backend": core.backend.backend_name(), "rows": rows},
-        indent=1))
-    plot(rows, docs / "images" / "light-sampling.png")
-    crop(size, docs / "images" / "light-sampling-crop.png")
-    (docs / "light-sampling.md.table").write_text("\n".join(table(rows)) + "\n")
-    print("\n".join(table(rows)))
+    if not args.doc_only:
+        rows = study(size, grid, runs)
+        (docs / "light-sampling.json").write_text(json.dumps(
+            {"size": size, "runs": runs, "backend": core.backend.backend_name(),
+             "date": str(date.today()), "rows": rows}, indent=1))
+        plot(rows, docs / "images" / "light-sampling.png")
+        crop(size, docs / "images" / "light-sampling-crop.png")
+    doc = json.loads((docs / "light-sampling.json").read_text())
+    doc.setdefault("date", str(date.today()))
+    write_doc(doc, docs / "light-sampling.md")
+    print("\n".join(table(doc["rows"])))
 
 
 if __name__ == "__main__":

@@ -3,7 +3,16 @@ domain (tests/support/cycles_domain.py), and what the exporter hands over and re
 import pytest
 
 from blender_helpers import (add_camera, add_light, add_plane, assert_agrees_with_cycles, bpy,
-                             node_material)
+                             node_material, to_display)
+
+
+def agrees(sc, tmp_path, name, **kwargs):
+    """assert_agrees_with_cycles, printing the measured figures (pytest -s shows them)."""
+    ours, theirs = assert_agrees_with_cycles(sc, tmp_path, **kwargs)
+    off = (abs(to_display(ours) - to_display(theirs)).max(axis=2) > 0.016).mean()
+    print(f"\n{name}: mean Whitted {ours[..., :3].mean():.5f}, Cycles "
+          f"{theirs[..., :3].mean():.5f}, pixels off > 0.016: {off:.2%}")
+    return ours, theirs
 
 
 def exported(whitted):
@@ -26,7 +35,7 @@ def test_an_emission_plane_lights_a_diffuse_plane_as_in_cycles(scene, tmp_path, 
     emitter_over_floor(scene, node_material("glow", "ShaderNodeEmission", Strength=5.0,
                                             Color=(1.0, 0.9, 0.7, 1.0)), flip)
     scene.whitted.area_samples = 64
-    assert_agrees_with_cycles(scene, tmp_path, cycles_samples=1024)
+    agrees(scene, tmp_path, f"emission plane (flipped {flip})", cycles_samples=1024)
 
 
 def test_principled_emission_lights_as_in_cycles(scene, tmp_path):
@@ -35,7 +44,7 @@ def test_principled_emission_lights_as_in_cycles(scene, tmp_path):
         "Emission Strength": 8.0, "Specular IOR Level": 0.0, "Roughness": 1.0})
     emitter_over_floor(scene, mat)
     scene.whitted.area_samples = 64
-    assert_agrees_with_cycles(scene, tmp_path, cycles_samples=1024)
+    agrees(scene, tmp_path, "Principled emission", cycles_samples=1024)
 
 
 def mirror_under_area_light(sc, **visibility):
@@ -52,7 +61,7 @@ def mirror_under_area_light(sc, **visibility):
 
 def test_a_mirror_shows_the_area_light_as_cycles_does(scene, tmp_path):
     mirror_under_area_light(scene)
-    ours, _ = assert_agrees_with_cycles(scene, tmp_path, cycles_samples=256)
+    ours, _ = agrees(scene, tmp_path, "area light in a mirror", cycles_samples=256)
     assert ours[..., 0].max() == pytest.approx(150.0 / (3.14159265 * 0.72), rel=1e-3)
 
 
