@@ -78,6 +78,13 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
                ("OPAQUE", "Opaque",
                 "Glass and water cast shadows as solid objects do (as Whitted 1980)", 1)],
         description="What transmissive objects cast")
+    light_sampler: EnumProperty(
+        name="Light Sampler", default=_DEFAULTS.light_sampler.upper(),
+        items=[("SOBOL", "Sobol", "Owen-scrambled Sobol points shared by all of a pixel's "
+                "samples: less grain in soft shadows at the same cost (docs/light-sampling.md)",
+                0),
+               ("JITTER", "Jittered Grid", "A jittered grid per shading point, as before", 1)],
+        description="Where the shadow rays of area, mesh and soft lights go")
 
     adaptive_threshold: FloatProperty(
         name="Adaptive Threshold", default=_DEFAULTS.adaptive_threshold, min=0.0, max=1.0,
@@ -108,6 +115,7 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
                               cutoff=self.cutoff, area_samples=self.area_samples,
                               glossy_samples=self.glossy_samples,
                               transmissive_shadows=self.transmissive_shadows.lower(),
+                              light_sampler=self.light_sampler.lower(),
                               threads=threads, chunk_size=chunk_size,
                               adaptive_threshold=self.adaptive_threshold if adaptive else 0.0,
                               max_samples=self.max_samples)

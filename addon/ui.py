@@ -55,6 +55,7 @@ class WHITTED_PT_light_paths(WhittedPanel, bpy.types.Panel):
         layout.prop(settings, "area_samples")
         layout.prop(settings, "glossy_samples")
         layout.prop(settings, "transmissive_shadows")
+        layout.prop(settings, "light_sampler")
 
 
 class WHITTED_PT_passes(WhittedPanel, bpy.types.Panel):

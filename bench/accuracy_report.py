@@ -9,8 +9,9 @@ from pathlib import Path
 
 KNOB_STYLE = {"samples": ("o", "tab:blue"), "adaptive": ("s", "tab:green"),
               "max_depth": ("^", "tab:orange"), "cutoff": ("v", "tab:purple"),
-              "area_samples": ("D", "tab:brown"), "fresnel": ("x", "tab:gray"),
-              "offset": ("1", "tab:olive"), "glossy_samples": ("h", "tab:cyan"),
+              "area_samples": ("D", "tab:brown"), "light_sampler": ("d", "tab:pink"),
+              "fresnel": ("x", "tab:gray"), "offset": ("1", "tab:olive"),
+              "glossy_samples": ("h", "tab:cyan"),
               "preset": ("*", "tab:red"), "cycles": ("P", "black")}
 TABLE_HEAD = ["| knob | setting | time s | rays | RMSE | max abs | PSNR dB | pixels off > 1/255 "
               "| Pareto |", "|---|---|---|---|---|---|---|---|---|"]
@@ -203,6 +204,9 @@ NOTES = ["## Reading the tables", "",
          "each other or stacked glass; below the scene's own depth, interreflections go black.",
          "- *area samples* appears only for the scene with an area light: elsewhere the knob "
          "changes no ray (the effect plan skips it), so there is nothing to measure.",
+         "- *light sampler*: where the area-light samples lie, Owen-scrambled Sobol points "
+         "shared by a pixel's samples against the jittered grid of each shading point "
+         "(docs/light-sampling.md), at the scene's sample counts.",
          "- *fresnel*: Schlick's approximation against the exact dielectric Fresnel terms.",
          "- *offset*: where secondary rays start, Wächter & Binder's robust float32 offset "
          "against the textbook fixed epsilon (in scene units); docs/robustness.md shows the "
