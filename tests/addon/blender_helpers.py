@@ -112,7 +112,9 @@ def use_cycles_in_whitted_domain(sc, samples):
 
 
 def assert_agrees_with_cycles(sc, tmp_path, whitted_samples=16, cycles_samples=512,
-                              mean_tol=0.02):
+                              mean_tol=0.02, pixel_tol=0.01):
+    """The issue's criterion: mean within mean_tol, at most pixel_tol of the pixels off by
+    more than 0.016 after sRGB (pixel_tol None: the mean alone)."""
     sc.whitted.samples = whitted_samples
     ours = render_pixels(sc, tmp_path, "whitted")
     use_cycles_in_whitted_domain(sc, cycles_samples)
@@ -124,10 +126,12 @@ def assert_agrees_with_cycles(sc, tmp_path, whitted_samples=16, cycles_samples=5
         f"mean radiance: Whitted {m_ours:.5f}, Cycles {m_theirs:.5f}"
     diff = np.abs(to_display(ours) - to_display(theirs)).max(axis=2)
     off = diff > 0.016
-    if off.mean() > 0.01:
+    if pixel_tol is None:
+        return ours, theirs
+    if off.mean() > pixel_tol:
         np.save(tmp_path / "ours.npy", ours); np.save(tmp_path / "theirs.npy", theirs)
         print("DEBUG", tmp_path, np.argwhere(off)[:20].tolist(), diff[off][:20])
-    assert off.mean() <= 0.01, f"{off.mean():.2%} of pixels differ by more than 0.016"
+    assert off.mean() <= pixel_tol, f"{off.mean():.2%} of pixels differ by more than 0.016"
     return ours, theirs
 
 
