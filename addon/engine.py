@@ -4,6 +4,7 @@ BlendLuxCore's engines do."""
 from __future__ import annotations
 
 import traceback
+import weakref
 
 import bpy
 
@@ -28,7 +29,11 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
 
     def __del__(self):
         # Blender frees the engine when Rendered shading ends: stop the thread with it.
-        viewport = getattr(self, "_viewport", None)
+        # (If the RNA side is gone first, the session's own __del__ stops it.)
+        try:
+            viewport = getattr(self, "_viewport", None)
+        except ReferenceError:
+            return
         if viewport is not None:
             viewport.close()
 
@@ -53,9 +58,7 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
     def view_update(self, context, depsgraph):
         try:
             if self._viewport is None:
-                # tag_redraw only sets a flag that the window manager polls: the one
-                # call the render thread makes out of core.
-                self._viewport = ViewportSession(notify=self.tag_redraw)
+                self._viewport = ViewportSession(notify=_redraw_later(self))
             self._viewport.update(depsgraph, view=ViewState.of(context.region,
                                                                context.region_data))
         except Exception as err:     # a bad scene shows in the status line, not as a crash
@@ -81,6 +84,19 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
         if not isinstance(err, (final.SceneError, final.SettingsError)):
             traceback.print_exc()
         self.update_stats("", f"Whitted viewport: {err}")
+
+
+def _redraw_later(engine):
+    """The render thread's one call out of core: tag_redraw only sets a flag that the
+    window manager polls. Through a weak reference, so that the thread does not keep a
+    freed engine (and with it the session) alive."""
+    engine_ref = weakref.ref(engine)
+
+    def notify():
+        alive = engine_ref()
+        if alive is not None:
+            alive.tag_redraw()
+    return notify
 
 
 def register() -> None:

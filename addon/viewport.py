@@ -9,6 +9,7 @@ itself (debouncing resizes), and draws the newest finished level (addon/draw.py)
 """
 from __future__ import annotations
 
+import itertools
 import time
 import weakref
 from dataclasses import dataclass
@@ -23,6 +24,7 @@ from .export.view_camera import view_camera
 RESIZE_DEBOUNCE = 0.15
 # The sessions alive now: the window test and the benchmark watch their levels here.
 LIVE_SESSIONS: "weakref.WeakSet[ViewportSession]" = weakref.WeakSet()
+_CREATED = itertools.count()
 
 
 @dataclass(frozen=True)
@@ -57,6 +59,7 @@ class ViewportSession:
         self.export_seconds = 0.0
         self.export_counts: dict = {}
         self.restarts = 0
+        self.created = next(_CREATED)          # which of LIVE_SESSIONS is the newest
         LIVE_SESSIONS.add(self)
 
     # -- view_update ------------------------------------------------------------------------

@@ -10,6 +10,8 @@ from __future__ import annotations
 from collections import Counter
 from dataclasses import dataclass, field
 
+import bpy
+
 from .mesh import MeshCollector
 
 # depsgraph ID kinds whose change can alter a material or the world (node groups,
@@ -42,30 +44,44 @@ def _pointers(idblock) -> set:
     return {idblock.as_pointer(), original.as_pointer()}
 
 
+# ID.id_type is missing in Blender 3.4: the kind by class there (subclasses included).
+_KIND_OF_TYPE = (("Object", "OBJECT"), ("Mesh", "MESH"), ("Curve", "CURVE"),
+                 ("MetaBall", "META"), ("Material", "MATERIAL"), ("Light", "LIGHT"),
+                 ("World", "WORLD"), ("Scene", "SCENE"), ("Collection", "COLLECTION"),
+                 ("NodeTree", "NODETREE"), ("Image", "IMAGE"), ("Texture", "TEXTURE"))
+
+
+def id_kind(idblock) -> str:
+    kind = getattr(idblock, "id_type", None)
+    if kind:
+        return kind
+    for type_name, name in _KIND_OF_TYPE:
+        cls = getattr(bpy.types, type_name, None)
+        if cls is not None and isinstance(idblock, cls):
+            return name
+    return ""
+
+
 def read_changes(updates) -> Changes:
     """Classify depsgraph.updates (read in view_update, on the main thread)."""
     changes = Changes()
-    updates = list(updates)
-    kinds = {getattr(u.id, "id_type", "") for u in updates}
-    # A material edit also flags the geometry of every object using it (for displacement,
-    # which Whitted does not do): such an object flag is not a geometry change unless its
-    # mesh itself came with it.
-    shading_edit = bool(kinds & ({"MATERIAL"} | SHADING_KINDS)) and not kinds & GEOMETRY_KINDS
     for update in updates:
         idblock = update.id
-        kind = getattr(idblock, "id_type", "")
+        kind = id_kind(idblock)
         if kind == "OBJECT":
             changes.instances = True
             if idblock.type == "LIGHT":
                 changes.lights = True
-            elif update.is_updated_geometry and not shading_edit:
+            elif update.is_updated_geometry:
                 changes.geometry |= _pointers(idblock)
                 if idblock.data is not None:
                     changes.geometry |= _pointers(idblock.data)
         elif kind == "NODETREE" and getattr(idblock, "is_embedded_data", False):
             continue          # a material's or world's own tree: its owner is updated too
         elif kind in GEOMETRY_KINDS:
-            changes.geometry |= _pointers(idblock)
+            # A material edit updates the mesh too, for its shading only: no re-read.
+            if update.is_updated_geometry:
+                changes.geometry |= _pointers(idblock)
         elif kind == "MATERIAL":
             changes.materials |= _pointers(idblock)
         elif kind in SHADING_KINDS:
@@ -118,7 +134,9 @@ class CachedMeshCollector(MeshCollector):
 
     def merged(self):
         # Count what this export read, and drop meshes no instance uses any more.
-        self._owner.counts["meshes"] += len(set(self._cache) - self._known)
+        read = len(set(self._cache) - self._known)
+        if read:
+            self._owner.counts["meshes"] += read
         for key in set(self._cache) - set(self._instances):
             del self._cache[key]
         return super().merged()

@@ -1,5 +1,6 @@
 """Run by Blender (`blender -b --factory-startup --python build_scene.py -- out.blend`):
-the demo scene, small, saved with the factory UI so that opening it shows a 3D view."""
+the demo scene, small, saved with the factory UI so that opening it shows a 3D view, and
+its final render (final.png beside it), which the viewport's camera view must equal."""
 import sys
 from pathlib import Path
 
@@ -20,3 +21,4 @@ scene.whitted.adaptive_threshold = 0.02
 scene.whitted.max_samples = 4
 scene.render.filepath = str(Path(out).with_name("final.png"))
 bpy.ops.wm.save_as_mainfile(filepath=out)
+bpy.ops.render.render(write_still=True)

@@ -73,7 +73,7 @@ def as_compared(image: Image.Image) -> np.ndarray:
 def test_the_viewport_shows_the_final_render_of_the_camera_view(run):
     out, results = run
     viewport = as_compared(region_crop(out, results["shot1"]))
-    final = as_compared(Image.open(results["final"]).convert("RGB"))
+    final = as_compared(Image.open(out / "final.png").convert("RGB"))
     diff = np.abs(viewport - final).max(axis=2)
     assert abs(viewport.mean() - final.mean()) < MEAN_OFF, (viewport.mean(), final.mean())
     assert (diff > OFF_BY).mean() < SHARE_OFF, (diff > OFF_BY).mean()

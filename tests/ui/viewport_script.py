@@ -3,8 +3,9 @@
   blender scene.blend --python viewport_script.py -- OUT_DIR
 
 A timer drives the steps: switch the 3D view to Rendered shading in camera view, wait
-for the full level, screenshot, render the same view as a final render, move an object,
-wait again, screenshot, ask for material thumbnails, write OUT_DIR/results.json, quit.
+for the full level, screenshot, move an object, wait again, screenshot, ask for material
+thumbnails, write OUT_DIR/results.json, quit. (The final render to compare with runs in
+its own `blender -b`: a blocking render inside the window holds up its event loop.)
 A second, 10 ms timer measures how long the main thread is ever kept from running it.
 """
 import json
@@ -21,12 +22,11 @@ sys.path.insert(0, str(ROOT / "scenes"))
 import demo  # noqa: E402
 
 OUT = Path(sys.argv[sys.argv.index("--") + 1])
-STEP_TIMEOUT = 150.0
+STEP_TIMEOUT = 60.0
 demo.load_addon()
 from whitted.addon import final, viewport  # noqa: E402
 
-state = {"step": "setup", "since": time.perf_counter(), "gaps": [], "last_tick": None,
-         "measure": False}
+state = {"step": "setup", "since": time.perf_counter(), "gaps": [], "last_tick": None}
 results = {"errors": []}
 
 
@@ -38,8 +38,9 @@ def view3d():
 
 
 def session():
-    live = list(viewport.LIVE_SESSIONS)
-    return live[0] if live else None
+    live = sorted(viewport.LIVE_SESSIONS, key=lambda s: s.created)
+    results["sessions_seen"] = max(results.get("sessions_seen", 0), len(live))
+    return live[-1] if live else None
 
 
 def settled():
@@ -71,7 +72,6 @@ def setup():
     with bpy.context.temp_override(window=window, area=area, region=region):
         bpy.ops.view3d.view_center_camera()
     space.shading.type = "RENDERED"
-    state["measure"] = True
     results["shading_set"] = time.perf_counter()
     go("wait_full")
 
@@ -116,12 +116,10 @@ def step():
         go("shot1")
     elif name == "shot1" and waited > 1.0:         # a few redraws after the last level
         results["shot1"] = screenshot("viewport-full.png")
-        state["measure"] = False
-        bpy.ops.render.render(write_still=True)     # the same view, as a final render
-        results["final"] = bpy.context.scene.render.filepath
         results["generation_before_move"] = session().renderer.generation
+        results["moved_at"] = time.perf_counter()
         bpy.context.scene.objects["clay"].location.x -= 1.6
-        state["measure"] = True
+        view3d()[1].tag_redraw()
         go("wait_moved")
     elif (name == "wait_moved" and settled()
           and settled().generation > results["generation_before_move"]):
@@ -129,7 +127,6 @@ def step():
         go("shot2")
     elif name == "shot2" and waited > 1.0:
         results["shot2"] = screenshot("viewport-moved.png")
-        state["measure"] = False
         ask_for_thumbnails()
         go("thumbnails")
     elif name == "thumbnails" and (len(final.PREVIEW_SECONDS) >= 2 or waited > 30):
@@ -137,7 +134,10 @@ def step():
         finish()
         return None
     elif waited > STEP_TIMEOUT:
-        results["errors"].append(f"step {name} timed out after {STEP_TIMEOUT} s")
+        sess = session()
+        results["errors"].append(f"step {name} timed out after {STEP_TIMEOUT} s; viewport: "
+                                 f"{sess.status() if sess else 'no session'}")
+        results["timeout_shot"] = screenshot("timeout.png")
         finish()
         return None
     return 0.05
@@ -161,8 +161,10 @@ def ask_for_thumbnails():
 
 
 def tick():
+    """Gaps between 10 ms timer runs while the viewport refines after the move (the
+    kernels are loaded by then): how long the main thread was kept busy."""
     now = time.perf_counter()
-    if state["measure"] and state["last_tick"] is not None:
+    if state["step"] == "wait_moved" and state["last_tick"] is not None:
         state["gaps"].append(now - state["last_tick"])
     state["last_tick"] = now
     return 0.01

@@ -1,0 +1,115 @@
+"""Interactive viewport figures on the demo scene at a 1280x720 view (bpy wheel, no window):
+
+  .venv/bin/python bench/viewport.py [--repeats 3] [--size 1280x720]
+
+After a transform edit (the clay sphere moved, read from the real depsgraph.updates):
+the re-export time, the time to the first picture (the 1/8 level), to the full-resolution
+one-sample level and to the last (adaptive) level, all from the moment view_update is
+called, and the main thread's longest stall meanwhile: the main thread sleeps 2 ms at a
+time and the longest gap between its wake-ups is what a UI frame would have waited.
+Prints a Markdown table for docs/performance.md.
+"""
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scenes"))
+import demo  # noqa: E402
+
+import bpy  # noqa: E402
+
+
+def camera_view(scene, width, height):
+    from whitted.addon.viewport import ViewState
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    cam = scene.camera.evaluated_get(depsgraph)
+    region = type("Region", (), {"width": width, "height": height})
+    data = type("View", (), {"view_matrix": cam.matrix_world.inverted(),
+                             "window_matrix": cam.calc_matrix_camera(depsgraph, x=width,
+                                                                     y=height)})
+    return ViewState.of(region, data)
+
+
+def moved_changes(obj, dx):
+    from whitted.addon.export import read_changes
+    seen = []
+    handler = lambda scene, dg: seen.append(read_changes(dg.updates))  # noqa: E731
+    bpy.app.handlers.depsgraph_update_post.append(handler)
+    try:
+        obj.location.x += dx
+        bpy.context.view_layer.update()
+    finally:
+        bpy.app.handlers.depsgraph_update_post.remove(handler)
+    return seen[-1]
+
+
+def watch(session, started, timeout=300.0):
+    """Main-thread loop until the last level: level times and the longest stall."""
+    times, gaps, last = {}, [], time.perf_counter()
+    generation = session.renderer.generation
+    while time.perf_counter() - started < timeout:
+        time.sleep(0.002)
+        now = time.perf_counter()
+        gaps.append(now - last)
+        last = now
+        frame, _ = session.renderer.buffer.latest()
+        if frame is not None and frame.generation == generation:
+            times.setdefault(frame.level, now - started)
+            if frame.final:
+                return times, max(gaps)
+    raise TimeoutError("the viewport did not reach its last level")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--size", default="1280x720")
+    args = parser.parse_args(argv)
+    width, height = (int(v) for v in args.size.split("x"))
+    whitted = demo.load_addon()
+    try:
+        rows = run(width, height, args.repeats)
+    finally:
+        whitted.unregister()
+    print_table(rows, width, height)
+
+
+def run(width, height, repeats):
+    from whitted.addon.viewport import ViewportSession
+    scene = demo.build(width, height)
+    session = ViewportSession()
+    start = time.perf_counter()
+    session.update(bpy.context.evaluated_depsgraph_get(), view=camera_view(scene, width, height))
+    watch(session, start)                       # warm: kernels loaded, caches filled
+    rows, full_level = [], len(session.plan) - 2
+    clay = scene.objects["clay"]
+    for i in range(repeats):
+        changes = moved_changes(clay, 0.3 if i % 2 == 0 else -0.3)
+        started = time.perf_counter()
+        session.update(bpy.context.evaluated_depsgraph_get(), changes)
+        times, stall = watch(session, started)
+        rows.append(dict(export=session.export_seconds, counts=session.export_counts,
+                         first=times.get(0), full=times.get(full_level),
+                         last=times.get(len(session.plan) - 1), stall=stall))
+    session.close()
+    return rows
+
+
+def print_table(rows, width, height):
+    med = lambda key: statistics.median(r[key] for r in rows)  # noqa: E731
+    print(f"demo scene, {width}x{height} view, {len(rows)} transform edits (median):")
+    print("| figure | measured | target |")
+    print("|---|---|---|")
+    print(f"| re-export after a transform edit | {med('export') * 1000:.0f} ms | |")
+    print(f"| first picture (1/8 resolution) | {med('first'):.2f} s | <= 0.2 s |")
+    print(f"| full resolution, 1 sample | {med('full'):.2f} s | <= 1.5 s |")
+    print(f"| last level (adaptive AA) | {med('last'):.2f} s | |")
+    print(f"| longest main-thread stall | {med('stall') * 1000:.0f} ms | <= 50 ms |")
+    print(f"re-exported per edit: {rows[-1]['counts'] or 'nothing but the instances'}")
+
+
+if __name__ == "__main__":
+    main()
