@@ -18,7 +18,8 @@ Whitted itself adds, divided by the pixel count for bytes per pixel.
 
 Esc is simulated by patching the engine's escape_pressed to answer True from a moment on
 (`--at` seconds into the render, or for `writeback` that long after the core render
-has returned, while the tiles go to Blender); the latency is from that moment to the engine's render() returning.
+has returned, while the tiles go to Blender); the latency is from that moment (not from
+the first poll that sees it) to the engine's render() returning.
 """
 from __future__ import annotations
 
@@ -125,12 +126,11 @@ def esc(when: str, size: int, at: float) -> dict:
 
     def escape_pressed(self):
         now = time.perf_counter()
-        if when == "writeback":
-            down = traced.is_set() and now - marks["traced"] >= at
-        else:
-            down = now - marks["start"] >= at
-        if down:
-            marks.setdefault("esc", now)
+        since = marks["traced"] if when == "writeback" and traced.is_set() else \
+            marks["start"] if when == "tracing" else None
+        down = since is not None and now - since >= at
+        if down:     # the moment Esc went down, not the first poll that saw it
+            marks.setdefault("esc", since + at)
         return down
 
     inner = engine.WhittedRenderEngine._render

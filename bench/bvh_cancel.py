@@ -2,38 +2,52 @@
 
     .venv/bin/python bench/bvh_cancel.py [--runs 3]
 
-core.render polls cancel before each mesh goes to Embree and before Embree builds the
-BVH (core/accel.py); Embree's build itself cannot be interrupted. For each poll k, Esc is
-made to go down just after poll k answered False, and the time from then to render()
-returning is the wait. Prints one JSON line per poll: the median and worst over the runs.
+core/accel.py polls cancel before each piece of a mesh goes to Embree, between the
+steps that gather the arrays, and before Embree builds the BVH; Embree's build and
+embreex's copy of one piece cannot be interrupted. Esc going down just after a poll is
+seen at the next one, so the gaps between polls are the waits: printed per step, worst
+over the runs. Then the last gap in full: Esc just after the poll before the BVH build,
+timed until render() returns (the build, and the return).
 """
 from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import sys
 import time
 from pathlib import Path
+
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import core  # noqa: E402
+from core.accel import Geometry  # noqa: E402
 
 
-def wait_after_poll(scene, k: int) -> tuple[float, bool]:
-    polls = {"count": 0}
+def poll_gaps(scene) -> np.ndarray:
+    """Seconds from the start of the build to the first poll, between polls, and from
+    the last poll to the end of the build."""
+    marks = [time.perf_counter()]
+    Geometry(scene, cancel=lambda: marks.append(time.perf_counter()) and False)
+    marks.append(time.perf_counter())
+    return np.diff(marks)
+
+
+def wait_from_last_poll(scene, polls: int) -> float:
+    seen = {"count": 0}
 
     def cancel() -> bool:
-        polls["count"] += 1
-        if polls["count"] == k:
-            polls["down"] = time.perf_counter()      # Esc goes down just after this poll
+        seen["count"] += 1
+        if seen["count"] == polls:
+            seen["down"] = time.perf_counter()      # Esc goes down just after this poll
             return False
-        return polls["count"] > k
+        return seen["count"] > polls
 
     result = core.render(scene, core.RenderSettings(samples=1, threads=2), cancel=cancel)
-    return time.perf_counter() - polls["down"], result.stats["rays"]["camera"] == 0
+    assert result.stats["cancelled"] and result.stats["rays"]["camera"] == 0
+    return time.perf_counter() - seen["down"]
 
 
 def main() -> None:
@@ -43,13 +57,15 @@ def main() -> None:
     scene = core.load_scene(ROOT / "scenes" / "terrain.json")
     scene.camera = scene.camera.with_resolution(64, 36)
     core.render(scene, core.RenderSettings(samples=1), window=(0, 0, 1, 1))   # warm up
-    polls_in_build = len(scene.meshes) + 1
-    for k in range(1, polls_in_build + 1):
-        waits, untraced = zip(*(wait_after_poll(scene, k) for _ in range(args.runs)))
-        print(json.dumps({"triangles": scene.triangle_count, "esc_after_poll": k,
-                          "of_polls_in_build": polls_in_build,
-                          "median_wait_s": statistics.median(waits), "worst_wait_s": max(waits),
-                          "nothing_traced": all(untraced)}))
+    gaps = np.max([poll_gaps(scene) for _ in range(args.runs)], axis=0)
+    pieces = len(gaps) - 4          # then: gather arrays, normals, BVH build
+    print(json.dumps({"triangles": scene.triangle_count, "polls": len(gaps) - 1,
+                      "worst_piece_s": float(gaps[1:pieces + 1].max()),
+                      "gather_s": float(gaps[pieces + 1]), "normals_s": float(gaps[pieces + 2]),
+                      "bvh_build_s": float(gaps[-1])}))
+    waits = [wait_from_last_poll(scene, len(gaps) - 1) for _ in range(args.runs)]
+    print(json.dumps({"esc_before_bvh_build_worst_s": max(waits),
+                      "median_s": float(np.median(waits))}))
 
 
 if __name__ == "__main__":
