@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import core  # noqa: E402
-from core.accel import Geometry  # noqa: E402
+from core.accel import BVH_PIECE, Geometry  # noqa: E402
 
 
 def poll_gaps(scene) -> np.ndarray:
@@ -58,11 +58,15 @@ def main() -> None:
     scene.camera = scene.camera.with_resolution(64, 36)
     core.render(scene, core.RenderSettings(samples=1), window=(0, 0, 1, 1))   # warm up
     gaps = np.max([poll_gaps(scene) for _ in range(args.runs)], axis=0)
-    pieces = len(gaps) - 4          # then: gather arrays, normals, BVH build
+    # Polls: one per piece handed to Embree, one after them, one per piece of face
+    # normals, one before the BVH build; the gaps after them are those steps.
+    pieces = -(-scene.triangle_count // BVH_PIECE)
     print(json.dumps({"triangles": scene.triangle_count, "polls": len(gaps) - 1,
-                      "worst_piece_s": float(gaps[1:pieces + 1].max()),
-                      "gather_s": float(gaps[pieces + 1]), "normals_s": float(gaps[pieces + 2]),
-                      "bvh_build_s": float(gaps[-1])}))
+                      "worst_embree_piece_s": float(gaps[1:pieces + 1].max()),
+                      "gather_s": float(gaps[pieces + 1]),
+                      "worst_normals_piece_s": float(gaps[pieces + 2:-1].max()),
+                      "bvh_build_s": float(gaps[-1]),
+                      "worst_gap_s": float(gaps.max())}))
     waits = [wait_from_last_poll(scene, len(gaps) - 1) for _ in range(args.runs)]
     print(json.dumps({"esc_before_bvh_build_worst_s": max(waits),
                       "median_s": float(np.median(waits))}))

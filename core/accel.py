@@ -153,6 +153,19 @@ class Geometry:
             self.embree.add_triangles(vertices[used], local.reshape(-1, 3))
             tri_offsets.append(first_triangle + start)
 
+    def _face_normals(self) -> np.ndarray:
+        """Unit face normals (0 for degenerate triangles), BVH_PIECE at a time between
+        polls: for a million triangles this is seconds of NumPy."""
+        normals = np.empty((len(self.triangles), 3))
+        for start in range(0, len(self.triangles), BVH_PIECE):
+            self._poll_cancel()
+            tris = self.triangles[start:start + BVH_PIECE]
+            v0, v1, v2 = (self.vertices[tris[:, k]] for k in range(3))
+            with np.errstate(invalid="ignore", divide="ignore"):
+                normals[start:start + len(tris)] = np.nan_to_num(
+                    normalize(np.cross(v1 - v0, v2 - v0)))
+        return normals
+
     def _build_meshes(self, meshes) -> None:
         self.embree = new_scene() if meshes else None
         vert_offset = 0
@@ -180,10 +193,7 @@ class Geometry:
         self.vertex_uvs = cat(uvs, (0, 2), np.float64)
         self.tri_smooth = cat(has_normals, (0,), bool)
         self.tri_mesh = cat(mesh_of_tri, (0,), np.int32)
-        self._poll_cancel()
-        v0, v1, v2 = (self.vertices[self.triangles[:, k]] for k in range(3))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            self.tri_normal = np.nan_to_num(normalize(np.cross(v1 - v0, v2 - v0)))
+        self.tri_normal = self._face_normals()
         if self.embree is not None:
             self._poll_cancel()
             self.embree.commit()     # before threads share the scene

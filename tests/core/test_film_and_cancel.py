@@ -89,4 +89,5 @@ def test_a_mesh_in_embree_pieces_gives_the_same_hits_and_polls_between_them(monk
     assert len(t) > 900 and whole.found.sum() > 1000
     assert np.array_equal(split.index, whole.index)
     assert np.array_equal(split.t, whole.t)
-    assert len(polls) == -(-len(t) // 100) + 3      # each piece, then three more steps
+    pieces = -(-len(t) // 100)
+    assert len(polls) == 2 * pieces + 2     # Embree pieces, normals pieces, two more steps
