@@ -23,7 +23,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import core  # noqa: E402
-from core.accel import BVH_PIECE, Geometry  # noqa: E402
+from core.accel import Geometry  # noqa: E402
+from core.bvh import BVH_PIECE  # noqa: E402
 
 
 def poll_gaps(scene) -> np.ndarray:

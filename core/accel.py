@@ -4,10 +4,8 @@ Triangle meshes go to Embree (robust mode, one geometry per mesh); spheres and p
 intersected analytically in NumPy; the nearest of all wins. `surface()` then turns the
 hits into shading points: position, geometric and shading normals, uv, material.
 
-Building polls `cancel` before each piece of a mesh (BVH_PIECE triangles) is handed to
-Embree and before the BVH is built. Embree's own build (the commit) cannot be
-interrupted: on the 1M-triangle terrain it is the longest wait for Esc
-(docs/robustness.md has the figure).
+Building polls `cancel` as it goes (core/bvh.py): Embree's own build (the commit) is the
+one step that cannot be interrupted.
 """
 from __future__ import annotations
 
@@ -18,23 +16,14 @@ import numpy as np
 from .embree import new_scene
 
 from .arrays import channel_max, rows
+from .bvh import add_to_embree, face_normals, poll
 from .optics import dot, normalize
 from .scene import Scene
 from .shapes import plane_basis, plane_t, sphere_t, sphere_uv
-from .spawn import SHADOW_END, leaving_side, offset_origin, scene_scale
+from .spawn import SHADOW_END, leaving_side, object_frames, offset_origin, scene_scale
 
 MISS, TRIANGLE, SPHERE, PLANE = 0, 1, 2, 3
 FAR = np.float32(3.0e38)
-
-
-# Triangles per Embree geometry. embreex copies a mesh into Embree in one call that cannot
-# be interrupted, at about 4 µs of CPU a triangle here (about 4 s for the 1M-triangle
-# terrain); in pieces of this size cancel is polled every quarter second or so.
-BVH_PIECE = 1 << 16
-
-
-class BuildCancelled(Exception):
-    """cancel() turned True while the geometry was being built."""
 
 
 @dataclass
@@ -80,12 +69,12 @@ class Geometry:
         self.plane_axes = [plane_basis(n) for n in self.plane_normal]
         self.sphere_id0 = len(scene.meshes)
         self.plane_id0 = self.sphere_id0 + len(scene.spheres)
-        self.offset_scale = scene_scale(self._extent())
-        self.frame_table = self._offset_frames()
+        self.offset_scale = scene_scale(self.extent())
+        self.frame_table = object_frames(self)
         # Texture coordinates matter only to textured materials; without any, uv stays 0.
         self.needs_uv = any(m.texture is not None for m in scene.materials)
 
-    def _extent(self, around=(0.0, 0.0, 0.0)) -> float:
+    def extent(self, around=(0.0, 0.0, 0.0)) -> float:
         """The largest coordinate magnitude of anything a ray can hit, seen from `around`."""
         q = np.asarray(around, dtype=np.float64)
         parts = [np.abs(self.vertices - q).max(initial=0.0),
@@ -93,19 +82,6 @@ class Geometry:
                   + self.sphere_radius).max(initial=0.0),
                  np.abs(self.plane_point - q).max(initial=0.0)]
         return float(max(parts))
-
-    def _offset_frames(self) -> np.ndarray:
-        """Each object's offset frame (core/spawn.py) as a row (origin x, y, z, scale), by
-        object id: meshes in the world frame; a sphere about its centre at its radius;
-        a plane about its point, at the size of the scene seen from there."""
-        frames = np.zeros((self.plane_id0 + len(self.plane_point), 4))
-        frames[:self.sphere_id0, 3] = self.offset_scale
-        spheres = slice(self.sphere_id0, self.plane_id0)
-        frames[spheres, :3] = self.sphere_center
-        frames[spheres, 3] = [scene_scale(r) for r in self.sphere_radius]
-        for i, q in enumerate(self.plane_point):
-            frames[self.plane_id0 + i] = (*q, scene_scale(self._extent(around=q)))
-        return frames
 
     def offset_frames(self, object_id: np.ndarray | None, count: int) -> np.ndarray:
         """(count, 4) offset frames of the points on objects `object_id` (None: the
@@ -132,39 +108,7 @@ class Geometry:
 
     # -- construction ------------------------------------------------------------------------
     def _poll_cancel(self) -> None:
-        if self._cancel is not None and self._cancel():
-            raise BuildCancelled()
-
-    def _add_to_embree(self, mesh, first_triangle: int, tri_offsets: list) -> None:
-        """Hand a mesh to Embree in pieces of at most BVH_PIECE triangles, polling cancel
-        before each, and note where each piece (an Embree geometry) starts."""
-        vertices = mesh.vertices.astype(np.float32)
-        triangles = mesh.triangles
-        if len(triangles) <= BVH_PIECE:
-            self._poll_cancel()
-            self.embree.add_triangles(vertices, triangles)
-            tri_offsets.append(first_triangle)
-            return
-        for start in range(0, len(triangles), BVH_PIECE):
-            self._poll_cancel()
-            # Each piece gets only the vertices it uses, with the same float32 values, so
-            # edges shared across pieces stay watertight.
-            used, local = np.unique(triangles[start:start + BVH_PIECE], return_inverse=True)
-            self.embree.add_triangles(vertices[used], local.reshape(-1, 3))
-            tri_offsets.append(first_triangle + start)
-
-    def _face_normals(self) -> np.ndarray:
-        """Unit face normals (0 for degenerate triangles), BVH_PIECE at a time between
-        polls: for a million triangles this is seconds of NumPy."""
-        normals = np.empty((len(self.triangles), 3))
-        for start in range(0, len(self.triangles), BVH_PIECE):
-            self._poll_cancel()
-            tris = self.triangles[start:start + BVH_PIECE]
-            v0, v1, v2 = (self.vertices[tris[:, k]] for k in range(3))
-            with np.errstate(invalid="ignore", divide="ignore"):
-                normals[start:start + len(tris)] = np.nan_to_num(
-                    normalize(np.cross(v1 - v0, v2 - v0)))
-        return normals
+        poll(self._cancel)
 
     def _build_meshes(self, meshes) -> None:
         self.embree = new_scene() if meshes else None
@@ -172,7 +116,8 @@ class Geometry:
         tri_offsets, verts, tris, mats, normals, uvs, has_normals, mesh_of_tri = \
             [], [], [], [], [], [], [], []
         for i, mesh in enumerate(meshes):
-            self._add_to_embree(mesh, sum(len(t) for t in tris), tri_offsets)
+            add_to_embree(self.embree, mesh, sum(len(t) for t in tris), tri_offsets,
+                          self._cancel)
             verts.append(mesh.vertices)
             tris.append(mesh.triangles.astype(np.int64) + vert_offset)
             mats.append(mesh.materials)
@@ -193,7 +138,7 @@ class Geometry:
         self.vertex_uvs = cat(uvs, (0, 2), np.float64)
         self.tri_smooth = cat(has_normals, (0,), bool)
         self.tri_mesh = cat(mesh_of_tri, (0,), np.int32)
-        self.tri_normal = self._face_normals()
+        self.tri_normal = face_normals(self.vertices, self.triangles, self._cancel)
         if self.embree is not None:
             self._poll_cancel()
             self.embree.commit()     # before threads share the scene

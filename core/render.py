@@ -12,7 +12,7 @@ import numpy as np
 
 from . import allocator, backend
 from .adaptive import AdaptiveSampler
-from .accel import BuildCancelled
+from .bvh import BuildCancelled
 from .budget import fit as fit_budget
 from .errors import SceneError
 from .film import check_passes, check_window

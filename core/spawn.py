@@ -48,6 +48,21 @@ def offset_origin(p: np.ndarray, n: np.ndarray, scale=1.0, origin=None) -> np.nd
     return moved if origin is None else origin + moved
 
 
+def object_frames(geometry) -> np.ndarray:
+    """Each object's offset frame as a row (origin x, y, z, scale), by object id (core/
+    accel.py's Geometry): meshes in the world frame; a sphere about its centre at its
+    radius; a plane about its point, at the size of the scene seen from there."""
+    g = geometry
+    frames = np.zeros((g.plane_id0 + len(g.plane_point), 4))
+    frames[:g.sphere_id0, 3] = g.offset_scale
+    spheres = slice(g.sphere_id0, g.plane_id0)
+    frames[spheres, :3] = g.sphere_center
+    frames[spheres, 3] = [scene_scale(r) for r in g.sphere_radius]
+    for i, q in enumerate(g.plane_point):
+        frames[g.plane_id0 + i] = (*q, scene_scale(g.extent(around=q)))
+    return frames
+
+
 def scene_scale(extent: float) -> float:
     """The power of two at or above the scene's largest coordinate, but at most 1."""
     if not np.isfinite(extent) or extent <= 0:

@@ -72,7 +72,7 @@ def test_cancel_while_building_the_geometry_traces_nothing():
 
 
 def test_a_mesh_in_embree_pieces_gives_the_same_hits_and_polls_between_them(monkeypatch):
-    from core import accel
+    from core import accel, bvh
     from core.generators import uv_sphere
     scene = core.Scene()
     v, t, n, uv = uv_sphere((0, 0, 0), 1.0, 32, 16, True)
@@ -82,7 +82,7 @@ def test_a_mesh_in_embree_pieces_gives_the_same_hits_and_polls_between_them(monk
     d = -o / np.linalg.norm(o, axis=1, keepdims=True) + rng.normal(size=(2000, 3)) * 0.2
     d /= np.linalg.norm(d, axis=1, keepdims=True)
     whole = accel.Geometry(scene).intersect(o, d, np.full(len(o), np.inf))
-    monkeypatch.setattr(accel, "BVH_PIECE", 100)
+    monkeypatch.setattr(bvh, "BVH_PIECE", 100)
     polls = []
     pieces = accel.Geometry(scene, cancel=lambda: polls.append(1) and False)
     split = pieces.intersect(o, d, np.full(len(o), np.inf))
