@@ -10,6 +10,7 @@ docs/images/light-sampling-crop.png.
 
     OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/light_sampling.py          # ~3 minutes
     OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/light_sampling.py --quick  # under out/
+    OPENBLAS_NUM_THREADS=1 .venv/bin/python bench/light_sampling.py --cost   # mesh lights' price
 """
 from __future__ import annotations
 
@@ -208,12 +209,44 @@ def write_doc(doc: dict, path: Path) -> None:
     path.write_text("\n".join(text))
 
 
+def cost_scene(kind: str):
+    """The floor and sphere lit by an area light or by emitters of 2 or 8,192 triangles."""
+    from core.generators import uv_sphere
+    scene = core.Scene()
+    _floor_and_sphere(scene)
+    glow = scene.add_material(core.Material(diffuse=(0, 0, 0), emission=(8.0, 7.0, 5.5)))
+    if kind == "area light":
+        scene.add_light(core.AreaLight(position=(0.6, 1.0, 2.1), size_x=1.0, power=150.0))
+    elif kind == "2 emissive triangles":
+        scene.add_mesh([[0.1, 0.5, 2.1], [1.1, 0.5, 2.1], [1.1, 1.5, 2.1], [0.1, 1.5, 2.1]],
+                       [[0, 2, 1], [0, 3, 2]], glow)
+    else:
+        v, t, _, _ = uv_sphere(center=(0.6, 1.0, 2.1), radius=0.3, segments=128, rings=33)
+        scene.add_mesh(v, t, material=glow)
+    scene.camera = scene.camera.with_resolution(128, 96)
+    return scene
+
+
+def cost() -> None:
+    """What a mesh light costs against an area light (4 × 16 samples, one thread)."""
+    for kind in ("area light", "2 emissive triangles", "8192 emissive triangles"):
+        scene = cost_scene(kind)
+        settings = core.RenderSettings(samples=4, area_samples=16, threads=1)
+        core.render(scene, settings)
+        _, seconds = timed(scene, settings, 3)
+        print(f"{kind}: {seconds:.3f} s")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--doc-only", action="store_true",
                         help="rewrite the .md from the .json of the last run")
+    parser.add_argument("--cost", action="store_true",
+                        help="only time mesh lights against an area light")
     args = parser.parse_args()
+    if args.cost:
+        return cost()
     size, grid, runs = ((32, 24), QUICK_GRID, 1) if args.quick else ((128, 96), GRID, 3)
     docs = ROOT / ("out/light-sampling" if args.quick else "docs")
     (docs / "images").mkdir(parents=True, exist_ok=True)
