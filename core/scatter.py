@@ -64,8 +64,8 @@ def spawn_rays(rays: RayBatch, sp: ShadingPoints, table: MaterialTable, geometry
     reflect_w = (lobe.constant + _layer_share(lobe, cos_i, knobs.fresnel)) * deeper[:, None]
     clear = np.flatnonzero(table.clear[m]) if knobs.refraction else np.zeros(0, np.int64)
     if len(clear):
-        glass = dielectric(rays.take(clear), rows(sp.ns, clear), m[clear], deeper[clear],
-                           table, knobs.fresnel)
+        glass = dielectric(rays.take(clear), rows(sp.ns, clear), rows(sp.ng, clear), m[clear],
+                           deeper[clear], table, knobs.fresnel)
         reflect_w[clear] += glass.reflect_w
         lobe.eta[clear] = glass.eta
         lobe.transmit[clear] = rows(table.transmit, m[clear])
@@ -98,13 +98,14 @@ def _layer_share(lobe: Lobe, cos_m: np.ndarray, fresnel) -> np.ndarray:
     return out
 
 
-def dielectric(rays: RayBatch, ns, m, deeper, table: MaterialTable, fresnel) -> Dielectric:
+def dielectric(rays: RayBatch, ns, ng, m, deeper, table: MaterialTable,
+               fresnel) -> Dielectric:
     """Fresnel split at transmissive hits: reflected and refracted weights, η, media."""
     kt = rows(table.transmit, m)
     n_here, n_beyond, beyond = rays.media.crossing(m, table.ior)
     eta = n_beyond / n_here
     cos_i = np.clip(dot(-rays.d, ns), 0.0, 1.0)
-    F = fresnel(cos_i, eta)
+    F = np.where(trapped_by_the_flat_surface(rays.d, ns, ng, eta), 1.0, fresnel(cos_i, eta))
     # Between media of one index nothing bends or reflects: such a crossing is no
     # bounce (an IOR-1 object is invisible at any depth).
     free = eta == 1.0
@@ -112,6 +113,20 @@ def dielectric(rays: RayBatch, ns, m, deeper, table: MaterialTable, fresnel) -> 
     refract_w = kt * ((1.0 - F) * (deeper | free))[:, None]
     refract_w[total_internal_reflection(cos_i, eta)] = 0.0
     return Dielectric(reflect_w, refract_w, eta, beyond)
+
+
+def trapped_by_the_flat_surface(d, ns, ng, eta) -> np.ndarray:
+    """Where refracting about the shading normal would leave on the wrong side of the
+    geometric surface, and the geometric surface itself reflects totally.
+
+    Near the inner silhouette of smooth-shaded glass the two normals differ most; the
+    refracted ray then fell back to the geometric normal, and under total internal
+    reflection that gives a ray along the surface, which carried the refracted weight
+    into a neighbouring triangle or out to the sky: the dark and white specks on glass
+    edges (issue 14). All of it is reflected instead.
+    """
+    wrong_side = dot(refract(d, ns, eta), ng) >= 0
+    return wrong_side & total_internal_reflection(np.clip(-dot(d, ng), 0.0, 1.0), eta)
 
 
 def _fan_out(keep: np.ndarray, counts: np.ndarray):

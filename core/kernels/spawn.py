@@ -105,6 +105,16 @@ def _dot3(a, i, b, j):
 
 
 @helper
+def _trapped(d, i, ns, ng, cos_i, eta):
+    """scatter.trapped_by_the_flat_surface for hit i: the refracted ray about ns would
+    leave on the wrong side of ng, and ng reflects totally."""
+    a, b = 1.0 / eta, cos_i / eta - _cos_t(cos_i, eta)
+    wrong_side = a * _dot3(d, i, ng, i) + b * _dot3(ns, i, ng, i) >= 0
+    cos_g = min(max(-_dot3(d, i, ng, i), 0.0), 1.0)
+    return wrong_side and (1.0 - cos_g * cos_g) > eta * eta
+
+
+@helper
 def _lobe_count(w, i, glossy_samples):
     """glossy.lobe_counts for one rough hit."""
     top = max(max(w[i, 0], w[i, 1]), w[i, 2])
@@ -134,7 +144,8 @@ def split(d, beta, depth, stack, p, ng, ns, material, reflect, fresnel_reflect, 
             leaving = _cross(stack, i, m, beyond)
             n_here = ior[m] if leaving else _top_ior(stack, i, ior)
             eta[i] = _top_ior(beyond, i, ior) / n_here
-            F = fresnel(cos_i, eta[i], fresnel_model)
+            F = 1.0 if _trapped(d, i, ns, ng, cos_i, eta[i]) else \
+                fresnel(cos_i, eta[i], fresnel_model)
             # Between media of one index nothing bends or reflects: such a crossing is
             # no bounce (an IOR-1 object is invisible at any depth).
             goes_on = deeper or eta[i] == 1.0

@@ -165,3 +165,46 @@ def test_low_poly_smooth_mirror_sphere_has_no_black_pixels():
     on_sphere = result.image[..., 3] == 1.0
     assert on_sphere.sum() > 300
     assert result.image[on_sphere][:, 0].min() >= 0.9 * 0.9 - 1e-6
+
+
+def _spawn_at_a_tilted_inner_silhouette(stages_class, geometry_class):
+    """One ray inside glass meeting the surface at 60° where the shading normal is tilted
+    20° against it: about the shading normal it would refract, but that direction leaves
+    on the ray's own side of the flat surface, which reflects totally."""
+    from core.media import Media
+    from core.plan import make_plan
+    from core.rays import Branch, RayBatch, RayKind
+    from core.shading import ShadingPoints
+    scene = core.Scene()
+    glass = scene.add_material(core.Material(**GLASS))
+    scene.add_sphere((0, 0, -5), 1.0, glass)
+    scene.camera = core.Camera.look_at(eye=(0, -5, 0), target=(0, 0, 0), width=4, height=4)
+    settings = core.RenderSettings()
+    stages = stages_class(scene, settings, geometry_class(scene), make_plan(scene, settings),
+                          (0, 0, 4, 4))
+    th, tilt = np.radians(60), np.radians(-20)
+    d = np.array([[np.sin(th), 0.0, -np.cos(th)]])
+    ng = np.array([[0.0, 0.0, 1.0]])
+    ns = np.array([[np.sin(tilt), 0.0, np.cos(tilt)]])
+    rays = RayBatch(np.zeros((1, 3)), d, np.full(1, np.inf), np.ones((1, 3)), np.zeros(1, int),
+                    np.zeros(1, np.uint64), np.zeros(1, np.int32),
+                    np.full(1, Branch.DIRECT, np.int8), np.full(1, RayKind.CAMERA, np.int8),
+                    Media.holding(1, [glass]))
+    sp = ShadingPoints(p=np.zeros((1, 3)), ng=ng, ns=ns, wo=-d, material=np.array([glass]),
+                       albedo=np.zeros((1, 3)), object_id=np.zeros(1, np.int32))
+    return stages.spawn(rays, sp)
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_a_tilted_inner_silhouette_reflects_everything_instead_of_a_grazing_ray(backend):
+    """Issue 14's specks on glass edges: the refracted ray fell back to the flat normal
+    under total internal reflection, left along the surface with the refracted weight,
+    and showed the sky or a neighbour triangle in one pixel. Now all of it reflects."""
+    from core.accel import Geometry
+    from core.compiled import CompiledGeometry, NumbaStages
+    from core.stages import NumpyStages
+    pair = {"numpy": (NumpyStages, Geometry), "numba": (NumbaStages, CompiledGeometry)}
+    children = _spawn_at_a_tilted_inner_silhouette(*pair[backend])
+    assert len(children) == 1 and children.kind[0] == core.rays.RayKind.REFLECTION
+    assert np.allclose(children.beta, 1.0)              # the whole transmitted weight
+    assert children.d[0] @ np.array([0.0, 0.0, 1.0]) > 0.1   # well off the surface
