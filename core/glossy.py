@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from .arrays import channel_max
+from .lights import _orthonormal_basis
 from .optics import dot, normalize
 from .sampling import dimension_salt, stratified, uniform
 
@@ -60,20 +61,10 @@ def lobe_uniforms(key: np.ndarray, j: np.ndarray, count: np.ndarray, depth: np.n
     return u1, u2
 
 
-def frame(n: np.ndarray):
-    """Two unit tangents completing n to an orthonormal basis (Duff et al. 2017)."""
-    sign = np.where(n[:, 2] >= 0, 1.0, -1.0)
-    a = -1.0 / (sign + n[:, 2])
-    b = n[:, 0] * n[:, 1] * a
-    t = np.stack([1.0 + sign * n[:, 0] ** 2 * a, sign * b, -sign * n[:, 0]], axis=1)
-    s = np.stack([b, sign + n[:, 1] ** 2 * a, -n[:, 1]], axis=1)
-    return t, s
-
-
 def sample_visible_normal(wo: np.ndarray, n: np.ndarray, alpha: np.ndarray,
                           u1: np.ndarray, u2: np.ndarray) -> np.ndarray:
     """World-space microfacet normals m, distributed as GGX normals visible from wo."""
-    t, s = frame(n)
+    t, s = _orthonormal_basis(n)
     wx, wy = dot(wo, t), dot(wo, s)
     wz = np.maximum(dot(wo, n), 1e-9)
     vh = normalize(np.stack([alpha * wx, alpha * wy, wz], axis=1))

@@ -6,6 +6,7 @@ import numpy as np
 
 from ..glossy import KEY_SHIFT
 from . import kernel
+from .light import _unit
 from .random import grid_shape, uniform
 
 _SHIFT = np.uint64(KEY_SHIFT)
@@ -22,13 +23,6 @@ def lobe_uniforms(key, j, count, salt_x, salt_y):
     cols, rows = grid_shape(count)
     return ((j % cols + uniform(key, salt_x)) / cols,
             (j // cols + uniform(key, salt_y)) / rows)
-
-
-@kernel
-def _unit(x, y, z):
-    length = math.sqrt(x * x + y * y + z * z)
-    s = length if length > 0 else 1.0
-    return x / s, y / s, z / s
 
 
 @kernel

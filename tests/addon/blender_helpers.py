@@ -81,6 +81,18 @@ def node_material(name, shader="ShaderNodeBsdfDiffuse", **inputs):
     return mat
 
 
+def volume_only(idblock, output="ShaderNodeOutputMaterial", volume="ShaderNodeVolumePrincipled"):
+    """Give a material or world a node tree with a Volume shader and nothing on Surface;
+    returns the volume node."""
+    set_use_nodes(idblock)
+    tree = idblock.node_tree
+    tree.nodes.clear()
+    out = tree.nodes.new(output)
+    node = tree.nodes.new(volume)
+    tree.links.new(node.outputs[0], out.inputs["Volume"])
+    return node
+
+
 def add_plane(size=4.0, location=(0, 0, 0), material=None):
     bpy.ops.mesh.primitive_plane_add(size=size, location=location)
     obj = bpy.context.object
@@ -136,4 +148,5 @@ def assert_agrees_with_cycles(sc, tmp_path, whitted_samples=16, cycles_samples=5
 
 
 __all__ = ["add_camera", "add_light", "add_plane", "add_sphere", "assert_agrees_with_cycles",
-           "bpy", "math", "node_material", "render_pixels", "set_use_nodes", "to_display"]
+           "bpy", "math", "node_material", "render_pixels", "set_use_nodes", "to_display",
+           "volume_only"]

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from blender_helpers import bpy, node_material, set_use_nodes
+from blender_helpers import bpy, node_material, set_use_nodes, volume_only
 
 
 def export(mat):
@@ -79,19 +79,10 @@ def test_multiscatter_at_high_roughness_is_reported(whitted):
     assert len(warnings) == 1 and "Multiscatter GGX" in warnings[0] and "%" in warnings[0]
 
 
-def volume_material(name="fog"):
-    mat = bpy.data.materials.new(name)
-    set_use_nodes(mat)
-    tree = mat.node_tree
-    tree.nodes.clear()
-    out = tree.nodes.new("ShaderNodeOutputMaterial")
-    fog = tree.nodes.new("ShaderNodeVolumePrincipled")
-    tree.links.new(fog.outputs[0], out.inputs["Volume"])
-    return mat
-
-
 def test_a_volume_only_material_is_an_invisible_boundary_and_reported(whitted):
-    m, warnings = export(volume_material())
+    fog = bpy.data.materials.new("fog")
+    volume_only(fog)
+    m, warnings = export(fog)
     assert np.allclose(m.transmit, 1) and m.ior == 1.0 and np.allclose(m.diffuse, 0)
     assert warnings == ["material 'fog': volume not simulated; object rendered transparent"]
 
@@ -100,12 +91,7 @@ def test_a_volume_only_world_is_ignored_and_reported(whitted):
     from whitted.addon.export.report import ExportReport
     from whitted.addon.export.world import export_world
     world = bpy.data.worlds.new("misty")
-    set_use_nodes(world)
-    tree = world.node_tree
-    tree.nodes.clear()
-    out = tree.nodes.new("ShaderNodeOutputWorld")
-    fog = tree.nodes.new("ShaderNodeVolumeScatter")
-    tree.links.new(fog.outputs[0], out.inputs["Volume"])
+    volume_only(world, "ShaderNodeOutputWorld", "ShaderNodeVolumeScatter")
     report = ExportReport()
     assert np.allclose(export_world(world, report).color, 0)
     assert len(report.warnings) == 1 and "volume not simulated" in report.warnings[0]

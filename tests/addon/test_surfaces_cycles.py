@@ -7,7 +7,7 @@ import pytest
 
 from blender_helpers import (add_camera, add_light, add_plane, add_sphere,
                              assert_agrees_with_cycles, bpy, node_material, render_pixels,
-                             set_use_nodes, use_cycles_in_whitted_domain)
+                             set_use_nodes, use_cycles_in_whitted_domain, volume_only)
 
 
 def grey_world(sc, strength=1.0):
@@ -91,14 +91,8 @@ def test_a_fog_cube_is_invisible_and_casts_no_shadow(scene, tmp_path):
     add_plane(60.0, material=node_material("floor", Color=(0.7, 0.7, 0.7, 1)))
     bpy.ops.mesh.primitive_cube_add(size=1.0, location=(0, 0, 1.0))
     fog = bpy.data.materials.new("fog")
-    set_use_nodes(fog)
-    tree = fog.node_tree
-    tree.nodes.clear()
-    out = tree.nodes.new("ShaderNodeOutputMaterial")
     # Density 0: Cycles then renders the boundary as Whitted does, a surface of nothing.
-    vol = tree.nodes.new("ShaderNodeVolumePrincipled")
-    vol.inputs["Density"].default_value = 0.0
-    tree.links.new(vol.outputs[0], out.inputs["Volume"])
+    volume_only(fog).inputs["Density"].default_value = 0.0
     bpy.context.object.data.materials.append(fog)
     add_light(scene, "SUN", (0, 0, 3), 3.0, angle=0.0)
     add_camera(scene, (0, -3, 4), (0, 0, 0.5), lens=35)
