@@ -19,6 +19,7 @@ from .lights import AreaLight, PointLight, SpotLight, SunLight
 from .material import CheckerTexture
 from .media import Media
 from .nodes import ShaderProgram
+from .nodes.attributes import hit_colors
 from .rays import RayBatch, ShadowBatch
 from .samples import SampleBuffers
 from .sampling import DIM_PIXEL_X, DIM_PIXEL_Y, dimension_salt, light_dimension
@@ -102,12 +103,14 @@ class CompiledFilm(Film):
             self.branches, self.rays, self.samples))
 
 
-def albedo(table, material, uv, p, n) -> np.ndarray:
+def albedo(table, material, uv, p, n, attribute=None) -> np.ndarray:
     """MaterialTable.albedo with the texture lookups and shader programs compiled."""
     rho = np.take(table.diffuse, material, axis=0)
+    no_attribute = np.zeros((len(material), 3)) if attribute is None else None
     for i, texture in table.textures:
         if isinstance(texture, ShaderProgram):
-            knodes.evaluate(material, i, uv, p, n, texture.code, texture.consts,
+            attr = attribute if attribute is not None else no_attribute
+            knodes.evaluate(material, i, uv, p, n, attr, texture.code, texture.consts,
                             texture.registers, texture.output, *texture.packed_images, rho)
             np.maximum(rho, 0.0, out=rho)     # a program may compute negative colours
         elif isinstance(texture, CheckerTexture):
@@ -190,7 +193,8 @@ class NumbaStages(NumpyStages):
         surf = self.geometry.surface(hits, rays.o, rays.d, face=True)
         return ShadingPoints(p=surf.p, ng=surf.ng, ns=surf.ns, wo=-rays.d,
                              material=surf.material,
-                             albedo=albedo(self.table, surf.material, surf.uv, surf.p, surf.ns),
+                             albedo=albedo(self.table, surf.material, surf.uv, surf.p, surf.ns,
+                                           hit_colors(self, hits, compiled=True)),
                              object_id=surf.object_id)
 
     def add_emitted(self, buf, rays, sp) -> None:

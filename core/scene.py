@@ -38,6 +38,8 @@ class Mesh:
     uvs: np.ndarray | None          # (N, 2) float64, per vertex
     name: str
     source: dict | None = None      # generator and params, when a scene file asked for one
+    colors: np.ndarray | None = None  # (N, 3) float64 per vertex: a colour attribute that
+                                      # shader programs read (core/nodes, IN_ATTRIBUTE)
 
 
 @dataclass
@@ -132,7 +134,7 @@ class Scene:
 
     # -- shapes ------------------------------------------------------------------------------
     def add_mesh(self, vertices, triangles, material=None, *, normals=None, uvs=None,
-                 name: str = "") -> int:
+                 name: str = "", colors=None) -> int:
         where = f"mesh {len(self.meshes)}" + (f" ({name!r})" if name else "")
         vertices = _numeric(vertices, f"{where}: vertices")     # an array as it is, no copy
         if vertices.ndim and len(vertices) > MAX_VERTICES:     # before any copy of it
@@ -152,7 +154,12 @@ class Scene:
             if len(uvs) != len(verts):
                 raise SceneError(f"{where}: uvs has {len(uvs)} rows, vertices {len(verts)}; "
                                  f"give one uv per vertex")
-        self.meshes.append(Mesh(verts, tris, mats, normals, uvs, name))
+        if colors is not None:
+            colors = _float_array(colors, 3, f"{where}: colors")
+            if len(colors) != len(verts):
+                raise SceneError(f"{where}: colors has {len(colors)} rows, vertices "
+                                 f"{len(verts)}; give one colour per vertex")
+        self.meshes.append(Mesh(verts, tris, mats, normals, uvs, name, colors=colors))
         return len(self.meshes) - 1
 
     @staticmethod

@@ -43,17 +43,23 @@ class MaterialTable:
         see_through = self.clear & (self.ior == 1.0)
         self.shadow_transmit = np.where(see_through[:, None], self.transmit, 0.0)
         self.textures = [(i, m.texture) for i, m in enumerate(materials) if m.texture is not None]
+        self.reads_attribute = any(isinstance(t, ShaderProgram) and t.reads_attribute
+                                   for _, t in self.textures)
+        self.vertex_colors = None       # filled by core/nodes/attributes.py when read
 
-    def albedo(self, material: np.ndarray, uv: np.ndarray, p=None, n=None) -> np.ndarray:
+    def albedo(self, material: np.ndarray, uv: np.ndarray, p=None, n=None,
+               attribute=None) -> np.ndarray:
         """The diffuse albedo at hits: the material's, or its texture's or shader
-        program's (which may read the hit's position p and shading normal n too)."""
+        program's (which may read the hit's position p, shading normal n and mesh colour
+        attribute too)."""
         rho = rows(self.diffuse, material)
         for i, texture in self.textures:
             sel = material == i
             if not sel.any():
                 continue
             if isinstance(texture, ShaderProgram):
-                rho[sel] = np.maximum(texture.lookup_hits(uv[sel], p[sel], n[sel]), 0.0)
+                attr = None if attribute is None else attribute[sel]
+                rho[sel] = np.maximum(texture.lookup_hits(uv[sel], p[sel], n[sel], attr), 0.0)
             else:
                 rho[sel] = texture.lookup(uv[sel])
         return rho

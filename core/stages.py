@@ -13,6 +13,7 @@ from .adaptive import neighbour_contrast
 from .arrays import rows
 from .film import Film
 from .media import Media, media_holding
+from .nodes.attributes import hit_colors
 from .optics import FRESNEL_MODELS, dot
 from .plan import EffectPlan
 from .rays import Branch, RayBatch, RayKind, ShadowBatch
@@ -101,7 +102,8 @@ class NumpyStages:
         # the flat normal is used there rather than shading the back of the surface.
         np.copyto(ns, ng, where=(dot(-rays.d, ns) <= 0)[:, None])
         return ShadingPoints(p=surf.p, ng=ng, ns=ns, wo=-rays.d, material=surf.material,
-                             albedo=self.table.albedo(surf.material, surf.uv, surf.p, ns),
+                             albedo=self.table.albedo(surf.material, surf.uv, surf.p, ns,
+                                                     hit_colors(self, hits)),
                              object_id=surf.object_id)
 
     def compact(self, rays: RayBatch, idx: np.ndarray) -> RayBatch:

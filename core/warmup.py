@@ -13,7 +13,7 @@ def warm_scene():
     from .scene import Scene, World
     scene = Scene()
     glass = scene.add_material(Material(diffuse=0, specular=1, transmit=1, ior=1.5))
-    mirror = scene.add_material(Material(diffuse=0.1, reflect=0.8))
+    mirror = scene.add_material(Material(diffuse=0.1, reflect=0.8, texture=_warm_program()))
     veil = scene.add_material(Material(diffuse=0, transmit=0.5, ior=1.0))
     floor = scene.add_material(Material(texture=CheckerTexture(), emission=0.01))
     quad = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float)
@@ -30,6 +30,17 @@ def warm_scene():
     scene.camera = Camera.look_at(eye=(0, -4, 2), target=(0, 0, 1), width=4, height=3)
     scene.world = World(color=(0.05, 0.05, 0.05))
     return scene
+
+
+def _warm_program():
+    """A shader program that reads the hit's UV and colour attribute: the node
+    interpreter and the attribute kernel compile with the rest."""
+    from .nodes import ProgramBuilder
+    from .nodes import codes as c
+    b = ProgramBuilder()
+    mixed = b.op(c.MIX, c.BLEND_MODES.index("MULTIPLY"),
+                 [b.constant(0.5), b.input(c.IN_UV), b.input(c.IN_ATTRIBUTE)])
+    return b.finish(mixed, "warm-up")
 
 
 def warm_up() -> bool:

@@ -39,6 +39,7 @@ class _Materials:
         self._per_object: set = set()     # materials whose trees read the object
         self._variants: dict = {}         # content key → index, for per-object materials
         self._images: dict = {}
+        self.attribute_names: list = []     # colour attributes the trees read, in order
 
     def slots_of(self, obj, make_context) -> np.ndarray:
         """Scene material per slot of obj; make_context() describes this instance."""
@@ -53,7 +54,8 @@ class _Materials:
         if key in self._index:
             return self._index[key]
         context = make_context()
-        material = export_material(mat, self.report, context, self.image)
+        material = export_material(mat, self.report, context, self.image,
+                                   self.attribute_names)
         if key in self._per_object or context.used:
             self._per_object.add(key)
             return self._variant(material)
@@ -85,6 +87,7 @@ def export_scene(depsgraph, test_break=None) -> Exported:
     scene.world = export_world(bl_scene.world, report)
     materials = _Materials(scene, report)
     meshes = MeshCollector(poll)
+    meshes.attribute_names = materials.attribute_names     # read as materials ask for them
     objects = 0
     # Since geometry sets (Blender 3.0), text, curves and metaballs hand their evaluated
     # mesh to the depsgraph as a mesh instance of their own; only older Blender needs
@@ -112,9 +115,9 @@ def export_scene(depsgraph, test_break=None) -> Exported:
                                      lambda context=context: context)
     merged = meshes.merged()
     if merged is not None:
-        vertices, normals, uvs, triangles, material_ids = merged
+        vertices, normals, uvs, triangles, material_ids, colors = merged
         scene.add_mesh(vertices, triangles, material_ids, normals=normals, uvs=uvs,
-                       name="scene geometry")
+                       name="scene geometry", colors=colors)
     return Exported(scene, window, report.warnings, objects, scene.triangle_count)
 
 

@@ -28,6 +28,7 @@ class LocalMesh:
     uvs: np.ndarray | None   # (C, 2)
     triangles: np.ndarray    # (T, 3) int64 corner indices
     slots: np.ndarray        # (T,) int64 material slot per triangle
+    colors: np.ndarray | None = None   # (C, 3) the colour attribute shaders read, per corner
 
 
 def _read(collection, attr: str, count: int, width: int, dtype) -> np.ndarray:
@@ -56,6 +57,41 @@ def render_uvs(mesh) -> np.ndarray | None:
     return _read(layer.data, "uv", count, 2, np.float32)
 
 
+ATTRIBUTE_FIELDS = {"FLOAT_COLOR": ("color", 4), "BYTE_COLOR": ("color", 4),
+                    "FLOAT_VECTOR": ("vector", 3), "FLOAT2": ("vector", 2),
+                    "FLOAT": ("value", 1), "INT": ("value", 1)}
+
+
+def corner_attribute(mesh, name: str) -> np.ndarray | None:
+    """A colour, vector or float attribute as linear RGB per face corner (Cycles' Attribute
+    and Color Attribute nodes); "" is the render colour attribute. None if absent."""
+    attr = _find_attribute(mesh, name)
+    if attr is None or attr.data_type not in ATTRIBUTE_FIELDS or \
+            attr.domain not in ("POINT", "CORNER", "FACE"):
+        return None
+    field, width = ATTRIBUTE_FIELDS[attr.data_type]
+    values = _read(attr.data, field, len(attr.data), width, np.float32).reshape(-1, width)
+    values = np.resize(values, (len(values), 3)) if width < 3 else values[:, :3]
+    if width == 1:
+        values = np.repeat(values[:, :1], 3, axis=1)
+    if attr.domain == "POINT":
+        return values[corner_vertices(mesh)].astype(np.float64)
+    if attr.domain == "FACE":
+        totals = _read(mesh.polygons, "loop_total", len(mesh.polygons), 1, np.int32)
+        return np.repeat(values, totals, axis=0).astype(np.float64)
+    return values.astype(np.float64)
+
+
+def _find_attribute(mesh, name: str):
+    if name:
+        return mesh.attributes.get(name)
+    colors = getattr(mesh, "color_attributes", None)
+    if colors is None or len(colors) == 0:
+        return None
+    index = getattr(colors, "render_color_index", 0)
+    return colors[index] if 0 <= index < len(colors) else colors[0]
+
+
 def corner_vertices(mesh) -> np.ndarray:
     """The vertex of each face corner."""
     attr = mesh.attributes.get(".corner_vert")               # Blender 4.0+: a raw array
@@ -82,7 +118,7 @@ def triangle_slots(mesh, tri_count: int) -> np.ndarray:
     return _read(mesh.loop_triangles, "material_index", tri_count, 1, np.int32)
 
 
-def read_mesh(mesh, name: str = "") -> LocalMesh | None:
+def read_mesh(mesh, name: str = "", attribute: str | None = None) -> LocalMesh | None:
     """Arrays of an evaluated mesh, or None when it has no faces.
 
     The dtypes match Blender's own storage (the triangles' corner indices are unsigned),
@@ -104,7 +140,8 @@ def read_mesh(mesh, name: str = "") -> LocalMesh | None:
     return LocalMesh(positions=points[corners].astype(np.float64),
                      normals=normals.astype(np.float64), uvs=render_uvs(mesh),
                      triangles=triangles.astype(np.int64),
-                     slots=triangle_slots(mesh, tri_count).astype(np.int64))
+                     slots=triangle_slots(mesh, tri_count).astype(np.int64),
+                     colors=None if attribute is None else corner_attribute(mesh, attribute))
 
 
 class MeshCollector:
@@ -119,6 +156,7 @@ class MeshCollector:
         self._cache: dict = {}          # mesh key → LocalMesh (or None: no faces)
         self._instances: dict = {}      # mesh key → [(matrix, slot materials)]
         self._corners = 0
+        self.attribute_names: list = []   # colour attributes the materials read (first used)
 
     def add(self, obj, depsgraph, matrix, slot_materials: np.ndarray) -> bool:
         """Record one instance of obj's evaluated mesh; False if it has no faces."""
@@ -126,7 +164,8 @@ class MeshCollector:
         key = (obj.data.as_pointer() if obj.type == "MESH" and obj.data else
                obj.original.as_pointer())
         if key not in self._cache:
-            self._cache[key] = _read_object(obj, depsgraph)
+            attribute = self.attribute_names[0] if self.attribute_names else None
+            self._cache[key] = _read_object(obj, depsgraph, attribute)
         local = self._cache[key]
         if local is None:
             return False
@@ -139,19 +178,20 @@ class MeshCollector:
         return True
 
     def merged(self):
-        """(vertices, normals, uvs or None, triangles, materials), or None if empty."""
+        """(vertices, normals, uvs or None, triangles, materials, colours or None), or None
+        if empty."""
         parts = [self._transformed(self._cache[key], instances)
                  for key, instances in self._instances.items()]
         if not parts:
             return None
         offsets = np.cumsum([0] + [len(p[0]) for p in parts[:-1]])
-        positions, normals, uvs, triangles, materials = zip(*parts)
+        positions, normals, uvs, triangles, materials, colors = zip(*parts)
         any_uv = any(u is not None for u in uvs)
         merged_uv = (np.concatenate([u if u is not None else np.zeros((len(p), 2), np.float32)
                                      for p, u in zip(positions, uvs)]) if any_uv else None)
         return (np.concatenate(positions), np.concatenate(normals), merged_uv,
                 np.concatenate([t + o for t, o in zip(triangles, offsets)]),
-                np.concatenate(materials).astype(np.int32))
+                np.concatenate(materials).astype(np.int32), _merged_colors(positions, colors))
 
     @staticmethod
     def _transformed(local: LocalMesh, instances: list):
@@ -172,8 +212,16 @@ class MeshCollector:
         slot_tables = [slots for _, slots in instances]
         materials = np.concatenate([_slot_materials(local.slots, t) for t in slot_tables])
         uvs = None if local.uvs is None else np.tile(local.uvs, (k, 1))
+        colors = None if local.colors is None else np.tile(local.colors, (k, 1))
         return (positions.reshape(-1, 3), normals.reshape(-1, 3), uvs, tris.reshape(-1, 3),
-                materials)
+                materials, colors)
+
+
+def _merged_colors(positions, colors):
+    if all(c is None for c in colors):
+        return None
+    return np.concatenate([c if c is not None else np.zeros((len(p), 3))
+                           for p, c in zip(positions, colors)])
 
 
 def _slot_materials(slots: np.ndarray, table: np.ndarray) -> np.ndarray:
@@ -192,11 +240,11 @@ def _check_finite(points: np.ndarray, name: str) -> None:
                      f"have produced it)")
 
 
-def _read_object(obj, depsgraph) -> LocalMesh | None:
+def _read_object(obj, depsgraph, attribute=None) -> LocalMesh | None:
     if obj.type == "MESH":
-        return read_mesh(obj.data, obj.name)
+        return read_mesh(obj.data, obj.name, attribute)
     mesh = obj.to_mesh()        # curves, text, surfaces and metaballs, modifiers applied
     try:
-        return read_mesh(mesh, obj.name) if mesh is not None else None
+        return read_mesh(mesh, obj.name, attribute) if mesh is not None else None
     finally:
         obj.to_mesh_clear()

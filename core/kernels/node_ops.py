@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from . import helper
+from . import kernel
 
 FLT_EPSILON = 1.1920929e-07
 # Math op numbers: the index in core/nodes/codes.MATH_OPS.
@@ -15,12 +15,12 @@ FLT_EPSILON = 1.1920929e-07
  DEGREES) = range(41)
 
 
-@helper
+@kernel
 def safe_divide(a, b):
     return a / b if b != 0.0 else 0.0
 
 
-@helper
+@kernel
 def safe_pow(a, b):
     if a < 0.0 and b != math.floor(b):
         return 0.0
@@ -29,13 +29,13 @@ def safe_pow(a, b):
     return a ** b
 
 
-@helper
+@kernel
 def wrap(value, high, low):
     span = high - low
     return value - span * math.floor(safe_divide(value - low, span)) if span != 0.0 else low
 
 
-@helper
+@kernel
 def smooth_min(a, b, k):
     if k == 0.0:
         return min(a, b)
@@ -43,17 +43,17 @@ def smooth_min(a, b, k):
     return min(a, b) - h * h * h * k / 6.0
 
 
-@helper
+@kernel
 def sign(a):
     return 1.0 if a > 0.0 else (-1.0 if a < 0.0 else 0.0)
 
 
-@helper
+@kernel
 def fmod(a, b):
     return np.fmod(a, b) if b != 0.0 else 0.0
 
 
-@helper
+@kernel
 def math_op(op, a, b, c):
     """Math node: one operation of codes.MATH_OPS."""
     if op == ADD:
@@ -120,7 +120,7 @@ def math_op(op, a, b, c):
     return _trig(op, a, b)
 
 
-@helper
+@kernel
 def _trig(op, a, b):
     if op == SINE:
         return math.sin(a)
@@ -150,7 +150,7 @@ def _trig(op, a, b):
 
 
 # -- colour ------------------------------------------------------------------------------
-@helper
+@kernel
 def rgb_to_hsv(r, g, b):
     cmax = max(r, max(g, b))
     delta = cmax - min(r, min(g, b))
@@ -168,7 +168,7 @@ def rgb_to_hsv(r, g, b):
     return (h + 1.0 if h < 0.0 else h), s, cmax
 
 
-@helper
+@kernel
 def hsv_to_rgb(h, s, v):
     if s == 0.0:
         return v, v, v
@@ -189,7 +189,7 @@ def hsv_to_rgb(h, s, v):
     return v, p, q
 
 
-@helper
+@kernel
 def blend_channel(mode, t, a, b):
     """The per-channel blend modes (codes.BLEND_MODES 0–12, 17, 18)."""
     tm = 1.0 - t
@@ -228,7 +228,7 @@ def blend_channel(mode, t, a, b):
     return a + t * (2.0 * b - 1.0)
 
 
-@helper
+@kernel
 def blend_hsv(mode, t, a, b, out):
     """HUE, SATURATION, VALUE and COLOR (modes 13–16), into out[0:3]."""
     h1, s1, v1 = rgb_to_hsv(a[0], a[1], a[2])
@@ -248,7 +248,7 @@ def blend_hsv(mode, t, a, b, out):
         out[0], out[1], out[2] = hsv_to_rgb(h1, s1, (1.0 - t) * v1 + t * v2)
 
 
-@helper
+@kernel
 def smoothstep(e0, e1, x):
     if x < e0:
         return 0.0
@@ -258,13 +258,13 @@ def smoothstep(e0, e1, x):
     return t * t * (3.0 - 2.0 * t)
 
 
-@helper
+@kernel
 def smootherstep(e0, e1, x):
     t = min(max(safe_divide(x - e0, e1 - e0), 0.0), 1.0)
     return t * t * t * (t * (t * 6.0 - 15.0) + 10.0)
 
 
-@helper
+@kernel
 def map_range(kind, value, from_min, from_max, to_min, to_max, steps):
     span = from_max - from_min
     if span == 0.0:
@@ -281,7 +281,7 @@ def map_range(kind, value, from_min, from_max, to_min, to_max, steps):
     return to_min + factor * (to_max - to_min)
 
 
-@helper
+@kernel
 def lookup_1d(consts, k, ch, f, flags):
     """codes.TABLE: one column of a baked (256, 3) table at f (Cycles' ramp lookup)."""
     last = 255

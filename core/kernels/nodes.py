@@ -1,11 +1,14 @@
 """The compiled shader-program interpreter (core/nodes/reference.py is the reference):
-hit by hit, a register file of RGB rows, the op codes of core/nodes/codes.py."""
+hit by hit, a register file of RGB rows, the op codes of core/nodes/codes.py.
+
+The ops are separate (not inlined) functions: inlined into one, LLVM took minutes to
+compile the interpreter."""
 import math
 
 import numpy as np
 
 from ..nodes import codes as c
-from . import helper, kernel
+from . import kernel
 from .node_ops import blend_channel, blend_hsv, hsv_to_rgb, lookup_1d, map_range, math_op, \
     rgb_to_hsv, safe_divide, safe_pow, fmod, sign, wrap
 from .texture import bilinear
@@ -15,25 +18,26 @@ LUMA = c.LUMINANCE
 
 
 @kernel
-def evaluate(material, which, uv, p, n, code, consts, registers, output, pixels, images, rho):
+def evaluate(material, which, uv, p, n, attr, code, consts, registers, output, pixels, images,
+             rho):
     """rho[i] = the program's result at each hit i of material `which`."""
     regs = np.zeros((registers, 3))
     for i in range(len(material)):
         if material[i] != which:
             continue
         for row in range(code.shape[0]):
-            step(code[row], regs, consts, pixels, images, uv, p, n, i)
+            step(code[row], regs, consts, pixels, images, uv, p, n, attr, i)
         for k in range(3):
             rho[i, k] = regs[output, k]
 
 
-@helper
+@kernel
 def _put(regs, dst, x, y, z):
     regs[dst, 0], regs[dst, 1], regs[dst, 2] = x, y, z
 
 
-@helper
-def step(r, regs, consts, pixels, images, uv, p, n, i):
+@kernel
+def step(r, regs, consts, pixels, images, uv, p, n, attr, i):
     op, sub, dst, k = r[OP], r[SUB], r[DST], r[K]
     a, b, cc, d = r[A], r[B], r[C], r[D]
     if op == c.CONST:
@@ -43,6 +47,8 @@ def step(r, regs, consts, pixels, images, uv, p, n, i):
             _put(regs, dst, uv[i, 0], uv[i, 1], 0.0)
         elif sub == c.IN_POSITION:
             _put(regs, dst, p[i, 0], p[i, 1], p[i, 2])
+        elif sub == c.IN_ATTRIBUTE:
+            _put(regs, dst, attr[i, 0], attr[i, 1], attr[i, 2])
         else:
             _put(regs, dst, n[i, 0], n[i, 1], n[i, 2])
     elif op == c.MATH:
@@ -127,7 +133,7 @@ def step(r, regs, consts, pixels, images, uv, p, n, i):
         _put(regs, dst, v, v, v)
 
 
-@helper
+@kernel
 def checker(x, y, z):
     xi = abs(np.int64(math.floor((x + 0.000001) * 0.999999)))
     yi = abs(np.int64(math.floor((y + 0.000001) * 0.999999)))
@@ -135,7 +141,7 @@ def checker(x, y, z):
     return 1.0 if (xi % 2 == yi % 2) == (zi % 2 == 1) else 0.0
 
 
-@helper
+@kernel
 def hue_saturation_value(regs, dst, hsv, fac, color):
     h, s, v = rgb_to_hsv(regs[color, 0], regs[color, 1], regs[color, 2])
     h = h + regs[hsv, 0] + 0.5
@@ -148,7 +154,7 @@ def hue_saturation_value(regs, dst, hsv, fac, color):
     regs[dst, 2] = max(f * z + (1.0 - f) * regs[color, 2], 0.0)
 
 
-@helper
+@kernel
 def mapping(kind, regs, dst, vec, loc, rot, scale):
     cx, cy, cz = math.cos(regs[rot, 0]), math.cos(regs[rot, 1]), math.cos(regs[rot, 2])
     sx, sy, sz = math.sin(regs[rot, 0]), math.sin(regs[rot, 1]), math.sin(regs[rot, 2])
@@ -183,7 +189,7 @@ def mapping(kind, regs, dst, vec, loc, rot, scale):
         regs[dst, ch] = out[ch]
 
 
-@helper
+@kernel
 def vector_math(op, regs, dst, a, b, cc, scale):
     """Vector Math: one operation of codes.VMATH_OPS."""
     ax, ay, az = regs[a, 0], regs[a, 1], regs[a, 2]
@@ -236,7 +242,7 @@ def vector_math(op, regs, dst, a, b, cc, scale):
         regs[dst, ch] = vector_channel(op, regs[a, ch], regs[b, ch], regs[cc, ch], scale)
 
 
-@helper
+@kernel
 def vector_channel(op, a, b, c3, scale):
     """The component-wise Vector Math operations."""
     if op == 0:
@@ -278,3 +284,18 @@ def vector_channel(op, a, b, c3, scale):
     if op == 27:
         return math.cos(a)
     return math.tan(a)
+
+
+@kernel
+def hit_colors(kind, index, u, v, triangles, colors, triangle_kind, out):
+    """The mesh colour attribute at each hit: barycentric over the triangle's corners;
+    zero on spheres and planes."""
+    for i in range(len(kind)):
+        if kind[i] != triangle_kind:
+            out[i, 0] = out[i, 1] = out[i, 2] = 0.0
+            continue
+        t = index[i]
+        w0, w1, w2 = 1.0 - u[i] - v[i], u[i], v[i]
+        for k in range(3):
+            out[i, k] = (w0 * colors[triangles[t, 0], k] + w1 * colors[triangles[t, 1], k]
+                         + w2 * colors[triangles[t, 2], k])

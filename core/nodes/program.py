@@ -36,8 +36,13 @@ class ShaderProgram:
         if not np.all(np.isfinite(self.consts)):
             raise SceneError(f"shader program {self.name!r}: constants must be finite")
 
-    def lookup_hits(self, uv, position, normal) -> np.ndarray:
-        return run(self, uv, position, normal)
+    def lookup_hits(self, uv, position, normal, attribute=None) -> np.ndarray:
+        return run(self, uv, position, normal, attribute)
+
+    @property
+    def reads_attribute(self) -> bool:
+        code = self.code
+        return bool(np.any((code[:, c.OP] == c.INPUT) & (code[:, c.SUB] == c.IN_ATTRIBUTE)))
 
     @cached_property
     def packed_images(self) -> tuple[np.ndarray, np.ndarray]:

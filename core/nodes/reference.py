@@ -19,10 +19,12 @@ def broadcast(x: np.ndarray) -> np.ndarray:
     return np.repeat(x[:, None], 3, axis=1)
 
 
-def run(program, uv: np.ndarray, position: np.ndarray, normal: np.ndarray) -> np.ndarray:
-    """The program's output (N, 3) at N hits."""
+def run(program, uv: np.ndarray, position: np.ndarray, normal: np.ndarray,
+        attribute: np.ndarray | None = None) -> np.ndarray:
+    """The program's output (N, 3) at N hits; `attribute` is the mesh colour there."""
     n = len(uv)
-    inputs = (np.column_stack([uv[:, :2], np.zeros(n)]), position, normal)
+    attribute = np.zeros((n, 3)) if attribute is None else attribute
+    inputs = (np.column_stack([uv[:, :2], np.zeros(n)]), position, normal, attribute)
     regs = [None] * program.registers
     for row in program.code:
         regs[row[c.DST]] = apply(row, regs, program, inputs, n)

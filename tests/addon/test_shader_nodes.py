@@ -17,6 +17,10 @@ def shader_material(name, build, shader="ShaderNodeBsdfDiffuse", socket="Color")
     return mat
 
 
+def by_id(sockets, identifier):
+    return next(s for s in sockets if s.identifier == identifier)
+
+
 def node(tree, kind, **props):
     n = tree.nodes.new(kind)
     for key, value in props.items():
@@ -101,25 +105,27 @@ BLENDS = ("MIX", "ADD", "MULTIPLY", "SCREEN", "OVERLAY", "SUBTRACT", "DIVIDE", "
 
 
 def grid_of_planes(scene, materials, columns=5):
-    size = 1.0
+    """Planes of 7/8 unit on a unit grid, 16 pixels per unit: every edge of a plane and of
+    its UV checkers (scale 2 or 7) falls on a pixel boundary, so neither renderer's
+    anti-aliasing noise enters the comparison."""
     rows = (len(materials) + columns - 1) // columns
     for i, mat in enumerate(materials):
         x, y = i % columns, i // columns
-        add_plane(size * 0.96, location=((x - (columns - 1) / 2) * size,
-                                         ((rows - 1) / 2 - y) * size, 0), material=mat)
-    add_camera(scene, (0, 0, 6), (0, 0, 0), ortho_scale=columns * size)
+        add_plane(0.875, location=(x - (columns - 1) / 2, (rows - 1) / 2 - y, 0), material=mat)
+    extent = max(columns, rows)
+    add_camera(scene, (0, 0, 6), (0, 0, 0), ortho_scale=extent)
     add_light(scene, "SUN", (0, 0, 3), 3.0, angle=0.0)
-    scene.render.resolution_x = scene.render.resolution_y = 64
+    scene.render.resolution_x = scene.render.resolution_y = 16 * extent
 
 
 def test_mix_blend_modes(scene, tmp_path):
     def blend(mode):
         def build(tree):
             mix = node(tree, "ShaderNodeMix", data_type="RGBA", blend_type=mode)
-            mix.inputs["Factor_Float"].default_value = 0.7
-            mix.inputs["B_Color"].default_value = (0.3, 0.7, 0.5, 1)
-            tree.links.new(uv_checker(tree, 2.0).outputs["Color"], mix.inputs["A_Color"])
-            return mix.outputs["Result_Color"]
+            by_id(mix.inputs, "Factor_Float").default_value = 0.7
+            by_id(mix.inputs, "B_Color").default_value = (0.3, 0.7, 0.5, 1)
+            tree.links.new(uv_checker(tree, 2.0).outputs["Color"], by_id(mix.inputs, "A_Color"))
+            return by_id(mix.outputs, "Result_Color")
         return shader_material(f"mix {mode}", build)
     grid_of_planes(scene, [blend(mode) for mode in BLENDS])
     assert_agrees_with_cycles(scene, tmp_path, whitted_samples=4, cycles_samples=16)
@@ -129,9 +135,11 @@ def test_math_and_mapping_of_a_checker(scene, tmp_path):
     def build(tree):
         coords = node(tree, "ShaderNodeTexCoord")
         mapping = node(tree, "ShaderNodeMapping", vector_type="POINT")
-        mapping.inputs["Rotation"].default_value = (0, 0, 0.5)
-        mapping.inputs["Scale"].default_value = (1.5, 0.7, 1)
-        mapping.inputs["Location"].default_value = (0.2, 0.1, 0)
+        # A quarter turn, scale and shift that keep the cell edges on pixel boundaries
+        # (12 pixels per unit): x edges at multiples of 1/4, y edges at half units.
+        mapping.inputs["Rotation"].default_value = (0, 0, np.pi / 2)
+        mapping.inputs["Scale"].default_value = (2.0, 0.5, 1)
+        mapping.inputs["Location"].default_value = (0.25, 0.5, 0)
         tree.links.new(coords.outputs["Object"], mapping.inputs["Vector"])
         tex = node(tree, "ShaderNodeTexChecker", in_Scale=2.0)
         tree.links.new(mapping.outputs["Vector"], tex.inputs["Vector"])
@@ -151,7 +159,7 @@ def test_colour_adjustments(scene, tmp_path):
     Clamp and Vector Math, one chain per plane."""
     def chain(kind):
         def build(tree):
-            colour = uv_checker(tree, 3.0).outputs["Color"]
+            colour = uv_checker(tree, 7.0).outputs["Color"]
             if kind == "hsv":
                 n = node(tree, "ShaderNodeHueSaturation", in_Hue=0.3, in_Saturation=0.6,
                          in_Value=1.2)

@@ -165,8 +165,9 @@ def _compiled(program, uv, p, n):
     from core.kernels import nodes as knodes
     rho = np.full((len(uv), 3), -7.0)
     material = np.zeros(len(uv), np.int32)
-    knodes.evaluate(material, 0, uv, p, n, program.code, program.consts, program.registers,
-                    program.output, *program.packed_images, rho)
+    knodes.evaluate(material, 0, uv, p, n, np.zeros((len(uv), 3)), program.code,
+                    program.consts, program.registers, program.output,
+                    *program.packed_images, rho)
     return rho
 
 
@@ -221,3 +222,31 @@ def test_program_material_renders_the_same_on_both_back_ends(monkeypatch):
         images.append(core.render(scene, core.RenderSettings(samples=1)).image)
     assert images[0][..., :3].max() > 0.05
     assert np.allclose(images[0], images[1], rtol=1e-6, atol=1e-6)
+
+
+def test_colour_attribute_is_interpolated_on_both_back_ends(monkeypatch):
+    """A program reading the mesh colour attribute: a quad with red, green, blue and white
+    corners, seen flat-on, lit by nothing but its own albedo times a white world."""
+    b = ProgramBuilder()
+    program = b.finish(b.input(c.IN_ATTRIBUTE))
+    scene = core.Scene()
+    mat = scene.add_material(core.Material(texture=program))
+    colors = [(1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 1)]
+    scene.add_mesh([(-1, -1, 0), (1, -1, 0), (1, 1, 0), (-1, 1, 0)], [(0, 1, 2), (0, 2, 3)],
+                   material=mat, colors=colors)
+    scene.world = core.World(color=(1.0, 1.0, 1.0))
+    scene.camera = core.Camera.look_at(eye=(0, 0, 3), target=(0, 0, 0), up=(0, 1, 0),
+                                       width=8, height=8, projection="orthographic",
+                                       ortho_height=2.0)
+    images = []
+    for backend in ("numpy", "numba"):
+        monkeypatch.setenv("WHITTED_BACKEND", backend)
+        images.append(core.render(scene, core.RenderSettings(samples=1)).image[..., :3])
+    assert np.allclose(images[0], images[1], atol=1e-9)
+    # Corner pixels (centres at ±7/8) are mostly their corner's colour; row 0 is the top.
+    img = images[0]
+    assert img[0, 0].min() > 0.7                          # white corner (-1, 1)
+    assert np.argmax(img[-1, -1]) == 1 and img[-1, -1, 1] > 0.7    # green (1, -1)
+    assert np.argmax(img[0, -1]) == 2 and img[0, -1, 2] > 0.7      # blue (1, 1)
+    # bottom-right pixel: barycentrics (1/16, 7/8, 1/16) in triangle (0, 1, 2)
+    assert np.allclose(img[-1, -1], (0.0625, 0.875, 0.0625), atol=1e-6), img[-1, -1]

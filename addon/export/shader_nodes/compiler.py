@@ -19,8 +19,9 @@ FLOAT_TYPES = {"VALUE", "INT", "BOOLEAN"}
 
 
 class NodeCompiler:
-    def __init__(self, warn, context: ObjectContext | None, images):
+    def __init__(self, warn, context: ObjectContext | None, images, attributes=None):
         self.warn = warn
+        self.attributes = attributes if attributes is not None else []
         self.context = context
         self.images = images            # Blender image → core texture (the caller's cache)
         self.b = ProgramBuilder()
@@ -80,6 +81,16 @@ class NodeCompiler:
             if s.type == src.output.type:
                 return self.socket(s, src.stack)
         return self.b.constant(0.0)
+
+    def mesh_attribute(self, name: str) -> Val:
+        """The mesh's colour attribute `name` ("" = the render one) at the hit. One per
+        scene: the first asked for; others read it too (reported)."""
+        if not self.attributes:
+            self.attributes.append(name)
+        elif self.attributes[0] != name:
+            self.warn(f"attribute {name!r}: Whitted reads one colour attribute per scene; "
+                      f"{self.attributes[0]!r} is used")
+        return self.b.input(c.IN_ATTRIBUTE)
 
     def needs_object(self) -> ObjectContext:
         """The object being shaded; reading it makes the material per instance."""

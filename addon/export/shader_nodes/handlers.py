@@ -13,6 +13,19 @@ def _k(comp, value):
     return comp.b.constant(value)
 
 
+def socket(sockets, key):
+    """A socket by identifier (the Mix node's "A_Color"), else by name; None if absent."""
+    for s in sockets:
+        if s.identifier == key:
+            return s
+    return sockets.get(key)
+
+
+def _in(comp, node, key, stack, default=0.0):
+    s = socket(node.inputs, key)
+    return comp.socket(s, stack) if s is not None else _k(comp, default)
+
+
 def value_node(comp, node, out, stack):
     return _k(comp, float(node.outputs[0].default_value))
 
@@ -135,17 +148,17 @@ def mix(comp, node, out, stack):
     """The Mix node (Blender 3.4+): float, vector or colour."""
     kind = node.data_type
     if kind == "RGBA":
-        fac = comp.socket(node.inputs["Factor_Float"], stack)
+        fac = _in(comp, node, "Factor_Float", stack)
         if node.clamp_factor:
             fac = _clamp01(comp, fac)
-        return _blend(comp, node.blend_type, fac, comp.socket(node.inputs["A_Color"], stack),
-                      comp.socket(node.inputs["B_Color"], stack), node.clamp_result)
+        return _blend(comp, node.blend_type, fac, _in(comp, node, "A_Color", stack),
+                      _in(comp, node, "B_Color", stack), node.clamp_result)
     suffix = "Float" if kind == "FLOAT" else "Vector"
     uniform = kind == "FLOAT" or node.factor_mode == "UNIFORM"
-    fac = comp.socket(node.inputs["Factor_Float" if uniform else "Factor_Vector"], stack)
+    fac = _in(comp, node, "Factor_Float" if uniform else "Factor_Vector", stack)
     if node.clamp_factor:
         fac = _clamp01(comp, fac)
-    a, b = (comp.socket(node.inputs[f"{x}_{suffix}"], stack) for x in "AB")
+    a, b = (_in(comp, node, f"{x}_{suffix}", stack) for x in "AB")
     if kind not in ("FLOAT", "VECTOR"):
         comp.warn(f"Mix of {kind} is not supported; A is used")
         return a
@@ -254,7 +267,7 @@ def map_range(comp, node, out, stack):
         comp.warn(f"Map Range of vectors is not supported; the Value is passed through")
         return comp.input(node, "Value", stack)
     names = ("Value", "From Min", "From Max", "To Min", "To Max", "Steps")
-    ins = [comp.input(node, name, stack) for name in names]
+    ins = [_in(comp, node, name, stack, 4.0) for name in names]
     kind = c.MAP_RANGE_TYPES.index(node.interpolation_type)
     result = comp.b.op(c.MAP_RANGE, kind, ins)
     if node.clamp and kind in (0, 1):      # Cycles clamps only these two, to the To range
@@ -276,9 +289,24 @@ def attribute(comp, node, out, stack):
         if out.name == "Fac":
             return _k(comp, float(np.mean(colour)))
         return _k(comp, colour)
+    if kind == "GEOMETRY":
+        value = comp.mesh_attribute(node.attribute_name)
+        if out.name == "Fac":
+            return comp.b.op(c.TO_FLOAT, c.VECTOR_TO_FLOAT, [value])
+        if out.name == "Alpha":
+            comp.warn(f"Attribute {node.attribute_name!r} Alpha is not supported; 1 is used")
+            return _k(comp, 1.0)
+        return value
     comp.warn(f"Attribute {node.attribute_name!r} ({kind}) is not supported; the input it "
               f"feeds uses its own value")
     return None
+
+
+def color_attribute(comp, node, out, stack):
+    if out.name == "Alpha":
+        comp.warn(f"Color Attribute {node.layer_name!r} Alpha is not supported; 1 is used")
+        return _k(comp, 1.0)
+    return comp.mesh_attribute(node.layer_name)
 
 
 def _object_attribute(obj, name):
@@ -329,4 +357,5 @@ HANDLERS = {
     "ShaderNodeClamp": clamp,
     "ShaderNodeMapRange": map_range,
     "ShaderNodeAttribute": attribute,
+    "ShaderNodeVertexColor": color_attribute,
 }
