@@ -1,14 +1,15 @@
 """The compiled shader-program interpreter (core/nodes/reference.py is the reference):
 hit by hit, a register file of RGB rows, the op codes of core/nodes/codes.py.
 
-The ops are separate (not inlined) functions: inlined into one, LLVM took minutes to
-compile the interpreter."""
+The dispatch is inlined into the loop over hits; the ops themselves are separate (not
+inlined) functions, which keeps the cold compile short (everything inlined into one
+function took minutes to compile here)."""
 import math
 
 import numpy as np
 
 from ..nodes import codes as c
-from . import kernel
+from . import helper, kernel
 from .node_ops import blend_channel, blend_hsv, hsv_to_rgb, lookup_1d, map_range, math_op, \
     rgb_to_hsv, safe_divide, safe_pow, fmod, sign, wrap
 from .texture import bilinear
@@ -26,20 +27,20 @@ def evaluate(material, which, uv, p, n, attr, code, consts, registers, output, p
         if material[i] != which:
             continue
         for row in range(code.shape[0]):
-            step(code[row], regs, consts, pixels, images, uv, p, n, attr, i)
+            step(code, row, regs, consts, pixels, images, uv, p, n, attr, i)
         for k in range(3):
             rho[i, k] = regs[output, k]
 
 
-@kernel
+@helper
 def _put(regs, dst, x, y, z):
     regs[dst, 0], regs[dst, 1], regs[dst, 2] = x, y, z
 
 
-@kernel
-def step(r, regs, consts, pixels, images, uv, p, n, attr, i):
-    op, sub, dst, k = r[OP], r[SUB], r[DST], r[K]
-    a, b, cc, d = r[A], r[B], r[C], r[D]
+@helper
+def step(code, row, regs, consts, pixels, images, uv, p, n, attr, i):
+    op, sub, dst, k = code[row, OP], code[row, SUB], code[row, DST], code[row, K]
+    a, b, cc, d = code[row, A], code[row, B], code[row, C], code[row, D]
     if op == c.CONST:
         _put(regs, dst, consts[k], consts[k + 1], consts[k + 2])
     elif op == c.INPUT:
@@ -107,8 +108,8 @@ def step(r, regs, consts, pixels, images, uv, p, n, attr, i):
         for ch in range(3):
             regs[dst, ch] = min(max(regs[a, ch], lo), hi)
     elif op == c.MAP_RANGE:
-        x = map_range(sub, regs[a, 0], regs[b, 0], regs[cc, 0], regs[d, 0], regs[r[E], 0],
-                      regs[r[F], 0])
+        x = map_range(sub, regs[a, 0], regs[b, 0], regs[cc, 0], regs[d, 0],
+                      regs[code[row, E], 0], regs[code[row, F], 0])
         _put(regs, dst, x, x, x)
     elif op == c.MAPPING:
         mapping(sub, regs, dst, a, b, cc, d)

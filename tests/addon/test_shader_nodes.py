@@ -208,3 +208,31 @@ def test_unsupported_node_is_named_and_falls_back(whitted):
     m = export_material(mat, report)
     assert np.allclose(m.diffuse, (0.2, 0.4, 0.6)) and m.texture is None
     assert any("ShaderNodeTexNoise" in w for w in report.warnings), report.warnings
+
+
+def test_colour_attribute_per_corner(scene, tmp_path):
+    """A Color Attribute (corner domain) into the diffuse colour, interpolated per hit."""
+    def build(tree):
+        return node(tree, "ShaderNodeVertexColor", layer_name="paint").outputs["Color"]
+    plane = add_plane(4.0, material=shader_material("painted", build))
+    attr = plane.data.color_attributes.new("paint", "FLOAT_COLOR", "CORNER")
+    corners = [(0.9, 0.1, 0.1, 1), (0.1, 0.9, 0.1, 1), (0.1, 0.1, 0.9, 1), (0.9, 0.9, 0.9, 1)]
+    for i, colour in enumerate(corners):
+        attr.data[i].color = colour
+    add_camera(scene, (0, 0, 5), (0, 0, 0), ortho_scale=4.0)
+    add_light(scene, "SUN", (0, 0, 3), 3.0, angle=0.0)
+    assert_agrees_with_cycles(scene, tmp_path, whitted_samples=4, cycles_samples=16)
+
+
+def test_object_attribute_is_folded_per_object(scene):
+    def build(tree):
+        return node(tree, "ShaderNodeAttribute", attribute_type="OBJECT",
+                    attribute_name="tint").outputs["Color"]
+    mat = shader_material("tinted", build)
+    add_plane(1.0, material=mat)["tint"] = (0.2, 0.5, 0.7)
+    add_plane(1.0, location=(2, 0, 0), material=mat)["tint"] = (0.9, 0.1, 0.3)
+    add_camera(scene, (0, 0, 5), (0, 0, 0))
+    from whitted.addon.export import export_scene
+    exported = export_scene(bpy.context.evaluated_depsgraph_get())
+    diffuse = sorted(tuple(np.round(m.diffuse, 6)) for m in exported.scene.materials)
+    assert diffuse == [(0.2, 0.5, 0.7), (0.9, 0.1, 0.3)]
