@@ -44,6 +44,9 @@ class _Materials:
         self._per_object: set = set()     # materials whose trees read the object
         self._variants: dict = {}         # content key → index, for per-object materials
         self._images: dict = {}
+        # Colour attributes the trees read, in order; kept with the viewport's cache,
+        # whose meshes were read with them.
+        self.attribute_names: list = cache.attribute_names
 
     def slots_of(self, obj, make_context) -> np.ndarray:
         """Scene material per slot of obj; make_context() describes this instance."""
@@ -61,7 +64,8 @@ class _Materials:
             self._index[key] = self.scene.add_material(self.cache.materials[key])
             return self._index[key]
         context = make_context()
-        material = export_material(mat, self.report, context, self.image)
+        material = export_material(mat, self.report, context, self.image,
+                                   self.attribute_names)
         self.cache.counts["materials"] += 1
         if key in self._per_object or context.used:
             self._per_object.add(key)
@@ -107,6 +111,7 @@ def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None
     scene.world = _world(bl_scene.world, cache, report)
     materials = _Materials(scene, report, cache)
     meshes = CachedMeshCollector(poll, cache)
+    meshes.attribute_names = materials.attribute_names     # read as materials ask for them
     objects = 0
     # Since geometry sets (Blender 3.0), text, curves and metaballs hand their evaluated
     # mesh to the depsgraph as a mesh instance of their own; only older Blender needs
@@ -135,9 +140,9 @@ def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None
     cache.lights = lights_now          # lights that went away are not kept
     merged = meshes.merged()
     if merged is not None:
-        vertices, normals, uvs, triangles, material_ids = merged
+        vertices, normals, uvs, triangles, material_ids, colors = merged
         scene.add_mesh(vertices, triangles, material_ids, normals=normals, uvs=uvs,
-                       name="scene geometry")
+                       name="scene geometry", colors=colors)
     report_lighting(scene, report)
     return Exported(scene, window, report.warnings, objects, scene.triangle_count)
 

@@ -105,6 +105,7 @@ class ExportCache:
         self.materials: dict = {}     # material pointer → core.Material
         self.lights: dict = {}        # (object pointer, matrix) → core light or None
         self.world = None             # (world pointer, core.World)
+        self.attribute_names: list = []   # colour attributes materials read (export/__init__)
         self.counts = Counter()       # what the last export read: meshes, materials, …
 
     def forget(self, changes: Changes) -> None:

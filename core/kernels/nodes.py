@@ -1,5 +1,9 @@
 """The compiled shader-program interpreter (core/nodes/reference.py is the reference):
-hit by hit, a register file of RGB rows, the op codes of core/nodes/codes.py."""
+hit by hit, a register file of RGB rows, the op codes of core/nodes/codes.py.
+
+The dispatch is inlined into the loop over hits; the ops themselves are separate (not
+inlined) functions, which keeps the cold compile short (everything inlined into one
+function took minutes to compile here)."""
 import math
 
 import numpy as np
@@ -15,14 +19,15 @@ LUMA = c.LUMINANCE
 
 
 @kernel
-def evaluate(material, which, uv, p, n, code, consts, registers, output, pixels, images, rho):
+def evaluate(material, which, uv, p, n, attr, code, consts, registers, output, pixels, images,
+             rho):
     """rho[i] = the program's result at each hit i of material `which`."""
     regs = np.zeros((registers, 3))
     for i in range(len(material)):
         if material[i] != which:
             continue
         for row in range(code.shape[0]):
-            step(code[row], regs, consts, pixels, images, uv, p, n, i)
+            step(code, row, regs, consts, pixels, images, uv, p, n, attr, i)
         for k in range(3):
             rho[i, k] = regs[output, k]
 
@@ -33,9 +38,9 @@ def _put(regs, dst, x, y, z):
 
 
 @helper
-def step(r, regs, consts, pixels, images, uv, p, n, i):
-    op, sub, dst, k = r[OP], r[SUB], r[DST], r[K]
-    a, b, cc, d = r[A], r[B], r[C], r[D]
+def step(code, row, regs, consts, pixels, images, uv, p, n, attr, i):
+    op, sub, dst, k = code[row, OP], code[row, SUB], code[row, DST], code[row, K]
+    a, b, cc, d = code[row, A], code[row, B], code[row, C], code[row, D]
     if op == c.CONST:
         _put(regs, dst, consts[k], consts[k + 1], consts[k + 2])
     elif op == c.INPUT:
@@ -43,6 +48,8 @@ def step(r, regs, consts, pixels, images, uv, p, n, i):
             _put(regs, dst, uv[i, 0], uv[i, 1], 0.0)
         elif sub == c.IN_POSITION:
             _put(regs, dst, p[i, 0], p[i, 1], p[i, 2])
+        elif sub == c.IN_ATTRIBUTE:
+            _put(regs, dst, attr[i, 0], attr[i, 1], attr[i, 2])
         else:
             _put(regs, dst, n[i, 0], n[i, 1], n[i, 2])
     elif op == c.MATH:
@@ -101,8 +108,8 @@ def step(r, regs, consts, pixels, images, uv, p, n, i):
         for ch in range(3):
             regs[dst, ch] = min(max(regs[a, ch], lo), hi)
     elif op == c.MAP_RANGE:
-        x = map_range(sub, regs[a, 0], regs[b, 0], regs[cc, 0], regs[d, 0], regs[r[E], 0],
-                      regs[r[F], 0])
+        x = map_range(sub, regs[a, 0], regs[b, 0], regs[cc, 0], regs[d, 0],
+                      regs[code[row, E], 0], regs[code[row, F], 0])
         _put(regs, dst, x, x, x)
     elif op == c.MAPPING:
         mapping(sub, regs, dst, a, b, cc, d)
@@ -127,7 +134,7 @@ def step(r, regs, consts, pixels, images, uv, p, n, i):
         _put(regs, dst, v, v, v)
 
 
-@helper
+@kernel
 def checker(x, y, z):
     xi = abs(np.int64(math.floor((x + 0.000001) * 0.999999)))
     yi = abs(np.int64(math.floor((y + 0.000001) * 0.999999)))
@@ -135,7 +142,7 @@ def checker(x, y, z):
     return 1.0 if (xi % 2 == yi % 2) == (zi % 2 == 1) else 0.0
 
 
-@helper
+@kernel
 def hue_saturation_value(regs, dst, hsv, fac, color):
     h, s, v = rgb_to_hsv(regs[color, 0], regs[color, 1], regs[color, 2])
     h = h + regs[hsv, 0] + 0.5
@@ -148,7 +155,7 @@ def hue_saturation_value(regs, dst, hsv, fac, color):
     regs[dst, 2] = max(f * z + (1.0 - f) * regs[color, 2], 0.0)
 
 
-@helper
+@kernel
 def mapping(kind, regs, dst, vec, loc, rot, scale):
     cx, cy, cz = math.cos(regs[rot, 0]), math.cos(regs[rot, 1]), math.cos(regs[rot, 2])
     sx, sy, sz = math.sin(regs[rot, 0]), math.sin(regs[rot, 1]), math.sin(regs[rot, 2])
@@ -183,7 +190,7 @@ def mapping(kind, regs, dst, vec, loc, rot, scale):
         regs[dst, ch] = out[ch]
 
 
-@helper
+@kernel
 def vector_math(op, regs, dst, a, b, cc, scale):
     """Vector Math: one operation of codes.VMATH_OPS."""
     ax, ay, az = regs[a, 0], regs[a, 1], regs[a, 2]
@@ -236,7 +243,7 @@ def vector_math(op, regs, dst, a, b, cc, scale):
         regs[dst, ch] = vector_channel(op, regs[a, ch], regs[b, ch], regs[cc, ch], scale)
 
 
-@helper
+@kernel
 def vector_channel(op, a, b, c3, scale):
     """The component-wise Vector Math operations."""
     if op == 0:
@@ -278,3 +285,18 @@ def vector_channel(op, a, b, c3, scale):
     if op == 27:
         return math.cos(a)
     return math.tan(a)
+
+
+@kernel
+def hit_colors(kind, index, u, v, triangles, colors, triangle_kind, out):
+    """The mesh colour attribute at each hit: barycentric over the triangle's corners;
+    zero on spheres and planes."""
+    for i in range(len(kind)):
+        if kind[i] != triangle_kind:
+            out[i, 0] = out[i, 1] = out[i, 2] = 0.0
+            continue
+        t = index[i]
+        w0, w1, w2 = 1.0 - u[i] - v[i], u[i], v[i]
+        for k in range(3):
+            out[i, k] = (w0 * colors[triangles[t, 0], k] + w1 * colors[triangles[t, 1], k]
+                         + w2 * colors[triangles[t, 2], k])
