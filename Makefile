@@ -10,9 +10,11 @@ VENV313 := .venv313
 STAMP313 := $(VENV313)/.installed
 # Debian's Blender binary (3.4) runs with numpy and embreex from here on its PYTHONPATH.
 BLENDER_DEPS := out/blender-deps
+INSTALL_BLENDER_DEPS = [ -d $(BLENDER_DEPS)/numba ] || /usr/bin/python3 -m pip install --quiet \
+  --target $(BLENDER_DEPS) numpy==1.26.4 embreex==4.4.0.post1 numba==0.68.1 llvmlite==0.50.0
 TIMEOUT := timeout --kill-after=30
 
-.PHONY: setup demo demo-core test test-core test-bench test-addon test-addon-313 test-blender test-distributed dist bench study study-headline clean
+.PHONY: setup demo demo-core test test-core test-bench test-addon test-addon-313 test-blender test-ui test-distributed dist bench study study-headline clean
 
 setup: $(STAMP)
 
@@ -33,7 +35,7 @@ demo: $(STAMP)
 demo-core: $(STAMP)
 	$(PY) -m core render scenes/three_spheres.json -o out/demo-core.png
 
-test: test-core test-bench test-addon test-addon-313 test-blender test-distributed
+test: test-core test-bench test-addon test-addon-313 test-blender test-ui test-distributed
 
 # Twice: on the compiled back end (the default) and on the NumPy reference.
 test-core: $(STAMP)
@@ -61,10 +63,17 @@ test-addon-313:
 # The real binary: Debian's `blender` package, as CI installs it (apt-get install blender).
 test-blender: $(STAMP)
 	@if command -v blender >/dev/null; then \
-	  [ -d $(BLENDER_DEPS)/numba ] || /usr/bin/python3 -m pip install --quiet --target $(BLENDER_DEPS) \
-	    numpy==1.26.4 embreex==4.4.0.post1 numba==0.68.1 llvmlite==0.50.0; \
+	  $(INSTALL_BLENDER_DEPS); \
 	  BLENDER_DEPS=$(abspath $(BLENDER_DEPS)) $(TIMEOUT) 900 $(PY) -m pytest -q --timeout=600 tests/blender; \
 	else echo "no blender binary on PATH: the real-binary test is not run (CI installs it)"; fi
+
+# Rendered shading in a real window: the Debian binary under xvfb-run on Mesa's software
+# OpenGL (CI installs xvfb and libgl1-mesa-dri); needs the same BLENDER_DEPS (about 2 min).
+test-ui: $(STAMP)
+	@if command -v blender >/dev/null && command -v xvfb-run >/dev/null; then \
+	  $(INSTALL_BLENDER_DEPS); \
+	  BLENDER_DEPS=$(abspath $(BLENDER_DEPS)) $(TIMEOUT) 900 $(PY) -m pytest -q --timeout=600 tests/ui; \
+	else echo "no blender binary or xvfb-run on PATH: the window test is not run (CI installs them)"; fi
 
 dist: $(STAMP)
 	$(TIMEOUT) 900 $(PY) tools/build_extension.py

@@ -18,8 +18,9 @@ from .result import RowWriter
 CHUNK_RAYS = 16384
 # Figures of the last finished render: shown in the panel, read by tests and benchmarks.
 LAST_STATS: dict = {}
-# Seconds of each thumbnail render (material, light and world previews), newest last.
-PREVIEW_SECONDS: list = []
+# Each thumbnail render (material, light and world previews), newest last: seconds in
+# all and exporting, pixels and triangles.
+PREVIEWS: list = []
 
 
 def rays_text(rays: dict) -> str:
@@ -77,10 +78,12 @@ def _render_preview(engine, depsgraph) -> None:
     start = time.perf_counter()
     scene = depsgraph.scene
     exported = export_scene(depsgraph, engine.escape_pressed)
+    export_seconds = time.perf_counter() - start
     base = scene.whitted.render_settings(threads=scene.render.threads, chunk_size=CHUNK_RAYS)
-    _trace(engine, depsgraph, exported, preset_settings("draft", base))
-    PREVIEW_SECONDS.append(time.perf_counter() - start)
-    del PREVIEW_SECONDS[:-64]
+    result = _trace(engine, depsgraph, exported, preset_settings("draft", base))
+    PREVIEWS.append(dict(seconds=time.perf_counter() - start, export_seconds=export_seconds,
+                         pixels=result.stats["pixels"], triangles=exported.triangles))
+    del PREVIEWS[:-64]
 
 
 def _render(engine, depsgraph) -> None:

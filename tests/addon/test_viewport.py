@@ -199,3 +199,23 @@ def test_the_render_thread_never_runs_bpy_code(lit, whitted):
         sess.close()
     assert notified and offenders == []
     assert "bpy" not in vars(sys.modules["whitted.core.progressive"])
+
+
+@pytest.mark.parametrize("kind", ["PERSP", "ORTHO"])
+def test_the_view_camera_casts_the_scene_cameras_rays(lit, kind):
+    """view_camera(view matrix, window matrix) against export/camera.py's camera, with lens
+    shift, for both projections: the same ray lines through every pixel."""
+    from whitted.addon.export.camera import export_camera
+    from whitted.addon.export.report import ExportReport
+    cam = lit.camera.data
+    cam.type = kind
+    cam.shift_x, cam.shift_y = 0.2, -0.1
+    lit.render.resolution_x, lit.render.resolution_y = 64, 48
+    view = camera_view(lit, 64, 48)
+    ours = view.camera()
+    theirs = export_camera(lit, bpy.context.evaluated_depsgraph_get(), ExportReport())
+    ys, xs = np.mgrid[0:48:7, 0:64:9] + 0.5
+    o1, d1, _ = ours.generate_rays(xs.ravel(), ys.ravel())
+    o2, d2, _ = theirs.generate_rays(xs.ravel(), ys.ravel())
+    assert np.abs(d1 - d2).max() < 1e-6
+    assert np.abs(np.cross(o1 - o2, d2)).max() < 1e-6        # on the same lines

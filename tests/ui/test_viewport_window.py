@@ -50,6 +50,11 @@ def run(tmp_path_factory):
     assert (out / "results.json").exists(), log
     results = json.loads((out / "results.json").read_text())
     assert results["errors"] == [], results["errors"]
+    # The README's picture of the window (docs/images/viewport.png is a copy of it).
+    keep = ROOT / "out" / "ui"
+    keep.mkdir(parents=True, exist_ok=True)
+    shutil.copy(out / "viewport-full.png", keep / "viewport.png")
+    (keep / "results.json").write_text(json.dumps(results, indent=1))
     return out, results
 
 
@@ -94,9 +99,9 @@ def test_a_moved_object_shows_in_the_viewport(run):
 
 def test_thumbnails_are_rendered_by_whitted_quickly(run):
     _, results = run
-    seconds = results["preview_seconds"]
-    assert seconds, "Blender asked Whitted for no thumbnail"
-    assert max(seconds) < 1.0, seconds
+    previews = results["previews"]
+    assert previews, "Blender asked Whitted for no thumbnail"
+    assert max(p["seconds"] for p in previews) < 1.0, previews
 
 
 def test_the_ui_is_not_blocked_while_the_viewport_renders(run):

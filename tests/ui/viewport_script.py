@@ -22,7 +22,7 @@ sys.path.insert(0, str(ROOT / "scenes"))
 import demo  # noqa: E402
 
 OUT = Path(sys.argv[sys.argv.index("--") + 1])
-STEP_TIMEOUT = 60.0
+STEP_TIMEOUT = 150.0
 demo.load_addon()
 from whitted.addon import final, viewport  # noqa: E402
 
@@ -129,8 +129,8 @@ def step():
         results["shot2"] = screenshot("viewport-moved.png")
         ask_for_thumbnails()
         go("thumbnails")
-    elif name == "thumbnails" and (len(final.PREVIEW_SECONDS) >= 2 or waited > 30):
-        results["preview_seconds"] = list(final.PREVIEW_SECONDS)
+    elif name == "thumbnails" and (len(final.PREVIEWS) >= 4 or waited > 30):
+        results["previews"] = list(final.PREVIEWS)
         finish()
         return None
     elif waited > STEP_TIMEOUT:
