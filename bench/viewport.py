@@ -10,6 +10,7 @@ time and the longest gap between its wake-ups is what a UI frame would have wait
 Prints a Markdown table for docs/performance.md.
 """
 import argparse
+import os
 import statistics
 import sys
 import time
@@ -63,6 +64,17 @@ def watch(session, started, timeout=300.0):
     raise TimeoutError("the viewport did not reach its last level")
 
 
+def idle_stall(seconds=3.0):
+    """The same 2 ms loop with nothing rendering: what the OS scheduler alone costs."""
+    gaps, last, end = [], time.perf_counter(), time.perf_counter() + seconds
+    while time.perf_counter() < end:
+        time.sleep(0.002)
+        now = time.perf_counter()
+        gaps.append(now - last)
+        last = now
+    return max(gaps)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
@@ -84,6 +96,7 @@ def run(width, height, repeats):
     start = time.perf_counter()
     session.update(bpy.context.evaluated_depsgraph_get(), view=camera_view(scene, width, height))
     watch(session, start)                       # warm: kernels loaded, caches filled
+    baseline = idle_stall()
     rows, full_level = [], len(session.plan) - 2
     clay = scene.objects["clay"]
     for i in range(repeats):
@@ -93,7 +106,8 @@ def run(width, height, repeats):
         times, stall = watch(session, started)
         rows.append(dict(export=session.export_seconds, counts=session.export_counts,
                          first=times.get(0), full=times.get(full_level),
-                         last=times.get(len(session.plan) - 1), stall=stall))
+                         last=times.get(len(session.plan) - 1), stall=stall,
+                         idle_stall=baseline))
     session.close()
     return rows
 
@@ -108,7 +122,9 @@ def print_table(rows, width, height):
     print(f"| full resolution, 1 sample | {med('full'):.2f} s | <= 1.5 s |")
     print(f"| last level (adaptive AA) | {med('last'):.2f} s | |")
     print(f"| longest main-thread stall | {med('stall') * 1000:.0f} ms | <= 50 ms |")
+    print(f"| the same loop, nothing rendering | {med('idle_stall') * 1000:.0f} ms | |")
     print(f"re-exported per edit: {rows[-1]['counts'] or 'nothing but the instances'}")
+    print(f"load average: {' '.join(f'{v:.1f}' for v in os.getloadavg())}")
 
 
 if __name__ == "__main__":

@@ -1,6 +1,5 @@
 """Run by Blender (`blender -b --factory-startup --python build_scene.py -- out.blend`):
-the demo scene, small, saved with the factory UI so that opening it shows a 3D view, and
-its final render (final.png beside it), which the viewport's camera view must equal."""
+the demo scene saved with the factory UI, so that opening it shows a 3D view."""
 import sys
 from pathlib import Path
 
@@ -19,6 +18,4 @@ scene.whitted.viewport_start_divider = 8
 scene.whitted.samples = 1
 scene.whitted.adaptive_threshold = 0.02
 scene.whitted.max_samples = 4
-scene.render.filepath = str(Path(out).with_name("final.png"))
 bpy.ops.wm.save_as_mainfile(filepath=out)
-bpy.ops.render.render(write_still=True)

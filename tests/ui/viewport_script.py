@@ -165,7 +165,13 @@ def tick():
     kernels are loaded by then): how long the main thread was kept busy."""
     now = time.perf_counter()
     if state["step"] == "wait_moved" and state["last_tick"] is not None:
-        state["gaps"].append(now - state["last_tick"])
+        gap = now - state["last_tick"]
+        state["gaps"].append(gap)
+        if gap > 0.2:          # when, and at which level, for docs/performance.md
+            frame = session().renderer.buffer.latest()[0]
+            results.setdefault("long_gaps", []).append(
+                dict(gap=gap, after_move=now - results["moved_at"],
+                     level=frame.label if frame else None))
     state["last_tick"] = now
     return 0.01
 
