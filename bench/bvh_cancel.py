@@ -7,7 +7,8 @@ steps that gather the arrays, and before Embree builds the BVH; Embree's build a
 embreex's copy of one piece cannot be interrupted. Esc going down just after a poll is
 seen at the next one, so the gaps between polls are the waits: printed per step, worst
 over the runs. Then the last gap in full: Esc just after the poll before the BVH build,
-timed until render() returns (the build, and the return).
+timed until render() returns (the build, and the return), and the CPU time of a piece and
+of the build, which is what the waits come to on an idle machine.
 """
 from __future__ import annotations
 
@@ -34,6 +35,21 @@ def poll_gaps(scene) -> np.ndarray:
     Geometry(scene, cancel=lambda: marks.append(time.perf_counter()) and False)
     marks.append(time.perf_counter())
     return np.diff(marks)
+
+
+def cpu_seconds(scene) -> dict:
+    """CPU time (all threads) of handing the meshes to Embree and of its BVH build: what
+    the waits come to on an idle machine, whatever the load while this runs."""
+    from core.bvh import add_to_embree
+    from core.embree import new_scene
+    embree, offsets = new_scene(), []
+    start = time.process_time()
+    for mesh in scene.meshes:
+        add_to_embree(embree, mesh, 0, offsets, None)
+    added = time.process_time()
+    embree.commit()
+    return {"cpu_per_embree_piece_s": (added - start) / len(offsets),
+            "cpu_bvh_build_s": time.process_time() - added}
 
 
 def wait_from_last_poll(scene, polls: int) -> float:
@@ -70,7 +86,7 @@ def main() -> None:
                       "worst_gap_s": float(gaps.max())}))
     waits = [wait_from_last_poll(scene, len(gaps) - 1) for _ in range(args.runs)]
     print(json.dumps({"esc_before_bvh_build_worst_s": max(waits),
-                      "median_s": float(np.median(waits))}))
+                      "median_s": float(np.median(waits)), **cpu_seconds(scene)}))
 
 
 if __name__ == "__main__":
