@@ -36,6 +36,8 @@ def _checker():
     tex.inputs["Scale"].default_value = 16.0
     tex.inputs["Color1"].default_value = (0.8, 0.8, 0.8, 1)
     tex.inputs["Color2"].default_value = (0.1, 0.1, 0.1, 1)
+    coords = tree.nodes.new("ShaderNodeTexCoord")      # UV, as Whitted reads checkers
+    tree.links.new(coords.outputs["UV"], tex.inputs["Vector"])
     tree.links.new(tex.outputs["Color"], bsdf.inputs["Base Color"])
     return mat
 
