@@ -49,6 +49,9 @@ def save_bundle(scene: Scene, folder, settings: RenderSettings | None = None, *,
     for material_doc, path in zip(doc["materials"].values(), textures):
         if path is not None:
             material_doc["texture"]["path"] = path
+    if scene.world.texture is not None:         # the environment image, saved the same way
+        doc["world"]["texture"]["path"] = _save_texture(scene.world.texture.image,
+                                                        folder / TEXTURES)
     if settings is not None:
         doc["render"] = _render_section(settings)
     (folder / SCENE).write_text(json.dumps(doc, indent=1) + "\n")
@@ -131,7 +134,11 @@ def _skeleton(scene: Scene) -> Scene:
               for m in scene.meshes]
     materials = [replace(m, texture=ImageTexture(_PLACEHOLDER_PIXELS, path="texture"))
                  if isinstance(m.texture, ImageTexture) else m for m in scene.materials]
-    return replace(scene, meshes=meshes, materials=materials)
+    world = scene.world
+    if world.texture is not None:
+        world = replace(world, texture=replace(
+            world.texture, image=ImageTexture(_PLACEHOLDER_PIXELS, path="texture")))
+    return replace(scene, meshes=meshes, materials=materials, world=world)
 
 
 def _mesh_arrays(scene: Scene) -> dict[str, np.ndarray]:

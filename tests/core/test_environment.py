@@ -125,3 +125,12 @@ def test_a_bad_environment_is_a_clear_error(bad, phrase):
         columns_texture(**bad)
     with pytest.raises(core.SceneError, match="EnvironmentTexture"):
         core.World(texture="sky.hdr")
+
+
+def test_the_environment_survives_a_bundle_even_made_from_pixels(tmp_path):
+    """What the add-on sends to farm workers: an image from Blender may have no file."""
+    env = columns_texture(strength=2.0, matrix=np.diag([1.0, -1.0, 1.0]))
+    scene = scene_with(env)
+    again = core.load_bundle(core.save_bundle(scene, tmp_path / "bundle")).world.texture
+    assert again.strength == 2.0 and np.array_equal(again.matrix, env.matrix)
+    assert np.array_equal(again.image.pixels, env.image.pixels)
