@@ -207,8 +207,8 @@ class NumbaStages(NumpyStages):
 
     def _seen_radiance(self, rays, hits) -> np.ndarray:
         out = np.zeros((len(rays), 3))
-        kseen.seen_radiance(*self.seen_params, rays.o, rays.d, rays.tmax, rays.kind, hits.t,
-                            out)
+        kseen.seen_radiance(*self.seen_params, rays.o, rays.d, rays.tmax, rays.kind,
+                            rays.depth, hits.t, out)
         return out
 
     def compact(self, rays, idx) -> RayBatch:

@@ -6,7 +6,8 @@ Measured with the bpy wheel's Cycles 4.5 (docs/blender-mapping.md): a new light 
 invisible to camera rays and visible to glossy and transmission rays; an area light shows
 its one-sided radiance P/(π·area) on its front only, a point light of radius r a disk of
 radiance P/(4π²r²) from any side, a spot the same masked by its cone. A light counts where
-it lies nearer than the geometry the ray hits; lights do not hide each other.
+it lies nearer than the geometry the ray hits; lights do not hide each other. Behind a
+Transparent BSDF (an IOR-1 crossing, depth still 0) Cycles' camera switch decides.
 """
 from __future__ import annotations
 
@@ -77,15 +78,22 @@ def light_t(light, o, d) -> tuple[np.ndarray, np.ndarray]:
     return t, cone
 
 
+def visibility_kind(rays) -> np.ndarray:
+    """The switch each ray obeys: a ray still at depth 0 has crossed only index-matched
+    (Transparent) surfaces, which keep a camera ray a camera ray in Cycles."""
+    return np.where(rays.depth == 0, int(RayKind.CAMERA), rays.kind)
+
+
 def seen_radiance(lights, seen, rays, hit_t) -> np.ndarray:
     """Radiance (N,3) that each ray picks up from lights it sees before hit_t."""
     out = np.zeros((len(rays), 3))
+    kinds = visibility_kind(rays)
     for li in seen:
         light = lights[li]
         sees = np.zeros(len(rays), bool)
         for kind, switch in SWITCH.items():
             if getattr(light, switch):
-                sees |= rays.kind == kind
+                sees |= kinds == kind
         at = np.flatnonzero(sees)
         if not len(at):
             continue

@@ -4,9 +4,12 @@ import math
 
 import numpy as np
 
+from ..rays import RayKind
 from . import helper, kernel
 from .light import AREA, AXIS_U, AXIS_V, BLEND, COS_HALF, DIR, DISK, POS, RADIUS, SIZE_X, \
     SIZE_Y, SPOT, TYPE
+
+CAMERA = int(RayKind.CAMERA)
 
 
 @helper
@@ -51,13 +54,15 @@ def _cone(L, dx, dy, dz):
 
 
 @kernel
-def seen_radiance(params, switches, radiance, o, d, tmax, kind, hit_t, out):
+def seen_radiance(params, switches, radiance, o, d, tmax, kind, depth, hit_t, out):
     """Add (in place) to out[i] the radiance of every light ray i sees before hit_t[i];
-    switches[l, kind] says whether light l is visible to rays of that kind."""
+    switches[l, kind] says whether light l is visible to rays of that kind (a ray at
+    depth 0 counts as a camera ray: seen_lights.visibility_kind)."""
     for i in range(len(o)):
         ox, oy, oz, dx, dy, dz = o[i, 0], o[i, 1], o[i, 2], d[i, 0], d[i, 1], d[i, 2]
+        obeys = CAMERA if depth[i] == 0 else kind[i]
         for li in range(len(params)):
-            if not switches[li, kind[i]]:
+            if not switches[li, obeys]:
                 continue
             L = params[li]
             if L[TYPE] == AREA:

@@ -196,6 +196,22 @@ def test_ray_visibility_switches_hide_the_light(backend):
     assert core.render(scene, core.RenderSettings(samples=1)).image[..., :3].max() == 0
 
 
+@pytest.mark.parametrize("visible_camera", [False, True])
+def test_through_a_transparent_sheet_the_camera_switch_still_decides(backend, visible_camera):
+    # Cycles keeps a ray that crossed a Transparent BSDF a camera ray.
+    scene = core.Scene()
+    sheet = scene.add_material(core.Material(diffuse=(0, 0, 0), specular=(0, 0, 0),
+                                             transmit=(1, 1, 1), ior=1.0))
+    scene.add_plane((0, 0, 1), (0, 0, 1), sheet)
+    scene.add_light(core.AreaLight(position=(0, 0, 2), direction=(0, 0, -1), size_x=1.0,
+                                   power=100.0, visible_camera=visible_camera))
+    scene.camera = core.Camera(position=(0, 0, -1), forward=(0, 0, 1), up=(0, 1, 0),
+                               projection="orthographic", ortho_height=2.0, width=8, height=8)
+    image = core.render(scene, core.RenderSettings(samples=1)).image
+    expected = 100.0 / math.pi if visible_camera else 0.0
+    assert image[4, 4, 0] == pytest.approx(expected, rel=1e-6)
+
+
 def test_a_point_light_with_a_radius_is_a_sphere_of_its_radiance(backend):
     scene = core.Scene()
     scene.add_light(core.PointLight(position=(0, 0, 0), power=100.0, radius=0.5,
