@@ -7,6 +7,7 @@ docs/performance.md (bench/accuracy.py sweeps the same knob in the full study).
 """
 from __future__ import annotations
 
+import os
 import sys
 import time
 from dataclasses import replace
@@ -53,11 +54,18 @@ def main() -> None:
     accuracy = ["## Glossy samples (bench/glossy.py)", "", head, "",
                 "| glossy_samples | time s | glossy rays | RMSE (sRGB) |", "|---|---|---|---|"]
     accuracy += [f"| {n} | {s:.2f} | {g:,} | {e:.4f} |" for n, s, g, _, e in rows]
+    accuracy += ["", "What error is left at many lobe rays is the camera samples' (4 against "
+                 "the reference's 16); the presets take the knee: Draft 2, Preview 4, Final 8 "
+                 "(core/presets.py), where more camera samples average the lobe too."]
+    (_, _, g0, sp0, _), (_, _, g1, sp1, _) = rows[0], rows[-1]
+    marginal = 1e6 * (sp1 - sp0) / max(g1 - g0, 1)
     performance = ["## Rough reflection (bench/glossy.py)", "", head, "",
-                   "| glossy_samples | glossy rays | spawn stage s (all threads) | µs per glossy ray |",
-                   "|---|---|---|---|"]
-    performance += [f"| {n} | {g:,} | {sp:.2f} | {1e6 * sp / max(g, 1):.2f} |"
-                    for n, _, g, sp, _ in rows]
+                   "| glossy_samples | glossy rays | spawn stage s (all threads) |",
+                   "|---|---|---|"]
+    performance += [f"| {n} | {g:,} | {sp:.2f} |" for n, _, g, sp, _ in rows]
+    performance += ["", f"Each glossy ray added costs the spawn stage {marginal:.1f} µs "
+                    f"(first row to last); the load average was {os.getloadavg()[0]:.1f} at "
+                    f"the end."]
     update_section(ROOT / "docs" / "accuracy.md", "glossy", accuracy,
                    title="# What accuracy costs in time")
     update_section(ROOT / "docs" / "performance.md", "glossy", performance)

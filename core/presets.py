@@ -20,11 +20,11 @@ PRESETS: dict[str, dict] = {
     # Four samples; glass traced through, branches under 1 % left out (the study finds
     # them invisible on the glass stack).
     "preview": dict(samples=4, adaptive_threshold=0.0, max_depth=12, cutoff=1e-2,
-                    area_samples=8, glossy_samples=8),
-    # Sixteen samples, the reference's depth. Glossy samples: bench/glossy.py's sweep
-    # (docs/accuracy.md), fewer where the camera samples already average the lobe.
+                    area_samples=8, glossy_samples=4),
+    # Sixteen samples, the reference's depth. Glossy samples in all three: the knee of
+    # bench/glossy.py's sweep (docs/accuracy.md); more camera samples average the lobe too.
     "final": dict(samples=16, adaptive_threshold=0.0, max_depth=16, cutoff=3e-3,
-                  area_samples=16, glossy_samples=16),
+                  area_samples=16, glossy_samples=8),
 }
 PRESET_NAMES = tuple(PRESETS)
 COSTS_FILE = Path(__file__).with_name("preset_costs.json")
