@@ -1,6 +1,7 @@
 """Rough reflection and refraction (core/glossy.py): a known answer (the GGX lobe's
 albedo under a uniform sky), no cliff along a roughness sweep, a smooth surface still one
 mirror ray, and the two back ends agreeing ray for ray."""
+import json
 import math
 
 import numpy as np
@@ -154,3 +155,22 @@ def test_rough_glass_and_layers_agree_between_back_ends(monkeypatch):
     assert a.stats["rays"] == b.stats["rays"] and a.stats["rays"]["glossy"] > 0
     assert np.allclose(a.image, b.image, rtol=1e-6, atol=1e-6)
     assert np.isfinite(a.image).all()
+
+
+def test_scene_files_carry_roughness_layers_and_the_new_knobs(tmp_path):
+    from core.scenefile import load_scene_with_settings
+    scene = rough_glass_scene()
+    path = tmp_path / "rough.json"
+    core.save_scene(scene, path)
+    doc = json.loads(path.read_text())
+    doc["render"] = {"glossy_samples": 5, "transmissive_shadows": "opaque"}
+    path.write_text(json.dumps(doc))
+    loaded, render = load_scene_with_settings(path)
+    assert [m.roughness for m in loaded.materials] == [m.roughness for m in scene.materials]
+    assert np.array_equal(loaded.materials[2].fresnel_reflect, (1, 1, 1))
+    settings = core.RenderSettings(**render)
+    assert settings.glossy_samples == 5 and settings.transmissive_shadows == "opaque"
+    doc["render"] = {"glossy_samples": 257}
+    path.write_text(json.dumps(doc))
+    with pytest.raises(core.SceneError, match="glossy_samples"):
+        load_scene_with_settings(path)
