@@ -66,8 +66,6 @@ def main() -> None:
     performance += ["", f"Each glossy ray added costs the spawn stage {marginal:.1f} µs "
                     f"(first row to last); the load average was {os.getloadavg()[0]:.1f} at "
                     f"the end."]
-    # The per-batch split of smooth against rough spawn cost in docs/performance.md was
-    # measured by hand (NumbaStages.spawn on one batch); this script does not redo it.
     update_section(ROOT / "docs" / "accuracy.md", "glossy", accuracy,
                    title="# What accuracy costs in time")
     update_section(ROOT / "docs" / "performance.md", "glossy", performance)
