@@ -2,7 +2,6 @@
 
 Cycles is set to single-scatter GGX where Whitted's lobe is exactly that; the scenes are
 lit by the world alone, so that every pixel the lobe shows is a reflection ray's."""
-import numpy as np
 import pytest
 
 from blender_helpers import (add_camera, add_light, add_plane, add_sphere,
