@@ -1,7 +1,8 @@
 """Rough gloss, IOR 0, volumes and glass shadows against Cycles (issue 14, items 1, 4, 8).
 
-Cycles is set to single-scatter GGX where Whitted's lobe is exactly that; the scenes are
-lit by the world alone, so that every pixel the lobe shows is a reflection ray's."""
+Cycles is set to single-scatter GGX where Whitted's lobe is exactly that; the rough scenes
+are lit by a uniform sky or glowing walls alone, so that what a lobe shows is what its
+reflection and refraction rays find, with no highlight fit in between."""
 import pytest
 
 from blender_helpers import (add_camera, add_light, add_plane, add_sphere,
