@@ -52,23 +52,24 @@ def _sprinkle_material():
     return mat
 
 
+def _checker(tree, vector, scale, color1, color2):
+    tex = tree.nodes.new("ShaderNodeTexChecker")
+    tex.inputs["Scale"].default_value = scale
+    tex.inputs["Color1"].default_value = (*color1, 1)
+    tex.inputs["Color2"].default_value = (*color2, 1)
+    tree.links.new(vector, tex.inputs["Vector"])
+    return tex
+
+
 def _floor_material():
     mat, tree, bsdf = _material("mixed checker")
     coords = tree.nodes.new("ShaderNodeTexCoord")
-    plain = tree.nodes.new("ShaderNodeTexChecker")
-    plain.inputs["Scale"].default_value = 6.0
-    plain.inputs["Color1"].default_value = (0.8, 0.75, 0.6, 1)
-    plain.inputs["Color2"].default_value = (0.25, 0.2, 0.15, 1)
-    tree.links.new(coords.outputs["UV"], plain.inputs["Vector"])
+    plain = _checker(tree, coords.outputs["UV"], 6.0, (0.8, 0.75, 0.6), (0.25, 0.2, 0.15))
     mapping = tree.nodes.new("ShaderNodeMapping")
     mapping.inputs["Rotation"].default_value = (0, 0, math.radians(30))
     mapping.inputs["Scale"].default_value = (2.5, 2.5, 1)
     tree.links.new(coords.outputs["UV"], mapping.inputs["Vector"])
-    turned = tree.nodes.new("ShaderNodeTexChecker")
-    turned.inputs["Scale"].default_value = 2.0
-    turned.inputs["Color1"].default_value = (0.9, 0.4, 0.2, 1)
-    turned.inputs["Color2"].default_value = (0.2, 0.5, 0.7, 1)
-    tree.links.new(mapping.outputs["Vector"], turned.inputs["Vector"])
+    turned = _checker(tree, mapping.outputs["Vector"], 2.0, (0.9, 0.4, 0.2), (0.2, 0.5, 0.7))
     mix = tree.nodes.new("ShaderNodeMix")
     mix.data_type, mix.blend_type = "RGBA", "OVERLAY"
     _by_id(mix.inputs, "Factor_Float").default_value = 0.6

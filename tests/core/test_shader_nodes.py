@@ -250,3 +250,21 @@ def test_colour_attribute_is_interpolated_on_both_back_ends(monkeypatch):
     assert np.argmax(img[0, -1]) == 2 and img[0, -1, 2] > 0.7      # blue (1, 1)
     # bottom-right pixel: barycentrics (1/16, 7/8, 1/16) in triangle (0, 1, 2)
     assert np.allclose(img[-1, -1], (0.0625, 0.875, 0.0625), atol=1e-6), img[-1, -1]
+
+
+def test_scaled_program_multiplies_the_result():
+    from core.nodes import scaled_program
+    uv, p, n = _hits(8)
+    program = _checker_program(2.0)
+    scaled = scaled_program(program, (0.5, 0.25, 1.0))
+    assert np.allclose(run(scaled, uv, p, n), run(program, uv, p, n) * (0.5, 0.25, 1.0))
+    assert scaled_program(program, 1.0) is program
+
+
+def test_a_program_material_cannot_be_saved_silently(tmp_path):
+    scene = core.Scene()
+    scene.add_material(core.Material(texture=_checker_program(2.0), name="nodes"))
+    scene.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=0)
+    scene.camera = core.Camera.look_at(eye=(0, -3, 2), target=(0, 0, 0), width=4, height=4)
+    with pytest.raises(core.SceneError, match="shader node program"):
+        core.save_scene(scene, tmp_path / "scene.json")
