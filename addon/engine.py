@@ -3,6 +3,7 @@ render (addon/final.py) or to the viewport session (addon/viewport.py), as Cycle
 BlendLuxCore's engines do."""
 from __future__ import annotations
 
+import time
 import traceback
 import weakref
 
@@ -68,6 +69,7 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
         session = self._viewport
         if session is None:
             return
+        start = time.perf_counter()
         try:
             session.set_view(ViewState.of(context.region, context.region_data))
             if session.waiting_for_resize:
@@ -79,6 +81,8 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
             self.update_stats("", session.status())
         except Exception as err:
             self._viewport_failed(err)
+        session.draw_seconds.append(time.perf_counter() - start)
+        del session.draw_seconds[:-256]
 
     def _viewport_failed(self, err: Exception) -> None:
         if not isinstance(err, (final.SceneError, final.SettingsError)):

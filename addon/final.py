@@ -82,6 +82,7 @@ def _render_preview(engine, depsgraph) -> None:
     base = scene.whitted.render_settings(threads=scene.render.threads, chunk_size=CHUNK_RAYS)
     result = _trace(engine, depsgraph, exported, preset_settings("draft", base))
     PREVIEWS.append(dict(seconds=time.perf_counter() - start, export_seconds=export_seconds,
+                         trace_seconds=result.stats["seconds"]["total"],
                          pixels=result.stats["pixels"], triangles=exported.triangles))
     del PREVIEWS[:-64]
 

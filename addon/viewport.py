@@ -59,6 +59,7 @@ class ViewportSession:
         self.export_seconds = 0.0
         self.export_counts: dict = {}
         self.restarts = 0
+        self.draw_seconds: list = []           # view_draw's own time, newest last
         self.created = next(_CREATED)          # which of LIVE_SESSIONS is the newest
         LIVE_SESSIONS.add(self)
 

@@ -102,6 +102,7 @@ def screenshot(name):
 def record_level(key, frame):
     sess = session()
     results[key] = dict(seconds=frame.seconds, label=frame.label,
+                        longest_draw=max(sess.draw_seconds, default=None),
                         export_seconds=sess.export_seconds,
                         export_counts=sess.export_counts, status=sess.status())
 
@@ -120,6 +121,7 @@ def step():
         results["moved_at"] = time.perf_counter()
         bpy.context.scene.objects["clay"].location.x -= 1.6
         view3d()[1].tag_redraw()
+        state["last_tick"] = None            # the screenshot's own time is not a stall
         go("wait_moved")
     elif (name == "wait_moved" and settled()
           and settled().generation > results["generation_before_move"]):
@@ -171,7 +173,8 @@ def tick():
             frame = session().renderer.buffer.latest()[0]
             results.setdefault("long_gaps", []).append(
                 dict(gap=gap, after_move=now - results["moved_at"],
-                     level=frame.label if frame else None))
+                     level=frame.label if frame else None,
+                     longest_draw=max(session().draw_seconds, default=None)))
     state["last_tick"] = now
     return 0.01
 
