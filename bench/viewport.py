@@ -7,7 +7,8 @@ the re-export time, the time to the first picture (the 1/8 level), to the full-r
 one-sample level and to the last (adaptive) level, all from the moment view_update is
 called, and the main thread's longest stall meanwhile: the main thread sleeps 2 ms at a
 time and the longest gap between its wake-ups is what a UI frame would have waited.
-Prints a Markdown table for docs/performance.md.
+Then a thumbnail-sized Draft render through core.render. Prints a Markdown table for
+docs/performance.md.
 """
 import argparse
 import os
@@ -75,6 +76,31 @@ def idle_stall(seconds=3.0):
     return max(gaps)
 
 
+def thumbnail_seconds(repeats=4):
+    """A thumbnail-sized Draft render through core.render, warm: a 64x32-segment sphere on a
+    plane under two lights at 128x128, as Blender's material preview scene is."""
+    from whitted import core
+    from whitted.core.generators import uv_sphere
+    scene = core.Scene()
+    clay = scene.add_material(core.Material(diffuse=(0.8, 0.3, 0.2), specular=(0.5,) * 3,
+                                            shininess=50))
+    vertices, triangles, normals = uv_sphere(radius=1.0, segments=64, rings=32)[:3]
+    scene.add_mesh(vertices, triangles, clay, normals=normals)
+    scene.add_plane(point=(0, 0, -1), normal=(0, 0, 1), material=clay)
+    scene.add_light(core.PointLight(position=(3, -3, 4), power=500.0, radius=0.5))
+    scene.add_light(core.PointLight(position=(-3, -3, 4), power=500.0))
+    scene.camera = core.Camera.look_at(eye=(0, -5, 1), target=(0, 0, 0), width=128,
+                                       height=128)
+    settings = core.preset_settings("draft", core.RenderSettings(chunk_size=16384))
+    core.render(scene, settings)                # warm
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        core.render(scene, settings)
+        times.append(time.perf_counter() - start)
+    return times
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
@@ -84,9 +110,12 @@ def main(argv=None):
     whitted = demo.load_addon()
     try:
         rows = run(width, height, args.repeats)
+        thumbnails = thumbnail_seconds()
     finally:
         whitted.unregister()
     print_table(rows, width, height)
+    print(f"thumbnail-sized Draft render (128x128, 4,096 triangles): "
+          f"{min(thumbnails):.2f}-{max(thumbnails):.2f} s")
 
 
 def run(width, height, repeats):
