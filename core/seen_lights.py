@@ -18,7 +18,9 @@ import numpy as np
 from .lights import AreaLight, PointLight, SpotLight
 from .rays import RayKind
 
-# Which visibility switch each ray kind obeys (Blender's object Ray Visibility).
+# Which visibility switch each ray kind obeys (Blender's object Ray Visibility). A rough
+# lobe's rays (RayKind.GLOSSY) see no light: their surfaces show lights through the
+# highlight that direct light adds, which seen lights would count a second time.
 SWITCH = {RayKind.CAMERA: "visible_camera", RayKind.REFLECTION: "visible_glossy",
           RayKind.REFRACTION: "visible_transmission"}
 

@@ -61,6 +61,8 @@ def seen_radiance(params, switches, radiance, o, d, tmax, kind, depth, hit_t, ou
     for i in range(len(o)):
         ox, oy, oz, dx, dy, dz = o[i, 0], o[i, 1], o[i, 2], d[i, 0], d[i, 1], d[i, 2]
         obeys = CAMERA if depth[i] == 0 else kind[i]
+        if obeys >= switches.shape[1]:
+            continue     # a kind no switch names (a rough lobe's ray) sees no light
         for li in range(len(params)):
             if not switches[li, obeys]:
                 continue
