@@ -1,6 +1,7 @@
 """How long Esc waits while the geometry is built: the 1M-triangle terrain.
 
     .venv/bin/python bench/bvh_cancel.py [--runs 3]
+    .venv/bin/python bench/bvh_cancel.py --speed     # Embree's speed, whole mesh or pieces
 
 core/accel.py polls cancel before each piece of a mesh goes to Embree, between the
 steps that gather the arrays, and before Embree builds the BVH; Embree's build and
@@ -67,11 +68,44 @@ def wait_from_last_poll(scene, polls: int) -> float:
     return time.perf_counter() - seen["down"]
 
 
+def embree_speed(scene, runs: int = 7, rays: int = 400_000) -> dict:
+    """Seconds of Embree's closest-hit query for rays from the terrain's camera to random
+    points of it, the mesh as one Embree geometry and in BVH_PIECE pieces (median of runs,
+    alternating), and whether both find the same triangles at the same distances."""
+    import statistics
+    from core import bvh
+    rng = np.random.default_rng(0)
+    o = np.tile(np.asarray(scene.camera.position, np.float64), (rays, 1))
+    target = np.c_[rng.uniform(-10, 10, rays), rng.uniform(-10, 10, rays), np.zeros(rays)]
+    d = target - o
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    o32, d32 = o.astype(np.float32), d.astype(np.float32)
+    geometries = {}
+    for name, piece in (("whole", 1 << 40), ("pieces", BVH_PIECE)):
+        bvh.BVH_PIECE = piece
+        geometries[name] = Geometry(scene)
+    bvh.BVH_PIECE = BVH_PIECE
+    seconds = {name: [] for name in geometries}
+    for _ in range(runs):
+        for name, g in geometries.items():
+            start = time.perf_counter()
+            g.embree.intersect(o32, d32, np.full(rays, 3e38, np.float32))
+            seconds[name].append(time.perf_counter() - start)
+    whole, pieces = (g.intersect(o, d, np.full(rays, np.inf)) for g in geometries.values())
+    return {"rays": rays, **{f"{k}_s": statistics.median(v) for k, v in seconds.items()},
+            "same_hits": bool(np.array_equal(whole.index, pieces.index)
+                              and np.array_equal(whole.t, pieces.t))}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--speed", action="store_true")
     args = parser.parse_args()
     scene = core.load_scene(ROOT / "scenes" / "terrain.json")
+    if args.speed:
+        print(json.dumps(embree_speed(scene)))
+        return
     scene.camera = scene.camera.with_resolution(64, 36)
     core.render(scene, core.RenderSettings(samples=1), window=(0, 0, 1, 1))   # warm up
     gaps = np.max([poll_gaps(scene) for _ in range(args.runs)], axis=0)
