@@ -166,14 +166,15 @@ def test_mesh_too_large_for_32_bit_indices():
 def test_cancel_midway_returns_the_part_done():
     scene = core.load_scene(core_scene_path("three_spheres.json"))
     scene.camera = scene.camera.with_resolution(64, 48)
-    calls = {"n": 0}
+    chunks = {"n": 0}
 
-    def cancel():
-        calls["n"] += 1
-        return calls["n"] > 3           # three chunks, then Esc
+    def on_chunk(first, rgba, rays):
+        chunks["n"] += 1
 
+    # Three chunks, then Esc (cancel is polled while the geometry is built too, so the
+    # chunks are counted where they land, not by polls).
     result = core.render(scene, core.RenderSettings(samples=1, chunk_size=256, threads=1),
-                         cancel=cancel)
+                         cancel=lambda: chunks["n"] >= 3, on_chunk=on_chunk)
     assert result.stats["cancelled"] is True
     done = result.image[..., 3].reshape(-1)
     assert done[:3 * 256].max() == 1.0 and np.all(result.image.reshape(-1, 4)[3 * 256:] == 0)
