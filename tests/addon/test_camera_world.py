@@ -97,6 +97,41 @@ def test_depth_of_field_agrees_with_cycles(scene, tmp_path):
     assert change[-h // 8:].mean() > 4 * change[h // 2 - 1:h // 2 + 2].mean()
 
 
+def five_fold_turn(image) -> float:
+    """The turn of a pentagonal blob, in degrees mod 72: the phase of its fifth angular
+    moment about its centroid (y up)."""
+    w = image[..., :3].mean(axis=2)
+    ys, xs = np.indices(w.shape) + 0.5
+    cx, cy = (w * xs).sum() / w.sum(), (w * ys).sum() / w.sum()
+    z = (xs - cx) + 1j * (cy - ys)
+    return math.degrees(np.angle((w * np.abs(z) ** 5 * np.exp(5j * np.angle(z))).sum())) / 5
+
+
+def test_a_pentagonal_bokeh_has_cycles_shape_and_turn(scene, tmp_path):
+    """A small glowing ball far out of focus images the aperture: five blades turned 20°
+    make a pentagon. Per-pixel noise of a ball that few lens samples see is above the
+    sRGB criterion at any affordable sample count, so the shape is compared instead: the
+    mean, the outline and the turn (a flip of the lens axes moves it by 4° or 32°)."""
+    from blender_helpers import use_cycles_in_whitted_domain
+    glow = node_material("glow", "ShaderNodeEmission", Color=(1, 1, 1, 1), Strength=10.0)
+    add_sphere((0, 0, 0), 0.1, glow, segments=16, rings=8)      # 1.7 px, blurred to 10 px
+    cam = add_camera(scene, (0, -4, 0), (0, 0, 0), lens=50.0)
+    dof = cam.data.dof
+    dof.use_dof, dof.aperture_fstop, dof.focus_distance = True, 0.125, 1.0
+    dof.aperture_blades, dof.aperture_rotation = 5, math.radians(20)
+    scene.whitted.samples = 512
+    ours = render_pixels(scene, tmp_path, "whitted")
+    use_cycles_in_whitted_domain(scene, 512)
+    theirs = render_pixels(scene, tmp_path, "cycles")
+    assert ours[..., :3].mean() == pytest.approx(theirs[..., :3].mean(), rel=0.02)
+    outline = [im[..., :3].mean(axis=2) > 0.5 * np.median(im[..., :3][im[..., :3] > 0.05])
+               for im in (ours, theirs)]
+    assert (outline[0] & outline[1]).sum() / (outline[0] | outline[1]).sum() > 0.9
+    turn_ours, turn_cycles = five_fold_turn(ours), five_fold_turn(theirs)
+    print("BOKEH turn Whitted", round(turn_ours, 2), "Cycles", round(turn_cycles, 2))
+    assert abs(turn_ours - turn_cycles) < 1.5
+
+
 # -- an Empty (or any object) as the camera -----------------------------------------------------
 def test_an_empty_as_the_camera_has_cyclesdefaults(scene, whitted):
     scene.render.resolution_x, scene.render.resolution_y = 60, 40
