@@ -49,10 +49,9 @@ def through_lens(o, d, r, along, lu, lv, right, up, lens):
 
 
 @helper
-def lens_strata(key, r0, spp, salt, strata):
+def lens_strata(key, r0, spp, salt, values, strata):
     """core.camera.lens_samples' pairing for the pixel whose samples start at key[r0]:
     strata[which] = the rank of sample which's random number (stable on ties)."""
-    values = np.empty(spp)
     for which in range(spp):
         values[which] = uniform(key[r0 + which], salt)
     order = np.argsort(values, kind="mergesort")
@@ -71,14 +70,14 @@ def camera_rays(pixels, spp, stage_bits, x0, y0, window_width, image_width, imag
     key = np.empty(n, np.uint64)
     cols, rows = grid_shape(spp)
     shift_scale = 2 * max(half_w, half_h)
-    strata = np.empty(spp, np.int64)
+    strata, values = np.empty(spp, np.int64), np.empty(spp)     # reused pixel to pixel
     for a in range(len(pixels)):
         px = x0 + pixels[a] % window_width
         py = y0 + pixels[a] // window_width
         for which in range(spp):
             key[a * spp + which] = np.uint64((py * image_width + px) * spp + which) | stage_bits
         if lens[0] > 0:
-            lens_strata(key, a * spp, spp, lens_salts[2], strata)
+            lens_strata(key, a * spp, spp, lens_salts[2], values, strata)
         for which in range(spp):
             r = a * spp + which
             if centred:
