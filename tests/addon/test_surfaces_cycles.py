@@ -80,7 +80,8 @@ def test_rough_glass_sphere_before_glowing_walls_has_cycles_mean(scene, tmp_path
 
 
 @pytest.mark.xfail(strict=True, reason="a ring one pixel wide at the silhouette is 0.017 "
-                   "(sRGB) darker than Cycles; the inside agrees within 0.003 (cause not found)")
+                   "(sRGB) darker than Cycles; the inside agrees within 0.003 (cause not found; "
+                   "not the mesh's normals, not the cutoff: docs/blender-mapping.md)")
 def test_rough_glass_sphere_before_glowing_walls_pixel_for_pixel(scene, tmp_path):
     rough_glass_before_walls(scene)
     assert_agrees_with_cycles(scene, tmp_path, whitted_samples=32, cycles_samples=2048)
