@@ -40,6 +40,7 @@ class _Materials:
         self._variants: dict = {}         # content key → index, for per-object materials
         self._images: dict = {}
         self.attribute_names: list = []     # colour attributes the trees read, in order
+        self._baked: dict = {}              # ramps and curves baked once per export
 
     def slots_of(self, obj, make_context) -> np.ndarray:
         """Scene material per slot of obj; make_context() describes this instance."""
@@ -55,7 +56,7 @@ class _Materials:
             return self._index[key]
         context = make_context()
         material = export_material(mat, self.report, context, self.image,
-                                   self.attribute_names)
+                                   self.attribute_names, self._baked)
         if key in self._per_object or context.used:
             self._per_object.add(key)
             return self._variant(material)

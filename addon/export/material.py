@@ -97,11 +97,13 @@ def fresnel_f0(ior: float) -> float:
 
 
 def export_material(mat, report: ExportReport, context: ObjectContext | None = None,
-                    images=None, attributes: list | None = None) -> Material:
+                    images=None, attributes: list | None = None,
+                    baked: dict | None = None) -> Material:
     """The material as core sees it. `context` is the object it shades: a tree that reads
     it (Object Info, object coordinates) sets context.used, and is then exported once per
     object. `images` maps a Blender image to its core texture (a cache the caller keeps);
-    the names of colour attributes the tree reads are added to `attributes`."""
+    the names of colour attributes the tree reads are added to `attributes`; `baked`
+    keeps baked ramps and curves across calls."""
     if mat is None:
         return Material(diffuse=FALLBACK_GREY, name="(no material)")
     owner = f"material {mat.name!r}"
@@ -112,19 +114,19 @@ def export_material(mat, report: ExportReport, context: ObjectContext | None = N
     source = surface_source(tree)
     if source is None:
         return Material(diffuse=(0.0, 0.0, 0.0), name=mat.name)   # Cycles shows black
-    walker = _Walker(owner, report, context, images, attributes)
+    walker = _Walker(owner, report, context, images, attributes, baked)
     return walker.shader(source).material(mat.name)
 
 
 class _Walker:
     def __init__(self, owner: str, report: ExportReport, context=None, images=None,
-                 attributes=None):
+                 attributes=None, baked=None):
         self.owner = owner
         self.report = report
         if images is None:
             images = lambda image: image_to_texture(image, self.warn)
         self.nodes = NodeCompiler(self.warn, context, images,
-                                  attributes if attributes is not None else [])
+                                  attributes if attributes is not None else [], baked)
 
     def warn(self, message: str) -> None:
         self.report.warn(self.owner, message)

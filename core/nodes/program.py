@@ -86,7 +86,7 @@ class ProgramBuilder:
     def table(self, values) -> int:
         """Put constants (a baked ramp, a matrix) in the table; their offset."""
         at = len(self.consts)
-        self.consts.extend(float(v) for v in np.asarray(values, dtype=np.float64).ravel())
+        self.consts.extend(np.asarray(values, dtype=np.float64).ravel().tolist())
         return at
 
     def image(self, texture) -> int:
@@ -110,7 +110,8 @@ class ProgramBuilder:
         row[c.OP], row[c.SUB], row[c.DST], row[c.K] = code, sub, len(operands), k
         row[c.A:c.A + len(operands)] = range(len(operands))
         regs = [np.array([v.const]) for v in operands] + [None]
-        probe = _Folding(np.array(self.consts))
+        # Only tables and matrices read the constant table; other ops need no copy of it.
+        probe = _Folding(np.array(self.consts) if code in (c.TABLE, c.AFFINE) else None)
         return Val(const=tuple(float(x) for x in apply(row, regs, probe, None, 1)[0]))
 
     def _emit(self, head, operands, k) -> Val:

@@ -19,8 +19,12 @@ FLOAT_TYPES = {"VALUE", "INT", "BOOLEAN"}
 
 
 class NodeCompiler:
-    def __init__(self, warn, context: ObjectContext | None, images, attributes=None):
+    def __init__(self, warn, context: ObjectContext | None, images, attributes=None,
+                 baked=None):
         self.warn = warn
+        # Baked ramps and curves by node: per-instance compiles of one tree reuse them
+        # (256 RNA evaluations each would dominate the export of many instances).
+        self.baked = baked if baked is not None else {}
         self.attributes = attributes if attributes is not None else []
         self.context = context
         self.images = images            # Blender image → core texture (the caller's cache)

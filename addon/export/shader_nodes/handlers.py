@@ -216,7 +216,10 @@ def gamma(comp, node, out, stack):
 def color_ramp(comp, node, out, stack):
     """Baked into 256 entries as Cycles bakes it, so every interpolation mode matches."""
     ramp = node.color_ramp
-    samples = np.array([ramp.evaluate(x)[:4] for x in np.linspace(0.0, 1.0, TABLE)])
+    key = ("ramp", node.as_pointer())
+    if key not in comp.baked:
+        comp.baked[key] = np.array([ramp.evaluate(x)[:4] for x in np.linspace(0.0, 1.0, TABLE)])
+    samples = comp.baked[key]
     column = samples[:, :3] if out.name == "Color" else np.repeat(samples[:, 3:4], 3, axis=1)
     flags = 0 if ramp.interpolation == "CONSTANT" else c.TABLE_INTERPOLATE
     return comp.b.op(c.TABLE, flags, [comp.input(node, "Fac", stack)], comp.b.table(column))
@@ -229,9 +232,13 @@ def rgb_curves(comp, node, out, stack):
     lo, hi = curves.clip_min_x, curves.clip_max_x
     if (lo, hi) != (0.0, 1.0):
         comp.warn(f"RGB Curves {node.name!r}: a clip range other than 0–1 is rendered as 0–1")
-    xs = np.linspace(0.0, 1.0, TABLE)
-    table = np.array([[curves.evaluate(curves.curves[ch], curves.evaluate(curves.curves[3], x))
-                       for ch in range(3)] for x in xs])
+    key = ("curves", node.as_pointer())
+    if key not in comp.baked:
+        xs = np.linspace(0.0, 1.0, TABLE)
+        comp.baked[key] = np.array([[curves.evaluate(curves.curves[ch],
+                                                     curves.evaluate(curves.curves[3], x))
+                                     for ch in range(3)] for x in xs])
+    table = comp.baked[key]
     flags = c.TABLE_INTERPOLATE | c.TABLE_PER_CHANNEL
     if curves.extend == "EXTRAPOLATED":
         flags |= c.TABLE_EXTRAPOLATE
