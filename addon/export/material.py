@@ -142,6 +142,9 @@ class _Walker:
             self.warn(f"{node.bl_idname} ({node.name!r}) is not supported; it is rendered "
                       f"as a grey diffuse surface")
             return Lobes(diffuse=np.array(FALLBACK_GREY))
+        normal = node.inputs.get("Normal")
+        if normal is not None and normal.is_linked:     # Bump, Normal Map: every BSDF
+            self.warn("normal and bump maps are not supported; the mesh normals are used")
         return handler(self, node)
 
     def linked_shader(self, socket) -> Lobes:

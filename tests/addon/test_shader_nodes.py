@@ -236,3 +236,16 @@ def test_object_attribute_is_folded_per_object(scene):
     exported = export_scene(bpy.context.evaluated_depsgraph_get())
     diffuse = sorted(tuple(np.round(m.diffuse, 6)) for m in exported.scene.materials)
     assert diffuse == [(0.2, 0.5, 0.7), (0.9, 0.1, 0.3)]
+
+
+def test_bump_on_any_bsdf_is_reported(whitted):
+    mat = node_material("bumpy")
+    tree = mat.node_tree
+    bump = node(tree, "ShaderNodeBump")
+    tree.links.new(uv_checker(tree).outputs["Fac"], bump.inputs["Height"])
+    tree.links.new(bump.outputs["Normal"], tree.nodes["Diffuse BSDF"].inputs["Normal"])
+    from whitted.addon.export.material import export_material
+    from whitted.addon.export.report import ExportReport
+    report = ExportReport()
+    export_material(mat, report)
+    assert any("bump maps are not supported" in w for w in report.warnings), report.warnings
