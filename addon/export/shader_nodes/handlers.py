@@ -1,164 +1,33 @@
-"""One function per supported shader node: (compiler, node, output socket, group stack)
-→ the Val of that output. Cycles' svm nodes are the reference for each."""
+"""Shader nodes that compute: Mix, Math, Vector Math, colour adjustments, ramps and
+curves, Separate/Combine, Clamp, Map Range; and the table of every supported node.
+Cycles' svm nodes are the reference for each."""
 from __future__ import annotations
 
 import numpy as np
 
 from ....core.nodes import codes as c
+from .inputs import (attribute, checker, color_attribute, geometry, image, mapping,
+                     object_info, rgb_node, texture_coordinate, uv_map, value_node)
+from .sockets import const, read
 
 TABLE = c.TABLE_SIZE
-
-
-def _k(comp, value):
-    return comp.b.constant(value)
-
-
-def socket(sockets, key):
-    """A socket by identifier (the Mix node's "A_Color"), else by name; None if absent."""
-    for s in sockets:
-        if s.identifier == key:
-            return s
-    return sockets.get(key)
-
-
-def _in(comp, node, key, stack, default=0.0):
-    s = socket(node.inputs, key)
-    return comp.socket(s, stack) if s is not None else _k(comp, default)
-
-
-def value_node(comp, node, out, stack):
-    return _k(comp, float(node.outputs[0].default_value))
-
-
-def rgb_node(comp, node, out, stack):
-    return _k(comp, list(node.outputs[0].default_value)[:3])
-
-
-def object_info(comp, node, out, stack):
-    try:
-        ctx = comp.needs_object()
-    except LookupError:
-        comp.warn("Object Info outside an object (a world, say) reads zero")
-        return _k(comp, 0.0)
-    values = {"Location": ctx.location, "Color": ctx.color[:3], "Alpha": ctx.color[3],
-              "Object Index": float(ctx.pass_index), "Random": ctx.random,
-              "Material Index": 0.0}
-    if out.name not in values:
-        comp.warn(f"Object Info {out.name} is not supported; zero is used")
-    return _k(comp, values.get(out.name, 0.0))
-
-
-def _affine(comp, vector, matrix):
-    return comp.b.op(c.AFFINE, 0, [vector], comp.b.table(np.asarray(matrix)[:3, :4]))
-
-
-def texture_coordinate(comp, node, out, stack):
-    b = comp.b
-    name = out.name
-    if name == "UV":
-        return b.input(c.IN_UV)
-    if name in ("Object", "Generated", "Normal"):
-        if name == "Object" and node.object is not None:
-            m = np.array([list(r) for r in node.object.matrix_world], dtype=np.float64)
-            return _affine(comp, b.input(c.IN_POSITION), np.linalg.inv(m))
-        try:
-            ctx = comp.needs_object()
-        except LookupError:
-            comp.warn(f"Texture Coordinate {name} outside an object reads world positions")
-            return b.input(c.IN_POSITION)
-        if name == "Object":
-            return _affine(comp, b.input(c.IN_POSITION), ctx.world_to_object())
-        if name == "Generated":
-            return _affine(comp, b.input(c.IN_POSITION), ctx.world_to_generated())
-        normal_matrix = np.eye(4)
-        normal_matrix[:3, :3] = ctx.matrix[:3, :3].T      # inverse transpose, inverted
-        turned = _affine(comp, b.input(c.IN_NORMAL), normal_matrix)
-        return b.op(c.VMATH, c.VMATH_OPS.index("NORMALIZE"), [turned, turned, turned,
-                                                              _k(comp, 1.0)])
-    comp.warn(f"Texture Coordinate {name} is not supported; UV is used")
-    return b.input(c.IN_UV)
-
-
-def uv_map(comp, node, out, stack):
-    if node.uv_map:
-        comp.warn(f"UV Map {node.uv_map!r}: Whitted reads the active render UV map only")
-    return comp.b.input(c.IN_UV)
-
-
-def geometry(comp, node, out, stack):
-    if out.name == "Position":
-        return comp.b.input(c.IN_POSITION)
-    if out.name == "Normal":
-        return comp.b.input(c.IN_NORMAL)
-    comp.warn(f"Geometry {out.name} is not supported; zero is used")
-    return _k(comp, 0.0)
-
-
-def mapping(comp, node, out, stack):
-    ins = [comp.input(node, name, stack) for name in ("Vector", "Location", "Rotation",
-                                                      "Scale")]
-    return comp.b.op(c.MAPPING, c.MAPPING_TYPES.index(node.vector_type), ins)
-
-
-def default_vector(comp, node, stack, fallback: str):
-    """A texture's Vector input; unlinked, Cycles uses UV (images) or Generated (others)."""
-    socket = node.inputs["Vector"]
-    if socket.is_linked:
-        return comp.socket(socket, stack)
-    if fallback == "UV":
-        return comp.b.input(c.IN_UV)
-    return texture_coordinate(comp, node, _Named("Generated"), stack) \
-        if comp.context is not None else comp.b.input(c.IN_UV)
-
-
-class _Named:
-    def __init__(self, name):
-        self.name = name
-
-
-def checker(comp, node, out, stack):
-    vector = default_vector(comp, node, stack, "Generated")
-    ins = [vector, comp.input(node, "Color1", stack), comp.input(node, "Color2", stack),
-           comp.input(node, "Scale", stack)]
-    return comp.b.op(c.CHECKER, 1 if out.name == "Fac" else 0, ins)
-
-
-def image(comp, node, out, stack):
-    if node.image is None:
-        comp.warn(f"image texture {node.name!r} has no image; black is used (as Cycles "
-                  f"shows a missing image as magenta, check the file)")
-        return _k(comp, 0.0)
-    if out.name == "Alpha":
-        comp.warn(f"image texture {node.name!r} Alpha is not supported; 1 is used")
-        return _k(comp, 1.0)
-    if node.extension != "REPEAT":
-        comp.warn(f"image texture {node.name!r}: extension {node.extension} is rendered as "
-                  f"REPEAT")
-    if node.interpolation != "Linear":
-        comp.warn(f"image texture {node.name!r}: {node.interpolation} interpolation is "
-                  f"rendered as Linear")
-    if node.projection != "FLAT":
-        comp.warn(f"image texture {node.name!r}: {node.projection} projection is rendered "
-                  f"as FLAT")
-    vector = default_vector(comp, node, stack, "UV")
-    return comp.b.op(c.IMAGE, 0, [vector], comp.b.image(comp.images(node.image)))
 
 
 def mix(comp, node, out, stack):
     """The Mix node (Blender 3.4+): float, vector or colour."""
     kind = node.data_type
     if kind == "RGBA":
-        fac = _in(comp, node, "Factor_Float", stack)
+        fac = read(comp, node, "Factor_Float", stack)
         if node.clamp_factor:
             fac = _clamp01(comp, fac)
-        return _blend(comp, node.blend_type, fac, _in(comp, node, "A_Color", stack),
-                      _in(comp, node, "B_Color", stack), node.clamp_result)
+        return _blend(comp, node.blend_type, fac, read(comp, node, "A_Color", stack),
+                      read(comp, node, "B_Color", stack), node.clamp_result)
     suffix = "Float" if kind == "FLOAT" else "Vector"
     uniform = kind == "FLOAT" or node.factor_mode == "UNIFORM"
-    fac = _in(comp, node, "Factor_Float" if uniform else "Factor_Vector", stack)
+    fac = read(comp, node, "Factor_Float" if uniform else "Factor_Vector", stack)
     if node.clamp_factor:
         fac = _clamp01(comp, fac)
-    a, b = (_in(comp, node, f"{x}_{suffix}", stack) for x in "AB")
+    a, b = (read(comp, node, f"{x}_{suffix}", stack) for x in "AB")
     if kind not in ("FLOAT", "VECTOR"):
         comp.warn(f"Mix of {kind} is not supported; A is used")
         return a
@@ -178,7 +47,7 @@ def _blend(comp, mode, fac, a, b, clamp_result):
 
 
 def _clamp01(comp, v):
-    return comp.b.op(c.CLAMP, 0, [v, _k(comp, 0.0), _k(comp, 1.0)])
+    return comp.b.op(c.CLAMP, 0, [v, const(comp, 0.0), const(comp, 1.0)])
 
 
 def math(comp, node, out, stack):
@@ -271,68 +140,15 @@ def clamp(comp, node, out, stack):
 
 def map_range(comp, node, out, stack):
     if node.data_type != "FLOAT":
-        comp.warn(f"Map Range of vectors is not supported; the Value is passed through")
+        comp.warn("Map Range of vectors is not supported; the Value is passed through")
         return comp.input(node, "Value", stack)
     names = ("Value", "From Min", "From Max", "To Min", "To Max", "Steps")
-    ins = [_in(comp, node, name, stack, 4.0) for name in names]
+    ins = [read(comp, node, name, stack, 4.0) for name in names]
     kind = c.MAP_RANGE_TYPES.index(node.interpolation_type)
     result = comp.b.op(c.MAP_RANGE, kind, ins)
     if node.clamp and kind in (0, 1):      # Cycles clamps only these two, to the To range
         result = comp.b.op(c.CLAMP, 1, [result, ins[3], ins[4]])
     return result
-
-
-def attribute(comp, node, out, stack):
-    kind = node.attribute_type
-    if kind in ("OBJECT", "INSTANCER"):
-        try:
-            ctx = comp.needs_object()
-        except LookupError:
-            return _k(comp, 0.0)
-        value = _object_attribute(ctx.attributes.get(kind.lower()), node.attribute_name)
-        if value is None:
-            return _k(comp, 0.0)
-        colour = np.resize(np.asarray(value, dtype=np.float64).ravel(), 3)
-        if out.name == "Fac":
-            return _k(comp, float(np.mean(colour)))
-        return _k(comp, colour)
-    if kind == "GEOMETRY":
-        value = comp.mesh_attribute(node.attribute_name)
-        if out.name == "Fac":
-            return comp.b.op(c.TO_FLOAT, c.VECTOR_TO_FLOAT, [value])
-        if out.name == "Alpha":
-            comp.warn(f"Attribute {node.attribute_name!r} Alpha is not supported; 1 is used")
-            return _k(comp, 1.0)
-        return value
-    comp.warn(f"Attribute {node.attribute_name!r} ({kind}) is not supported; the input it "
-              f"feeds uses its own value")
-    return None
-
-
-def color_attribute(comp, node, out, stack):
-    if out.name == "Alpha":
-        comp.warn(f"Color Attribute {node.layer_name!r} Alpha is not supported; 1 is used")
-        return _k(comp, 1.0)
-    return comp.mesh_attribute(node.layer_name)
-
-
-def _object_attribute(obj, name):
-    """Cycles' object attribute look-up: a custom property, else an RNA path."""
-    if obj is None or not name:
-        return None
-    try:
-        if name in obj.keys():
-            return _numbers(obj[name])
-        return _numbers(obj.path_resolve(name))
-    except (ValueError, TypeError, KeyError, AttributeError):
-        return None
-
-
-def _numbers(value):
-    try:
-        return [float(v) for v in value][:4] if hasattr(value, "__len__") else [float(value)]
-    except (TypeError, ValueError):
-        return None
 
 
 HANDLERS = {
