@@ -47,6 +47,7 @@ class _Materials:
         # Colour attributes the trees read, in order; kept with the viewport's cache,
         # whose meshes were read with them.
         self.attribute_names: list = cache.attribute_names
+        self._baked: dict = {}              # ramps and curves baked once per export
 
     def slots_of(self, obj, make_context) -> np.ndarray:
         """Scene material per slot of obj; make_context() describes this instance."""
@@ -65,7 +66,7 @@ class _Materials:
             return self._index[key]
         context = make_context()
         material = export_material(mat, self.report, context, self.image,
-                                   self.attribute_names)
+                                   self.attribute_names, self._baked)
         self.cache.counts["materials"] += 1
         if key in self._per_object or context.used:
             self._per_object.add(key)
