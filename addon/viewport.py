@@ -105,9 +105,7 @@ class ViewportSession:
                 return False
         self._pending_size = None
         self.view = view
-        if self.scene is not None:
-            self.scene.camera = view.camera()
-            self._restart()
+        self._restart()
         return True
 
     @property

@@ -148,6 +148,7 @@ class ProgressiveRenderer:
             raise SceneError("viewport: submit takes a core.Scene and a core.Camera")
         with self._cond:
             self._generation += 1
+            self.buffer.error = None            # a new scene may render where the old failed
             self._job = _Job(scene, camera, list(plan), self._generation, time.perf_counter())
             self._cond.notify()
             return self._generation
