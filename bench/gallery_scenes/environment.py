@@ -8,7 +8,7 @@ import demo
 
 TITLE = "World texture (Environment Texture)"
 CAPTION = ("A mirror sphere and a glass sphere in an equirectangular panorama (made by this "
-           "script: sky, sun glow, a striped horizon and a checker ground), turned 40° by a "
+           "script: sky, a striped horizon and a checker ground), turned 40° by a "
            "Mapping node, strength 1.2. Whitted shows it where rays escape — the background, "
            "the mirror, through the glass — with Blender's orientation; it lights nothing "
            "else, and nothing here is diffuse, so the two engines see the same light.")
