@@ -177,3 +177,16 @@ def test_the_lens_noise_falls_with_the_sample_count():
         return float(np.sqrt(((a - b) ** 2).mean() / 2))
     low, high = noise(16), noise(256)
     assert high < 0.4 * low          # 1/√16 = 0.25 expected; a fixed pairing gives ~1
+
+
+def test_whole_renders_through_the_lens_agree_on_both_back_ends(monkeypatch):
+    scene = glowing_sphere((0, 0, 1), radius=0.6, camera=lens_camera(aperture_blades=6))
+    scene.add_plane(point=(0, 0, 0), normal=(0, 0, 1))
+    scene.add_light(core.PointLight(position=(2, -3, 4), power=800.0))
+    settings = core.RenderSettings(samples=9, threads=1)
+    images = {}
+    for backend in ("numpy", "numba"):
+        monkeypatch.setenv("WHITTED_BACKEND", backend)
+        images[backend] = core.render(scene, settings).image
+    assert images["numpy"][..., :3].mean() > 0.05
+    assert np.allclose(images["numpy"], images["numba"], rtol=1e-6, atol=1e-6)
