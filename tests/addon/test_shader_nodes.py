@@ -249,3 +249,27 @@ def test_bump_on_any_bsdf_is_reported(whitted):
     report = ExportReport()
     export_material(mat, report)
     assert any("bump maps are not supported" in w for w in report.warnings), report.warnings
+
+
+def test_mapped_image_texture(scene, tmp_path):
+    """An Image Texture through Texture-type Mapping of the UV map, repeating, vs Cycles."""
+    image = bpy.data.images.new("pattern", 8, 8, float_buffer=True)
+    image.colorspace_settings.name = "Linear Rec.709"
+    rng = np.random.default_rng(4)
+    pixels = np.concatenate([rng.uniform(0.05, 0.9, (8, 8, 3)), np.ones((8, 8, 1))], axis=2)
+    image.pixels.foreach_set(pixels.astype(np.float32).ravel())
+
+    def build(tree):
+        coords = node(tree, "ShaderNodeTexCoord")
+        mapping = node(tree, "ShaderNodeMapping", vector_type="TEXTURE")
+        mapping.inputs["Location"].default_value = (0.3, -0.2, 0)
+        mapping.inputs["Rotation"].default_value = (0, 0, 0.4)
+        mapping.inputs["Scale"].default_value = (0.6, 0.8, 1)
+        tree.links.new(coords.outputs["UV"], mapping.inputs["Vector"])
+        tex = node(tree, "ShaderNodeTexImage", image=image)
+        tree.links.new(mapping.outputs["Vector"], tex.inputs["Vector"])
+        return tex.outputs["Color"]
+    add_plane(4.0, material=shader_material("mapped image", build))
+    add_camera(scene, (0, 0, 5), (0, 0, 0), ortho_scale=4.0)
+    add_light(scene, "SUN", (0, 0, 3), 3.0, angle=0.0)
+    assert_agrees_with_cycles(scene, tmp_path, whitted_samples=16, cycles_samples=64)
