@@ -181,7 +181,7 @@ def sample_counts(beta, generation, area_samples, has_extent):
 
 @kernel
 def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, counts,
-                 salt0, salt1, sobol, L, mesh, shiny, specular, shininess, highlights, scale,
+                 salt0, salt1, sobol, L, mesh, shiny, specular, shininess, highlights, frames,
                  epsilon, shadow_end, o_out, d_out, tmax_out, L_out, sample_out, branch_out):
     """Fill the shadow-ray arrays with every lit light sample; return how many.
 
@@ -220,7 +220,7 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
                 L_out[s, k] = beta[i, k] * (brdf * E[k] * cos / count)
                 o_out[s, k] = p[i, k]
             d_out[s, 0], d_out[s, 1], d_out[s, 2] = wx, wy, wz
-            offset_one(o_out, s, ng, i, 1.0, scale, epsilon)
+            offset_one(o_out, s, ng, i, 1.0, frames, epsilon)
             tmax_out[s] = max(dist - epsilon, 0.0) if epsilon > 0 else dist * shadow_end
             if L[TYPE] == MESH:
                 moved = math.sqrt((o_out[s, 0] - p[i, 0]) ** 2 + (o_out[s, 1] - p[i, 1]) ** 2

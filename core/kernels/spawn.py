@@ -219,7 +219,7 @@ def _rough_ray(d, i, ns, ng, m, pass_, j, count, key, salts, depth, beta, reflec
 @kernel
 def emit(d, p, ng, ns, sample, key, depth, branch, stack, w_r, w_t, eta, beyond, count_r,
          count_t, material, beta_in, reflect, fresnel_reflect, transmit, clear, refraction,
-         alpha, fresnel_model, salts, scale, epsilon, o, dir_, beta, sample_out, key_out,
+         alpha, fresnel_model, salts, frames, epsilon, o, dir_, beta, sample_out, key_out,
          depth_out, branch_out, kind_out, stack_out):
     """Write the reflection rays, then the refraction rays, that `split` counted; a rough
     lobe's samples that leave on the wrong side of the surface are dropped. Returns how
@@ -259,7 +259,7 @@ def emit(d, p, ng, ns, sample, key, depth, branch, stack, w_r, w_t, eta, beyond,
                         stack_out[s, k] = beyond[i, k]
                 for k in range(3):
                     o[s, k] = p[i, k]
-                offset_one(o, s, ng, i, sign, scale, epsilon)
+                offset_one(o, s, ng, i, sign, frames, epsilon)
                 sample_out[s] = sample[i]
                 branch_out[s] = _child(branch[i], REFLECTION + pass_)
                 s += 1
