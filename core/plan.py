@@ -98,8 +98,9 @@ def _notes(scene: Scene, lit: list) -> list[str]:
                      if scene.lights or scene.meshes else "no lights and no emissive meshes")
     glowing = emitting_analytic_shapes(scene)
     if glowing:
-        notes.append(f"{glowing} emissive spheres or planes glow but light nothing "
-                     f"(only meshes are sampled as lights)")
+        glow = ("sphere or plane glows but lights" if glowing == 1 else
+                "spheres or planes glow but light")
+        notes.append(f"{glowing} emissive {glow} nothing (only meshes are sampled as lights)")
     return notes
 
 

@@ -41,7 +41,7 @@ def export_light(obj, matrix, report: ExportReport):
     if light.type == "AREA":
         return _area_light(obj, light, matrix, position, direction, power, common)
     report.warn(f"light {obj.name!r}", f"{light.type.lower()} lights are not supported; "
-                f"it is left out")
+                f"this one is left out")
     return None
 
 

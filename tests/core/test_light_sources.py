@@ -71,7 +71,8 @@ def test_the_plan_lists_the_emissive_triangles_and_says_when_nothing_lights():
     assert emissive_triangles(dark) is None
     assert "no lights and no emissive meshes" in make_plan(dark, core.RenderSettings()).summary()
     dark.add_sphere((0, 0, 3), 0.5, core.Material(emission=(1, 1, 1)))
-    assert "glow but light nothing" in make_plan(dark, core.RenderSettings()).summary()
+    assert "1 emissive sphere or plane glows but lights nothing" in \
+        make_plan(dark, core.RenderSettings()).summary()
 
 
 def test_a_mesh_light_picks_triangles_by_area_times_radiance():

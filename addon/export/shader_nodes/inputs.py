@@ -107,8 +107,8 @@ def checker(comp, node, out, stack):
 
 def image(comp, node, out, stack):
     if node.image is None:
-        comp.warn(f"image texture {node.name!r} has no image; black is used (as Cycles "
-                  f"shows a missing image as magenta, check the file)")
+        comp.warn(f"image texture {node.name!r} has no image; black is used (Cycles "
+                  f"shows magenta: check the file)")
         return const(comp, 0.0)
     if out.name == "Alpha":
         comp.warn(f"image texture {node.name!r} Alpha is not supported; 1 is used")
