@@ -140,6 +140,8 @@ def main() -> None:
     work = ROOT / "out" / "gallery"
     work.mkdir(parents=True, exist_ok=True)
     whitted = demo.load_addon()
+    from whitted.core import backend
+    backend.prepare()        # compiling the kernels is not part of any render's time
     try:
         for name, module in modules.items():
             record = render_scene(name, module, args.width, args.height, work)
