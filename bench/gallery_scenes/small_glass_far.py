@@ -9,7 +9,10 @@ import bpy
 TITLE = "A 1 cm glass marble 1 km from the origin"
 CAPTION = ("Refraction and the marble's shadow on a checker wall, everything 1000 m along x. "
            "Ray origins are offset relative to the object they leave, so the marble renders "
-           "as it would at the origin.")
+           "as it would at the origin. The shadows differ by design: Whitted's is filtered "
+           "by the glass (Glass Shadows: Filtered, the default), Cycles here has caustics "
+           "off, so its shadow is black; the streaks inside Cycles' marble are its own "
+           "float32 precision at 1 km.")
 
 X = 1000.0          # metres from the origin
 R = 0.01            # the marble's radius
