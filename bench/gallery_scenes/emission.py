@@ -3,8 +3,8 @@
 A warm emissive panel (a mesh with an Emission shader, no light object) lights a floor, a
 cube and a mirror sphere; a cool rectangular area light off to the side shows as a
 rectangle in the sphere, as Cycles shows it (light objects are seen by glossy rays, not by
-the camera, by default). bench/gallery.py renders it with Whitted and Cycles side by side;
-run this file alone for a quick look (out/gallery-emission.png).
+the camera, by default). bench/gallery.py renders it with Whitted and Cycles side by side
+(`--only emission`).
 """
 import math
 
@@ -71,40 +71,3 @@ def build(sc) -> None:
     sc.collection.objects.link(cam)
     sc.camera = cam
 
-
-if __name__ == "__main__":       # a quick look: Whitted beside Cycles at 200 × 150
-    import sys
-    from pathlib import Path
-    root = Path(__file__).resolve().parents[2]
-    sys.path.insert(0, str(root / "tests" / "support"))
-    sys.path.insert(0, str(root / "tests" / "addon"))
-    import blender_helpers  # noqa: F401  (links the checkout as the `whitted` package)
-    import numpy as np
-    import whitted
-    from cycles_domain import read_render, use_cycles_in_whitted_domain
-    from whitted.core.image import linear_to_srgb
-    from PIL import Image
-    whitted.register()
-    try:
-        bpy.ops.wm.read_factory_settings(use_empty=True)
-        sc = bpy.context.scene
-        sc.render.resolution_x, sc.render.resolution_y = 200, 150
-        sc.render.image_settings.file_format = "OPEN_EXR"
-        build(sc)
-        shots = []
-        for engine in ("WHITTED", "CYCLES"):
-            sc.render.engine = engine
-            if engine == "WHITTED":
-                sc.whitted.samples, sc.whitted.area_samples = 16, 16
-            else:
-                use_cycles_in_whitted_domain(sc, 256)
-            sc.render.filepath = str(root / "out" / f"gallery-emission-{engine.lower()}.exr")
-            bpy.ops.render.render(write_still=True)
-            shots.append(linear_to_srgb(read_render(Path(sc.render.filepath))[..., :3]))
-        strip = np.concatenate(shots, axis=1)
-        out = Path(sys.argv[-1]) if sys.argv[-1].endswith(".png") else \
-            root / "out" / "gallery-emission.png"
-        Image.fromarray((np.clip(strip, 0, 1) * 255 + 0.5).astype(np.uint8)).save(out)
-        print("wrote", out)
-    finally:
-        whitted.unregister()

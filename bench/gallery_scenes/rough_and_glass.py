@@ -1,6 +1,5 @@
 """Gallery scene: a roughness sweep of gold spheres, and a glass ball casting a shadow."""
 import bpy
-from mathutils import Vector
 
 import demo
 
