@@ -58,6 +58,10 @@ def test_glass_sphere_over_a_diffuse_floor(scene, tmp_path):
     glass = node_material("glass", "ShaderNodeBsdfGlass", Color=(1, 1, 1, 1), Roughness=0.0,
                           IOR=1.5)
     spheres_over_floor(scene, glass)
+    # Cycles without caustics (the Whitted domain) lets no light through glass to the
+    # floor: Whitted's opaque glass shadows are that same transport (the default,
+    # filtered, is the one closer to Cycles with caustics: tests/addon/test_surfaces_cycles.py).
+    scene.whitted.transmissive_shadows = "OPAQUE"
     assert_agrees_with_cycles(scene, tmp_path, whitted_samples=64, cycles_samples=2048)
 
 
