@@ -82,6 +82,10 @@ def _trace(engine, depsgraph, exported, settings):
     if not result.stats["cancelled"]:
         writer.finish(result.image, result.passes, cancel=engine.escape_pressed,
                       changed=result.stats["refined_pixels"] > 0)
+    elif writer.rows_written == 0:
+        # Cancelled before any row was shown: Blender 5.x crashes saving a still whose
+        # engine never began a result, so hand it one (black) row.
+        writer.write_first_row(result.image)
     return result
 
 

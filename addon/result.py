@@ -83,6 +83,9 @@ class RowWriter:
     def _write_pass(target, rows: np.ndarray) -> None:
         fill_rect(target.rect, rows.reshape(-1, target.channels))
 
+    def write_first_row(self, image: np.ndarray) -> None:
+        self._write_rows(0, 1, image.reshape(-1, 4)[:self.width])
+
     def finish(self, image: np.ndarray, passes: dict, changed: bool = True,
                cancel=None) -> bool:
         """Write the window once more, in tiles: the passes, and the colour if `changed`

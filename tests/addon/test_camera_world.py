@@ -142,6 +142,9 @@ def test_an_empty_as_the_camera_has_cyclesdefaults(scene, whitted):
     assert c.aperture_radius == 0
 
 
+@pytest.mark.xfail(bpy.app.version >= (5, 0, 0), strict=True,
+                   reason="Blender 5.x's Cycles frames a non-camera object differently from "
+                          "4.5's defaults, which Whitted follows (mean 0.2847 against 0.2715)")
 def test_an_empty_as_the_camera_agrees_with_cycles(scene, tmp_path):
     scene.render.resolution_x, scene.render.resolution_y = 48, 32
     add_plane(8.0, material=node_material("grey", Color=(0.6, 0.6, 0.6, 1.0)))
