@@ -71,8 +71,10 @@ class Geometry:
         self.plane_id0 = self.sphere_id0 + len(scene.spheres)
         self.offset_scale = scene_scale(self.extent())
         self.frame_table = object_frames(self)
-        # Texture coordinates matter only to textured materials; without any, uv stays 0.
-        self.needs_uv = any(m.texture is not None for m in scene.materials)
+        # Texture coordinates matter only to textured materials (a texture, a normal map
+        # or a bump); without any, uv stays 0.
+        self.needs_uv = any(m.texture is not None or m.normal is not None
+                            for m in scene.materials)
 
     def extent(self, around=(0.0, 0.0, 0.0)) -> float:
         """The largest coordinate magnitude of anything a ray can hit, seen from `around`."""

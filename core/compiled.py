@@ -31,6 +31,7 @@ from .seen_lights import SWITCH, radiance as seen_light_radiance
 from .shading import ShadingPoints
 from .spawn import SHADOW_END
 from .stages import STAGE_BIT, NumpyStages
+from .compiled_bump import COMPILED_PERTURB_OPS
 
 _FRESNEL = {"exact": kspawn.EXACT, "schlick": kspawn.SCHLICK}
 
@@ -245,11 +246,13 @@ class NumbaStages(NumpyStages):
 
     def surface(self, rays, hits) -> ShadingPoints:
         surf = self.geometry.surface(hits, rays.o, rays.d, face=True)
+        attribute = hit_colors(self, hits, compiled=True)
+        rho = albedo(self.table, surf.material, surf.uv, surf.p, surf.ns, attribute)
+        self._perturb(hits, surf, surf.ng, surf.ns, rays.d, attribute)
         return ShadingPoints(p=surf.p, ng=surf.ng, ns=surf.ns, wo=-rays.d,
-                             material=surf.material,
-                             albedo=albedo(self.table, surf.material, surf.uv, surf.p, surf.ns,
-                                           hit_colors(self, hits, compiled=True)),
-                             object_id=surf.object_id)
+                             material=surf.material, albedo=rho, object_id=surf.object_id)
+
+    perturb_ops = COMPILED_PERTURB_OPS
 
     def add_emitted(self, buf, rays, sp) -> None:
         t = self.table

@@ -7,6 +7,7 @@ import numpy as np
 
 from .checks import colour, number
 from .errors import SceneError
+from .bump import PERTURBATION_TYPES, Perturbation
 from .nodes import ShaderProgram
 
 
@@ -89,6 +90,7 @@ class Material:
     roughness GGX roughness of the reflection and refraction (alpha = roughness², as in
               Blender); 0 is one mirror ray, above 0 `glossy_samples` rays (core/glossy.py)
     emission  emitted radiance, added where the surface is seen
+    normal    a Normal Map or Bump (core/bump.py) perturbing the shading normal, or None
     """
     diffuse: tuple = (0.8, 0.8, 0.8)
     specular: tuple = (0.0, 0.0, 0.0)
@@ -102,6 +104,7 @@ class Material:
     ambient: tuple | None = None
     texture: Texture | None = None
     name: str = ""
+    normal: Perturbation | None = None
 
     def __post_init__(self):
         where = f"material {self.name!r}" if self.name else "material"
@@ -119,6 +122,9 @@ class Material:
             raise SceneError(f"{where}: texture must be a CheckerTexture, ImageTexture or "
                              f"ShaderProgram, "
                              f"got {type(self.texture).__name__}")
+        if self.normal is not None and not isinstance(self.normal, PERTURBATION_TYPES):
+            raise SceneError(f"{where}: normal must be a NormalMap or Bump, "
+                             f"got {type(self.normal).__name__}")
 
     @property
     def ambient_albedo(self) -> np.ndarray:

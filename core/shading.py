@@ -43,9 +43,20 @@ class MaterialTable:
         self.clear = self.transmit.max(axis=1) > 0          # refracts (or lets light by)
         self.shiny = self.specular.max(axis=1) > 0          # has a highlight
         self.textures = [(i, m.texture) for i, m in enumerate(materials) if m.texture is not None]
+        self.perturbations = [(i, m.normal) for i, m in enumerate(materials)
+                              if m.normal is not None]
         self.reads_attribute = any(isinstance(t, ShaderProgram) and t.reads_attribute
-                                   for _, t in self.textures)
+                                   for _, t in self.textures + self._normal_programs())
         self.vertex_colors = None       # filled by core/nodes/attributes.py when read
+
+    def _normal_programs(self):
+        """(material, program) of every Normal Map colour and Bump height program."""
+        found = []
+        for i, perturbation in self.perturbations:
+            program = getattr(perturbation, "color", getattr(perturbation, "height", None))
+            if isinstance(program, ShaderProgram):
+                found.append((i, program))
+        return found
 
     def albedo(self, material: np.ndarray, uv: np.ndarray, p=None, n=None,
                attribute=None) -> np.ndarray:

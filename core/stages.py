@@ -10,6 +10,7 @@ import numpy as np
 
 from .accel import Geometry, Hits
 from .adaptive import neighbour_contrast
+from .bump import NUMPY_OPS, perturb_normals, uv_frames
 from .arrays import rows
 from .camera import lens_samples
 from .emitters import scene_lights
@@ -49,6 +50,7 @@ class NumpyStages:
         self.fresnel = FRESNEL_MODELS[settings.fresnel]
         self.shadow_filter = shadow_filter(self.table.transmit, self.table.ior,
                                            settings.transmissive_shadows)
+        self.uv_frames = uv_frames(self.table, geometry)   # None without normal maps
         self.camera_media = (media_holding(self.camera.position, geometry, self.table.clear)
                              if plan.refraction else [])
 
@@ -125,10 +127,21 @@ class NumpyStages:
         # An interpolated normal can face away from the viewer near a silhouette;
         # the flat normal is used there rather than shading the back of the surface.
         np.copyto(ns, ng, where=(dot(-rays.d, ns) <= 0)[:, None])
+        attribute = hit_colors(self, hits)
+        albedo = self.table.albedo(surf.material, surf.uv, surf.p, ns, attribute)
+        self._perturb(hits, surf, ng, ns, rays.d, attribute)
         return ShadingPoints(p=surf.p, ng=ng, ns=ns, wo=-rays.d, material=surf.material,
-                             albedo=self.table.albedo(surf.material, surf.uv, surf.p, ns,
-                                                     hit_colors(self, hits)),
-                             object_id=surf.object_id)
+                             albedo=albedo, object_id=surf.object_id)
+
+    perturb_ops = NUMPY_OPS
+
+    def _perturb(self, hits, surf, ng, ns, d, attribute) -> None:
+        """Normal Map and Bump nodes bend ns (in place) after the albedo, which Cycles
+        also evaluates with the unperturbed normal, and before lighting and spawning."""
+        if self.uv_frames is not None:
+            perturb_normals(self.table, self.uv_frames, hits,
+                            (surf.p, surf.uv, ng, ns, -d, surf.material), attribute,
+                            self.perturb_ops)
 
     def compact(self, rays: RayBatch, idx: np.ndarray) -> RayBatch:
         return rays.take(idx)
