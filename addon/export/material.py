@@ -16,6 +16,7 @@ from ...core.image import srgb_to_linear
 from .lobes import Lobes, fresnel_f0, roughness_to_shininess, specular_ior
 from .nodes import node_tree_of, surface_source
 from .shader_nodes import NodeCompiler, ObjectContext
+from .shader_nodes.normal import normal_key, perturbation_of
 from .report import ExportReport
 
 FALLBACK_GREY = (0.8, 0.8, 0.8)
@@ -40,7 +41,8 @@ def material_key(m: Material) -> tuple:
     elif texture is not None:
         texture = id(texture)
     ambient = None if m.ambient is None else tuple(np.round(m.ambient, 12))
-    return values + (m.shininess, m.ior, m.roughness, ambient, texture)
+    return values + (m.shininess, m.ior, m.roughness, ambient, texture, normal_key(m.normal))
+
 
 
 def export_material(mat, report: ExportReport, context: ObjectContext | None = None,
@@ -66,7 +68,9 @@ def export_material(mat, report: ExportReport, context: ObjectContext | None = N
     if source is None:
         return Material(diffuse=(0.0, 0.0, 0.0), name=mat.name)   # Cycles shows black
     walker = _Walker(owner, report, context, images, attributes, baked)
-    return walker.shader(source).material(mat.name)
+    material = walker.shader(source).material(mat.name)
+    material.normal = walker.normal
+    return material
 
 
 def has_volume(tree) -> bool:
@@ -85,6 +89,8 @@ class _Walker:
             images = lambda image: image_to_texture(image, self.warn)
         self.nodes = NodeCompiler(self.warn, context, images,
                                   attributes if attributes is not None else [], baked)
+        self.normal = None           # the Normal Map or Bump of the material's BSDFs
+        self._normal_socket = None
 
     def warn(self, message: str) -> None:
         self.report.warn(self.owner, message)
@@ -102,8 +108,21 @@ class _Walker:
             return Lobes(diffuse=np.array(FALLBACK_GREY))
         normal = node.inputs.get("Normal")
         if normal is not None and normal.is_linked:     # Bump, Normal Map: every BSDF
-            self.warn("normal and bump maps are not supported; the mesh normals are used")
+            self._perturbation(normal)
         return handler(self, node)
+
+    def _perturbation(self, socket) -> None:
+        """The first BSDF's Normal Map or Bump is the material's (core has one per
+        material); another BSDF fed from elsewhere is reported."""
+        source = socket.links[0].from_socket
+        if self._normal_socket is None:
+            self._normal_socket = source
+            n = self.nodes
+            fresh = lambda: NodeCompiler(self.warn, n.context, n.images, n.attributes, n.baked)
+            self.normal = perturbation_of(socket, fresh, self.warn)
+        elif source != self._normal_socket:
+            self.warn("BSDFs with different Normal inputs: Whitted perturbs the normal once "
+                      "per material; the first BSDF's is used")
 
     def linked_shader(self, socket) -> Lobes:
         return self.shader(socket.links[0].from_node) if socket.is_linked else Lobes()
@@ -193,9 +212,6 @@ class _Walker:
             sock = node.inputs.get(name)
             if sock is not None and (sock.is_linked or float(sock.default_value) > 0.0):
                 self.warn(f"Principled BSDF {name} is not supported; it is left out")
-        normal = node.inputs.get("Normal")
-        if normal is not None and normal.is_linked:
-            self.warn("normal and bump maps are not supported; the mesh normals are used")
 
     def diffuse(self, node) -> Lobes:
         color, texture = self.color(node, "Color")
