@@ -252,6 +252,9 @@ def _material_doc(m: Material, where: str, base: Path | None) -> dict:
         doc["fresnel_reflect"] = _list(m.fresnel_reflect)
     if m.ambient is not None:
         doc["ambient"] = _list(m.ambient)
+    if m.normal is not None:       # its programs have no JSON form, as textures' have not
+        raise SceneError(f"{where}: a normal map or bump cannot be saved in a scene file "
+                         f"yet; render it from Blender")
     if isinstance(m.texture, CheckerTexture):
         doc["texture"] = {"type": "checker", "color1": _list(m.texture.color1),
                           "color2": _list(m.texture.color2), "scale": m.texture.scale}

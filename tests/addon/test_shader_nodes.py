@@ -238,17 +238,26 @@ def test_object_attribute_is_folded_per_object(scene):
     assert diffuse == [(0.2, 0.5, 0.7), (0.9, 0.1, 0.3)]
 
 
-def test_bump_on_any_bsdf_is_reported(whitted):
+def test_bump_of_a_checker_is_mapped_and_other_normal_sources_are_reported(whitted):
+    """A Bump on a checker becomes core's Bump (tests/addon/test_normal_maps.py renders
+    them); a Normal input fed by something else falls back, named in the report."""
+    from whitted.addon.export.material import export_material
+    from whitted.addon.export.report import ExportReport
     mat = node_material("bumpy")
     tree = mat.node_tree
     bump = node(tree, "ShaderNodeBump")
     tree.links.new(uv_checker(tree).outputs["Fac"], bump.inputs["Height"])
     tree.links.new(bump.outputs["Normal"], tree.nodes["Diffuse BSDF"].inputs["Normal"])
-    from whitted.addon.export.material import export_material
-    from whitted.addon.export.report import ExportReport
     report = ExportReport()
-    export_material(mat, report)
-    assert any("bump maps are not supported" in w for w in report.warnings), report.warnings
+    assert type(export_material(mat, report).normal).__name__ == "Bump"
+    assert report.warnings == []
+    other = node_material("odd normal")
+    tree = other.node_tree
+    tree.links.new(node(tree, "ShaderNodeTexCoord").outputs["Normal"],
+                   tree.nodes["Diffuse BSDF"].inputs["Normal"])
+    report = ExportReport()
+    assert export_material(other, report).normal is None
+    assert any("bump maps other than" in w for w in report.warnings), report.warnings
 
 
 def test_mapped_image_texture(scene, tmp_path):

@@ -140,3 +140,8 @@ def test_bad_perturbations_are_clear_errors():
         Bump(height=0.5)
     with pytest.raises(core.SceneError, match="NormalMap.strength"):
         NormalMap(strength=float("nan"))
+
+
+def test_saving_a_perturbed_material_is_a_clear_error(tmp_path):
+    with pytest.raises(core.SceneError, match="normal map or bump cannot be saved"):
+        core.save_scene(plane_scene(NormalMap(tilted_colour(0.3))), tmp_path / "s.json")
