@@ -102,6 +102,24 @@ def test_a_constant_tilted_normal_map_dims_a_sunlit_plane_by_the_cosine(monkeypa
     assert np.array_equal(same, flat)
 
 
+def test_the_back_of_a_normal_mapped_plane_is_tilted_by_the_same_angle(monkeypatch):
+    """Seen and lit from below, the map's tilt applies to the flipped normal (its tangent
+    part mirrored): the plane dims by cos θ there too, on both back ends."""
+    def from_below(normal):
+        scene = plane_scene(normal)
+        scene.lights[0] = core.SunLight(direction=(0, 0, 1), strength=3.0)
+        scene.camera = core.Camera.look_at(eye=(0.3, 0.2, -3), target=(0.3, 0.2, 0),
+                                           up=(0, 1, 0), width=8, height=8,
+                                           projection="orthographic", ortho_height=1.0)
+        return scene
+    flat = render_both(from_below(None), monkeypatch)[0]
+    angle = 0.5
+    tilted, compiled = render_both(from_below(NormalMap(tilted_colour(angle))), monkeypatch)
+    assert flat.mean() > 0.1
+    assert np.allclose(tilted, compiled, rtol=1e-9, atol=1e-12)
+    assert tilted.mean() == pytest.approx(flat.mean() * math.cos(angle), rel=1e-6)
+
+
 def _image_program():
     """A 4×4 normal-map image of random tilts, read at the hit's UV."""
     rng = np.random.default_rng(4)
