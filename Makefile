@@ -35,9 +35,7 @@ demo: $(STAMP)
 demo-core: $(STAMP)
 	$(PY) -m core render scenes/three_spheres.json -o out/demo-core.png
 
-# test-ui (Rendered shading in a real window) is left out while Debian's Blender 3.4 crashes
-# in it intermittently since the issue 13-15 merge (docs/performance.md, The viewport).
-test: test-core test-bench test-addon test-addon-313 test-blender test-distributed
+test: test-core test-bench test-addon test-addon-313 test-blender test-ui test-distributed
 
 # Twice: on the compiled back end (the default) and on the NumPy reference.
 test-core: $(STAMP)

@@ -3,20 +3,7 @@ shader, so that its colour management is the one final renders get (no `bgl`; th
 module as it is in Blender 3.4, 4.x and 5.x)."""
 from __future__ import annotations
 
-import numpy as np
-
-# Largest finite half float is 65504: brighter values would turn into Inf in RGBA16F.
-HALF_MAX = 65000.0
-
-
-def texture_pixels(image: np.ndarray, opaque: bool) -> np.ndarray:
-    """Core image (row 0 at the top) → flat float32 RGBA, row 0 at the bottom (GL's),
-    finite and below half-float overflow."""
-    pixels = np.nan_to_num(image[::-1], nan=0.0, posinf=HALF_MAX, neginf=0.0)
-    pixels = np.clip(pixels, 0.0, HALF_MAX).astype(np.float32)
-    if opaque:
-        pixels[..., 3] = 1.0
-    return np.ascontiguousarray(pixels).reshape(-1)
+from ..core.progressive import texture_pixels
 
 
 class ViewportTexture:
@@ -27,11 +14,14 @@ class ViewportTexture:
         self.version = -1
 
     def upload(self, frame, version: int, opaque: bool) -> None:
+        """Upload the frame's texture pixels, which the render thread made when it could."""
         if version == self.version or frame is None:
             return
         import gpu
         height, width = frame.image.shape[:2]
-        pixels = texture_pixels(frame.image, opaque)
+        pixels = frame.display
+        if pixels is None:
+            pixels = texture_pixels(frame.image, opaque)
         buffer = gpu.types.Buffer("FLOAT", pixels.size, pixels)
         self.texture = gpu.types.GPUTexture((width, height), format="RGBA16F", data=buffer)
         self.version = version

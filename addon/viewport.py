@@ -50,6 +50,7 @@ class ViewportSession:
 
     def __init__(self, notify=lambda: None, clock=time.perf_counter):
         self.cache = ExportCache()
+        self.opaque = True           # the film's alpha is 1 (Film > Transparent off)
         self.renderer = ProgressiveRenderer(notify)
         self.clock = clock
         self.scene = None            # the newest exported core.Scene (view camera inside)
@@ -84,6 +85,7 @@ class ViewportSession:
         self.export_counts = dict(self.cache.counts)
         self.scene = exported.scene
         self.plan = viewport_levels(depsgraph.scene)
+        self.opaque = not depsgraph.scene.render.film_transparent
         self._restart()
         return True
 
@@ -116,7 +118,7 @@ class ViewportSession:
         if self.scene is None or self.view is None:
             return
         self.scene.camera = self.view.camera()
-        self.renderer.submit(self.scene, self.scene.camera, self.plan)
+        self.renderer.submit(self.scene, self.scene.camera, self.plan, opaque=self.opaque)
         self.restarts += 1
 
     def status(self) -> str:

@@ -2,12 +2,14 @@
 import copy
 import threading
 import time
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
 import core
-from core.progressive import ProgressiveRenderer, level_camera, levels
+from core.progressive import (HALF_MAX, ProgressiveRenderer, level_camera, levels,
+                              texture_pixels)
 
 
 def small_scene(width=32, height=24):
@@ -29,11 +31,29 @@ def wait_for(predicate, seconds=600.0):
 
 
 def test_levels_halve_the_divider_then_refine_adaptively():
-    plan = levels(core.RenderSettings(max_depth=3), start_divider=8, samples=16)
+    base = core.RenderSettings(max_depth=10, cutoff=1e-3, area_samples=8, glossy_samples=4)
+    plan = levels(base, start_divider=8, samples=16)
     assert [lv.divider for lv in plan] == [8, 4, 2, 1, 1]
-    assert all(lv.settings.samples == 1 and lv.settings.max_depth == 3 for lv in plan)
+    assert all(lv.settings.samples == 1 for lv in plan)
     assert [lv.settings.adaptive_threshold > 0 for lv in plan] == [False] * 4 + [True]
     assert plan[-1].settings.max_samples == 16
+    # Quick levels first (one ray a light and lobe, Draft's depth and cutoff); the last
+    # has the scene's knobs.
+    assert [lv.quick for lv in plan] == [True] * 4 + [False]
+    draft = core.preset_settings("draft")
+    assert all((lv.settings.area_samples, lv.settings.glossy_samples, lv.settings.max_depth,
+                lv.settings.cutoff) == (1, 1, draft.max_depth, draft.cutoff)
+               for lv in plan[:-1])
+    assert plan[-1].settings == replace(base, samples=1, adaptive_threshold=0.02,
+                                        max_samples=16)
+    shallow = levels(core.RenderSettings(max_depth=2, cutoff=0.5), 2, 1)[0].settings
+    assert (shallow.max_depth, shallow.cutoff) == (2, 0.5)     # never deeper than asked
+    assert "quick" in plan[0].label
+    assert "adaptive up to 16 samples" in plan[-1].label
+    # Without anti-aliasing the full-resolution level is the last, with every knob.
+    single = levels(base, 4, 1)
+    assert [(lv.divider, lv.quick) for lv in single] == [(4, True), (2, True), (1, False)]
+    assert single[-1].settings == replace(base, samples=1, adaptive_threshold=0.0)
     assert [lv.divider for lv in levels(core.RenderSettings(), 1, 1)] == [1]
     with pytest.raises(core.SettingsError):
         levels(core.RenderSettings(), 0, 4)
@@ -119,3 +139,25 @@ def test_a_failing_render_is_reported_in_the_buffer_not_lost():
     assert "no good" in renderer.buffer.error and notified
     with pytest.raises(core.SceneError):
         renderer.submit("not a scene", scene.camera, [])
+
+
+def test_frames_carry_their_texture_pixels_when_asked():
+    """The drawing thread only uploads: the flip to GL's rows, the clamp below half-float
+    overflow and the opaque alpha are made on the render thread."""
+    scene = small_scene()
+    plan = levels(core.RenderSettings(threads=1), start_divider=2, samples=1)
+    renderer = ProgressiveRenderer()
+    try:
+        renderer.submit(scene, scene.camera, plan, opaque=True)
+        wait_for(lambda: len(renderer.levels_done) == len(plan))
+        frame, _ = renderer.buffer.latest()
+    finally:
+        renderer.close()
+    height, width = frame.image.shape[:2]
+    pixels = frame.display.reshape(height, width, 4)
+    assert frame.display.dtype == np.float32 and frame.display.flags.c_contiguous
+    assert np.array_equal(pixels[..., :3], np.clip(frame.image[::-1, :, :3], 0, HALF_MAX))
+    assert (pixels[..., 3] == 1.0).all()
+    bright = np.full((1, 2, 4), np.inf, np.float32)
+    bright[0, 1] = np.nan
+    assert texture_pixels(bright, opaque=False).tolist() == [HALF_MAX] * 4 + [0.0] * 4

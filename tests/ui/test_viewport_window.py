@@ -56,7 +56,7 @@ def run(tmp_path_factory):
     # The README's picture of the window (docs/images/viewport.png is a copy of it).
     keep = ROOT / "out" / "ui"
     keep.mkdir(parents=True, exist_ok=True)
-    shutil.copy(out / "viewport-full.png", keep / "viewport.png")
+    Image.open(out / "viewport-full.ppm").save(keep / "viewport.png")
     (keep / "results.json").write_text(json.dumps(results, indent=1))
     width, height = frame_size(results["shot1"])
     subprocess.run([BLENDER, "-b", str(blend), "-noaudio", "--python",

@@ -3,26 +3,40 @@
   blender scene.blend --python viewport_script.py -- OUT_DIR
 
 A timer drives the steps: switch the 3D view to Rendered shading in camera view, wait
-for the full level, screenshot, move an object, wait again, screenshot, ask for material
-thumbnails, write OUT_DIR/results.json, quit. (The final render to compare with runs in
-its own `blender -b`: a blocking render inside the window holds up its event loop.)
-A second, 10 ms timer measures how long the main thread is ever kept from running it.
+for the full level, screenshot, move an object, wait again, screenshot, show the Material
+and World tabs so that Blender asks for thumbnails, write OUT_DIR/results.json, quit.
+(The final render to compare with runs in its own `blender -b`: a blocking render inside
+the window holds up its event loop.) A second, 10 ms timer measures how long the main
+thread is ever kept from running it.
+
+No operator is called with a context override while Whitted renders: Blender 3.4 then
+reads its context without the GIL (see xcapture.py), so screenshots come from the X
+server and thumbnails are asked for the way a user asks, by showing them.
 """
 import json
+import os
 import sys
+import threading
 import time
 import traceback
 from pathlib import Path
 
 import bpy
 from bpy_extras.view3d_utils import location_3d_to_region_2d
+from mathutils import Vector
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "scenes"))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 import demo  # noqa: E402
+import xcapture  # noqa: E402
 
 OUT = Path(sys.argv[sys.argv.index("--") + 1])
 STEP_TIMEOUT = 150.0
+THUMBNAIL_WAIT = 10.0       # for one Properties tab's thumbnails
+THUMBNAIL_TABS = ("MATERIAL", "WORLD")
+QUIT_WAIT = 10.0
+X_MOVE = Vector((1.6, 0.0, 0.0))   # the clay sphere's move to the left
 demo.load_addon()
 from whitted.addon import final, viewport  # noqa: E402
 
@@ -68,9 +82,10 @@ def setup():
             setattr(space, name, False)
     space.overlay.show_overlays = False
     space.show_gizmo = False
+    bpy.context.view_layer.objects.active = bpy.context.scene.objects["clay"]
     space.region_3d.view_perspective = "CAMERA"
-    with bpy.context.temp_override(window=window, area=area, region=region):
-        bpy.ops.view3d.view_center_camera()
+    space.region_3d.view_camera_zoom = 0.0         # the camera frame centred at half size
+    space.region_3d.view_camera_offset = (0.0, 0.0)
     space.shading.type = "RENDERED"
     results["shading_set"] = time.perf_counter()
     go("wait_full")
@@ -89,10 +104,12 @@ def camera_frame():
 
 
 def screenshot(name):
+    """The window as Xvfb shows it (a PPM file), with where the region and frame are."""
     window, area, region = view3d()
-    path = OUT / name
-    with bpy.context.temp_override(window=window, area=area, region=region):
-        bpy.ops.screen.screenshot(filepath=str(path))
+    if (window.x, window.y) != (0, 0):
+        raise RuntimeError(f"the window is at ({window.x}, {window.y}), not at the screen's "
+                           f"corner: the screenshot would be cropped wrongly")
+    xcapture.save_ppm(xcapture.screen_rgb(0, 0, window.width, window.height), OUT / name)
     return dict(file=name, region=dict(x=region.x, y=region.y, width=region.width,
                                        height=region.height),
                 window=dict(width=window.width, height=window.height),
@@ -110,16 +127,25 @@ def record_level(key, frame):
 def step():
     name = state["step"]
     waited = time.perf_counter() - state["since"]
+    if waited > STEP_TIMEOUT:
+        sess = session()
+        results["errors"].append(f"step {name} timed out after {STEP_TIMEOUT} s; viewport: "
+                                 f"{sess.status() if sess else 'no session'}")
+        results["timeout_shot"] = screenshot("timeout.ppm")
+        finish()
+        return None
     if name == "setup" and waited > 1.0:
         setup()
     elif name == "wait_full" and settled():
         record_level("full", settled())
         go("shot1")
     elif name == "shot1" and waited > 1.0:         # a few redraws after the last level
-        results["shot1"] = screenshot("viewport-full.png")
+        results.setdefault("shot1", screenshot("viewport-full.ppm"))
         results["generation_before_move"] = session().renderer.generation
         results["moved_at"] = time.perf_counter()
-        bpy.context.scene.objects["clay"].location.x -= 1.6
+        clay = bpy.context.scene.objects["clay"]
+        if not writable(lambda: setattr(clay, "location", clay.location - X_MOVE)):
+            return 0.05                    # a thumbnail is rendering: on the next tick
         view3d()[1].tag_redraw()
         state["last_tick"] = None            # the screenshot's own time is not a stall
         go("wait_moved")
@@ -128,38 +154,48 @@ def step():
         record_level("moved", settled())
         go("shot2")
     elif name == "shot2" and waited > 1.0:
-        results["shot2"] = screenshot("viewport-moved.png")
-        ask_for_thumbnails()
-        go("thumbnails")
-    elif name == "thumbnails" and (len(final.PREVIEWS) >= 4 or waited > 30):
-        results["previews"] = list(final.PREVIEWS)
-        finish()
-        return None
-    elif waited > STEP_TIMEOUT:
-        sess = session()
-        results["errors"].append(f"step {name} timed out after {STEP_TIMEOUT} s; viewport: "
-                                 f"{sess.status() if sess else 'no session'}")
-        results["timeout_shot"] = screenshot("timeout.png")
-        finish()
-        return None
+        results["shot2"] = screenshot("viewport-moved.ppm")
+        state["tabs"] = list(THUMBNAIL_TABS)
+        next_thumbnail_tab()
+    elif name == "thumbnails" and (len(final.PREVIEWS) > state["previews_seen"]
+                                   or waited > THUMBNAIL_WAIT):
+        if not next_thumbnail_tab():
+            results["previews"] = list(final.PREVIEWS)
+            finish()
+            return None
     return 0.05
 
 
-def ask_for_thumbnails():
-    """Blender renders material icons when an editor shows them: the material tab."""
+def next_thumbnail_tab() -> bool:
+    """Show the next Properties tab whose thumbnails Blender asks the engine for (the
+    active object's material slots and preview, the world's preview); False when none
+    is left. Only screen data is written: Blender 3.4 may refuse ID writes from a script
+    for good once a thumbnail has rendered while the UI drew (see writable)."""
+    if not state["tabs"]:
+        return False
     window = bpy.context.window_manager.windows[0]
-    bpy.context.view_layer.objects.active = bpy.context.scene.objects["clay"]
+    tab = state["tabs"].pop(0)
     for area in window.screen.areas:
         if area.type == "PROPERTIES":
-            area.spaces.active.context = "MATERIAL"
+            area.spaces.active.context = tab
             area.tag_redraw()
-    for mat in bpy.data.materials:
-        try:
-            with bpy.context.temp_override(window=window, id=mat):
-                bpy.ops.ed.lib_id_generate_preview()
-        except Exception as err:              # the icons of the tab still come
-            results["errors"].append(f"generate_preview {mat.name}: {err}")
-            break
+    state["previews_seen"] = len(final.PREVIEWS)
+    go("thumbnails")
+    return True
+
+
+def writable(change) -> bool:
+    """Run change(); False if Blender refused it. Blender forbids ID writes from Python
+    while a read-only callback runs (a panel's draw, view_draw, render()), with one
+    flag for all threads: a thumbnail rendering on a job thread blocks the main thread,
+    and two such callbacks overlapping on two threads can leave the flag set."""
+    try:
+        change()
+        return True
+    except (AttributeError, RuntimeError) as err:
+        if "not allowed" in str(err) or "drawing/rendering" in str(err):
+            return False
+        raise
 
 
 def tick():
@@ -179,13 +215,54 @@ def tick():
     return 0.01
 
 
+def watch_stalls():
+    """WHITTED_UI_STALLS=1: a thread that, whenever the 10 ms timer is more than 100 ms
+    late after the move, records where the main thread and the other Python threads
+    are (for docs/performance.md; it takes the GIL itself, so it is off by default)."""
+    main = threading.main_thread().ident
+    samples = results.setdefault("stall_samples", [])
+
+    def where(frame):
+        return [f"{Path(f.filename).name}:{f.lineno} {f.name}"
+                for f in traceback.extract_stack(frame)[-6:]]
+
+    def run():
+        while state["step"] != "quit":
+            time.sleep(0.01)
+            last = state["last_tick"]
+            if state["step"] != "wait_moved" or last is None:
+                continue
+            late = time.perf_counter() - last
+            if late > 0.1 and len(samples) < 400:
+                frames = sys._current_frames()
+                samples.append(dict(late=late, main=where(frames[main]) if main in frames
+                                    else None,
+                                    others=[where(f) for ident, f in frames.items()
+                                            if ident not in (main, threading.get_ident())]))
+    threading.Thread(target=run, daemon=True, name="stall-watch").start()
+
+
 def finish():
     gaps = sorted(state["gaps"])
     results["main_thread"] = dict(ticks=len(gaps), max_gap=gaps[-1] if gaps else None,
                                   p99_gap=gaps[int(0.99 * (len(gaps) - 1))] if gaps else None,
                                   over_50ms=sum(g > 0.05 for g in gaps))
     (OUT / "results.json").write_text(json.dumps(results, indent=1))
-    bpy.ops.wm.quit_blender()
+    go("quit")
+    bpy.app.timers.register(quit_blender, first_interval=0.05)
+
+
+def quit_blender():
+    """Quit, or try again shortly while a thumbnail render forbids it; if Blender still
+    refuses after QUIT_WAIT (its write flag left set, see writable), leave without its
+    clean-up: results.json is written."""
+    if writable(bpy.ops.wm.quit_blender):
+        return None
+    if time.perf_counter() - state["since"] > QUIT_WAIT:
+        print("viewport_script: Blender refused to quit (writes forbidden); exiting")
+        sys.stdout.flush()
+        os._exit(0)
+    return 0.05
 
 
 def guarded():
@@ -197,5 +274,7 @@ def guarded():
         return None
 
 
+if os.environ.get("WHITTED_UI_STALLS"):
+    watch_stalls()
 bpy.app.timers.register(guarded, first_interval=0.5)
 bpy.app.timers.register(tick, first_interval=0.5)
