@@ -224,12 +224,15 @@ class ProgressiveRenderer:
 
     def _refine(self, job: _Job) -> None:
         cancel = lambda: self._stale(job.generation)      # noqa: E731 - read per chunk
+        geometry = None          # one BVH for all levels: only the camera differs
         for index, level in enumerate(job.plan):
             if cancel():
                 return
             scene = copy.copy(job.scene)        # shallow: only the camera differs per level
             scene.camera = level_camera(job.camera, level.divider)
-            result = self.render_fn(scene, level.settings, cancel=cancel)
+            result = self.render_fn(scene, level.settings, cancel=cancel, geometry=geometry,
+                                    keep_geometry=True)
+            geometry = result.geometry
             if result.stats["cancelled"] or cancel():
                 return
             display = None if job.opaque is None else texture_pixels(result.image, job.opaque)

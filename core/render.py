@@ -32,6 +32,10 @@ class RenderResult:
     # summing to the image, "rays" and "samples" (H, W) per pixel; only those asked for
     # (render's passes=), "samples" always
     passes: dict = field(default_factory=dict)
+    # With render(keep_geometry=True): the BVH and shape arrays this render traced (None if
+    # cancelled while building), for the next render of the same shapes (geometry=).
+    # Otherwise None, so that the BVH's memory is freed before the caller writes back.
+    geometry: object = None
 
 # on_chunk(first_pixel, rgba, rays): a run of finished window pixels, row-major, as (n, 4)
 # float32, and the rays traced so far per kind
@@ -50,7 +54,7 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
            on_chunk: ChunkCallback | None = None,
            window: tuple[int, int, int, int] | None = None,
            notify: Callable[[str], None] | None = None,
-           passes=None) -> RenderResult:
+           passes=None, geometry=None, keep_geometry: bool = False) -> RenderResult:
     """Render `scene`, or only the pixel `window` (x0, y0, x1, y1) of it, row 0 at the top.
 
     progress(done_pixels, total_pixels) and on_chunk are called after each chunk, on the
@@ -59,6 +63,10 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     hears of slow one-off work before it starts (compiling the kernels after an install).
     cancel is polled between the meshes' BVH builds too. passes names the optional passes
     to keep (core.film.OPTIONAL_PASSES; None keeps all): each costs film memory.
+    geometry is an earlier RenderResult.geometry of a scene with the same meshes, spheres
+    and planes (only the camera or the settings other than offset_epsilon may differ),
+    used instead of building the BVH again: the viewport's levels share one
+    (keep_geometry=True returns it in the result).
     """
     start = time.perf_counter()
     settings = settings or RenderSettings()
@@ -73,7 +81,7 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     settings = fit_budget(scene, settings, pixels, None if passes is None else kept)
     kernels = backend.prepare(notify)
     allocator.keep_freed_memory()
-    job = _RenderJob(scene, settings, window, progress, cancel, on_chunk, kept)
+    job = _RenderJob(scene, settings, window, progress, cancel, on_chunk, kept, geometry)
     with ThreadPoolExecutor(max_workers=max(job.threads, 1)) as pool:
         # one thread: no hand-offs
         dispatch = partial(in_flight_map, pool, job) if job.threads > 1 else map
@@ -83,7 +91,8 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     allocator.release()
     job.counters.seconds["total"] = time.perf_counter() - start
     stats = job.stats() | kernels
-    return RenderResult(image=job.film.image(), stats=stats, passes=job.film.passes())
+    return RenderResult(image=job.film.image(), stats=stats, passes=job.film.passes(),
+                        geometry=job.geometry if keep_geometry else None)
 
 
 def in_flight_map(pool, job, fn, items):
@@ -110,8 +119,10 @@ def in_flight_map(pool, job, fn, items):
 class _RenderJob:
     """One render's film, counters and adaptive state, filled pass by pass."""
 
-    def __init__(self, scene, settings, window, progress, cancel, on_chunk, passes):
+    def __init__(self, scene, settings, window, progress, cancel, on_chunk, passes,
+                 geometry=None):
         self.scene, self.settings, self.window = scene, settings, window
+        self.geometry = geometry
         self.progress, self.cancel, self.on_chunk = progress, cancel, on_chunk
         self.counters = Counters()
         self.cancelled = False
@@ -128,13 +139,14 @@ class _RenderJob:
 
     def _build(self, stages) -> Tracer | None:
         """The geometry (BVH) and the stages; None if cancelled between mesh builds."""
-        try:
-            geometry = stages.geometry_class(self.scene, self.settings.offset_epsilon,
-                                             cancel=self.cancel)
-        except BuildCancelled:
-            self.cancelled = True
-            return None
-        return Tracer(stages(self.scene, self.settings, geometry, self.plan, self.window),
+        if not isinstance(self.geometry, stages.geometry_class):
+            try:
+                self.geometry = stages.geometry_class(self.scene, self.settings.offset_epsilon,
+                                                      cancel=self.cancel)
+            except BuildCancelled:
+                self.cancelled = True
+                return None
+        return Tracer(stages(self.scene, self.settings, self.geometry, self.plan, self.window),
                       self.settings, self.plan)
 
     def run(self, job):

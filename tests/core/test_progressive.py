@@ -83,7 +83,7 @@ class GatedRender:
         self.calls = []
         self.go = threading.Event()
 
-    def __call__(self, scene, settings, cancel):
+    def __call__(self, scene, settings, cancel, **reuse):
         self.calls.append(scene.camera.width)
         while not self.go.is_set():
             if cancel():
@@ -126,7 +126,7 @@ def test_close_stops_an_idle_and_a_busy_thread():
 
 
 def test_a_failing_render_is_reported_in_the_buffer_not_lost():
-    def broken(scene, settings, cancel):
+    def broken(scene, settings, cancel, **reuse):
         raise core.SceneError("no good")
     notified = []
     renderer = ProgressiveRenderer(notify=lambda: notified.append(1), render_fn=broken)
@@ -161,3 +161,29 @@ def test_frames_carry_their_texture_pixels_when_asked():
     bright = np.full((1, 2, 4), np.inf, np.float32)
     bright[0, 1] = np.nan
     assert texture_pixels(bright, opaque=False).tolist() == [HALF_MAX] * 4 + [0.0] * 4
+
+
+def test_the_levels_of_one_change_share_one_bvh():
+    """The BVH is built once per change, not once per level (embreex builds it holding
+    the GIL, so each build also stalled Blender's UI), and reusing it changes no pixel."""
+    scene = small_scene()
+    geometries = []
+
+    def spy(scene, settings, cancel, **reuse):
+        result = core.render(scene, settings, cancel=cancel, **reuse)
+        geometries.append(result.geometry)
+        return result
+
+    plan = levels(core.RenderSettings(threads=1), start_divider=4, samples=4)
+    renderer = ProgressiveRenderer(render_fn=spy)
+    try:
+        renderer.submit(scene, scene.camera, plan)
+        wait_for(lambda: len(renderer.levels_done) == len(plan))
+    finally:
+        renderer.close()
+    assert len(geometries) == len(plan) and geometries[0] is not None
+    assert all(g is geometries[0] for g in geometries)
+    reused = core.render(scene, plan[-1].settings, geometry=geometries[0])
+    fresh = core.render(scene, plan[-1].settings)
+    assert fresh.geometry is None                  # not kept unless asked for
+    assert np.array_equal(reused.image, fresh.image)
