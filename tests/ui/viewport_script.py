@@ -3,8 +3,9 @@
   blender scene.blend --python viewport_script.py -- OUT_DIR
 
 A timer drives the steps: switch the 3D view to Rendered shading in camera view, wait
-for the full level, screenshot, move an object, wait again, screenshot, show the Material
-and World tabs so that Blender asks for thumbnails, write OUT_DIR/results.json, quit.
+for the full level, screenshot, move an object, wait again, screenshot, redraw the settled
+view a few times (Blender's own drawing cost), show the Material and World tabs so that
+Blender asks for thumbnails, write OUT_DIR/results.json, quit.
 (The final render to compare with runs in its own `blender -b`: a blocking render inside
 the window holds up its event loop.) A second, 10 ms timer measures how long the main
 thread is ever kept from running it.
@@ -36,11 +37,13 @@ STEP_TIMEOUT = 150.0
 THUMBNAIL_WAIT = 10.0       # for one Properties tab's thumbnails
 THUMBNAIL_TABS = ("MATERIAL", "WORLD")
 QUIT_WAIT = 10.0
+IDLE_REDRAWS = 5             # redraws of the settled viewport, nothing rendering
 X_MOVE = Vector((1.6, 0.0, 0.0))   # the clay sphere's move to the left
 demo.load_addon()
 from whitted.addon import final, viewport  # noqa: E402
 
-state = {"step": "setup", "since": time.perf_counter(), "gaps": [], "last_tick": None}
+state = {"step": "setup", "since": time.perf_counter(), "gaps": [], "idle_gaps": [],
+         "last_tick": None}
 results = {"errors": []}
 
 
@@ -155,8 +158,18 @@ def step():
         go("shot2")
     elif name == "shot2" and waited > 1.0:
         results["shot2"] = screenshot("viewport-moved.ppm")
-        state["tabs"] = list(THUMBNAIL_TABS)
-        next_thumbnail_tab()
+        state["redraws"], state["last_tick"] = IDLE_REDRAWS, None
+        go("idle_redraw")
+    elif name == "idle_redraw" and waited > 0.5:
+        # Nothing renders now: how long one redraw of the window keeps the main thread
+        # (Mesa draws in software here), to tell Blender's own cost from Whitted's.
+        if state["redraws"] == 0:
+            state["tabs"] = list(THUMBNAIL_TABS)
+            next_thumbnail_tab()
+        else:
+            state["redraws"] -= 1
+            view3d()[1].tag_redraw()
+            go("idle_redraw")
     elif name == "thumbnails" and (len(final.PREVIEWS) > state["previews_seen"]
                                    or waited > THUMBNAIL_WAIT):
         if not next_thumbnail_tab():
@@ -202,6 +215,8 @@ def tick():
     """Gaps between 10 ms timer runs while the viewport refines after the move (the
     kernels are loaded by then): how long the main thread was kept busy."""
     now = time.perf_counter()
+    if state["step"] == "idle_redraw" and state["last_tick"] is not None:
+        state["idle_gaps"].append(now - state["last_tick"])
     if state["step"] == "wait_moved" and state["last_tick"] is not None:
         gap = now - state["last_tick"]
         state["gaps"].append(gap)
@@ -246,7 +261,8 @@ def finish():
     gaps = sorted(state["gaps"])
     results["main_thread"] = dict(ticks=len(gaps), max_gap=gaps[-1] if gaps else None,
                                   p99_gap=gaps[int(0.99 * (len(gaps) - 1))] if gaps else None,
-                                  over_50ms=sum(g > 0.05 for g in gaps))
+                                  over_50ms=sum(g > 0.05 for g in gaps),
+                                  idle_redraw_max_gap=max(state["idle_gaps"], default=None))
     (OUT / "results.json").write_text(json.dumps(results, indent=1))
     go("quit")
     bpy.app.timers.register(quit_blender, first_interval=0.05)
