@@ -7,7 +7,9 @@ the re-export time, the time to the first picture (the 1/8 level), to the full-r
 one-sample level and to the last (adaptive) level, all from the moment view_update is
 called, and the main thread's longest stall meanwhile: the main thread sleeps 2 ms at a
 time and the longest gap between its wake-ups is what a UI frame would have waited.
-Then a thumbnail-sized Draft render through core.render. Prints a Markdown table for
+Then, in the same run, the full-resolution one-sample level alone with the quick levels'
+knobs against the scene's own, and with the BVH handed over against built anew; and a
+thumbnail-sized Draft render through core.render. Prints a Markdown table for
 docs/performance.md.
 """
 import argparse
@@ -15,6 +17,7 @@ import os
 import statistics
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -101,6 +104,28 @@ def thumbnail_seconds(repeats=4):
     return times
 
 
+def level_prices(session):
+    """What the quick levels and the shared BVH save, in one run: the full-resolution
+    one-sample level with quick_settings against the scene's own knobs, and a render
+    handed the BVH (geometry=) against one that builds it (kernels warm)."""
+    from whitted import core
+    from whitted.core.progressive import quick_settings
+    scene, full = session.scene, session.plan[-1].settings
+    one_sample = replace(full, samples=1, adaptive_threshold=0.0)
+
+    def seconds(settings, **reuse):
+        start = time.perf_counter()
+        result = core.render(scene, settings, **reuse)
+        return time.perf_counter() - start, result
+
+    core.render(scene, quick_settings(one_sample))                  # warm
+    quick, kept = seconds(quick_settings(one_sample), keep_geometry=True)
+    own, _ = seconds(one_sample)
+    reused, _ = seconds(quick_settings(one_sample), geometry=kept.geometry)
+    return dict(quick=quick, own=own, reused=reused,
+                build=kept.stats["seconds"]["build"])
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
@@ -109,11 +134,15 @@ def main(argv=None):
     width, height = (int(v) for v in args.size.split("x"))
     whitted = demo.load_addon()
     try:
-        rows = run(width, height, args.repeats)
+        rows, prices = run(width, height, args.repeats)
         thumbnails = thumbnail_seconds()
     finally:
         whitted.unregister()
     print_table(rows, width, height)
+    print(f"full-resolution 1-sample level alone: quick {prices['quick']:.2f} s, with the "
+          f"scene's own knobs {prices['own']:.2f} s ({prices['own'] / prices['quick']:.1f}x); "
+          f"quick with the BVH handed over {prices['reused']:.2f} s (its build took "
+          f"{prices['build'] * 1000:.0f} ms)")
     print(f"thumbnail-sized Draft render (128x128, 4,096 triangles): "
           f"{min(thumbnails):.2f}-{max(thumbnails):.2f} s")
 
@@ -137,8 +166,9 @@ def run(width, height, repeats):
                          first=times.get(0), full=times.get(full_level),
                          last=times.get(len(session.plan) - 1), stall=stall,
                          idle_stall=baseline))
+    prices = level_prices(session)
     session.close()
-    return rows
+    return rows, prices
 
 
 def print_table(rows, width, height):

@@ -182,8 +182,8 @@ def step():
 def next_thumbnail_tab() -> bool:
     """Show the next Properties tab whose thumbnails Blender asks the engine for (the
     active object's material slots and preview, the world's preview); False when none
-    is left. Only screen data is written: Blender 3.4 may refuse ID writes from a script
-    for good once a thumbnail has rendered while the UI drew (see writable)."""
+    is left. Only screen data is written: Blender 3.4 may go on refusing ID writes from
+    a script once thumbnails have rendered (see writable)."""
     if not state["tabs"]:
         return False
     window = bpy.context.window_manager.windows[0]
@@ -200,8 +200,8 @@ def next_thumbnail_tab() -> bool:
 def writable(change) -> bool:
     """Run change(); False if Blender refused it. Blender forbids ID writes from Python
     while a read-only callback runs (a panel's draw, view_draw, render()), with one
-    flag for all threads: a thumbnail rendering on a job thread blocks the main thread,
-    and two such callbacks overlapping on two threads can leave the flag set."""
+    flag for all threads: a thumbnail rendering on a job thread blocks the main thread.
+    In one run, after thumbnails had rendered, ID writes stayed refused for minutes."""
     try:
         change()
         return True
