@@ -75,6 +75,7 @@ class Geometry:
         # or a bump); without any, uv stays 0.
         self.needs_uv = any(m.texture is not None or m.normal is not None
                             for m in scene.materials)
+        self._cancel = None       # built: a reused geometry keeps no render's cancel alive
 
     def extent(self, around=(0.0, 0.0, 0.0)) -> float:
         """The largest coordinate magnitude of anything a ray can hit, seen from `around`."""

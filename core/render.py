@@ -63,10 +63,11 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     hears of slow one-off work before it starts (compiling the kernels after an install).
     cancel is polled between the meshes' BVH builds too. passes names the optional passes
     to keep (core.film.OPTIONAL_PASSES; None keeps all): each costs film memory.
-    geometry is an earlier RenderResult.geometry of a scene with the same meshes, spheres
-    and planes (only the camera or the settings other than offset_epsilon may differ),
-    used instead of building the BVH again: the viewport's levels share one
-    (keep_geometry=True returns it in the result).
+    geometry is an earlier RenderResult.geometry of a scene with the same meshes, spheres,
+    planes and materials (only the camera and the settings may differ), used instead of
+    building the BVH again: the viewport's levels share one (keep_geometry=True returns
+    it in the result; such a result cannot be pickled). One built by another back end or
+    for another offset_epsilon is not used.
     """
     start = time.perf_counter()
     settings = settings or RenderSettings()
@@ -116,6 +117,12 @@ def in_flight_map(pool, job, fn, items):
         submit_next()
 
 
+def reusable(geometry, geometry_class, settings: RenderSettings) -> bool:
+    """A handed-over geometry serves only the back end and ray offset it was built for."""
+    return (type(geometry) is geometry_class
+            and geometry.offset_epsilon == float(settings.offset_epsilon))
+
+
 class _RenderJob:
     """One render's film, counters and adaptive state, filled pass by pass."""
 
@@ -139,7 +146,7 @@ class _RenderJob:
 
     def _build(self, stages) -> Tracer | None:
         """The geometry (BVH) and the stages; None if cancelled between mesh builds."""
-        if not isinstance(self.geometry, stages.geometry_class):
+        if not reusable(self.geometry, stages.geometry_class, self.settings):
             try:
                 self.geometry = stages.geometry_class(self.scene, self.settings.offset_epsilon,
                                                       cancel=self.cancel)

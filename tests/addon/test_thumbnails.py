@@ -53,11 +53,11 @@ def test_a_thumbnail_is_a_quick_draft_render_without_report_lines(scene, size):
     preview_scene(scene, size)
     final.render(PreviewEngine(size, size), bpy.context.evaluated_depsgraph_get())  # warm
     engine = PreviewEngine(size, size)
-    before = len(final.PREVIEWS)
+    previous = final.PREVIEWS[-1]
     final.render(engine, bpy.context.evaluated_depsgraph_get())
     assert engine.reports == []
-    assert len(final.PREVIEWS) == before + 1
     record = final.PREVIEWS[-1]
+    assert record is not previous              # this render recorded itself
     assert record["pixels"] == size * size
     assert record["seconds"] < 5.0     # 0.07-0.1 s measured; generous for a shared machine
     image = top_down(engine.canvas["Combined"])

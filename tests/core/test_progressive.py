@@ -70,6 +70,7 @@ def test_each_level_is_the_final_render_with_that_levels_settings():
     finally:
         renderer.close()
     assert frame.final and frame.level == len(plan) - 1
+    assert frame.display is None               # texture pixels only when asked for
     reference = copy.copy(scene)
     reference.camera = level_camera(scene.camera, 1)
     expected = core.render(reference, plan[-1].settings).image
@@ -183,7 +184,13 @@ def test_the_levels_of_one_change_share_one_bvh():
         renderer.close()
     assert len(geometries) == len(plan) and geometries[0] is not None
     assert all(g is geometries[0] for g in geometries)
-    reused = core.render(scene, plan[-1].settings, geometry=geometries[0])
+    reused = core.render(scene, plan[-1].settings, geometry=geometries[0],
+                         keep_geometry=True)
     fresh = core.render(scene, plan[-1].settings)
+    assert reused.geometry is geometries[0]
     assert fresh.geometry is None                  # not kept unless asked for
     assert np.array_equal(reused.image, fresh.image)
+    # Not for another ray offset: then it is built anew.
+    other = replace(plan[-1].settings, offset_epsilon=1e-3)
+    assert core.render(scene, other, geometry=geometries[0],
+                       keep_geometry=True).geometry is not geometries[0]

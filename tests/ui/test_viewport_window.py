@@ -10,6 +10,7 @@ numpy, embreex and numba come from BLENDER_DEPS (see `make test-ui`).
 import json
 import os
 import shutil
+import signal
 import subprocess
 from pathlib import Path
 
@@ -47,9 +48,7 @@ def run(tmp_path_factory):
                    check=True, capture_output=True, timeout=120, env=blender_env())
     cmd = [XVFB, "-a", "-s", "-screen 0 1280x720x24", BLENDER, str(blend), "-noaudio",
            "--python", str(HERE / "viewport_script.py"), "--", str(out)]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=400,
-                          env=blender_env())
-    log = proc.stdout[-3000:] + proc.stderr[-3000:]
+    log = run_in_own_group(cmd, timeout=400)
     assert (out / "results.json").exists(), log
     results = json.loads((out / "results.json").read_text())
     assert results["errors"] == [], results["errors"]
@@ -64,6 +63,20 @@ def run(tmp_path_factory):
                     str(out / "final.png")],
                    check=True, capture_output=True, timeout=300, env=blender_env())
     return out, results
+
+
+def run_in_own_group(cmd, timeout) -> str:
+    """Run cmd in a process group of its own and kill the whole group if it overruns:
+    killing xvfb-run alone would leave Blender and Xvfb running. The log's last lines."""
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, env=blender_env(), start_new_session=True)
+    try:
+        output, _ = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        output, _ = proc.communicate()
+        output += f"\n[killed after {timeout} s]"
+    return output[-6000:]
 
 
 def frame_size(shot: dict) -> tuple[int, int]:

@@ -34,6 +34,8 @@ import xcapture  # noqa: E402
 
 OUT = Path(sys.argv[sys.argv.index("--") + 1])
 STEP_TIMEOUT = 150.0
+TOTAL_TIMEOUT = 300.0        # within test_viewport_window.py's 400 s for the process
+STARTED = time.perf_counter()
 THUMBNAIL_WAIT = 10.0       # for one Properties tab's thumbnails
 THUMBNAIL_TABS = ("MATERIAL", "WORLD")
 QUIT_WAIT = 10.0
@@ -109,10 +111,8 @@ def camera_frame():
 def screenshot(name):
     """The window as Xvfb shows it (a PPM file), with where the region and frame are."""
     window, area, region = view3d()
-    if (window.x, window.y) != (0, 0):
-        raise RuntimeError(f"the window is at ({window.x}, {window.y}), not at the screen's "
-                           f"corner: the screenshot would be cropped wrongly")
-    xcapture.save_ppm(xcapture.screen_rgb(0, 0, window.width, window.height), OUT / name)
+    xcapture.save_ppm(xcapture.window_rgb(window.x, window.y, window.width, window.height),
+                      OUT / name)
     return dict(file=name, region=dict(x=region.x, y=region.y, width=region.width,
                                        height=region.height),
                 window=dict(width=window.width, height=window.height),
@@ -129,10 +129,12 @@ def record_level(key, frame):
 
 def step():
     name = state["step"]
-    waited = time.perf_counter() - state["since"]
-    if waited > STEP_TIMEOUT:
+    now = time.perf_counter()
+    waited = now - state["since"]
+    if waited > STEP_TIMEOUT or now - STARTED > TOTAL_TIMEOUT:
         sess = session()
-        results["errors"].append(f"step {name} timed out after {STEP_TIMEOUT} s; viewport: "
+        results["errors"].append(f"step {name} timed out ({waited:.0f} s in it, "
+                                 f"{now - STARTED:.0f} s in all); viewport: "
                                  f"{sess.status() if sess else 'no session'}")
         results["timeout_shot"] = screenshot("timeout.ppm")
         finish()
@@ -143,7 +145,8 @@ def step():
         record_level("full", settled())
         go("shot1")
     elif name == "shot1" and waited > 1.0:         # a few redraws after the last level
-        results.setdefault("shot1", screenshot("viewport-full.ppm"))
+        if "shot1" not in results:
+            results["shot1"] = screenshot("viewport-full.ppm")
         results["generation_before_move"] = session().renderer.generation
         results["moved_at"] = time.perf_counter()
         clay = bpy.context.scene.objects["clay"]
@@ -270,10 +273,13 @@ def finish():
 
 def quit_blender():
     """Quit, or try again shortly while a thumbnail render forbids it; if Blender still
-    refuses after QUIT_WAIT (its write flag left set, see writable), leave without its
-    clean-up: results.json is written."""
-    if writable(bpy.ops.wm.quit_blender):
-        return None
+    refuses after QUIT_WAIT (its write flag left set, see writable), or the call fails
+    otherwise, leave without its clean-up: results.json is written."""
+    try:
+        if writable(bpy.ops.wm.quit_blender):
+            return None
+    except Exception:
+        traceback.print_exc()
     if time.perf_counter() - state["since"] > QUIT_WAIT:
         print("viewport_script: Blender refused to quit (writes forbidden); exiting")
         sys.stdout.flush()

@@ -41,20 +41,23 @@ def _xlib():
     lib.XGetImage.restype = ctypes.POINTER(XImage)
     lib.XGetImage.argtypes = [ctypes.c_void_p, ctypes.c_ulong, ctypes.c_int, ctypes.c_int,
                               ctypes.c_uint, ctypes.c_uint, ctypes.c_ulong, ctypes.c_int]
+    for name in ("XDisplayWidth", "XDisplayHeight"):
+        getattr(lib, name).argtypes = [ctypes.c_void_p, ctypes.c_int]
     lib.XFree.argtypes = [ctypes.c_void_p]
     lib.XCloseDisplay.argtypes = [ctypes.c_void_p]
     return lib
 
 
-def screen_rgb(x: int, y: int, width: int, height: int) -> np.ndarray:
-    """width x height pixels of the default screen from (x, y), the top left corner
-    (X's y grows downwards), as (h, w, 3) uint8."""
+def screen_rgb() -> np.ndarray:
+    """The whole default screen, row 0 at the top (X's y grows downwards), as (h, w, 3)
+    uint8."""
     lib = _xlib()
     display = lib.XOpenDisplay(None)
     if not display:
         raise RuntimeError("cannot open the X display (is DISPLAY set?)")
     try:
-        image = lib.XGetImage(display, lib.XDefaultRootWindow(display), x, y, width, height,
+        width, height = lib.XDisplayWidth(display, 0), lib.XDisplayHeight(display, 0)
+        image = lib.XGetImage(display, lib.XDefaultRootWindow(display), 0, 0, width, height,
                               ALL_PLANES, Z_PIXMAP)
         if not image:
             raise RuntimeError(f"XGetImage failed for {width}x{height}")
@@ -77,6 +80,17 @@ def _as_rgb(image: XImage) -> np.ndarray:
     channels = [(words & mask) >> (int(mask).bit_length() - 8)
                 for mask in (image.red_mask, image.green_mask, image.blue_mask)]
     return np.stack(channels, axis=-1).astype(np.uint8)
+
+
+def window_rgb(x: int, y: int, width: int, height: int) -> np.ndarray:
+    """A Blender window's pixels: (x, y) is its bottom-left corner as Blender gives it
+    (Window.x, Window.y: y counted from the screen's bottom)."""
+    screen = screen_rgb()
+    top = screen.shape[0] - y - height
+    if x < 0 or top < 0 or x + width > screen.shape[1] or top + height > screen.shape[0]:
+        raise RuntimeError(f"the window ({width}x{height} at {x}, {y}) is not all on the "
+                           f"{screen.shape[1]}x{screen.shape[0]} screen")
+    return screen[top:top + height, x:x + width]
 
 
 def save_ppm(rgb: np.ndarray, path: Path) -> None:
