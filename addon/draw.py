@@ -3,8 +3,6 @@ shader, so that its colour management is the one final renders get (no `bgl`; th
 module as it is in Blender 3.4, 4.x and 5.x)."""
 from __future__ import annotations
 
-from ..core.progressive import texture_pixels
-
 
 class ViewportTexture:
     """The newest level as a GPUTexture, uploaded once per published version."""
@@ -13,15 +11,14 @@ class ViewportTexture:
         self.texture = None
         self.version = -1
 
-    def upload(self, frame, version: int, opaque: bool) -> None:
-        """Upload the frame's texture pixels, which the render thread made when it could."""
+    def upload(self, frame, version: int) -> None:
+        """Upload the frame's texture pixels (core.progressive.texture_pixels), which the
+        render thread made: the viewport session submits every job with its opacity."""
         if version == self.version or frame is None:
             return
         import gpu
         height, width = frame.image.shape[:2]
         pixels = frame.display
-        if pixels is None:
-            pixels = texture_pixels(frame.image, opaque)
         buffer = gpu.types.Buffer("FLOAT", pixels.size, pixels)
         self.texture = gpu.types.GPUTexture((width, height), format="RGBA16F", data=buffer)
         self.version = version

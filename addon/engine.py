@@ -76,7 +76,7 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
                 self.tag_redraw()            # come back when the size has settled
             frame, version = session.renderer.buffer.latest()
             scene = depsgraph.scene
-            self._texture.upload(frame, version, opaque=not scene.render.film_transparent)
+            self._texture.upload(frame, version)
             self._texture.draw(self, scene, context.region.width, context.region.height)
             self.update_stats("", session.status())
         except Exception as err:
