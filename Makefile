@@ -50,7 +50,7 @@ test-distributed: $(STAMP)
 # The benchmarks' own logic, and the accuracy study in its --quick form (about a minute).
 test-bench: $(STAMP)
 	$(TIMEOUT) 600 $(PY) -m pytest -q --timeout=300 tests/bench
-	$(TIMEOUT) 600 $(PY) bench/accuracy.py --quick
+	$(TIMEOUT) 600 $(PY) bench/accuracy/study.py --quick
 
 test-addon: $(STAMP) dist
 	$(TIMEOUT) 1800 $(PY) -m pytest -q --timeout=600 tests/addon
@@ -79,14 +79,14 @@ dist: $(STAMP)
 	$(TIMEOUT) 900 $(PY) tools/build_extension.py
 
 bench: $(STAMP)
-	$(PY) bench/throughput.py
+	$(PY) bench/performance/throughput.py
 
 study: $(STAMP)
-	$(PY) bench/accuracy.py
+	$(PY) bench/accuracy/study.py
 
 # Only the study's headline: Whitted against Cycles on the demo at 640x360 (under 20 minutes).
 study-headline: $(STAMP)
-	$(PY) bench/accuracy.py --headline
+	$(PY) bench/accuracy/study.py --headline
 
 clean:
 	rm -rf $(VENV) $(VENV313) out dist wheels

@@ -12,7 +12,7 @@ class ViewportTexture:
         self.version = -1
 
     def upload(self, frame, version: int) -> None:
-        """Upload the frame's texture pixels (core.progressive.texture_pixels), which the
+        """Upload the frame's texture pixels (core.integrator.progressive.texture_pixels), which the
         render thread made: the viewport session submits every job with its opacity."""
         if version == self.version or frame is None:
             return

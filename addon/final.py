@@ -8,9 +8,9 @@ import traceback
 
 from ..core import render as core_render
 from ..core.errors import SceneError, SettingsError
-from ..core.plan import EffectPlan
-from ..core.presets import preset_settings
-from ..core.stats import time_split_text
+from ..core.wavefront.plan import EffectPlan
+from ..core.integrator.presets import preset_settings
+from ..core.wavefront.stats import time_split_text
 from .export import ExportCancelled, export_scene
 from .result import RowWriter, core_passes
 

@@ -7,7 +7,7 @@ import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, PointerProperty
 
 from ..core import RenderSettings
-from ..core.presets import PRESETS, preset_costs
+from ..core.integrator.presets import PRESETS, preset_costs
 
 _DEFAULTS = RenderSettings()
 _PRESET_TEXT = {"draft": "1 sample, 3 bounces: for placing objects and lights",

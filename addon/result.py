@@ -11,15 +11,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.film import MISS_DEPTH
-from ..core.rays import Branch
+from ..core.wavefront.film import MISS_DEPTH
+from ..core.wavefront.rays import Branch
 
 # Pixels per tile of the final write-back: a few milliseconds of foreach_set each.
 TILE_PIXELS = 1 << 20
 
 
 def core_passes(view_layer, effect_passes: bool) -> tuple[str, ...]:
-    """The optional core passes (core.film.OPTIONAL_PASSES) this view layer shows."""
+    """The optional core passes (core.wavefront.film.OPTIONAL_PASSES) this view layer shows."""
     wanted = []
     if view_layer.use_pass_z:
         wanted.append("depth")

@@ -3,7 +3,7 @@ background, draw the newest level.
 
 view_update (main thread) exports the scene the first time, later only what
 depsgraph.updates says changed (addon/export/cache.py), and hands plain core objects to
-core.progressive's render thread, which never touches bpy. view_draw (main thread) sees
+core.integrator.progressive's render thread, which never touches bpy. view_draw (main thread) sees
 view-matrix, lens and region-size changes first, so it restarts the thread for them
 itself (debouncing resizes), and draws the newest finished level (addon/draw.py).
 """
@@ -14,7 +14,7 @@ import time
 import weakref
 from dataclasses import dataclass
 
-from ..core.progressive import VIEWPORT_CHUNK, ProgressiveRenderer, levels
+from ..core.integrator.progressive import VIEWPORT_CHUNK, ProgressiveRenderer, levels
 from .export import ExportCache, export_scene, read_changes
 from .export.cache import Changes
 from .export.view_camera import view_camera

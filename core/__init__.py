@@ -1,14 +1,14 @@
 """Whitted core: a wavefront Whitted-style ray tracer on NumPy and Embree. No Blender here."""
-from .bundle import load_bundle, save_bundle
-from .camera import Camera
-from .environment import EnvironmentTexture
 from .errors import SceneError, SceneWarning, SettingsError
-from .lights import AreaLight, PointLight, SpotLight, SunLight
-from .material import CheckerTexture, ImageTexture, Material
-from .presets import PRESET_NAMES, preset_settings
-from .render import RenderResult, render
-from .scene import Scene, World
-from .scenefile import load_scene, save_scene
+from .integrator.presets import PRESET_NAMES, preset_settings
+from .integrator.render import RenderResult, render
+from .io.bundle import load_bundle, save_bundle
+from .io.scenefile import load_scene, save_scene
+from .scene.camera import Camera
+from .scene.environment import EnvironmentTexture
+from .scene.lights import AreaLight, PointLight, SpotLight, SunLight
+from .scene.material import CheckerTexture, ImageTexture, Material
+from .scene.scene import Scene, World
 from .settings import RenderSettings
 
 __all__ = [

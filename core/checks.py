@@ -2,7 +2,7 @@
 
 Nothing is quietly converted: a string or a boolean where a number belongs is an error,
 and so is a number that float32 (what Embree and the film hold) cannot represent. The
-phrases are the scene schema's (core/schema.py words its errors with the functions
+phrases are the scene schema's (core/io/schema.py words its errors with the functions
 below), so the Python API and a scene file report the same mistake the same way.
 """
 from __future__ import annotations

@@ -6,14 +6,14 @@ states the same numbers; tests/core/test_schema.py keeps the two in step.
 """
 import numpy as np
 
-# Image side and pixel count: the film holds ~76 bytes per pixel (core/film.py), so 2^28
+# Image side and pixel count: the film holds ~76 bytes per pixel (core/wavefront/film.py), so 2^28
 # pixels (16384²) is ~20 GB before any ray is traced; the render budget decides below that.
 MAX_IMAGE_SIDE = 32768
 MAX_IMAGE_PIXELS = 2**28
 MAX_SAMPLES = 65536             # camera samples per pixel, also max_samples (adaptive)
 MAX_AREA_SAMPLES = 4096         # shadow rays per area light per shading point
-MAX_GLOSSY_SAMPLES = 256        # rays per rough hit; their keys keep 9 bits (core/glossy.py)
-# The integrator recurses once per wavefront generation (core/integrator.py); 256 bounces
+MAX_GLOSSY_SAMPLES = 256        # rays per rough hit; their keys keep 9 bits (core/reference/glossy.py)
+# The integrator recurses once per wavefront generation (core/integrator/tracer.py); 256 bounces
 # plus its 64 free index-matched crossings stay far below Python's recursion limit.
 MAX_DEPTH = 256
 MAX_CHUNK_SIZE = 2**24          # rays per wavefront batch
@@ -28,7 +28,7 @@ MAX_REPORTED_ERRORS = 20        # the rest of a bad file's errors are counted, n
 MAX_COORDINATE = 1e12
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 
-# Generators (core/generators.py): each bounds the triangles one object can ask for.
+# Generators (core/scene/generators.py): each bounds the triangles one object can ask for.
 MAX_TERRAIN_RESOLUTION = 2049   # 8.4 M triangles, ~1.3 GB while generated
 MAX_TERRAIN_OCTAVES = 24        # past 24 doublings a 1 m wave is below float precision
 MAX_SPHERE_SEGMENTS = 4096

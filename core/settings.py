@@ -6,8 +6,14 @@ from dataclasses import dataclass
 
 from .checks import is_real, is_whole
 from .errors import SettingsError
-from .limits import (MAX_AREA_SAMPLES, MAX_CHUNK_SIZE, MAX_DEPTH, MAX_GLOSSY_SAMPLES,
-                     MAX_SAMPLES, MAX_SEED)
+from .limits import (
+    MAX_AREA_SAMPLES,
+    MAX_CHUNK_SIZE,
+    MAX_DEPTH,
+    MAX_GLOSSY_SAMPLES,
+    MAX_SAMPLES,
+    MAX_SEED,
+)
 from .optics import FRESNEL_MODELS
 from .sampling import LIGHT_SAMPLERS
 
@@ -25,23 +31,23 @@ class RenderSettings:
     # or "jitter" (a jittered grid per shading point); docs/accuracy.md measures both.
     light_sampler: str = "sobol"
     # Rays per rough reflection or refraction at what the camera sees; fewer where the
-    # lobe's throughput is smaller, one on smooth surfaces (core/glossy.py).
+    # lobe's throughput is smaller, one on smooth surfaces (core/reference/glossy.py).
     glossy_samples: int = 16
     # What clear objects cast: "opaque" shadows (Whitted 1980) or shadows "filtered" by
-    # their transmission colour and Fresnel, unbent (POV-Ray); see core/accel.py.
+    # their transmission colour and Fresnel, unbent (POV-Ray); see core/reference/accel.py.
     transmissive_shadows: str = "filtered"
     seed: int = 0
     chunk_size: int = 65536     # rays per wavefront batch; bounds memory at any resolution
     fresnel: str = "exact"      # "exact" or "schlick"
-    # 0: Wächter & Binder's ULP offsets (core/spawn.py). > 0: the textbook fixed epsilon,
+    # 0: Wächter & Binder's ULP offsets (core/wavefront/spawn.py). > 0: the textbook fixed epsilon,
     # in scene units, kept to measure what the robust method buys (docs/robustness.md).
     offset_epsilon: float = 0.0
     # Adaptive anti-aliasing: pixels whose `samples` disagree by more than this (in [0, 1]
     # display units) or saw different objects get four times as many, and so on while
-    # they still disagree, up to `max_samples` (core/adaptive.py). 0: off.
+    # they still disagree, up to `max_samples` (core/wavefront/adaptive.py). 0: off.
     adaptive_threshold: float = 0.0
     max_samples: int = 16
-    # Bytes the render may use at its peak (core/budget.py); 0: 75 % of physical memory.
+    # Bytes the render may use at its peak (core/integrator/budget.py); 0: 75 % of physical memory.
     memory_limit: int = 0
 
     def validate(self) -> None:

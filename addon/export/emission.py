@@ -1,13 +1,13 @@
 """Emissive materials as lights: what the render report says about them.
 
-The core makes one mesh light of every triangle whose material emits (core/emitters.py),
+The core makes one mesh light of every triangle whose material emits (core/scene/emitters.py),
 so the exporter only has to hand over each material's emission colour × strength, which
 material.py does. Here: the report lines for scenes that nothing lights, and for emission
 that cannot light (textured emission is taken at its constant colour).
 """
 from __future__ import annotations
 
-from ...core.emitters import emissive_triangles
+from ...core.scene.emitters import emissive_triangles
 from .report import ExportReport
 
 

@@ -4,7 +4,7 @@ Power is the light's Power (W) times 2^Exposure where Blender has exposure; an a
 whose "Normalize" is off gives power per unit area, so it is scaled by the area here.
 The light's local -Z is where it points; an area light's X and Y axes, scaled by the
 object, carry its size. The object's Ray Visibility (camera, glossy, transmission) says
-which rays see an area light or a point or spot light with a radius (core/seen_lights.py).
+which rays see an area light or a point or spot light with a radius (core/wavefront/seen_lights.py).
 """
 from __future__ import annotations
 

@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 
 from ...core import ImageTexture, Material
-from ...core.glossy import single_scatter_albedo
+from ...core.reference.glossy import single_scatter_albedo
 from ...core.nodes import ShaderProgram
-from ...core.image import srgb_to_linear
+from ...core.scene.image import srgb_to_linear
 from .lobes import Lobes, fresnel_f0, roughness_to_shininess, specular_ior
 from .nodes import node_tree_of, surface_source
 from .shader_nodes import NodeCompiler, ObjectContext

@@ -3,8 +3,8 @@
 Every kernel is `@kernel`: nopython, no GIL (so the render's thread pool scales), cached
 on disk (compiled once per install), no fast-math (results match the NumPy reference
 back end to about 1e-12), and NumPy's error model (x/0 is inf, not an exception), which
-is what the reference computes too. This package is imported only by core/backend.py,
-after it has decided Numba is usable.
+is what the reference computes too. Only core/integrator/backend.py imports this package,
+after it has decided Numba is usable. May import: core.reference and every floor below it.
 """
 from numba import njit
 

@@ -1,4 +1,4 @@
-"""Perturbed shading normals, compiled (core/bump.py is the NumPy reference, whose
+"""Perturbed shading normals, compiled (core/reference/bump.py is the NumPy reference, whose
 docstrings say what each step means): hit by hit, the same float64 arithmetic."""
 import math
 

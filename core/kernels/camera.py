@@ -11,7 +11,7 @@ from .random import grid_shape, uniform
 
 @helper
 def aperture_point(u, v, blades, rotation):
-    """core.camera.aperture_point for one sample."""
+    """core.scene.camera.aperture_point for one sample."""
     if blades == 0:
         a, b = 2 * u - 1, 2 * v - 1
         if a == 0 and b == 0:
@@ -50,7 +50,7 @@ def through_lens(o, d, r, along, lu, lv, right, up, lens):
 
 @helper
 def lens_strata(key, r0, spp, salt, values, strata):
-    """core.camera.lens_samples' pairing for the pixel whose samples start at key[r0]:
+    """core.scene.camera.lens_samples' pairing for the pixel whose samples start at key[r0]:
     strata[which] = the rank of sample which's random number (stable on ties)."""
     for which in range(spp):
         values[which] = uniform(key[r0 + which], salt)

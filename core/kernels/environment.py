@@ -1,4 +1,4 @@
-"""Escaped rays that see an environment texture (core/environment.py compiled)."""
+"""Escaped rays that see an environment texture (core/scene/environment.py compiled)."""
 import math
 
 import numpy as np
@@ -8,7 +8,7 @@ from . import helper, kernel
 
 @helper
 def equirectangular_lookup(pixels, vx, vy, vz, out, i):
-    """core.environment's uv map and bilinear lookup for one vector, into out[i]."""
+    """core.scene.environment's uv map and bilinear lookup for one vector, into out[i]."""
     h, w = pixels.shape[0], pixels.shape[1]
     length = math.sqrt(vx * vx + vy * vy + vz * vz)
     u = w_ = 0.0

@@ -1,4 +1,4 @@
-"""Per-sample radiance and ray counts, and the adaptive disagreement test (core/samples.py
+"""Per-sample radiance and ray counts, and the adaptive disagreement test (core/wavefront/samples.py
 compiled)."""
 import numpy as np
 

@@ -1,5 +1,6 @@
-"""Analytic shapes, surface reconstruction and ray-origin offsets (core/shapes.py,
-core/accel.py and core/spawn.py compiled; the same formulas in the same order)."""
+"""Analytic shapes, surface reconstruction and ray-origin offsets (core/reference/shapes.py,
+core/reference/accel.py and core/wavefront/spawn.py compiled; the same formulas in the same
+order)."""
 import math
 
 import numpy as np

@@ -1,10 +1,10 @@
-"""The GGX lobe of rough reflection and refraction (core/glossy.py compiled): visible-
+"""The GGX lobe of rough reflection and refraction (core/reference/glossy.py compiled): visible-
 normal sampling and Smith's height-correlated shadowing, on scalars."""
 import math
 
 import numpy as np
 
-from ..glossy import KEY_SHIFT
+from ..reference.glossy import KEY_SHIFT
 from . import kernel
 from .light import _unit
 from .random import grid_shape, uniform

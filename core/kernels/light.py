@@ -1,17 +1,17 @@
-"""Direct light from one light at a batch of shading points (core/lights.py,
-core/emitters.py and core/shading.py compiled): it returns the shadow rays to trace, each
-carrying the radiance it adds if nothing blocks it. No geometry is queried here."""
+"""Direct light from one light at a batch of shading points (core/scene/lights.py,
+core/scene/emitters.py and core/reference/shading.py compiled): it returns the shadow rays to
+trace, each carrying the radiance it adds if nothing blocks it. No geometry is queried here."""
 import math
 
 import numpy as np
 
-from ..emitters import MESH_SHADOW_MARGIN
+from ..scene.emitters import MESH_SHADOW_MARGIN
 from . import helper, kernel
 from .geometry import offset_one
 from .random import grid_shape, sobol_light_sample, uniform
 
 POINT, SPOT, SUN, AREA, MESH = 0, 1, 2, 3, 4
-# Layout of a light's parameter vector (LightParams in core/compiled.py writes it).
+# Layout of a light's parameter vector (LightParams in core/kernels/compiled.py writes it).
 TYPE, POS, DIR, AXIS_U, AXIS_V, COLOR, POWER, RADIUS, SIZE_X, SIZE_Y, DISK, COS_HALF, \
     BLEND = 0, 1, 4, 7, 10, 13, 16, 17, 18, 19, 20, 21, 22
 PARAMS = 23
@@ -187,7 +187,7 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
 
     A sample is lit where the light is in front of both normals, delivers something and
     the surface reflects anything at all (non-black diffuse or a highlight). `mesh` holds
-    the emissive triangles' arrays (MeshLightArrays in core/compiled.py) for a MESH light."""
+    the emissive triangles' arrays (MeshLightArrays in core/kernels/compiled.py) for a MESH light."""
     E = np.empty(3)
     s = 0
     for i in range(len(p)):

@@ -10,8 +10,20 @@ import numpy as np
 
 from ..nodes import codes as c
 from . import helper, kernel
-from .node_ops import blend_channel, blend_hsv, hsv_to_rgb, lookup_1d, map_range, math_op, \
-    rgb_to_hsv, safe_divide, safe_pow, fmod, sign, wrap
+from .node_ops import (
+    blend_channel,
+    blend_hsv,
+    fmod,
+    hsv_to_rgb,
+    lookup_1d,
+    map_range,
+    math_op,
+    rgb_to_hsv,
+    safe_divide,
+    safe_pow,
+    sign,
+    wrap,
+)
 from .texture import bilinear
 
 OP, SUB, DST, A, B, C, D, E, F, K = c.OP, c.SUB, c.DST, c.A, c.B, c.C, c.D, c.E, c.F, c.K

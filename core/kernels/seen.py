@@ -1,13 +1,26 @@
-"""Lights seen by rays (core/seen_lights.py compiled): the radiance each camera, reflection
-or refraction ray picks up from area lights and point or spot spheres nearer than its hit."""
+"""Lights seen by rays (core/wavefront/seen_lights.py compiled): the radiance each camera,
+reflection or refraction ray picks up from area lights and point or spot spheres nearer than its hit."""
 import math
 
 import numpy as np
 
-from ..rays import RayKind
+from ..wavefront.rays import RayKind
 from . import helper, kernel
-from .light import AREA, AXIS_U, AXIS_V, BLEND, COS_HALF, DIR, DISK, POS, RADIUS, SIZE_X, \
-    SIZE_Y, SPOT, TYPE
+from .light import (
+    AREA,
+    AXIS_U,
+    AXIS_V,
+    BLEND,
+    COS_HALF,
+    DIR,
+    DISK,
+    POS,
+    RADIUS,
+    SIZE_X,
+    SIZE_Y,
+    SPOT,
+    TYPE,
+)
 
 CAMERA = int(RayKind.CAMERA)
 

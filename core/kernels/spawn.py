@@ -4,8 +4,8 @@ ones (core/kernels/glossy.py), the stack of media each ray is in, the throughput
 cutoff, and the offset origins of the new rays."""
 import math
 
-from ..media import EMPTY
-from ..rays import Branch, RayKind
+from ..wavefront.media import EMPTY
+from ..wavefront.rays import Branch, RayKind
 from . import helper, kernel
 from .geometry import offset_one
 from .glossy import child_key, lobe_uniforms, shadowing_over_masking, visible_normal

@@ -1,4 +1,4 @@
-"""Texture lookups (core/material.py compiled): the albedo of textured hits."""
+"""Texture lookups (core/scene/material.py compiled): the albedo of textured hits."""
 import math
 
 import numpy as np

@@ -114,7 +114,7 @@ def add_sphere(location, radius=1.0, material=None, segments=64, rings=32):
 
 def to_display(image):
     """Linear → sRGB (Blender's "Standard" view), the space Cycles' own tests compare in."""
-    from whitted.core.image import linear_to_srgb
+    from whitted.core.scene.image import linear_to_srgb
     return linear_to_srgb(image[..., :3])
 
 

@@ -210,7 +210,7 @@ def test_adaptive_sampling_setting_reaches_the_renderer(lit, tmp_path):
 
 
 def test_preset_sets_the_knobs_and_turns_custom_when_one_is_changed(scene):
-    from whitted.core.presets import PRESETS
+    from whitted.core.integrator.presets import PRESETS
     settings = scene.whitted
     assert settings.preset == "CUSTOM"           # the defaults are no preset
     settings.preset = "FINAL"
@@ -224,5 +224,6 @@ def test_preset_sets_the_knobs_and_turns_custom_when_one_is_changed(scene):
                                                       PRESETS["draft"]["max_depth"])
     items = settings.bl_rna.properties["preset"].enum_items
     assert [i.identifier for i in items] == ["CUSTOM", "DRAFT", "PREVIEW", "FINAL"]
-    # The measured cost from bench/accuracy.py (core/preset_costs.json) is in the tooltip.
+    # The measured cost from bench/accuracy/study.py (core/integrator/preset_costs.json) is in
+    # the tooltip.
     assert "x Final's render time" in items["DRAFT"].description

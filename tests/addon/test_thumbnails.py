@@ -72,7 +72,7 @@ def test_a_thumbnail_is_a_quick_draft_render_without_report_lines(scene, size):
 
 def test_a_thumbnail_uses_the_draft_preset_not_the_scene_settings(scene, monkeypatch):
     from whitted.addon import final
-    from whitted.core.presets import PRESETS
+    from whitted.core.integrator.presets import PRESETS
     preview_scene(scene, 32)
     seen = []
     trace = final._trace

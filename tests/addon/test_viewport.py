@@ -201,7 +201,7 @@ def test_the_render_thread_never_runs_bpy_code(lit, whitted):
     finally:
         sess.close()
     assert notified and offenders == []
-    assert "bpy" not in vars(sys.modules["whitted.core.progressive"])
+    assert "bpy" not in vars(sys.modules["whitted.core.integrator.progressive"])
 
 
 @pytest.mark.parametrize("kind", ["PERSP", "ORTHO"])

@@ -1,4 +1,4 @@
-"""The headline's arithmetic (bench/accuracy_headline.py): interleaving, time to an error,
+"""The headline's arithmetic (bench/accuracy/headline.py): interleaving, time to an error,
 the table's levels, the verdict, and its section of docs/accuracy.md kept by the full study."""
 import sys
 from pathlib import Path
@@ -7,10 +7,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "bench"))
 
-import accuracy_headline as ah  # noqa: E402
-from accuracy_report import kept_sections  # noqa: E402
+from bench.accuracy import headline as ah  # noqa: E402
+from bench.accuracy.report import kept_sections  # noqa: E402
 
 
 def rows(points, knob="samples"):

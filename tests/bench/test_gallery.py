@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "bench"))
+sys.path.insert(0, str(ROOT))
 pytest.importorskip("bpy", reason="the gallery renders inside the bpy wheel")
 
-import gallery  # noqa: E402
+from bench.gallery import gallery  # noqa: E402
 
 
 def test_every_gallery_scene_has_a_title_a_caption_and_a_build():

@@ -8,10 +8,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "bench"))
 
-from accuracy_report import time_to_reach  # noqa: E402
-from metrics import ONE_STEP, errors, pareto_front  # noqa: E402
+from bench.accuracy.report import time_to_reach  # noqa: E402
+from bench.common.metrics import ONE_STEP, errors, pareto_front  # noqa: E402
 
 
 def test_identical_images_have_no_error():

@@ -1,7 +1,7 @@
 """The real Blender binary renders the demo with WHITTED, headless, from the command line.
 
 Debian's `blender` package (3.4) is what CI installs; it links Embree 3, so this also
-proves that the add-on falls back to core/embree.py's Embree 3 backend there instead of
+proves that the add-on falls back to core/embree/library.py's Embree 3 backend there instead of
 crashing on embreex. numpy, embreex and numba come from BLENDER_DEPS (see `make test-blender`).
 """
 import os

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 import core
-from core.accel import Geometry
-from core.generators import uv_sphere
-from core.compiled import CompiledGeometry, NumbaStages
-from core.plan import make_plan
-from core.stages import NumpyStages
-from core.warmup import warm_scene
+from core.reference.accel import Geometry
+from core.scene.generators import uv_sphere
+from core.kernels.compiled import CompiledGeometry, NumbaStages
+from core.wavefront.plan import make_plan
+from core.reference.stages import NumpyStages
+from core.integrator.warmup import warm_scene
 from core_helpers import ROOT
 
 RTOL = 1e-6
@@ -178,7 +178,7 @@ def test_fresnel_models_agree():
 
 
 def test_without_numba_the_numpy_back_end_renders_and_says_why(monkeypatch, capsys):
-    from core import backend
+    from core.integrator import backend
     monkeypatch.delenv("WHITTED_BACKEND", raising=False)
     monkeypatch.setitem(backend._state, "probed", True)
     monkeypatch.setitem(backend._state, "numba_error", "ImportError: no module named numba")
@@ -192,7 +192,7 @@ def test_without_numba_the_numpy_back_end_renders_and_says_why(monkeypatch, caps
 @pytest.mark.parametrize("counts", ["numpy", "numba"])
 def test_light_samples_follow_the_throughput_below_the_camera_hit(counts):
     from core.kernels.light import sample_counts as compiled
-    from core.shading import sample_counts as reference
+    from core.reference.shading import sample_counts as reference
     sample_counts = reference if counts == "numpy" else compiled
     beta = np.array([[1.0, 1.0, 1.0], [0.25, 0.1, 0.0], [0.01, 0.0, 0.0], [0.0, 0.0, 0.0]])
     assert sample_counts(beta, 0, 16, True).tolist() == [16, 16, 16, 16]   # camera hits
@@ -222,7 +222,7 @@ def test_a_dim_mirror_traces_fewer_area_light_samples(monkeypatch):
 
 
 def test_neighbour_contrast_agrees():
-    from core.adaptive import neighbour_contrast
+    from core.wavefront.adaptive import neighbour_contrast
     from core.kernels.film import neighbour_contrast as compiled
     rgba = np.random.default_rng(5).uniform(-0.2, 1.3, (37 * 23, 4)).astype(np.float32)
     for threshold in (0.05, 0.5, 0.9):

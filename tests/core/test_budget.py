@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 import core
-from core import budget
+from core.integrator import budget as budget
 from core.errors import BudgetWarning
-from core.render_cli import memory_size
+from core.cli.render import memory_size
 from core_helpers import ROOT
 
 MiB = 2**20

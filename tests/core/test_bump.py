@@ -1,4 +1,4 @@
-"""Normal Map and Bump (core/bump.py, core/kernels/bump.py): known answers of the perturbed
+"""Normal Map and Bump (core/reference/bump.py, core/kernels/bump.py): known answers of the perturbed
 normal, the same images on both back ends, and materials without one untouched."""
 import math
 
@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 import core
-from core.bump import Bump, NormalMap, bump_normals, normal_map_normals
+from core.reference.bump import bump_normals, normal_map_normals
+from core.scene.perturbation import Bump, NormalMap
 from core.nodes import ProgramBuilder
 from core.nodes import codes as c
 

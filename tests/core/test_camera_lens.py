@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 import core
-from core.camera import aperture_point
-from core.compiled import NumbaStages
-from core.stages import NumpyStages
+from core.scene.camera import aperture_point
+from core.kernels.compiled import NumbaStages
+from core.reference.stages import NumpyStages
 from test_backends import both, close
 
 LENS = dict(aperture_radius=0.3, focus_distance=4.0)
@@ -114,10 +114,10 @@ def test_an_out_of_focus_point_spreads_into_the_circle_of_confusion():
 def test_the_plan_names_depth_of_field_only_with_an_aperture():
     settings = core.RenderSettings()
     scene = glowing_sphere((0, 0, 1), camera=lens_camera())
-    plan = core.plan.make_plan(scene, settings)
+    plan = core.wavefront.plan.make_plan(scene, settings)
     assert plan.depth_of_field and "depth of field" in plan.summary()
     scene.camera = lens_camera(aperture_radius=0.0)
-    assert not core.plan.make_plan(scene, settings).depth_of_field
+    assert not core.wavefront.plan.make_plan(scene, settings).depth_of_field
 
 
 def test_the_adaptive_sampler_refines_a_blurred_edge():

@@ -4,7 +4,7 @@ import ctypes.util
 import numpy as np
 import pytest
 
-from core import embree
+from core.embree import library as embree
 from brute_force import intersect_triangles
 
 BACKENDS = ["embreex"] + (["embree3"] if ctypes.util.find_library("embree3") else [])

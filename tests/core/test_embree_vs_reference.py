@@ -1,8 +1,8 @@
-"""Embree (through core.accel) agrees with the brute-force NumPy intersector."""
+"""Embree (through core.reference.accel) agrees with the brute-force NumPy intersector."""
 import numpy as np
 
 import core
-from core.accel import Geometry
+from core.reference.accel import Geometry
 from brute_force import intersect_triangles
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import core
-from core.environment import EnvironmentTexture, equirectangular_lookup, equirectangular_uv
+from core.scene.environment import EnvironmentTexture, equirectangular_lookup, equirectangular_uv
 
 
 def columns_texture(width=8, height=4, strength=1.0, **mapping):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import core
-from core.film import OPTIONAL_PASSES, Film
+from core.wavefront.film import OPTIONAL_PASSES, Film
 from core_helpers import three_spheres
 
 BACKENDS = ("numpy", "numba")
@@ -72,8 +72,9 @@ def test_cancel_while_building_the_geometry_traces_nothing():
 
 
 def test_a_mesh_in_embree_pieces_gives_the_same_hits_and_polls_between_them(monkeypatch):
-    from core import accel, bvh
-    from core.generators import uv_sphere
+    from core.reference import accel
+    from core.embree import bvh
+    from core.scene.generators import uv_sphere
     scene = core.Scene()
     v, t, n, uv = uv_sphere((0, 0, 0), 1.0, 32, 16, True)
     scene.add_mesh(v, t, normals=n, uvs=uv)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import core
-from core.generators import box
+from core.scene.generators import box
 from core_helpers import top_down_camera
 
 FLOOR_ALBEDO = 0.5

@@ -1,4 +1,4 @@
-"""Rough reflection and refraction (core/glossy.py): a known answer (the GGX lobe's
+"""Rough reflection and refraction (core/reference/glossy.py): a known answer (the GGX lobe's
 albedo under a uniform sky), no cliff along a roughness sweep, a smooth surface still one
 mirror ray, and the two back ends agreeing ray for ray."""
 import json
@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import core
-from core.glossy import sample_visible_normal, shadowing_over_masking
-from core.material import CheckerTexture
+from core.reference.glossy import sample_visible_normal, shadowing_over_masking
+from core.scene.material import CheckerTexture
 from core_helpers import top_down_camera
 
 
@@ -158,7 +158,7 @@ def test_rough_glass_and_layers_agree_between_back_ends(monkeypatch):
 
 
 def test_scene_files_carry_roughness_layers_and_the_new_knobs(tmp_path):
-    from core.scenefile import load_scene_with_settings
+    from core.io.scenefile import load_scene_with_settings
     scene = rough_glass_scene()
     path = tmp_path / "rough.json"
     core.save_scene(scene, path)

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 import core
-from core.emitters import emissive_triangles, scene_lights
-from core.plan import make_plan
+from core.scene.emitters import emissive_triangles, scene_lights
+from core.wavefront.plan import make_plan
 from core.sampling import dimension_salt, sobol_light_samples
-from core.seen_lights import radiance as seen_light_radiance
+from core.wavefront.seen_lights import radiance as seen_light_radiance
 from core_helpers import top_down_camera
 from test_backends import both, close, hits_of, random_rays, random_scene
 
@@ -77,7 +77,7 @@ def test_the_plan_lists_the_emissive_triangles_and_says_when_nothing_lights():
 
 def test_a_mesh_light_picks_triangles_by_area_times_radiance():
     corners = np.array([square(1.0, 0.0)[0][i] for i in (0, 1, 2, 0, 2, 3)]).reshape(2, 3, 3)
-    light = core.emitters.MeshLight(corners, np.array([[1.0, 1, 1], [3.0, 3, 3]]))
+    light = core.scene.emitters.MeshLight(corners, np.array([[1.0, 1, 1], [3.0, 3, 3]]))
     t, u = light.pick(np.linspace(0, 1, 4000, endpoint=False))
     assert np.mean(t == 1) == pytest.approx(0.75, abs=1e-3)
     assert 0 <= u.min() and u.max() < 1
@@ -101,7 +101,7 @@ def test_the_back_ends_agree_on_mesh_lights_and_both_samplers(sampler):
     ref, fast = mesh_light_pair(sampler)
     rays, hits = hits_of(ref, random_rays(ref, 1500, 3))
     sp = ref.surface(rays, hits)
-    assert isinstance(ref.lights[-1], core.emitters.MeshLight)
+    assert isinstance(ref.lights[-1], core.scene.emitters.MeshLight)
     for li in range(len(ref.lights)):
         a, b = ref.direct_light(sp, rays, li, 0), fast.direct_light(sp, rays, li, 0)
         assert len(a) == len(b)
@@ -229,4 +229,4 @@ def test_scene_lights_put_the_mesh_light_last():
     scene = emitter_over_floor()
     scene.add_light(core.PointLight(position=(0, 0, 3)))
     lights = scene_lights(scene)
-    assert len(lights) == 2 and isinstance(lights[1], core.emitters.MeshLight)
+    assert len(lights) == 2 and isinstance(lights[1], core.scene.emitters.MeshLight)

@@ -77,11 +77,11 @@ def test_a_failed_write_keeps_the_old_file_and_rescues_the_image(tmp_path, capsy
     scene = scene_file(tmp_path / "s.json")
     out = tmp_path / "o.png"
     out.write_bytes(b"old")
-    import core.image
+    import core.scene.image
 
     def full_disk(*_):
         raise OSError(28, "No space left on device")
-    monkeypatch.setattr(core.image.os, "replace", full_disk)
+    monkeypatch.setattr(core.scene.image.os, "replace", full_disk)
     assert main(["render", str(scene), "-o", str(out), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert f"error: {out}: cannot be written (No space left on device); the image was " \

@@ -2,8 +2,8 @@
 import pytest
 
 import core
-from core.presets import PRESETS
-from core.stats import EFFECTS, time_split_text
+from core.integrator.presets import PRESETS
+from core.wavefront.stats import EFFECTS, time_split_text
 from core_helpers import ROOT, three_spheres
 
 

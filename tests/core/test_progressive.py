@@ -1,4 +1,4 @@
-"""core.progressive: the viewport's refinement levels and its restartable render thread."""
+"""core.integrator.progressive: the viewport's refinement levels and its restartable render thread."""
 import copy
 import threading
 import time
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import core
-from core.progressive import (HALF_MAX, ProgressiveRenderer, level_camera, levels,
+from core.integrator.progressive import (HALF_MAX, ProgressiveRenderer, level_camera, levels,
                               texture_pixels)
 
 

@@ -8,7 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import core
-from core.embree import new_scene
+from core.embree.library import new_scene
 from brute_force import intersect_triangles
 
 settings.register_profile("ci", max_examples=30, deadline=None, derandomize=True,

@@ -72,7 +72,7 @@ def test_alpha_is_coverage_and_background_is_world_colour():
 
 
 def test_smooth_normals_are_interpolated():
-    from core.generators import uv_sphere
+    from core.scene.generators import uv_sphere
     verts, tris, normals, _ = uv_sphere(radius=1.0, segments=12, rings=6)
     images = []
     for n in (None, normals):
@@ -133,7 +133,7 @@ def test_progress_and_cancel():
 
 def test_chunk_size_bounds_every_batch():
     """Wavefronts are split so no stage sees more rays than chunk_size."""
-    stages = core.backend.stages_class()
+    stages = core.integrator.backend.stages_class()
     seen = []
     original = stages.intersect
 

@@ -65,7 +65,7 @@ def test_cli_writes_srgb_png_and_linear_npy(tmp_path, root):
     assert linear.shape == (18, 32, 4)
     rgb = np.asarray(Image.open(png))
     assert rgb.shape == (18, 32, 3)
-    from core.image import linear_to_srgb
+    from core.scene.image import linear_to_srgb
     expected = np.round(linear_to_srgb(linear[..., :3]) * 255)
     assert np.array_equal(rgb, expected.astype(np.uint8))
 

@@ -6,7 +6,7 @@ import pytest
 
 import core
 from core import limits
-from core.schema import SCHEMA_PATH, nesting_depth, schema
+from core.io.schema import SCHEMA_PATH, nesting_depth, schema
 from core_helpers import ROOT
 
 SCENE = {"format": "whitted-scene", "version": 1,
@@ -43,11 +43,11 @@ def test_the_schema_is_valid_draft_2020_12_and_ships_in_the_package():
     from jsonschema import Draft202012Validator
     Draft202012Validator.check_schema(schema())
     assert schema()["$schema"] == "https://json-schema.org/draft/2020-12/schema"
-    assert SCHEMA_PATH.parent == ROOT / "core"
+    assert SCHEMA_PATH.parent == ROOT / "core" / "io"
 
 
 def test_bundled_scenes_are_valid():
-    from core.schema import schema_errors
+    from core.io.schema import schema_errors
     for path in (ROOT / "scenes").glob("*.json"):
         assert schema_errors(json.loads(path.read_text())) == [], path.name
 
@@ -162,7 +162,7 @@ def test_limits_and_schema_agree():
     assert d["uv_sphere"]["properties"]["segments"]["maximum"] == limits.MAX_SPHERE_SEGMENTS
     assert d["uv_sphere"]["properties"]["rings"]["maximum"] == limits.MAX_SPHERE_RINGS
     assert d["length"]["maximum"] == d["point"]["items"]["maximum"] == limits.MAX_COORDINATE
-    from core.scenefile import RENDER_KEYS
+    from core.io.scenefile import RENDER_KEYS
     from dataclasses import fields
     assert RENDER_KEYS <= {f.name for f in fields(core.RenderSettings)}
 
@@ -197,8 +197,8 @@ def test_save_then_load_passes_the_schema(tmp_path):
 
 def test_a_long_mesh_is_checked_fast_and_each_kind_of_error_named_at_its_row(tmp_path):
     import time
-    from core.generators import uv_sphere
-    from core.schema import schema_errors
+    from core.scene.generators import uv_sphere
+    from core.io.schema import schema_errors
     v, t, _, _ = uv_sphere(segments=128, rings=64)
     doc = with_change("objects.0", {"type": "mesh", "vertices": v.tolist(),
                                     "triangles": t.tolist()})

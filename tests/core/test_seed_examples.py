@@ -7,7 +7,7 @@ import pytest
 import core
 from core.optics import (fresnel_dielectric, fresnel_schlick, normalize, reflect, refract,
                          total_internal_reflection)
-from core.shapes import plane_t, sphere_t
+from core.reference.shapes import plane_t, sphere_t
 
 
 def test_seed_ray_direction_example():
@@ -77,7 +77,7 @@ def test_triangle_hit_through_embree_and_reference():
     assert prim[1] == -1                            # outside the hypotenuse
     scene = core.Scene()
     scene.add_mesh(verts, tris)
-    from core.accel import Geometry
+    from core.reference.accel import Geometry
     hits = Geometry(scene).intersect(o, d, np.full(2, np.inf))
     assert hits.t[0] == pytest.approx(3.0) and hits.found.tolist() == [True, False]
 

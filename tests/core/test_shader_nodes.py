@@ -209,7 +209,7 @@ def _checker_program(scale):
 
 
 def test_program_material_renders_the_same_on_both_back_ends(monkeypatch):
-    from core.generators import uv_sphere
+    from core.scene.generators import uv_sphere
     scene = core.Scene()
     mat = scene.add_material(core.Material(texture=_checker_program(4.0)))
     v, t, nrm, uvs = uv_sphere(center=(0, 0, 0), radius=1.0, segments=16, rings=8)

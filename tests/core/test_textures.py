@@ -11,7 +11,7 @@ import pytest
 from PIL import Image
 
 import core
-from core.image import TextureUnusable, read_image
+from core.scene.image import TextureUnusable, read_image
 from core_helpers import ROOT
 
 
@@ -90,7 +90,7 @@ def test_decoding_is_by_content_and_loads_no_other_pillow_plugin(tmp_path):
     Image.new("RGB", (4, 4), (10, 20, 30)).save(tmp_path / "photo.png", format="JPEG")
     assert read_image(tmp_path / "photo.png").shape == (4, 4, 3)
     (tmp_path / "fake.png").write_bytes(b"%!PS-Adobe-3.0 EPSF-3.0\n")
-    code = ("import sys; from core.image import read_image\n"
+    code = ("import sys; from core.scene.image import read_image\n"
             f"try: read_image({str(tmp_path / 'fake.png')!r})\nexcept Exception: pass\n"
             f"read_image({str(tmp_path / 'photo.png')!r})\n"
             "print(sorted(m for m in sys.modules if m.endswith('ImagePlugin')))")

@@ -1,7 +1,7 @@
 """One 2-worker LocalCluster on 127.0.0.1 for the directory, stopped at the end."""
 import pytest
 
-from core.distributed import dask_runner
+from core.distributed.jobs import dask_runner
 
 
 @pytest.fixture(scope="session")

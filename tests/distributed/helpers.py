@@ -40,8 +40,8 @@ def assert_same_render(image, passes, expected_image, expected_passes) -> None:
 
 def assert_pngs_equal_serial(bundles: list[Path], outputs: Path, pattern: str) -> None:
     """Each bundle's PNG in `outputs` (pattern with {frame}) has the bytes of a serial render."""
-    from core.distributed import render_bundle
-    from core.image import write_image
+    from core.distributed.jobs import render_bundle
+    from core.scene.image import write_image
     for frame, folder in enumerate(bundles, start=1):
         serial = write_image(render_bundle(folder).image, outputs / f"serial_{frame}.png")
         farm = outputs / pattern.format(frame=frame)

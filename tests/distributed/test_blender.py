@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import core
-from core.distributed import render_bundle
+from core.distributed.jobs import render_bundle
 from helpers import ROOT
 
 BLENDER = shutil.which("blender")

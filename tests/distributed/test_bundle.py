@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 import core
-from core.bundle import bundle_bytes, load_bundle_with_settings, write_bundle_bytes
-from core.image import write_image
+from core.io.bundle import bundle_bytes, load_bundle_with_settings, write_bundle_bytes
+from core.scene.image import write_image
 from helpers import ADAPTIVE, ROOT, assert_same_render, three_spheres
 
 

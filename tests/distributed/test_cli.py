@@ -80,7 +80,7 @@ def test_a_worker_with_another_core_is_refused_before_any_task(tmp_path):
     from distributed import LocalCluster
 
     shutil.copytree(ROOT / "core", tmp_path / "core", ignore=shutil.ignore_patterns("__pycache__"))
-    with open(tmp_path / "core" / "render.py", "a") as f:
+    with open(tmp_path / "core" / "integrator" / "render.py", "a") as f:
         f.write("\n# an edit that only this worker has\n")
     with LocalCluster(n_workers=0, host="127.0.0.1", dashboard_address=None) as scheduler:
         worker = subprocess.Popen(

@@ -3,8 +3,8 @@ import os
 import signal
 
 import core
-from core.distributed import render_bundle, render_frames, render_tiles
-from core.tiles import grid_tiles
+from core.distributed.jobs import render_bundle, render_frames, render_tiles
+from core.distributed.tiles import grid_tiles
 from helpers import ADAPTIVE, assert_same_render, three_spheres, write_frames
 
 

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 import core
-from core.distributed import InProcess, render_tiles
-from core.tiles import HALO, balanced_tiles, grid_for_size, grid_tiles, parse_grid
+from core.distributed.jobs import InProcess, render_tiles
+from core.distributed.tiles import HALO, balanced_tiles, grid_for_size, grid_tiles, parse_grid
 from helpers import ADAPTIVE, assert_same_render, three_spheres
 
 

@@ -2,9 +2,9 @@
 
 Whitted traces direct light, perfect mirror reflection and refraction. Cycles with no
 diffuse bounces and no caustics computes the same light transport (docs/blender-mapping.md),
-so its converged image is the one Whitted aims for; the tests, bench/blender.py and
-bench/accuracy.py set Cycles up through this one function, and read renders back through
-read_render.
+so its converged image is the one Whitted aims for; the tests, bench/performance/blender.py
+and the accuracy study (bench/accuracy/) set Cycles up through this one function, and read
+renders back through read_render.
 """
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""A BSDF's linked Normal input → core.bump's NormalMap or Bump (core perturbs the shading
+"""A BSDF's linked Normal input → core.reference.bump's NormalMap or Bump (core perturbs the shading
 normal per hit). Tangent-space Normal Maps and Bump nodes on a height are mapped; what is
 not (other spaces, linked Strength or Distance, a Bump's own Normal input) is reported and
 left out. docs/blender-mapping.md, "Normal Map and Bump", says how each maps."""
@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ....core.bump import Bump, NormalMap
+from ....core.scene.perturbation import Bump, NormalMap
 from ....core.nodes import ShaderProgram
 from .compiler import NodeCompiler
 from .graph import GroupCycle, source_of

@@ -2,7 +2,7 @@
 import numpy as np
 
 import core
-from core.generators import box, uv_sphere
+from core.scene.generators import box, uv_sphere
 
 
 def quad(center=(0, 0, 0), half=1.0, z=0.0):
@@ -43,5 +43,5 @@ def render(scene, **settings):
 
 
 def srgb(image):
-    from core.image import linear_to_srgb
+    from core.scene.image import linear_to_srgb
     return linear_to_srgb(np.clip(image[..., :3], 0, 1))

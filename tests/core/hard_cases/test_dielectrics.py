@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import core
-from core.media import Media
+from core.wavefront.media import Media
 from core.optics import fresnel_dielectric, total_internal_reflection
 from scenes import add_box, add_mesh_sphere, render, srgb
 
@@ -171,10 +171,10 @@ def _spawn_at_a_tilted_inner_silhouette(stages_class, geometry_class):
     """One ray inside glass meeting the surface at 60° where the shading normal is tilted
     20° against it: about the shading normal it would refract, but that direction leaves
     on the ray's own side of the flat surface, which reflects totally."""
-    from core.media import Media
-    from core.plan import make_plan
-    from core.rays import Branch, RayBatch, RayKind
-    from core.shading import ShadingPoints
+    from core.wavefront.media import Media
+    from core.wavefront.plan import make_plan
+    from core.wavefront.rays import Branch, RayBatch, RayKind
+    from core.reference.shading import ShadingPoints
     scene = core.Scene()
     glass = scene.add_material(core.Material(**GLASS))
     scene.add_sphere((0, 0, -5), 1.0, glass)
@@ -200,11 +200,11 @@ def test_a_tilted_inner_silhouette_reflects_everything_instead_of_a_grazing_ray(
     """Issue 14's specks on glass edges: the refracted ray fell back to the flat normal
     under total internal reflection, left along the surface with the refracted weight,
     and showed the sky or a neighbour triangle in one pixel. Now all of it reflects."""
-    from core.accel import Geometry
-    from core.compiled import CompiledGeometry, NumbaStages
-    from core.stages import NumpyStages
+    from core.reference.accel import Geometry
+    from core.kernels.compiled import CompiledGeometry, NumbaStages
+    from core.reference.stages import NumpyStages
     pair = {"numpy": (NumpyStages, Geometry), "numba": (NumbaStages, CompiledGeometry)}
     children = _spawn_at_a_tilted_inner_silhouette(*pair[backend])
-    assert len(children) == 1 and children.kind[0] == core.rays.RayKind.REFLECTION
+    assert len(children) == 1 and children.kind[0] == core.wavefront.rays.RayKind.REFLECTION
     assert np.allclose(children.beta, 1.0)              # the whole transmitted weight
     assert children.d[0] @ np.array([0.0, 0.0, 1.0]) > 0.1   # well off the surface

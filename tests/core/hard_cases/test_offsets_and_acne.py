@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 import core
-from core.embree import new_scene
-from core.spawn import ORIGIN, SHADOW_END, offset_origin
+from core.embree.library import new_scene
+from core.wavefront.spawn import ORIGIN, SHADOW_END, offset_origin
 from scenes import quad, render, top_down
 
 SUN = 3.0

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import core
-from core.material import CheckerTexture
+from core.scene.material import CheckerTexture
 from hard_cases.scenes import render, srgb
 
 GLASS = core.Material(diffuse=(0, 0, 0), specular=(0, 0, 0), reflect=(0, 0, 0),

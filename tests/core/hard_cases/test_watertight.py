@@ -2,9 +2,9 @@
 import numpy as np
 
 import core
-from core.embree import new_scene
-from core.generators import uv_sphere
-from core.spawn import leaving_side, offset_origin
+from core.embree.library import new_scene
+from core.scene.generators import uv_sphere
+from core.wavefront.spawn import leaving_side, offset_origin
 from scenes import add_box, quad, render
 
 
@@ -72,7 +72,7 @@ def test_stepping_out_of_a_closed_mesh_crosses_it_exactly_once():
     v, t, _, _ = uv_sphere(radius=1.0, segments=24, rings=12, smooth=False)
     scene = core.Scene()
     scene.add_mesh(v, t)
-    from core.accel import Geometry
+    from core.reference.accel import Geometry
     geometry = Geometry(scene)
     rng = np.random.default_rng(5)
     d = rng.normal(size=(2000, 3))

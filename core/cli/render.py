@@ -1,0 +1,199 @@
+"""`python -m core render`: a scene file to an image, with every failure a one-line error.
+
+Exit status 0: the image was written. 2: bad input, an output that cannot be written, or
+non-finite radiance in the result; the message says what and where, never a traceback.
+Outputs are checked before the render starts, and a finished image that cannot be written
+where asked is saved elsewhere and named, not lost.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import sys
+import time
+import warnings
+from dataclasses import asdict, fields
+from pathlib import Path
+
+from ..errors import SceneError, SettingsError
+from ..integrator.presets import PRESET_NAMES, preset_settings
+from ..integrator.render import render
+from ..io.scenefile import load_scene_with_settings
+from ..scene.image import check_writable, rescue_image, write_image
+from ..scene.material import ImageTexture
+from ..settings import RenderSettings
+from ..wavefront.stats import time_split_text
+
+UNITS = {"": 1, "K": 2**10, "M": 2**20, "G": 2**30, "T": 2**40}
+
+
+def memory_size(text: str) -> int:
+    """'8G', '512M', '1.5GiB' or a number of bytes."""
+    match = re.fullmatch(r"\s*(\d+(?:\.\d+)?)\s*([KMGT]?)(?:i?B)?\s*", text, re.IGNORECASE)
+    if not match:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a size: write e.g. 8G, 512M or "
+                                         f"a number of bytes")
+    size = int(float(match[1]) * UNITS[match[2].upper()])
+    if size <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: the memory limit must be > 0")
+    return size
+
+
+def add_render_command(sub) -> None:
+    r = sub.add_parser("render", help="render a scene file")
+    r.add_argument("scene", help="scene file (.json, see docs/scene-format.md)")
+    r.add_argument("-o", "--output", required=True,
+                   help="image to write: .png (sRGB, 8 bit) or .npy (linear float32 RGBA)")
+    r.add_argument("--linear", help="also write the linear image here (.npy)")
+    r.add_argument("--samples", type=int, help="camera samples per pixel")
+    r.add_argument("--max-depth", type=int, help="reflection/refraction bounces")
+    r.add_argument("--width", type=int, help="image width in pixels")
+    r.add_argument("--height", type=int, help="image height in pixels")
+    r.add_argument("--threads", type=int, default=0,
+                   help="worker threads (0: one per core; never more than the cores)")
+    r.add_argument("--area-samples", type=int, help="shadow rays per area light sample")
+    r.add_argument("--adaptive", type=float, metavar="THRESHOLD",
+                   help="adaptive anti-aliasing: refine pixels whose samples differ by more")
+    r.add_argument("--max-samples", type=int, help="samples per refined pixel (--adaptive)")
+    r.add_argument("--preset", choices=PRESET_NAMES,
+                   help="quality preset (docs/accuracy.md); the flags above override it")
+    r.add_argument("--memory-limit", type=memory_size, metavar="SIZE",
+                   help="peak memory the render may use, e.g. 8G (default: 75%% of RAM)")
+    r.add_argument("--allow-outside-paths", action="store_true",
+                   help="let the scene read textures outside its own folder")
+    r.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+class ProgressBar:
+    def __init__(self, stream=sys.stderr, width: int = 40):
+        self.stream, self.width, self.start = stream, width, time.perf_counter()
+
+    def __call__(self, done: int, total: int) -> None:
+        filled = int(self.width * done / total)
+        elapsed = time.perf_counter() - self.start
+        self.stream.write(f"\r[{'#' * filled}{'.' * (self.width - filled)}] "
+                          f"{100 * done / total:5.1f}%  {elapsed:6.1f}s")
+        if done == total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def settings_from_args(file_defaults: dict, args) -> RenderSettings:
+    """The scene file's settings, then the preset (applied by core.preset_settings, as the
+    API and Blender do), then each flag given."""
+    known = {f.name for f in fields(RenderSettings)}
+    values = {k: v for k, v in file_defaults.items() if k in known}
+    if args.preset:
+        values = asdict(preset_settings(args.preset, RenderSettings(**values)))
+    for name, value in (("samples", args.samples), ("max_depth", args.max_depth),
+                        ("area_samples", args.area_samples),
+                        ("adaptive_threshold", args.adaptive),
+                        ("max_samples", args.max_samples),
+                        ("memory_limit", getattr(args, "memory_limit", None))):
+        if value is not None:
+            values[name] = value
+    values["threads"] = args.threads
+    return RenderSettings(**values)
+
+
+# -- outputs ---------------------------------------------------------------------------------
+def _same_file(a: Path, b: Path) -> bool:
+    """Whether writing `a` would replace `b`: the same path, a link to it, or a hard link."""
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return a.resolve() == b.resolve()
+
+
+def check_outputs(outputs: list[Path], inputs: list[Path]) -> None:
+    """Before any work: every output writable, none an input, none named twice."""
+    for i, out in enumerate(outputs):
+        for source in inputs:
+            if _same_file(out, source):
+                raise ValueError(f"{out}: is the input {source}; refusing to write over it")
+        if any(_same_file(out, other) for other in outputs[:i]):
+            raise ValueError(f"{out}: given as both -o and --linear")
+        check_writable(out)
+
+
+def _write_all(image, outputs: list[Path]) -> bool:
+    """Write every output; one that fails is saved elsewhere and said so. True if all went."""
+    ok = True
+    for out in outputs:
+        try:
+            write_image(image, out)
+        except OSError as exc:
+            ok = False
+            try:
+                instead = f"the image was saved to {rescue_image(image, out)} instead"
+            except OSError as again:
+                instead = f"nor could it be saved in the temporary folder ({again.strerror})"
+            print(f"error: {out}: cannot be written ({exc.strerror or exc}); {instead}",
+                  file=sys.stderr)
+    return ok
+
+
+def _nonfinite_report(stats: dict) -> str | None:
+    count = stats.get("nonfinite_pixels", 0)
+    if not count:
+        return None
+    first = stats.get("first_nonfinite_pixel")
+    where = f", the first at pixel (x, y) = {tuple(first)}" if first is not None else ""
+    return (f"{count:,} pixels had non-finite radiance (overflow: a light power or colour "
+            f"too large?){where}; they were written black")
+
+
+# -- the command -----------------------------------------------------------------------------
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    print(f"warning: {message}", file=sys.stderr)
+
+
+def run_render(args) -> int:
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        # NumPy's word for a float32 overflow; the non-finite pixel report says it better.
+        warnings.filterwarnings("ignore", "overflow encountered", RuntimeWarning)
+        warnings.showwarning = _show_warning
+        try:
+            return _render(args)
+        except (SceneError, SettingsError, ValueError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+        except MemoryError:
+            print("error: out of memory: lower the resolution, samples, area_samples or "
+                  "threads, or set a lower --memory-limit so that the chunk size shrinks",
+                  file=sys.stderr)
+        return 2
+
+
+def _render(args) -> int:
+    scene_path = Path(args.scene)
+    outputs = [Path(args.output)]
+    if args.linear:
+        if Path(args.linear).suffix.lower() != ".npy":
+            raise ValueError(f"--linear {args.linear}: the linear image is written as .npy")
+        outputs.append(Path(args.linear))
+    check_outputs(outputs, [scene_path])
+    scene, defaults = load_scene_with_settings(scene_path,
+                                               allow_outside=args.allow_outside_paths)
+    textures = [Path(m.texture.path) for m in scene.materials
+                if isinstance(m.texture, ImageTexture) and m.texture.path]
+    check_outputs(outputs, [scene_path, *textures])
+    if args.width is not None or args.height is not None:
+        cam = scene.camera
+        scene.camera = cam.with_resolution(cam.width if args.width is None else args.width,
+                                           cam.height if args.height is None else args.height)
+    settings = settings_from_args(defaults, args)
+    result = render(scene, settings, progress=None if args.quiet else ProgressBar())
+    written = _write_all(result.image, outputs)
+    problem = _nonfinite_report(result.stats)
+    if problem:
+        print(f"error: {problem}", file=sys.stderr)
+    if not written or problem:
+        return 2
+    s = result.stats
+    rays = ", ".join(f"{k} {v:,}" for k, v in s["rays"].items())
+    print(f"{args.output}: {scene.camera.width}x{scene.camera.height}, "
+          f"{s['seconds']['total']:.2f} s, rays: {rays}", file=sys.stderr)
+    print(f"time {time_split_text(s)}", file=sys.stderr)
+    return 0

@@ -1,0 +1,234 @@
+"""core.render: build the geometry, plan the effects, trace chunks of pixels on a thread pool."""
+from __future__ import annotations
+
+import time
+from collections import deque
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from functools import partial
+from typing import Callable
+
+import numpy as np
+
+from ..embree.bvh import BuildCancelled
+from ..errors import SceneError
+from ..scene.scene import Scene
+from ..settings import RenderSettings
+from ..wavefront.adaptive import AdaptiveSampler
+from ..wavefront.film import check_passes, check_window
+from ..wavefront.plan import make_plan
+from ..wavefront.rays import RayKind
+from ..wavefront.stats import EFFECTS, Counters
+from . import allocator, backend
+from .budget import fit as fit_budget
+from .tracer import Tracer
+from .warmup import warm_up
+
+
+@dataclass
+class RenderResult:
+    image: np.ndarray   # (H, W, 4) float32, linear, scene-referred, row 0 at the top
+    stats: dict
+    # "depth" (H, W), "normal" (H, W, 3), "direct" / "reflection" / "refraction" (H, W, 3)
+    # summing to the image, "rays" and "samples" (H, W) per pixel; only those asked for
+    # (render's passes=), "samples" always
+    passes: dict = field(default_factory=dict)
+    # With render(keep_geometry=True): the BVH and shape arrays this render traced (None if
+    # cancelled while building), for the next render of the same shapes (geometry=).
+    # Otherwise None, so that the BVH's memory is freed before the caller writes back.
+    geometry: object = None
+
+# on_chunk(first_pixel, rgba, rays): a run of finished window pixels, row-major, as (n, 4)
+# float32, and the rays traced so far per kind
+ChunkCallback = Callable[[int, np.ndarray, dict], None]
+
+
+def pixel_ranges(pixel_count: int, samples: int, chunk_size: int) -> list[tuple[int, int]]:
+    """Split the image into runs of whole pixels holding about chunk_size camera rays each."""
+    per_chunk = max(1, chunk_size // samples)
+    return [(s, min(s + per_chunk, pixel_count)) for s in range(0, pixel_count, per_chunk)]
+
+
+def render(scene: Scene, settings: RenderSettings | None = None, *,
+           progress: Callable[[int, int], None] | None = None,
+           cancel: Callable[[], bool] | None = None,
+           on_chunk: ChunkCallback | None = None,
+           window: tuple[int, int, int, int] | None = None,
+           notify: Callable[[str], None] | None = None,
+           passes=None, geometry=None, keep_geometry: bool = False) -> RenderResult:
+    """Render `scene`, or only the pixel `window` (x0, y0, x1, y1) of it, row 0 at the top.
+
+    progress(done_pixels, total_pixels) and on_chunk are called after each chunk, on the
+    calling thread; when cancel() returns True the remaining chunks are skipped (left
+    black) and stats["cancelled"] says so. The image is the window's size. notify(text)
+    hears of slow one-off work before it starts (compiling the kernels after an install).
+    cancel is polled between the meshes' BVH builds too. passes names the optional passes
+    to keep (core.wavefront.film.OPTIONAL_PASSES; None keeps all): each costs film memory.
+    geometry is an earlier RenderResult.geometry of a scene with the same meshes, spheres,
+    planes and materials (only the camera and the settings may differ), used instead of
+    building the BVH again: the viewport's levels share one (keep_geometry=True returns
+    it in the result; such a result cannot be pickled). One built by another back end or
+    for another offset_epsilon is not used.
+    """
+    start = time.perf_counter()
+    settings = settings or RenderSettings()
+    settings.validate()
+    if not isinstance(scene, Scene):
+        raise SceneError(f"render: expected a core.Scene, got {type(scene).__name__}")
+    scene.validate()
+    window = check_window(window, scene.camera.width, scene.camera.height)
+    kept = check_passes(passes)
+    # Before any work: the estimated peak memory must fit (a smaller chunk, or an error).
+    pixels = (window[2] - window[0]) * (window[3] - window[1])
+    settings = fit_budget(scene, settings, pixels, None if passes is None else kept)
+    kernels = prepare_backend(notify)
+    allocator.keep_freed_memory()
+    job = _RenderJob(scene, settings, window, progress, cancel, on_chunk, kept, geometry)
+    with ThreadPoolExecutor(max_workers=max(job.threads, 1)) as pool:
+        # one thread: no hand-offs
+        dispatch = partial(in_flight_map, pool, job) if job.threads > 1 else map
+        job.first_pass(dispatch)
+        if job.adaptive.on and not job.cancelled:
+            job.refine_in_stages(dispatch)
+    allocator.release()
+    job.counters.seconds["total"] = time.perf_counter() - start
+    stats = job.stats() | kernels
+    return RenderResult(image=job.film.image(), stats=stats, passes=job.film.passes(),
+                        geometry=job.geometry if keep_geometry else None)
+
+
+
+def prepare_backend(notify=None) -> dict:
+    """Compile (or load from Numba's cache) every kernel before the first render, once per
+    process, by a tiny render; benchmarks call it so that no timed render pays for it."""
+    return backend.prepare(partial(warm_up, render), notify)
+
+
+def in_flight_map(pool, job, fn, items):
+    """pool.map that keeps only two jobs a thread submitted and stops submitting once the
+    render is cancelled: pool.map would queue every chunk at once (3,900 at 8000x8000 and
+    1 sample), and after Esc each would still go through a worker to be skipped."""
+    pending = deque()
+    items = iter(items)
+
+    def submit_next() -> None:
+        if not job.stopping():
+            item = next(items, None)
+            if item is not None:
+                pending.append(pool.submit(fn, item))
+
+    for _ in range(2 * job.threads):
+        submit_next()
+    while pending:
+        result = pending.popleft().result()
+        yield result
+        submit_next()
+
+
+def reusable(geometry, geometry_class, settings: RenderSettings) -> bool:
+    """A handed-over geometry serves only the back end and ray offset it was built for."""
+    return (type(geometry) is geometry_class
+            and geometry.offset_epsilon == float(settings.offset_epsilon))
+
+
+class _RenderJob:
+    """One render's film, counters and adaptive state, filled pass by pass."""
+
+    def __init__(self, scene, settings, window, progress, cancel, on_chunk, passes,
+                 geometry=None):
+        self.scene, self.settings, self.window = scene, settings, window
+        self.geometry = geometry
+        self.progress, self.cancel, self.on_chunk = progress, cancel, on_chunk
+        self.counters = Counters()
+        self.cancelled = False
+        stages = backend.stages_class()
+        with self.counters.timed("build"):
+            self.plan = make_plan(scene, settings)
+            self.tracer = self._build(stages)
+        self.film = stages.film_class(window, passes)
+        self.ranges = pixel_ranges(self.film.pixel_count, settings.samples,
+                                   settings.chunk_size)
+        self.threads = min(settings.thread_count, len(self.ranges))
+        self.done = 0
+        self.adaptive = AdaptiveSampler(scene, settings, window, self.film.pixel_count)
+
+    def _build(self, stages) -> Tracer | None:
+        """The geometry (BVH) and the stages; None if cancelled between mesh builds."""
+        if not reusable(self.geometry, stages.geometry_class, self.settings):
+            try:
+                self.geometry = stages.geometry_class(self.scene, self.settings.offset_epsilon,
+                                                      cancel=self.cancel)
+            except BuildCancelled:
+                self.cancelled = True
+                return None
+        return Tracer(stages(self.scene, self.settings, self.geometry, self.plan, self.window),
+                      self.settings, self.plan)
+
+    def run(self, job):
+        if self.cancel is not None and self.cancel():
+            return None
+        return job()
+
+    def stopping(self) -> bool:
+        """Cancelled already, or cancel() says so now (then it is cancelled)."""
+        if not self.cancelled and self.cancel is not None and self.cancel():
+            self.cancelled = True
+        return self.cancelled
+
+    def first_pass(self, dispatch) -> None:
+        if self.tracer is None:      # cancelled while building: the film stays black
+            return
+        jobs = [partial(self.tracer.trace_chunk, a, b) for a, b in self.ranges]
+        for part in dispatch(self.run, jobs):
+            if self.store(part, first=True):
+                self.report(part.pixels.pixels)
+
+    def refine_in_stages(self, dispatch) -> None:
+        """Adaptive anti-aliasing: stages of fourfold samples while pixels disagree."""
+        for jobs in self.adaptive.stages(self.tracer, self.film):
+            if self.cancelled:
+                break
+            for part in dispatch(self.run, jobs):
+                self.store(part, first=False)
+
+    def store(self, part, first: bool) -> bool:
+        """Put a traced chunk on the film; False if it was cancelled instead."""
+        if part is None:
+            self.cancelled = True
+            return False
+        self.adaptive.update(part, self.film, first)
+        self.film.store(part.pixels)
+        if not first:      # all the refinement's work is anti-aliasing's cost
+            effects = part.counters.effects
+            effects["adaptive"] = sum(effects.values())
+            for name in EFFECTS[:-1]:
+                effects[name] = 0.0
+        self.counters.merge(part.counters)
+        return True
+
+    def report(self, px: np.ndarray) -> None:
+        self.done += len(px)
+        if self.on_chunk is not None:
+            self.on_chunk(int(px[0]), self.film.rgba[px[0]:px[-1] + 1],
+                          dict(self.counters.rays))
+        if self.progress is not None:
+            self.progress(self.done, self.film.pixel_count)
+
+    def stats(self) -> dict:
+        c, film = self.counters, self.film
+        return {
+            "rays": dict(c.rays),
+            "seconds": dict(c.seconds),
+            "effect_seconds": dict(c.effects),
+            "plan": self.plan.as_dict(),
+            # Every camera sample lands on the film: no pass over the frame's counts.
+            "samples_per_pixel": c.rays[RayKind.CAMERA.label] / film.pixel_count,
+            "refined_pixels": self.adaptive.refined_pixels,
+            "pixels": film.pixel_count,
+            "threads": self.threads,
+            "chunks": len(self.ranges),
+            "cancelled": self.cancelled,
+            "nonfinite_pixels": film.nonfinite_pixels,
+            "first_nonfinite_pixel": film.first_nonfinite_pixel,
+            "window": self.window,
+        }

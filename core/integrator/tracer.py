@@ -1,0 +1,121 @@
+"""The Whitted integrator as a wavefront of named stages over batches of rays.
+
+A chunk of pixels becomes a batch of camera rays; each batch goes through the stages
+below (pbrt-v4's wavefront loop), which turn it into a batch of reflection and refraction
+rays one bounce deeper, traced the same way in pieces of at most `chunk_size` rays, so
+memory stays bounded. The stages themselves live on a back end (core/integrator/backend.py): Numba
+kernels, or the NumPy reference.
+
+    generate camera rays → intersect closest → lights seen → escaped rays → surface → emitted light
+    → direct light (a shadow-ray batch per light) → trace shadows → spawn → film
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..wavefront.film import ChunkPixels
+from ..wavefront.rays import RayBatch, RayKind
+from ..wavefront.samples import SampleBuffers
+from ..wavefront.stats import Counters
+
+# Index-matched crossings cost no depth; this many of them per path at most, so that no
+# pathological scene (coincident surfaces, say) can loop.
+FREE_CROSSINGS = 64
+
+
+@dataclass
+class ChunkResult:
+    pixels: ChunkPixels
+    counters: Counters
+    refine: np.ndarray | None = None    # pixels whose samples disagree (adaptive AA)
+
+
+class Tracer:
+    """Traces sets of pixels with one back end's stages (one Tracer per render)."""
+
+    def __init__(self, stages, settings, plan):
+        self.stages, self.settings, self.plan = stages, settings, plan
+        table = stages.table
+        # Emission and ambient light need a stage of their own only if they exist.
+        self.glows = bool(np.any(table.emission > 0) or np.any(stages.world_color > 0))
+
+    def trace_chunk(self, first_pixel: int, last_pixel: int) -> ChunkResult:
+        return self.trace_pixels(np.arange(first_pixel, last_pixel), self.settings.samples)
+
+    def trace_pixels(self, pixels: np.ndarray, spp: int, stage: int = 0) -> ChunkResult:
+        counters = Counters()
+        with counters.timed("camera"):
+            rays = self.stages.camera_rays(pixels, spp, stage)
+        counters.rays[RayKind.CAMERA.label] += len(rays)
+        buf = self.stages.buffers(len(rays))
+        self._trace(rays, buf, counters)
+        with counters.timed("film"):
+            refine = (buf.disagreement(spp, self.settings.adaptive_threshold)
+                      if self.settings.adaptive_threshold > 0 else None)
+            return ChunkResult(buf.to_pixels(pixels, spp), counters, refine)
+
+    def _trace(self, rays: RayBatch, buf: SampleBuffers, counters: Counters) -> None:
+        """Depth first over pieces of at most chunk_size rays, without recursion: each
+        piece's children are traced before the next piece, so at most one piece per
+        generation is alive."""
+        step = self.settings.chunk_size
+        last_generation = self.plan.max_depth + FREE_CROSSINGS
+        todo = [(rays, 0)]
+        while todo:
+            batch, generation = todo.pop()
+            if len(batch) > step:
+                todo += [(batch.take(slice(s, s + step)), generation)
+                         for s in reversed(range(0, len(batch), step))]
+                continue
+            with counters.per_effect(batch.kind):
+                children = self._bounce(batch, generation, buf, counters)
+            if children is not None and len(children) and generation < last_generation:
+                todo.append((children, generation + 1))
+
+    def _bounce(self, rays: RayBatch, generation: int, buf: SampleBuffers,
+                counters: Counters) -> RayBatch | None:
+        """One bounce of the wavefront: the stages, in order, over one batch."""
+        st = self.stages
+        with counters.timed("intersect"):
+            hits = st.intersect(rays)
+        with counters.timed("shade"):
+            buf.count(rays.sample)
+            if self.plan.seen_lights:
+                st.seen_lights(buf, rays, hits)
+            st.escaped(buf, rays, hits)
+            found = np.flatnonzero(hits.found)
+            if not len(found):
+                return None
+            rays = st.compact(rays, found)
+            sp = st.surface(rays, hits.take(found))
+            # What the camera sees first: its own hit, or what lies behind surfaces that
+            # bend nothing (index-matched crossings keep depth 0).
+            seen = np.flatnonzero(rays.depth == 0)
+            if len(seen):
+                buf.record_first_hits(seen, rays.sample, sp, st.camera)
+            if self.glows:
+                st.add_emitted(buf, rays, sp)
+        for li in self.plan.lit_lights:
+            self._direct_light(sp, rays, li, generation, buf, counters)
+        if not self.plan.reflection:
+            return None
+        with counters.timed("spawn"):
+            children = st.spawn(rays, sp)
+            if children is not None:
+                kinds = np.bincount(children.kind, minlength=len(RayKind))
+                for kind in (RayKind.REFLECTION, RayKind.REFRACTION, RayKind.GLOSSY):
+                    counters.rays[kind.label] += int(kinds[kind])
+        return children
+
+    def _direct_light(self, sp, rays, li, generation, buf, counters) -> None:
+        with counters.timed("shade"):
+            shadow = self.stages.direct_light(sp, rays, li, generation)
+        if li in self.plan.shadow_lights:
+            with counters.timed("shadow"):
+                counters.rays[RayKind.SHADOW.label] += len(shadow)
+                buf.count(shadow.sample)
+                self.stages.trace_shadows(shadow)
+        with counters.timed("shade"):
+            buf.add(shadow.sample, shadow.branch, shadow.L)

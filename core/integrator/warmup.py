@@ -1,0 +1,66 @@
+"""Every kernel compiled (or loaded from Numba's cache) by one tiny render that reaches
+every stage: each shape and light kind, glass, a mirror, rough glass and gloss, a texture, a see-through surface,
+adaptive anti-aliasing. So a user's first render does not stall halfway through."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def warm_scene():
+    from ..scene.camera import Camera
+    from ..scene.lights import AreaLight, PointLight, SpotLight, SunLight
+    from ..scene.material import CheckerTexture, Material
+    from ..scene.scene import Scene, World
+    scene = Scene()
+    glass = scene.add_material(Material(diffuse=0, specular=1, transmit=1, ior=1.5))
+    mirror = scene.add_material(Material(diffuse=0.1, reflect=0.8, texture=_warm_program()))
+    veil = scene.add_material(Material(diffuse=0, transmit=0.5, ior=1.0))
+    floor = scene.add_material(Material(texture=CheckerTexture(), emission=0.01,
+                                        fresnel_reflect=1, roughness=0.3))
+    frosted = scene.add_material(Material(diffuse=0, transmit=1, ior=1.3, roughness=0.4))
+    quad = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float)
+    scene.add_mesh(quad + (0, 0, 0.5), np.array([[0, 1, 2], [0, 2, 3]]), material=veil,
+                   normals=np.tile([0.0, 0.0, 1.0], (4, 1)), uvs=quad[:, :2])
+    scene.add_sphere(center=(0, 0, 1), radius=0.5, material=glass)
+    scene.add_sphere(center=(1, 0, 1), radius=0.3, material=mirror)
+    scene.add_sphere(center=(-1, 0, 1), radius=0.3, material=frosted)
+    scene.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=floor)
+    scene.add_light(PointLight(position=(2, -2, 4), power=100))
+    scene.add_light(PointLight(position=(-2, -2, 4), power=100, radius=0.2))
+    scene.add_light(SpotLight(position=(0, -2, 4), direction=(0, 0.5, -1), power=100))
+    scene.add_light(SunLight(direction=(-1, 1, -2), strength=1))
+    scene.add_light(AreaLight(position=(0, 0, 3), size_x=0.5, power=100, shape="DISK"))
+    scene.camera = Camera.look_at(eye=(0, -4, 2), target=(0, 0, 1), width=4, height=3)
+    scene.world = World(color=(0.05, 0.05, 0.05))
+    return scene
+
+
+def _warm_program():
+    """A shader program that reads the hit's UV and colour attribute: the node
+    interpreter and the attribute kernel compile with the rest."""
+    from ..nodes import ProgramBuilder, codes as c
+    b = ProgramBuilder()
+    mixed = b.op(c.MIX, c.BLEND_MODES.index("MULTIPLY"),
+                 [b.constant(0.5), b.input(c.IN_UV), b.input(c.IN_ATTRIBUTE)])
+    return b.finish(mixed, "warm-up")
+
+
+def warm_up(render) -> bool:
+    """Run the tiny render; True if some kernel had to be compiled (not in the cache)."""
+    from .. import kernels
+    from ..settings import RenderSettings
+    render(warm_scene(), RenderSettings(samples=1, area_samples=4, adaptive_threshold=0.01,
+                                        max_samples=4, threads=1))
+    render(warm_scene(), RenderSettings(samples=2, area_samples=2, threads=1,
+                                        fresnel="schlick", offset_epsilon=1e-4))
+    return any(sum(d.stats.cache_misses.values()) for d in _dispatchers(kernels))
+
+
+def _dispatchers(package):
+    import importlib
+    import pkgutil
+    for info in pkgutil.iter_modules(package.__path__):
+        module = importlib.import_module(f"{package.__name__}.{info.name}")
+        for value in vars(module).values():
+            if hasattr(value, "stats") and hasattr(value, "py_func"):
+                yield value

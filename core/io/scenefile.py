@@ -1,0 +1,351 @@
+"""Scene files: versioned JSON, defined by core/io/scene.schema.json (docs/scene-format.md).
+
+Loading checks the whole document against the schema and reports every error with its
+path, then builds the scene through the Python API, which checks what a schema cannot
+(indices in range, a camera frame that exists) and reports every bad part.
+"""
+from __future__ import annotations
+
+import json
+import math
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from ..checks import is_whole, short, type_phrase
+from ..errors import SceneError, SceneWarning
+from ..limits import MAX_REPORTED_ERRORS, MAX_SCENE_FILE_BYTES
+from ..nodes import ShaderProgram
+from ..scene.camera import Camera
+from ..scene.environment import EnvironmentTexture
+from ..scene.generators import GENERATORS
+from ..scene.image import TextureUnusable
+from ..scene.lights import AreaLight, PointLight, SpotLight, SunLight
+from ..scene.material import CheckerTexture, ImageTexture, Material
+from ..scene.scene import Scene, World
+from .paths import confined
+from .schema import nesting_error, number_errors, schema, schema_errors
+
+FORMAT = "whitted-scene"
+VERSION = 1
+
+LIGHTS = {"point": PointLight, "spot": SpotLight, "sun": SunLight, "area": AreaLight}
+MISSING_TEXTURE = (1.0, 0.0, 1.0)
+RENDER_KEYS = frozenset(schema()["$defs"]["render"]["properties"])
+
+
+def _light_keys(kind: str) -> list[str]:
+    """What `save_scene` writes for a light: its schema's keys (the schema defines them)."""
+    return sorted(k for k in schema()["$defs"][f"{kind}_light"]["properties"] if k != "type")
+
+
+def _reject_constant(name: str):
+    raise SceneError(f"{name} is not a number JSON allows; write a finite number")
+
+
+class _Loader:
+    def __init__(self, path: Path, allow_outside: bool = False):
+        self.path, self.allow_outside = path, allow_outside
+        self.base = path.parent
+        self.problems: list[str] = []
+
+    def where(self, *parts) -> str:
+        return f"{self.path.name}: " + "".join(parts)
+
+    def fail(self, problems: list[str]):
+        shown = problems[:MAX_REPORTED_ERRORS]
+        if len(problems) == 1:
+            return SceneError(self.where(problems[0]))
+        more = len(problems) - len(shown)
+        lines = [f"{len(problems)} errors:", *(f"  {p}" for p in shown)]
+        if more:
+            lines.append(f"  ... and {more} more")
+        return SceneError(self.where("\n".join(lines)))
+
+    # -- reading and checking ----------------------------------------------------------------
+    def document(self) -> dict:
+        try:
+            size = self.path.stat().st_size
+            if size > MAX_SCENE_FILE_BYTES:
+                raise SceneError(f"{self.path}: {size:,} bytes; a scene file may hold at most "
+                                 f"{MAX_SCENE_FILE_BYTES:,} (generate large meshes instead)")
+            raw = self.path.read_bytes()
+        except OSError as exc:
+            raise SceneError(f"{self.path}: cannot be read ({exc.strerror})") from None
+        deep = nesting_error(raw)
+        if deep:
+            raise SceneError(self.where(deep))
+        try:
+            doc = json.loads(raw, parse_constant=_reject_constant)
+        except json.JSONDecodeError as exc:
+            raise SceneError(f"{self.path}: not valid JSON (line {exc.lineno}, column "
+                             f"{exc.colno}: {exc.msg})") from None
+        except UnicodeDecodeError:
+            raise SceneError(f"{self.path}: not valid JSON (not UTF-8 text)") from None
+        except SceneError as exc:
+            raise SceneError(self.where(str(exc))) from None
+        if not isinstance(doc, dict):
+            raise SceneError(self.where(f"top level: {type_phrase(doc, 'object')}"))
+        if doc.get("format") != FORMAT:
+            raise SceneError(self.where(f"format must be {FORMAT!r}, got "
+                                        f"{short(doc.get('format'))}"))
+        if doc.get("version") != VERSION or not is_whole(doc["version"]):
+            raise SceneError(self.where(f"version {short(doc.get('version'))} is not "
+                                        f"supported; this build reads version {VERSION}"))
+        problems = schema_errors(doc) + number_errors(doc)
+        if problems:
+            raise self.fail(problems)
+        return doc
+
+    def load(self) -> tuple[Scene, dict]:
+        doc = self.document()
+        scene = Scene()
+        names = self.materials(scene, doc.get("materials", {}))
+        for i, obj in enumerate(doc.get("objects", [])):
+            self.attempt(f"objects[{i}] ({obj['type']})", self.object, scene, obj, names)
+        for i, spec in enumerate(doc.get("lights", [])):
+            self.attempt(f"lights[{i}] ({spec['type']})", self.light, scene, spec)
+        scene.camera = self.attempt("", self.camera, doc["camera"])
+        scene.world = self.attempt("", self.world, doc.get("world", {}))
+        if not self.problems:
+            self.attempt("", scene.validate)
+        if self.problems:
+            raise self.fail(self.problems)
+        return scene, doc.get("render", {})
+
+    def attempt(self, where: str, build, *args):
+        """build(*args), or None with its SceneError noted: every bad part is reported."""
+        try:
+            return build(*args)
+        except SceneError as exc:
+            self.problems.append(f"{where}: {exc}" if where else str(exc))
+            return None
+
+    # -- building (the document is valid: only what a schema cannot say is checked here) -----
+    def materials(self, scene: Scene, specs: dict) -> dict:
+        names = {}
+        for name, spec in specs.items():
+            where = f"materials.{name}"
+            spec = dict(spec)
+            if "texture" in spec:       # if it fails, it is noted and the material kept
+                spec["texture"] = self.attempt(f"{where}.texture", self.texture,
+                                               spec["texture"], f"{where}.texture")
+            material = self.attempt("", lambda: Material(**spec, name=name))
+            if material is not None:
+                names[name] = scene.add_material(material)
+        return names
+
+    def texture(self, spec: dict, where: str):
+        args = {k: v for k, v in spec.items() if k != "type"}
+        if spec["type"] == "checker":
+            return CheckerTexture(**args)
+        path = confined(self.base, spec["path"], "path", self.allow_outside)
+        try:
+            return ImageTexture.from_file(str(path), spec.get("colorspace", "sRGB"))
+        except TextureUnusable as exc:
+            # Render on with Blender's stand-in for a missing image: loud magenta.
+            warnings.warn(self.where(f"{where}: {exc}; magenta is used instead"),
+                          SceneWarning, stacklevel=2)
+            return CheckerTexture(color1=MISSING_TEXTURE, color2=MISSING_TEXTURE)
+
+    def world(self, spec: dict) -> World:
+        args = dict(spec)
+        if "texture" in args:
+            tex = dict(args["texture"])
+            image = self.texture({"type": "image", "path": tex.pop("path"),
+                                  "colorspace": tex.pop("colorspace", "sRGB")},
+                                 "world.texture")
+            if not isinstance(image, ImageTexture):     # missing: magenta, as for materials
+                image = ImageTexture(pixels=np.reshape(MISSING_TEXTURE, (1, 1, 3)))
+            args["texture"] = EnvironmentTexture(image, **tex)
+        return World(**args)
+
+    def material_ref(self, name, names: dict):
+        if name is None:
+            return None
+        if name not in names:
+            raise SceneError(f"material {name!r} is not defined; defined: "
+                             f"{', '.join(names) or 'none'}")
+        return names[name]
+
+    def object(self, scene: Scene, obj: dict, names: dict) -> None:
+        kind, name = obj["type"], obj.get("name", "")
+        material = self.material_ref(obj.get("material"), names)
+        if kind == "sphere":
+            scene.add_sphere(obj["center"], obj["radius"], material, name=name)
+        elif kind == "plane":
+            scene.add_plane(obj["point"], obj["normal"], material, name=name)
+        elif kind == "mesh":
+            self.mesh(scene, obj, "", names, name)
+        else:
+            gen, params = obj["generator"], obj.get("params", {})
+            verts, tris, normals, uvs = GENERATORS[gen](**params)
+            mesh = scene.add_mesh(verts, tris, material, normals=normals, uvs=uvs, name=name)
+            scene.meshes[mesh].source = {"generator": gen, "params": params}
+
+    def mesh(self, scene: Scene, obj: dict, where: str, names: dict, name: str) -> None:
+        """A hook: core/io/bundle.py's loader fills the arrays in from its .npz first."""
+        material = (self.palette(obj, names) if "material_indices" in obj
+                    else self.material_ref(obj.get("material"), names))
+        scene.add_mesh(obj["vertices"], obj["triangles"], material,
+                       normals=obj.get("normals"), uvs=obj.get("uvs"), name=name)
+
+    def palette(self, obj: dict, names: dict) -> np.ndarray:
+        palette = [self.material_ref(n, names) for n in obj.get("materials", [])]
+        idx = np.asarray(obj["material_indices"], dtype=np.int64)
+        if len(idx) and idx.max() >= len(palette):
+            i = int(np.argmax(idx >= len(palette)))
+            raise SceneError(f"material_indices[{i}] = {idx[i]} refers outside materials "
+                             f"(0..{len(palette) - 1})")
+        return np.asarray(palette, dtype=np.int64)[idx]
+
+    def light(self, scene: Scene, spec: dict) -> None:
+        args = {k: v for k, v in spec.items() if k != "type"}
+        if spec["type"] == "spot" and "spot_size" in args:
+            args["spot_size"] = math.radians(args["spot_size"])   # degrees in files
+        scene.add_light(LIGHTS[spec["type"]](**args))
+
+    def camera(self, spec: dict) -> Camera:
+        args = dict(spec)
+        if args.get("clip_end") is None:
+            args.pop("clip_end", None)
+        if "target" in args or "eye" in args:
+            if "position" in args or "forward" in args:
+                raise SceneError("camera: give either eye/target or position/forward, not both")
+            return Camera.look_at(args.pop("eye", (0, -8, 3)), args.pop("target", (0, 0, 0)),
+                                  **args)
+        return Camera(**args)
+
+
+def load_scene_with_settings(path, *, allow_outside: bool = False) -> tuple[Scene, dict]:
+    """The scene and the file's "render" defaults (a dict of RenderSettings fields).
+
+    Texture paths must stay inside the scene file's folder unless allow_outside."""
+    return _Loader(Path(path), allow_outside).load()
+
+
+def load_scene(path, *, allow_outside: bool = False) -> Scene:
+    return load_scene_with_settings(path, allow_outside=allow_outside)[0]
+
+
+# -- writing ---------------------------------------------------------------------------------
+def _list(a) -> list:
+    return np.asarray(a).tolist()
+
+
+def _texture_path(path: str, base: Path | None) -> str:
+    """Relative to the scene file's folder where it lies inside it (what loading allows)."""
+    path = Path(path).resolve()
+    if base is not None and base.resolve() in path.parents:
+        return path.relative_to(base.resolve()).as_posix()
+    return str(path)
+
+
+def _material_doc(m: Material, where: str, base: Path | None) -> dict:
+    doc = {k: _list(getattr(m, k)) for k in ("diffuse", "specular", "reflect", "transmit",
+                                              "emission")}
+    doc.update(shininess=m.shininess, ior=m.ior)
+    if m.roughness > 0:
+        doc["roughness"] = m.roughness
+    if np.any(m.fresnel_reflect > 0):
+        doc["fresnel_reflect"] = _list(m.fresnel_reflect)
+    if m.ambient is not None:
+        doc["ambient"] = _list(m.ambient)
+    if m.normal is not None:       # its programs have no JSON form, as textures' have not
+        raise SceneError(f"{where}: a normal map or bump cannot be saved in a scene file "
+                         f"yet; render it from Blender")
+    if isinstance(m.texture, CheckerTexture):
+        doc["texture"] = {"type": "checker", "color1": _list(m.texture.color1),
+                          "color2": _list(m.texture.color2), "scale": m.texture.scale}
+    elif isinstance(m.texture, ShaderProgram):
+        raise SceneError(f"{where}: a shader node program cannot be saved in a scene file "
+                         f"yet; render it from Blender")
+    elif isinstance(m.texture, ImageTexture):
+        if not m.texture.path:
+            raise SceneError(f"{where}: an image texture made from pixels, not a file, cannot be "
+                             f"saved; use ImageTexture.from_file")
+        doc["texture"] = {"type": "image", "path": _texture_path(m.texture.path, base),
+                          "colorspace": m.texture.colorspace}
+    return doc
+
+
+def _light_doc(light) -> dict:
+    kind = {PointLight: "point", SpotLight: "spot", SunLight: "sun", AreaLight: "area"}[type(light)]
+    doc = {"type": kind}
+    for key in _light_keys(kind):
+        value = getattr(light, key)
+        doc[key] = _list(value) if isinstance(value, np.ndarray) else value
+    if kind == "spot":
+        doc["spot_size"] = math.degrees(light.spot_size)
+    return doc
+
+
+def _camera_doc(cam: Camera) -> dict:
+    doc = {k: _list(getattr(cam, k)) for k in ("position", "forward", "up")}
+    for k in ("fov_y", "width", "height", "projection", "ortho_height", "shift_x", "shift_y",
+              "clip_start", "aperture_radius", "focus_distance", "aperture_blades",
+              "aperture_rotation"):
+        doc[k] = getattr(cam, k)
+    doc["clip_end"] = None if math.isinf(cam.clip_end) else cam.clip_end
+    return doc
+
+
+def _world_doc(world: World, base: Path | None) -> dict:
+    doc = {"color": _list(world.color)}
+    env = world.texture
+    if env is not None:
+        if not env.image.path:
+            raise SceneError("world: an environment image made from pixels, not a file, cannot "
+                             "be saved; use ImageTexture.from_file")
+        doc["texture"] = {"path": _texture_path(env.image.path, base),
+                          "colorspace": env.image.colorspace, "strength": env.strength,
+                          "matrix": _list(env.matrix), "offset": _list(env.offset)}
+    return doc
+
+
+def scene_document(scene: Scene, base: Path | None = None) -> dict:
+    """The scene as a document; texture paths relative to `base` (the file's folder)."""
+    scene.validate()
+    names = [m.name or f"material_{i}" for i, m in enumerate(scene.materials)]
+    if len(set(names)) != len(names):
+        names = [f"{n}_{i}" for i, n in enumerate(names)]
+    objects = []
+    for mesh in scene.meshes:
+        used = np.unique(mesh.materials)
+        single = {"material": names[used[0]]} if len(used) == 1 else {
+            "materials": [names[i] for i in used],
+            "material_indices": _list(np.searchsorted(used, mesh.materials))}
+        if mesh.source is not None:
+            if len(used) != 1:
+                raise SceneError(f"mesh {mesh.name!r}: a generated mesh has one material")
+            obj = {"type": "generated", **mesh.source, "material": names[used[0]]}
+        else:
+            obj = {"type": "mesh", "vertices": _list(mesh.vertices),
+                   "triangles": _list(mesh.triangles), **single}
+            if mesh.normals is not None:
+                obj["normals"] = _list(mesh.normals)
+            if mesh.uvs is not None:
+                obj["uvs"] = _list(mesh.uvs)
+        objects.append({**obj, "name": mesh.name} if mesh.name else obj)
+    for s in scene.spheres:
+        objects.append({"type": "sphere", "name": s.name, "center": _list(s.center),
+                        "radius": s.radius, "material": names[s.material]})
+    for p in scene.planes:
+        objects.append({"type": "plane", "name": p.name, "point": _list(p.point),
+                        "normal": _list(p.normal), "material": names[p.material]})
+    return {
+        "format": FORMAT, "version": VERSION,
+        "camera": _camera_doc(scene.camera),
+        "world": _world_doc(scene.world, base),
+        "materials": {names[i]: _material_doc(m, f"material {names[i]!r}", base)
+                      for i, m in enumerate(scene.materials)},
+        "objects": objects,
+        "lights": [_light_doc(light) for light in scene.lights],
+    }
+
+
+def save_scene(scene: Scene, path) -> Path:
+    path = Path(path)
+    path.write_text(json.dumps(scene_document(scene, path.parent), indent=1) + "\n")
+    return path

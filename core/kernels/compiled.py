@@ -1,0 +1,325 @@
+"""The wavefront's stages as Numba kernels (core/kernels/): the default back end.
+
+Each class overrides its NumPy reference (core/reference/stages.py, core/reference/accel.py,
+core/wavefront/samples.py) method for method with the same arguments and results; Python is left to allocate the
+arrays and to call Embree, once per batch per query.
+"""
+from __future__ import annotations
+
+import math
+from functools import cached_property
+
+import numpy as np
+
+from ..nodes import ShaderProgram
+from ..reference.accel import Geometry, Hits, Surface
+from ..reference.attributes import hit_colors
+from ..reference.glossy import glossy_salts
+from ..reference.shading import ShadingPoints
+from ..reference.stages import STAGE_BIT, NumpyStages
+from ..sampling import DIM_PIXEL_X, DIM_PIXEL_Y, dimension_salt, light_dimension
+from ..scene.camera import DIM_LENS_PAIRING, DIM_LENS_U, DIM_LENS_V
+from ..scene.emitters import MeshLight
+from ..scene.lights import AreaLight, PointLight, SpotLight, SunLight
+from ..scene.material import CheckerTexture
+from ..wavefront.film import ChunkPixels, Film
+from ..wavefront.media import Media
+from ..wavefront.rays import RayBatch, ShadowBatch
+from ..wavefront.samples import SampleBuffers
+from ..wavefront.seen_lights import SWITCH, radiance as seen_light_radiance
+from ..wavefront.spawn import SHADOW_END
+from . import (
+    batch as kbatch,
+    camera as kcamera,
+    environment as kenv,
+    film as kfilm,
+    geometry as kgeom,
+    light as klight,
+    nodes as knodes,
+    seen as kseen,
+    spawn as kspawn,
+    texture as ktexture,
+)
+from .compiled_bump import COMPILED_PERTURB_OPS
+
+_FRESNEL = {"exact": kspawn.EXACT, "schlick": kspawn.SCHLICK}
+
+
+class CompiledGeometry(Geometry):
+    """Embree for triangles as before; spheres, planes, surfaces and offsets compiled."""
+
+    def _closest_shapes(self, o, d, t, kind, index) -> None:
+        kgeom.closest_shapes(o, d, t, kind, index, self.sphere_center, self.sphere_radius,
+                             self.plane_point, self.plane_normal)
+
+    def _occluded_shapes(self, o, d, tmax, blocked) -> None:
+        kgeom.occluded_shapes(o, d, tmax, blocked, self.sphere_center, self.sphere_radius,
+                              self.plane_point, self.plane_normal)
+
+    def surface(self, hits: Hits, o, d, face: bool = False) -> Surface:
+        n = len(o)
+        p, ng, ns = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+        uv = np.zeros((n, 2))
+        material = np.empty(n, np.int32)
+        object_id = np.empty(n, np.int32)
+        kgeom.surface(hits.t, hits.kind, hits.index, hits.u, hits.v, o, d, self.vertices,
+                      self.triangles, self.tri_normal, self.tri_smooth, self.vertex_normals,
+                      self.vertex_uvs, self.tri_material, self.tri_mesh, self.sphere_center,
+                      self.sphere_radius, self.sphere_material, self.plane_point,
+                      self.plane_normal, self.plane_u, self.plane_v, self.plane_material,
+                      self.sphere_id0, self.plane_id0, self.needs_uv, face,
+                      p, ng, ns, uv, material, object_id)
+        return Surface(p, ng, ns, uv, material, object_id)
+
+    def spawn(self, p, n, object_id=None) -> np.ndarray:
+        return kgeom.offset_rows(np.ascontiguousarray(p, np.float64),
+                                 np.ascontiguousarray(n, np.float64), 1.0,
+                                 self.offset_frames(object_id, len(p)), self.offset_epsilon)
+
+    @cached_property
+    def plane_u(self) -> np.ndarray:
+        return np.array([a[0] for a in self.plane_axes]).reshape(-1, 3)
+
+    @cached_property
+    def plane_v(self) -> np.ndarray:
+        return np.array([a[1] for a in self.plane_axes]).reshape(-1, 3)
+
+
+class CompiledSampleBuffers(SampleBuffers):
+    def add(self, sample, branch, value) -> None:
+        kfilm.add_radiance(self.L, self.n, sample, branch, np.ascontiguousarray(value))
+
+    def count(self, sample) -> None:
+        kfilm.count_rays(self.rays, sample)
+
+    def record_first_hits(self, seen, sample, sp, camera) -> None:
+        kfilm.record_first_hits(seen, sample, sp.p, sp.ns, sp.object_id, sp.material,
+                                camera.position, camera.forward, self.hit, self.depth,
+                                self.normal, self.identity)
+
+    def disagreement(self, spp: int, threshold: float) -> np.ndarray:
+        return kfilm.disagreement(self.L, self.identity, self.n, spp, float(threshold))
+
+    def to_pixels(self, pixels, spp) -> ChunkPixels:
+        k = len(pixels)
+        rgb, normal, branches = np.empty((k, 3)), np.empty((k, 3)), np.empty((3, k, 3))
+        alpha, depth, rays = np.empty(k), np.empty(k), np.empty(k)
+        kfilm.to_pixels(self.L, self.hit, self.depth, self.normal, self.rays, spp, rgb, alpha,
+                        depth, normal, branches, rays)
+        return ChunkPixels(pixels=pixels, spp=spp, rgb=rgb, alpha=alpha, depth=depth,
+                           normal=normal, branches=branches, rays=rays)
+
+
+class CompiledFilm(Film):
+    def store(self, part: ChunkPixels) -> None:
+        self.count_nonfinite(*kfilm.store(
+            part.pixels.astype(np.int64), part.spp, part.rgb, part.alpha, part.depth,
+            part.normal, part.branches, part.rays, self.rgba, self.depth, self.normal,
+            self.branches, self.rays, self.samples))
+
+
+def albedo(table, material, uv, p, n, attribute=None) -> np.ndarray:
+    """MaterialTable.albedo with the texture lookups and shader programs compiled."""
+    rho = np.take(table.diffuse, material, axis=0)
+    no_attribute = np.zeros((len(material), 3)) if attribute is None else None
+    for i, texture in table.textures:
+        if isinstance(texture, ShaderProgram):
+            attr = attribute if attribute is not None else no_attribute
+            knodes.evaluate(material, i, uv, p, n, attr, texture.code, texture.consts,
+                            texture.registers, texture.output, *texture.packed_images, rho)
+            np.maximum(rho, 0.0, out=rho)     # a program may compute negative colours
+        elif isinstance(texture, CheckerTexture):
+            ktexture.checker(material, uv, i, texture.color1, texture.color2, texture.scale,
+                             rho)
+        else:
+            ktexture.image(material, uv, i, texture.pixels, rho)
+    return rho
+
+
+def mesh_light_arrays(light) -> tuple:
+    """The emissive triangles as core/kernels/light.py's `mesh` tuple (empty for others):
+    corners (T,9), radiance (T,3), unit normal (T,3), area·total/weight (T,) and the CDF."""
+    if not isinstance(light, MeshLight):
+        return (np.zeros((1, 9)), np.zeros((1, 3)), np.zeros((1, 3)), np.zeros(1), np.ones(1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scale = np.where(light.weight > 0, light.area * light.total / light.weight, 0.0)
+    return (np.ascontiguousarray(light.corners.reshape(-1, 9)), light.radiance,
+            np.ascontiguousarray(light.normal), scale, light.cdf)
+
+
+def light_params(light) -> np.ndarray:
+    """A light as the flat parameter vector core/kernels/light.py reads."""
+    L = np.zeros(klight.PARAMS)
+    put = lambda at, value: L.__setitem__(slice(at, at + np.size(value)), value)
+    if isinstance(light, MeshLight):
+        put(klight.TYPE, klight.MESH)
+        return L
+    put(klight.COLOR, light.color)
+    if isinstance(light, SunLight):
+        put(klight.TYPE, klight.SUN)
+        put(klight.DIR, light.direction)
+        put(klight.POWER, light.strength)
+        return L
+    put(klight.POS, light.position)
+    put(klight.POWER, light.power)
+    if isinstance(light, AreaLight):
+        put(klight.TYPE, klight.AREA)
+        put(klight.DIR, light.direction)
+        put(klight.AXIS_U, light.axis_u)
+        put(klight.AXIS_V, light.axis_v)
+        put(klight.SIZE_X, light.size_x)
+        put(klight.SIZE_Y, light.size_y)
+        put(klight.DISK, float(light.shape in ("DISK", "ELLIPSE")))
+        return L
+    put(klight.RADIUS, light.radius)
+    if isinstance(light, SpotLight):
+        put(klight.TYPE, klight.SPOT)
+        put(klight.DIR, light.direction)
+        put(klight.COS_HALF, math.cos(light.spot_size / 2))
+        put(klight.BLEND, light.blend)
+    else:
+        assert isinstance(light, PointLight), type(light)
+        put(klight.TYPE, klight.POINT)
+    return L
+
+
+def lens_params(camera, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """The thin lens as core/kernels/camera.py reads it: radius, focus distance, blades,
+    rotation (radians); and the salts of its random-number dimensions."""
+    lens = np.array([camera.aperture_radius, camera.focus_distance, camera.aperture_blades,
+                     math.radians(camera.aperture_rotation)])
+    salts = np.array([dimension_salt(dim, seed)
+                      for dim in (DIM_LENS_U, DIM_LENS_V, DIM_LENS_PAIRING)], np.uint64)
+    return lens, salts
+
+
+def seen_params(lights, seen) -> tuple:
+    """The lights rays can see, as core/kernels/seen.py reads them: parameter vectors,
+    visibility per ray kind (K, 3) and radiance (K, 3)."""
+    chosen = [lights[i] for i in seen]
+    params = np.array([light_params(light) for light in chosen]).reshape(-1, klight.PARAMS)
+    switches = np.array([[getattr(light, SWITCH[kind]) for kind in sorted(SWITCH)]
+                         for light in chosen], dtype=np.bool_).reshape(-1, len(SWITCH))
+    glow = np.array([seen_light_radiance(light) for light in chosen]).reshape(-1, 3)
+    return params, switches, glow
+
+
+class NumbaStages(NumpyStages):
+    name = "numba"
+    geometry_class = CompiledGeometry
+    buffers_class = CompiledSampleBuffers
+    film_class = CompiledFilm
+    neighbour_contrast = staticmethod(kfilm.neighbour_contrast)
+
+    def __init__(self, scene, settings, geometry, plan, window):
+        super().__init__(scene, settings, geometry, plan, window)
+        self.light_params = [light_params(light) for light in self.lights]
+        self.mesh_arrays = [mesh_light_arrays(light) for light in self.lights]
+        self.seen_params = seen_params(self.lights, plan.seen_lights)
+        self.camera_salts = (dimension_salt(DIM_PIXEL_X, settings.seed),
+                             dimension_salt(DIM_PIXEL_Y, settings.seed))
+        self.lens = lens_params(scene.camera, settings.seed)
+
+    def camera_rays(self, pixels, spp, stage=0) -> RayBatch:
+        cam = self.camera
+        x0, y0, x1, _ = self.window
+        half_w, half_h = cam.view_half_extent
+        o, d, tmax, key = kcamera.camera_rays(
+            pixels.astype(np.int64), spp, np.uint64(stage) << np.uint64(STAGE_BIT), x0, y0,
+            x1 - x0, cam.width, cam.height, spp == 1 and not stage,
+            *map(np.uint64, self.camera_salts), cam.position,
+            cam.forward, cam.right, cam.up, half_w, half_h, cam.shift_x, cam.shift_y,
+            cam.projection == "perspective", cam.clip_start, cam.clip_end, *self.lens)
+        return self._camera_batch(o, d, tmax, key)
+
+    def escaped(self, buf, rays, hits) -> None:
+        env = self.environment
+        if env is not None:
+            kenv.add_environment(buf.L, buf.n, rays.sample, rays.branch, rays.beta, hits.found,
+                                 np.ascontiguousarray(rays.d), env.matrix, env.offset,
+                                 env.strength, env.image.pixels)
+        elif np.any(self.world_color > 0):
+            kfilm.add_world(buf.L, buf.n, rays.sample, rays.branch, rays.beta, hits.found,
+                            self.world_color)
+
+    def _seen_radiance(self, rays, hits) -> np.ndarray:
+        out = np.zeros((len(rays), 3))
+        kseen.seen_radiance(*self.seen_params, rays.o, rays.d, rays.tmax, rays.kind,
+                            rays.depth, hits.t, out)
+        return out
+
+    def compact(self, rays, idx) -> RayBatch:
+        arrays = kbatch.compact(idx, rays.o, rays.d, rays.tmax, rays.beta, rays.sample,
+                                rays.key, rays.depth, rays.branch, rays.kind, rays.media.stack)
+        return RayBatch(*arrays[:-1], Media(arrays[-1]))
+
+    def surface(self, rays, hits) -> ShadingPoints:
+        surf = self.geometry.surface(hits, rays.o, rays.d, face=True)
+        attribute = hit_colors(self, hits, kernel=knodes.hit_colors)
+        rho = albedo(self.table, surf.material, surf.uv, surf.p, surf.ns, attribute)
+        self._perturb(hits, surf, surf.ng, surf.ns, rays.d, attribute)
+        return ShadingPoints(p=surf.p, ng=surf.ng, ns=surf.ns, wo=-rays.d,
+                             material=surf.material, albedo=rho, object_id=surf.object_id)
+
+    perturb_ops = COMPILED_PERTURB_OPS
+
+    def add_emitted(self, buf, rays, sp) -> None:
+        t = self.table
+        kfilm.add_emitted(buf.L, buf.n, rays.sample, rays.branch, rays.beta, sp.material,
+                          sp.albedo, t.emission, t.ambient, t.ambient_is_albedo,
+                          self.world_color)
+
+    def direct_light(self, sp, rays, li, generation) -> ShadowBatch:
+        s, light, geometry = self.settings, self.lights[li], self.geometry
+        counts = klight.sample_counts(rays.beta, generation, s.area_samples, light.has_extent)
+        n = int(counts.sum())
+        o, d, L = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
+        tmax = np.empty(n)
+        sample = np.empty(n, np.int64)
+        branch = np.empty(n, np.int8)
+        salts = (np.uint64(dimension_salt(light_dimension(generation, li, axis), s.seed))
+                 for axis in (0, 1))
+        frames = geometry.offset_frames(sp.object_id, len(sp.p))
+        lit = klight.direct_light(
+            sp.p, sp.ng, sp.ns, np.ascontiguousarray(sp.wo), sp.albedo, sp.material, rays.key,
+            rays.beta, rays.sample, rays.branch, counts, *salts, s.light_sampler == "sobol",
+            self.light_params[li], self.mesh_arrays[li], self.table.shiny, self.table.specular,
+            self.table.shininess, self.plan.highlights, frames, geometry.offset_epsilon,
+            SHADOW_END,
+            o, d, tmax, L, sample, branch)
+        return ShadowBatch(o[:lit], d[:lit], tmax[:lit], L[:lit], sample[:lit], branch[:lit])
+
+    def spawn(self, rays, sp) -> RayBatch | None:
+        k = len(rays)
+        w_r, w_t, eta = np.empty((k, 3)), np.empty((k, 3)), np.empty(k)
+        count_r, count_t = np.empty(k, np.int64), np.empty(k, np.int64)
+        beyond = np.full((k, rays.media.stack.shape[1]), -1, np.int32)
+        table, plan, s = self.table, self.plan, self.settings
+        d = np.ascontiguousarray(rays.d)
+        n_r, n_t = kspawn.split(d, rays.beta, rays.depth, rays.media.stack, sp.p, sp.ng,
+                                sp.ns, sp.material, table.reflect, table.fresnel_reflect,
+                                table.transmit, table.ior, table.clear, table.alpha,
+                                plan.max_depth, plan.refraction, _FRESNEL[s.fresnel],
+                                s.cutoff, s.glossy_samples, w_r, w_t, eta, beyond, count_r,
+                                count_t)
+        n = n_r + n_t
+        if not n:
+            return None
+        out = RayBatch(np.empty((n, 3)), np.empty((n, 3)), np.full(n, np.inf),
+                       np.empty((n, 3)), np.empty(n, np.int64), np.empty(n, np.uint64),
+                       np.empty(n, np.int32), np.empty(n, np.int8), np.empty(n, np.int8),
+                       Media(np.empty((n, beyond.shape[1]), np.int32)))
+        written = kspawn.emit(
+            d, sp.p, sp.ng, sp.ns, rays.sample, rays.key, rays.depth, rays.branch,
+            rays.media.stack, w_r, w_t, eta, beyond, count_r, count_t, sp.material, rays.beta,
+            table.reflect, table.fresnel_reflect, table.transmit, table.clear,
+            plan.refraction, table.alpha, _FRESNEL[s.fresnel], self.glossy_salts,
+            self.geometry.offset_frames(sp.object_id, len(sp.p)), self.geometry.offset_epsilon,
+            out.o, out.d, out.beta, out.sample, out.key, out.depth, out.branch, out.kind,
+            out.media.stack)
+        # Rough samples that left on the wrong side of the surface were not written.
+        return out if written == n else (out.take(slice(0, written)) if written else None)
+
+    @cached_property
+    def glossy_salts(self) -> np.ndarray:
+        return glossy_salts(self.plan.max_depth, self.settings.seed)

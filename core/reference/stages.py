@@ -1,0 +1,183 @@
+"""The wavefront's stages on the NumPy reference back end.
+
+Each method is one stage of core/integrator/tracer.py's loop over one batch;
+core/kernels/compiled.py overrides them with Numba kernels, same arguments, same results (to about 1e-12). Tests
+run both and compare; `WHITTED_BACKEND=numpy` renders with this one.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..arrays import rows
+from ..optics import FRESNEL_MODELS, dot
+from ..sampling import DIM_PIXEL_X, DIM_PIXEL_Y, stratified, uniform
+from ..scene.camera import lens_samples
+from ..scene.emitters import scene_lights
+from ..scene.scene import Scene
+from ..settings import RenderSettings
+from ..wavefront.adaptive import neighbour_contrast
+from ..wavefront.film import Film
+from ..wavefront.media import Media, media_holding, shadow_filter
+from ..wavefront.plan import EffectPlan
+from ..wavefront.rays import Branch, RayBatch, RayKind, ShadowBatch
+from ..wavefront.samples import SampleBuffers
+from ..wavefront.seen_lights import seen_radiance
+from .accel import Geometry, Hits
+from .attributes import hit_colors
+from .bump import NUMPY_OPS, perturb_normals, uv_frames
+from .scatter import Spawn, spawn_rays
+from .shading import MaterialTable, ShadingPoints, direct_light, emitted
+
+# Sample keys are (pixel · spp + sample) | stage << STAGE_BIT: room for 2^56 samples.
+STAGE_BIT = 56
+
+
+class NumpyStages:
+    name = "numpy"
+    geometry_class = Geometry
+    buffers_class = SampleBuffers
+    film_class = Film
+
+    def __init__(self, scene: Scene, settings: RenderSettings, geometry: Geometry,
+                 plan: EffectPlan, window: tuple[int, int, int, int]):
+        self.scene, self.settings, self.geometry, self.plan = scene, settings, geometry, plan
+        self.window = window
+        self.camera = scene.camera
+        self.table = MaterialTable(scene.materials)
+        self.lights = scene_lights(scene)     # the plan's light indices point in here
+        self.world_color = scene.world.color
+        self.environment = scene.world.texture
+        self.fresnel = FRESNEL_MODELS[settings.fresnel]
+        self.shadow_filter = shadow_filter(self.table.transmit, self.table.ior,
+                                           settings.transmissive_shadows)
+        self.uv_frames = uv_frames(self.table, geometry)   # None without normal maps
+        self.camera_media = (media_holding(self.camera.position, geometry, self.table.clear)
+                             if plan.refraction else [])
+
+    neighbour_contrast = staticmethod(neighbour_contrast)
+
+    def buffers(self, n: int) -> SampleBuffers:
+        return self.buffers_class(n)
+
+    # -- generate camera rays ----------------------------------------------------------------
+    def camera_rays(self, pixels: np.ndarray, spp: int, stage: int = 0) -> RayBatch:
+        """`spp` stratified camera rays through each window pixel (row-major indices).
+
+        Random numbers are keyed by the pixel's place in the full image, so a border
+        render shows exactly the pixels of the full render; each later `stage` of
+        adaptive anti-aliasing gets keys of its own.
+        """
+        x0, y0, x1, _ = self.window
+        local = np.repeat(pixels.astype(np.int64), spp)
+        px = x0 + local % (x1 - x0)
+        py = y0 + local // (x1 - x0)
+        which = np.tile(np.arange(spp, dtype=np.int64), len(pixels))
+        key = ((py * self.camera.width + px) * spp + which).astype(np.uint64)
+        key |= np.uint64(stage) << np.uint64(STAGE_BIT)
+        if spp == 1 and not stage:
+            fx = fy = np.full(len(local), 0.5)
+        else:
+            seed = self.settings.seed
+            fx, fy = stratified(which, spp, uniform(key, DIM_PIXEL_X, seed),
+                                uniform(key, DIM_PIXEL_Y, seed))
+        lens = (lens_samples(key, which, spp, self.settings.seed) if self.camera.has_lens
+                else (None, None))
+        o, d, tmax = self.camera.generate_rays(px + fx, py + fy, *lens)
+        return self._camera_batch(np.ascontiguousarray(o), d, tmax, key)
+
+    def _camera_batch(self, o, d, tmax, key) -> RayBatch:
+        n = len(o)
+        return RayBatch(o, d, tmax, np.ones((n, 3)), np.arange(n), key,
+                        np.zeros(n, np.int32), np.full(n, Branch.DIRECT, np.int8),
+                        np.full(n, RayKind.CAMERA, np.int8), Media.holding(n, self.camera_media))
+
+    # -- intersect closest, escaped rays --------------------------------------------------------
+    def intersect(self, rays: RayBatch) -> Hits:
+        return self.geometry.intersect(rays.o, rays.d, rays.tmax)
+
+    def escaped(self, buf: SampleBuffers, rays: RayBatch, hits: Hits) -> None:
+        """Rays that hit nothing add the world colour, or the environment texture's
+        radiance from their direction."""
+        env = self.environment
+        if (env is not None or np.any(self.world_color > 0)) and not hits.found.all():
+            missed = np.flatnonzero(~hits.found)
+            seen = (self.world_color if env is None else
+                    env.radiance(np.ascontiguousarray(rows(rays.d, missed))))
+            buf.add(rows(rays.sample, missed), rows(rays.branch, missed),
+                    rows(rays.beta, missed) * seen)
+
+    def seen_lights(self, buf: SampleBuffers, rays: RayBatch, hits: Hits) -> None:
+        """Rays that meet a visible light's shape before any surface add its radiance."""
+        L = self._seen_radiance(rays, hits)
+        met = np.flatnonzero(L.max(axis=1) > 0)
+        if len(met):
+            buf.add(rows(rays.sample, met), rows(rays.branch, met),
+                    rows(rays.beta, met) * rows(L, met))
+
+    def _seen_radiance(self, rays: RayBatch, hits: Hits) -> np.ndarray:
+        return seen_radiance(self.lights, self.plan.seen_lights, rays, hits.t)
+
+    # -- surface -----------------------------------------------------------------------------
+    def surface(self, rays: RayBatch, hits: Hits) -> ShadingPoints:
+        """Shading points of hits (all found), normals on the side the ray came from."""
+        surf = self.geometry.surface(hits, rays.o, rays.d)
+        facing = np.where(dot(rays.d, surf.ng) < 0, 1.0, -1.0)[:, None]
+        ng = surf.ng * facing
+        ns = surf.ns * facing
+        # An interpolated normal can face away from the viewer near a silhouette;
+        # the flat normal is used there rather than shading the back of the surface.
+        np.copyto(ns, ng, where=(dot(-rays.d, ns) <= 0)[:, None])
+        attribute = hit_colors(self, hits)
+        albedo = self.table.albedo(surf.material, surf.uv, surf.p, ns, attribute)
+        self._perturb(hits, surf, ng, ns, rays.d, attribute)
+        return ShadingPoints(p=surf.p, ng=ng, ns=ns, wo=-rays.d, material=surf.material,
+                             albedo=albedo, object_id=surf.object_id)
+
+    perturb_ops = NUMPY_OPS
+
+    def _perturb(self, hits, surf, ng, ns, d, attribute) -> None:
+        """Normal Map and Bump nodes bend ns (in place) after the albedo, which Cycles
+        also evaluates with the unperturbed normal, and before lighting and spawning."""
+        if self.uv_frames is not None:
+            perturb_normals(self.table, self.uv_frames, hits,
+                            (surf.p, surf.uv, ng, ns, -d, surf.material), attribute,
+                            self.perturb_ops)
+
+    def compact(self, rays: RayBatch, idx: np.ndarray) -> RayBatch:
+        return rays.take(idx)
+
+    def add_emitted(self, buf: SampleBuffers, rays: RayBatch, sp: ShadingPoints) -> None:
+        buf.add(rays.sample, rays.branch, rays.beta * emitted(sp, self.table, self.world_color))
+
+    # -- direct light, shadows ---------------------------------------------------------------
+    def direct_light(self, sp: ShadingPoints, rays: RayBatch, li: int,
+                     generation: int) -> ShadowBatch:
+        s = self.settings
+        return direct_light(sp, rays.beta, rays.sample, rays.branch, rays.key, self.table,
+                            self.lights[li], li, self.plan.highlights, generation,
+                            s.area_samples, s.seed, self.geometry, s.light_sampler)
+
+    def trace_shadows(self, shadow: ShadowBatch) -> None:
+        """Zero (in place) the radiance of shadow rays that do not reach their light, and
+        tint what crosses clear surfaces on the way (IOR-1 ones always, the others when
+        transmissive_shadows is "filtered")."""
+        geometry = self.geometry
+        blocked = geometry.occluded(shadow.o, shadow.d, shadow.tmax)
+        if not self.plan.transparent_shadows:
+            shadow.L[blocked] = 0.0
+            return
+        b = np.flatnonzero(blocked)
+        if len(b):
+            shadow.L[b] *= geometry.transmittance(rows(shadow.o, b), rows(shadow.d, b),
+                                                  shadow.tmax[b], self._shadow_filter(len(b)))
+
+    def _shadow_filter(self, n: int):
+        f = self.shadow_filter
+        return f if isinstance(f, np.ndarray) else f(n)
+
+    # -- spawn reflection and refraction rays --------------------------------------------------
+    def spawn(self, rays: RayBatch, sp: ShadingPoints) -> RayBatch | None:
+        s = self.settings
+        return spawn_rays(rays, sp, self.table, self.geometry,
+                          Spawn(self.plan.max_depth, s.cutoff, self.plan.refraction,
+                                self.fresnel, s.glossy_samples, s.seed))

@@ -1,0 +1,142 @@
+"""Materials and textures: the seed's per-channel coefficients, plus what modulates them."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..checks import colour, number
+from ..errors import SceneError
+from ..nodes import ShaderProgram
+from .perturbation import PERTURBATION_TYPES, Perturbation
+
+
+@dataclass
+class CheckerTexture:
+    """Blender-like checker: `scale` squares per unit of texture coordinate."""
+    color1: tuple = (0.8, 0.8, 0.8)
+    color2: tuple = (0.2, 0.2, 0.2)
+    scale: float = 1.0
+
+    def __post_init__(self):
+        self.color1 = colour(self.color1, "CheckerTexture.color1")
+        self.color2 = colour(self.color2, "CheckerTexture.color2")
+        self.scale = number(self.scale, "CheckerTexture.scale", low=0, low_open=True)
+
+    def lookup(self, uv: np.ndarray) -> np.ndarray:
+        # The tiny bias keeps integer coordinates (a plane at z=0, say) from flickering.
+        cells = np.floor(uv * self.scale + 1e-6).astype(np.int64)
+        odd = ((cells[:, 0] + cells[:, 1]) & 1).astype(bool)
+        return np.where(odd[:, None], self.color2, self.color1)
+
+
+@dataclass
+class ImageTexture:
+    """Linear RGB(A) pixels, row 0 at the top; uv (0, 0) is the bottom-left corner, repeating."""
+    pixels: np.ndarray
+    path: str | None = None        # kept so that save_scene can write a reference, not the pixels
+    colorspace: str = "sRGB"       # how the file was decoded; pixels are linear whatever it says
+
+    def __post_init__(self):
+        px = np.asarray(self.pixels, dtype=np.float32)
+        if px.ndim != 3 or px.shape[2] not in (1, 3, 4) or px.shape[0] < 1 or px.shape[1] < 1:
+            raise SceneError(f"ImageTexture {self.path or ''}: pixels must be (H, W, 1|3|4), "
+                             f"got shape {px.shape}")
+        if not np.all(np.isfinite(px)):
+            raise SceneError(f"ImageTexture {self.path or ''}: pixels must be finite")
+        if px.shape[2] == 1:
+            px = np.repeat(px, 3, axis=2)
+        self.pixels = np.ascontiguousarray(px[:, :, :3])
+
+    @classmethod
+    def from_file(cls, path: str, colorspace: str = "sRGB") -> "ImageTexture":
+        from .image import read_image
+        return cls(pixels=read_image(path, colorspace), path=str(path), colorspace=colorspace)
+
+    def lookup(self, uv: np.ndarray) -> np.ndarray:
+        """Bilinear filtering with wrap-around."""
+        h, w, _ = self.pixels.shape
+        x = (uv[:, 0] % 1.0) * w - 0.5
+        y = (1.0 - uv[:, 1] % 1.0) * h - 0.5
+        x0 = np.floor(x)
+        y0 = np.floor(y)
+        fx = (x - x0)[:, None]
+        fy = (y - y0)[:, None]
+        x0 = x0.astype(np.int64) % w
+        y0 = y0.astype(np.int64) % h
+        x1 = (x0 + 1) % w
+        y1 = (y0 + 1) % h
+        px = self.pixels
+        top = px[y0, x0] * (1 - fx) + px[y0, x1] * fx
+        bottom = px[y1, x0] * (1 - fx) + px[y1, x1] * fx
+        return (top * (1 - fy) + bottom * fy).astype(np.float64)
+
+
+Texture = CheckerTexture | ImageTexture | ShaderProgram
+TEXTURE_TYPES = (CheckerTexture, ImageTexture, ShaderProgram)
+
+
+@dataclass
+class Material:
+    """Whitted/Phong coefficients per RGB channel.
+
+    diffuse   Lambert albedo ρ (BRDF ρ/π); a texture, when set, replaces it
+    ambient   scales the world colour; None means "the diffuse albedo"
+    specular  weight of a normalised Blinn-Phong lobe with exponent `shininess`
+    reflect   mirror reflectance, independent of angle (metals)
+    fresnel_reflect  weight of an opaque dielectric layer's reflection, whose reflectance
+              follows Fresnel at `ior` (a Principled BSDF's specular layer)
+    transmit  dielectric transmission; its reflected share follows Fresnel at `ior`
+    roughness GGX roughness of the reflection and refraction (alpha = roughness², as in
+              Blender); 0 is one mirror ray, above 0 `glossy_samples` rays (core/reference/glossy.py)
+    emission  emitted radiance, added where the surface is seen
+    normal    a Normal Map or Bump (core/reference/bump.py) perturbing the shading normal, or None
+    """
+    diffuse: tuple = (0.8, 0.8, 0.8)
+    specular: tuple = (0.0, 0.0, 0.0)
+    shininess: float = 50.0
+    reflect: tuple = (0.0, 0.0, 0.0)
+    transmit: tuple = (0.0, 0.0, 0.0)
+    ior: float = 1.5
+    fresnel_reflect: tuple = (0.0, 0.0, 0.0)
+    roughness: float = 0.0
+    emission: tuple = (0.0, 0.0, 0.0)
+    ambient: tuple | None = None
+    texture: Texture | None = None
+    name: str = ""
+    normal: Perturbation | None = None
+
+    def __post_init__(self):
+        where = f"material {self.name!r}" if self.name else "material"
+        self.diffuse = colour(self.diffuse, f"{where}: diffuse")
+        self.specular = colour(self.specular, f"{where}: specular")
+        self.reflect = colour(self.reflect, f"{where}: reflect")
+        self.transmit = colour(self.transmit, f"{where}: transmit")
+        self.fresnel_reflect = colour(self.fresnel_reflect, f"{where}: fresnel_reflect")
+        self.roughness = number(self.roughness, f"{where}: roughness", low=0, high=1)
+        self.emission = colour(self.emission, f"{where}: emission")
+        self.ambient = None if self.ambient is None else colour(self.ambient, f"{where}: ambient")
+        self.shininess = number(self.shininess, f"{where}: shininess", low=0)
+        self.ior = number(self.ior, f"{where}: ior", low=0, low_open=True)
+        if self.texture is not None and not isinstance(self.texture, TEXTURE_TYPES):
+            raise SceneError(f"{where}: texture must be a CheckerTexture, ImageTexture or "
+                             f"ShaderProgram, "
+                             f"got {type(self.texture).__name__}")
+        if self.normal is not None and not isinstance(self.normal, PERTURBATION_TYPES):
+            raise SceneError(f"{where}: normal must be a NormalMap or Bump, "
+                             f"got {type(self.normal).__name__}")
+
+    @property
+    def ambient_albedo(self) -> np.ndarray:
+        return self.diffuse if self.ambient is None else self.ambient
+
+    @property
+    def is_specular(self) -> bool:
+        """True when this material spawns reflection or refraction rays."""
+        return bool(np.any(self.reflect > 0) or np.any(self.transmit > 0)
+                    or np.any(self.fresnel_reflect > 0))
+
+    @property
+    def is_glossy(self) -> bool:
+        """True when its reflection or refraction is rough (distribution ray traced)."""
+        return self.is_specular and self.roughness > 0

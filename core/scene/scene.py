@@ -1,0 +1,251 @@
+"""The scene: materials, shapes (meshes, spheres, planes), lights, camera and world.
+
+Shapes are plain NumPy arrays. Everything is checked as it is added, so that a bad input
+raises a SceneError naming the shape, the array and the first bad element.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..checks import colour, number, unit3, vec3
+from ..errors import SceneError
+from ..limits import MAX_COORDINATE, MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE
+from .camera import Camera
+from .environment import EnvironmentTexture
+from .lights import AreaLight, Light, PointLight, SpotLight, SunLight
+from .material import Material
+
+LIGHT_TYPES = (PointLight, SpotLight, SunLight, AreaLight)
+MAX_VERTICES = 2**31 - 1
+
+
+@dataclass
+class World:
+    """Background radiance seen by rays that escape; also the ambient term's light.
+
+    With a texture (core.scene.environment), escaped rays see the texture instead, and the
+    colour is only the ambient term's light."""
+    color: tuple = (0.0, 0.0, 0.0)
+    texture: EnvironmentTexture | None = None
+
+    def __post_init__(self):
+        self.color = colour(self.color, "world: color")
+        if self.texture is not None and not isinstance(self.texture, EnvironmentTexture):
+            raise SceneError(f"world: texture must be a core.EnvironmentTexture, got "
+                             f"{type(self.texture).__name__}")
+
+
+@dataclass
+class Mesh:
+    vertices: np.ndarray            # (N, 3) float64
+    triangles: np.ndarray           # (M, 3) int32
+    materials: np.ndarray           # (M,) int32, index into Scene.materials
+    normals: np.ndarray | None      # (N, 3) float64, per vertex
+    uvs: np.ndarray | None          # (N, 2) float64, per vertex
+    name: str
+    source: dict | None = None      # generator and params, when a scene file asked for one
+    colors: np.ndarray | None = None  # (N, 3) float64 per vertex: a colour attribute that
+                                      # shader programs read (core/nodes, IN_ATTRIBUTE)
+
+
+@dataclass
+class Sphere:
+    center: np.ndarray
+    radius: float
+    material: int
+    name: str
+
+
+@dataclass
+class Plane:
+    point: np.ndarray
+    normal: np.ndarray
+    material: int
+    name: str
+
+
+def _first_bad_row(mask: np.ndarray) -> int:
+    return int(np.flatnonzero(mask.reshape(len(mask), -1).any(axis=1))[0])
+
+
+def _numeric(value, where: str) -> np.ndarray:
+    """An array of numbers as given: strings and booleans are refused, not converted."""
+    try:
+        arr = np.asarray(value)
+    except ValueError:              # ragged rows
+        raise SceneError(f"{where}: rows of different lengths") from None
+    if arr.dtype.kind not in "iuf":
+        raise SceneError(f"{where}: expected an array of numbers, got {arr.dtype.name} "
+                         f"elements")
+    return arr
+
+
+def _float_array(value, columns: int, where: str, limit: float | None = None) -> np.ndarray:
+    arr = _numeric(value, where).astype(np.float64)
+    if arr.ndim != 2 or arr.shape[1] != columns:
+        raise SceneError(f"{where}: expected shape (N, {columns}), got {arr.shape}")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        row = _first_bad_row(bad)
+        raise SceneError(f"{where}[{row}] is not finite: {arr[row].tolist()}")
+    if limit is not None:
+        far = np.abs(arr) > limit
+        if far.any():
+            row = _first_bad_row(far)
+            raise SceneError(f"{where}[{row}] = {arr[row].tolist()} lies beyond ±{limit:g}, "
+                             f"where float32 geometry breaks down")
+    return np.ascontiguousarray(arr)
+
+
+def _within_reach(point: np.ndarray, where: str) -> np.ndarray:
+    if np.any(np.abs(point) > MAX_COORDINATE):
+        raise SceneError(f"{where}: {point.tolist()} lies beyond ±{MAX_COORDINATE:g}, where "
+                         f"float32 geometry breaks down")
+    return point
+
+
+@dataclass
+class Scene:
+    materials: list = field(default_factory=list)
+    meshes: list = field(default_factory=list)
+    spheres: list = field(default_factory=list)
+    planes: list = field(default_factory=list)
+    lights: list = field(default_factory=list)
+    camera: Camera | None = None
+    world: World = field(default_factory=World)
+
+    # -- materials ---------------------------------------------------------------------------
+    def add_material(self, material: Material) -> int:
+        if not isinstance(material, Material):
+            raise SceneError(f"add_material: expected a core.Material, got "
+                             f"{type(material).__name__}")
+        self.materials.append(material)
+        return len(self.materials) - 1
+
+    def _material_index(self, material, where: str) -> int:
+        if material is None:
+            return self._default_material()
+        if isinstance(material, Material):
+            return self.add_material(material)
+        if isinstance(material, (int, np.integer)) and 0 <= material < len(self.materials):
+            return int(material)
+        raise SceneError(f"{where}: material {material!r} is not one of the "
+                         f"{len(self.materials)} materials added so far")
+
+    def _default_material(self) -> int:
+        for i, m in enumerate(self.materials):
+            if m.name == "__default__":
+                return i
+        return self.add_material(Material(name="__default__"))
+
+    # -- shapes ------------------------------------------------------------------------------
+    def add_mesh(self, vertices, triangles, material=None, *, normals=None, uvs=None,
+                 name: str = "", colors=None) -> int:
+        where = f"mesh {len(self.meshes)}" + (f" ({name!r})" if name else "")
+        vertices = _numeric(vertices, f"{where}: vertices")     # an array as it is, no copy
+        if vertices.ndim and len(vertices) > MAX_VERTICES:     # before any copy of it
+            raise SceneError(f"{where}: {len(vertices):,} vertices, more than the "
+                             f"{MAX_VERTICES:,} that Embree's 32-bit indices can address; "
+                             f"split the mesh")
+        verts = _float_array(vertices, 3, f"{where}: vertices", MAX_COORDINATE)
+        tris = self._triangle_indices(triangles, len(verts), where)
+        mats = self._triangle_materials(material, len(tris), where)
+        if normals is not None:
+            normals = _float_array(normals, 3, f"{where}: normals")
+            if len(normals) != len(verts):
+                raise SceneError(f"{where}: normals has {len(normals)} rows, vertices "
+                                 f"{len(verts)}; give one normal per vertex")
+        if uvs is not None:
+            uvs = _float_array(uvs, 2, f"{where}: uvs")
+            if len(uvs) != len(verts):
+                raise SceneError(f"{where}: uvs has {len(uvs)} rows, vertices {len(verts)}; "
+                                 f"give one uv per vertex")
+        if colors is not None:
+            colors = _float_array(colors, 3, f"{where}: colors")
+            if len(colors) != len(verts):
+                raise SceneError(f"{where}: colors has {len(colors)} rows, vertices "
+                                 f"{len(verts)}; give one colour per vertex")
+        self.meshes.append(Mesh(verts, tris, mats, normals, uvs, name, colors=colors))
+        return len(self.meshes) - 1
+
+    @staticmethod
+    def _triangle_indices(triangles, vertex_count: int, where: str) -> np.ndarray:
+        arr = _numeric(triangles, f"{where}: triangles")
+        if arr.size == 0:
+            raise SceneError(f"{where}: has no triangles")
+        if arr.ndim != 2 or arr.shape[1] != 3:
+            raise SceneError(f"{where}: triangles must have shape (M, 3), got {arr.shape}")
+        if not np.issubdtype(arr.dtype, np.integer):
+            if not np.all(np.isfinite(arr)) or np.any(arr != np.round(arr)):
+                raise SceneError(f"{where}: triangles must hold whole vertex indices")
+        arr = arr.astype(np.int64)
+        bad = (arr < 0) | (arr >= vertex_count)
+        if bad.any():
+            row = _first_bad_row(bad)
+            raise SceneError(f"{where}: triangles[{row}] = {arr[row].tolist()} refers to a "
+                             f"vertex outside 0..{vertex_count - 1}")
+        return np.ascontiguousarray(arr.astype(np.int32))
+
+    def _triangle_materials(self, material, count: int, where: str) -> np.ndarray:
+        if material is None or isinstance(material, (int, np.integer, Material)):
+            return np.full(count, self._material_index(material, where), dtype=np.int32)
+        ids = np.asarray(material)
+        if ids.shape != (count,) or not np.issubdtype(ids.dtype, np.integer):
+            raise SceneError(f"{where}: material must be one index or {count} indices (one "
+                             f"per triangle), got shape {ids.shape}")
+        bad = (ids < 0) | (ids >= len(self.materials))
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise SceneError(f"{where}: material[{i}] = {int(ids[i])} is not one of the "
+                             f"{len(self.materials)} materials")
+        return ids.astype(np.int32)
+
+    def add_sphere(self, center, radius, material=None, *, name: str = "") -> int:
+        where = f"sphere {len(self.spheres)}" + (f" ({name!r})" if name else "")
+        c = _within_reach(vec3(center, f"{where}: center"), f"{where}: center")
+        r = number(radius, f"{where}: radius", low=0, low_open=True, high=MAX_COORDINATE)
+        self.spheres.append(Sphere(c, r, self._material_index(material, where), name))
+        return len(self.spheres) - 1
+
+    def add_plane(self, point, normal, material=None, *, name: str = "") -> int:
+        where = f"plane {len(self.planes)}" + (f" ({name!r})" if name else "")
+        p = _within_reach(vec3(point, f"{where}: point"), f"{where}: point")
+        n = unit3(normal, f"{where}: normal")
+        self.planes.append(Plane(p, n, self._material_index(material, where), name))
+        return len(self.planes) - 1
+
+    # -- lights ------------------------------------------------------------------------------
+    def add_light(self, light: Light) -> int:
+        if not isinstance(light, LIGHT_TYPES):
+            raise SceneError(f"add_light: expected PointLight, SpotLight, SunLight or AreaLight, "
+                             f"got {type(light).__name__}")
+        self.lights.append(light)
+        return len(self.lights) - 1
+
+    # -- whole-scene checks ------------------------------------------------------------------
+    def validate(self) -> None:
+        """Raise SceneError if the scene cannot be rendered as it stands."""
+        if self.camera is None:
+            raise SceneError("scene has no camera: set scene.camera = core.Camera.look_at(...)")
+        if not isinstance(self.camera, Camera):
+            raise SceneError(f"scene.camera must be a core.Camera, got "
+                             f"{type(self.camera).__name__}")
+        if not isinstance(self.world, World):
+            raise SceneError(f"scene.world must be a core.World, got {type(self.world).__name__}")
+        self._check_resolution()
+        _within_reach(self.camera.position, "camera: position")
+        for i, light in enumerate(self.lights):
+            if hasattr(light, "position"):
+                _within_reach(light.position, f"lights[{i}] ({type(light).__name__}): position")
+
+    def _check_resolution(self) -> None:
+        w, h = self.camera.width, self.camera.height
+        if max(w, h) > MAX_IMAGE_SIDE or w * h > MAX_IMAGE_PIXELS:
+            raise SceneError(f"camera: {w}x{h} is beyond the limits of {MAX_IMAGE_SIDE} pixels "
+                             f"a side and {MAX_IMAGE_PIXELS:,} pixels in all")
+
+    @property
+    def triangle_count(self) -> int:
+        return sum(len(m.triangles) for m in self.meshes)
