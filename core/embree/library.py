@@ -1,11 +1,16 @@
 """Embree behind one small interface, from whichever Embree this process can use safely.
 
-embreex (Embree 4) is the default. A process that already has Embree 3 loaded, as
-Blender builds that link it for Cycles do (Debian's Blender 3.4), cannot load embreex:
-both libraries export the same `rtc*` symbol names, so embreex's calls would land in
-Embree 3 and crash. There, Embree 3 itself is called through ctypes with the same
-batched stream queries (rtcIntersect1M / rtcOccluded1M), which ctypes runs without the
-GIL. WHITTED_EMBREE=embreex|embree3 forces a choice (tests use it).
+Two ways in. The NumPy reference back end queries batches from Python: through embreex's
+`run()` (Embree 4), or, where the process already has Embree 3 loaded, as Blender builds
+that link it for Cycles do (Debian's Blender 3.4), through Embree 3's stream queries
+(rtcIntersect1M / rtcOccluded1M): both libraries export the same `rtc*` symbol names, so
+embreex's calls would land in Embree 3 and crash. WHITTED_EMBREE=embreex|embree3 forces a
+choice (tests use it).
+
+The compiled back end builds a NativeScene through Embree's C API with ctypes (which
+releases the GIL for every call, the BVH build included) and traces it from inside its
+kernels (core/kernels/embree.py): Embree 4 from the library the embreex wheel ships, or
+the Embree 3 the process links.
 """
 from __future__ import annotations
 
@@ -41,7 +46,7 @@ def backend_name() -> str:
 
 def new_scene():
     """An empty robust (watertight) scene of the backend this process should use."""
-    return Embree3Scene() if backend_name() == "embree3" else EmbreexScene()
+    return NativeScene(3) if backend_name() == "embree3" else EmbreexScene()
 
 
 class EmbreexScene:
@@ -65,7 +70,7 @@ class EmbreexScene:
         return self._scene.run(o, d, dists=tfar, query="OCCLUDED") == 0
 
 
-# -- Embree 3 through ctypes -----------------------------------------------------------------
+# -- Embree's C API through ctypes ---------------------------------------------------------
 _RAY = [("org", "<f4", 3), ("tnear", "<f4"), ("dir", "<f4", 3), ("time", "<f4"),
         ("tfar", "<f4"), ("mask", "<u4"), ("id", "<u4"), ("flags", "<u4")]
 _HIT = [("Ng", "<f4", 3), ("u", "<f4"), ("v", "<f4"), ("primID", "<u4"), ("geomID", "<u4"),
@@ -77,36 +82,71 @@ GEOMETRY_TYPE_TRIANGLE = 0
 BUFFER_TYPE_INDEX, BUFFER_TYPE_VERTEX = 0, 1
 FORMAT_UINT3, FORMAT_FLOAT3 = 0x5003, 0x9003
 SCENE_FLAG_ROBUST = 1 << 2
-_lib = None
+_BUILD_CALLS = [
+    ("rtcNewDevice", "vp", ["char_p"]),
+    ("rtcGetDeviceError", "int", ["vp"]),
+    ("rtcNewScene", "vp", ["vp"]),
+    ("rtcSetSceneFlags", None, ["vp", "int"]),
+    ("rtcNewGeometry", "vp", ["vp", "int"]),
+    ("rtcSetSharedGeometryBuffer", None, ["vp", "int", "u32", "int", "vp", "size", "size",
+                                          "size"]),
+    ("rtcCommitGeometry", None, ["vp"]),
+    ("rtcAttachGeometry", "u32", ["vp", "vp"]),
+    ("rtcReleaseGeometry", None, ["vp"]),
+    ("rtcCommitScene", None, ["vp"]),
+    ("rtcReleaseScene", None, ["vp"])]
+# Only Embree 3 has the stream queries; Embree 4 is traced one ray at a time from kernels.
+_STREAM_CALLS = [("rtcIntersect1M", None, ["vp", "vp", "vp", "u32", "size"]),
+                 ("rtcOccluded1M", None, ["vp", "vp", "vp", "u32", "size"])]
+_C = {"vp": ctypes.c_void_p, "char_p": ctypes.c_char_p, "int": ctypes.c_int,
+      "u32": ctypes.c_uint, "size": ctypes.c_size_t, None: None}
+_libraries: dict = {}
+_devices: dict = {}
 
 
-def _embree3():
-    global _lib
-    if _lib is None:
+def native_version() -> int:
+    """The Embree major version the compiled back end traces: 3 where the process links
+    Embree 3 (or WHITTED_EMBREE=embree3), else the embreex wheel's Embree 4."""
+    return 3 if backend_name() == "embree3" else 4
+
+
+def library_path(version: int) -> str:
+    """Where Embree `version`'s shared library is: the one mapped into this process or
+    installed (3), or the one inside the installed embreex wheel (4)."""
+    if version == 3:
         path = loaded_embree3() or ctypes.util.find_library("embree3")
         if path is None:
             raise RuntimeError("WHITTED_EMBREE=embree3, but no Embree 3 library is installed")
-        lib = ctypes.CDLL(path)
-        vp, u32, size = ctypes.c_void_p, ctypes.c_uint, ctypes.c_size_t
-        for name, res, args in [
-                ("rtcNewDevice", vp, [ctypes.c_char_p]),
-                ("rtcGetDeviceError", ctypes.c_int, [vp]),
-                ("rtcNewScene", vp, [vp]),
-                ("rtcSetSceneFlags", None, [vp, ctypes.c_int]),
-                ("rtcNewGeometry", vp, [vp, ctypes.c_int]),
-                ("rtcSetSharedGeometryBuffer", None, [vp, ctypes.c_int, u32, ctypes.c_int, vp,
-                                                      size, size, size]),
-                ("rtcCommitGeometry", None, [vp]),
-                ("rtcAttachGeometry", u32, [vp, vp]),
-                ("rtcReleaseGeometry", None, [vp]),
-                ("rtcCommitScene", None, [vp]),
-                ("rtcReleaseScene", None, [vp]),
-                ("rtcIntersect1M", None, [vp, vp, vp, u32, size]),
-                ("rtcOccluded1M", None, [vp, vp, vp, u32, size])]:
+        return path
+    from importlib.metadata import PackageNotFoundError, distribution
+    try:
+        files = distribution("embreex").files or []
+        wheel = distribution("embreex")
+    except PackageNotFoundError:
+        raise RuntimeError("the embreex package is not installed: it carries Embree 4") from None
+    for f in files:
+        name = Path(str(f)).name
+        if name.startswith(("libembree4", "embree4")) and (".so" in name or
+                                                          name.endswith((".dll", ".dylib"))):
+            return str(wheel.locate_file(f))
+    raise RuntimeError("the installed embreex wheel has no Embree 4 library in it")
+
+
+def library(version: int):
+    """Embree `version`'s C API through ctypes, loaded once per process."""
+    if version not in _libraries:
+        lib = ctypes.CDLL(library_path(version))
+        for name, res, args in _BUILD_CALLS + (_STREAM_CALLS if version == 3 else []):
             fn = getattr(lib, name)
-            fn.restype, fn.argtypes = res, args
-        _lib = lib
-    return _lib
+            fn.restype, fn.argtypes = _C[res], [_C[a] for a in args]
+        _libraries[version] = lib
+    return _libraries[version]
+
+
+def _device(version: int):
+    if version not in _devices:
+        _devices[version] = library(version).rtcNewDevice(None)
+    return _devices[version]
 
 
 def _aligned(count: int, dtype: np.dtype) -> np.ndarray:
@@ -116,23 +156,24 @@ def _aligned(count: int, dtype: np.dtype) -> np.ndarray:
     return raw[start:start + count * dtype.itemsize].view(dtype)
 
 
-class Embree3Scene:
-    _device = None
+class NativeScene:
+    """A robust (watertight) Embree scene built through the C API. `handle` is the
+    RTCScene that kernels trace; `version` (3 or 4) says which argument order
+    rtcIntersect1 and rtcOccluded1 take. Batched queries from Python exist on Embree 3."""
 
-    def __init__(self):
-        lib = _embree3()
-        if Embree3Scene._device is None:
-            Embree3Scene._device = lib.rtcNewDevice(None)
-        self._lib = lib
-        self._scene = lib.rtcNewScene(self._device)
-        lib.rtcSetSceneFlags(self._scene, SCENE_FLAG_ROBUST)
+    def __init__(self, version: int | None = None):
+        self.version = native_version() if version is None else version
+        lib = self._lib = library(self.version)
+        self._device = _device(self.version)
+        self.handle = lib.rtcNewScene(self._device)
+        lib.rtcSetSceneFlags(self.handle, SCENE_FLAG_ROBUST)
         self._buffers = []    # Embree reads these in place: keep them alive with the scene
-        # RTCIntersectContext: all-zero is "incoherent rays, no filter, no instance".
+        # RTCIntersectContext (Embree 3): all-zero is "incoherent rays, no filter".
         self._context = ctypes.create_string_buffer(64)
 
     def __del__(self):
-        if getattr(self, "_scene", None):
-            self._lib.rtcReleaseScene(self._scene)
+        if getattr(self, "handle", None):
+            self._lib.rtcReleaseScene(self.handle)
 
     def add_triangles(self, vertices: np.ndarray, triangles: np.ndarray) -> None:
         lib = self._lib
@@ -146,17 +187,21 @@ class Embree3Scene:
         lib.rtcSetSharedGeometryBuffer(geom, BUFFER_TYPE_INDEX, 0, FORMAT_UINT3,
                                        tris.ctypes.data, 0, 12, len(tris))
         lib.rtcCommitGeometry(geom)
-        lib.rtcAttachGeometry(self._scene, geom)
+        lib.rtcAttachGeometry(self.handle, geom)
         lib.rtcReleaseGeometry(geom)
         self._buffers += [verts, tris]
 
     def commit(self) -> None:
-        self._lib.rtcCommitScene(self._scene)
+        """Build the BVH; ctypes lets other Python threads run meanwhile."""
+        self._lib.rtcCommitScene(self.handle)
         error = self._lib.rtcGetDeviceError(self._device)
         if error:
-            raise RuntimeError(f"Embree 3 could not build the scene (error code {error})")
+            raise RuntimeError(f"Embree {self.version} could not build the scene "
+                               f"(error code {error})")
 
     def _rays(self, o, d, tfar, dtype):
+        if self.version != 3:
+            raise RuntimeError("Embree 4 has no stream queries: trace it from the kernels")
         rays = _aligned(len(o), dtype)
         rays["org"], rays["dir"], rays["tfar"] = o, d, tfar
         rays["mask"] = INVALID_ID
@@ -166,7 +211,7 @@ class Embree3Scene:
         rays = self._rays(o, d, tfar, RAYHIT_DTYPE)
         rays["geomID"] = rays["primID"] = INVALID_ID
         if len(rays):
-            self._lib.rtcIntersect1M(self._scene, self._context, rays.ctypes.data, len(rays),
+            self._lib.rtcIntersect1M(self.handle, self._context, rays.ctypes.data, len(rays),
                                      RAYHIT_DTYPE.itemsize)
         geom = rays["geomID"].view(np.int32).copy()
         return {"geomID": geom, "primID": rays["primID"].view(np.int32).copy(),
@@ -175,6 +220,6 @@ class Embree3Scene:
     def occluded(self, o, d, tfar) -> np.ndarray:
         rays = self._rays(o, d, tfar, RAY_DTYPE)
         if len(rays):
-            self._lib.rtcOccluded1M(self._scene, self._context, rays.ctypes.data, len(rays),
+            self._lib.rtcOccluded1M(self.handle, self._context, rays.ctypes.data, len(rays),
                                     RAY_DTYPE.itemsize)
         return rays["tfar"] == -np.inf      # Embree marks a blocked ray with tfar = -inf

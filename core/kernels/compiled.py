@@ -1,8 +1,8 @@
 """The wavefront's stages as Numba kernels (core/kernels/): the default back end.
 
 Each class overrides its NumPy reference (core/reference/stages.py, core/reference/accel.py,
-core/wavefront/samples.py) method for method with the same arguments and results; Python is left to allocate the
-arrays and to call Embree, once per batch per query.
+core/wavefront/samples.py) method for method with the same arguments and results; Python
+is left to allocate the arrays. Embree is called from inside the kernels (core/kernels/trace.py).
 """
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ from functools import cached_property
 
 import numpy as np
 
+from ..embree.library import NativeScene
 from ..nodes import ShaderProgram
 from ..reference.accel import Geometry, Hits, Surface
 from ..reference.attributes import hit_colors
@@ -39,22 +40,72 @@ from . import (
     seen as kseen,
     spawn as kspawn,
     texture as ktexture,
+    trace as ktrace,
 )
 from .compiled_bump import COMPILED_PERTURB_OPS
 
 _FRESNEL = {"exact": kspawn.EXACT, "schlick": kspawn.SCHLICK}
+# Stand-ins for the transmittance kernel's unused arguments (a colour table, or a filter).
+_NO_COLOUR, _NO_FLOAT, _NO_BOOL = np.zeros((1, 3)), np.zeros(1), np.zeros(1, bool)
+
+
+def _f64(a) -> np.ndarray:
+    return np.ascontiguousarray(a, np.float64)
 
 
 class CompiledGeometry(Geometry):
-    """Embree for triangles as before; spheres, planes, surfaces and offsets compiled."""
+    """Every query compiled: Embree traced from inside the kernels (core/kernels/trace.py)
+    on a scene built through its C API, then spheres and planes; surfaces and offsets too."""
 
-    def _closest_shapes(self, o, d, t, kind, index) -> None:
-        kgeom.closest_shapes(o, d, t, kind, index, self.sphere_center, self.sphere_radius,
-                             self.plane_point, self.plane_normal)
+    @staticmethod
+    def new_embree_scene() -> NativeScene:
+        return NativeScene(ktrace.VERSION)     # the library the kernels call
 
-    def _occluded_shapes(self, o, d, tmax, blocked) -> None:
-        kgeom.occluded_shapes(o, d, tmax, blocked, self.sphere_center, self.sphere_radius,
-                              self.plane_point, self.plane_normal)
+    @property
+    def _embree(self) -> tuple[int, int]:
+        """(RTCScene handle or 0 without triangles, Embree major version)."""
+        return (0, 4) if self.embree is None else (self.embree.handle, self.embree.version)
+
+    @property
+    def _shapes(self) -> tuple:
+        return self.sphere_center, self.sphere_radius, self.plane_point, self.plane_normal
+
+    def intersect(self, o, d, tmax) -> Hits:
+        n = len(o)
+        t, kind, index = np.empty(n), np.zeros(n, np.int8), np.empty(n, np.int64)
+        u, v = np.empty(n), np.empty(n)
+        ktrace.closest(*self._embree, self.tri_offset, _f64(o), _f64(d), _f64(tmax).ravel(),
+                       t, kind, index, u, v, *self._shapes)
+        return Hits(t, kind, index, u, v)
+
+    def occluded(self, o, d, tmax) -> np.ndarray:
+        blocked = np.empty(len(o), bool)
+        ktrace.occluded(*self._embree, _f64(o), _f64(d), _f64(tmax).ravel(), blocked,
+                        *self._shapes)
+        return blocked
+
+    def transmittance(self, o, d, tmax, shadow_transmit, max_layers: int = 64) -> np.ndarray:
+        n = len(o)
+        T = np.empty((n, 3))
+        if isinstance(shadow_transmit, np.ndarray):
+            table, filtered, colour, ior, clear = (_f64(shadow_transmit), False, _NO_COLOUR,
+                                                   _NO_FLOAT, _NO_BOOL)
+            stack = Media.holding(n).stack
+        else:       # a media.ShadowFilter: follows each ray's media
+            table, filtered = _NO_COLOUR, True
+            colour, ior, clear = (_f64(shadow_transmit.colour), _f64(shadow_transmit.ior),
+                                  np.ascontiguousarray(shadow_transmit.clear, bool))
+            stack = shadow_transmit.media.stack
+        ktrace.transmittance(*self._embree, self.tri_offset, _f64(o), _f64(d),
+                             _f64(tmax).ravel(), max_layers, table, filtered, colour, ior,
+                             clear, stack, self.vertices, self.triangles, self.tri_normal,
+                             self.tri_smooth, self.vertex_normals, self.vertex_uvs,
+                             self.tri_material, self.tri_mesh, self.sphere_center,
+                             self.sphere_radius, self.sphere_material, self.plane_point,
+                             self.plane_normal, self.plane_u, self.plane_v,
+                             self.plane_material, self.sphere_id0, self.plane_id0,
+                             self.frame_table, self.offset_epsilon, T)
+        return T
 
     def surface(self, hits: Hits, o, d, face: bool = False) -> Surface:
         n = len(o)

@@ -110,11 +110,16 @@ class Geometry:
         return distance * SHADOW_END
 
     # -- construction ------------------------------------------------------------------------
+    @staticmethod
+    def new_embree_scene():
+        """The Embree scene the queries below run on (core/embree/library.py)."""
+        return new_scene()
+
     def _poll_cancel(self) -> None:
         poll(self._cancel)
 
     def _build_meshes(self, meshes) -> None:
-        self.embree = new_scene() if meshes else None
+        self.embree = self.new_embree_scene() if meshes else None
         vert_offset = 0
         tri_offsets, verts, tris, mats, normals, uvs, has_normals, mesh_of_tri = \
             [], [], [], [], [], [], [], []

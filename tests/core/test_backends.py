@@ -228,3 +228,27 @@ def test_neighbour_contrast_agrees():
     for threshold in (0.05, 0.5, 0.9):
         assert np.array_equal(neighbour_contrast(rgba, 37, 23, threshold),
                               compiled(rgba, 37, 23, threshold))
+
+
+@pytest.mark.parametrize("mode", ["filtered", "opaque"])
+def test_shadows_through_many_glass_layers_agree(mode):
+    """Geometry.transmittance, compiled in one call (core/kernels/trace.py), against the
+    reference layer by layer: shadow rays from the camera across the glass stack."""
+    scene = core.load_scene(ROOT / "scenes" / "glass_stack.json")
+    scene.camera = scene.camera.with_resolution(40, 24)
+    ref, fast = both(scene, core.RenderSettings(transmissive_shadows=mode))
+    rng = np.random.default_rng(5)
+    # From behind the three slabs towards the key light: up to six glass interfaces, and
+    # the glass ball, the mirrors and the floor on some of the way.
+    o = np.column_stack([rng.uniform(-1.3, 1.3, 2000), np.full(2000, 0.5),
+                         rng.uniform(0.05, 2.8, 2000)])
+    to_light = np.array([3.0, -4.0, 5.0]) - o
+    tmax = np.linalg.norm(to_light, axis=1)
+    d = to_light / tmax[:, None]
+    for max_layers in (64, 1, 3):
+        a = ref.geometry.transmittance(o, d, tmax, ref._shadow_filter(len(o)), max_layers)
+        b = fast.geometry.transmittance(o, d, tmax, fast._shadow_filter(len(o)), max_layers)
+        close(a, b)
+        if mode == "filtered" and max_layers == 64:
+            crossed = (a.max(axis=1) > 0) & (a.max(axis=1) < 0.9)
+            assert crossed.sum() > 500, "too few rays cross glass for the check to mean much"

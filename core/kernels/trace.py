@@ -1,0 +1,191 @@
+"""Rays traced from inside the kernels: Embree's rtcIntersect1 and rtcOccluded1 on the
+scene core/embree/library.py built (a NativeScene), then the analytic shapes, as
+core/reference/accel.py's Geometry does with batches; and shadows through any number of
+clear layers in one call (Geometry.transmittance).
+
+The kernels call the two Embree functions by names of our own, bound with llvmlite to the
+addresses of the very library that built the scene: a ctypes function pointer would make
+every kernel that calls it uncacheable, and Embree's own names could resolve to another
+copy in the process (Blender links Embree too). Embree 4 takes (scene, ray, arguments),
+Embree 3 (scene, context, ray): three pointers either way, passed as integers, the order
+picked at run time from the scene's version.
+"""
+import ctypes
+
+import llvmlite.binding as llvm
+import numpy as np
+from numba import types
+
+from ..embree.library import library, native_version
+from . import helper, kernel
+from .geometry import MISS, TRIANGLE, closest_shapes, occluded_shapes, offset_rows, surface
+from .spawn import EXACT, _cross, _top_ior, fresnel
+
+
+# Decided once per process: every scene the kernels trace is built with this library
+# (CompiledGeometry asks for it), even if another Embree is loaded into the process later.
+VERSION = native_version()
+
+
+def _bind(name: str):
+    """A kernel-callable Embree function `name`, bound to Embree VERSION's library."""
+    address = ctypes.cast(getattr(library(VERSION), name), ctypes.c_void_p).value
+    llvm.add_symbol(f"whitted_{name}", address)
+    return types.ExternalFunction(f"whitted_{name}",
+                                  types.void(types.intp, types.intp, types.intp))
+
+
+_rtc_intersect1 = _bind("rtcIntersect1")
+_rtc_occluded1 = _bind("rtcOccluded1")
+_INVALID = np.uint32(0xFFFFFFFF)
+_FAR = np.float32(3.0e38)       # accel.FAR: Embree's tfar for an unbounded ray
+# Float offsets of the fields of RTCRayHit (RTCRay, then RTCHit) in the scratch record.
+_TFAR, _MASK, _ID, _FLAGS = 8, 9, 10, 11
+_U, _V, _PRIM, _GEOM, _INST = 15, 16, 17, 18, 19
+_CONTEXT = 24                   # an Embree 3 RTCIntersectContext after the 80-byte record
+
+
+@helper
+def scratch():
+    """One 16-byte-aligned RTCRayHit and a zeroed Embree 3 context in one float32 array:
+    (floats, the same memory as uint32, first float of the record, its address)."""
+    buf = np.zeros(64, np.float32)
+    first = ((16 - buf.ctypes.data % 16) % 16) // 4
+    return buf, buf.view(np.uint32), first, buf.ctypes.data + 4 * first
+
+
+@helper
+def _load_ray(buf, ui, r, o, d, i, tfar):
+    for k in range(3):
+        buf[r + k] = np.float32(o[i, k])
+        buf[r + 4 + k] = np.float32(d[i, k])
+    buf[r + 3] = 0.0                # tnear
+    buf[r + 7] = 0.0                # time
+    buf[r + _TFAR] = np.float32(min(tfar, _FAR))
+    ui[r + _MASK] = _INVALID        # every geometry
+    ui[r + _ID] = 0
+    ui[r + _FLAGS] = 0
+
+
+@helper
+def embree_closest(scene, version, buf, ui, r, address, o, d, i, tmax):
+    """Ray i's closest triangle before tmax: (found, t, Embree geometry, primitive, u, v)."""
+    _load_ray(buf, ui, r, o, d, i, tmax)
+    ui[r + _PRIM] = _INVALID
+    ui[r + _GEOM] = _INVALID
+    ui[r + _INST] = _INVALID
+    if version == 3:
+        _rtc_intersect1(scene, address + 4 * _CONTEXT, address)
+    else:
+        _rtc_intersect1(scene, address, 0)
+    if ui[r + _GEOM] == _INVALID:
+        return False, 0.0, 0, 0, 0.0, 0.0
+    return (True, np.float64(buf[r + _TFAR]), np.int64(ui[r + _GEOM]),
+            np.int64(ui[r + _PRIM]), np.float64(buf[r + _U]), np.float64(buf[r + _V]))
+
+
+@helper
+def embree_blocked(scene, version, buf, ui, r, address, o, d, i, tmax):
+    """Whether a triangle lies on ray i before tmax (Embree sets tfar to -inf)."""
+    _load_ray(buf, ui, r, o, d, i, tmax)
+    if version == 3:
+        _rtc_occluded1(scene, address + 4 * _CONTEXT, address)
+    else:
+        _rtc_occluded1(scene, address, 0)
+    return buf[r + _TFAR] == -np.inf
+
+
+@kernel
+def closest(scene, version, tri_offset, o, d, tmax, t, kind, index, u, v,
+            centers, radii, points, normals):
+    """Nearest hits of a batch (Geometry.intersect): Embree's triangles, then the analytic
+    shapes, into t, kind, index, u, v."""
+    buf, ui, r, address = scratch()
+    for i in range(len(o)):
+        t[i], kind[i], index[i], u[i], v[i] = tmax[i], MISS, -1, 0.0, 0.0
+        if scene != 0:
+            found, th, geom, prim, uh, vh = embree_closest(scene, version, buf, ui, r,
+                                                           address, o, d, i, tmax[i])
+            if found:
+                t[i], kind[i], index[i] = th, TRIANGLE, tri_offset[geom] + prim
+                u[i], v[i] = uh, vh
+    closest_shapes(o, d, t, kind, index, centers, radii, points, normals)
+
+
+@kernel
+def occluded(scene, version, o, d, tmax, blocked, centers, radii, points, normals):
+    """True where something lies strictly between o and o + tmax·d (Geometry.occluded)."""
+    buf, ui, r, address = scratch()
+    for i in range(len(o)):
+        blocked[i] = scene != 0 and embree_blocked(scene, version, buf, ui, r, address,
+                                                   o, d, i, tmax[i])
+    occluded_shapes(o, d, tmax, blocked, centers, radii, points, normals)
+
+
+@kernel
+def transmittance(scene, version, tri_offset, o_in, d_in, tmax, max_layers,
+                  table, filtered, colour, ior, clear, stack,
+                  verts, tris, face_n, smooth, vnormals, vuvs, tri_material, tri_mesh,
+                  centers, radii, sphere_material, points, normals, plane_u, plane_v,
+                  plane_material, sphere_id0, plane_id0, frame_table, epsilon, T):
+    """(N,3) share of light crossing o → o + tmax·d through clear surfaces, into T
+    (Geometry.transmittance, layer by layer over the rays still crossing): each layer
+    multiplies by table[material] or, when `filtered`, by colour[material] times 1 − F at
+    each clear crossing, following each ray's media stack (media.ShadowFilter); a black
+    one blocks, and so does still crossing layers after max_layers."""
+    n = len(o_in)
+    o, remaining = o_in.copy(), tmax.copy()
+    T[:] = 1.0
+    alive = np.arange(n)
+    beyond = np.empty_like(stack)
+    for _ in range(max_layers):
+        m = len(alive)
+        if m == 0:
+            return
+        oa, da, ra = o[alive], d_in[alive], remaining[alive]
+        t, kind, index = np.empty(m), np.zeros(m, np.int8), np.empty(m, np.int64)
+        u, v = np.empty(m), np.empty(m)
+        closest(scene, version, tri_offset, oa, da, ra, t, kind, index, u, v,
+                centers, radii, points, normals)
+        hit = np.flatnonzero(kind != MISS)
+        if len(hit) == 0:
+            return
+        k = len(hit)
+        p, ng, ns = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
+        uv = np.zeros((k, 2))
+        material, object_id = np.empty(k, np.int32), np.empty(k, np.int32)
+        surface(t[hit], kind[hit], index[hit], u[hit], v[hit], oa[hit], da[hit], verts, tris,
+                face_n, smooth, vnormals, vuvs, tri_material, tri_mesh, centers, radii,
+                sphere_material, points, normals, plane_u, plane_v, plane_material,
+                sphere_id0, plane_id0, False, False, p, ng, ns, uv, material, object_id)
+        side = np.empty((k, 3))
+        for j in range(k):
+            i = alive[hit[j]]
+            mat = material[j]
+            cos = ng[j, 0] * d_in[i, 0] + ng[j, 1] * d_in[i, 1] + ng[j, 2] * d_in[i, 2]
+            if filtered:
+                share = 1.0
+                if clear[mat]:
+                    leaving = _cross(stack, i, mat, beyond)
+                    n_here = ior[mat] if leaving else _top_ior(stack, i, ior)
+                    stack[i, :] = beyond[i, :]
+                    eta = _top_ior(stack, i, ior) / n_here
+                    share = 1.0 - fresnel(abs(cos), max(eta, 1.0 / eta), EXACT)
+                for c in range(3):
+                    T[i, c] *= colour[mat, c] * share
+            else:
+                for c in range(3):
+                    T[i, c] *= table[mat, c]
+            sign = 1.0 if cos >= 0 else -1.0            # spawn.leaving_side
+            for c in range(3):
+                side[j, c] = ng[j, c] * sign
+        moved = offset_rows(p, side, 1.0, frame_table[object_id], epsilon)
+        keep = np.zeros(k, np.bool_)
+        for j in range(k):
+            i = alive[hit[j]]
+            o[i, :] = moved[j, :]
+            remaining[i] -= t[hit[j]]
+            keep[j] = max(T[i, 0], T[i, 1], T[i, 2]) > 0 and remaining[i] > 0
+        alive = alive[hit[keep]]
+    for i in alive:         # still crossing layers after max_layers: call it blocked
+        T[i, :] = 0.0
