@@ -3,6 +3,11 @@ every stage: each shape and light kind, glass, a mirror, rough glass and gloss, 
 adaptive anti-aliasing. So a user's first render does not stall halfway through."""
 from __future__ import annotations
 
+import hashlib
+import os
+import sys
+from pathlib import Path
+
 import numpy as np
 
 
@@ -46,14 +51,56 @@ def _warm_program():
 
 
 def warm_up(render) -> bool:
-    """Run the tiny render; True if some kernel had to be compiled (not in the cache)."""
+    """Run the tiny renders, unless a previous process left the cache complete for these
+    kernel sources (then each kernel loads from it on first use, in milliseconds, and only
+    the kernels a scene needs load at all). True if some kernel had to be compiled."""
     from .. import kernels
     from ..settings import RenderSettings
+    stamp = _stamp_path()
+    if stamp is not None and _read(stamp) == _kernel_sources_digest(kernels):
+        return False
     render(warm_scene(), RenderSettings(samples=1, area_samples=4, adaptive_threshold=0.01,
                                         max_samples=4, threads=1))
     render(warm_scene(), RenderSettings(samples=2, area_samples=2, threads=1,
                                         fresnel="schlick", offset_epsilon=1e-4))
-    return any(sum(d.stats.cache_misses.values()) for d in _dispatchers(kernels))
+    compiled = any(sum(d.stats.cache_misses.values()) for d in _dispatchers(kernels))
+    if stamp is not None:
+        _write(stamp, _kernel_sources_digest(kernels))
+    return compiled
+
+
+def _stamp_path():
+    """A file beside Numba's cache of the kernels: it goes when the cache goes."""
+    from ..kernels import trace
+    folder = getattr(getattr(trace.closest, "_cache", None), "_cache_path", None)
+    return None if folder is None else os.path.join(folder, "whitted-warm-up.stamp")
+
+
+def _kernel_sources_digest(kernels) -> str:
+    """What the cache was warmed for: the kernels' sources and the compiler's versions."""
+    import numba
+    import llvmlite
+    digest = hashlib.sha256(f"{numba.__version__} {llvmlite.__version__} "
+                            f"{sys.version}".encode())
+    for path in sorted(Path(kernels.__file__).parent.glob("*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()
+
+
+def _read(path) -> str | None:
+    try:
+        with open(path, encoding="ascii") as f:
+            return f.read(100).strip()
+    except (OSError, UnicodeDecodeError):
+        return None
+
+
+def _write(path, text: str) -> None:
+    try:
+        with open(path, "w", encoding="ascii") as f:
+            f.write(text + "\n")
+    except OSError:
+        pass        # a read-only cache folder: warm up again next time, as before
 
 
 def _dispatchers(package):
