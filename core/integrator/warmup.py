@@ -77,13 +77,15 @@ def _stamp_path():
 
 
 def _kernel_sources_digest(kernels) -> str:
-    """What the cache was warmed for: the kernels' sources and the compiler's versions."""
+    """What the cache was warmed for: the kernels' sources with their modification times
+    (Numba's own test of a cached kernel), and the compiler's versions."""
     import numba
     import llvmlite
     digest = hashlib.sha256(f"{numba.__version__} {llvmlite.__version__} "
                             f"{sys.version}".encode())
     for path in sorted(Path(kernels.__file__).parent.glob("*.py")):
-        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+        digest.update(f"{path.name} {path.stat().st_mtime_ns}".encode() + b"\0"
+                      + path.read_bytes())
     return digest.hexdigest()
 
 

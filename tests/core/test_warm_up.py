@@ -1,6 +1,8 @@
 """The warm-up renders run once per kernel sources: a later process whose Numba cache was
 warmed for the same sources skips them (each kernel then loads from the cache on first
 use), and changed sources, or no stamp, warm up again."""
+import os
+
 import pytest
 
 from core.integrator import warmup
@@ -42,4 +44,7 @@ def test_the_digest_follows_the_kernel_sources(tmp_path):
     fake = type("Package", (), {"__file__": str(tmp_path / "__init__.py")})
     first = warmup._kernel_sources_digest(fake)
     (tmp_path / "a.py").write_text("x = 2\n")
-    assert warmup._kernel_sources_digest(fake) != first
+    second = warmup._kernel_sources_digest(fake)
+    assert second != first
+    os.utime(tmp_path / "a.py", ns=(1, 1))         # Numba recompiles a touched file too
+    assert warmup._kernel_sources_digest(fake) != second
