@@ -333,7 +333,8 @@ class NumbaStages(NumpyStages):
         frames = geometry.offset_frames(sp.object_id, len(sp.p))
         lit = klight.direct_light(
             sp.p, sp.ng, sp.ns, np.ascontiguousarray(sp.wo), sp.albedo, sp.material, rays.key,
-            rays.beta, rays.sample, rays.branch, counts, *salts, s.light_sampler == "sobol",
+            rays.beta, rays.sample, rays.branch, counts, light.has_extent, *salts,
+            s.light_sampler == "sobol",
             self.light_params[li], self.mesh_arrays[li], self.table.shiny, self.table.specular,
             self.table.shininess, self.plan.highlights, frames, geometry.offset_epsilon,
             SHADOW_END,

@@ -181,13 +181,16 @@ def sample_counts(beta, generation, area_samples, has_extent):
 
 @kernel
 def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, counts,
-                 salt0, salt1, sobol, L, mesh, shiny, specular, shininess, highlights, frames,
-                 epsilon, shadow_end, o_out, d_out, tmax_out, L_out, sample_out, branch_out):
+                 sampled, salt0, salt1, sobol, L, mesh, shiny, specular, shininess, highlights,
+                 frames, epsilon, shadow_end, o_out, d_out, tmax_out, L_out, sample_out,
+                 branch_out):
     """Fill the shadow-ray arrays with every lit light sample; return how many.
 
     A sample is lit where the light is in front of both normals, delivers something and
     the surface reflects anything at all (non-black diffuse or a highlight). `mesh` holds
-    the emissive triangles' arrays (MeshLightArrays in core/kernels/compiled.py) for a MESH light."""
+    the emissive triangles' arrays (MeshLightArrays in core/kernels/compiled.py) for a
+    MESH light. A light without extent (`sampled` False: a point or spot of radius 0, the
+    sun) is the same from every sample point, so no random numbers are drawn for it."""
     E = np.empty(3)
     s = 0
     for i in range(len(p)):
@@ -198,7 +201,9 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
         count = counts[i]
         cols, rows = grid_shape(count)
         for j in range(count):
-            if sobol:
+            if not sampled:
+                u1 = u2 = 0.0
+            elif sobol:
                 u1, u2 = sobol_light_sample(key[i], j, count, salt0, salt1)
             else:
                 u1 = (j % cols + uniform(key[i], salt0)) / cols
