@@ -8,10 +8,12 @@ import traceback
 
 from ..core import render as core_render
 from ..core.errors import SceneError, SettingsError
-from ..core.wavefront.plan import EffectPlan
 from ..core.integrator.presets import preset_settings
+from ..core.integrator.render import prepare_backend
+from ..core.wavefront.plan import EffectPlan
 from ..core.wavefront.stats import time_split_text
 from .export import ExportCancelled, export_scene
+from .export.compositor import compositor_warnings
 from .result import RowWriter, core_passes
 
 # Rays per batch: small enough that a chunk finishes (and Esc is seen) well within 0.5 s.
@@ -76,6 +78,9 @@ def _trace(engine, depsgraph, exported, settings):
         return stop.is_set()
 
     passes = core_passes(depsgraph.view_layer, scene.whitted.effect_passes)
+    # Every kernel before the first chunk, as an interactive session wants, not only those
+    # this scene uses (what core.render alone would load).
+    prepare_backend(lambda text: engine.update_stats("", text), complete=True)
     result = core_render(exported.scene, settings, cancel=cancel, on_chunk=on_chunk,
                          window=exported.window, passes=passes,
                          notify=lambda text: engine.update_stats("", text))
@@ -108,6 +113,8 @@ def _render(engine, depsgraph) -> None:
     start = time.perf_counter()
     engine.update_stats("", "Whitted: exporting scene")
     exported = export_scene(depsgraph, engine.escape_pressed)
+    # Only a final render is composited: its report also names the passes read in vain.
+    exported.warnings.extend(compositor_warnings(scene, depsgraph.view_layer))
     export_seconds = time.perf_counter() - start
     for warning in exported.warnings:
         engine.report({"WARNING"}, f"Whitted: {warning}")

@@ -13,8 +13,10 @@ import itertools
 import time
 import weakref
 from dataclasses import dataclass
+from functools import partial
 
 from ..core.integrator.progressive import VIEWPORT_CHUNK, ProgressiveRenderer, levels
+from ..core.integrator.render import prepare_backend
 from .export import ExportCache, export_scene, read_changes
 from .export.cache import Changes
 from .export.view_camera import view_camera
@@ -51,7 +53,9 @@ class ViewportSession:
     def __init__(self, notify=lambda: None, clock=time.perf_counter):
         self.cache = ExportCache()
         self.opaque = True           # the film's alpha is 1 (Film > Transparent off)
-        self.renderer = ProgressiveRenderer(notify)
+        # Every kernel loaded before the first change, so that no level waits on a load.
+        self.renderer = ProgressiveRenderer(notify,
+                                            prepare=partial(prepare_backend, complete=True))
         self.clock = clock
         self.scene = None            # the newest exported core.Scene (view camera inside)
         self.plan = None             # the refinement levels of the current settings

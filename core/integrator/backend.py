@@ -17,7 +17,8 @@ import time
 
 BACKENDS = ("numba", "numpy")
 _lock = threading.RLock()
-_state: dict = {"numba_error": None, "probed": False, "prepared": False, "seconds": 0.0,
+_state: dict = {"numba_error": None, "probed": False, "prepared": False, "complete": False,
+                "seconds": 0.0,
                 "compiled": False, "warned": False}
 
 
@@ -63,29 +64,32 @@ def stages_class():
     return NumpyStages
 
 
-def prepare(warm_up, notify=None) -> dict:
+def prepare(warm_up, notify=None, complete: bool = False) -> dict:
     """Compile (or load from the cache) every kernel before the first render, once per
-    process, by calling `warm_up()` (core/integrator/warmup.py: a tiny render, which is why
-    the caller hands it over rather than this module importing the renderer); `notify(text)`
-    hears about it first. Returns what it cost."""
+    process, by calling `warm_up(complete)` (core/integrator/warmup.py: tiny renders, which
+    is why the caller hands it over rather than this module importing the renderer);
+    `notify(text)` hears about it first. `complete` loads every kernel even where the cache
+    is known to be warm, as an interactive session wants (no load in the middle of a
+    level); once per process too. Returns what it cost."""
     name = backend_name()
     with _lock:
         text = warning()
         if text and not _state["warned"]:
             _state["warned"] = True
             print(f"Whitted: {text}", file=sys.stderr)
-        if name == "numba" and not _state["prepared"]:
+        if name == "numba" and (not _state["prepared"] or complete and not _state["complete"]):
             _state["prepared"] = True      # before warming up: it renders
+            _state["complete"] = _state["complete"] or complete
             if notify is not None:
                 notify("Whitted: compiling kernels, once per install")
             start = time.perf_counter()
             try:
-                _state["compiled"] = warm_up()
+                _state["compiled"] = warm_up(complete)
             except Exception as exc:     # a broken cache or compiler must not stop renders
                 if os.environ.get("WHITTED_BACKEND") == "numba":
                     raise
                 _state["numba_error"] = f"its kernels failed ({type(exc).__name__}: {exc})"
-                return prepare(warm_up, notify)
+                return prepare(warm_up, notify, complete)
             _state["seconds"] = time.perf_counter() - start
         return {"backend": name, "kernel_seconds": _state["seconds"],
                 "kernels_compiled": _state["compiled"], "backend_warning": text}

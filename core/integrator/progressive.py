@@ -157,9 +157,13 @@ class _Job:
 class ProgressiveRenderer:
     """A background thread that renders the newest submitted job level by level."""
 
-    def __init__(self, notify: Callable[[], None] = lambda: None, render_fn=render):
+    def __init__(self, notify: Callable[[], None] = lambda: None, render_fn=render,
+                 prepare: Callable[[], object] | None = None):
+        """`prepare()`, if given, runs first on the thread: loading every kernel there
+        (render.prepare_backend(complete=True)) keeps loads out of the levels."""
         self.notify = notify
         self.render_fn = render_fn
+        self._prepare = prepare
         self.buffer = FrameBuffer()
         self.levels_done: list[tuple[int, int]] = []    # (generation, level), for tests
         self._cond = threading.Condition()
@@ -211,6 +215,11 @@ class ProgressiveRenderer:
             return None if self._closing else job
 
     def _run(self) -> None:
+        if self._prepare is not None:
+            try:
+                self._prepare()
+            except Exception:            # the first level's render meets it and reports it
+                traceback.print_exc()
         while True:
             job = self._next_job()
             if job is None:

@@ -98,10 +98,11 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
 
 
 
-def prepare_backend(notify=None) -> dict:
+def prepare_backend(notify=None, complete: bool = False) -> dict:
     """Compile (or load from Numba's cache) every kernel before the first render, once per
-    process, by a tiny render; benchmarks call it so that no timed render pays for it."""
-    return backend.prepare(partial(warm_up, render), notify)
+    process, by a tiny render; benchmarks call it so that no timed render pays for it, and
+    interactive sessions with `complete` (core/integrator/backend.py's prepare)."""
+    return backend.prepare(partial(warm_up, render), notify, complete)
 
 
 def in_flight_map(pool, job, fn, items):

@@ -50,14 +50,15 @@ def _warm_program():
     return b.finish(mixed, "warm-up")
 
 
-def warm_up(render) -> bool:
+def warm_up(render, complete: bool = False) -> bool:
     """Run the tiny renders, unless a previous process left the cache complete for these
-    kernel sources (then each kernel loads from it on first use, in milliseconds, and only
-    the kernels a scene needs load at all). True if some kernel had to be compiled."""
+    kernel sources and `complete` is not asked for (then each kernel loads from it on first
+    use, in milliseconds, and only the kernels a scene needs load at all: what a one-off
+    render wants). True if some kernel had to be compiled."""
     from .. import kernels
     from ..settings import RenderSettings
     stamp = _stamp_path()
-    if stamp is not None and _read(stamp) == _kernel_sources_digest(kernels):
+    if not complete and stamp is not None and _read(stamp) == _kernel_sources_digest(kernels):
         return False
     render(warm_scene(), RenderSettings(samples=1, area_samples=4, adaptive_threshold=0.01,
                                         max_samples=4, threads=1))
@@ -79,8 +80,8 @@ def _stamp_path():
 def _kernel_sources_digest(kernels) -> str:
     """What the cache was warmed for: the kernels' sources with their modification times
     (Numba's own test of a cached kernel), and the compiler's versions."""
-    import numba
     import llvmlite
+    import numba
     digest = hashlib.sha256(f"{numba.__version__} {llvmlite.__version__} "
                             f"{sys.version}".encode())
     for path in sorted(Path(kernels.__file__).parent.glob("*.py")):

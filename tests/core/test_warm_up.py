@@ -48,3 +48,10 @@ def test_the_digest_follows_the_kernel_sources(tmp_path):
     assert second != first
     os.utime(tmp_path / "a.py", ns=(1, 1))         # Numba recompiles a touched file too
     assert warmup._kernel_sources_digest(fake) != second
+
+
+def test_an_interactive_session_loads_every_kernel_even_from_a_warm_cache(stamp):
+    calls, render = counting_render()
+    warmup.warm_up(render)
+    warmup.warm_up(render, complete=True)
+    assert calls == [1, 2, 1, 2]

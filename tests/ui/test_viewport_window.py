@@ -144,5 +144,9 @@ def test_the_ui_is_not_blocked_while_the_viewport_renders(run):
     main = results["main_thread"]
     assert main["ticks"] > 20
     # Mesa draws (and uploads each level's texture) in software here, and the machine is
-    # shared: the bound is on the 99th percentile, with the longest gap reported.
+    # shared: the bound is on the 99th percentile, with the longest gap reported. The gaps
+    # in which a new level was drawn are Blender's software redraw of the region: bounded
+    # by what a redraw with nothing rendering costs, with room for the shared machine.
     assert main["p99_gap"] < 0.1, (main, results.get("long_gaps"))
+    redraw = main["idle_redraw_max_gap"]
+    assert max(main["level_gaps"]) < 3 * redraw + 0.2, (main, results.get("long_gaps"))

@@ -44,7 +44,8 @@ X_MOVE = Vector((1.6, 0.0, 0.0))   # the clay sphere's move to the left
 demo.load_addon()
 from whitted.addon import final, viewport  # noqa: E402
 
-state = {"step": "setup", "since": time.perf_counter(), "gaps": [], "idle_gaps": [],
+state = {"step": "setup", "since": time.perf_counter(), "gaps": [], "level_gaps": [],
+         "idle_gaps": [],
          "last_tick": None}
 results = {"errors": []}
 
@@ -222,12 +223,18 @@ def tick():
         state["idle_gaps"].append(now - state["last_tick"])
     if state["step"] == "wait_moved" and state["last_tick"] is not None:
         gap = now - state["last_tick"]
-        state["gaps"].append(gap)
+        frame = session().renderer.buffer.latest()[0]
+        level = frame.label if frame else None
+        # A gap in which a new level was published holds Blender's redraw of the region
+        # with the new texture (in software here): counted apart, since how many there
+        # are depends on the levels, not on how long the main thread waited for Whitted.
+        new_level = level != state.get("last_level")
+        state["last_level"] = level
+        state["level_gaps" if new_level else "gaps"].append(gap)
         if gap > 0.2:          # when, and at which level, for docs/performance.md
-            frame = session().renderer.buffer.latest()[0]
             results.setdefault("long_gaps", []).append(
-                dict(gap=gap, after_move=now - results["moved_at"],
-                     level=frame.label if frame else None,
+                dict(gap=gap, after_move=now - results["moved_at"], level=level,
+                     new_level=new_level,
                      longest_draw=max(session().draw_seconds, default=None)))
     state["last_tick"] = now
     return 0.01
@@ -262,9 +269,11 @@ def watch_stalls():
 
 def finish():
     gaps = sorted(state["gaps"])
+    level_gaps = state["level_gaps"]
     results["main_thread"] = dict(ticks=len(gaps), max_gap=gaps[-1] if gaps else None,
                                   p99_gap=gaps[int(0.99 * (len(gaps) - 1))] if gaps else None,
                                   over_50ms=sum(g > 0.05 for g in gaps),
+                                  level_gaps=level_gaps,
                                   idle_redraw_max_gap=max(state["idle_gaps"], default=None))
     (OUT / "results.json").write_text(json.dumps(results, indent=1))
     go("quit")
