@@ -71,6 +71,24 @@ def whitted(name: str, w: int, h: int, threads: int) -> tuple[float, dict, np.nd
     return time.perf_counter() - start, result.stats, result.image
 
 
+def whitted_process(name: str, w: int, h: int, threads: int, work: Path) -> float:
+    """`python -m core render` of the same scene and settings, start to exit: what a user
+    waits for, the kernels' loading from Numba's cache included (their compile, once per
+    install, was done by `whitted()` before)."""
+    scene, defaults = load(name, w, h)
+    path = ROOT / "scenes" / f"{name}.json"
+    if not path.exists():                   # a variant made here: saved for the CLI
+        path = work / f"{name}.json"
+        core.save_scene(scene, path)
+    cmd = [sys.executable, "-m", "core", "render", str(path), "-o", str(work / f"{name}.png"),
+           "--width", str(w), "--height", str(h), "--samples", "1", "--adaptive", "0.05",
+           "--max-samples", "16", "--threads", str(threads), "--max-depth",
+           str(defaults.get("max_depth", core.RenderSettings().max_depth)), "--quiet"]
+    start = time.perf_counter()
+    subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, timeout=3600)
+    return time.perf_counter() - start
+
+
 def povray(name: str, w: int, h: int, threads: int, work: Path) -> tuple[float, float, Path, dict]:
     scene, defaults = load(name, w, h)
     pov = work / f"{name}.pov"
@@ -140,11 +158,13 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         for name in SCENES:
-            t_w, stats, image = whitted(name, w, h, 2)
+            t_in, stats, image = whitted(name, w, h, 2)
+            t_w = whitted_process(name, w, h, 2, work)
             t_p, parse, png, pov_rays = povray(name, w, h, 2, work)
-            rows.append((name, t_w, t_p, parse, stats, pov_rays))
-            print(f"{name}: Whitted {t_w:.1f} s, POV-Ray {t_p:.1f} s (parse {parse:.0f} s), "
-                  f"POV-Ray/Whitted {t_p / t_w:.2f}", flush=True)
+            rows.append((name, t_w, t_in, t_p, parse, stats, pov_rays))
+            print(f"{name}: Whitted {t_w:.2f} s as a process ({t_in:.2f} s in-process), "
+                  f"POV-Ray {t_p:.2f} s (parse {parse:.0f} s), POV-Ray/Whitted "
+                  f"{t_p / t_w:.2f}", flush=True)
             pictures = ROOT / ("out" if args.quick else "docs/images")
             pictures.mkdir(parents=True, exist_ok=True)
             side_by_side(image, png, pictures / f"peers-{name}.png")
@@ -152,33 +172,37 @@ def main() -> None:
         return
     lines = ["## Against POV-Ray 3.7 (bench/peers/peers.py)", "",
              f"`.venv/bin/python bench/peers/peers.py` on {date.today().isoformat()} on this "
-             f"project's 2-core machine: {w}×{h}, 2 threads, one run, wall time "
-             f"with scene loading. POV-Ray {' '.join(POV_AA)} (adaptive anti-aliasing, "
-             f"threshold 0.3, up to 3 levels); Whitted adaptive 1 → 16 samples at threshold "
-             f"0.05. Same scene file exported by `bench/peers/povray.py`, same depth. Whitted's "
-             f"kernels were compiled before the clock started (a one-off per install, see "
-             f"the throughput section). Machine: {load_before} before, {load_text()} after "
-             f"(other work on these 2 cores slows both renderers).", "",
-             "| scene | Whitted s | POV-Ray s | of which POV-Ray parsing s | Whitted speed-up "
-             "| target ≥ 3× |", "|---|---|---|---|---|---|"]
-    for name, t_w, t_p, parse, _, _ in rows:
+             f"project's 2-core machine: {w}×{h}, 2 threads, one run. Both renderers are "
+             f"timed as whole processes, start to exit, as a user waits for them: POV-Ray "
+             f"{' '.join(POV_AA)} (adaptive anti-aliasing, threshold 0.3, up to 3 levels); "
+             f"Whitted `python -m core render` adaptive 1 → 16 samples at threshold 0.05, "
+             f"glass shadows filtered (its default), its kernels loaded from Numba's cache "
+             f"(their compile, a one-off per install, is in the throughput section). The "
+             f"in-process column is `core.render` alone, with scene loading. Same scene file "
+             f"exported by `bench/peers/povray.py`, same depth. Machine: {load_before} "
+             f"before, {load_text()} after (other work on these 2 cores slows both "
+             f"renderers).", "",
+             "| scene | Whitted s (process) | Whitted s (in-process) | POV-Ray s | of which "
+             "POV-Ray parsing s | Whitted speed-up | target ≥ 4× (issue 21) |",
+             "|---|---|---|---|---|---|---|"]
+    for name, t_w, t_in, t_p, parse, _, _ in rows:
         ratio = t_p / t_w
-        lines.append(f"| {name} | {t_w:.1f} | {t_p:.1f} | {parse:.0f} | {ratio:.2f}× | "
-                     f"{'met' if ratio >= 3 else f'not met ({3 / ratio:.1f}× short)'} |")
+        lines.append(f"| {name} | {t_w:.2f} | {t_in:.2f} | {t_p:.2f} | {parse:.0f} | "
+                     f"{ratio:.2f}× | "
+                     f"{'met' if ratio >= 4 else f'not met ({4 / ratio:.1f}× short)'} |")
     lines += ["", "Mean rays per pixel by kind (POV-Ray's from its statistics: camera = the "
               "pixels and anti-aliasing samples it traced, shadow = shadow ray tests):", "",
               "| scene | renderer | " + " | ".join(RAY_KINDS) + " |",
               "|---|---|" + "---|" * len(RAY_KINDS)]
-    for name, _, _, _, stats, pov_rays in rows:
+    for name, _, _, _, _, stats, pov_rays in rows:
         for who, rays in (("Whitted", stats["rays"]), ("POV-Ray", pov_rays)):
             lines.append(f"| {name} | {who} | "
                          + " | ".join(f"{rays[k] / (w * h):.2f}" for k in RAY_KINDS) + " |")
     lines += ["", "Left Whitted, right POV-Ray:", ""]
     lines += [f"![{name}](images/peers-{name}.png)" for name in SCENES]
-    lines += ["", "Where the pictures differ by model: POV-Ray lets shadow rays through "
-              "filtering (glass) objects, so the floor under the glass is lit there and "
-              "dark in Whitted, which like Cycles without caustics shadows behind glass; "
-              "POV-Ray shades highlights on the inside faces of glass too; its highlight "
+    lines += ["", "Where the pictures differ by model: both let shadow rays through glass, "
+              "tinted and unbent (Whitted's Filtered glass shadows, POV-Ray's filtering "
+              "objects); POV-Ray shades highlights on the inside faces of glass too; its highlight "
               "is Blinn's without Whitted's energy normalisation (matched at the peak); its "
               "spot falloff ramps between `radius` and `falloff` rather than Cycles' "
               "smoothstep.", "", WHY]
