@@ -77,7 +77,8 @@ def agreeing_materials():
     """The demo's materials as BSDFs that Whitted and Cycles (in the Whitted domain) model
     alike: Lambert clay, an ideal mirror without Fresnel, smooth glass, a Lambert checker.
     build(agree=True) also turns off what the two light differently: the world's light and
-    the sun's angular size."""
+    the sun's angular size, and casts Whitted's glass shadows opaque, as Cycles without
+    caustics casts them (Filtered ones let tinted light through: RMSE 0.05 apart)."""
     floor = checker("floor", (0.8, 0.8, 0.8), (0.1, 0.1, 0.1), 40.0)
     nodes, links = floor.node_tree.nodes, floor.node_tree.links
     diffuse = nodes.new("ShaderNodeBsdfDiffuse")
@@ -137,6 +138,7 @@ def build(width=960, height=540, agree=False):
     sun.rotation_euler = Vector((1.0, -1.5, 2.0)).to_track_quat("Z", "Y").to_euler()
     if agree:
         sun.data.angle = 0.0        # Whitted's sun is a direction; Cycles' a disk in mirrors
+        scene.whitted.transmissive_shadows = "OPAQUE"     # as Cycles without caustics
     camera = bpy.data.objects.new("camera", bpy.data.cameras.new("camera"))
     camera.location = (0.0, -8.0, 2.6)
     look_at(camera, (0.0, 0.0, 0.9))

@@ -39,6 +39,9 @@ PLOT = "accuracy-demo-640.png"
 ANCHOR = "## Whitted against Cycles"      # the section goes above the 160x90 headline
 TARGET_RATIO = 3.0
 TARGET_RMSE = 0.01
+# Cycles at its most samples must come this close to Whitted's reference, or the two do
+# not compute the same light and the time ratios measure the disagreement (issue 25).
+AGREEMENT_RMSE = 0.005
 
 
 @dataclass(frozen=True)
@@ -64,7 +67,8 @@ class Headline:
 HEADLINE = Headline((640, 360), 256, (1, 2, 4, 8, 16, 32, 64), (0.1,), 64,
                     ("draft", "preview", "final"), (1, 2, 4, 8, 16, 32, 64, 128, 256, 512),
                     runs=3)
-QUICK_HEADLINE = Headline((160, 90), 32, (1, 4, 8), (), 16, ("draft",), (1, 4, 16), runs=1)
+# Quick: Cycles up to 1024 samples, so that the agreement check means something at 160x90.
+QUICK_HEADLINE = Headline((160, 90), 64, (1, 4, 8), (), 16, ("draft",), (1, 16, 1024), runs=1)
 
 
 def interleave(whitted: list[tuple], cycles: list[tuple]) -> list[tuple]:
@@ -149,6 +153,13 @@ def verdict(result: dict) -> dict:
             "short_from": max(short) if short else None,
             "short_to": min(short) if short else None,
             "short_spans": [(a, b) for a, b, _ in spans]}
+
+
+def agreement(result: dict) -> dict:
+    """How far Cycles at its most samples stays from Whitted's reference (RMSE)."""
+    most = max(result["cycles"], key=lambda r: int(r["setting"]))
+    return {"cycles_samples": int(most["setting"]), "rmse": most["rmse"],
+            "agree": most["rmse"] <= AGREEMENT_RMSE}
 
 
 def plot(result: dict, spec: Headline, path: Path) -> None:
@@ -381,13 +392,19 @@ def report(result: dict, quick: bool, load: dict, elapsed: float, finished: str)
                   + [""] + repeats(history, spec))
     doc = {k: v for k, v in result.items() if k != "reference_image"}
     doc.update(load=load, elapsed_s=elapsed, command=command, finished=finished,
-               comparison=comparison(result, spec), verdict=verdict(result), history=history)
+               comparison=comparison(result, spec), verdict=verdict(result), history=history,
+               agreement=agreement(result))
     out.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(doc, indent=1, default=float) + "\n")
     for t in doc["comparison"]:
         print(f"RMSE {t['level']}: Whitted {fmt(t['whitted_s'])} s, Cycles "
               f"{fmt(t['cycles_s'])} s, ratio {fmt(t['ratio'])}")
     print(f"verdict: {doc['verdict']}; headline done in {elapsed:.0f} s; wrote {out}")
+    if not doc["agreement"]["agree"]:
+        raise SystemExit(f"headline: Cycles at {doc['agreement']['cycles_samples']} samples "
+                         f"is RMSE {doc['agreement']['rmse']:.4f} from Whitted's reference, "
+                         f"more than {AGREEMENT_RMSE}: the two do not compute the same light "
+                         f"(set both up alike: scenes/demo.py's build(agree=True))")
     return doc
 
 

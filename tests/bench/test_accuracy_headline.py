@@ -73,3 +73,26 @@ def test_the_section_goes_above_the_160x90_headline_and_the_full_study_keeps_it(
     kept = kept_sections(doc)
     assert len(kept) == 1 and kept[0].startswith("<!-- begin accuracy-demo-640 -->")
     assert kept[0].endswith("<!-- end accuracy-demo-640 -->")
+
+
+def test_agreement_is_cycles_at_its_most_samples_against_the_reference():
+    result = {"cycles": [{"setting": "16", "rmse": 0.03}, {"setting": "1024", "rmse": 0.004},
+                         {"setting": "1", "rmse": 0.2}]}
+    assert ah.agreement(result) == {"cycles_samples": 1024, "rmse": 0.004, "agree": True}
+    result["cycles"][1]["rmse"] = 0.0567          # the stall issue 25 measured
+    assert not ah.agreement(result)["agree"]
+
+
+def test_the_quick_headline_computes_the_same_light_in_both_renderers():
+    """The headline's quick form end to end (Blender and Cycles, about a minute): it fails
+    when Cycles at 1024 samples stays further than RMSE 0.005 from Whitted's reference."""
+    import json
+    import subprocess
+    done = subprocess.run([sys.executable, str(ROOT / "bench" / "accuracy" / "study.py"),
+                           "--headline", "--quick"], cwd=ROOT, capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    doc = json.loads((ROOT / "out" / "accuracy-headline-quick" / "accuracy-demo-640.json")
+                     .read_text())
+    assert doc["agreement"]["cycles_samples"] == 1024
+    assert doc["agreement"]["rmse"] <= ah.AGREEMENT_RMSE
