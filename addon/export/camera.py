@@ -114,16 +114,27 @@ def _focus_distance(dof, obj, depsgraph) -> float:
 
 def report_motion_blur(scene, report: ExportReport) -> None:
     """Motion blur is not simulated: say so when it is on and something is animated (an
-    object with an action or drivers, a cheap test that needs no frame change)."""
+    object, its data or its shape keys with an action or drivers: a cheap test that needs
+    no frame change)."""
     if not scene.render.use_motion_blur:
         return
-    moving = [o.name for o in scene.objects
-              if o.animation_data is not None and (o.animation_data.action is not None
-                                                   or len(o.animation_data.drivers))]
+    moving = [o.name for o in scene.objects if _animated(o)]
     if moving:
         report.warn("render", f"motion blur is not simulated; {moving[0]!r}"
                     f"{f' and {len(moving) - 1} more' if len(moving) > 1 else ''} rendered at "
                     f"the frame's instant, sharp")
+
+
+def _animated(obj) -> bool:
+    """An action or drivers on the object, its data (a mesh, curve, armature, camera: not
+    a light's, whose power or colour Cycles does not blur) or the data's shape keys."""
+    data = obj.data if obj.type != "LIGHT" else None
+    keys = getattr(data, "shape_keys", None) if data is not None else None
+    for owner in (obj, data, keys):
+        anim = getattr(owner, "animation_data", None) if owner is not None else None
+        if anim is not None and (anim.action is not None or len(anim.drivers)):
+            return True
+    return False
 
 
 def _sensor_fit(cam, width: int, height: int) -> tuple[bool, float]:

@@ -12,8 +12,11 @@ from .report import ExportReport
 
 
 def report_lighting(scene, report: ExportReport) -> None:
-    """Say when neither a light nor an emissive mesh lights the scene."""
+    """Say when neither a light nor an emissive mesh lights the scene; and release the
+    lines held until the export knew whether something does ("lit": highlights)."""
     mesh_light = emissive_triangles(scene)
     if not scene.lights and mesh_light is None:
         report.warn("scene", "no lights and no emissive meshes: nothing lights the scene, "
                     "only the world and emission are seen")
+    lit = mesh_light is not None or any(not light.is_black for light in scene.lights)
+    report.release("lit", lit)

@@ -67,9 +67,15 @@ def export_material(mat, report: ExportReport, context: ObjectContext | None = N
                         name=mat.name)     # an index-matched boundary: invisible, unshadowing
     if source is None:
         return Material(diffuse=(0.0, 0.0, 0.0), name=mat.name)   # Cycles shows black
+    volume = volume_node(tree)
+    if volume is not None:
+        report.warn(owner, f"volume not simulated ({volume_name(volume)} on the Material "
+                    f"Output's Volume is ignored); only the surface is rendered")
     walker = _Walker(owner, report, context, images, attributes, baked)
     material = walker.shader(source).material(mat.name)
     material.normal = walker.normal
+    if walker.rough_lobes and max(material.specular) > 0:
+        report.hold("lit", owner, rough_highlight_note(walker.rough_lobes))
     return material
 
 
@@ -78,6 +84,37 @@ def has_volume(tree) -> bool:
     output = tree.get_output_node("CYCLES") or tree.get_output_node("ALL")
     volume = output.inputs.get("Volume") if output is not None else None
     return volume is not None and volume.is_linked
+
+
+def volume_node(tree):
+    """The node whose volume the render output takes (reroutes followed), or None when
+    nothing feeds its Volume socket through a link that is not muted."""
+    if not has_volume(tree):
+        return None
+    output = tree.get_output_node("CYCLES") or tree.get_output_node("ALL")
+    link = output.inputs["Volume"].links[0]
+    while not link.is_muted and link.from_node.bl_idname == "NodeReroute":
+        if not link.from_node.inputs[0].is_linked:
+            return None
+        link = link.from_node.inputs[0].links[0]
+    return None if link.is_muted else link.from_node
+
+
+def volume_name(node) -> str:
+    """How the report names a volume node: its label or name, and its kind."""
+    title = node.label or node.name
+    kind = node.bl_label if hasattr(node, "bl_label") else node.bl_idname
+    return repr(title) if title == kind else f"{title!r} ({kind})"
+
+
+def rough_highlight_note(lobes: list) -> str:
+    """The report line of a material whose rough metal or glossy lobe gets its highlights
+    of lights from the Blinn-Phong fit (`lobes`: node name, roughness, kind)."""
+    named = ", ".join(f"{name!r} ({kind}, roughness {roughness:g})"
+                      for name, roughness, kind in lobes[:3])
+    more = f" and {len(lobes) - 3} more" if len(lobes) > 3 else ""
+    return (f"highlights of lights on rough surfaces are a Blinn-Phong fit of GGX, not GGX "
+            f"itself: {named}{more}; Cycles' highlights differ")
 
 
 class _Walker:
@@ -91,6 +128,9 @@ class _Walker:
                                   attributes if attributes is not None else [], baked)
         self.normal = None           # the Normal Map or Bump of the material's BSDFs
         self._normal_socket = None
+        # Rough metal and glossy lobes (node name, roughness, kind), whose highlights of
+        # lights are the Blinn-Phong fit: reported when the scene has lights.
+        self.rough_lobes: list = []
 
     def warn(self, message: str) -> None:
         self.report.warn(self.owner, message)
@@ -147,6 +187,8 @@ class _Walker:
                       reflect=metallic * base, fresnel_reflect=dielectric * tint,
                       roughness=roughness)
         self._highlight(lobes, metallic * base + (1.0 - metallic) * f0 * tint, roughness)
+        if roughness > 0 and float(np.max(metallic * base)) > 0:
+            self._rough_lobe(node, roughness, "metallic")
         self._ior_checks(node, ior, transmission)
         self._multiscatter_note(node, roughness, lobes.reflect + lobes.transmit
                                 + lobes.fresnel_reflect * f0)
@@ -164,6 +206,11 @@ class _Walker:
         if roughness > 0:
             lobes.specular = lobes.specular + color
             lobes.shininess = roughness_to_shininess(roughness)
+
+    def _rough_lobe(self, node, roughness: float, kind: str) -> None:
+        entry = (node.name, roughness, kind)
+        if entry not in self.rough_lobes:        # a node feeding both sides of a Mix
+            self.rough_lobes.append(entry)
 
     def tint(self, node) -> np.ndarray:
         sock = node.inputs.get("Specular Tint")
@@ -222,6 +269,8 @@ class _Walker:
         roughness = self.value(node, "Roughness")
         lobes = Lobes(reflect=color, roughness=roughness)
         self._highlight(lobes, color, roughness)
+        if roughness > 0 and float(np.max(color)) > 0:
+            self._rough_lobe(node, roughness, "glossy")
         self._distribution_note(node, roughness, color)
         return lobes
 

@@ -10,6 +10,7 @@ class ExportReport:
     def __init__(self):
         self.warnings: list[str] = []
         self._seen: set[tuple[str, str]] = set()
+        self._held: dict[str, dict[str, str]] = {}
 
     def warn(self, owner: str, message: str) -> None:
         """Record `message` about `owner` (e.g. "material 'Glass'"), once per owner."""
@@ -17,6 +18,18 @@ class ExportReport:
         if key not in self._seen:
             self._seen.add(key)
             self.warnings.append(f"{owner}: {message}")
+
+    def hold(self, condition: str, owner: str, message: str) -> None:
+        """Keep a line about `owner` until the export knows whether `condition` holds
+        (release() says so): e.g. "lit", a highlight that only lights can show. One line
+        per owner and condition, the first one held, however many instances ask."""
+        self._held.setdefault(condition, {}).setdefault(owner, message)
+
+    def release(self, condition: str, holds: bool) -> None:
+        """Report the lines held on `condition` if it holds; drop them otherwise."""
+        for owner, message in self._held.pop(condition, {}).items():
+            if holds:
+                self.warn(owner, message)
 
 
 class CancelPoll:

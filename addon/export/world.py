@@ -9,23 +9,30 @@ from __future__ import annotations
 import numpy as np
 
 from ...core import EnvironmentTexture, World
-from .material import has_volume, image_to_texture
+from .material import has_volume, image_to_texture, volume_name, volume_node
 from .nodes import node_tree_of, surface_source
 from .report import ExportReport
 
 BLACK = (0.0, 0.0, 0.0)
 ENVIRONMENT_NOTE = ("the environment texture is seen by camera, reflection and refraction "
                     "rays only; it lights nothing (Whitted lights with lamps alone)")
+AMBIENT_NOTE = ("its colour lights surfaces as unshadowed ambient light (colour × diffuse "
+                "albedo); Cycles shadows the world's light, so what it would shade (the "
+                "underside of an object on a floor, the inside of a room) is brighter here")
 
 
 def export_world(world, report: ExportReport) -> World:
     if world is None:
         return World(color=BLACK)
     tree = node_tree_of(world)
-    if tree is None:
-        return World(color=tuple(world.color))
-    node = surface_source(tree)
     owner = f"world {world.name!r}"
+    if tree is None:
+        return _colour_world(tuple(world.color), owner, report)
+    node = surface_source(tree)
+    volume = volume_node(tree)
+    if node is not None and volume is not None:
+        report.warn(owner, f"volume not simulated ({volume_name(volume)} on the World "
+                    f"Output's Volume is ignored); only the background is rendered")
     if node is None:
         if has_volume(tree):
             report.warn(owner, "volume not simulated; the world's volume is ignored and "
@@ -34,7 +41,7 @@ def export_world(world, report: ExportReport) -> World:
     if node.bl_idname != "ShaderNodeBackground":
         report.warn(owner, f"{node.bl_idname} is not supported (only Background); the "
                     f"world's viewport colour is used")
-        return World(color=tuple(world.color))
+        return _colour_world(tuple(world.color), owner, report)
     color, strength = node.inputs["Color"], node.inputs["Strength"]
     if strength.is_linked:
         report.warn(owner, "a node feeding the Background's Strength is not supported; its "
@@ -51,6 +58,15 @@ def export_world(world, report: ExportReport) -> World:
         report.warn(owner, f"{what} is not supported; the Background's unlinked colour "
                     f"and strength are used")
     rgb = tuple(float(c) * float(strength.default_value) for c in color.default_value[:3])
+    return _colour_world(rgb, owner, report)
+
+
+def _colour_world(rgb, owner: str, report: ExportReport) -> World:
+    """A world of one colour, which is also the ambient term's light (said when it is not
+    black: Cycles' world light casts shadows, the ambient term does not)."""
+    rgb = tuple(float(c) for c in rgb[:3])
+    if max(rgb) > 0:
+        report.warn(owner, AMBIENT_NOTE)
     return World(color=rgb)
 
 
