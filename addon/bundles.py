@@ -11,6 +11,7 @@ from pathlib import Path
 import bpy
 
 from ..core import RenderSettings, SceneError, save_bundle
+from ..core.io.pathcheck import check_output_folder
 from .export import export_scene
 
 
@@ -30,11 +31,13 @@ def frame_numbers(text: str) -> list:
 
 
 def bundle_folder(out: str) -> Path:
+    """The folder `out` names, checked as every output is (core/io/pathcheck.py) before
+    any frame is exported: a file, a loop or an over-long name is refused here."""
     path = bpy.path.abspath(out)
     if path.startswith("//"):
         raise SceneError(f"out {out!r} is relative to the .blend file, which is not saved yet; "
                          f"save it or give an absolute folder")
-    return Path(path)
+    return check_output_folder(path, "give a folder for the bundles")
 
 
 def export_bundles(frames=None, out="//bundles", scene=None) -> list:

@@ -5,9 +5,10 @@ from __future__ import annotations
 import threading
 import time
 import traceback
+import warnings
 
 from ..core import render as core_render
-from ..core.errors import SceneError, SettingsError
+from ..core.errors import BudgetWarning, SceneError, SceneWarning, SettingsError
 from ..core.integrator.presets import preset_settings
 from ..core.integrator.render import prepare_backend
 from ..core.wavefront.plan import EffectPlan
@@ -120,7 +121,14 @@ def _render(engine, depsgraph) -> None:
         engine.report({"WARNING"}, f"Whitted: {warning}")
     settings = scene.whitted.render_settings(threads=scene.render.threads,
                                              chunk_size=CHUNK_RAYS)
-    result = _trace(engine, depsgraph, exported, settings)
+    with warnings.catch_warnings(record=True) as caught:     # the core's, for the report
+        warnings.simplefilter("always", SceneWarning)
+        warnings.simplefilter("always", BudgetWarning)
+        result = _trace(engine, depsgraph, exported, settings)
+    for warning in caught:
+        if issubclass(warning.category, (SceneWarning, BudgetWarning)):
+            exported.warnings.append(str(warning.message))
+            engine.report({"WARNING"}, f"Whitted: {warning.message}")
     LAST_STATS.clear()
     LAST_STATS.update(result.stats, export_seconds=export_seconds,
                       objects=exported.objects, triangles=exported.triangles,

@@ -1,4 +1,18 @@
 """Whitted core: a wavefront Whitted-style ray tracer on NumPy and Embree. No Blender here."""
+import sys as _sys
+
+if _sys.argv[:1] == ["-m"] and "core" in getattr(_sys, "orig_argv", ()):
+    # `python -m core` while this package is still importing (NumPy, Numba): nothing is
+    # written yet, so Ctrl-C is one line and 130 (core/cli/main.py takes over from here).
+    import os as _os
+    import signal as _signal
+
+    def _cancelled(signum, frame):
+        _os.write(2, b"cancelled\n")
+        _os._exit(130)
+
+    _signal.signal(_signal.SIGINT, _cancelled)
+
 from .errors import SceneError, SceneWarning, SettingsError
 from .integrator.presets import PRESET_NAMES, preset_settings
 from .integrator.render import RenderResult, render

@@ -1,7 +1,25 @@
-"""Command line: python -m core render scene.json -o out.png [options] (core/cli/)."""
+"""Command line: python -m core render scene.json -o out.png [options] (core/cli/).
+
+Ctrl-C: one line, "cancelled", and exit status 130 (core/cli/main.py says how). Until
+main() takes over, nothing is written, so an interrupt ends the process at once."""
+import os
+import signal
 import sys
 
-from .cli.main import main
+
+def _cancelled(signum, frame):
+    os.write(2, b"cancelled\n")
+    os._exit(130)
+
 
 if __name__ == "__main__":
-    sys.exit(main())
+    signal.signal(signal.SIGINT, _cancelled)
+
+from .cli.main import main  # noqa: E402  (after the handler: this import is covered)
+
+if __name__ == "__main__":
+    code = main()
+    # The command is over and its outputs are whole: an interrupt while Python shuts down
+    # changes nothing, so it is ignored rather than reported as a cancel.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    sys.exit(code)

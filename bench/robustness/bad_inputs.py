@@ -1,13 +1,19 @@
 """The catalogue of bad and extreme inputs that bench/robustness/robustness.py puts through the CLI.
 
-Each case builds a folder (a scene file, maybe textures) and names the render command's
-arguments and what must happen: "error" (exit 2, an `error:` line, no image unless the
-message says where it went), "warning" (exit 0 with a `warning:` line) or "ok" (exit 0).
+Each case builds a folder (a scene file, maybe textures or a bundle) and names the command
+(`render`, `distributed` in tiles or frames, or `core.save_bundle`), its extra arguments
+and what must happen: "error" (exit 2, an `error:` line, no image unless the message says
+where it went), "warning" (exit 0 with a `warning:` line) or "ok" (exit 0). A case may also
+name files that must come through unchanged (no data loss) and the mode its output must
+have. A command that does not answer in HANG_SECONDS is a hang. bench/robustness/bad_paths.py
+holds the paths, distributed and bundle kinds.
 """
 from __future__ import annotations
 
 import json
 import os
+import re
+import stat
 import struct
 import zlib
 from dataclasses import dataclass, field
@@ -36,6 +42,9 @@ class Case:
     output: str = "out.png"
     scene: str = "scene.json"
     write_scene: bool = True                    # False: the case makes the scene path itself
+    command: str = "render"                     # a key of COMMANDS
+    keep: tuple = ()                            # files that must come through unchanged
+    mode: int | str | None = None               # the output's mode afterwards; "new": the umask's
 
 
 def put(path: str, value):
@@ -233,7 +242,7 @@ CASES = [
          setup=lambda f: png_header(f / "t.png", 32768, 32768)),
     Case("textures", "PNG header claiming 9000²", "error", texture("t.png"),
          setup=lambda f: png_header(f / "t.png", 9000, 9000)),
-    Case("textures", "JPEG named .png (decoded by content)", "ok", texture("t.png"),
+    Case("textures", "JPEG named .png (name and content disagree)", "error", texture("t.png"),
          setup=lambda f: image(f / "t.png", "JPEG")),
     Case("textures", "OpenEXR with an infinite pixel", "error", texture("t.exr"),
          setup=lambda f: exr_with_inf(f / "t.exr")),
@@ -253,7 +262,8 @@ def build(case: Case, folder: Path) -> Path:
     """Make the case's files in `folder`; returns the scene path to render."""
     folder.mkdir(parents=True, exist_ok=True)
     scene = folder / case.scene
-    scene.parent.mkdir(parents=True, exist_ok=True)
+    if case.text is not None or case.write_scene:
+        scene.parent.mkdir(parents=True, exist_ok=True)
     if case.text is not None:
         scene.write_bytes(case.text if isinstance(case.text, bytes) else case.text.encode())
     elif case.write_scene:
@@ -267,6 +277,22 @@ def build(case: Case, folder: Path) -> Path:
 
 
 # -- running a case ----------------------------------------------------------------------------
+HANG_SECONDS = 120
+SAVE_BUNDLE = ("import sys, core\n"
+               "try:\n    core.save_bundle(core.load_scene(sys.argv[1]), sys.argv[2])\n"
+               "except core.SceneError as exc:\n"
+               "    print(f'error: {exc}', file=sys.stderr)\n    sys.exit(2)\n")
+# What each command runs, given the scene (or bundle) and the output.
+COMMANDS = {
+    "render": lambda scene, out: ["-m", "core", "render", scene, "-o", out, "--quiet"],
+    "tiles": lambda scene, out: ["-m", "core", "distributed", scene, "--tiles", "2x1",
+                                 "--in-process", "--quiet", "-o", out],
+    "frames": lambda scene, out: ["-m", "core", "distributed", "--frames", scene,
+                                  "--in-process", "--quiet", "-o", out],
+    "save_bundle": lambda scene, out: ["-c", SAVE_BUNDLE, scene, out],
+}
+
+
 @dataclass
 class Outcome:
     case: Case
@@ -274,12 +300,20 @@ class Outcome:
     message: str            # the first error: or warning: line, the case's folder elided
     traceback: bool
     wrote: bool
+    hung: bool = False
+    changed: list = field(default_factory=list)     # files of `keep` that did not come through
+    mode: int | None = None                          # the output's mode afterwards
+    expected_mode: int | None = None
 
     @property
     def verdict(self) -> str:
         """'as expected', or what went wrong."""
+        if self.hung:
+            return "HANG"
         if self.traceback:
             return "TRACEBACK"
+        if self.changed:
+            return f"DATA LOSS ({', '.join(self.changed)})"
         expect = self.case.expect
         if expect == "error" and (self.code != 2 or "error:" not in self.message):
             return "SILENT WRONG IMAGE" if self.code == 0 else f"exit {self.code}"
@@ -289,26 +323,73 @@ class Outcome:
             return f"exit {self.code}, no warning"
         if expect == "ok" and (self.code != 0 or not self.wrote):
             return f"exit {self.code}"
+        if self.expected_mode is not None and self.mode != self.expected_mode:
+            return f"mode {self.mode:o}, not {self.expected_mode:o}"
         return "as expected"
+
+
+def _written_marker(case: Case, out: Path) -> Path:
+    """The file whose change shows that the command wrote its output."""
+    return out / "bundle.json" if case.command == "save_bundle" else out
+
+
+def _mtime(path: Path):
+    try:
+        return path.stat().st_mtime_ns if stat.S_ISREG(os.lstat(path).st_mode) else None
+    except OSError:
+        return None
+
+
+def _snapshot(folder: Path, names) -> dict:
+    """The bytes of each regular file named (None if it is not one), never opening a FIFO."""
+    found = {}
+    for name in names:
+        path = folder / name
+        try:
+            found[name] = path.read_bytes() if stat.S_ISREG(os.lstat(path).st_mode) else None
+        except OSError:
+            found[name] = None
+    return found
+
+
+def _expected_mode(case: Case) -> int | None:
+    if case.mode != "new":
+        return case.mode
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
+def _first_message(stderr: str, folder: Path) -> str:
+    lines = stderr.splitlines()
+    # argparse words its refusals "python -m core render: error: ...", after the usage line
+    said = ([ln for ln in lines if ln.startswith("error:") or ": error: " in ln]
+            or [ln for ln in lines if ln.startswith("warning:")] or lines[:1] or [""])
+    message = said[0]
+    if re.search(r"\d+ errors( \(.*\))?:$", message):   # then one per line: show the first
+        message += " " + lines[lines.index(message) + 1].strip() + " …"
+    return message.replace(f"{folder}/", "").replace(str(folder), ".")
 
 
 def run_case(case: Case, folder: Path, root: Path) -> Outcome:
     import subprocess
     import sys
     scene = build(case, folder)
-    out = folder / case.output
-    before = out.stat().st_mtime_ns if out.is_file() else None
-    run = subprocess.run([sys.executable, "-m", "core", "render", str(scene), "-o", str(out),
-                          "--quiet", *case.args], cwd=folder, capture_output=True, text=True,
-                         timeout=600, env={**os.environ, "PYTHONPATH": str(root)})
-    lines = run.stderr.splitlines()
-    # argparse words its refusals "python -m core render: error: ...", after the usage line
-    said = ([ln for ln in lines if ln.startswith("error:") or ": error: " in ln]
-            or [ln for ln in lines if ln.startswith("warning:")] or lines[:1] or [""])
-    message = said[0]
-    if message.endswith("errors:"):             # "N errors:", then one per line: show the first
-        message += " " + lines[lines.index(message) + 1].strip() + " …"
-    message = message.replace(f"{folder}/", "")
-    after = out.stat().st_mtime_ns if out.is_file() else None
-    return Outcome(case, run.returncode, message.replace(str(folder), "."),
-                   "Traceback" in run.stderr, after is not None and after != before)
+    out_text = os.path.join(folder, case.output)    # as given: a trailing '/' stays
+    out = Path(out_text)
+    marker = _written_marker(case, out)
+    before, kept = _mtime(marker), _snapshot(folder, case.keep)
+    argv = [sys.executable, *COMMANDS[case.command](str(scene), out_text), *case.args]
+    try:
+        run = subprocess.run(argv, cwd=folder, capture_output=True, text=True,
+                             timeout=HANG_SECONDS, env={**os.environ, "PYTHONPATH": str(root)})
+    except subprocess.TimeoutExpired:
+        return Outcome(case, -1, f"(no answer in {HANG_SECONDS} s)", False, False, hung=True)
+    after = _mtime(marker)
+    changed = [name for name, data in _snapshot(folder, case.keep).items()
+               if data != kept[name]]
+    mode = (stat.S_IMODE(out.stat().st_mode) if case.mode is not None and out.is_file()
+            else None)
+    return Outcome(case, run.returncode, _first_message(run.stderr, folder),
+                   "Traceback" in run.stderr, after is not None and after != before,
+                   changed=changed, mode=mode, expected_mode=_expected_mode(case))

@@ -73,37 +73,42 @@ def case_table() -> list[str]:
 
 
 def bad_input_section() -> list[str]:
-    """Every case of bench/robustness/bad_inputs.py through `python -m core render`, as a table."""
+    """Every case of bench/robustness/bad_inputs.py and bad_paths.py through the CLI, as a table."""
     import tempfile
     from bench.robustness.bad_inputs import CASES, run_case
+    from bench.robustness.bad_paths import PATH_CASES
+    cases = CASES + PATH_CASES
     outcomes = []
     with tempfile.TemporaryDirectory() as tmp:
-        for i, case in enumerate(CASES):
+        for i, case in enumerate(cases):
             outcomes.append(run_case(case, Path(tmp) / f"case{i}", ROOT))
             print(f"{case.category}: {case.label}: exit {outcomes[-1].code}, "
                   f"{outcomes[-1].verdict}", flush=True)
-    tracebacks = sum(o.traceback for o in outcomes)
-    silent = sum(o.verdict == "SILENT WRONG IMAGE" for o in outcomes)
+    counts = {kind: sum(o.verdict.startswith(kind) for o in outcomes)
+              for kind in ("TRACEBACK", "SILENT WRONG IMAGE", "HANG", "DATA LOSS")}
     wrong = [o for o in outcomes if o.verdict != "as expected"]
-    categories = sorted({c.category for c in CASES}, key=[c.category for c in CASES].index)
-    lines = ["## Bad input through the CLI (bench/robustness/bad_inputs.py)", "",
+    categories = sorted({c.category for c in cases}, key=[c.category for c in cases].index)
+    lines = ["## Bad input through the CLI (bench/robustness/bad_inputs.py, bad_paths.py)", "",
              f"Each kind of bad or extreme input below was put through `python -m core "
-             f"render scene.json -o out.png` in a process of its own by "
-             f"`bench/robustness/robustness.py --only bad-input`: {len(CASES)} kinds in "
-             f"{len(categories)} categories. Result: {tracebacks} tracebacks, {silent} silent "
-             f"wrong images, {len(wrong)} outcomes other than the one expected. *Expected* "
-             f"is `error` (exit status 2 and an `error:` line, no image), `warning` (an image, "
-             f"exit 0 and a `warning:` line) or `ok` (an image, exit 0); the message is the "
-             f"first such line, as printed.", ""]
+             f"render scene.json -o out.png` (or, where its table says so, `distributed` in "
+             f"tiles or frames, or `core.save_bundle`) in a process of its own by "
+             f"`bench/robustness/robustness.py --only bad-input`: {len(cases)} kinds in "
+             f"{len(categories)} categories. Result: {counts['TRACEBACK']} tracebacks, "
+             f"{counts['SILENT WRONG IMAGE']} silent wrong images, {counts['HANG']} hangs "
+             f"(no answer in 120 s), {counts['DATA LOSS']} with a file that had to stay "
+             f"unchanged changed, {len(wrong)} outcomes other than the one expected. "
+             f"*Expected* is `error` (exit status 2 and an `error:` line, no image), `warning` "
+             f"(an image, exit 0 and a `warning:` line) or `ok` (an image, exit 0); the "
+             f"message is the first such line, as printed.", ""]
     for category in categories:
-        lines += [f"### {category}", "", "| input | expected | exit | message | verdict |",
-                  "|---|---|---|---|---|"]
+        lines += [f"### {category}", "", "| input | command | expected | exit | message | "
+                  "verdict |", "|---|---|---|---|---|---|"]
         for o in outcomes:
             if o.case.category == category:
                 text = o.message.replace("|", "\\|").replace("\n", " ")
                 text = text if len(text) <= 170 else text[:167] + "…"
-                lines.append(f"| {o.case.label} | {o.case.expect} | {o.code} | `{text}` | "
-                             f"{o.verdict} |")
+                lines.append(f"| {o.case.label} | {o.case.command} | {o.case.expect} | "
+                             f"{o.code} | `{text}` | {o.verdict} |")
         lines.append("")
     return lines
 

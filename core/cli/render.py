@@ -8,7 +8,7 @@ where asked is saved elsewhere and named, not lost.
 from __future__ import annotations
 
 import argparse
-import os
+import contextlib
 import re
 import sys
 import time
@@ -19,9 +19,16 @@ from pathlib import Path
 from ..errors import SceneError, SettingsError
 from ..integrator.presets import PRESET_NAMES, preset_settings
 from ..integrator.render import render
+from ..io.pathcheck import (
+    Output,
+    check_input_file,
+    check_outputs,
+    os_phrase,
+    scene_inputs,
+    shown,
+)
 from ..io.scenefile import load_scene_with_settings
-from ..scene.image import check_writable, rescue_image, write_image
-from ..scene.material import ImageTexture
+from ..scene.image import rescue_image, write_image
 from ..settings import RenderSettings
 from ..wavefront.stats import time_split_text
 
@@ -97,27 +104,25 @@ def settings_from_args(file_defaults: dict, args) -> RenderSettings:
     return RenderSettings(**values)
 
 
-# -- outputs ---------------------------------------------------------------------------------
-def _same_file(a: Path, b: Path) -> bool:
-    """Whether writing `a` would replace `b`: the same path, a link to it, or a hard link."""
-    try:
-        return os.path.samefile(a, b)
-    except OSError:
-        return a.resolve() == b.resolve()
+# -- inputs and outputs: core/io/pathcheck.py checks every path ------------------------------
+IMAGE_TYPES = (".png", ".npy")
 
 
-def check_outputs(outputs: list[Path], inputs: list[Path]) -> None:
-    """Before any work: every output writable, none an input, none named twice."""
-    for i, out in enumerate(outputs):
-        for source in inputs:
-            if _same_file(out, source):
-                raise ValueError(f"{out}: is the input {source}; refusing to write over it")
-        if any(_same_file(out, other) for other in outputs[:i]):
-            raise ValueError(f"{out}: given as both -o and --linear")
-        check_writable(out)
+def image_outputs(args) -> list[Output]:
+    """-o and --linear as the outputs they name (the distributed command adds --passes)."""
+    outputs = [Output("-o", args.output, IMAGE_TYPES, "image")]
+    if args.linear:
+        outputs.append(Output("--linear", args.linear, (".npy",), "linear image"))
+    return outputs
 
 
-def _write_all(image, outputs: list[Path]) -> bool:
+def check_scene_file(text: str) -> Path:
+    """Before reading: a regular file, so that a FIFO or a device never blocks the read."""
+    check_input_file(text, "the scene file (.json)")
+    return Path(text)
+
+
+def write_all(image, outputs: list[Path]) -> bool:
     """Write every output; one that fails is saved elsewhere and said so. True if all went."""
     ok = True
     for out in outputs:
@@ -129,7 +134,7 @@ def _write_all(image, outputs: list[Path]) -> bool:
                 instead = f"the image was saved to {rescue_image(image, out)} instead"
             except OSError as again:
                 instead = f"nor could it be saved in the temporary folder ({again.strerror})"
-            print(f"error: {out}: cannot be written ({exc.strerror or exc}); {instead}",
+            print(f"error: {shown(out)}: cannot be written ({os_phrase(exc)}); {instead}",
                   file=sys.stderr)
     return ok
 
@@ -149,43 +154,51 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
     print(f"warning: {message}", file=sys.stderr)
 
 
-def run_render(args) -> int:
+OUT_OF_MEMORY = ("error: out of memory: lower the resolution, samples, area_samples or "
+                 "threads, or set a lower --memory-limit so that the chunk size shrinks")
+
+
+@contextlib.contextmanager
+def warnings_as_lines():
+    """Each warning as one `warning:` line, as every command prints them."""
     with warnings.catch_warnings():
         warnings.simplefilter("always")
         # NumPy's word for a float32 overflow; the non-finite pixel report says it better.
         warnings.filterwarnings("ignore", "overflow encountered", RuntimeWarning)
         warnings.showwarning = _show_warning
+        yield
+
+
+def run_render(args) -> int:
+    with warnings_as_lines():
         try:
             return _render(args)
         except (SceneError, SettingsError, ValueError) as exc:
             print(f"error: {exc}", file=sys.stderr)
         except MemoryError:
-            print("error: out of memory: lower the resolution, samples, area_samples or "
-                  "threads, or set a lower --memory-limit so that the chunk size shrinks",
-                  file=sys.stderr)
+            print(OUT_OF_MEMORY, file=sys.stderr)
         return 2
 
 
-def _render(args) -> int:
-    scene_path = Path(args.scene)
-    outputs = [Path(args.output)]
-    if args.linear:
-        if Path(args.linear).suffix.lower() != ".npy":
-            raise ValueError(f"--linear {args.linear}: the linear image is written as .npy")
-        outputs.append(Path(args.linear))
-    check_outputs(outputs, [scene_path])
-    scene, defaults = load_scene_with_settings(scene_path,
-                                               allow_outside=args.allow_outside_paths)
-    textures = [Path(m.texture.path) for m in scene.materials
-                if isinstance(m.texture, ImageTexture) and m.texture.path]
-    check_outputs(outputs, [scene_path, *textures])
+def apply_resolution(scene, args) -> None:
+    """--width and --height over the scene's own (0 is refused by the camera, not ignored)."""
     if args.width is not None or args.height is not None:
         cam = scene.camera
         scene.camera = cam.with_resolution(cam.width if args.width is None else args.width,
                                            cam.height if args.height is None else args.height)
+
+
+def _render(args) -> int:
+    scene_path = check_scene_file(args.scene)
+    outputs = image_outputs(args)
+    check_outputs(outputs, [("the scene file", scene_path)])      # before the long load
+    scene, defaults = load_scene_with_settings(scene_path,
+                                               allow_outside=args.allow_outside_paths)
+    check_outputs(outputs, scene_inputs(scene, scene_path))        # and its textures
+    apply_resolution(scene, args)
     settings = settings_from_args(defaults, args)
     result = render(scene, settings, progress=None if args.quiet else ProgressBar())
-    written = _write_all(result.image, outputs)
+    written = write_all(result.image, [out.path for out in outputs])
     problem = _nonfinite_report(result.stats)
     if problem:
         print(f"error: {problem}", file=sys.stderr)
@@ -193,7 +206,7 @@ def _render(args) -> int:
         return 2
     s = result.stats
     rays = ", ".join(f"{k} {v:,}" for k, v in s["rays"].items())
-    print(f"{args.output}: {scene.camera.width}x{scene.camera.height}, "
+    print(f"{shown(args.output)}: {scene.camera.width}x{scene.camera.height}, "
           f"{s['seconds']['total']:.2f} s, rays: {rays}", file=sys.stderr)
     print(f"time {time_split_text(s)}", file=sys.stderr)
     return 0

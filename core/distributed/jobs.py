@@ -234,7 +234,7 @@ def render_bundle(folder, overrides: dict | None = None, passes: bool = False) -
     scene, section = load_bundle_with_settings(folder)
     settings = RenderSettings(**{**section, **(overrides or {})})
     result = render(scene, settings)
-    return FrameResult(read_manifest(folder).get("frame"), result.image,
+    return FrameResult(read_manifest(folder, verify=False).get("frame"), result.image,
                        result.passes if passes else None, result.stats,
                        f"{socket.gethostname()}:{os.getpid()}")
 

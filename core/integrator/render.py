@@ -16,6 +16,7 @@ from ..scene.scene import Scene
 from ..settings import RenderSettings
 from ..wavefront.adaptive import AdaptiveSampler
 from ..wavefront.film import check_passes, check_window
+from ..wavefront.media import warn_if_nested_too_deep
 from ..wavefront.plan import make_plan
 from ..wavefront.rays import RayKind
 from ..wavefront.stats import EFFECTS, Counters
@@ -76,6 +77,8 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     if not isinstance(scene, Scene):
         raise SceneError(f"render: expected a core.Scene, got {type(scene).__name__}")
     scene.validate()
+    if geometry is None:          # a handed-over BVH: the same shapes, already checked
+        warn_if_nested_too_deep(scene)
     window = check_window(window, scene.camera.width, scene.camera.height)
     kept = check_passes(passes)
     # Before any work: the estimated peak memory must fit (a smaller chunk, or an error).

@@ -8,6 +8,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import re
+import unicodedata
 import warnings
 from pathlib import Path
 
@@ -25,7 +28,14 @@ from ..scene.lights import AreaLight, PointLight, SpotLight, SunLight
 from ..scene.material import CheckerTexture, ImageTexture, Material
 from ..scene.scene import Scene, World
 from .paths import confined
-from .schema import nesting_error, number_errors, schema, schema_errors
+from .schema import (
+    labelled_path,
+    nesting_error,
+    number_errors,
+    printable,
+    schema,
+    schema_errors,
+)
 
 FORMAT = "whitted-scene"
 VERSION = 1
@@ -44,6 +54,68 @@ def _reject_constant(name: str):
     raise SceneError(f"{name} is not a number JSON allows; write a finite number")
 
 
+class _Repeated(dict):
+    """A JSON object that gave a key more than once (json keeps the last value silently)."""
+    repeated: list
+
+
+class _Objects:
+    """json's object_pairs_hook: each object as a dict, marking those with a key given twice,
+    so that the file can be refused naming where (_repeated_keys)."""
+
+    def __init__(self):
+        self.repeated = False
+
+    def __call__(self, pairs: list) -> dict:
+        obj = dict(pairs)
+        if len(obj) == len(pairs):
+            return obj
+        self.repeated = True
+        marked = _Repeated(obj)
+        keys = [k for k, _ in pairs]
+        marked.repeated = [k for k in obj if keys.count(k) > 1]
+        return marked
+
+
+def _repeated_keys(doc) -> list[str]:
+    """Every key given twice in one object, with its path (iterative: any depth)."""
+    out, stack = [], [((), doc)]
+    while stack:
+        path, node = stack.pop()
+        if isinstance(node, _Repeated):
+            where = labelled_path(doc, path)
+            out += [f"{where}: key {short(k)} is given more than once; keep one (JSON readers "
+                    f"differ on which one counts)" for k in node.repeated]
+        items = (node.items() if isinstance(node, dict)
+                 else enumerate(node) if isinstance(node, list) else ())
+        stack.extend(((*path, k), v) for k, v in reversed(list(items))
+                     if isinstance(v, (dict, list)))
+    return out or ["a key is given more than once in one object; keep one"]
+
+
+# The last key before a position: the field a syntax error is in.
+_KEY_BEFORE = re.compile(r'"((?:[^"\\]|\\.){1,80})"\s*:[^:]*$')
+
+
+def _syntax_error(path: Path, exc: json.JSONDecodeError) -> SceneError:
+    """Where the JSON breaks, the key it breaks in, and what to write instead when the
+    character there is a digit that is not 0-9 (JSON numbers are ASCII)."""
+    doc, pos = exc.doc, exc.pos
+    key = _KEY_BEFORE.search(doc[max(0, pos - 200):pos])
+    near = f", in the value of '{printable(key[1])}'" if key else ""
+    hint = ""
+    if pos < len(doc) and not doc[pos].isascii():
+        char = doc[pos]
+        name = unicodedata.name(char, f"U+{ord(char):04X}")
+        if char.isdigit() or char.isnumeric():
+            hint = (f"; '{printable(char)}' ({name}) is not a digit JSON reads: write "
+                    f"numbers with the digits 0-9")
+        else:
+            hint = f"; found '{printable(char)}' ({name})"
+    return SceneError(f"{printable(path)}: not valid JSON (line {exc.lineno}, column "
+                      f"{exc.colno}{near}: {exc.msg}{hint})")
+
+
 class _Loader:
     def __init__(self, path: Path, allow_outside: bool = False):
         self.path, self.allow_outside = path, allow_outside
@@ -51,7 +123,7 @@ class _Loader:
         self.problems: list[str] = []
 
     def where(self, *parts) -> str:
-        return f"{self.path.name}: " + "".join(parts)
+        return f"{printable(self.path.name)}: " + "".join(parts)
 
     def fail(self, problems: list[str]):
         shown = problems[:MAX_REPORTED_ERRORS]
@@ -65,28 +137,11 @@ class _Loader:
 
     # -- reading and checking ----------------------------------------------------------------
     def document(self) -> dict:
-        try:
-            size = self.path.stat().st_size
-            if size > MAX_SCENE_FILE_BYTES:
-                raise SceneError(f"{self.path}: {size:,} bytes; a scene file may hold at most "
-                                 f"{MAX_SCENE_FILE_BYTES:,} (generate large meshes instead)")
-            raw = self.path.read_bytes()
-        except OSError as exc:
-            raise SceneError(f"{self.path}: cannot be read ({exc.strerror})") from None
-        deep = nesting_error(raw)
-        if deep:
-            raise SceneError(self.where(deep))
-        try:
-            doc = json.loads(raw, parse_constant=_reject_constant)
-        except json.JSONDecodeError as exc:
-            raise SceneError(f"{self.path}: not valid JSON (line {exc.lineno}, column "
-                             f"{exc.colno}: {exc.msg})") from None
-        except UnicodeDecodeError:
-            raise SceneError(f"{self.path}: not valid JSON (not UTF-8 text)") from None
-        except SceneError as exc:
-            raise SceneError(self.where(str(exc))) from None
+        doc = self.parse(self.read())
         if not isinstance(doc, dict):
             raise SceneError(self.where(f"top level: {type_phrase(doc, 'object')}"))
+        if self.objects.repeated:
+            raise self.fail(_repeated_keys(doc))
         if doc.get("format") != FORMAT:
             raise SceneError(self.where(f"format must be {FORMAT!r}, got "
                                         f"{short(doc.get('format'))}"))
@@ -97,6 +152,41 @@ class _Loader:
         if problems:
             raise self.fail(problems)
         return doc
+
+    def read(self) -> bytes:
+        shown = printable(self.path)
+        try:
+            size = self.path.stat().st_size
+            if size > MAX_SCENE_FILE_BYTES:
+                raise SceneError(f"{shown}: {size:,} bytes; a scene file may hold at most "
+                                 f"{MAX_SCENE_FILE_BYTES:,} (generate large meshes instead)")
+            raw = self.path.read_bytes()
+        except OSError as exc:
+            raise SceneError(f"{shown}: cannot be read ({exc.strerror})") from None
+        deep = nesting_error(raw)
+        if deep:
+            raise SceneError(self.where(deep))
+        return raw
+
+    def parse(self, raw: bytes):
+        """The JSON, its objects marked where a key is repeated (self.objects)."""
+        self.objects = _Objects()
+        try:
+            return json.loads(raw, parse_constant=_reject_constant,
+                              object_pairs_hook=self.objects)
+        except json.JSONDecodeError as exc:
+            raise _syntax_error(self.path, exc) from None
+        except UnicodeDecodeError as exc:
+            raise SceneError(f"{printable(self.path)}: not valid JSON (byte {exc.start:,} is "
+                             f"not UTF-8 text; save the file as UTF-8)") from None
+        except SceneError as exc:
+            raise SceneError(self.where(str(exc))) from None
+        except ValueError as exc:     # Python reads whole numbers of up to 4,300 digits
+            if "digits" not in str(exc):
+                raise
+            raise SceneError(self.where("a number has thousands of digits, more than any "
+                                        "value a scene takes; write large numbers with an "
+                                        "exponent (1e30)")) from None
 
     def load(self) -> tuple[Scene, dict]:
         doc = self.document()
@@ -126,7 +216,7 @@ class _Loader:
     def materials(self, scene: Scene, specs: dict) -> dict:
         names = {}
         for name, spec in specs.items():
-            where = f"materials.{name}"
+            where = f"materials.{printable(name)}"
             spec = dict(spec)
             if "texture" in spec:       # if it fails, it is noted and the material kept
                 spec["texture"] = self.attempt(f"{where}.texture", self.texture,
@@ -140,14 +230,22 @@ class _Loader:
         args = {k: v for k, v in spec.items() if k != "type"}
         if spec["type"] == "checker":
             return CheckerTexture(**args)
+        _check_file_name(spec["path"])
         path = confined(self.base, spec["path"], "path", self.allow_outside)
         try:
-            return ImageTexture.from_file(str(path), spec.get("colorspace", "sRGB"))
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always", SceneWarning)
+                image = ImageTexture.from_file(str(path), spec.get("colorspace", "sRGB"))
         except TextureUnusable as exc:
             # Render on with Blender's stand-in for a missing image: loud magenta.
             warnings.warn(self.where(f"{where}: {exc}; magenta is used instead"),
                           SceneWarning, stacklevel=2)
             return CheckerTexture(color1=MISSING_TEXTURE, color2=MISSING_TEXTURE)
+        for w in caught:        # what the image said (negative pixels), with its field
+            message = (self.where(f"{where}: {w.message}") if issubclass(w.category, SceneWarning)
+                       else w.message)
+            warnings.warn(message, w.category, stacklevel=2)
+        return image
 
     def world(self, spec: dict) -> World:
         args = dict(spec)
@@ -166,7 +264,7 @@ class _Loader:
             return None
         if name not in names:
             raise SceneError(f"material {name!r} is not defined; defined: "
-                             f"{', '.join(names) or 'none'}")
+                             f"{', '.join(map(printable, names)) or 'none'}")
         return names[name]
 
     def object(self, scene: Scene, obj: dict, names: dict) -> None:
@@ -193,12 +291,15 @@ class _Loader:
 
     def palette(self, obj: dict, names: dict) -> np.ndarray:
         palette = [self.material_ref(n, names) for n in obj.get("materials", [])]
-        idx = np.asarray(obj["material_indices"], dtype=np.int64)
-        if len(idx) and idx.max() >= len(palette):
-            i = int(np.argmax(idx >= len(palette)))
+        idx = obj["material_indices"]
+        # Compared before any cast: 2**63 does not fit int64 (and a cast would wrap it).
+        over = (np.flatnonzero(np.asarray(idx) >= len(palette)) if isinstance(idx, np.ndarray)
+                else [i for i, k in enumerate(idx) if k >= len(palette)])
+        if len(over):
+            i = int(over[0])
             raise SceneError(f"material_indices[{i}] = {idx[i]} refers outside materials "
                              f"(0..{len(palette) - 1})")
-        return np.asarray(palette, dtype=np.int64)[idx]
+        return np.asarray(palette, dtype=np.int64)[np.asarray(idx, dtype=np.int64)]
 
     def light(self, scene: Scene, spec: dict) -> None:
         args = {k: v for k, v in spec.items() if k != "type"}
@@ -216,6 +317,17 @@ class _Loader:
             return Camera.look_at(args.pop("eye", (0, -8, 3)), args.pop("target", (0, 0, 0)),
                                   **args)
         return Camera(**args)
+
+
+def _check_file_name(name: str) -> None:
+    """A texture's file name must be one the file system can be asked for: a JSON escape
+    can spell a lone surrogate ("\\ud800.png"), which no file name encodes."""
+    try:
+        os.fsencode(name)
+    except UnicodeEncodeError as exc:
+        raise SceneError(f"path: {name!r} cannot be a file name (character "
+                         f"{exc.start + 1} is a lone UTF-16 surrogate); write the name in "
+                         f"plain UTF-8") from None
 
 
 def load_scene_with_settings(path, *, allow_outside: bool = False) -> tuple[Scene, dict]:

@@ -33,32 +33,49 @@ def schema() -> dict:
     return json.loads(SCHEMA_PATH.read_text())
 
 
-@lru_cache(maxsize=1)
-def _validator():
+def strict_validator(schema_doc: dict, reading: str):
+    """A Draft 2020-12 validator of `schema_doc` with strict types: JSON Schema counts 3.0
+    as an integer and True as a number; we do not convert them. `reading` says what needs
+    jsonschema, should it be missing."""
     try:
         import jsonschema
     except ImportError:
-        raise SceneError("reading scene files needs the jsonschema package "
+        raise SceneError(f"reading {reading} needs the jsonschema package "
                          "(requirements.txt)") from None
-
-    # Strict types: JSON Schema counts 3.0 as an integer; we do not convert it to 3.
     checker = jsonschema.Draft202012Validator.TYPE_CHECKER.redefine_many({
         "integer": lambda _, x: is_whole(x),
         "number": lambda _, x: is_real(x),
     })
     cls = jsonschema.validators.extend(jsonschema.Draft202012Validator, type_checker=checker)
-    return cls(schema())
+    return cls(schema_doc)
 
 
-def _labelled_path(doc, parts) -> str:
+@lru_cache(maxsize=1)
+def _validator():
+    return strict_validator(schema(), "scene files")
+
+
+def printable(text) -> str:
+    """`text` as it may reach a terminal: each character that does not print (control
+    characters, the ESC of an ANSI sequence, line breaks, bidirectional overrides, lone
+    surrogates) written as its escape, \\x1b or \\n, as repr writes it; the rest as is,
+    so that ordinary names read as they are. A name from a file can then neither clear
+    the screen nor start a line of its own that looks like one of ours."""
+    text = str(text)
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
+def labelled_path(doc, parts) -> str:
     """('lights', 2, 'spot_size') -> 'lights[2] (spot).spot_size': the path, with the
-    kind of each typed object on it."""
+    kind of each typed object on it; names in it escaped (printable)."""
     out, node = "", doc
     for p in parts:
-        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+        out += f"[{p}]" if isinstance(p, int) else (f".{printable(p)}" if out else printable(p))
         node = node[p]
         if isinstance(p, int) and isinstance(node, dict) and isinstance(node.get("type"), str):
-            out += f" ({node['type'][:20]})"
+            out += f" ({printable(node['type'][:20])})"
     return out or "top level"
 
 
@@ -66,7 +83,12 @@ def _phrase(error) -> str:
     """The error in checks.py's words where it has one, else jsonschema's."""
     kind, value, rule, sch = error.validator, error.instance, error.validator_value, error.schema
     if kind == "type":
-        return type_phrase(value, *([rule] if isinstance(rule, str) else rule))
+        types = [rule] if isinstance(rule, str) else rule
+        phrase = type_phrase(value, *types)
+        if isinstance(value, str) and {"number", "integer"} & set(types) and (
+                set(types) <= {"number", "integer"} or _looks_like_number(value)):
+            return f"{phrase}; {_number_fix(value)}"
+        return phrase
     if kind in ("minimum", "exclusiveMinimum"):
         return minimum_phrase(value, rule, kind == "exclusiveMinimum")
     if kind in ("maximum", "exclusiveMaximum"):
@@ -84,6 +106,26 @@ def _phrase(error) -> str:
         options = rule if kind == "enum" else [rule]
         return f"must be one of {', '.join(repr(o) for o in options)}, got {short(value)}"
     return error.message if len(error.message) < 200 else error.message[:200] + " ..."
+
+
+_JSON_NUMBER = re.compile(r"-?(?:0|[1-9][0-9]*)(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?")
+
+
+def _looks_like_number(value: str) -> bool:
+    try:
+        float(value)          # "4", "٤", "1_0", " 4 " (what a quiet conversion would take)
+    except ValueError:
+        return False
+    return True
+
+
+def _number_fix(value: str) -> str:
+    """What to write for a number given as a string ("4", "٤", "1_0"), which is refused,
+    never converted (Python's float() would read all three)."""
+    plain = value.strip()
+    if _JSON_NUMBER.fullmatch(plain):
+        return f"write {plain} without the quotes"
+    return "write a number without quotes, in the digits 0-9 (e.g. 4, 0.5 or 1e-3)"
 
 
 # -- long arrays -------------------------------------------------------------------------------
@@ -156,7 +198,7 @@ def schema_errors(doc) -> list[str]:
     for path, e in sorted(found, key=lambda f: [(isinstance(p, str), p) for p in f[0]]):
         if e.validator in ("allOf", "if", "then"):
             continue
-        out.append(f"{_labelled_path(doc, path)}: {_phrase(e)}")
+        out.append(f"{labelled_path(doc, path)}: {_phrase(e)}")
     return out
 
 
@@ -185,7 +227,7 @@ def number_errors(doc) -> list[str]:
         elif is_real(node):
             problem = float_phrase(node)
             if problem:
-                out.append(f"{_labelled_path(doc, path)}: {problem}")
+                out.append(f"{labelled_path(doc, path)}: {problem}")
     return out
 
 

@@ -1,12 +1,13 @@
 """Materials and textures: the seed's per-channel coefficients, plus what modulates them."""
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..checks import colour, number
-from ..errors import SceneError
+from ..errors import SceneError, SceneWarning
 from ..nodes import ShaderProgram
 from .perturbation import PERTURBATION_TYPES, Perturbation
 
@@ -40,13 +41,18 @@ class ImageTexture:
     def __post_init__(self):
         px = np.asarray(self.pixels, dtype=np.float32)
         if px.ndim != 3 or px.shape[2] not in (1, 3, 4) or px.shape[0] < 1 or px.shape[1] < 1:
-            raise SceneError(f"ImageTexture {self.path or ''}: pixels must be (H, W, 1|3|4), "
+            raise SceneError(f"{self._name()}: pixels must be (H, W, 1|3|4), "
                              f"got shape {px.shape}")
-        if not np.all(np.isfinite(px)):
-            raise SceneError(f"ImageTexture {self.path or ''}: pixels must be finite")
         if px.shape[2] == 1:
             px = np.repeat(px, 3, axis=2)
-        self.pixels = np.ascontiguousarray(px[:, :, :3])
+        rgb = px[:, :, :3]                      # alpha is not used, so not checked either
+        _check_finite(rgb, self._name())
+        self.pixels = np.ascontiguousarray(_clamped_at_zero(rgb, self._name()))
+
+    def _name(self) -> str:
+        """How messages name it: its file (escaped, as repr does), or where it came from."""
+        return (f"image texture {str(self.path)!r}" if self.path
+                else "ImageTexture (pixels given in code)")
 
     @classmethod
     def from_file(cls, path: str, colorspace: str = "sRGB") -> "ImageTexture":
@@ -70,6 +76,32 @@ class ImageTexture:
         top = px[y0, x0] * (1 - fx) + px[y0, x1] * fx
         bottom = px[y1, x0] * (1 - fx) + px[y1, x1] * fx
         return (top * (1 - fy) + bottom * fy).astype(np.float64)
+
+
+def _pixels(count: int, one: str, more: str) -> str:
+    return f"1 pixel {one}" if count == 1 else f"{count:,} pixels {more}"
+
+
+def _check_finite(rgb: np.ndarray, name: str) -> None:
+    """NaN or infinite colour has no nearest meaningful value: an error, naming a pixel."""
+    bad = ~np.isfinite(rgb).all(axis=2)
+    if bad.any():
+        y, x = np.argwhere(bad)[0]
+        raise SceneError(f"{name}: {_pixels(int(bad.sum()), 'is', 'are')} not finite (NaN or "
+                         f"infinite), the first at (x, y) = ({x}, {y}) from the top left; "
+                         f"pixels must be finite: fix or re-export the image")
+
+
+def _clamped_at_zero(rgb: np.ndarray, name: str) -> np.ndarray:
+    """Negative colour (an HDR image's ringing, say) lights nothing and blackened the
+    whole render: it is clamped to 0, with a warning saying how much there was."""
+    low = float(rgb.min())
+    if low >= 0:
+        return rgb
+    count = int((rgb < 0).any(axis=2).sum())
+    warnings.warn(f"{name}: {_pixels(count, 'has', 'have')} negative values (down to "
+                  f"{low:.4g}), clamped to 0", SceneWarning, stacklevel=3)
+    return np.maximum(rgb, 0)
 
 
 Texture = CheckerTexture | ImageTexture | ShaderProgram

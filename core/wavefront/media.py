@@ -9,9 +9,14 @@ media that hold the camera, found once per render by counting surface crossings.
 """
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
-DEPTH = 4          # media nested deeper than this are not told apart (the outer ones drop)
+from ..errors import SceneWarning
+
+DEPTH = 4          # media nested deeper than this are not told apart (the outer ones drop;
+                   # warn_if_nested_too_deep warns of a scene that may)
 EMPTY = -1
 AIR_IOR = 1.0
 
@@ -141,3 +146,84 @@ def media_holding(point: np.ndarray, geometry, transmissive: np.ndarray,
     # The farthest crossing belongs to the outermost medium.
     last_seen = {m: i for i, m in enumerate(crossings)}
     return sorted(inside, key=lambda m: -last_seen[m])
+
+
+# -- how deep the scene's media nest: the limit above, documented and warned of -------------
+# More transmissive shapes than this are not compared pair by pair (the check is O(n²)):
+# the largest are kept, as nested shells are the large ones.
+MAX_NESTING_SHAPES = 2048
+
+
+def transmissive_shapes(scene) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The closed transmissive shapes: spheres, and each mesh's triangles of one
+    transmissive material. (lo, hi) bounding boxes (n, 3), the radius of a sphere (else
+    0) and the material of each."""
+    clear = [bool(np.max(m.transmit) > 0) for m in scene.materials]
+    lo, hi, radius, material = [], [], [], []
+    for s in scene.spheres:
+        if clear[s.material]:
+            c = np.asarray(s.center, dtype=np.float64)
+            lo.append(c - s.radius)
+            hi.append(c + s.radius)
+            radius.append(float(s.radius))
+            material.append(s.material)
+    for mesh in scene.meshes:
+        for m in np.unique(mesh.materials):
+            if clear[m]:
+                points = mesh.vertices[mesh.triangles[mesh.materials == m]].reshape(-1, 3)
+                lo.append(points.min(axis=0))
+                hi.append(points.max(axis=0))
+                radius.append(0.0)
+                material.append(int(m))
+    if not lo:
+        empty = np.zeros((0, 3))
+        return empty, empty, np.zeros(0), np.zeros(0, dtype=np.int64)
+    return np.array(lo), np.array(hi), np.array(radius), np.array(material, dtype=np.int64)
+
+
+def _holders(lo, hi, radius) -> np.ndarray:
+    """(n, n) booleans: [i, j] when shape j holds shape i. Boxes by their bounds; a sphere
+    in a sphere by distance too (a small sphere in a big one's box corner is outside it)."""
+    boxed = np.ones((len(lo), len(lo)), dtype=bool)
+    for k in range(3):                 # axis by axis: (n, n) at a time, not (n, n, 3)
+        boxed &= (lo[None, :, k] <= lo[:, None, k]) & (hi[:, None, k] <= hi[None, :, k])
+    i, j = np.nonzero(boxed & (radius[:, None] > 0) & (radius[None] > 0))
+    centre = (lo + hi) / 2
+    gap = np.linalg.norm(centre[i] - centre[j], axis=1) + radius[i]
+    outside = gap > radius[j] * (1 + 1e-9)
+    boxed[i[outside], j[outside]] = False
+    return boxed
+
+
+def nesting_depth(scene) -> int:
+    """How many transmissive media can hold one point at once, by the shapes' bounding
+    boxes (an upper bound: boxes nest where shapes may not): the longest chain of shapes
+    each inside the next, where each differs in material from the one holding it (a
+    surface of the material a ray is in leaves it rather than entering it again)."""
+    lo, hi, radius, material = transmissive_shapes(scene)
+    if not len(lo):
+        return 0
+    order = np.argsort(-np.prod(hi - lo, axis=1), kind="stable")[:MAX_NESTING_SHAPES]
+    lo, hi, radius, material = lo[order], hi[order], radius[order], material[order]
+    # Holders come first in this order; identical boxes hold only those after them.
+    holds = (_holders(lo, hi, radius) & (material[:, None] != material[None])
+             & np.tri(len(order), k=-1, dtype=bool))
+    depth = np.ones(len(order), dtype=np.int64)
+    for i in np.flatnonzero(holds.any(axis=1)):
+        depth[i] = depth[holds[i]].max() + 1
+    return int(depth.max())
+
+
+def warn_if_nested_too_deep(scene) -> int:
+    """A SceneWarning when transmissive shapes may nest deeper than DEPTH, the media a ray
+    keeps: past that, the outermost is forgotten, and where the ray leaves it that surface
+    is taken for an entry, which draws rings (from about 30 deep the upper half of the
+    image goes black). Returns the depth found. Cheap: bounding boxes, before tracing."""
+    depth = nesting_depth(scene)
+    if depth > DEPTH:
+        warnings.warn(f"transmissive objects nest up to {depth} deep (by their bounding "
+                      f"boxes); a ray keeps track of at most {DEPTH} media inside one "
+                      f"another (core/wavefront/media.py DEPTH), so deeper ones may render "
+                      f"with rings at their surfaces: nest at most {DEPTH} deep",
+                      SceneWarning, stacklevel=2)
+    return depth

@@ -62,8 +62,10 @@ def test_every_error_is_reported_with_its_path(tmp_path):
     assert set(lines[1:]) == {
         "  camera.width: True is not of type 'integer'",
         "  lights[0] (point).cast_shadow: 'false' is not of type 'boolean'",
-        "  lights[0] (point).power: '500' is not of type 'number'",
-        "  lights[1] (spot).spot_size: '45' is not of type 'number'"}
+        "  lights[0] (point).power: '500' is not of type 'number'; write 500 without the "
+        "quotes",
+        "  lights[1] (spot).spot_size: '45' is not of type 'number'; write 45 without the "
+        "quotes"}
 
 
 @pytest.mark.parametrize("path, value, message", [
@@ -212,7 +214,8 @@ def test_a_long_mesh_is_checked_fast_and_each_kind_of_error_named_at_its_row(tmp
     mesh["vertices"][5][0] = True
     mesh["vertices"][300][2] = 1e13
     assert schema_errors(doc) == [
-        "objects[0] (mesh).triangles[500][1]: '7' is not of type 'integer'",
+        "objects[0] (mesh).triangles[500][1]: '7' is not of type 'integer'; write 7 without "
+        "the quotes",
         "objects[0] (mesh).triangles[1000][0]: must be >= 0, got -4",
         "objects[0] (mesh).vertices[5][0]: True is not of type 'number'",
         "objects[0] (mesh).vertices[300][2]: must be <= 1e+12, got 10000000000000.0"]

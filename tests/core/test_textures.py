@@ -86,13 +86,18 @@ def test_missing_and_non_image_files_read_alike(tmp_path):
 
 
 def test_decoding_is_by_content_and_loads_no_other_pillow_plugin(tmp_path):
-    """A JPEG named .png decodes as JPEG; an EPS named .png never reaches Ghostscript."""
+    """A JPEG decodes as JPEG, and only when its name says so; an EPS named .png never
+    reaches Ghostscript."""
+    Image.new("RGB", (4, 4), (10, 20, 30)).save(tmp_path / "photo.jpg", format="JPEG")
+    assert read_image(tmp_path / "photo.jpg").shape == (4, 4, 3)
     Image.new("RGB", (4, 4), (10, 20, 30)).save(tmp_path / "photo.png", format="JPEG")
-    assert read_image(tmp_path / "photo.png").shape == (4, 4, 3)
+    with pytest.raises(core.SceneError, match=r"photo.png': the file holds a JPEG image but "
+                                              r"its name ends in '.png'; rename it"):
+        read_image(tmp_path / "photo.png")
     (tmp_path / "fake.png").write_bytes(b"%!PS-Adobe-3.0 EPSF-3.0\n")
     code = ("import sys; from core.scene.image import read_image\n"
             f"try: read_image({str(tmp_path / 'fake.png')!r})\nexcept Exception: pass\n"
-            f"read_image({str(tmp_path / 'photo.png')!r})\n"
+            f"read_image({str(tmp_path / 'photo.jpg')!r})\n"
             "print(sorted(m for m in sys.modules if m.endswith('ImagePlugin')))")
     run = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
                          text=True, timeout=60)
@@ -125,7 +130,7 @@ def png_header_only(path, width, height):
 @pytest.mark.parametrize("side", [9000, 32768])
 def test_the_pixel_limit_is_a_clear_error(tmp_path, side):
     png_header_only(tmp_path / "huge.png", side, side)
-    with pytest.raises(core.SceneError, match=r"huge.png: .*more .*than the limit of "
+    with pytest.raises(core.SceneError, match=r"huge.png.: .*more .*than the limit of "
                                               r"67,108,864; scale it down"):
         core.load_scene(scene_with_texture(tmp_path, "huge.png"))
 

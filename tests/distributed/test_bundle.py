@@ -57,8 +57,13 @@ def test_generated_mesh_is_stored_as_arrays(tmp_path):
 
 def test_a_damaged_bundle_says_which_file(tmp_path):
     folder = core.save_bundle(three_spheres(16, 16), tmp_path / "a.whitted")
-    (folder / "arrays.npz").write_bytes(b"truncated")
+    size = (folder / "arrays.npz").stat().st_size
+    (folder / "arrays.npz").write_bytes(b"x" * size)
     with pytest.raises(core.SceneError, match="arrays.npz does not match its recorded hash"):
+        core.load_bundle(folder)
+    (folder / "arrays.npz").write_bytes(b"truncated")
+    with pytest.raises(core.SceneError, match=r"arrays.npz does not match its recorded size "
+                                              r"\(9 bytes; the manifest says"):
         core.load_bundle(folder)
     (folder / "arrays.npz").unlink()
     with pytest.raises(core.SceneError, match="arrays.npz is missing"):
