@@ -1,9 +1,12 @@
 """Whitted against POV-Ray 3.7 on the bundled scenes: same scene, size, depth and
 comparable anti-aliasing, rendered in the same run; wall time includes scene loading.
+With --luxcore, LuxCore (pyluxcore, bench/peers/luxcore.py) in the Whitted domain too, at a
+fixed number of samples per pixel, timed as a whole process as POV-Ray is.
 Writes its section of docs/performance.md and side-by-side pictures.
 
     .venv/bin/python bench/peers/peers.py            # 1920x1080 (needs `apt-get install povray`)
     .venv/bin/python bench/peers/peers.py --quick    # 480x270
+    .venv/bin/python bench/peers/peers.py --luxcore  # and LuxCore (needs pyluxcore)
 """
 from __future__ import annotations
 
@@ -24,16 +27,13 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 import core  # noqa: E402
-from core.scene.generators import uv_sphere  # noqa: E402
 from core.scene.image import write_image  # noqa: E402
-from core.io.scenefile import load_scene_with_settings  # noqa: E402
+from bench.common.metrics import rmse  # noqa: E402
+from bench.peers import luxcore  # noqa: E402  (pyluxcore itself only in its worker process)
 from bench.peers.povray import scene_file  # noqa: E402
+from bench.peers.scenes import MESH_SPHERE, SCENES, load  # noqa: E402,F401
 from bench.common.sections import update_section  # noqa: E402
 
-SCENES = ("three_spheres", "three_spheres_mesh", "glass_stack", "terrain")
-# three_spheres_mesh: the three spheres as smooth meshes of this many segments x rings
-# (3 x 25,280 triangles), so that both renderers intersect triangles, not analytic spheres.
-MESH_SPHERE = (160, 80)
 RAY_KINDS = ("camera", "shadow", "reflection", "refraction")
 POV_AA = ["+A0.3", "+AM2", "+R3"]
 WHY = ("Where the 3x target is missed, on three analytic spheres: POV-Ray follows each ray "
@@ -46,19 +46,6 @@ WHY = ("Where the 3x target is missed, on three analytic spheres: POV-Ray follow
        "spheres as 76k triangles, the glass stack and the terrain are where the target is "
        "met. Both renderers shared the 2 cores with other work in this run (load averages "
        "above), which slows both alike, as far as one run can tell.")
-
-
-def load(name: str, w: int, h: int):
-    """A bundled scene at w x h, or its tessellated variant (`<scene>_mesh`)."""
-    base = name.removesuffix("_mesh")
-    scene, defaults = load_scene_with_settings(ROOT / "scenes" / f"{base}.json")
-    scene.camera = scene.camera.with_resolution(w, h)
-    if name.endswith("_mesh"):
-        spheres, scene.spheres = scene.spheres, []
-        for s in spheres:
-            v, t, n, uv = uv_sphere(s.center, s.radius, *MESH_SPHERE)
-            scene.add_mesh(v, t, material=s.material, normals=n, uvs=uv)
-    return scene, defaults
 
 
 def whitted(name: str, w: int, h: int, threads: int) -> tuple[float, dict, np.ndarray]:
@@ -105,6 +92,16 @@ def povray(name: str, w: int, h: int, threads: int, work: Path) -> tuple[float, 
     return seconds, parse, out, povray_rays(done.stderr)
 
 
+def luxcore_run(name: str, w: int, h: int, threads: int,
+                spp: int) -> tuple[float, dict, np.ndarray]:
+    """LuxCore (bench/peers/luxcore.py's worker), start to exit as POV-Ray: Python, pyluxcore,
+    the scene loaded and converted, LuxCore's parse, preprocessing and `spp` samples per
+    pixel; its own timings of each part come back in the dict."""
+    image, info, seconds = luxcore.render_process(name, size=(w, h), spp=spp, threads=threads,
+                                                  shadows="filtered")
+    return seconds, info, image
+
+
 def povray_rays(log: str) -> dict:
     """POV-Ray's own ray counts by kind, from its statistics. Its camera rays are the
     "Pixels" it traced (the corners of adaptive anti-aliasing's grid) plus the extra
@@ -127,17 +124,41 @@ def _parse_seconds(log: str) -> float:
     return float("nan")
 
 
-def side_by_side(ours: np.ndarray, theirs: Path, path: Path) -> None:
+def side_by_side(ours: np.ndarray, theirs: Path, path: Path,
+                 third: np.ndarray | None = None) -> None:
     from PIL import Image
     a = Path(tempfile.mkstemp(suffix=".png")[1])
     write_image(ours, a)
-    left, right = Image.open(a).convert("RGB"), Image.open(theirs).convert("RGB")
-    sheet = Image.new("RGB", (left.width + right.width, left.height))
-    sheet.paste(left, (0, 0))
-    sheet.paste(right, (left.width, 0))
-    sheet.thumbnail((1920, 540))
+    panels = [Image.open(a).convert("RGB"), Image.open(theirs).convert("RGB")]
+    if third is not None:
+        write_image(np.concatenate([third, np.ones(third.shape[:2] + (1,), third.dtype)], -1), a)
+        panels.append(Image.open(a).convert("RGB"))
+    sheet = Image.new("RGB", (sum(p.width for p in panels), panels[0].height))
+    for k, panel in enumerate(panels):
+        sheet.paste(panel, (k * panels[0].width, 0))
+    sheet.thumbnail((960 * len(panels), 540))
     sheet.save(path)
     a.unlink()
+
+
+def luxcore_lines(rows: list, spp: int) -> list[str]:
+    """The LuxCore table of the peers section (bench/peers/luxcore.py says how it is set up)."""
+    lines = ["", f"LuxCore {rows[0][3].get('version', '')} (pyluxcore, PATHCPU) in the "
+             f"Whitted domain, set up by `bench/peers/luxcore.py`: direct light at diffuse "
+             f"surfaces, mirror and glass paths to the same depth, no diffuse interreflection, "
+             f"no caustics of the lights, {spp} samples per pixel (Sobol, fixed, one-pixel "
+             f"box), glass shadows one colour per crossing, timed as a whole process "
+             f"(Python, pyluxcore, scene conversion, LuxCore's parse and BVH, render); its "
+             f"highlights are left out (no LuxCore equivalent). RMSE is after sRGB, against "
+             f"Whitted's image of this run; `bench/peers/luxcore_check.py` holds the set-up "
+             f"to Whitted's converged image.", "",
+             "| scene | Whitted s (process) | LuxCore s (process) | of which LuxCore "
+             "rendering s | LuxCore spp | Whitted speed-up | RMSE LuxCore vs Whitted |",
+             "|---|---|---|---|---|---|---|"]
+    for name, t_w, t_l, info, err in rows:
+        lines.append(f"| {name} | {t_w:.2f} | {t_l:.2f} | {info['seconds']['render']:.2f} | "
+                     f"{info['spp']} | {t_l / t_w:.2f}× | {err:.4f} |")
+    return lines
 
 
 def load_text() -> str:
@@ -149,11 +170,17 @@ def load_text() -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--luxcore", action="store_true",
+                    help="time LuxCore too (bench/peers/luxcore.py; needs pyluxcore)")
+    ap.add_argument("--luxcore-spp", type=int, default=16,
+                    help="LuxCore's samples per pixel (16: Whitted's most per pixel)")
     args = ap.parse_args()
     if shutil.which("povray") is None:
         sys.exit("povray is not installed: apt-get install povray")
+    if args.luxcore and not luxcore.available():
+        sys.exit("pyluxcore is not installed: .venv/bin/python -m pip install pyluxcore")
     w, h = (480, 270) if args.quick else (1920, 1080)
-    rows = []
+    rows, lux_rows = [], []
     load_before = load_text()
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
@@ -165,9 +192,17 @@ def main() -> None:
             print(f"{name}: Whitted {t_w:.2f} s as a process ({t_in:.2f} s in-process), "
                   f"POV-Ray {t_p:.2f} s (parse {parse:.0f} s), POV-Ray/Whitted "
                   f"{t_p / t_w:.2f}", flush=True)
+            lux_image = None
+            if args.luxcore:
+                t_l, info, lux_image = luxcore_run(name, w, h, 2, args.luxcore_spp)
+                err = rmse(lux_image, image[..., :3])
+                lux_rows.append((name, t_w, t_l, info, err))
+                print(f"{name}: LuxCore {t_l:.2f} s as a process (render "
+                      f"{info['seconds']['render']:.2f} s, {info['spp']} spp), LuxCore/Whitted "
+                      f"{t_l / t_w:.2f}, RMSE against Whitted's image {err:.4f}", flush=True)
             pictures = ROOT / ("out" if args.quick else "docs/images")
             pictures.mkdir(parents=True, exist_ok=True)
-            side_by_side(image, png, pictures / f"peers-{name}.png")
+            side_by_side(image, png, pictures / f"peers-{name}.png", lux_image)
     if args.quick:
         return
     lines = ["## Against POV-Ray 3.7 (bench/peers/peers.py)", "",
@@ -198,7 +233,10 @@ def main() -> None:
         for who, rays in (("Whitted", stats["rays"]), ("POV-Ray", pov_rays)):
             lines.append(f"| {name} | {who} | "
                          + " | ".join(f"{rays[k] / (w * h):.2f}" for k in RAY_KINDS) + " |")
-    lines += ["", "Left Whitted, right POV-Ray:", ""]
+    if lux_rows:
+        lines += luxcore_lines(lux_rows, args.luxcore_spp)
+    lines += ["", ("Left to right: Whitted, POV-Ray, LuxCore:" if lux_rows
+                   else "Left Whitted, right POV-Ray:"), ""]
     lines += [f"![{name}](images/peers-{name}.png)" for name in SCENES]
     lines += ["", "Where the pictures differ by model: both let shadow rays through glass, "
               "tinted and unbent (Whitted's Filtered glass shadows, POV-Ray's filtering "
