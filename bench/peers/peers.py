@@ -36,16 +36,20 @@ from bench.common.sections import update_section  # noqa: E402
 
 RAY_KINDS = ("camera", "shadow", "reflection", "refraction")
 POV_AA = ["+A0.3", "+AM2", "+R3"]
-WHY = ("Where the 3x target is missed, on three analytic spheres: POV-Ray follows each ray "
-       "through three spheres and a plane recursively, in registers, for a few hundred "
-       "nanoseconds a ray. Whitted's wavefront writes every ray's state to memory between "
-       "its stages (about ten per bounce, each compiled, each reading and writing some 100-200 "
-       "bytes a ray) and puts every shadow ray through a batch of its own, so on scenes this "
-       "cheap to intersect the traffic between stages is what it pays for and POV-Ray does "
-       "not. Where rays meet triangles, Embree's BVH beats POV-Ray's mesh2 by far: the same "
-       "spheres as 76k triangles, the glass stack and the terrain are where the target is "
-       "met. Both renderers shared the 2 cores with other work in this run (load averages "
-       "above), which slows both alike, as far as one run can tell.")
+WHY = ("Where the 4x target is missed, everywhere in this run: the rays per pixel are about "
+       "POV-Ray's (table above: fewer camera, shadow and reflection rays; on the glass stack "
+       "16 refraction rays a pixel against 9), so the gap is mostly time per ray. On the glass stack a "
+       "pixel sends 32 shadow rays, most of them through several glass layers; Whitted now "
+       "crosses them in one compiled call, each layer an Embree query from inside the "
+       "kernel (about 150 ns a ray and layer), but between the stages of a bounce its "
+       "wavefront still writes every ray's state to memory and Python calls about 30 kernels "
+       "a batch, where POV-Ray follows each ray recursively in registers. The same holds, "
+       "more cheaply, on the three analytic spheres. Where rays meet triangles Embree's BVH "
+       "beats POV-Ray's mesh2 (the spheres as 76k triangles, the terrain). The process "
+       "column adds Python's and Numba's start-up and the kernels' loads from the cache "
+       "(1.1-1.6 s here; 2.7 s for the mesh variant, whose 76k triangles the command line "
+       "reads from a JSON scene file). Both renderers shared the 2 cores with other work in "
+       "this run (load averages above), which slows both alike, as far as one run can tell.")
 
 
 def whitted(name: str, w: int, h: int, threads: int) -> tuple[float, dict, np.ndarray]:
