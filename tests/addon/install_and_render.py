@@ -6,7 +6,8 @@ import sys
 from pathlib import Path
 
 # This interpreter has an embreex of its own (the venv's). Put the folder where Blender
-# installs an extension's wheels first on the path, so the render proves the bundled one.
+# installs an extension's wheels first on the path, so the render proves the bundled one
+# (its Embree library is found through the installed embreex package's files).
 WHEELS = (Path(os.environ["BLENDER_USER_RESOURCES"]) / "extensions" / ".local" / "lib"
           / f"python{sys.version_info.major}.{sys.version_info.minor}" / "site-packages")
 WHEELS.mkdir(parents=True, exist_ok=True)
@@ -36,8 +37,11 @@ try:
                   engine_module=sys.modules[module].__file__,
                   backend=sys.modules[f"{module}.addon.engine"].LAST_STATS["backend"],
                   numba_cache=os.environ.get("NUMBA_CACHE_DIR", ""),
-                  **{name: sys.modules[name].__file__ for name in ("embreex", "numba",
-                                                                   "llvmlite")})
+                  # the Embree the kernels traced: the library inside the embreex wheel
+                  embree_libraries=[lib._name for lib in
+                                    sys.modules[f"{module}.core.embree.library"]
+                                    ._libraries.values()],
+                  **{name: sys.modules[name].__file__ for name in ("numba", "llvmlite")})
 finally:
     bpy.ops.preferences.addon_disable(module=module)     # bpy 4.5 hangs at exit otherwise
 print("RESULT " + json.dumps(report))

@@ -28,8 +28,12 @@ def test_built_zip_installs_and_renders(tmp_path):
     # It rendered with the installed copy, not with this checkout.
     assert str(tmp_path / "blender-user") in result["engine_module"]
     user = str(tmp_path / "blender-user")
-    for wheel in ("embreex", "numba", "llvmlite"):          # the bundled wheels
+    for wheel in ("numba", "llvmlite"):                      # the bundled wheels
         assert user in result[wheel], (wheel, result[wheel])
+    # Embree 4 from the bundled embreex wheel, traced from the kernels
+    assert result["embree_libraries"], "the kernels loaded no Embree library"
+    assert all(user in path and "embree4" in path for path in result["embree_libraries"]), \
+        result["embree_libraries"]
     assert result["backend"] == "numba"                      # the kernels rendered it
     assert user in result["numba_cache"]                     # cached in the user folder
     assert result["finite"] and result["mean"] > 0.01
