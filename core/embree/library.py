@@ -120,11 +120,10 @@ def library_path(version: int) -> str:
         return path
     from importlib.metadata import PackageNotFoundError, distribution
     try:
-        files = distribution("embreex").files or []
         wheel = distribution("embreex")
     except PackageNotFoundError:
         raise RuntimeError("the embreex package is not installed: it carries Embree 4") from None
-    for f in files:
+    for f in wheel.files or []:
         name = Path(str(f)).name
         if name.startswith(("libembree4", "embree4")) and (".so" in name or
                                                           name.endswith((".dll", ".dylib"))):
