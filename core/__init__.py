@@ -15,7 +15,10 @@ if _sys.argv[:1] == ["-m"] and "core" in getattr(_sys, "orig_argv", ()):
 
 from .errors import SceneError, SceneWarning, SettingsError
 from .integrator.presets import PRESET_NAMES, preset_settings
-from .integrator.render import RenderResult, render
+from .integrator.calibration import calibrate
+from .integrator.predict import predict
+from .integrator.render import RenderResult
+from .integrator.target import render
 from .io.bundle import load_bundle, save_bundle
 from .io.scenefile import load_scene, save_scene
 from .scene.camera import Camera
@@ -28,6 +31,7 @@ from .settings import RenderSettings
 __all__ = [
     "AreaLight", "Camera", "CheckerTexture", "EnvironmentTexture", "ImageTexture", "Material", "PRESET_NAMES", "PointLight",
     "RenderResult", "RenderSettings", "Scene", "SceneError", "SceneWarning", "SettingsError", "SpotLight",
-    "SunLight", "World", "load_bundle", "load_scene", "preset_settings", "render", "save_bundle", "save_scene",
+    "SunLight", "World", "calibrate", "load_bundle", "load_scene", "predict", "preset_settings", "render",
+    "save_bundle", "save_scene",
 ]
 

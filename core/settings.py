@@ -49,6 +49,10 @@ class RenderSettings:
     max_samples: int = 16
     # Bytes the render may use at its peak (core/integrator/budget.py); 0: 75 % of physical memory.
     memory_limit: int = 0
+    # Render to a target (core/integrator/target.py): the display-unit RMSE to reach, or
+    # the seconds to fit, by choosing the samples after a pilot; 0: off.
+    target_error: float = 0.0
+    time_budget: float = 0.0
 
     def validate(self) -> None:
         def whole(name, low, high=None):
@@ -67,7 +71,8 @@ class RenderSettings:
         whole("chunk_size", 1, MAX_CHUNK_SIZE)
         whole("max_samples", 1, MAX_SAMPLES)
         whole("memory_limit", 0)
-        for name in ("adaptive_threshold", "cutoff", "offset_epsilon"):
+        for name in ("adaptive_threshold", "cutoff", "offset_epsilon", "target_error",
+                     "time_budget"):
             if not is_real(getattr(self, name)):
                 raise SettingsError(f"RenderSettings.{name} must be a number, got "
                                     f"{getattr(self, name)!r}")
@@ -82,6 +87,12 @@ class RenderSettings:
         if not (0.0 <= float(self.offset_epsilon) < float("inf")):
             raise SettingsError(f"RenderSettings.offset_epsilon must be >= 0 and finite, "
                                 f"got {self.offset_epsilon!r}")
+        if not (0.0 <= float(self.target_error) < 1.0):
+            raise SettingsError(f"RenderSettings.target_error must be an RMSE in (0, 1) "
+                                f"(0: off), got {self.target_error!r}")
+        if not (0.0 <= float(self.time_budget) < float("inf")):
+            raise SettingsError(f"RenderSettings.time_budget must be seconds > 0 and "
+                                f"finite (0: off), got {self.time_budget!r}")
         if self.light_sampler not in LIGHT_SAMPLERS:
             raise SettingsError(f"RenderSettings.light_sampler must be one of "
                                 f"{list(LIGHT_SAMPLERS)}, got {self.light_sampler!r}")

@@ -1,4 +1,4 @@
-"""The command line's parser and dispatch: python -m core render | distributed.
+"""The command line's parser and dispatch: python -m core render | distributed | calibrate.
 
 Ctrl-C ends either command with one line on stderr, "cancelled", and exit status 130
 (128 + SIGINT), wherever it lands, and leaves no output behind that the command made.
@@ -33,6 +33,7 @@ import sys
 import threading
 from pathlib import Path
 
+from .calibrate import add_calibrate_command, run_calibrate
 from .distributed import add_distributed_command, run_distributed
 from .render import add_render_command, run_render
 
@@ -52,6 +53,7 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     add_render_command(sub)
     add_distributed_command(sub)
+    add_calibrate_command(sub)
     return p
 
 
@@ -75,6 +77,8 @@ def main(argv=None) -> int:
 def _dispatch(args) -> int:
     if args.command == "distributed":
         return run_distributed(args)
+    if args.command == "calibrate":
+        return run_calibrate(args)
     return run_render(args)
 
 

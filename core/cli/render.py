@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 import re
 import sys
 import time
@@ -18,7 +19,8 @@ from pathlib import Path
 
 from ..errors import SceneError, SettingsError
 from ..integrator.presets import PRESET_NAMES, preset_settings
-from ..integrator.render import render
+from ..integrator.predict import prediction
+from ..integrator.target import render
 from ..io.pathcheck import (
     Output,
     check_input_file,
@@ -47,6 +49,19 @@ def memory_size(text: str) -> int:
     return size
 
 
+def positive_real(flag: str, upper: float = math.inf):
+    """An argparse type: a finite number > 0 (and < upper), in ASCII digits."""
+    def parse(text: str) -> float:
+        if not re.fullmatch(r"\s*[0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?\s*", text):
+            raise argparse.ArgumentTypeError(f"{flag} {text!r}: write a number > 0, e.g. 0.01")
+        value = float(text)
+        if not (0.0 < value < upper):
+            bound = f" and < {upper:g}" if upper < math.inf else ""
+            raise argparse.ArgumentTypeError(f"{flag} {text!r}: must be > 0{bound}")
+        return value
+    return parse
+
+
 def add_render_command(sub) -> None:
     r = sub.add_parser("render", help="render a scene file")
     r.add_argument("scene", help="scene file (.json, see docs/scene-format.md)")
@@ -65,6 +80,11 @@ def add_render_command(sub) -> None:
     r.add_argument("--max-samples", type=int, help="samples per refined pixel (--adaptive)")
     r.add_argument("--preset", choices=PRESET_NAMES,
                    help="quality preset (docs/accuracy.md); the flags above override it")
+    r.add_argument("--target-error", type=positive_real("--target-error", upper=1.0),
+                   metavar="RMSE", help="samples enough for this RMSE (display units, e.g. "
+                   "0.01), predicted and then refined while rendering")
+    r.add_argument("--time-budget", type=positive_real("--time-budget"), metavar="SECONDS",
+                   help="as many samples as fit in this many seconds")
     r.add_argument("--memory-limit", type=memory_size, metavar="SIZE",
                    help="peak memory the render may use, e.g. 8G (default: 75%% of RAM)")
     r.add_argument("--allow-outside-paths", action="store_true",
@@ -97,7 +117,9 @@ def settings_from_args(file_defaults: dict, args) -> RenderSettings:
                         ("area_samples", args.area_samples),
                         ("adaptive_threshold", args.adaptive),
                         ("max_samples", args.max_samples),
-                        ("memory_limit", getattr(args, "memory_limit", None))):
+                        ("memory_limit", getattr(args, "memory_limit", None)),
+                        ("target_error", getattr(args, "target_error", None)),
+                        ("time_budget", getattr(args, "time_budget", None))):
         if value is not None:
             values[name] = value
     values["threads"] = args.threads
@@ -197,7 +219,7 @@ def _render(args) -> int:
     check_outputs(outputs, scene_inputs(scene, scene_path))        # and its textures
     apply_resolution(scene, args)
     settings = settings_from_args(defaults, args)
-    result = render(scene, settings, progress=None if args.quiet else ProgressBar())
+    result = render_predicted(scene, settings, args.quiet)
     written = write_all(result.image, [out.path for out in outputs])
     problem = _nonfinite_report(result.stats)
     if problem:
@@ -209,4 +231,32 @@ def _render(args) -> int:
     print(f"{shown(args.output)}: {scene.camera.width}x{scene.camera.height}, "
           f"{s['seconds']['total']:.2f} s, rays: {rays}", file=sys.stderr)
     print(f"time {time_split_text(s)}", file=sys.stderr)
+    print(prediction_report(s), file=sys.stderr)
     return 0
+
+
+def render_predicted(scene, settings, quiet: bool):
+    """The prediction first, on its own line; a render to a target makes its own."""
+    say = lambda line: print(line, file=sys.stderr, flush=True)
+    progress = None if quiet else ProgressBar()
+    if settings.target_error or settings.time_budget:
+        return render(scene, settings, progress=progress, notify=say)
+    before = prediction(scene, settings)
+    say(before.line())
+    result = render(scene, settings, progress=progress)
+    result.stats.update(predicted_seconds=before.seconds, predicted_rmse=before.rmse)
+    return result
+
+
+def prediction_report(stats: dict) -> str:
+    """Predicted against measured, and the picture's own error estimate."""
+    estimate = stats.get("estimated_rmse")
+    error = "" if estimate is None else f"; estimated RMSE {estimate:.4f}"
+    if stats.get("predicted_rmse") is not None:
+        error += f" (predicted {stats['predicted_rmse']:.4f})"
+    target = stats.get("target")
+    passes = "" if not target else (f"; {sum(target['passes'])} samples in "
+                                    f"{len(target['passes'])} pass(es), target "
+                                    f"{'reached' if target['reached'] else 'not reached'}")
+    return (f"predicted {stats['predicted_seconds']:.2f} s, measured "
+            f"{stats['seconds']['total']:.2f} s{error}{passes}")

@@ -5,9 +5,9 @@ two lights, depth 8) plus an area light, on this machine (bench/robustness/robus
 estimate beside the measured peak for several settings):
 
 - the film (core/wavefront/film.py): 20 bytes per pixel for the colour and sample counts, 4 for
-  depth, 12 for normals, 36 for the effect passes, 4 for ray counts, by the passes kept
-  (all, 76, unless render() is told otherwise); with all kept, as the CLI does, ~50 more
-  while an 8-bit PNG is encoded;
+  depth, 12 for normals, 36 for the effect passes, 4 for ray counts, 24 for the samples'
+  moments (the error pass), by the passes kept (all, 100, unless render() is told
+  otherwise); with all kept, as the CLI does, ~50 more while an 8-bit PNG is encoded;
 - each thread's chunk in flight, for the wavefront of rays, their hits, shading points and
   children: 560–790 bytes per ray measured with the NumPy back end (800 taken), 400–550
   with the compiled one (600 taken); and for each area-light shadow sample, since every
@@ -38,7 +38,7 @@ from .backend import backend_name
 BASE_BYTES = 64 * 2**20         # the process, where its resident set cannot be read
 KERNEL_BYTES = 64 * 2**20       # Numba's compiled kernels, loaded on the first render
 MARGIN_BYTES = 32 * 2**20
-FILM_BYTES = {"colour": 20, "depth": 4, "normal": 12, "effects": 36, "rays": 4}
+FILM_BYTES = {"colour": 20, "depth": 4, "normal": 12, "effects": 36, "rays": 4, "error": 24}
 PNG_BYTES_PER_PIXEL = 50
 RAY_BYTES = {"numpy": 800, "numba": 600}               # by back end (core/integrator/backend.py)
 SHADOW_SAMPLE_BYTES = {"numpy": 360, "numba": 80}

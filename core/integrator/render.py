@@ -11,10 +11,11 @@ from typing import Callable
 import numpy as np
 
 from ..embree.bvh import BuildCancelled
-from ..errors import SceneError
+from ..errors import SceneError, SettingsError
 from ..scene.scene import Scene
 from ..settings import RenderSettings
 from ..wavefront.adaptive import AdaptiveSampler
+from ..wavefront.error import estimated_rmse
 from ..wavefront.film import check_passes, check_window
 from ..wavefront.media import warn_if_nested_too_deep
 from ..wavefront.plan import make_plan
@@ -74,6 +75,9 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     start = time.perf_counter()
     settings = settings or RenderSettings()
     settings.validate()
+    if settings.target_error or settings.time_budget:
+        raise SettingsError("render: target_error and time_budget are core.render's "
+                            "(core/integrator/target.py), not one pass's")
     if not isinstance(scene, Scene):
         raise SceneError(f"render: expected a core.Scene, got {type(scene).__name__}")
     scene.validate()
@@ -235,4 +239,8 @@ class _RenderJob:
             "nonfinite_pixels": film.nonfinite_pixels,
             "first_nonfinite_pixel": film.first_nonfinite_pixel,
             "window": self.window,
+            "estimated_rmse": estimated_rmse(film.moments, film.samples),
+            # A render to a target fills these in (core/integrator/target.py).
+            "predicted_seconds": None,
+            "predicted_rmse": None,
         }

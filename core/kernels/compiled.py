@@ -26,6 +26,7 @@ from ..scene.material import CheckerTexture
 from ..wavefront.film import ChunkPixels, Film
 from ..wavefront.media import Media
 from ..wavefront.rays import RayBatch, ShadowBatch
+from ..wavefront.error import neighbour_pairs
 from ..wavefront.samples import SampleBuffers
 from ..wavefront.seen_lights import SWITCH, radiance as seen_light_radiance
 from ..wavefront.spawn import SHADOW_END
@@ -158,11 +159,18 @@ class CompiledSampleBuffers(SampleBuffers):
         kfilm.to_pixels(self.L, self.hit, self.depth, self.normal, self.rays, spp, rgb, alpha,
                         depth, normal, branches, rays)
         return ChunkPixels(pixels=pixels, spp=spp, rgb=rgb, alpha=alpha, depth=depth,
-                           normal=normal, branches=branches, rays=rays)
+                           normal=normal, branches=branches, rays=rays,
+                           moments=self.moments(k, spp))
+
+    def moments(self, k: int, spp: int) -> np.ndarray:
+        out = np.empty((k, 2, 3))
+        kfilm.clipped_moments(self.L, self.n, spp, *neighbour_pairs(spp), out)
+        return out
 
 
 class CompiledFilm(Film):
     def store(self, part: ChunkPixels) -> None:
+        self.store_moments(part)
         self.count_nonfinite(*kfilm.store(
             part.pixels.astype(np.int64), part.spp, part.rgb, part.alpha, part.depth,
             part.normal, part.branches, part.rays, self.rgba, self.depth, self.normal,

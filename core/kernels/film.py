@@ -176,3 +176,24 @@ def neighbour_contrast(rgba, width, height, threshold):
                         mask[i] = mask[j] = True
                         break
     return mask
+
+
+@kernel
+def clipped_moments(L, n, spp, a, b, out):
+    """out[px] = the mean of the pixel's samples clipped to [0, 1], and half the mean
+    squared difference over the neighbouring sample pairs (a, b) (core/wavefront/error.py)."""
+    for px in range(n // spp):
+        first = px * spp
+        for k in range(3):
+            s1 = 0.0
+            for j in range(spp):
+                s = first + j
+                s1 += min(max(L[s, k] + L[n + s, k] + L[2 * n + s, k], 0.0), 1.0)
+            d2 = 0.0
+            for q in range(len(a)):
+                sa, sb = first + a[q], first + b[q]
+                va = min(max(L[sa, k] + L[n + sa, k] + L[2 * n + sa, k], 0.0), 1.0)
+                vb = min(max(L[sb, k] + L[n + sb, k] + L[2 * n + sb, k], 0.0), 1.0)
+                d2 += 0.5 * (va - vb) ** 2
+            out[px, 0, k] = s1 / spp
+            out[px, 1, k] = d2 / len(a) if len(a) else 0.0

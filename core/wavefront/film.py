@@ -5,7 +5,9 @@ y1 exclusive; Blender's render border becomes one. Besides the colour, the film 
 passes of the first hit per pixel: the depth along the camera's view axis (nearest over
 the pixel's samples, MISS_DEPTH where nothing was hit, as Blender writes it) and the
 average shading normal in world space; the image split by effect (core/wavefront/samples.py); the
-rays traced and the samples taken per pixel.
+rays traced and the samples taken per pixel; and the first two moments of each pixel's
+samples, clipped to the displayable [0, 1], from which the "error" pass estimates the
+pixel's standard error as a viewer sees it (core/wavefront/error.py).
 
 Only the colour and the sample counts are always kept (20 bytes a pixel, float32 and
 int32); each other pass is kept only when the caller asks for it (`passes=`), because at
@@ -19,12 +21,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SettingsError
+from .error import standard_error
 from .rays import Branch
 
 MISS_DEPTH = 1.0e10
 # Passes a render may keep besides colour and samples; "effects" is the image split into
 # direct / reflection / refraction (core.wavefront.rays.Branch).
-OPTIONAL_PASSES = ("depth", "normal", "effects", "rays")
+OPTIONAL_PASSES = ("depth", "normal", "effects", "rays", "error")
 
 
 def check_passes(passes) -> frozenset:
@@ -74,6 +77,8 @@ class ChunkPixels:
     normal: np.ndarray   # (n,3) mean shading normal of the hits, 0 on a miss
     branches: np.ndarray  # (3,n,3) mean radiance via direct / reflection / refraction
     rays: np.ndarray     # (n,) rays traced for the pixel, of every kind
+    # (n,2,3) mean and mean square of the samples' radiance clipped to [0, 1]
+    moments: np.ndarray | None = None
 
 
 class Film:
@@ -89,6 +94,7 @@ class Film:
         self.normal = np.zeros((size("normal"), 3), dtype=np.float32)
         self.branches = np.zeros((3, size("effects"), 3), dtype=np.float32)
         self.rays = np.zeros(size("rays"), dtype=np.float32)
+        self.moments = np.zeros((size("error"), 2, 3), dtype=np.float32)
         self.nonfinite_pixels = 0
         self.first_nonfinite: int | None = None   # window pixel index of the first one
 
@@ -100,6 +106,7 @@ class Film:
         """Add a set of pixels' samples: the first set replaces, later ones are averaged in
         by sample count (adaptive anti-aliasing's extra samples)."""
         px = part.pixels
+        self.store_moments(part)
         before = self.samples[px].astype(np.float64)
         w_old = (before / (before + part.spp))[:, None]
         w_new = 1.0 - w_old
@@ -117,6 +124,15 @@ class Film:
             self.rays[px] += part.rays
         self.samples[px] += part.spp
         self._zero_nonfinite(px)
+
+    def store_moments(self, part: ChunkPixels) -> None:
+        """Blend the set's sample moments in by sample count; before the counts change."""
+        if "error" not in self.kept or part.moments is None:
+            return
+        px = part.pixels
+        before = self.samples[px].astype(np.float64)
+        w_old = (before / (before + part.spp))[:, None, None]
+        self.moments[px] = self.moments[px] * w_old + part.moments * (1.0 - w_old)
 
     def _zero_nonfinite(self, px: np.ndarray) -> None:
         """No NaN or Inf may reach a pixel (none should exist); count any that would have."""
@@ -152,6 +168,8 @@ class Film:
             passes["normal"] = self.normal.reshape(h, w, 3)
         if "rays" in self.kept:
             passes["rays"] = self.rays.reshape(h, w)
+        if "error" in self.kept:
+            passes["error"] = standard_error(self.moments, self.samples).reshape(h, w)
         if "effects" in self.kept:
             for b in Branch:
                 passes[b.label] = self.branches[b].reshape(h, w, 3)

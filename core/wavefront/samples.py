@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .error import neighbour_pairs
 from .film import MISS_DEPTH, ChunkPixels
 from .rays import BRANCHES
 
@@ -58,7 +59,16 @@ class SampleBuffers:
                            alpha=self.hit.reshape(k, spp).mean(axis=1),
                            depth=self.depth.reshape(k, spp).min(axis=1),
                            normal=self.normal.reshape(k, spp, 3).mean(axis=1),
-                           branches=per, rays=self.rays.reshape(k, spp).sum(axis=1))
+                           branches=per, rays=self.rays.reshape(k, spp).sum(axis=1),
+                           moments=self.moments(k, spp))
+
+    def moments(self, k: int, spp: int) -> np.ndarray:
+        """(k,2,3): each pixel's mean of its samples clipped to [0, 1], and their local
+        variance (core/wavefront/error.py)."""
+        rgb = np.clip(self.branch_radiance().sum(axis=0), 0.0, 1.0).reshape(k, spp, 3)
+        a, b = neighbour_pairs(spp)
+        spread = (0.5 * (rgb[:, a] - rgb[:, b]) ** 2).mean(axis=1) if len(a) else 0.0 * rgb[:, 0]
+        return np.stack([rgb.mean(axis=1), spread], axis=1)
 
     def disagreement(self, spp: int, threshold: float) -> np.ndarray:
         """Pixels whose samples differ by more than `threshold` in some channel (values

@@ -1,0 +1,95 @@
+"""The pilot of a render: a few rows of the frame, traced with the render's knobs.
+
+The rows are evenly spaced from top to bottom, each a window of the frame's full width,
+so that sky, glass, mirrors and lit floor are all met in their share, and traced at the
+frame's own resolution, so that a pixel costs and spreads what it will in the render.
+Whole rows, not small squares: a row is one batch as long as a render's, so the kernels'
+per-call cost weighs on each ray as it will then (8x8 squares of 4 samples made a ray
+look twice as dear). The first row builds the whole scene's BVH, and the others reuse
+it. One thread traces them: the render's threads come in through the calibrated speed-up
+(core/integrator/calibration.py).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..scene.scene import Scene
+from ..settings import RenderSettings
+from ..wavefront.rays import RAY_KINDS
+from ..wavefront.stats import STAGES
+from .render import prepare_backend, render
+
+PILOT_CAMERA_RAYS = 32768     # about this many camera samples in all rows together
+MIN_ROWS, MAX_ROWS = 4, 64
+UNTIMED = ("build", "total")  # stages that are not the tracing of the window's pixels
+
+
+@dataclass
+class Pilot:
+    pixels: int                 # pixels traced
+    samples: int                # camera samples per pixel asked for
+    rays: dict                  # rays of each kind traced
+    trace_seconds: float        # single-thread time spent tracing them
+    row_times: list             # (seconds, rays by kind) of each row
+    build_seconds: float        # the scene's BVH and stages, built once
+    fixed_seconds: float        # what any render costs besides that and its rays
+    squared_error: float | None  # mean squared standard error per pixel, display units
+
+    def scene_factor(self, calibration) -> float:
+        """This scene's tracing time against what calibrated ray costs give for its rays:
+        dearer shaders or a deeper BVH than the calibration scenes'. The median of the
+        rows' ratios: a row the OS preempted (these cores are shared) is one of many;
+        clamped, so that a pilot too short to time cannot throw the prediction far."""
+        price = lambda rays: sum(rays.get(k, 0) * calibration.ray_seconds[k]
+                                 for k in RAY_KINDS)
+        ratios = [seconds / price(rays) for seconds, rays in self.row_times if price(rays) > 0]
+        return float(np.clip(np.median(ratios), 0.2, 5.0)) if ratios else 1.0
+
+
+def pilot_settings(settings: RenderSettings) -> RenderSettings:
+    """One thread; at least two samples, so that their spread can be measured."""
+    return replace(settings, threads=1, samples=max(settings.samples, 2),
+                   max_samples=max(settings.max_samples, settings.samples * 4, 2))
+
+
+def pilot_windows(width: int, height: int, samples: int) -> list[tuple[int, int, int, int]]:
+    """Rows of the frame, evenly spaced from top to bottom; the whole frame if it is small."""
+    wanted = min(MAX_ROWS, max(MIN_ROWS, PILOT_CAMERA_RAYS // (width * samples)))
+    if wanted >= height:
+        return [(0, 0, width, height)]
+    rows = sorted({int((r + 0.5) * height / wanted) for r in range(wanted)})
+    return [(0, y, width, y + 1) for y in rows]
+
+
+def run_pilot(scene: Scene, settings: RenderSettings, cancel=None) -> Pilot:
+    knobs = pilot_settings(settings)
+    cam = scene.camera
+    rays = dict.fromkeys(RAY_KINDS, 0)
+    pixels, trace, geometry = 0, 0.0, None
+    build, fixed, errors, row_times = [], [], [], []
+    # Every kernel loaded first: a one-off process loads them lazily, each on its first
+    # call, which would land in whichever row first meets its effect and be timed as rays.
+    prepare_backend(complete=True)
+    for window in pilot_windows(cam.width, cam.height, knobs.samples):
+        result = render(scene, knobs, window=window, passes=("error",), cancel=cancel,
+                        geometry=geometry, keep_geometry=True)
+        geometry = result.geometry
+        seconds = result.stats["seconds"]
+        traced = sum(seconds[s] for s in STAGES if s not in UNTIMED)
+        trace += traced
+        row_times.append((traced, result.stats["rays"]))
+        build.append(seconds["build"])
+        fixed.append(seconds["total"] - traced)
+        rays = {k: rays[k] + result.stats["rays"][k] for k in RAY_KINDS}
+        errors.append(result.passes["error"].ravel().astype(np.float64) ** 2)
+        pixels += (window[2] - window[0]) * (window[3] - window[1])
+    # What a render costs besides its BVH and its rays: the later rows' median, whose
+    # "build" is only the plan and the stages, their BVH being handed over.
+    per_render = float(np.median(fixed[1:])) if len(fixed) > 1 else fixed[0] - build[0]
+    return Pilot(pixels=pixels, samples=knobs.samples, rays=rays,
+                 trace_seconds=trace, row_times=row_times, build_seconds=build[0], fixed_seconds=per_render,
+                 squared_error=float(np.concatenate(errors).mean()) if knobs.samples > 1
+                 else None)

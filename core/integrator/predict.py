@@ -1,0 +1,104 @@
+"""core.predict: a render's time and error, told before it runs, from a pilot of it.
+
+The pilot traces a few small windows of the frame, spread over it on a grid, at the
+frame's own resolution and with the render's own knobs (core/integrator/pilot.py). Each
+window is an ordinary core.render, so it counts the rays of every kind a pixel of this
+scene costs, and its error pass (core/wavefront/error.py) measures how much a pixel's
+samples spread. From them:
+
+- rays of each kind = the pilot's per pixel and sample × the frame's pixels × samples;
+- seconds = the BVH build the pilot timed (the first window builds the whole scene's) + a
+  render's fixed cost (the later windows' median) + Σ rays of a kind × its cost on this machine (core/integrator/
+  calibration.py), scaled by this scene's own cost against that sum in the pilot (its
+  shaders and BVH may be dearer than the calibration scenes'), divided by the thread
+  speed-up calibration measured;
+- RMSE = the pilot's mean squared standard error per pixel, scaled from its samples to the
+  render's: the expected display-unit RMSE from the converged image *of these knobs*.
+  What the knobs leave out (depth, cutoff, light samples against a reference's) is bias,
+  which the accuracy study prices instead (docs/accuracy.md).
+
+The pilot costs about 32k camera rays, a tenth of a second to a second here; predict()
+reports its own time.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+
+from ..errors import SceneError
+from ..scene.scene import Scene
+from ..settings import RenderSettings
+from ..wavefront.rays import RAY_KINDS
+from .calibration import Calibration, load_calibration
+from .pilot import Pilot, run_pilot
+from .render import pixel_ranges
+
+
+@dataclass
+class Prediction:
+    seconds: float
+    rmse: float | None
+    rays: dict
+    pilot_seconds: float
+    costs: str                  # "calibrated" or "defaults"
+    detail: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        return {"seconds": self.seconds, "rmse": self.rmse, "rays": dict(self.rays),
+                "pilot_seconds": self.pilot_seconds, "costs": self.costs, **self.detail}
+
+    def line(self) -> str:
+        """'predicted 12.3 s, RMSE ≈ 0.010' for the CLI and the report."""
+        error = "RMSE unknown (1 sample)" if self.rmse is None else f"RMSE ≈ {self.rmse:.3f}"
+        note = "" if self.costs == "calibrated" else " (default costs: python -m core calibrate)"
+        return f"predicted {self.seconds:.1f} s, {error}{note}"
+
+
+def predict(scene: Scene, settings: RenderSettings | None = None, *,
+            calibration: Calibration | None = None) -> dict:
+    """{"seconds", "rmse", "rays": {kind: count}, ...} of core.render(scene, settings),
+    before it runs (module docstring)."""
+    return prediction(scene, settings, calibration=calibration).as_dict()
+
+
+def prediction(scene: Scene, settings: RenderSettings | None = None, *,
+               calibration: Calibration | None = None, pilot: Pilot | None = None
+               ) -> Prediction:
+    settings = settings or RenderSettings()
+    settings.validate()
+    if not isinstance(scene, Scene):
+        raise SceneError(f"predict: expected a core.Scene, got {type(scene).__name__}")
+    calibration = calibration or load_calibration()
+    start = time.perf_counter()
+    pilot = pilot or run_pilot(scene, settings)
+    pilot_seconds = time.perf_counter() - start
+    return extrapolate(pilot, scene, settings, calibration, pilot_seconds)
+
+
+def extrapolate(pilot: Pilot, scene: Scene, settings: RenderSettings,
+                calibration: Calibration, pilot_seconds: float = 0.0) -> Prediction:
+    """The frame's rays, time and error at `settings`, from a pilot of the same knobs;
+    the samples may differ from the pilot's (a target picks them this way)."""
+    cam = scene.camera
+    scale = cam.width * cam.height / pilot.pixels * settings.samples / pilot.samples
+    rays = {k: pilot.rays.get(k, 0) * scale for k in RAY_KINDS}
+    weighted = sum(rays[k] * calibration.ray_seconds[k] for k in RAY_KINDS)
+    chunks = len(pixel_ranges(cam.width * cam.height, settings.samples, settings.chunk_size))
+    threads = min(settings.thread_count, chunks)
+    trace = weighted * pilot.scene_factor(calibration) / calibration.speedup(threads)
+    seconds = pilot.build_seconds + pilot.fixed_seconds + trace
+    rmse = None
+    if pilot.squared_error is not None:
+        rmse = math.sqrt(pilot.squared_error * pilot.samples / settings.samples)
+    return Prediction(seconds=seconds, rmse=rmse, rays=rays, pilot_seconds=pilot_seconds,
+                      costs=calibration.source,
+                      detail={"build_seconds": pilot.build_seconds, "trace_seconds": trace})
+
+
+def with_samples(settings: RenderSettings, samples: int) -> RenderSettings:
+    """`settings` at another sample count (adaptive anti-aliasing's ceiling kept above)."""
+    changed = replace(settings, samples=samples)
+    if changed.adaptive_threshold > 0 and changed.max_samples <= samples:
+        changed = replace(changed, max_samples=samples * 4)
+    return changed

@@ -1,0 +1,176 @@
+"""Render to a target: an error to reach (target_error) or a time to fit (time_budget).
+
+core.render is this module's `render`: without a target it is one pass of
+core/integrator/render.py (whose stats leave the prediction's keys None). With one,
+a pilot (core/integrator/pilot.py) prices the frame first, and the sample count is the
+knob it turns: the fewest samples whose predicted RMSE is `AIM` of the target, or the
+most whose predicted time fits `AIM` of the budget (what the pilot took already
+deducted). The other knobs stay as given (a preset picks them); their bias is not what
+samples can buy down, so a target below it is not reached, and the report says so.
+
+Then it refines while rendering, in passes of fresh samples (another seed) averaged in
+by their counts: after each pass, the picture's own error estimate (the error pass,
+core/wavefront/error.py) says whether the error is reached, and the pass's measured cost
+per sample how many more fit the time left. At most MAX_PASSES passes.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from ..errors import SettingsError
+from ..limits import MAX_SAMPLES
+from ..settings import RenderSettings
+from ..wavefront.film import check_passes
+from .calibration import load_calibration
+from .pilot import run_pilot
+from .predict import extrapolate, with_samples
+from .render import RenderResult
+from .render import render as render_once
+
+AIM = 0.85          # of the target error, or of the time left
+MAX_PASSES = 3
+MIN_EXTRA_SHARE = 0.25   # a later pass of fewer samples than this share of the first is not worth its fixed cost
+
+
+def render(scene, settings: RenderSettings | None = None, **kwargs) -> RenderResult:
+    """core.render: one pass, or passes until a target (module docstring)."""
+    settings = settings or RenderSettings()
+    settings.validate()
+    if not (settings.target_error or settings.time_budget):
+        return render_once(scene, settings, **kwargs)
+    if kwargs.get("passes") is not None:      # the refinement reads the error pass
+        kwargs["passes"] = set(check_passes(kwargs["passes"])) | {"error"}
+    return render_to_target(scene, settings, **kwargs)
+
+
+def render_to_target(scene, settings: RenderSettings, **kwargs) -> RenderResult:
+    start = time.perf_counter()
+    untargeted = replace(settings, target_error=0.0, time_budget=0.0)
+    calibration = load_calibration()
+    pilot = run_pilot(scene, untargeted, cancel=kwargs.get("cancel"))
+    price = lambda n: extrapolate(pilot, scene, with_samples(untargeted, n), calibration)
+    samples = first_samples(settings, price, time.perf_counter() - start)
+    planned = price(samples)
+    if kwargs.get("notify") is not None:
+        kwargs["notify"](f"{planned.line()} with {samples} samples")
+    passes, results = [samples], []
+    while True:
+        results.append(render_once(scene, replace(with_samples(untargeted, passes[-1]),
+                                                  seed=settings.seed + len(results)),
+                                   **kwargs))
+        combined = combine(results, passes)
+        more = more_samples(settings, combined, results[-1], sum(passes), passes[0],
+                            time.perf_counter() - start)
+        if not more or len(results) == MAX_PASSES or combined.stats["cancelled"]:
+            break
+        passes.append(more)
+    combined.stats.update(
+        predicted_seconds=planned.seconds, predicted_rmse=planned.rmse,
+        target={"error": settings.target_error or None,
+                "budget": settings.time_budget or None, "passes": passes,
+                "pilot_seconds": time.perf_counter() - start - sum(
+                    r.stats["seconds"]["total"] for r in results),
+                "costs": calibration.source,
+                "reached": reached(settings, combined, time.perf_counter() - start)})
+    combined.stats["seconds"]["total"] = time.perf_counter() - start
+    return combined
+
+
+def first_samples(settings: RenderSettings, price, spent: float) -> int:
+    """The first pass's samples: enough for the error, as many as the time allows."""
+    ceiling = MAX_SAMPLES
+    if settings.time_budget:
+        left = AIM * (settings.time_budget - spent)
+        one = price(1).seconds
+        if one > left:
+            raise SettingsError(
+                f"time budget of {settings.time_budget:g} s is shorter than one sample of "
+                f"this frame (predicted {one:.2f} s with {spent:.2f} s spent on the pilot): "
+                f"raise --time-budget or lower the resolution")
+        ceiling = fit_samples(price, left, ceiling)
+    if not settings.target_error:
+        return ceiling
+    error = price(1).rmse
+    if error is None:
+        return min(ceiling, settings.samples)
+    needed = math.ceil((error / (AIM * settings.target_error)) ** 2)
+    return int(min(max(needed, 1), ceiling))
+
+
+def fit_samples(price, seconds: float, ceiling: int) -> int:
+    """The most samples (by bisection; time grows with them) predicted to take `seconds`."""
+    low, high = 1, ceiling
+    while low < high:
+        mid = (low + high + 1) // 2
+        low, high = (mid, high) if price(mid).seconds <= seconds else (low, mid - 1)
+    return low
+
+
+def more_samples(settings, combined, last, total: int, first: int, spent: float) -> int:
+    """Samples of one more pass, 0 when the target is reached or nothing more fits."""
+    wanted = MAX_SAMPLES - total
+    estimate = combined.stats["estimated_rmse"]
+    if settings.target_error:
+        if estimate is None or estimate <= settings.target_error:
+            return 0
+        wanted = min(wanted, math.ceil(total * ((estimate / (AIM * settings.target_error))
+                                                ** 2 - 1)))
+    if settings.time_budget:
+        per_sample = last.stats["seconds"]["total"] / max(last.stats["samples_per_pixel"], 1e-9)
+        wanted = min(wanted, int(AIM * (settings.time_budget - spent) / per_sample))
+    return wanted if wanted >= max(1, MIN_EXTRA_SHARE * first) else 0
+
+
+def reached(settings, combined, spent: float) -> bool:
+    ok = True
+    if settings.target_error:
+        estimate = combined.stats["estimated_rmse"]
+        ok = estimate is not None and estimate <= settings.target_error
+    if settings.time_budget:
+        ok = ok and spent <= settings.time_budget
+    return ok
+
+
+def combine(results: list[RenderResult], passes: list[int]) -> RenderResult:
+    """Passes of fresh samples averaged by each pixel's sample count (module docstring)."""
+    if len(results) == 1:
+        return results[0]
+    n = [r.passes["samples"].astype(np.float64) for r in results]
+    total = sum(n)
+    weight = [k / np.maximum(total, 1.0) for k in n]
+    mix = lambda arrays: sum(a * (w if a.ndim == 2 else w[..., None])
+                             for a, w in zip(arrays, weight)).astype(np.float32)
+    image = mix([r.image for r in results])
+    passes_out = {"samples": total.astype(np.int32)}
+    for name in results[0].passes:
+        arrays = [r.passes[name] for r in results]
+        if name == "depth":
+            passes_out[name] = np.minimum.reduce(arrays)
+        elif name == "rays":
+            passes_out[name] = sum(arrays)
+        elif name == "error":      # standard errors of independent means, weighted
+            passes_out[name] = np.sqrt(sum((w * a.astype(np.float64)) ** 2
+                                           for a, w in zip(arrays, weight))).astype(np.float32)
+        elif name != "samples":
+            passes_out[name] = mix(arrays)
+    stats = merged_stats([r.stats for r in results])
+    if "error" in passes_out:
+        se = passes_out["error"].astype(np.float64)
+        stats["estimated_rmse"] = float(np.sqrt(np.mean(se ** 2)))
+    return RenderResult(image=image, stats=stats, passes=passes_out)
+
+
+def merged_stats(all_stats: list[dict]) -> dict:
+    stats = dict(all_stats[-1])
+    stats["rays"] = {k: sum(s["rays"][k] for s in all_stats) for k in stats["rays"]}
+    stats["seconds"] = {k: sum(s["seconds"][k] for s in all_stats) for k in stats["seconds"]}
+    stats["effect_seconds"] = {k: sum(s["effect_seconds"][k] for s in all_stats)
+                               for k in stats["effect_seconds"]}
+    stats["samples_per_pixel"] = sum(s["samples_per_pixel"] for s in all_stats)
+    stats["cancelled"] = any(s["cancelled"] for s in all_stats)
+    stats["nonfinite_pixels"] = sum(s["nonfinite_pixels"] for s in all_stats)
+    return stats
