@@ -24,9 +24,9 @@ SRGB_KNEE = 0.0031308
 
 
 def srgb_slope(x: np.ndarray) -> np.ndarray:
-    """d sRGB(x) / dx, with the power segment's slope capped at the linear one's."""
-    x = np.maximum(x, SRGB_KNEE)
-    return np.minimum(1.055 / 2.4 * x ** (1.0 / 2.4 - 1.0), 12.92)
+    """d sRGB(x) / dx: 12.92 on the linear segment, the power's slope above it."""
+    power = 1.055 / 2.4 * np.maximum(x, SRGB_KNEE) ** (1.0 / 2.4 - 1.0)
+    return np.where(x <= SRGB_KNEE, 12.92, power)
 
 
 def neighbour_pairs(spp: int) -> tuple[np.ndarray, np.ndarray]:

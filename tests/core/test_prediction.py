@@ -1,0 +1,233 @@
+"""Render to a target (issue 25): the error pass, core.predict, target error, time budget,
+calibration. Timings are the benchmark's (bench/accuracy/prediction.py); here only what a
+prediction and a target must do whatever the machine's speed."""
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from core_helpers import ROOT, three_spheres
+
+import core
+from core.integrator.calibration import (
+    Calibration,
+    load_calibration,
+    ray_prices,
+    save_calibration,
+)
+from core.integrator.pilot import pilot_windows
+from core.wavefront.error import estimated_rmse, neighbour_pairs, srgb_slope
+
+sys.path.insert(0, str(ROOT))
+from bench.common.metrics import rmse  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return three_spheres(96, 54)
+
+
+@pytest.fixture(scope="module")
+def reference(scene):
+    return core.render(scene, core.RenderSettings(samples=256)).image
+
+
+# -- the error pass ---------------------------------------------------------------------------
+def test_neighbour_pairs_join_adjacent_strata_of_the_grid():
+    a, b = neighbour_pairs(4)                       # a 2 x 2 grid
+    assert sorted(zip(a.tolist(), b.tolist())) == [(0, 1), (0, 2), (1, 3), (2, 3)]
+    assert len(neighbour_pairs(1)[0]) == 0
+
+
+def test_srgb_slope_matches_the_curve_numerically():
+    x = np.array([0.001, 0.01, 0.2, 0.7])
+    encode = lambda v: np.where(v <= 0.0031308, 12.92 * v, 1.055 * v ** (1 / 2.4) - 0.055)
+    numeric = (encode(x + 1e-7) - encode(x - 1e-7)) / 2e-7
+    assert np.allclose(srgb_slope(x), numeric, rtol=1e-3)
+
+
+def test_estimated_rmse_follows_the_measured_error(scene, reference):
+    """Within 35 % of the RMSE against a 256-sample reference, and falling with samples."""
+    estimates = []
+    for n in (4, 16):
+        result = core.render(scene, core.RenderSettings(samples=n, seed=3))
+        measured = rmse(result.image, reference)
+        estimate = result.stats["estimated_rmse"]
+        assert 0.65 * measured <= estimate <= 1.35 * measured, (n, estimate, measured)
+        estimates.append(estimate)
+        error = result.passes["error"]
+        assert error.shape == (scene.camera.height, scene.camera.width)
+        assert np.isfinite(error).all() and (error >= 0).all()
+    assert estimates[1] < 0.7 * estimates[0]
+
+
+def test_error_pass_is_zero_where_the_picture_is_flat():
+    flat = core.Scene()
+    flat.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=flat.add_material(
+        core.Material(diffuse=0.5)))
+    flat.add_light(core.SunLight(direction=(0, 0, -1), strength=1))
+    flat.camera = core.Camera.look_at(eye=(0, -1, 5), target=(0, 0, 0), width=16, height=16)
+    result = core.render(flat, core.RenderSettings(samples=4))
+    assert result.stats["estimated_rmse"] == pytest.approx(0.0, abs=1e-6)
+
+
+def test_one_sample_has_no_estimate_and_an_untracked_error_pass_none(scene):
+    assert core.render(scene, core.RenderSettings(samples=1)).stats["estimated_rmse"] is None
+    lean = core.render(scene, core.RenderSettings(samples=4), passes=("depth",))
+    assert lean.stats["estimated_rmse"] is None and "error" not in lean.passes
+    assert estimated_rmse(np.zeros((0, 2, 3)), np.zeros(0)) is None
+
+
+def test_every_render_has_the_prediction_keys(scene):
+    stats = core.render(scene, core.RenderSettings(samples=2)).stats
+    assert {"predicted_seconds", "predicted_rmse", "estimated_rmse"} <= stats.keys()
+
+
+# -- core.predict -----------------------------------------------------------------------------
+def test_predict_counts_the_rays_of_the_render(scene):
+    settings = core.RenderSettings(samples=4)
+    predicted = core.predict(scene, settings)
+    actual = core.render(scene, settings).stats["rays"]
+    assert predicted["seconds"] > 0 and math.isfinite(predicted["seconds"])
+    for kind, count in actual.items():
+        assert predicted["rays"][kind] == pytest.approx(count, rel=0.2, abs=50), kind
+
+
+def test_predicted_rmse_scales_with_samples(scene):
+    few = core.predict(scene, core.RenderSettings(samples=4))
+    many = core.predict(scene, core.RenderSettings(samples=64))
+    assert many["rmse"] == pytest.approx(few["rmse"] / 4, rel=0.35)
+    assert many["seconds"] > few["seconds"]
+
+
+def test_pilot_rows_spread_over_the_frame():
+    rows = pilot_windows(1920, 1080, 4)
+    assert 4 <= len(rows) <= 64 and all(w[2] - w[0] == 1920 for w in rows)
+    ys = [w[1] for w in rows]
+    assert ys[0] < 1080 / len(rows) and ys[-1] > 1080 * (1 - 1 / len(rows))
+    assert pilot_windows(32, 18, 4) == [(0, 0, 32, 18)]
+
+
+def test_predict_refuses_what_render_refuses(scene):
+    with pytest.raises(core.SettingsError, match="samples"):
+        core.predict(scene, core.RenderSettings(samples=0))
+    with pytest.raises(core.SceneError, match="expected a core.Scene"):
+        core.predict("scene.json")
+
+
+# -- targets ----------------------------------------------------------------------------------
+@pytest.mark.parametrize("target", [0.05, 0.02])
+def test_target_error_is_reached_and_not_exceeded_wastefully(scene, reference, target):
+    result = core.render(scene, core.RenderSettings(target_error=target))
+    measured = rmse(result.image, reference)
+    assert 0.5 * target <= measured <= 1.3 * target, measured
+    assert result.stats["estimated_rmse"] <= target
+    assert result.stats["target"]["reached"]
+    assert result.stats["predicted_rmse"] is not None
+    assert result.stats["samples_per_pixel"] == sum(result.stats["target"]["passes"])
+
+
+def test_passes_of_fresh_samples_average_to_a_better_image(scene, reference):
+    """Two passes under a budget are not the same samples twice: the error falls."""
+    from core.integrator.target import combine
+    one = core.render(scene, core.RenderSettings(samples=4, seed=0))
+    two = core.render(scene, core.RenderSettings(samples=4, seed=1))
+    both = combine([one, two], [4, 4])
+    assert rmse(both.image, reference) < 0.85 * rmse(one.image, reference)
+    assert both.stats["estimated_rmse"] == pytest.approx(
+        one.stats["estimated_rmse"] / math.sqrt(2), rel=0.15)
+    assert (both.passes["samples"] == 8).all()
+
+
+def test_time_budget_shorter_than_a_sample_is_a_clear_error(scene):
+    with pytest.raises(core.SettingsError, match="shorter than one sample"):
+        core.render(scene, core.RenderSettings(time_budget=1e-6))
+
+
+def test_time_budget_renders_and_says_what_it_planned(scene):
+    result = core.render(scene, core.RenderSettings(time_budget=3.0))
+    target = result.stats["target"]
+    assert target["budget"] == 3.0 and target["passes"][0] >= 1
+    assert result.stats["predicted_seconds"] > 0
+
+
+@pytest.mark.parametrize("field,value", [("target_error", -0.1), ("target_error", 1.5),
+                                         ("target_error", math.nan),
+                                         ("time_budget", -1.0), ("time_budget", math.inf),
+                                         ("time_budget", math.nan), ("target_error", "0.1")])
+def test_bad_targets_are_refused_naming_the_field(scene, field, value):
+    with pytest.raises(core.SettingsError, match=field):
+        core.render(scene, core.RenderSettings(**{field: value}))
+
+
+def test_one_pass_render_refuses_a_target_it_would_ignore(scene):
+    from core.integrator.render import render as render_once
+    with pytest.raises(core.SettingsError, match="target_error"):
+        render_once(scene, core.RenderSettings(target_error=0.1))
+
+
+# -- calibration ------------------------------------------------------------------------------
+def test_ray_prices_recover_the_prices_of_made_up_renders():
+    hit, shadow = 2e-7, 5e-7
+    kinds = ("camera", "reflection", "refraction", "glossy")
+    make = lambda traced, shadows: (dict(dict.fromkeys(kinds, traced / 4), shadow=shadows),
+                                    hit * traced + shadow * shadows)
+    prices = ray_prices([make(1000, 0), make(3000, 0)], [make(1000, 4000), make(2000, 500)])
+    assert prices["camera"] == pytest.approx(hit) and prices["shadow"] == pytest.approx(shadow)
+
+
+def test_calibration_round_trips_and_a_damaged_file_means_defaults(tmp_path):
+    assert load_calibration(tmp_path).source == "defaults"
+    mine = Calibration(dict.fromkeys(core.integrator.calibration.RAY_KINDS, 1e-7), 1.6, 4,
+                       "calibrated")
+    save_calibration(mine, tmp_path)
+    back = load_calibration(tmp_path)
+    assert back.source == "calibrated" and back.thread_speedup == 1.6
+    assert back.speedup(1) == 1.0 and back.speedup(4) == pytest.approx(1.6)
+    (tmp_path / "calibration.json").write_text(json.dumps({"ray_seconds": "x"}))
+    assert load_calibration(tmp_path).source == "defaults"
+
+
+def test_calibrate_measures_and_the_prediction_says_it_is_calibrated(tmp_path, monkeypatch,
+                                                                     scene):
+    monkeypatch.setenv("WHITTED_CACHE", str(tmp_path))
+    measured = core.calibrate(size=(32, 18), progress=lambda line: None)
+    assert all(v > 0 for v in measured.ray_seconds.values())
+    save_calibration(measured)
+    assert core.predict(scene, core.RenderSettings(samples=2))["costs"] == "calibrated"
+
+
+# -- the command line -------------------------------------------------------------------------
+def cli(*args, env=None):
+    return subprocess.run([sys.executable, "-m", "core", *args], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_cli_prints_the_prediction_first_then_predicted_against_measured(tmp_path):
+    out = tmp_path / "a.png"
+    run = cli("render", "scenes/three_spheres.json", "-o", str(out), "--width", "64",
+              "--height", "36", "--quiet")
+    assert run.returncode == 0, run.stderr
+    lines = run.stderr.splitlines()
+    assert lines[0].startswith("predicted ") and "RMSE ≈" in lines[0]
+    assert any(line.startswith("predicted ") and "measured" in line for line in lines[1:])
+
+
+def test_cli_target_error_reports_the_target(tmp_path):
+    run = cli("render", "scenes/three_spheres.json", "-o", str(tmp_path / "a.png"), "--width",
+              "64", "--height", "36", "--quiet", "--target-error", "0.05")
+    assert run.returncode == 0, run.stderr
+    assert "target reached" in run.stderr and "with " in run.stderr.splitlines()[0]
+
+
+@pytest.mark.parametrize("flag,value", [("--target-error", "0"), ("--target-error", "-1"),
+                                        ("--target-error", "nan"), ("--target-error", "2"),
+                                        ("--time-budget", "inf"), ("--time-budget", "0"),
+                                        ("--time-budget", "١")])
+def test_cli_refuses_bad_targets_in_one_line(tmp_path, flag, value):
+    run = cli("render", "scenes/three_spheres.json", "-o", str(tmp_path / "a.png"),
+              f"{flag}={value}")
+    assert run.returncode == 2 and flag in run.stderr and "Traceback" not in run.stderr
+    assert not (tmp_path / "a.png").exists()
