@@ -1,7 +1,7 @@
 """The Blender side of Whitted: engine, export, properties, panels. Imports bpy and core."""
-from . import bundles, engine, properties, ui
+from . import bundles, engine, prediction, properties, ui
 
-_MODULES = (properties, engine, ui, bundles)
+_MODULES = (properties, engine, prediction, ui, bundles)
 
 
 def register() -> None:

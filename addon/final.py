@@ -85,9 +85,13 @@ def _trace(engine, depsgraph, exported, settings):
     result = core_render(exported.scene, settings, cancel=cancel, on_chunk=on_chunk,
                          window=exported.window, passes=passes,
                          notify=lambda text: engine.update_stats("", text))
+    if "error" not in passes:    # a target reads it; the view layer did not ask for it
+        result.passes.pop("error", None)
     if not result.stats["cancelled"]:
+        # Pixels refined, or passes of a target averaged: the rows shown are not the image.
+        passes_run = len((result.stats.get("target") or {}).get("passes", ()))
         writer.finish(result.image, result.passes, cancel=engine.escape_pressed,
-                      changed=result.stats["refined_pixels"] > 0)
+                      changed=result.stats["refined_pixels"] > 0 or passes_run > 1)
     elif writer.rows_written == 0:
         # Cancelled before any row was shown: Blender 5.x crashes saving a still whose
         # engine never began a result, so hand it one (black) row.
@@ -120,7 +124,7 @@ def _render(engine, depsgraph) -> None:
     for warning in exported.warnings:
         engine.report({"WARNING"}, f"Whitted: {warning}")
     settings = scene.whitted.render_settings(threads=scene.render.threads,
-                                             chunk_size=CHUNK_RAYS)
+                                             chunk_size=CHUNK_RAYS, targets=True)
     with warnings.catch_warnings(record=True) as caught:     # the core's, for the report
         warnings.simplefilter("always", SceneWarning)
         warnings.simplefilter("always", BudgetWarning)
@@ -140,6 +144,25 @@ def _render(engine, depsgraph) -> None:
     engine.report({"INFO"}, f"Whitted time {result.stats['seconds']['total']:.2f} s, "
                             f"{time_split_text(result.stats)}")
     report_backend(engine, result.stats)
+    line = prediction_line(result.stats)
+    if line:
+        engine.report({"INFO"}, line)
+
+
+def prediction_line(stats: dict) -> str | None:
+    """The target's plan against what came of it, and the picture's own error estimate."""
+    parts = []
+    if stats.get("predicted_seconds") is not None:
+        parts.append(f"predicted {stats['predicted_seconds']:.2f} s, measured "
+                     f"{stats['seconds']['total']:.2f} s")
+    if stats.get("estimated_rmse") is not None:
+        parts.append(f"estimated RMSE {stats['estimated_rmse']:.4f}")
+    target = stats.get("target")
+    if target:
+        state = "reached" if target["reached"] else "not reached"
+        parts.append(f"{sum(target['passes'])} samples in {len(target['passes'])} pass(es), "
+                     f"target {state}")
+    return f"Whitted: {'; '.join(parts)}" if parts else None
 
 
 def report_backend(engine, stats: dict) -> None:

@@ -104,12 +104,25 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
         name="Start Resolution", default=8, min=1, max=64, soft_max=16,
         description="After a change Rendered shading first shows 1/N of the resolution, "
                     "then halves N until the full resolution")
+    target_error: FloatProperty(
+        name="Target Error", default=0.0, min=0.0, max=0.5, soft_max=0.1, precision=4,
+        step=0.1, description="Render to this RMSE (display units; 0: off): a pilot "
+                              "predicts the samples it needs, and passes refine until the "
+                              "picture's own error estimate reaches it")
+    time_budget: FloatProperty(
+        name="Time Budget", default=0.0, min=0.0, soft_max=600.0, precision=1,
+        unit="TIME_ABSOLUTE",
+        description="Render with as many samples as fit in this many seconds (0: off)")
     effect_passes: BoolProperty(
         name="Effect Passes", default=False,
         description="Write the Whitted Direct, Reflection and Refraction passes (summing to "
-                    "Combined) and Whitted Rays (rays traced per pixel)")
+                    "Combined), Whitted Rays (rays traced per pixel) and Whitted Error (each "
+                    "pixel's estimated standard error, display units)")
 
-    def render_settings(self, threads: int, chunk_size: int) -> RenderSettings:
+    def render_settings(self, threads: int, chunk_size: int,
+                        targets: bool = False) -> RenderSettings:
+        """The knobs as core settings; the target error and time budget only with
+        `targets` (the final render: the viewport refines by its own levels)."""
         adaptive = self.adaptive_threshold > 0 and self.max_samples > self.samples
         return RenderSettings(samples=self.samples, max_depth=self.max_depth,
                               cutoff=self.cutoff, area_samples=self.area_samples,
@@ -118,7 +131,9 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
                               light_sampler=self.light_sampler.lower(),
                               threads=threads, chunk_size=chunk_size,
                               adaptive_threshold=self.adaptive_threshold if adaptive else 0.0,
-                              max_samples=self.max_samples)
+                              max_samples=self.max_samples,
+                              target_error=self.target_error if targets else 0.0,
+                              time_budget=self.time_budget if targets else 0.0)
 
 
 def register() -> None:

@@ -26,7 +26,7 @@ def core_passes(view_layer, effect_passes: bool) -> tuple[str, ...]:
     if view_layer.use_pass_normal:
         wanted.append("normal")
     if effect_passes:
-        wanted += ["effects", "rays"]
+        wanted += ["effects", "rays", "error"]
     return tuple(wanted)
 
 
@@ -119,7 +119,8 @@ def _bottom_up(image: np.ndarray) -> np.ndarray:
 
 # Whitted's own passes (core name → Blender pass name, channels, chan_id, type).
 EFFECT_PASSES = {**{b.label: (f"Whitted {b.label.title()}", 3, "RGB", "COLOR") for b in Branch},
-                 "rays": ("Whitted Rays", 1, "X", "VALUE")}
+                 "rays": ("Whitted Rays", 1, "X", "VALUE"),
+                 "error": ("Whitted Error", 1, "X", "VALUE")}
 
 
 def blender_passes(passes: dict) -> dict:

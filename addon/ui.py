@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import bpy
 
+from .prediction import draw_prediction
+
 ENGINE = "WHITTED"
 # Panels written for Blender's internal engines that describe data Whitted reads too.
 SHARED_ENGINES = {"BLENDER_RENDER", "BLENDER_EEVEE", "BLENDER_EEVEE_NEXT"}
@@ -41,6 +43,7 @@ class WHITTED_PT_sampling(WhittedPanel, bpy.types.Panel):
         col = layout.column(heading="Viewport")
         col.prop(settings, "viewport_samples")
         col.prop(settings, "viewport_start_divider")
+        draw_prediction(layout.column(heading="Final"), context.scene)
 
 
 class WHITTED_PT_light_paths(WhittedPanel, bpy.types.Panel):

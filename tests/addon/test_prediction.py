@@ -1,0 +1,71 @@
+"""Render to a target in Blender (issue 25): Target Error and Time Budget on the final
+render, the Sampling panel's prediction and the Whitted Error pass."""
+import pytest
+
+from blender_helpers import (add_camera, add_light, add_plane, add_sphere, bpy, node_material,
+                             render_pixels)
+from test_engine import pass_buffers  # noqa: F401  (a fixture)
+
+
+@pytest.fixture
+def lit(scene):
+    add_plane(8.0, material=node_material("floor", Color=(0.8, 0.8, 0.8, 1)))
+    add_sphere((0, 0, 1), 1.0, node_material("ball", Color=(0.8, 0.3, 0.2, 1)), 24, 12)
+    add_light(scene, "SUN", (0, 0, 5), 3.0, target=(0.3, 0.2, 0), angle=0.0)
+    add_camera(scene, (0, -6, 3), (0, 0, 0.8))
+    return scene
+
+
+def last_stats():
+    from whitted.addon import engine
+    return engine.LAST_STATS
+
+
+def test_target_error_renders_until_the_estimate_reaches_it(lit, tmp_path):
+    lit.whitted.target_error = 0.03
+    render_pixels(lit, tmp_path)
+    stats = last_stats()
+    assert stats["target"]["error"] == pytest.approx(0.03)
+    assert stats["estimated_rmse"] <= 0.03 and stats["target"]["reached"]
+    assert stats["predicted_seconds"] > 0 and stats["predicted_rmse"] is not None
+
+
+def test_a_budget_shorter_than_one_sample_is_a_report_not_a_traceback(lit, tmp_path):
+    lit.whitted.time_budget = 1e-6
+    with pytest.raises(RuntimeError, match="Whitted: .*time budget.*shorter than one sample"):
+        render_pixels(lit, tmp_path)
+
+
+def test_whitted_error_pass_with_the_effect_passes(lit, tmp_path, pass_buffers):
+    lit.whitted.effect_passes = True
+    render_pixels(lit, tmp_path)
+    error = pass_buffers["Whitted Error"]
+    assert error.size == 48 * 48 and (error >= 0).all() and error.max() > 0
+    assert float((error.astype(float) ** 2).mean() ** 0.5) == pytest.approx(
+        last_stats()["estimated_rmse"], rel=1e-3)
+
+
+def test_panel_prediction_follows_samples_and_goes_stale_on_other_knobs(lit):
+    from whitted.addon import prediction
+    assert prediction.current_prediction(lit) is None
+    assert bpy.ops.whitted.predict() == {"FINISHED"}
+    first = prediction.current_prediction(lit)
+    assert first is not None and first.seconds > 0 and first.rmse > 0
+    lit.whitted.samples *= 4
+    more = prediction.current_prediction(lit)
+    assert more.rays["camera"] == pytest.approx(4 * first.rays["camera"])
+    assert more.rmse == pytest.approx(first.rmse / 2, rel=0.01)
+    lit.render.resolution_x *= 2
+    assert prediction.current_prediction(lit).rays["camera"] == pytest.approx(
+        8 * first.rays["camera"])
+    lit.whitted.max_depth = 2
+    assert prediction.current_prediction(lit) is None
+
+
+def test_an_edit_of_the_scene_makes_the_prediction_stale(lit):
+    from whitted.addon import prediction
+    bpy.ops.whitted.predict()
+    assert prediction.current_prediction(lit) is not None
+    lit.objects["Plane"].location.z += 0.1
+    bpy.context.view_layer.update()
+    assert prediction.current_prediction(lit) is None
