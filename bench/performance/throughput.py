@@ -38,6 +38,8 @@ from bench.common.sections import update_section  # noqa: E402
 
 SCENES = ("three_spheres", "glass_stack", "terrain")
 
+NO_INSTANCES = np.zeros(1, np.int64)     # no instances: their first triangles
+
 
 def scene_triangles(scene):
     """The scene's triangles as (vertices, triangles) pieces; spheres become 20k-triangle
@@ -109,8 +111,9 @@ def raw_binding_rays_per_second(scene, ray_count: int, threads: int, chunk: int)
     def span(s):
         a, b = s
         m = b - a
-        trace.closest(native.handle, native.version, offsets, o[a:b], d[a:b], tmax[a:b],
-                      np.empty(m), np.zeros(m, np.int8), np.empty(m, np.int64), np.empty(m),
+        trace.closest(native.handle, native.version, offsets, 0, NO_INSTANCES, o[a:b],
+                      d[a:b], tmax[a:b], np.empty(m), np.zeros(m, np.int8),
+                      np.empty(m, np.int64), np.empty(m, np.int64), np.empty(m),
                       np.empty(m), *none)
 
     span((0, 1))                               # the kernel loaded outside the timing

@@ -79,6 +79,11 @@ RAY_DTYPE = np.dtype(_RAY)             # struct RTCRay, 48 bytes
 RAYHIT_DTYPE = np.dtype(_RAY + _HIT)   # struct RTCRayHit, 80 bytes
 INVALID_ID = 0xFFFFFFFF
 GEOMETRY_TYPE_TRIANGLE = 0
+GEOMETRY_TYPE_INSTANCE = 121
+FORMAT_FLOAT3X4_ROW_MAJOR = 0x9134
+# Embree 3's RTCIntersectContext: flags, filter, then (one instance level, as Debian builds
+# it) instID[0] at byte 16, which must start invalid or instances are never entered.
+CONTEXT_INST_ID = 16
 BUFFER_TYPE_INDEX, BUFFER_TYPE_VERTEX = 0, 1
 FORMAT_UINT3, FORMAT_FLOAT3 = 0x5003, 0x9003
 SCENE_FLAG_ROBUST = 1 << 2
@@ -90,6 +95,8 @@ _BUILD_CALLS = [
     ("rtcNewGeometry", "vp", ["vp", "int"]),
     ("rtcSetSharedGeometryBuffer", None, ["vp", "int", "u32", "int", "vp", "size", "size",
                                           "size"]),
+    ("rtcSetGeometryInstancedScene", None, ["vp", "vp"]),
+    ("rtcSetGeometryTransform", None, ["vp", "u32", "int", "vp"]),
     ("rtcCommitGeometry", None, ["vp"]),
     ("rtcAttachGeometry", "u32", ["vp", "vp"]),
     ("rtcReleaseGeometry", None, ["vp"]),
@@ -167,8 +174,11 @@ class NativeScene:
         self.handle = lib.rtcNewScene(self._device)
         lib.rtcSetSceneFlags(self.handle, SCENE_FLAG_ROBUST)
         self._buffers = []    # Embree reads these in place: keep them alive with the scene
-        # RTCIntersectContext (Embree 3): all-zero is "incoherent rays, no filter".
+        # RTCIntersectContext (Embree 3): all-zero is "incoherent rays, no filter", and no
+        # instance entered yet.
         self._context = ctypes.create_string_buffer(64)
+        ctypes.c_uint32.from_buffer(self._context, CONTEXT_INST_ID).value = INVALID_ID
+        self._children = []   # the scenes this one instances: alive as long as it is
 
     def __del__(self):
         if getattr(self, "handle", None):
@@ -189,6 +199,24 @@ class NativeScene:
         lib.rtcAttachGeometry(self.handle, geom)
         lib.rtcReleaseGeometry(geom)
         self._buffers += [verts, tris]
+
+    def add_instances(self, child: "NativeScene", matrices: np.ndarray) -> int:
+        """Instances of the committed scene `child`, one per (3, 4) object-to-world matrix
+        (float32 rows); returns the geometry ID of the first (the others follow). Embree
+        copies each transform, so only the child scene is kept alive."""
+        lib = self._lib
+        xfm = np.ascontiguousarray(matrices, np.float32).reshape(-1, 3, 4)
+        first = None
+        for k in range(len(xfm)):
+            geom = lib.rtcNewGeometry(self._device, GEOMETRY_TYPE_INSTANCE)
+            lib.rtcSetGeometryInstancedScene(geom, child.handle)
+            lib.rtcSetGeometryTransform(geom, 0, FORMAT_FLOAT3X4_ROW_MAJOR, xfm[k].ctypes.data)
+            lib.rtcCommitGeometry(geom)
+            gid = lib.rtcAttachGeometry(self.handle, geom)
+            lib.rtcReleaseGeometry(geom)
+            first = gid if first is None else first
+        self._children.append(child)
+        return first
 
     def commit(self) -> None:
         """Build the BVH; ctypes lets other Python threads run meanwhile."""

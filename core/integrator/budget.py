@@ -13,7 +13,10 @@ estimate beside the measured peak for several settings):
   with the compiled one (600 taken); and for each area-light shadow sample, since every
   shading point's area samples are traced together, 290–350 bytes per ray (NumPy; 360
   taken) or ~60 (compiled; 80 taken);
-- the geometry: Embree's BVH and our copies, ~150 bytes per triangle;
+- the geometry: Embree's BVH and our copies, ~150 bytes per triangle of the unique meshes,
+  and per instance (core/scene/instances.py) its transform and values plus Embree's
+  instance geometry, INSTANCE_BYTES; the NumPy reference flattens instances, so there
+  every drawn triangle counts;
 - what the process holds already (its resident set now: the interpreter, the libraries,
   the scene, in Blender all of Blender), plus ~64 MiB when the compiled kernels
   (core/kernels/compiled.py) are yet to be loaded, and a 32 MiB margin.
@@ -32,6 +35,7 @@ from pathlib import Path
 
 from ..errors import BudgetWarning, SettingsError
 from ..scene.emitters import scene_lights
+from ..scene.instances import BYTES_PER_INSTANCE
 from ..settings import RenderSettings
 from .backend import backend_name
 
@@ -43,6 +47,9 @@ PNG_BYTES_PER_PIXEL = 50
 RAY_BYTES = {"numpy": 800, "numba": 600}               # by back end (core/integrator/backend.py)
 SHADOW_SAMPLE_BYTES = {"numpy": 360, "numba": 80}
 TRIANGLE_BYTES = 150
+# Ours (instances.BYTES_PER_INSTANCE) and Embree's instance geometry with its share of the
+# top-level BVH (measured by tests/core/test_instances_memory.py: well under this).
+INSTANCE_BYTES = BYTES_PER_INSTANCE + 400
 MIN_CHUNK_SIZE = 1024
 DEFAULT_SHARE = 0.75            # of physical memory, when no limit is given
 GiB = 2**30
@@ -122,8 +129,16 @@ def estimate(scene, settings: RenderSettings, pixels: int, passes=None) -> Estim
     chunks = -(-pixels // max(1, settings.chunk_size // settings.samples))
     return Estimate(film=pixels * film_bytes_per_pixel(passes), per_thread=per_thread,
                     threads=max(1, min(settings.thread_count, chunks)),
-                    geometry=scene.triangle_count * TRIANGLE_BYTES,
+                    geometry=geometry_bytes(scene, backend),
                     process=process_bytes(backend))
+
+
+def geometry_bytes(scene, backend: str) -> int:
+    """What the traced geometry holds: unique meshes and instances, or, for the NumPy
+    reference that flattens instances, every drawn triangle."""
+    if backend == "numpy":
+        return scene.drawn_triangle_count * TRIANGLE_BYTES
+    return scene.triangle_count * TRIANGLE_BYTES + len(scene.instances) * INSTANCE_BYTES
 
 
 def fit(scene, settings: RenderSettings, pixels: int, passes=None) -> RenderSettings:

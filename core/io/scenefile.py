@@ -194,6 +194,10 @@ class _Loader:
         names = self.materials(scene, doc.get("materials", {}))
         for i, obj in enumerate(doc.get("objects", [])):
             self.attempt(f"objects[{i}] ({obj['type']})", self.object, scene, obj, names)
+        meshes = [obj for obj in doc.get("objects", []) if obj["type"] in ("mesh", "generated")]
+        if not self.problems:      # instances refer to meshes by place: all must be there
+            for i, spec in enumerate(doc.get("instances", [])):
+                self.attempt("", self.instance, scene, spec, names, meshes, i)
         for i, spec in enumerate(doc.get("lights", [])):
             self.attempt(f"lights[{i}] ({spec['type']})", self.light, scene, spec)
         scene.camera = self.attempt("", self.camera, doc["camera"])
@@ -300,6 +304,18 @@ class _Loader:
             raise SceneError(f"material_indices[{i}] = {idx[i]} refers outside materials "
                              f"(0..{len(palette) - 1})")
         return np.asarray(palette, dtype=np.int64)[np.asarray(idx, dtype=np.int64)]
+
+    def instance(self, scene: Scene, spec: dict, names: dict, meshes: list, i: int) -> None:
+        mesh = spec["mesh"]
+        if isinstance(mesh, int) and mesh >= len(meshes):
+            raise SceneError(f"instances[{i}].mesh: {mesh} is not one of the file's "
+                             f"{len(meshes)} mesh and generated objects")
+        materials = spec.get("materials")
+        if materials is not None:
+            materials = np.array([self.material_ref(n, names) for n in materials], np.int64)
+        scene.add_instance(mesh, spec["matrix"], materials, random=spec.get("random", 0.0),
+                           color=spec.get("color"), pass_index=spec.get("pass_index", 0),
+                           name=spec.get("name", ""), label=i)
 
     def light(self, scene: Scene, spec: dict) -> None:
         args = {k: v for k, v in spec.items() if k != "type"}
@@ -446,7 +462,7 @@ def scene_document(scene: Scene, base: Path | None = None) -> dict:
     for p in scene.planes:
         objects.append({"type": "plane", "name": p.name, "point": _list(p.point),
                         "normal": _list(p.normal), "material": names[p.material]})
-    return {
+    doc = {
         "format": FORMAT, "version": VERSION,
         "camera": _camera_doc(scene.camera),
         "world": _world_doc(scene.world, base),
@@ -455,6 +471,26 @@ def scene_document(scene: Scene, base: Path | None = None) -> dict:
         "objects": objects,
         "lights": [_light_doc(light) for light in scene.lights],
     }
+    if scene.instances:
+        doc["instances"] = _instances_doc(scene, names)
+    return doc
+
+
+def _instances_doc(scene: Scene, names: list) -> list:
+    """Instances by mesh index: the meshes come first among the objects, in order."""
+    cols = scene.instances.columns
+    out = []
+    for k in range(len(cols)):
+        entry = {"mesh": int(cols.mesh[k]), "matrix": _list(cols.matrix[k]),
+                 "random": float(cols.random[k]), "color": _list(cols.color[k]),
+                 "pass_index": int(cols.pass_index[k])}
+        table = cols.materials_of(k)
+        if table is not None:
+            entry["materials"] = [names[i] for i in table]
+        if cols.names[k]:
+            entry["name"] = cols.names[k]
+        out.append(entry)
+    return out
 
 
 def save_scene(scene: Scene, path) -> Path:

@@ -43,6 +43,7 @@ from . import (
     trace as ktrace,
 )
 from .compiled_bump import COMPILED_PERTURB_OPS
+from .instanced import InstancedBuild
 
 _FRESNEL = {"exact": kspawn.EXACT, "schlick": kspawn.SCHLICK}
 # Stand-ins for the transmittance kernel's unused arguments (a colour table, or a filter).
@@ -53,9 +54,10 @@ def _f64(a) -> np.ndarray:
     return np.ascontiguousarray(a, np.float64)
 
 
-class CompiledGeometry(Geometry):
+class CompiledGeometry(InstancedBuild, Geometry):
     """Every query compiled: Embree traced from inside the kernels (core/kernels/trace.py)
-    on a scene built through its C API, then spheres and planes; surfaces and offsets too."""
+    on a scene built through its C API, then spheres and planes; surfaces and offsets too.
+    Instances stay instances (core/kernels/instanced.py)."""
 
     @staticmethod
     def new_embree_scene() -> NativeScene:
@@ -73,10 +75,12 @@ class CompiledGeometry(Geometry):
     def intersect(self, o, d, tmax) -> Hits:
         n = len(o)
         t, kind, index = np.empty(n), np.zeros(n, np.int8), np.empty(n, np.int64)
+        instance = np.empty(n, np.int64)
         u, v = np.empty(n), np.empty(n)
-        ktrace.closest(*self._embree, self.tri_offset, _f64(o), _f64(d), _f64(tmax).ravel(),
-                       t, kind, index, u, v, *self._shapes)
-        return Hits(t, kind, index, u, v)
+        ktrace.closest(*self._embree, self.tri_offset, self.inst_geom0, self.inst_first,
+                       _f64(o), _f64(d), _f64(tmax).ravel(), t, kind, index, instance, u, v,
+                       *self._shapes)
+        return Hits(t, kind, index, u, v, instance)
 
     def occluded(self, o, d, tmax) -> np.ndarray:
         blocked = np.empty(len(o), bool)
@@ -96,7 +100,8 @@ class CompiledGeometry(Geometry):
             colour, ior, clear = (_f64(shadow_transmit.colour), _f64(shadow_transmit.ior),
                                   np.ascontiguousarray(shadow_transmit.clear, bool))
             stack = shadow_transmit.media.stack
-        ktrace.transmittance(*self._embree, self.tri_offset, _f64(o), _f64(d),
+        ktrace.transmittance(*self._embree, self.tri_offset, self.inst_geom0, self.inst_first,
+                             self.inst_arrays, _f64(o), _f64(d),
                              _f64(tmax).ravel(), max_layers, table, filtered, colour, ior,
                              clear, stack, self.vertices, self.triangles, self.tri_normal,
                              self.tri_smooth, self.vertex_normals, self.vertex_uvs,
@@ -113,7 +118,9 @@ class CompiledGeometry(Geometry):
         uv = np.zeros((n, 2))
         material = np.empty(n, np.int32)
         object_id = np.empty(n, np.int32)
-        kgeom.surface(hits.t, hits.kind, hits.index, hits.u, hits.v, o, d, self.vertices,
+        instance = hits.instance if hits.instance is not None else np.full(n, -1, np.int64)
+        kgeom.surface(hits.t, hits.kind, hits.index, instance, hits.u, hits.v, o, d,
+                      self.inst_arrays, self.vertices,
                       self.triangles, self.tri_normal, self.tri_smooth, self.vertex_normals,
                       self.vertex_uvs, self.tri_material, self.tri_mesh, self.sphere_center,
                       self.sphere_radius, self.sphere_material, self.plane_point,

@@ -107,13 +107,41 @@ def _triangle(i, prim, b1, b2, verts, tris, face_n, smooth, vnormals, vuvs, need
             uv[i, k] = b0 * vuvs[c0, k] + b1 * vuvs[c1, k] + b2 * vuvs[c2, k]
 
 
+@helper
+def _unit_product(m, k, a, i):
+    """m[k] (3x3) times row a[i], normalised, into a[i] (a zero row stays zero)."""
+    x = m[k, 0, 0] * a[i, 0] + m[k, 0, 1] * a[i, 1] + m[k, 0, 2] * a[i, 2]
+    y = m[k, 1, 0] * a[i, 0] + m[k, 1, 1] * a[i, 1] + m[k, 1, 2] * a[i, 2]
+    z = m[k, 2, 0] * a[i, 0] + m[k, 2, 1] * a[i, 1] + m[k, 2, 2] * a[i, 2]
+    length = math.sqrt(x * x + y * y + z * z)
+    if length > 0:
+        a[i, 0], a[i, 1], a[i, 2] = x / length, y / length, z / length
+
+
+@helper
+def _to_world(i, k, s, inst_arrays, tri_material, p, ng, ns, material, object_id):
+    """A hit on instance k, shaded in its mesh's space, moved into the world: the point by
+    the instance's 3x4 matrix, normals by the inverse transpose, the material by the
+    instance's own for the triangle's slot (core/scene/instances.py)."""
+    xfm, nrm, mat_start, mat_table, tri_slot, inst_id0 = inst_arrays
+    x, y, z = p[i, 0], p[i, 1], p[i, 2]
+    for c in range(3):
+        p[i, c] = xfm[k, c, 0] * x + xfm[k, c, 1] * y + xfm[k, c, 2] * z + xfm[k, c, 3]
+    _unit_product(nrm, k, ng, i)
+    _unit_product(nrm, k, ns, i)
+    start = mat_start[k]
+    material[i] = tri_material[s] if start < 0 else mat_table[start + tri_slot[s]]
+    object_id[i] = inst_id0 + k
+
+
 @kernel
-def surface(t, kind, index, u, v, o, d, verts, tris, face_n, smooth, vnormals, vuvs,
-            tri_material, tri_mesh, centers, radii, sphere_material, points, normals,
-            plane_u, plane_v, plane_material, sphere_id0, plane_id0, needs_uv, face,
+def surface(t, kind, index, instance, u, v, o, d, inst_arrays, verts, tris, face_n, smooth,
+            vnormals, vuvs, tri_material, tri_mesh, centers, radii, sphere_material, points,
+            normals, plane_u, plane_v, plane_material, sphere_id0, plane_id0, needs_uv, face,
             p, ng, ns, uv, material, object_id):
     """Shading points of hits (all found), as Geometry.surface; with `face`, normals
-    turned towards the ray as the surface stage does (core/stages.py)."""
+    turned towards the ray as the surface stage does (core/stages.py). A triangle hit on
+    an instance (instance[i] >= 0) is moved into the world by the instance's transform."""
     for i in range(len(t)):
         s = index[i]
         if kind[i] == TRIANGLE:
@@ -121,6 +149,9 @@ def surface(t, kind, index, u, v, o, d, verts, tris, face_n, smooth, vnormals, v
                       needs_uv, p, ng, ns, uv)
             material[i] = tri_material[s]
             object_id[i] = tri_mesh[s]
+            if instance[i] >= 0:
+                _to_world(i, instance[i], s, inst_arrays, tri_material, p, ng, ns, material,
+                          object_id)
         elif kind[i] == SPHERE:
             lx = o[i, 0] + t[i] * d[i, 0] - centers[s, 0]
             ly = o[i, 1] + t[i] * d[i, 1] - centers[s, 1]

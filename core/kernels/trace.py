@@ -16,6 +16,7 @@ import llvmlite.binding as llvm
 import numpy as np
 from numba import types
 
+from ..embree.bvh import BVH_PIECE
 from ..embree.library import library, native_version
 from . import helper, kernel
 from .geometry import MISS, TRIANGLE, closest_shapes, occluded_shapes, offset_rows, surface
@@ -43,6 +44,8 @@ _FAR = np.float32(3.0e38)       # accel.FAR: Embree's tfar for an unbounded ray
 _TFAR, _MASK, _ID, _FLAGS = 8, 9, 10, 11
 _U, _V, _PRIM, _GEOM, _INST = 15, 16, 17, 18, 19
 _CONTEXT = 24                   # an Embree 3 RTCIntersectContext after the 80-byte record
+_CONTEXT_INST = _CONTEXT + 4    # its instID[0] (library.CONTEXT_INST_ID bytes in)
+_PIECE = np.int64(BVH_PIECE)    # triangles per Embree geometry of one mesh (core/embree/bvh.py)
 
 
 @helper
@@ -51,7 +54,9 @@ def scratch():
     (floats, the same memory as uint32, first float of the record, its address)."""
     buf = np.zeros(64, np.float32)
     first = ((16 - buf.ctypes.data % 16) % 16) // 4
-    return buf, buf.view(np.uint32), first, buf.ctypes.data + 4 * first
+    ui = buf.view(np.uint32)
+    ui[first + _CONTEXT_INST] = _INVALID      # no instance entered yet (Embree 3)
+    return buf, ui, first, buf.ctypes.data + 4 * first
 
 
 @helper
@@ -69,7 +74,8 @@ def _load_ray(buf, ui, r, o, d, i, tfar):
 
 @helper
 def embree_closest(scene, version, buf, ui, r, address, o, d, i, tmax):
-    """Ray i's closest triangle before tmax: (found, t, Embree geometry, primitive, u, v)."""
+    """Ray i's closest triangle before tmax: (found, t, Embree geometry, primitive, u, v,
+    the instance's geometry in the top-level scene or -1)."""
     _load_ray(buf, ui, r, o, d, i, tmax)
     ui[r + _PRIM] = _INVALID
     ui[r + _GEOM] = _INVALID
@@ -79,9 +85,10 @@ def embree_closest(scene, version, buf, ui, r, address, o, d, i, tmax):
     else:
         _rtc_intersect1(scene, address, 0)
     if ui[r + _GEOM] == _INVALID:
-        return False, 0.0, 0, 0, 0.0, 0.0
+        return False, 0.0, 0, 0, 0.0, 0.0, -1
+    inst = np.int64(-1) if ui[r + _INST] == _INVALID else np.int64(ui[r + _INST])
     return (True, np.float64(buf[r + _TFAR]), np.int64(ui[r + _GEOM]),
-            np.int64(ui[r + _PRIM]), np.float64(buf[r + _U]), np.float64(buf[r + _V]))
+            np.int64(ui[r + _PRIM]), np.float64(buf[r + _U]), np.float64(buf[r + _V]), inst)
 
 
 @helper
@@ -96,19 +103,26 @@ def embree_blocked(scene, version, buf, ui, r, address, o, d, i, tmax):
 
 
 @kernel
-def closest(scene, version, tri_offset, o, d, tmax, t, kind, index, u, v,
-            centers, radii, points, normals):
+def closest(scene, version, tri_offset, inst_geom0, inst_first, o, d, tmax, t, kind, index,
+            instance, u, v, centers, radii, points, normals):
     """Nearest hits of a batch (Geometry.intersect): Embree's triangles, then the analytic
-    shapes, into t, kind, index, u, v."""
+    shapes, into t, kind, index, instance, u, v. A hit inside an instance (Embree's instID,
+    the instance's geometry in the top-level scene, from inst_geom0 on) gets the index of
+    the triangle in its mesh, which starts at inst_first[instance], and the instance."""
     buf, ui, r, address = scratch()
     for i in range(len(o)):
-        t[i], kind[i], index[i], u[i], v[i] = tmax[i], MISS, -1, 0.0, 0.0
+        t[i], kind[i], index[i], instance[i], u[i], v[i] = tmax[i], MISS, -1, -1, 0.0, 0.0
         if scene != 0:
-            found, th, geom, prim, uh, vh = embree_closest(scene, version, buf, ui, r,
-                                                           address, o, d, i, tmax[i])
+            found, th, geom, prim, uh, vh, top = embree_closest(scene, version, buf, ui, r,
+                                                                address, o, d, i, tmax[i])
             if found:
-                t[i], kind[i], index[i] = th, TRIANGLE, tri_offset[geom] + prim
-                u[i], v[i] = uh, vh
+                t[i], kind[i], u[i], v[i] = th, TRIANGLE, uh, vh
+                if top < 0:
+                    index[i] = tri_offset[geom] + prim
+                else:
+                    k = top - inst_geom0
+                    instance[i] = k
+                    index[i] = inst_first[k] + geom * _PIECE + prim
     closest_shapes(o, d, t, kind, index, centers, radii, points, normals)
 
 
@@ -123,7 +137,8 @@ def occluded(scene, version, o, d, tmax, blocked, centers, radii, points, normal
 
 
 @kernel
-def transmittance(scene, version, tri_offset, o_in, d_in, tmax, max_layers,
+def transmittance(scene, version, tri_offset, inst_geom0, inst_first, inst_arrays, o_in, d_in,
+                  tmax, max_layers,
                   table, filtered, colour, ior, clear, stack,
                   verts, tris, face_n, smooth, vnormals, vuvs, tri_material, tri_mesh,
                   centers, radii, sphere_material, points, normals, plane_u, plane_v,
@@ -144,9 +159,10 @@ def transmittance(scene, version, tri_offset, o_in, d_in, tmax, max_layers,
             return
         oa, da, ra = o[alive], d_in[alive], remaining[alive]
         t, kind, index = np.empty(m), np.zeros(m, np.int8), np.empty(m, np.int64)
+        inst = np.empty(m, np.int64)
         u, v = np.empty(m), np.empty(m)
-        closest(scene, version, tri_offset, oa, da, ra, t, kind, index, u, v,
-                centers, radii, points, normals)
+        closest(scene, version, tri_offset, inst_geom0, inst_first, oa, da, ra, t, kind,
+                index, inst, u, v, centers, radii, points, normals)
         hit = np.flatnonzero(kind != MISS)
         if len(hit) == 0:
             return
@@ -154,7 +170,8 @@ def transmittance(scene, version, tri_offset, o_in, d_in, tmax, max_layers,
         p, ng, ns = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
         uv = np.zeros((k, 2))
         material, object_id = np.empty(k, np.int32), np.empty(k, np.int32)
-        surface(t[hit], kind[hit], index[hit], u[hit], v[hit], oa[hit], da[hit], verts, tris,
+        surface(t[hit], kind[hit], index[hit], inst[hit], u[hit], v[hit], oa[hit], da[hit],
+                inst_arrays, verts, tris,
                 face_n, smooth, vnormals, vuvs, tri_material, tri_mesh, centers, radii,
                 sphere_material, points, normals, plane_u, plane_v, plane_material,
                 sphere_id0, plane_id0, False, False, p, ng, ns, uv, material, object_id)

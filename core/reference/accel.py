@@ -18,6 +18,7 @@ from ..arrays import channel_max, rows
 from ..embree.bvh import add_to_embree, face_normals, poll
 from ..embree.library import new_scene
 from ..optics import dot, normalize
+from ..scene.flatten import drawn_meshes
 from ..scene.scene import Scene
 from ..wavefront.spawn import SHADOW_END, leaving_side, object_frames, offset_origin, scene_scale
 from .shapes import plane_basis, plane_t, sphere_t, sphere_uv
@@ -33,13 +34,18 @@ class Hits:
     index: np.ndarray    # (N,) global triangle, sphere or plane index
     u: np.ndarray        # (N,) barycentrics of triangle hits
     v: np.ndarray
+    # (N,) the instance a triangle hit lies on, -1 for none; None where no geometry keeps
+    # instances (the NumPy reference flattens them; core/kernels/instances.py keeps them)
+    instance: np.ndarray | None = None
 
     @property
     def found(self) -> np.ndarray:
         return self.kind != MISS
 
     def take(self, idx) -> "Hits":
-        return Hits(*(rows(a, idx) for a in (self.t, self.kind, self.index, self.u, self.v)))
+        inst = None if self.instance is None else rows(self.instance, idx)
+        return Hits(*(rows(a, idx) for a in (self.t, self.kind, self.index, self.u, self.v)),
+                    inst)
 
 
 @dataclass
@@ -59,7 +65,12 @@ class Geometry:
     def __init__(self, scene: Scene, offset_epsilon: float = 0.0, cancel=None):
         self.offset_epsilon = float(offset_epsilon)
         self._cancel = cancel
-        self._build_meshes(scene.meshes)
+        self.meshes = self.traced_meshes(scene)
+        self._build_meshes(self.meshes)
+        self._build_instances(scene)
+        if self.embree is not None:
+            self._poll_cancel()
+            self.embree.commit()     # before threads share the scene
         self.sphere_center = np.array([s.center for s in scene.spheres]).reshape(-1, 3)
         self.sphere_radius = np.array([s.radius for s in scene.spheres], dtype=np.float64)
         self.sphere_material = np.array([s.material for s in scene.spheres], dtype=np.int32)
@@ -67,7 +78,7 @@ class Geometry:
         self.plane_normal = np.array([p.normal for p in scene.planes]).reshape(-1, 3)
         self.plane_material = np.array([p.material for p in scene.planes], dtype=np.int32)
         self.plane_axes = [plane_basis(n) for n in self.plane_normal]
-        self.sphere_id0 = len(scene.meshes)
+        self.sphere_id0 = len(self.meshes) + self.instance_count
         self.plane_id0 = self.sphere_id0 + len(scene.spheres)
         self.offset_scale = scene_scale(self.extent())
         self.frame_table = object_frames(self)
@@ -118,14 +129,28 @@ class Geometry:
     def _poll_cancel(self) -> None:
         poll(self._cancel)
 
+    # The reference traces instances as meshes of their own, in world space: it is the
+    # oracle, run on small scenes (core/scene/flatten.py).
+    instance_count = 0
+
+    @staticmethod
+    def traced_meshes(scene) -> list:
+        """The meshes whose triangles the geometry stacks, in object-id order."""
+        return list(drawn_meshes(scene)) if scene.instances else list(scene.meshes)
+
+    def _build_instances(self, scene) -> None:
+        pass
+
+    def _add_to_bvh(self, i: int, mesh, first_triangle: int, tri_offsets: list) -> None:
+        add_to_embree(self.embree, mesh, first_triangle, tri_offsets, self._cancel)
+
     def _build_meshes(self, meshes) -> None:
         self.embree = self.new_embree_scene() if meshes else None
         vert_offset = 0
         tri_offsets, verts, tris, mats, normals, uvs, has_normals, mesh_of_tri = \
             [], [], [], [], [], [], [], []
         for i, mesh in enumerate(meshes):
-            add_to_embree(self.embree, mesh, sum(len(t) for t in tris), tri_offsets,
-                          self._cancel)
+            self._add_to_bvh(i, mesh, sum(len(t) for t in tris), tri_offsets)
             verts.append(mesh.vertices)
             tris.append(mesh.triangles.astype(np.int64) + vert_offset)
             mats.append(mesh.materials)
@@ -147,9 +172,6 @@ class Geometry:
         self.tri_smooth = cat(has_normals, (0,), bool)
         self.tri_mesh = cat(mesh_of_tri, (0,), np.int32)
         self.tri_normal = face_normals(self.vertices, self.triangles, self._cancel)
-        if self.embree is not None:
-            self._poll_cancel()
-            self.embree.commit()     # before threads share the scene
 
     # -- queries -----------------------------------------------------------------------------
     def intersect(self, o: np.ndarray, d: np.ndarray, tmax: np.ndarray) -> Hits:

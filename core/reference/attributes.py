@@ -20,7 +20,7 @@ def hit_colors(stages, hits, kernel=None) -> np.ndarray | None:
     if not table.reads_attribute:
         return None
     if table.vertex_colors is None:
-        table.vertex_colors = vertex_colors(stages.scene.meshes)
+        table.vertex_colors = vertex_colors(stages.geometry.meshes)
     colors, triangles = table.vertex_colors, stages.geometry.triangles
     out = np.zeros((len(hits.kind), 3))
     if kernel is not None:

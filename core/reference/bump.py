@@ -102,10 +102,28 @@ def uv_frames(table, geometry):
     return triangle_derivatives(geometry.vertices, geometry.triangles, geometry.vertex_uvs)
 
 
-def perturb_normals(table, frames, hits, sp_arrays, attribute, ops) -> None:
+def _instance_frames(dpdu, dpdv, winding, instance, inst_arrays):
+    """Triangle frames of hits on instances moved into the world: tangents by the linear
+    part of the instance's matrix, the winding normal by its inverse transpose."""
+    if instance is None or inst_arrays is None or not (instance >= 0).any():
+        return dpdu, dpdv, winding
+    on = np.flatnonzero(instance >= 0)
+    k = instance[on]
+    linear, normal = inst_arrays[0][k, :, :3], inst_arrays[1][k]
+    dpdu, dpdv, winding = dpdu.copy(), dpdv.copy(), winding.copy()
+    dpdu[on] = np.einsum("kij,kj->ki", linear, dpdu[on])
+    dpdv[on] = np.einsum("kij,kj->ki", linear, dpdv[on])
+    w = np.einsum("kij,kj->ki", normal, winding[on])
+    winding[on] = w / np.maximum(np.linalg.norm(w, axis=1, keepdims=True), 1e-300)
+    return dpdu, dpdv, winding
+
+
+def perturb_normals(table, frames, hits, sp_arrays, attribute, ops,
+                    inst_arrays=None) -> None:
     """Replace (in place) the shading normals of hits whose material has a Normal Map or a
     Bump. `sp_arrays` is (p, uv, ng, ns, wo, material); `ops` the back end's evaluate,
-    normal_map and bump functions (NUMPY_OPS here, core/kernels/compiled.py's for Numba)."""
+    normal_map and bump functions (NUMPY_OPS here, core/kernels/compiled.py's for Numba);
+    `inst_arrays` the instances' matrices where the geometry keeps instances."""
     p, uv, ng, ns, wo, material = sp_arrays
     for i, perturbation in table.perturbations:
         sel = np.flatnonzero((material == i) & (hits.kind == TRIANGLE))
@@ -113,6 +131,9 @@ def perturb_normals(table, frames, hits, sp_arrays, attribute, ops) -> None:
             continue
         prim = hits.index[sel]
         dpdu, dpdv, winding = (rows(a, prim) for a in frames)
+        if hits.instance is not None:     # a back end that keeps instances
+            dpdu, dpdv, winding = _instance_frames(dpdu, dpdv, winding, hits.instance[sel],
+                                                   inst_arrays)
         attr = None if attribute is None else rows(attribute, sel)
         where = (rows(uv, sel), rows(p, sel), rows(ns, sel), attr)
         if isinstance(perturbation, NormalMap):

@@ -141,7 +141,7 @@ class NumpyStages:
         if self.uv_frames is not None:
             perturb_normals(self.table, self.uv_frames, hits,
                             (surf.p, surf.uv, ng, ns, -d, surf.material), attribute,
-                            self.perturb_ops)
+                            self.perturb_ops, getattr(self.geometry, "inst_arrays", None))
 
     def compact(self, rays: RayBatch, idx: np.ndarray) -> RayBatch:
         return rays.take(idx)

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .instances import instance_triangle_materials, prototypes
 from .lights import _safe_normalize
 
 # A shadow ray towards a point light ends just short of it, but an emissive triangle is
@@ -91,16 +92,36 @@ def emissive_triangles(scene) -> MeshLight | None:
     """The scene's emissive mesh triangles as one MeshLight, None if no mesh emits."""
     emission = np.array([m.emission for m in scene.materials]).reshape(-1, 3)
     corners, radiance = [], []
-    for mesh in scene.meshes:
+    hidden = prototypes(scene)
+    for i, mesh in enumerate(scene.meshes):
         glow = emission[mesh.materials]
         lit = np.flatnonzero(glow.max(axis=1) > 0)
-        if len(lit):
+        if len(lit) and i not in hidden:
             corners.append(mesh.vertices[mesh.triangles[lit]])
             radiance.append(glow[lit])
+    _instance_emitters(scene, emission, corners, radiance)
     if not corners:
         return None
     light = MeshLight(np.concatenate(corners), np.concatenate(radiance))
     return None if light.is_black else light
+
+
+def _instance_emitters(scene, emission, corners, radiance) -> None:
+    """Each instance's emissive triangles in world space (appended to corners, radiance):
+    a light samples them one by one, so these, and only these, are stored per instance."""
+    if not scene.instances:
+        return
+    for j, matrices, table, *_ in scene.instances.groups():
+        mesh = scene.meshes[j]
+        glow = emission[instance_triangle_materials(mesh, table)]
+        lit = np.flatnonzero(glow.max(axis=1) > 0)
+        if not len(lit):
+            continue
+        local = mesh.vertices[mesh.triangles[lit]]                     # (T, 3, 3)
+        for m in matrices:
+            world = local @ m[:3, :3].T + m[:3, 3]
+            corners.append(world[:, ::-1] if np.linalg.det(m[:3, :3]) < 0 else world)
+            radiance.append(glow[lit])
 
 
 def emitting_analytic_shapes(scene) -> int:

@@ -14,6 +14,7 @@ from ..errors import SceneError
 from ..limits import MAX_COORDINATE, MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE
 from .camera import Camera
 from .environment import EnvironmentTexture
+from .instances import Instances
 from .lights import AreaLight, Light, PointLight, SpotLight, SunLight
 from .material import Material
 
@@ -115,6 +116,7 @@ class Scene:
     lights: list = field(default_factory=list)
     camera: Camera | None = None
     world: World = field(default_factory=World)
+    instances: Instances = field(default_factory=Instances)   # core/scene/instances.py
 
     # -- materials ---------------------------------------------------------------------------
     def add_material(self, material: Material) -> int:
@@ -216,6 +218,23 @@ class Scene:
         self.planes.append(Plane(p, n, self._material_index(material, where), name))
         return len(self.planes) - 1
 
+    # -- instances (core/scene/instances.py) -------------------------------------------------
+    def add_instance(self, mesh, matrix, materials=None, *, random: float = 0.0, color=None,
+                     pass_index: int = 0, name: str = "", label: int | None = None) -> int:
+        """Draw scene.meshes[mesh] (an index or a name) transformed by the 4x4 object-to-
+        world `matrix`; `materials` replaces the mesh's, one per slot. The mesh is then drawn
+        only through its instances."""
+        self.instances.add(self, mesh, matrix, materials, random=random, color=color,
+                           pass_index=pass_index, names=[name], label=label)
+        return len(self.instances) - 1
+
+    def add_instances(self, mesh, matrices, materials=None, *, random=None, color=None,
+                      pass_index=None, names=None) -> None:
+        """Many instances of one mesh at once: matrices (K, 4, 4), per-instance values as
+        one for all or one each."""
+        self.instances.add(self, mesh, matrices, materials, random=random, color=color,
+                           pass_index=pass_index, names=names)
+
     # -- lights ------------------------------------------------------------------------------
     def add_light(self, light: Light) -> int:
         if not isinstance(light, LIGHT_TYPES):
@@ -248,4 +267,16 @@ class Scene:
 
     @property
     def triangle_count(self) -> int:
+        """Triangles of the unique meshes: what the renderer stores."""
         return sum(len(m.triangles) for m in self.meshes)
+
+    @property
+    def drawn_triangle_count(self) -> int:
+        """Triangles as drawn: each instance counts its mesh's again."""
+        if not self.instances:
+            return self.triangle_count
+        drawn = np.ones(len(self.meshes), bool)
+        mesh = self.instances.columns.mesh
+        drawn[mesh] = False
+        per_mesh = np.array([len(m.triangles) for m in self.meshes], np.int64)
+        return int(per_mesh[drawn].sum() + per_mesh[mesh].sum())

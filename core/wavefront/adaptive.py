@@ -16,6 +16,7 @@ from functools import partial
 import numpy as np
 
 from ..arrays import channel_max
+from ..scene.instances import prototypes, world_bounds
 
 SMALL_PIXELS = 2.0
 # How far, in pixels, a pixel's refinement depends on others (neighbour_contrast compares
@@ -25,9 +26,14 @@ NEIGHBOUR_REACH = 1
 
 def bounding_spheres(scene) -> list[tuple[np.ndarray, float]]:
     spheres = [(s.center, s.radius) for s in scene.spheres]
-    for mesh in scene.meshes:
-        lo, hi = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
-        spheres.append(((lo + hi) / 2, float(np.linalg.norm(hi - lo) / 2)))
+    hidden = prototypes(scene)
+    for i, mesh in enumerate(scene.meshes):
+        if i not in hidden:
+            lo, hi = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
+            spheres.append(((lo + hi) / 2, float(np.linalg.norm(hi - lo) / 2)))
+    if scene.instances:     # an instance's box (core/scene/instances.py)
+        lo, hi = world_bounds(scene)
+        spheres += zip((lo + hi) / 2, (np.linalg.norm(hi - lo, axis=1) / 2).tolist())
     return spheres
 
 

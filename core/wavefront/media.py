@@ -14,6 +14,7 @@ import warnings
 import numpy as np
 
 from ..errors import SceneWarning
+from ..scene.instances import instance_triangle_materials, prototypes
 
 DEPTH = 4          # media nested deeper than this are not told apart (the outer ones drop;
                    # warn_if_nested_too_deep warns of a scene that may)
@@ -167,7 +168,10 @@ def transmissive_shapes(scene) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
             hi.append(c + s.radius)
             radius.append(float(s.radius))
             material.append(s.material)
-    for mesh in scene.meshes:
+    hidden = prototypes(scene)
+    for i, mesh in enumerate(scene.meshes):
+        if i in hidden:
+            continue
         for m in np.unique(mesh.materials):
             if clear[m]:
                 points = mesh.vertices[mesh.triangles[mesh.materials == m]].reshape(-1, 3)
@@ -175,10 +179,33 @@ def transmissive_shapes(scene) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
                 hi.append(points.max(axis=0))
                 radius.append(0.0)
                 material.append(int(m))
+    _clear_instance_boxes(scene, clear, lo, hi, radius, material)
     if not lo:
         empty = np.zeros((0, 3))
         return empty, empty, np.zeros(0), np.zeros(0, dtype=np.int64)
     return np.array(lo), np.array(hi), np.array(radius), np.array(material, dtype=np.int64)
+
+
+def _clear_instance_boxes(scene, clear, lo, hi, radius, material) -> None:
+    """Each instance's clear parts as world boxes (their mesh-space boxes' corners moved),
+    appended to the lists; instances without clear materials cost one look-up."""
+    if not scene.instances:
+        return
+    corners = np.array([[i & 1, (i >> 1) & 1, (i >> 2) & 1] for i in range(8)], np.float64)
+    for j, matrices, table, *_ in scene.instances.groups():
+        mesh = scene.meshes[j]
+        mats = instance_triangle_materials(mesh, table)
+        for m in np.unique(mats):
+            if not clear[m]:
+                continue
+            points = mesh.vertices[mesh.triangles[mats == m]].reshape(-1, 3)
+            a, b = points.min(axis=0), points.max(axis=0)
+            box = np.einsum("kij,cj->kci", matrices[:, :3, :3], a + corners * (b - a)) \
+                + matrices[:, None, :3, 3]
+            lo += list(box.min(axis=1))
+            hi += list(box.max(axis=1))
+            radius += [0.0] * len(matrices)
+            material += [int(m)] * len(matrices)
 
 
 def _holders(lo, hi, radius) -> np.ndarray:

@@ -66,6 +66,8 @@ class EffectPlan:
 def _shape_materials(scene: Scene) -> list[set]:
     """The set of materials of each shape (mesh, sphere, plane), with its kind."""
     shapes = [("mesh", set(np.unique(m.materials).tolist())) for m in scene.meshes]
+    shapes += [("mesh", set(table.tolist())) for _, _, table, *_ in scene.instances.groups()
+               if table is not None]       # instances whose materials replace their mesh's
     shapes += [("sphere", {s.material}) for s in scene.spheres]
     shapes += [("plane", {p.material}) for p in scene.planes]
     return shapes

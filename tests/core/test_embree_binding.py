@@ -34,9 +34,10 @@ def random_soup(seed, n_tris=300, n_rays=4000):
 def kernel_hits(scene, o, d, tmax):
     n = len(o)
     t, kind, index = np.empty(n), np.zeros(n, np.int8), np.empty(n, np.int64)
-    u, v = np.empty(n), np.empty(n)
-    trace.closest(scene.handle, scene.version, np.zeros(1, np.int64), o, d, tmax,
-                  t, kind, index, u, v, *NO_SHAPES)
+    u, v, instance = np.empty(n), np.empty(n), np.empty(n, np.int64)
+    trace.closest(scene.handle, scene.version, np.zeros(1, np.int64), 0, np.zeros(1, np.int64),
+                  o, d, tmax, t, kind, index, instance, u, v, *NO_SHAPES)
+    assert np.all(instance == -1)       # no instances in these scenes
     return t, kind, index, u, v
 
 
@@ -114,6 +115,63 @@ def test_the_kernels_trace_embree3_where_the_process_uses_it():
     assert done.returncode == 0, done.stderr[-2000:]
     count, same_found, same_prims = done.stdout.split()
     assert int(count) > 500 and same_found == "True" and same_prims == "True"
+
+
+def instanced_hits(verts, tris, matrices, o, d):
+    """The kernel's hits on a two-level scene: instances of one committed soup."""
+    child = native_scene(verts, tris)
+    top = NativeScene(trace.VERSION)
+    first = top.add_instances(child, matrices[:, :3])
+    top.commit()
+    n = len(o)
+    t, kind, index = np.empty(n), np.zeros(n, np.int8), np.empty(n, np.int64)
+    u, v, instance = np.empty(n), np.empty(n), np.empty(n, np.int64)
+    trace.closest(top.handle, top.version, np.zeros(1, np.int64), first,
+                  np.zeros(len(matrices), np.int64), o, d, np.full(n, np.inf), t, kind, index,
+                  instance, u, v, *NO_SHAPES)
+    return t, index, instance
+
+
+INSTANCE_MATRICES = np.array([np.eye(4), [[0, -2, 0, 3], [1, 0, 0, 0], [0, 0, 0.5, 1],
+                                          [0, 0, 0, 1]]])
+
+
+def check_instances(seed=9):
+    """Instance hits against the brute-force intersector on the soup moved by hand:
+    (hits on the less hit instance, matches of the hit, of the primitive, of the instance,
+    of t)."""
+    verts, tris, o, d = random_soup(seed, n_tris=100, n_rays=3000)
+    o = o * 2
+    t, index, instance = instanced_hits(verts, tris, INSTANCE_MATRICES, o, d)
+    world = np.concatenate([verts @ m[:3, :3].T + m[:3, 3] for m in INSTANCE_MATRICES])
+    both = np.concatenate([tris, tris + len(verts)])
+    t_ref, prim_ref, _, _ = intersect_triangles(o, d, world, both)
+    found = instance >= 0
+    sure = found & np.isfinite(t_ref)
+    return (int(np.bincount(instance[found], minlength=2).min()), bool(np.array_equal(found, np.isfinite(t_ref))),
+            bool(np.array_equal(index[sure], prim_ref[sure] % len(tris))),
+            bool(np.array_equal(instance[sure], prim_ref[sure] // len(tris))),
+            bool(np.allclose(t[sure], t_ref[sure], rtol=1e-4, atol=1e-5)))
+
+
+def test_kernel_hits_on_instances_equal_the_brute_force_intersector_on_the_moved_mesh():
+    count, *same = check_instances()
+    assert count > 50 and all(same), (count, same)
+
+
+@pytest.mark.skipif(not ctypes.util.find_library("embree3"), reason="no Embree 3 installed")
+def test_embree3_enters_instances():
+    """Embree 3's intersect context must start with no instance entered (instID invalid)."""
+    code = EMBREE3_CHECK.split("verts, tris")[0] + (
+        "from test_embree_binding import check_instances\n"
+        "from core.kernels import trace\nassert trace.VERSION == 3\n"
+        "print(*check_instances())\n")
+    done = subprocess.run([sys.executable, "-c", code, str(ROOT)], capture_output=True,
+                          text=True, timeout=300, env={"WHITTED_EMBREE": "embree3",
+                                                       "PATH": "/usr/bin:/bin"})
+    assert done.returncode == 0, done.stderr[-2000:]
+    count, *same = done.stdout.split()
+    assert int(count) > 50 and same == ["True"] * 4, done.stdout
 
 
 def test_a_native_bvh_build_lets_other_python_threads_run():
