@@ -9,9 +9,11 @@ from ...core import Camera, Scene
 from .cache import CachedMeshCollector, Changes, ExportCache, read_changes
 from .camera import border_window, export_camera
 from .emission import report_lighting
+from .instances import add_instanced
 from .light import export_light
 from .material import export_material, image_to_texture, material_key
-from .shader_nodes import context_of
+from .shader_nodes import context_of, object_random
+from .shader_nodes.context import random_id_of
 from .mesh import GEOMETRY_TYPES, MeshCollector
 from .report import CancelPoll, ExportCancelled, ExportReport
 from .world import export_world
@@ -26,7 +28,8 @@ class Exported:
     window: tuple | None         # core pixel window of a border render, None for all
     warnings: list
     objects: int                 # renderable instances exported
-    triangles: int
+    triangles: int               # as drawn: an instanced mesh counts once per instance
+    instances: int = 0           # core instances (meshes drawn more than once)
 
 
 class _Materials:
@@ -133,19 +136,22 @@ def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None
             if inst.is_instance and inst.parent is not None and obj.type == "MESH":
                 mesh_parents.add(inst.parent.original.as_pointer())
             objects += _add_geometry(meshes, materials, obj, inst.matrix_world, depsgraph,
-                                     _instance_context(inst))
+                                     _instance_context(inst), _instance_values(inst))
     for obj, matrix, context in not_meshes:
         if obj.original.as_pointer() not in mesh_parents:
             objects += _add_geometry(meshes, materials, obj, matrix, depsgraph,
-                                     lambda context=context: context)
+                                     lambda context=context: context,
+                                     (context.random, tuple(obj.color), obj.pass_index))
     cache.lights = lights_now          # lights that went away are not kept
     merged = meshes.merged()
     if merged is not None:
         vertices, normals, uvs, triangles, material_ids, colors = merged
         scene.add_mesh(vertices, triangles, material_ids, normals=normals, uvs=uvs,
                        name="scene geometry", colors=colors)
+    add_instanced(scene, meshes, poll)
     report_lighting(scene, report)
-    return Exported(scene, window, report.warnings, objects, scene.triangle_count)
+    return Exported(scene, window, report.warnings, objects, scene.drawn_triangle_count,
+                    len(scene.instances))
 
 
 def _world(world, cache: ExportCache, report: ExportReport):
@@ -167,8 +173,17 @@ def _light(obj, matrix, cache: ExportCache, lights_now: dict, report: ExportRepo
 
 
 def _add_geometry(meshes: MeshCollector, materials: _Materials, obj, matrix, depsgraph,
-                  make_context) -> int:
-    return int(meshes.add(obj, depsgraph, matrix, materials.slots_of(obj, make_context)))
+                  make_context, values) -> int:
+    return int(meshes.add(obj, depsgraph, matrix, materials.slots_of(obj, make_context),
+                          values))
+
+
+def _instance_values(inst) -> tuple:
+    """(Object Info Random, object colour, pass index) of the current instance."""
+    obj = inst.object
+    random = object_random(random_id_of(obj.name, inst.random_id if inst.is_instance
+                                        else None))
+    return random, tuple(obj.color), obj.pass_index
 
 
 def _instance_context(inst):

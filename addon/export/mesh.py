@@ -2,8 +2,10 @@
 
 Each distinct evaluated mesh is read once into object-space arrays with one vertex per
 face corner, so that flat, smooth and custom split normals and UV seams all survive.
-Every instance then only costs a matrix product. All instances are merged into one
-core mesh with a material per triangle.
+A mesh drawn once is moved into world space and merged with the others into one core
+mesh with a material per triangle; a mesh drawn more often (collection, particle and
+geometry-nodes instances, linked duplicates) is exported once and drawn through core
+instances (addon/export/instances.py), so memory grows with the unique meshes.
 """
 from __future__ import annotations
 
@@ -18,6 +20,8 @@ from .report import CancelPoll
 MAX_CORNERS = 2**31 - 1
 
 GEOMETRY_TYPES = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
+# A mesh drawn this often or more is exported once and drawn through core instances.
+INSTANCE_MIN = 2
 
 
 @dataclass
@@ -158,8 +162,10 @@ class MeshCollector:
         self._corners = 0
         self.attribute_names: list = []   # colour attributes the materials read (first used)
 
-    def add(self, obj, depsgraph, matrix, slot_materials: np.ndarray) -> bool:
-        """Record one instance of obj's evaluated mesh; False if it has no faces."""
+    def add(self, obj, depsgraph, matrix, slot_materials: np.ndarray,
+            values: tuple = (0.0, (1.0, 1.0, 1.0, 1.0), 0)) -> bool:
+        """Record one instance of obj's evaluated mesh, with its (Object Info Random,
+        object colour, pass index); False if it has no faces."""
         self.poll.tick()
         key = (obj.data.as_pointer() if obj.type == "MESH" and obj.data else
                obj.original.as_pointer())
@@ -170,12 +176,16 @@ class MeshCollector:
         local = self._cache[key]
         if local is None:
             return False
-        self._corners += len(local.positions)
+        uses = self._instances.setdefault(key, [])
+        # Merged copies count every time; an instanced mesh's corners are counted once
+        # (a slight over-count while it is still drawn fewer than INSTANCE_MIN times).
+        if len(uses) < INSTANCE_MIN:
+            self._corners += len(local.positions)
         if self._corners > MAX_CORNERS:     # before any of it is transformed and copied
             raise SceneError(f"object {obj.name!r}: the scene passes {MAX_CORNERS:,} face "
                              f"corners here, more than Embree's 32-bit indices allow; "
-                             f"render fewer instances or simplify the meshes")
-        self._instances.setdefault(key, []).append((matrix.copy(), slot_materials))
+                             f"simplify the meshes")
+        uses.append((np.array(matrix, dtype=np.float64), slot_materials, values))
         return True
 
     def merged(self):
@@ -183,6 +193,8 @@ class MeshCollector:
         if empty."""
         parts = []
         for key, instances in self._instances.items():
+            if len(instances) >= INSTANCE_MIN:
+                continue          # drawn through core instances (instances.py)
             self.poll.now()       # between the meshes' batched transforms
             parts.append(self._transformed(self._cache[key], instances))
         if not parts:
@@ -200,8 +212,7 @@ class MeshCollector:
     def _transformed(local: LocalMesh, instances: list):
         """All instances of one mesh at once: (K, corners, 3) products, then flattened."""
         k, n = len(instances), len(local.positions)
-        m = np.fromiter((v for matrix, _ in instances for row in matrix for v in row),
-                        dtype=np.float64, count=16 * k).reshape(k, 4, 4)
+        m = np.array([use[0] for use in instances], dtype=np.float64).reshape(k, 4, 4)
         linear, shift = m[:, :3, :3], m[:, :3, 3]
         det = np.linalg.det(linear)
         safe = np.where(np.abs(det)[:, None, None] > 0, linear, np.eye(3))
@@ -212,7 +223,7 @@ class MeshCollector:
         # "outside" (and with it entering or leaving glass) stays what it was.
         tris = np.where((det < 0)[:, None, None], local.triangles[None, :, ::-1],
                         local.triangles[None]) + (np.arange(k) * n)[:, None, None]
-        slot_tables = [slots for _, slots in instances]
+        slot_tables = [use[1] for use in instances]
         materials = np.concatenate([_slot_materials(local.slots, t) for t in slot_tables])
         uvs = None if local.uvs is None else np.tile(local.uvs, (k, 1))
         colors = None if local.colors is None else np.tile(local.colors, (k, 1))

@@ -14,8 +14,18 @@ def exported(whitted):
 
 
 def merged_mesh(result):
-    assert len(result.scene.meshes) == 1
-    return result.scene.meshes[0]
+    """The one mesh the export holds, or, where a mesh is drawn through instances, all
+    the instances made world-space meshes and merged (to check where they lie)."""
+    if not result.scene.instances:
+        assert len(result.scene.meshes) == 1
+        return result.scene.meshes[0]
+    from whitted.core.scene.flatten import flattened
+    from whitted.core.scene.scene import Mesh
+    meshes = flattened(result.scene).meshes
+    offsets = np.cumsum([0] + [len(m.vertices) for m in meshes[:-1]])
+    cat = lambda name: np.concatenate([getattr(m, name) for m in meshes])
+    return Mesh(cat("vertices"), np.concatenate([m.triangles + o for m, o in zip(meshes, offsets)]),
+                cat("materials"), cat("normals"), None, "merged")
 
 
 @pytest.fixture
@@ -50,6 +60,8 @@ def test_collection_instances_are_exported_with_their_matrices(framed, whitted):
         framed.collection.objects.link(inst)
     result = exported(whitted)
     assert result.objects == 3 and result.triangles == 36
+    # One cube, drawn three times (core instances), not three copies.
+    assert len(result.scene.meshes) == 1 and result.instances == 3
     verts = merged_mesh(result).vertices
     for loc in offsets:
         near = np.all(np.abs(verts - np.array(loc)) <= 0.5 + 1e-6, axis=1)
@@ -82,6 +94,7 @@ def test_geometry_nodes_instances(framed, whitted):
     geometry_nodes_instancer(grid)
     result = exported(whitted)
     assert result.triangles == 4 * 12
+    assert result.scene.triangle_count == 12 and result.instances == 4
     verts = merged_mesh(result).vertices
     corners = {(round(x), round(y)) for x, y in verts[:, :2] * 1.0}
     assert corners == {(-1, -1), (-1, 1), (1, -1), (1, 1)}
@@ -96,8 +109,9 @@ def test_particle_instances(framed, whitted):
     settings.type, settings.count = "HAIR", 10
     settings.render_type, settings.instance_object = "OBJECT", cube
     result = exported(whitted)
-    # The emitter, the cube itself and its ten particle copies.
+    # The emitter, the cube itself and its ten particle copies: the cube's mesh once.
     assert result.objects == 12 and result.triangles == 2 + 11 * 12
+    assert result.scene.triangle_count == 2 + 12 and result.instances == 11
 
 
 def test_text_and_curves_export_through_their_evaluated_mesh(framed, whitted):
