@@ -15,7 +15,7 @@ estimate beside the measured peak for several settings):
   taken) or ~60 (compiled; 80 taken);
 - the geometry: Embree's BVH and our copies, ~150 bytes per triangle of the unique meshes,
   and per instance (core/scene/instances.py) its transform and values plus Embree's
-  instance geometry, INSTANCE_BYTES; the NumPy reference flattens instances, so there
+  instance geometry, INSTANCE_BYTES (~900 measured); the NumPy reference flattens instances, so there
   every drawn triangle counts;
 - what the process holds already (its resident set now: the interpreter, the libraries,
   the scene, in Blender all of Blender), plus ~64 MiB when the compiled kernels
@@ -35,7 +35,6 @@ from pathlib import Path
 
 from ..errors import BudgetWarning, SettingsError
 from ..scene.emitters import scene_lights
-from ..scene.instances import BYTES_PER_INSTANCE
 from ..settings import RenderSettings
 from .backend import backend_name
 
@@ -47,9 +46,10 @@ PNG_BYTES_PER_PIXEL = 50
 RAY_BYTES = {"numpy": 800, "numba": 600}               # by back end (core/integrator/backend.py)
 SHADOW_SAMPLE_BYTES = {"numpy": 360, "numba": 80}
 TRIANGLE_BYTES = 150
-# Ours (instances.BYTES_PER_INSTANCE) and Embree's instance geometry with its share of the
-# top-level BVH (measured by tests/core/test_instances_memory.py: well under this).
-INSTANCE_BYTES = BYTES_PER_INSTANCE + 400
+# An instance's columns (core/scene/instances.py), the compiled geometry's arrays and
+# Embree's instance geometry with its share of the top-level BVH: ~900 bytes measured
+# (RSS growth over 200,000 instances of a small mesh, CompiledGeometry built).
+INSTANCE_BYTES = 1000
 MIN_CHUNK_SIZE = 1024
 DEFAULT_SHARE = 0.75            # of physical memory, when no limit is given
 GiB = 2**30

@@ -3,7 +3,7 @@
 Each mesh that instances draw (a prototype, core/scene/instances.py) is built once into a
 committed Embree scene of its own; every instance is an Embree instance geometry of that
 scene in the top-level scene, with its 3x4 transform. So memory grows with the unique
-meshes: an instance costs its transform and a few values (instances.BYTES_PER_INSTANCE),
+meshes: an instance costs its transform and a few values (budget.INSTANCE_BYTES),
 never a copy of its triangles. The kernels read Embree's instID and move what they shade
 into the world with the instance's matrix (core/kernels/geometry.py's _to_world).
 

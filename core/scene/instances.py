@@ -27,9 +27,6 @@ from ..limits import MAX_COORDINATE
 # |det| of the linear part, relative to the cube of its largest entry, below which a
 # transform squashes the mesh flat (its normals could not be transformed).
 SINGULAR = 1e-12
-# Bytes an instance costs the renderer: mesh, matrix (float64 4x4 and its float32 3x4 for
-# Embree), normal matrix, values, material start, offset frame; what the budget counts.
-BYTES_PER_INSTANCE = 4 + 128 + 48 + 72 + 8 + 4 * 6 + 8 + 32
 
 
 @dataclass
