@@ -23,11 +23,13 @@ def rotation(axis, angle):
                      [z * x * (1 - c) - y * s, z * y * (1 - c) + x * s, c + z * z * (1 - c)]])
 
 
-def instanced_scene(width=96, height=72):
+def instanced_scene(width=96, height=72, normal=None):
     """Six instances of a two-material ball: rotated, scaled unevenly, one mirrored, one
-    with its materials replaced by glass and a mirror; a glass sphere, a floor and a light."""
+    with its materials replaced by glass and a mirror; a glass sphere, a floor and a light.
+    `normal` perturbs the red material's shading normal (a NormalMap)."""
     s = core.Scene()
-    red = s.add_material(core.Material(name="red", diffuse=(0.8, 0.2, 0.1), specular=0.3))
+    red = s.add_material(core.Material(name="red", diffuse=(0.8, 0.2, 0.1), specular=0.3,
+                                       normal=normal))
     blue = s.add_material(core.Material(name="blue", diffuse=(0.1, 0.2, 0.8),
                                         texture=core.CheckerTexture(scale=4.0)))
     glass = s.add_material(core.Material(name="glass", diffuse=(0, 0, 0), transmit=0.9,
@@ -79,6 +81,19 @@ def test_an_instanced_scene_renders_as_its_flattened_copy(settings, monkeypatch)
     covered = np.abs(compiled.image - render_with(
         "numba", _without_instances(), settings, monkeypatch).image).max(axis=2) > 0.05
     assert covered.mean() > 0.1             # the instances are there, and big in the image
+
+
+def test_normal_maps_on_instances_follow_their_transform(monkeypatch):
+    """Tangents (dpdu, dpdv) and the winding normal of an instanced triangle are moved by
+    the instance's matrix, as the flattened copy's are computed in the world."""
+    from core.scene.perturbation import NormalMap
+    tilted = NormalMap((0.8, 0.4, 0.8))
+    settings = core.RenderSettings(samples=1)
+    compiled = render_with("numba", instanced_scene(normal=tilted), settings, monkeypatch)
+    reference = render_with("numpy", instanced_scene(normal=tilted), settings, monkeypatch)
+    plain = render_with("numpy", instanced_scene(), settings, monkeypatch)
+    assert np.abs(reference.image - plain.image).max() > 0.05      # the map does something
+    assert np.abs(compiled.image - reference.image).max() < 1e-4
 
 
 def _without_instances():
