@@ -230,10 +230,6 @@ def normal_matrix(matrix: np.ndarray) -> np.ndarray:
     return np.linalg.inv(matrix[..., :3, :3]).swapaxes(-1, -2)
 
 
-def transformed_points(matrix: np.ndarray, points: np.ndarray) -> np.ndarray:
-    return points @ matrix[:3, :3].T + matrix[:3, 3]
-
-
 def world_bounds(scene) -> tuple[np.ndarray, np.ndarray]:
     """(K, 3) low and high corners of each instance's world box: its mesh's box's eight
     corners transformed (a box that holds the instance, a little larger when rotated)."""
