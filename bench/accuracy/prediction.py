@@ -1,0 +1,197 @@
+"""Render to a target, measured (issue 25): predicted against measured time, target errors
+reached, time budgets kept, and the picture's own error estimate against references.
+
+    .venv/bin/python bench/accuracy/prediction.py           # about 10 min on 2 cores
+    .venv/bin/python bench/accuracy/prediction.py --quick   # tiny frames, under out/
+
+1. Time: core.predict, then core.render of the same settings, on every bundled scene and
+   the peers' tessellated spheres, at 480x270, 960x540 and 1920x1080 (target: within
+   ±30 %). Seconds are the render call's (stats["seconds"]["total"]); predict's own time
+   is reported beside.
+2. Target error E in {0.05, 0.02, 0.01} at 240x135: RMSE against a 256-sample render of
+   the same knobs (target: between 0.5 E and 1.3 E).
+3. Time budget S: wall time of core.render (target ≤ 1.15 S) and its RMSE against the best
+   any sample count of a sweep reached within S (target: within 1.3x).
+4. stats["estimated_rmse"] of the sweep's renders against their measured RMSE (±30 %).
+
+Writes docs/prediction.json, docs/images/prediction.png and a section of docs/accuracy.md.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from dataclasses import replace
+from datetime import date
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+import core  # noqa: E402
+from bench.accuracy.report import save_figure  # noqa: E402
+from bench.common.metrics import rmse  # noqa: E402
+from bench.common.sections import update_section  # noqa: E402
+from bench.peers.scenes import load  # noqa: E402
+from core.integrator.calibration import load_calibration  # noqa: E402
+
+SCENES = ("three_spheres", "three_spheres_mesh", "glass_stack", "terrain")
+TIME_SIZES = ((480, 270), (960, 540), (1920, 1080))
+TARGET_SIZE = (240, 135)
+TARGETS = (0.05, 0.02, 0.01)
+BUDGETS = (0.5, 2.0)
+SWEEP = (1, 2, 4, 8, 16, 32, 64)
+REFERENCE_SAMPLES = 256
+QUICK = dict(time_sizes=((96, 54), (192, 108)), target_size=(64, 36), sweep=(2, 4, 16),
+             scenes=("three_spheres", "glass_stack"), reference=64, budgets=(0.5,))
+
+
+def settings_of(defaults: dict, **changes) -> core.RenderSettings:
+    known = set(core.RenderSettings.__dataclass_fields__)
+    return replace(core.RenderSettings(**{k: v for k, v in defaults.items() if k in known}),
+                   **changes)
+
+
+def time_rows(scenes, sizes) -> list[dict]:
+    rows = []
+    for name in scenes:
+        for w, h in sizes:
+            scene, defaults = load(name, w, h)
+            settings = settings_of(defaults)
+            start = time.perf_counter()
+            predicted = core.predict(scene, settings)
+            predict_seconds = time.perf_counter() - start
+            measured = core.render(scene, settings).stats["seconds"]["total"]
+            rows.append(dict(scene=name, size=f"{w}x{h}", predicted=predicted["seconds"],
+                             measured=measured, ratio=predicted["seconds"] / measured,
+                             predict_seconds=predict_seconds))
+            print(f"time {name} {w}x{h}: predicted {predicted['seconds']:.2f} s, measured "
+                  f"{measured:.2f} s ({rows[-1]['ratio']:.2f}x)", flush=True)
+    return rows
+
+
+def target_rows(scenes, size, sweep, reference_samples, budgets) -> tuple[list, list, list]:
+    targets, budget_rows, estimates = [], [], []
+    for name in scenes:
+        scene, defaults = load(name, *size)
+        reference = core.render(scene, settings_of(defaults, samples=reference_samples)).image
+        points = []
+        for n in sweep:
+            start = time.perf_counter()
+            result = core.render(scene, settings_of(defaults, samples=n, seed=1))
+            seconds = time.perf_counter() - start
+            measured = rmse(result.image, reference)
+            points.append((seconds, measured))
+            estimates.append(dict(scene=name, samples=n, measured=measured,
+                                  estimated=result.stats["estimated_rmse"]))
+        for target in TARGETS:
+            result = core.render(scene, settings_of(defaults, target_error=target, seed=2))
+            measured = rmse(result.image, reference)
+            targets.append(dict(scene=name, target=target, measured=measured,
+                                ratio=measured / target,
+                                samples=sum(result.stats["target"]["passes"]),
+                                seconds=result.stats["seconds"]["total"]))
+            print(f"target {name} {target}: RMSE {measured:.4f} ({measured / target:.2f} E) "
+                  f"with {targets[-1]['samples']} samples", flush=True)
+        for budget in budgets:
+            start = time.perf_counter()
+            result = core.render(scene, settings_of(defaults, time_budget=budget, seed=3))
+            wall = time.perf_counter() - start
+            measured = rmse(result.image, reference)
+            best = min((e for s, e in points if s <= budget), default=None)
+            budget_rows.append(dict(scene=name, budget=budget, wall=wall, measured=measured,
+                                    best_in_budget=best,
+                                    samples=sum(result.stats["target"]["passes"])))
+            print(f"budget {name} {budget} s: wall {wall:.2f} s, RMSE {measured:.4f} "
+                  f"(best sweep point in time {best})", flush=True)
+    return targets, budget_rows, estimates
+
+
+def plot(result: dict, path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(13, 4.2), dpi=100)
+    t = result["time"]
+    a.loglog([r["measured"] for r in t], [r["predicted"] for r in t], "o")
+    lo, hi = min(r["measured"] for r in t) / 2, max(r["measured"] for r in t) * 2
+    a.plot([lo, hi], [lo, hi], "k-", lw=0.8)
+    a.fill_between([lo, hi], [0.7 * lo, 0.7 * hi], [1.3 * lo, 1.3 * hi], alpha=0.15)
+    a.set(xlabel="measured s", ylabel="predicted s", title="time (±30 % band)")
+    for r in result["target"]:
+        b.loglog(r["target"], r["measured"], "o")
+    b.plot([0.008, 0.06], [0.008, 0.06], "k-", lw=0.8)
+    b.fill_between([0.008, 0.06], [0.004, 0.03], [0.0104, 0.078], alpha=0.15)
+    b.set(xlabel="target RMSE", ylabel="measured RMSE", title="target error (0.5-1.3 E)")
+    e = [r for r in result["estimate"] if r["estimated"] is not None]
+    c.loglog([r["measured"] for r in e], [r["estimated"] for r in e], "o")
+    lo, hi = min(r["measured"] for r in e) / 2, max(r["measured"] for r in e) * 2
+    c.plot([lo, hi], [lo, hi], "k-", lw=0.8)
+    c.fill_between([lo, hi], [0.7 * lo, 0.7 * hi], [1.3 * lo, 1.3 * hi], alpha=0.15)
+    c.set(xlabel="measured RMSE", ylabel="estimated_rmse", title="error estimate (±30 %)")
+    save_figure(fig, path)
+
+
+def share(rows, ok) -> str:
+    return f"{sum(1 for r in rows if ok(r))}/{len(rows)}"
+
+
+def report_lines(result: dict, image: str) -> list[str]:
+    t, g, b, e = result["time"], result["target"], result["budget"], result["estimate"]
+    e = [r for r in e if r["estimated"] is not None]
+    lines = [
+        "## Render to a target (bench/accuracy/prediction.py)", "",
+        f"Measured {result['date']} on this 2-core machine (shared with other work while it "
+        f"ran), costs: {result['costs']}. `core.predict` traces a pilot of a few rows of the "
+        "frame (core/integrator/pilot.py); targets pick the samples from it and refine in "
+        "passes (core/integrator/target.py).", "",
+        f"![predicted against measured]({image})", "",
+        f"- **Time** within ±30 %: {share(t, lambda r: 0.7 <= r['ratio'] <= 1.3)} renders; "
+        f"predicted/measured from {min(r['ratio'] for r in t):.2f} to "
+        f"{max(r['ratio'] for r in t):.2f}.",
+        f"- **Target error** reached within 0.5–1.3 E: "
+        f"{share(g, lambda r: 0.5 <= r['ratio'] <= 1.3)}; measured/E from "
+        f"{min(r['ratio'] for r in g):.2f} to {max(r['ratio'] for r in g):.2f}.",
+        f"- **Time budget** kept (wall ≤ 1.15 S): {share(b, lambda r: r['wall'] <= 1.15 * r['budget'])}; "
+        f"RMSE within 1.3x of the best sweep point in the budget: "
+        f"{share([r for r in b if r['best_in_budget']], lambda r: r['measured'] <= 1.3 * r['best_in_budget'])}.",
+        f"- **estimated_rmse** within ±30 % of the measured RMSE: "
+        f"{share(e, lambda r: 0.7 <= r['estimated'] / r['measured'] <= 1.3)}.", "",
+        "| scene | size | predicted s | measured s | ratio |", "|---|---|---|---|---|"]
+    lines += [f"| {r['scene']} | {r['size']} | {r['predicted']:.2f} | {r['measured']:.2f} | "
+              f"{r['ratio']:.2f} |" for r in t]
+    lines += ["", "| scene | target E | samples | measured RMSE | measured / E |",
+              "|---|---|---|---|---|"]
+    lines += [f"| {r['scene']} | {r['target']} | {r['samples']} | {r['measured']:.4f} | "
+              f"{r['ratio']:.2f} |" for r in g]
+    lines += ["", "| scene | budget s | wall s | samples | RMSE | best in budget |",
+              "|---|---|---|---|---|---|"]
+    lines += [f"| {r['scene']} | {r['budget']} | {r['wall']:.2f} | {r['samples']} | "
+              f"{r['measured']:.4f} | {r['best_in_budget'] if r['best_in_budget'] is None else round(r['best_in_budget'], 4)} |"
+              for r in b]
+    return lines
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args()
+    q = QUICK if args.quick else {}
+    core.render(load("three_spheres", 32, 18)[0])          # kernels loaded before any timing
+    result = {"date": date.today().isoformat(), "costs": load_calibration().source,
+              "time": time_rows(q.get("scenes", SCENES), q.get("time_sizes", TIME_SIZES))}
+    result["target"], result["budget"], result["estimate"] = target_rows(
+        q.get("scenes", SCENES), q.get("target_size", TARGET_SIZE), q.get("sweep", SWEEP),
+        q.get("reference", REFERENCE_SAMPLES), q.get("budgets", BUDGETS))
+    docs = ROOT / ("out/prediction-quick" if args.quick else "docs")
+    (docs / "images").mkdir(parents=True, exist_ok=True)
+    (docs / "prediction.json").write_text(json.dumps(result, indent=1) + "\n")
+    plot(result, docs / "images" / "prediction.png")
+    update_section(docs / "accuracy.md", "prediction",
+                   report_lines(result, "images/prediction.png"), title="# Accuracy")
+    print("\n".join(report_lines(result, "images/prediction.png")))
+
+
+if __name__ == "__main__":
+    main()
