@@ -1,5 +1,5 @@
 """The Whitted coefficients a shader node becomes (`Lobes`), and the optics of the mapping:
-Blender's roughness as a Blinn-Phong exponent, F0 and IOR, Principled's Specular IOR Level.
+F0 and IOR, Principled's Specular IOR Level.
 addon/export/material.py walks the node tree and combines these."""
 from __future__ import annotations
 
@@ -25,11 +25,13 @@ class Lobes:
     texture_weight: np.ndarray = field(default_factory=lambda: np.ones(3))
     fresnel_reflect: np.ndarray = field(default_factory=lambda: np.zeros(3))
     roughness: float = 0.0      # of reflect, fresnel_reflect and transmit
+    multiscatter: np.ndarray | None = None   # Multiscatter GGX's mean Fresnel, or None
 
     def scaled(self, w: float) -> "Lobes":
         return Lobes(self.diffuse * w, self.specular * w, self.shininess, self.reflect * w,
                      self.transmit * w, self.ior, self.emission * w, self.texture,
-                     self.texture_weight * w, self.fresnel_reflect * w, self.roughness)
+                     self.texture_weight * w, self.fresnel_reflect * w, self.roughness,
+                     self.multiscatter)
 
     @property
     def mirror_weight(self) -> float:
@@ -47,7 +49,8 @@ class Lobes:
         return Lobes(self.diffuse + other.diffuse, self.specular + other.specular, shininess,
                      self.reflect + other.reflect, self.transmit + other.transmit, ior,
                      self.emission + other.emission, textured.texture, textured.texture_weight,
-                     self.fresnel_reflect + other.fresnel_reflect, roughness)
+                     self.fresnel_reflect + other.fresnel_reflect, roughness,
+                     _mean_multiscatter(self, other))
 
     def material(self, name: str) -> Material:
         clip = lambda c: tuple(float(v) for v in np.clip(c, 0.0, None))
@@ -56,7 +59,21 @@ class Lobes:
                         transmit=clip(self.transmit), ior=self.ior, emission=clip(self.emission),
                         texture=weighted_texture(self.texture, self.texture_weight),
                         fresnel_reflect=clip(self.fresnel_reflect),
-                        roughness=float(np.clip(self.roughness, 0.0, 1.0)), name=name)
+                        roughness=float(np.clip(self.roughness, 0.0, 1.0)),
+                        multiscatter=(None if self.multiscatter is None
+                                      else clip(np.minimum(self.multiscatter, 1.0))),
+                        name=name)
+
+
+def _mean_multiscatter(a: Lobes, b: Lobes):
+    """The core has one rough lobe per material: a Multiscatter side lends it its mean
+    Fresnel, two of them their mean weighted by what each reflects."""
+    if a.multiscatter is None or b.multiscatter is None:
+        return a.multiscatter if b.multiscatter is None else b.multiscatter
+    wa, wb = a.mirror_weight, b.mirror_weight
+    if wa + wb <= 0:
+        return a.multiscatter
+    return (wa * a.multiscatter + wb * b.multiscatter) / (wa + wb)
 
 
 def weighted_texture(texture, weight: np.ndarray):
@@ -72,12 +89,6 @@ def weighted_texture(texture, weight: np.ndarray):
     # No path: the weighted pixels are no longer the file's.
     return ImageTexture(pixels=texture.pixels * weight.astype(np.float32), path=None,
                         colorspace=texture.colorspace)
-
-
-def roughness_to_shininess(roughness: float) -> float:
-    """Blinn-Phong exponent with the spread of a GGX lobe of alpha = roughness²."""
-    alpha = max(roughness, 1e-3) ** 2
-    return float(np.clip(2.0 / alpha ** 2 - 2.0, 1.0, 1.0e4))
 
 
 def fresnel_f0(ior: float) -> float:

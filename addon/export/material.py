@@ -11,9 +11,10 @@ import numpy as np
 
 from ...core import ImageTexture, Material
 from ...core.reference.glossy import single_scatter_albedo
+from ...core.reference.microfacet import mean_fresnel
 from ...core.nodes import ShaderProgram
 from ...core.scene.image import srgb_to_linear
-from .lobes import Lobes, fresnel_f0, roughness_to_shininess, specular_ior
+from .lobes import Lobes, fresnel_f0, specular_ior
 from .nodes import node_tree_of, surface_source
 from .shader_nodes import NodeCompiler, ObjectContext
 from .shader_nodes.normal import normal_key, perturbation_of
@@ -22,9 +23,10 @@ from .report import ExportReport
 FALLBACK_GREY = (0.8, 0.8, 0.8)
 # Below 1 an IOR says the medium is less dense than air: usually a mesh made inside out.
 INWARD_IOR = 1.0
-# Cycles' Multiscatter GGX keeps the energy that single-scatter GGX (Whitted's) loses; a
-# loss above this share of the light (head-on; a white lobe loses it from roughness 0.36
-# on, a 4 % dielectric layer never) is worth a report line.
+# Cycles' Multiscatter GGX keeps the energy that single-scatter GGX loses. Whitted gives it
+# back to reflection (core/reference/microfacet.py), not to rough refraction: a loss above
+# this share of the light (head-on; a white lobe loses it from roughness 0.36 on) in a
+# transmitting lobe is worth a report line.
 MULTISCATTER_NOTE_LOSS = 0.02
 IOR_FLOOR = 1e-3     # an IOR of 0 (F0 = 1, a white metal) as the core can take it
 
@@ -41,7 +43,9 @@ def material_key(m: Material) -> tuple:
     elif texture is not None:
         texture = id(texture)
     ambient = None if m.ambient is None else tuple(np.round(m.ambient, 12))
-    return values + (m.shininess, m.ior, m.roughness, ambient, texture, normal_key(m.normal))
+    multiscatter = None if m.multiscatter is None else tuple(np.round(m.multiscatter, 12))
+    return values + (m.shininess, m.ior, m.roughness, multiscatter, ambient, texture,
+                     normal_key(m.normal))
 
 
 
@@ -74,9 +78,11 @@ def export_material(mat, report: ExportReport, context: ObjectContext | None = N
     walker = _Walker(owner, report, context, images, attributes, baked)
     material = walker.shader(source).material(mat.name)
     material.normal = walker.normal
-    if walker.rough_lobes and max(material.specular) > 0:
-        report.hold("lit", owner, rough_highlight_note(walker.rough_lobes))
     return material
+
+
+def _multiscatter(node) -> bool:
+    return getattr(node, "distribution", "") == "MULTI_GGX"
 
 
 def has_volume(tree) -> bool:
@@ -107,16 +113,6 @@ def volume_name(node) -> str:
     return repr(title) if title == kind else f"{title!r} ({kind})"
 
 
-def rough_highlight_note(lobes: list) -> str:
-    """The report line of a material whose rough metal or glossy lobe gets its highlights
-    of lights from the Blinn-Phong fit (`lobes`: node name, roughness, kind)."""
-    named = ", ".join(f"{name!r} ({kind}, roughness {roughness:g})"
-                      for name, roughness, kind in lobes[:3])
-    more = f" and {len(lobes) - 3} more" if len(lobes) > 3 else ""
-    return (f"highlights of lights on rough surfaces are a Blinn-Phong fit of GGX, not GGX "
-            f"itself: {named}{more}; Cycles' highlights differ")
-
-
 class _Walker:
     def __init__(self, owner: str, report: ExportReport, context=None, images=None,
                  attributes=None, baked=None):
@@ -128,9 +124,6 @@ class _Walker:
                                   attributes if attributes is not None else [], baked)
         self.normal = None           # the Normal Map or Bump of the material's BSDFs
         self._normal_socket = None
-        # Rough metal and glossy lobes (node name, roughness, kind), whose highlights of
-        # lights are the Blinn-Phong fit: reported when the scene has lights.
-        self.rough_lobes: list = []
 
     def warn(self, message: str) -> None:
         self.report.warn(self.owner, message)
@@ -186,12 +179,13 @@ class _Walker:
                       # Fresnel at the IOR (Cycles' Principled; F82 tint is left out).
                       reflect=metallic * base, fresnel_reflect=dielectric * tint,
                       roughness=roughness)
-        self._highlight(lobes, metallic * base + (1.0 - metallic) * f0 * tint, roughness)
-        if roughness > 0 and float(np.max(metallic * base)) > 0:
-            self._rough_lobe(node, roughness, "metallic")
+        if _multiscatter(node):
+            # The mean Fresnel of Cycles' metal (Schlick from F0 = base: F0 + (1 − F0)/21)
+            # and of its dielectric layer, in the metallic blend.
+            lobes.multiscatter = (metallic * (base + (1.0 - base) / 21.0)
+                                  + (1.0 - metallic) * mean_fresnel(eta))
         self._ior_checks(node, ior, transmission)
-        self._multiscatter_note(node, roughness, lobes.reflect + lobes.transmit
-                                + lobes.fresnel_reflect * f0)
+        self._multiscatter_note(node, roughness, lobes.transmit)
         self._coat(node, lobes)
         lobes.emission = self.emission(node, "Emission Color", "Emission")
         self._unsupported_inputs(node)
@@ -199,18 +193,6 @@ class _Walker:
         if alpha < 1.0:
             return lobes.scaled(alpha).plus(_transparent(1.0 - alpha))
         return lobes
-
-    def _highlight(self, lobes: Lobes, color, roughness: float) -> None:
-        """Point, spot and sun lights seen in a rough lobe: rays cannot find them, so
-        direct light adds their highlight (a mirror, roughness 0, reflects none)."""
-        if roughness > 0:
-            lobes.specular = lobes.specular + color
-            lobes.shininess = roughness_to_shininess(roughness)
-
-    def _rough_lobe(self, node, roughness: float, kind: str) -> None:
-        entry = (node.name, roughness, kind)
-        if entry not in self.rough_lobes:        # a node feeding both sides of a Mix
-            self.rough_lobes.append(entry)
 
     def tint(self, node) -> np.ndarray:
         sock = node.inputs.get("Specular Tint")
@@ -227,14 +209,15 @@ class _Walker:
                       f"reflects everything as Cycles' F0 = 1 does")
 
     def _multiscatter_note(self, node, roughness: float, weight) -> None:
-        """`weight`: what the lobe carries head-on, of which single scatter loses a share."""
-        if getattr(node, "distribution", "") != "MULTI_GGX" or roughness <= 0.3:
+        """`weight`: what a rough refraction lobe carries head-on, of which single scatter
+        loses a share."""
+        if not _multiscatter(node) or roughness <= 0.3:
             return
         loss = 1.0 - single_scatter_albedo(roughness ** 2)
         if loss * float(np.max(weight)) > MULTISCATTER_NOTE_LOSS:
-            self.warn(f"{node.name!r}: Multiscatter GGX is rendered as single-scatter GGX; "
-                      f"at roughness {roughness:g} a white lobe is {100 * loss:.0f} % darker "
-                      f"head-on")
+            self.warn(f"{node.name!r}: Multiscatter GGX's rough refraction is rendered as "
+                      f"single-scatter GGX; at roughness {roughness:g} a white lobe is "
+                      f"{100 * loss:.0f} % darker head-on")
 
     def _coat(self, node, lobes: Lobes) -> None:
         weight = self.value(node, "Coat Weight", "Clearcoat", default=0.0)
@@ -248,10 +231,9 @@ class _Walker:
         # The coat's reflection joins the base's lobes, at their mean roughness.
         coat = Lobes(reflect=np.full(3, coat_f0),
                      roughness=self.value(node, "Coat Roughness", "Clearcoat Roughness"))
-        self._highlight(coat, coat.reflect, coat.roughness)
         merged = lobes.plus(coat)
         lobes.reflect, lobes.roughness = merged.reflect, merged.roughness
-        lobes.specular, lobes.shininess = merged.specular, merged.shininess
+        lobes.multiscatter = merged.multiscatter
 
     def _unsupported_inputs(self, node) -> None:
         for name in ("Subsurface Weight", "Subsurface", "Sheen Weight", "Sheen",
@@ -268,10 +250,9 @@ class _Walker:
         color, _ = self.color(node, "Color", texture_ok=False)
         roughness = self.value(node, "Roughness")
         lobes = Lobes(reflect=color, roughness=roughness)
-        self._highlight(lobes, color, roughness)
-        if roughness > 0 and float(np.max(color)) > 0:
-            self._rough_lobe(node, roughness, "glossy")
-        self._distribution_note(node, roughness, color)
+        if _multiscatter(node):
+            lobes.multiscatter = np.ones(3)     # no Fresnel: the colour is a weight
+        self._distribution_note(node, roughness, np.zeros(3))
         return lobes
 
     def glass(self, node) -> Lobes:
@@ -279,7 +260,6 @@ class _Walker:
         roughness = self.value(node, "Roughness")
         ior = self.value(node, "IOR")
         lobes = Lobes(transmit=color, ior=max(ior, IOR_FLOOR), roughness=roughness)
-        self._highlight(lobes, color * fresnel_f0(lobes.ior), roughness)
         self._ior_checks(node, ior, 1.0)
         self._distribution_note(node, roughness, color)
         return lobes

@@ -21,7 +21,7 @@ def warm_scene():
     mirror = scene.add_material(Material(diffuse=0.1, reflect=0.8, texture=_warm_program()))
     veil = scene.add_material(Material(diffuse=0, transmit=0.5, ior=1.0))
     floor = scene.add_material(Material(texture=CheckerTexture(), emission=0.01,
-                                        fresnel_reflect=1, roughness=0.3))
+                                        fresnel_reflect=1, roughness=0.3, multiscatter=0.9))
     frosted = scene.add_material(Material(diffuse=0, transmit=1, ior=1.3, roughness=0.4))
     quad = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float)
     scene.add_mesh(quad + (0, 0, 0.5), np.array([[0, 1, 2], [0, 2, 3]]), material=veil,

@@ -360,6 +360,8 @@ def _material_doc(m: Material, where: str, base: Path | None) -> dict:
     doc.update(shininess=m.shininess, ior=m.ior)
     if m.roughness > 0:
         doc["roughness"] = m.roughness
+    if m.multiscatter is not None:
+        doc["multiscatter"] = _list(m.multiscatter)
     if np.any(m.fresnel_reflect > 0):
         doc["fresnel_reflect"] = _list(m.fresnel_reflect)
     if m.ambient is not None:

@@ -34,6 +34,7 @@ from . import (
     camera as kcamera,
     environment as kenv,
     film as kfilm,
+    fresnel as kfresnel,
     geometry as kgeom,
     light as klight,
     nodes as knodes,
@@ -44,7 +45,7 @@ from . import (
 )
 from .compiled_bump import COMPILED_PERTURB_OPS
 
-_FRESNEL = {"exact": kspawn.EXACT, "schlick": kspawn.SCHLICK}
+_FRESNEL = {"exact": kfresnel.EXACT, "schlick": kfresnel.SCHLICK}
 # Stand-ins for the transmittance kernel's unused arguments (a colour table, or a filter).
 _NO_COLOUR, _NO_FLOAT, _NO_BOOL = np.zeros((1, 3)), np.zeros(1), np.zeros(1, bool)
 
@@ -336,10 +337,22 @@ class NumbaStages(NumpyStages):
             rays.beta, rays.sample, rays.branch, counts, light.has_extent, *salts,
             s.light_sampler == "sobol",
             self.light_params[li], self.mesh_arrays[li], self.table.shiny, self.table.specular,
-            self.table.shininess, self.plan.highlights, frames, geometry.offset_epsilon,
-            SHADOW_END,
+            self.table.shininess, self.plan.highlights, self._rough_lobe_arrays(sp, rays),
+            frames, geometry.offset_epsilon, SHADOW_END,
             o, d, tmax, L, sample, branch)
         return ShadowBatch(o[:lit], d[:lit], tmax[:lit], L[:lit], sample[:lit], branch[:lit])
+
+    def _rough_lobe_arrays(self, sp, rays) -> tuple:
+        """RoughLobeArrays: (on, rough per material, alpha, reflect, layer, η per point,
+        F_ss, Fresnel model), of one type whether the GGX highlights are on or not."""
+        t = self.table
+        lobes = self.rough_lobes(sp, rays)
+        if lobes is None:
+            eta, layer = np.ones(len(sp.p)), t.fresnel_reflect
+        else:
+            eta, layer = lobes.eta, np.ascontiguousarray(lobes.layer)
+        return (lobes is not None, t.rough, t.alpha, t.reflect, layer, eta, t.fss,
+                _FRESNEL[self.settings.fresnel])
 
     def spawn(self, rays, sp) -> RayBatch | None:
         k = len(rays)
@@ -365,7 +378,7 @@ class NumbaStages(NumpyStages):
             d, sp.p, sp.ng, sp.ns, rays.sample, rays.key, rays.depth, rays.branch,
             rays.media.stack, w_r, w_t, eta, beyond, count_r, count_t, sp.material, rays.beta,
             table.reflect, table.fresnel_reflect, table.transmit, table.clear,
-            plan.refraction, table.alpha, _FRESNEL[s.fresnel], self.glossy_salts,
+            plan.refraction, table.alpha, table.fss, _FRESNEL[s.fresnel], self.glossy_salts,
             self.geometry.offset_frames(sp.object_id, len(sp.p)), self.geometry.offset_epsilon,
             out.o, out.d, out.beta, out.sample, out.key, out.depth, out.branch, out.kind,
             out.media.stack)

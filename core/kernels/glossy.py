@@ -6,8 +6,8 @@ import numpy as np
 
 from ..reference.glossy import KEY_SHIFT
 from . import kernel
-from .light import _unit
 from .random import grid_shape, uniform
+from .vectors import _unit
 
 _SHIFT = np.uint64(KEY_SHIFT)
 

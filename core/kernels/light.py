@@ -5,10 +5,14 @@ import math
 
 import numpy as np
 
+from ..reference.microfacet import SMALLEST_COS
 from ..scene.emitters import MESH_SHADOW_MARGIN
 from . import helper, kernel
+from .fresnel import fresnel
 from .geometry import offset_one
+from .microfacet import ggx_lobe, multiscatter_scale
 from .random import grid_shape, sobol_light_sample, uniform
+from .vectors import _unit
 
 POINT, SPOT, SUN, AREA, MESH = 0, 1, 2, 3, 4
 # Layout of a light's parameter vector (LightParams in core/kernels/compiled.py writes it).
@@ -30,13 +34,6 @@ def _disk(u1, u2):
     else:
         r, phi = b, math.pi / 2 - (math.pi / 4) * (a / b)
     return r * math.cos(phi), r * math.sin(phi)
-
-
-@kernel
-def _unit(vx, vy, vz):
-    length = math.sqrt(vx * vx + vy * vy + vz * vz)
-    s = length if length > 0 else 1.0
-    return vx / s, vy / s, vz / s
 
 
 @helper
@@ -162,6 +159,25 @@ def _power(x, n):
     return math.exp(n * math.log(x))
 
 
+@helper
+def _ggx(wx, wy, wz, wo, ns, i, alpha, reflect, layer, eta, fss, fresnel_model, out):
+    """The GGX highlight's BRDF per channel into out (microfacet.highlight)."""
+    cos_o = max(wo[i, 0] * ns[i, 0] + wo[i, 1] * ns[i, 1] + wo[i, 2] * ns[i, 2],
+                SMALLEST_COS)
+    cos_i = max(wx * ns[i, 0] + wy * ns[i, 1] + wz * ns[i, 2], SMALLEST_COS)
+    hx, hy, hz = wx + wo[i, 0], wy + wo[i, 1], wz + wo[i, 2]
+    length = math.sqrt(hx * hx + hy * hy + hz * hz)
+    length = length if length > 0 else 1.0
+    hx, hy, hz = hx / length, hy / length, hz / length
+    cos_m = min(max(wo[i, 0] * hx + wo[i, 1] * hy + wo[i, 2] * hz, 0.0), 1.0)
+    cos_h = min(max(ns[i, 0] * hx + ns[i, 1] * hy + ns[i, 2] * hz, 0.0), 1.0)
+    lobe = ggx_lobe(cos_o, cos_i, cos_h, alpha)
+    F = fresnel(cos_m, eta, fresnel_model)
+    for k in range(3):
+        out[k] = (reflect[k] + layer[k] * F) * lobe * multiscatter_scale(cos_o, alpha,
+                                                                          fss[k])
+
+
 @kernel
 def sample_counts(beta, generation, area_samples, has_extent):
     """Samples per shading point: all of them for what the camera sees directly, fewer
@@ -182,7 +198,7 @@ def sample_counts(beta, generation, area_samples, has_extent):
 @kernel
 def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, counts,
                  sampled, salt0, salt1, sobol, L, mesh, shiny, specular, shininess, highlights,
-                 frames, epsilon, shadow_end, o_out, d_out, tmax_out, L_out, sample_out,
+                 lobes, frames, epsilon, shadow_end, o_out, d_out, tmax_out, L_out, sample_out,
                  branch_out):
     """Fill the shadow-ray arrays with every lit light sample; return how many.
 
@@ -190,13 +206,18 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
     the surface reflects anything at all (non-black diffuse or a highlight). `mesh` holds
     the emissive triangles' arrays (MeshLightArrays in core/kernels/compiled.py) for a
     MESH light. A light without extent (`sampled` False: a point or spot of radius 0, the
-    sun) is the same from every sample point, so no random numbers are drawn for it."""
+    sun) is the same from every sample point, so no random numbers are drawn for it.
+    `lobes` are the rough surfaces' GGX lobes (RoughLobeArrays in core/kernels/compiled.py)."""
+    rough_on, rough, alpha, reflect, layer, eta, fss, fresnel_model = lobes
     E = np.empty(3)
+    G = np.empty(3)
     s = 0
     for i in range(len(p)):
         m = material[i]
         has_lobe = highlights and shiny[m]
-        if not has_lobe and max(albedo[i, 0], max(albedo[i, 1], albedo[i, 2])) <= 0:
+        has_ggx = rough_on and rough[m]
+        if not (has_lobe or has_ggx) and max(albedo[i, 0], max(albedo[i, 1],
+                                                                albedo[i, 2])) <= 0:
             continue
         count = counts[i]
         cols, rows = grid_shape(count)
@@ -220,8 +241,14 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
                 h = h if h > 0 else 1.0
                 cos_h = min(max((ns[i, 0] * hx + ns[i, 1] * hy + ns[i, 2] * hz) / h, 0.0), 1.0)
                 lobe = (shininess[m] + 8.0) / (8.0 * math.pi) * _power(cos_h, shininess[m])
+            G[0] = G[1] = G[2] = 0.0
+            if has_ggx:
+                _ggx(wx, wy, wz, wo, ns, i, alpha[m], reflect[m], layer[m], eta[i], fss[m],
+                     fresnel_model, G)
             for k in range(3):
                 brdf = albedo[i, k] * _INV_PI + specular[m, k] * lobe
+                if has_ggx:
+                    brdf += G[k]
                 L_out[s, k] = beta[i, k] * (brdf * E[k] * cos / count)
                 o_out[s, k] = p[i, k]
             d_out[s, 0], d_out[s, 1], d_out[s, 2] = wx, wy, wz

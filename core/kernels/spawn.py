@@ -7,10 +7,11 @@ import math
 from ..wavefront.media import EMPTY
 from ..wavefront.rays import Branch, RayKind
 from . import helper, kernel
+from .fresnel import _cos_t, fresnel
 from .geometry import offset_one
 from .glossy import child_key, lobe_uniforms, shadowing_over_masking, visible_normal
+from .microfacet import multiscatter_scale
 
-EXACT, SCHLICK = 0, 1
 DIRECT = int(Branch.DIRECT)
 # A reflection ray's kind and the branch it starts are the same number, and so are a
 # refraction ray's: `emit` writes REFLECTION + 0 or + 1 for both.
@@ -55,31 +56,6 @@ def _cross(stack, i, m, beyond):
             beyond[i, k] = stack[i, k]
         beyond[i, depth] = m
     return False
-
-
-@kernel
-def _cos_t(cos_i, eta):
-    sin2_t = (1.0 - cos_i * cos_i) / (eta * eta)
-    return math.sqrt(max(1.0 - sin2_t, 0.0))
-
-
-@kernel
-def fresnel(cos_i, eta, model):
-    """Unpolarised dielectric reflectance (optics.fresnel_dielectric / fresnel_schlick)."""
-    cos_i = min(max(cos_i, 0.0), 1.0)
-    if (1.0 - cos_i * cos_i) > eta * eta:
-        return 1.0
-    if model == SCHLICK:
-        r0 = ((eta - 1.0) / (eta + 1.0)) ** 2
-        c = _cos_t(cos_i, eta) if eta < 1.0 else cos_i
-        return r0 + (1.0 - r0) * (1.0 - c) ** 5
-    if eta == 1.0:
-        return 0.0      # no interface, even at grazing incidence
-    cos_t = _cos_t(cos_i, eta)
-    r_s = (cos_i - eta * cos_t) / (cos_i + eta * cos_t)
-    r_p = (eta * cos_i - cos_t) / (eta * cos_i + cos_t)
-    f = 0.5 * (r_s * r_s + r_p * r_p)
-    return 1.0 if math.isnan(f) else f
 
 
 @helper
@@ -179,7 +155,7 @@ def _child(branch, kind):
 
 @helper
 def _rough_ray(d, i, ns, ng, m, pass_, j, count, key, salts, depth, beta, reflect,
-               fresnel_reflect, transmit, clear, refraction, alpha, eta, fresnel_model,
+               fresnel_reflect, transmit, clear, refraction, alpha, fss, eta, fresnel_model,
                dir_, w_out, s):
     """Sample j of a rough lobe: its direction and weight into dir_[s], w_out[s], and its
     key; returns (key, valid)."""
@@ -203,7 +179,8 @@ def _rough_ray(d, i, ns, ng, m, pass_, j, count, key, salts, depth, beta, reflec
         g = shadowing_over_masking(cos_o, _dot3(dir_, s, ns, i), a) / count
         for k in range(3):
             fw = fresnel_reflect[m, k] + (transmit[m, k] if glass else 0.0)
-            w_out[s, k] = beta[i, k] * (reflect[m, k] + fw * F) * g
+            share = (reflect[m, k] + fw * F) * multiscatter_scale(cos_o, a, fss[m, k])
+            w_out[s, k] = beta[i, k] * share * g
         valid = _dot3(dir_, s, ng, i) > 0 and _dot3(dir_, s, ns, i) > 0
     else:
         _refract(d, i, dir_, s, eta[i], dir_, s)
@@ -219,8 +196,8 @@ def _rough_ray(d, i, ns, ng, m, pass_, j, count, key, salts, depth, beta, reflec
 @kernel
 def emit(d, p, ng, ns, sample, key, depth, branch, stack, w_r, w_t, eta, beyond, count_r,
          count_t, material, beta_in, reflect, fresnel_reflect, transmit, clear, refraction,
-         alpha, fresnel_model, salts, frames, epsilon, o, dir_, beta, sample_out, key_out,
-         depth_out, branch_out, kind_out, stack_out):
+         alpha, fss, fresnel_model, salts, frames, epsilon, o, dir_, beta, sample_out,
+         key_out, depth_out, branch_out, kind_out, stack_out):
     """Write the reflection rays, then the refraction rays, that `split` counted; a rough
     lobe's samples that leave on the wrong side of the surface are dropped. Returns how
     many rays were written."""
@@ -235,8 +212,8 @@ def emit(d, p, ng, ns, sample, key, depth, branch, stack, w_r, w_t, eta, beyond,
                 if rough:
                     k_out, valid = _rough_ray(
                         d, i, ns, ng, m, pass_, j, count, key, salts, depth, beta_in,
-                        reflect, fresnel_reflect, transmit, clear, refraction, alpha, eta,
-                        fresnel_model, dir_, beta, s)
+                        reflect, fresnel_reflect, transmit, clear, refraction, alpha, fss,
+                        eta, fresnel_model, dir_, beta, s)
                     if not valid:
                         continue
                     key_out[s] = k_out

@@ -18,8 +18,9 @@ from numba import types
 
 from ..embree.library import library, native_version
 from . import helper, kernel
+from .fresnel import EXACT, fresnel
 from .geometry import MISS, TRIANGLE, closest_shapes, occluded_shapes, offset_rows, surface
-from .spawn import EXACT, _cross, _top_ior, fresnel
+from .spawn import _cross, _top_ior
 
 
 # Decided once per process: every scene the kernels trace is built with this library

@@ -24,6 +24,7 @@ from .glossy import (
     sample_visible_normal,
     shadowing_over_masking,
 )
+from .microfacet import SMALLEST_COS, multiscatter_scale
 from .shading import MaterialTable, ShadingPoints
 
 
@@ -45,6 +46,7 @@ class Lobe:
     transmit: np.ndarray     # (K,3) transmission colour (0 where not refracting)
     eta: np.ndarray          # (K,) η across the surface
     alpha: np.ndarray        # (K,) GGX alpha; 0: smooth
+    fss: np.ndarray          # (K,3) Multiscatter GGX's mean Fresnel; -1: single scatter
 
 
 @dataclass
@@ -64,7 +66,8 @@ def spawn_rays(rays: RayBatch, sp: ShadingPoints, table: MaterialTable, geometry
     m = sp.material
     deeper = rays.depth < knobs.max_depth
     lobe = Lobe(rows(table.reflect, m), rows(table.fresnel_reflect, m), np.zeros((len(m), 3)),
-                table.ior[m] / rays.media.top_ior(table.ior), rows(table.alpha, m))
+                table.ior[m] / rays.media.top_ior(table.ior), rows(table.alpha, m),
+                rows(table.fss, m))
     cos_i = np.clip(dot(-rays.d, sp.ns), 0.0, 1.0)
     reflect_w = (lobe.constant + _layer_share(lobe, cos_i, knobs.fresnel)) * deeper[:, None]
     clear = np.flatnonzero(table.clear[m]) if knobs.refraction else np.zeros(0, np.int64)
@@ -168,9 +171,11 @@ def _reflection_rays(rays, sp, keep, beta, geometry, lobe, knobs):
         m, key[rough], cos_m = _lobe_samples(rays, sp, h, j[rough], counts[at[rough]],
                                              lobe, knobs)
         r[rough] = reflect(d[rough], m)
-        g = shadowing_over_masking(dot(-d[rough], ns[rough]), dot(r[rough], ns[rough]),
-                                   lobe.alpha[h])
+        cos_o = dot(-d[rough], ns[rough])
+        g = shadowing_over_masking(cos_o, dot(r[rough], ns[rough]), lobe.alpha[h])
         share = lobe.constant[h] + _layer_share(_rows(lobe, h), cos_m, knobs.fresnel)
+        share *= multiscatter_scale(np.maximum(cos_o, SMALLEST_COS), lobe.alpha[h],
+                                    lobe.fss[h])
         w[rough] = rows(rays.beta, h) * share * (g / counts[at[rough]])[:, None]
         kind[rough] = RayKind.GLOSSY
         valid[rough] = (dot(r[rough], ng[rough]) > 0) & (dot(r[rough], ns[rough]) > 0)
@@ -219,4 +224,4 @@ def _refraction_rays(rays, sp, keep, beta, geometry, lobe, knobs, media, depth):
 
 def _rows(lobe: Lobe, idx) -> Lobe:
     return Lobe(rows(lobe.constant, idx), rows(lobe.fresnel_w, idx), rows(lobe.transmit, idx),
-                lobe.eta[idx], lobe.alpha[idx])
+                lobe.eta[idx], lobe.alpha[idx], rows(lobe.fss, idx))

@@ -1,11 +1,13 @@
 """Local lighting at shading points (the seed's section 5, in Cycles' light units): the
 NumPy reference of the direct-light stage (core/kernels/light.py is the compiled one).
 
-L = emission + ambient·world + Σ_lights (ρ/π + k_s·(n+8)/(8π)·(N·H)^n) · E · cosθ · visibility
+L = emission + ambient·world + Σ_lights (ρ/π + f_ggx + k_s·(n+8)/(8π)·(N·H)^n) · E · cosθ · vis
 
-The highlight is a normalised Blinn-Phong lobe, so that it neither adds nor loses energy as
-the shininess changes. Direct light does not trace: each lit light sample becomes a shadow
-ray carrying the radiance it adds if nothing blocks it (core/wavefront/rays.py ShadowBatch).
+f_ggx is the rough reflection's own GGX lobe (core/reference/microfacet.py), which glossy
+rays sample but cannot aim at a light: a light is seen in a rough surface through it. The
+last term is the seed's normalised Blinn-Phong highlight, for hand-written scenes that set
+`specular`. Direct light does not trace: each lit light sample becomes a shadow ray
+carrying the radiance it adds if nothing blocks it (core/wavefront/rays.py ShadowBatch).
 """
 from __future__ import annotations
 
@@ -19,7 +21,9 @@ from ..nodes import ShaderProgram
 from ..optics import dot, normalize
 from ..sampling import dimension_salt, light_dimension, sobol_light_samples, stratified, uniform
 from ..scene.emitters import MeshLight, mesh_shadow_end
+from ..wavefront.media import Media
 from ..wavefront.rays import ShadowBatch
+from .microfacet import highlight
 
 INV_PI = 1.0 / math.pi
 
@@ -41,7 +45,11 @@ class MaterialTable:
         self.shininess = np.array([m.shininess for m in materials], dtype=np.float64)
         self.ior = np.array([m.ior for m in materials], dtype=np.float64)
         self.clear = self.transmit.max(axis=1) > 0          # refracts (or lets light by)
-        self.shiny = self.specular.max(axis=1) > 0          # has a highlight
+        self.shiny = self.specular.max(axis=1) > 0          # has a Phong highlight
+        self.rough = np.array([m.has_rough_highlight for m in materials], dtype=bool)
+        # Multiscatter GGX's mean Fresnel F_ss per material, -1 for single scatter.
+        self.fss = np.array([(-1.0,) * 3 if m.multiscatter is None else m.multiscatter
+                             for m in materials], dtype=np.float64).reshape(-1, 3)
         self.textures = [(i, m.texture) for i, m in enumerate(materials) if m.texture is not None]
         self.perturbations = [(i, m.normal) for i, m in enumerate(materials)
                               if m.normal is not None]
@@ -111,17 +119,44 @@ def sample_counts(beta: np.ndarray, generation: int, area_samples: int,
     return np.clip(scaled, 1, area_samples)
 
 
+@dataclass
+class RoughLobes:
+    """What the GGX highlights of a batch need besides the material table: η across the
+    surface at each point (as the glossy rays get it), the layer weight per material (a
+    clear material's own Fresnel reflection joins it where refraction is on) and the
+    Fresnel model."""
+    eta: np.ndarray
+    layer: np.ndarray
+    fresnel: object
+
+
+def rough_lobes(media: Media, material: np.ndarray, table: MaterialTable, refraction: bool,
+                fresnel) -> RoughLobes:
+    """η as core/reference/scatter.py spawn_rays computes it for the reflection lobe."""
+    eta = table.ior[material] / media.top_ior(table.ior)
+    layer = table.fresnel_reflect
+    if refraction:
+        clear = np.flatnonzero(table.clear[material])
+        if len(clear):
+            n_here, n_beyond, _ = media.take(clear).crossing(material[clear], table.ior)
+            eta[clear] = n_beyond / n_here
+        layer = layer + table.transmit
+    return RoughLobes(eta, layer, fresnel)
+
+
 def direct_light(sp: ShadingPoints, beta, sample, branch, key, table: MaterialTable, light,
                  li: int, highlights: bool, generation: int, area_samples: int, seed: int,
-                 geometry, sampler: str = "sobol") -> ShadowBatch:
-    """The shadow rays of every lit sample of one light, with what each adds."""
+                 geometry, sampler: str = "sobol", lobes: RoughLobes | None = None
+                 ) -> ShadowBatch:
+    """The shadow rays of every lit sample of one light, with what each adds. `highlights`
+    switches on the Phong highlight; `lobes`, the rough surfaces' GGX lobes."""
     counts = sample_counts(beta, generation, area_samples, light.has_extent)
     parts = []
     for count in np.unique(counts):
         sel = np.flatnonzero(counts == count)
         parts.append(_light_samples(sp, beta, sample, branch, key, table, light, li,
-                                    highlights, generation, (seed, sampler), geometry, sel,
-                                    int(count)))
+                                    (highlights, lobes), generation, (seed, sampler),
+                                    geometry, sel, int(count)))
     if not parts:
         return ShadowBatch(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3)),
                            np.zeros(0, np.int64), np.zeros(0, np.int8))
@@ -137,9 +172,10 @@ def light_sample_points(keys, which, count, generation, li, seed, sampler):
     return stratified(which, count, uniform(keys, dims[0], seed), uniform(keys, dims[1], seed))
 
 
-def _light_samples(sp, beta, sample, branch, key, table, light, li, highlights, generation,
+def _light_samples(sp, beta, sample, branch, key, table, light, li, lobes, generation,
                    seeding, geometry, sel, count):
     """`count` stratified samples of the light at each of the points `sel`."""
+    highlights, rough_lobes = lobes
     idx = np.tile(sel, count)
     which = np.repeat(np.arange(count), len(sel))
     p, ng, ns = rows(sp.p, idx), rows(sp.ng, idx), rows(sp.ns, idx)
@@ -149,9 +185,10 @@ def _light_samples(sp, beta, sample, branch, key, table, light, li, highlights, 
     albedo = rows(sp.albedo, idx)
     m = sp.material[idx]
     shiny = table.shiny[m] if highlights else np.zeros(len(m), bool)
+    rough = table.rough[m] if rough_lobes is not None else np.zeros(len(m), bool)
     # No shadow ray where the light is behind the surface, outside a spot's cone (E = 0),
     # or the surface would not reflect it anyway (black diffuse and no highlight).
-    responds = (channel_max(albedo) > 0) | shiny
+    responds = (channel_max(albedo) > 0) | shiny | rough
     lit = np.flatnonzero((cos > 0) & (dot(ng, wi) > 0) & (channel_max(E) > 0) & responds)
     brdf = rows(albedo, lit) * INV_PI
     lobe = np.flatnonzero(shiny[lit])      # no highlight work where specular is black
@@ -159,6 +196,11 @@ def _light_samples(sp, beta, sample, branch, key, table, light, li, highlights, 
         at = lit[lobe]
         brdf[lobe] += _blinn_phong(table, m[at], rows(ns, at), rows(wi, at),
                                    rows(sp.wo, idx[at]))
+    glossy = np.flatnonzero(rough[lit])
+    if len(glossy):
+        at = lit[glossy]
+        brdf[glossy] += _ggx(table, rough_lobes, m[at], idx[at], rows(ns, at), rows(wi, at),
+                             rows(sp.wo, idx[at]))
     src = idx[lit]
     L = rows(beta, src) * (brdf * rows(E, lit) * cos[lit, None] / count)
     wi_lit = np.ascontiguousarray(rows(wi, lit))
@@ -167,6 +209,11 @@ def _light_samples(sp, beta, sample, branch, key, table, light, li, highlights, 
     if isinstance(light, MeshLight):
         tmax = mesh_shadow_end(tmax, origins, rows(p, lit))
     return ShadowBatch(origins, wi_lit, tmax, L, sample[src], branch[src])
+
+
+def _ggx(table, lobes: RoughLobes, m, point, ns, wi, wo):
+    return highlight(ns, wi, wo, table.alpha[m], rows(table.reflect, m), rows(lobes.layer, m),
+                     lobes.eta[point], rows(table.fss, m), lobes.fresnel)
 
 
 def _blinn_phong(table, m, ns, wi, wo):

@@ -26,7 +26,14 @@ from .accel import Geometry, Hits
 from .attributes import hit_colors
 from .bump import NUMPY_OPS, perturb_normals, uv_frames
 from .scatter import Spawn, spawn_rays
-from .shading import MaterialTable, ShadingPoints, direct_light, emitted
+from .shading import (
+    MaterialTable,
+    RoughLobes,
+    ShadingPoints,
+    direct_light,
+    emitted,
+    rough_lobes,
+)
 
 # Sample keys are (pixel · spp + sample) | stage << STAGE_BIT: room for 2^56 samples.
 STAGE_BIT = 56
@@ -155,7 +162,15 @@ class NumpyStages:
         s = self.settings
         return direct_light(sp, rays.beta, rays.sample, rays.branch, rays.key, self.table,
                             self.lights[li], li, self.plan.highlights, generation,
-                            s.area_samples, s.seed, self.geometry, s.light_sampler)
+                            s.area_samples, s.seed, self.geometry, s.light_sampler,
+                            self.rough_lobes(sp, rays))
+
+    def rough_lobes(self, sp: ShadingPoints, rays: RayBatch) -> RoughLobes | None:
+        """η and layers of the GGX highlights, when some rough surface shows lights."""
+        if not self.plan.rough_highlights:
+            return None
+        return rough_lobes(rays.media, sp.material, self.table, self.plan.refraction,
+                           self.fresnel)
 
     def trace_shadows(self, shadow: ShadowBatch) -> None:
         """Zero (in place) the radiance of shadow rays that do not reach their light, and

@@ -114,13 +114,18 @@ class Material:
 
     diffuse   Lambert albedo ρ (BRDF ρ/π); a texture, when set, replaces it
     ambient   scales the world colour; None means "the diffuse albedo"
-    specular  weight of a normalised Blinn-Phong lobe with exponent `shininess`
+    specular  weight of a normalised Blinn-Phong lobe with exponent `shininess`: the seed's
+              Phong highlight for hand-written scenes (Blender materials leave it black;
+              their rough lobes' highlights are the GGX lobe itself, core/reference/microfacet.py)
     reflect   mirror reflectance, independent of angle (metals)
     fresnel_reflect  weight of an opaque dielectric layer's reflection, whose reflectance
               follows Fresnel at `ior` (a Principled BSDF's specular layer)
     transmit  dielectric transmission; its reflected share follows Fresnel at `ior`
     roughness GGX roughness of the reflection and refraction (alpha = roughness², as in
               Blender); 0 is one mirror ray, above 0 `glossy_samples` rays (core/reference/glossy.py)
+    multiscatter  None: single-scatter GGX; else Multiscatter GGX's energy compensation,
+              given as the lobe's mean Fresnel reflectance F_ss per channel (1 where its
+              colour is a weight, as a Glossy BSDF's; about F0 + (1 − F0)/21 for a metal)
     emission  emitted radiance, added where the surface is seen
     normal    a Normal Map or Bump (core/reference/bump.py) perturbing the shading normal, or None
     """
@@ -132,6 +137,7 @@ class Material:
     ior: float = 1.5
     fresnel_reflect: tuple = (0.0, 0.0, 0.0)
     roughness: float = 0.0
+    multiscatter: tuple | None = None
     emission: tuple = (0.0, 0.0, 0.0)
     ambient: tuple | None = None
     texture: Texture | None = None
@@ -147,6 +153,11 @@ class Material:
         self.fresnel_reflect = colour(self.fresnel_reflect, f"{where}: fresnel_reflect")
         self.roughness = number(self.roughness, f"{where}: roughness", low=0, high=1)
         self.emission = colour(self.emission, f"{where}: emission")
+        if self.multiscatter is not None:
+            self.multiscatter = colour(self.multiscatter, f"{where}: multiscatter")
+            if np.any(self.multiscatter > 1):
+                raise SceneError(f"{where}: multiscatter is a mean Fresnel reflectance, "
+                                 f"0 to 1 per channel, got {self.multiscatter.tolist()}")
         self.ambient = None if self.ambient is None else colour(self.ambient, f"{where}: ambient")
         self.shininess = number(self.shininess, f"{where}: shininess", low=0)
         self.ior = number(self.ior, f"{where}: ior", low=0, low_open=True)
@@ -172,3 +183,9 @@ class Material:
     def is_glossy(self) -> bool:
         """True when its reflection or refraction is rough (distribution ray traced)."""
         return self.is_specular and self.roughness > 0
+
+    @property
+    def has_rough_highlight(self) -> bool:
+        """True when lights show in its rough reflection (the GGX lobe direct light adds)."""
+        return bool(self.roughness > 0 and np.any(self.reflect + self.fresnel_reflect
+                                                   + self.transmit > 0))

@@ -33,7 +33,8 @@ class EffectPlan:
     lit_lights: list = field(default_factory=list)       # lights that deliver any light
     reflection: bool = False
     refraction: bool = False
-    highlights: bool = False
+    highlights: bool = False           # some material has a Phong highlight (`specular`)
+    rough_highlights: bool = False     # lights show in some rough reflection's GGX lobe
     max_depth: int = 0
     depth_reason: str = ""
     smooth_normals: bool = False
@@ -50,7 +51,8 @@ class EffectPlan:
 
     def summary(self) -> str:
         """One line for a status bar: which effects run, and how deep."""
-        effects = [name for name in ("reflection", "refraction", "highlights", "textures",
+        effects = [name for name in ("reflection", "refraction", "highlights",
+                                     "rough_highlights", "textures",
                                      "area_sampling", "transparent_shadows", "depth_of_field")
                    if getattr(self, name)]
         shadows = f"shadows from {len(self.shadow_lights)}/{len(self.lit_lights)} lights"
@@ -120,6 +122,7 @@ def make_plan(scene: Scene, settings: RenderSettings) -> EffectPlan:
         reflection=reflection,
         refraction=refraction,
         highlights=bool(lit) and any(np.any(m.specular > 0) for m in mats),
+        rough_highlights=bool(lit) and any(m.has_rough_highlight for m in mats),
         max_depth=depth,
         depth_reason=reason,
         smooth_normals=any(m.normals is not None for m in scene.meshes),

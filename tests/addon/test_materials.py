@@ -23,19 +23,22 @@ def test_polished_metal_is_a_mirror_of_its_colour(whitted):
     assert np.allclose(m.specular, 0) and warnings == []
 
 
-def test_rough_metal_is_a_rough_mirror_with_a_highlight(whitted):
-    m, _ = export(principled(**{"Base Color": (0.9, 0.6, 0.3, 1), "Metallic": 1.0,
-                                "Roughness": 0.5}))
+def test_rough_metal_is_a_rough_mirror_whose_lobe_shows_lights(whitted):
+    m, warnings = export(principled(**{"Base Color": (0.9, 0.6, 0.3, 1), "Metallic": 1.0,
+                                       "Roughness": 0.5}))
     assert np.allclose(m.reflect, (0.9, 0.6, 0.3)) and m.roughness == pytest.approx(0.5)
-    # Lights are found by direct light: GGX alpha 0.25 → Blinn-Phong 2/alpha² - 2 = 30
-    assert np.allclose(m.specular, (0.9, 0.6, 0.3)) and m.shininess == pytest.approx(30.0)
+    # Lights show through the GGX lobe itself, not a Phong highlight.
+    assert np.allclose(m.specular, 0) and m.has_rough_highlight and warnings == []
+    # Principled's default Multiscatter GGX: Cycles' metal's mean Fresnel F0 + (1 − F0)/21.
+    base = np.array([0.9, 0.6, 0.3])
+    assert np.allclose(m.multiscatter, base + (1 - base) / 21)
 
 
 def test_default_dielectric_is_diffuse_under_a_fresnel_layer(whitted):
     m, _ = export(principled(**{"Base Color": (0.5, 0.5, 0.5, 1), "IOR": 1.5,
                                 "Roughness": 0.5}))
     f0 = 0.04   # ((1.5 - 1) / (1.5 + 1))², times 2 · the default level 0.5
-    assert np.allclose(m.diffuse, 0.5 * (1 - f0)) and np.allclose(m.specular, f0)
+    assert np.allclose(m.diffuse, 0.5 * (1 - f0)) and np.allclose(m.specular, 0)
     assert np.allclose(m.fresnel_reflect, 1) and np.allclose(m.reflect, 0)
     assert m.ior == pytest.approx(1.5) and m.roughness == pytest.approx(0.5)
 
@@ -72,11 +75,23 @@ def test_rough_glass_is_simulated_without_a_warning(whitted):
     assert p.roughness == pytest.approx(0.3) and warnings == []
 
 
-def test_multiscatter_at_high_roughness_is_reported(whitted):
+def test_multiscatter_reflection_is_compensated_and_rough_refraction_is_reported(whitted):
     mat = principled(**{"Metallic": 1.0, "Roughness": 0.8})
     mat.node_tree.nodes["Principled BSDF"].distribution = "MULTI_GGX"
-    _, warnings = export(mat)
-    assert len(warnings) == 1 and "Multiscatter GGX" in warnings[0] and "%" in warnings[0]
+    m, warnings = export(mat)
+    assert m.multiscatter is not None and warnings == []
+    single = principled(**{"Metallic": 1.0, "Roughness": 0.8})
+    single.node_tree.nodes["Principled BSDF"].distribution = "GGX"
+    assert export(single)[0].multiscatter is None
+    glossy = node_material("g", "ShaderNodeBsdfGlossy", Roughness=0.8)
+    glossy.node_tree.nodes["Glossy BSDF"].distribution = "MULTI_GGX"
+    g, warnings = export(glossy)
+    assert np.allclose(g.multiscatter, 1) and warnings == []    # its colour is a weight
+    glass = node_material("f", "ShaderNodeBsdfGlass", Roughness=0.8)
+    glass.node_tree.nodes["Glass BSDF"].distribution = "MULTI_GGX"
+    f, warnings = export(glass)
+    assert f.multiscatter is None
+    assert len(warnings) == 1 and "Multiscatter GGX's rough refraction" in warnings[0]
 
 
 def test_a_volume_only_material_is_an_invisible_boundary_and_reported(whitted):
@@ -179,7 +194,7 @@ def test_image_texture_is_decoded_to_linear_with_row_0_at_the_top(whitted):
 def test_textured_principled_keeps_its_diffuse_share(whitted):
     mat = principled(**{"Metallic": 0.5, "Roughness": 0.5})
     tree = mat.node_tree
-    tree.nodes["Principled BSDF"].distribution = "GGX"   # Multiscatter would be reported
+    tree.nodes["Principled BSDF"].distribution = "GGX"
     checker = tree.nodes.new("ShaderNodeTexChecker")
     checker.inputs["Color1"].default_value = (1, 1, 1, 1)
     checker.inputs["Color2"].default_value = (0, 0, 0, 1)

@@ -1,8 +1,8 @@
 """What Whitted cannot simulate is named in the render report (issue 22's silent cases):
 a volume beside a surface (materials and worlds), compositor links from passes Whitted
-never writes, the Blinn-Phong highlights of rough metal and glossy lobes, motion blur of
-shape keys, and the world colour's unshadowed ambient light. Each line exactly, once per
-render however many instances share the material."""
+never writes, motion blur of shape keys, and the world colour's unshadowed ambient light
+(and no longer the highlights of rough lobes). Each line exactly, once per render however
+many instances share the material."""
 import warnings
 
 import numpy as np
@@ -12,8 +12,6 @@ from blender_helpers import (add_camera, add_light, add_plane, bpy, node_materia
                              render_pixels, set_use_nodes, volume_only)
 
 BLENDER_5 = bpy.app.version >= (5, 0, 0)
-HIGHLIGHT = ("highlights of lights on rough surfaces are a Blinn-Phong fit of GGX, not GGX "
-             "itself: {}; Cycles' highlights differ")
 AMBIENT = ("world 'sky': its colour lights surfaces as unshadowed ambient light (colour × "
            "diffuse albedo); Cycles shadows the world's light, so what it would shade (the "
            "underside of an object on a floor, the inside of a room) is brighter here")
@@ -74,10 +72,6 @@ def add_volume(idblock, kind="ShaderNodeVolumePrincipled"):
 
 def lines(warnings_, owner, about=""):
     return [w for w in warnings_ if w.startswith(owner + ":") and about in w]
-
-
-def highlight_lines(warnings_, owner):
-    return lines(warnings_, owner, "Blinn-Phong")
 
 
 # -- volumes ---------------------------------------------------------------------------------
@@ -168,56 +162,19 @@ def metal(name, roughness, metallic=1.0):
                          Roughness=roughness, **{"Base Color": (0.9, 0.6, 0.3, 1.0)})
 
 
-def test_rough_metal_under_lights_is_named_once(framed):
+def test_rough_metal_and_glossy_under_lights_are_not_named(framed):
+    """Their highlights are the GGX lobe itself and Multiscatter GGX is compensated: no
+    Blinn-Phong line and no multiscatter line any more."""
     add_light(framed, "POINT", (0, 0, 3), 100.0)
-    add_light(framed, "SPOT", (1, 0, 3), 100.0)
+    add_light(framed, "SUN", (0, 0, 5), 3.0)
     floor = per_object(metal("floor", 0.5), "ShaderNodeBsdfPrincipled")
     instances(floor)
-    result = exported()
-    assert lines(result.warnings, "material 'floor'") == [
-        # Cycles' default Principled lobe is Multiscatter GGX, named as before.
-        "material 'floor': 'Principled BSDF': Multiscatter GGX is rendered as single-scatter "
-        "GGX; at roughness 0.5 a white lobe is 8 % darker head-on",
-        "material 'floor': " + HIGHLIGHT.format("'Principled BSDF' (metallic, roughness 0.5)")]
-
-
-def test_rough_glossy_is_named_and_smooth_or_dielectric_is_not(framed):
-    add_light(framed, "SUN", (0, 0, 5), 3.0)
     add_plane(1.0, location=(-2, 0, 0), material=node_material(
-        "brushed", "ShaderNodeBsdfGlossy", Roughness=0.3))
-    add_plane(1.0, location=(0, 0, 0), material=metal("chrome", 0.0))
-    add_plane(1.0, location=(2, 0, 0), material=metal("plastic", 0.5, metallic=0.0))
+        "brushed", "ShaderNodeBsdfGlossy", Roughness=0.8))
     warnings_ = exported().warnings
-    assert highlight_lines(warnings_, "material 'brushed'") == [
-        "material 'brushed': " + HIGHLIGHT.format("'Glossy BSDF' (glossy, roughness 0.3)")]
-    assert highlight_lines(warnings_, "material 'chrome'") == []      # a mirror: no highlight
-    assert highlight_lines(warnings_, "material 'plastic'") == []     # the 4 % dielectric layer
-
-
-def test_rough_metal_without_lights_is_not_named(framed):
-    add_plane(1.0, material=metal("floor", 0.5))
-    warnings_ = exported().warnings
-    assert highlight_lines(warnings_, "material 'floor'") == []
-    assert any("no lights and no emissive meshes" in w for w in warnings_)
-
-
-def test_mix_of_two_rough_lobes_names_both(framed):
-    add_light(framed, "AREA", (0, 0, 3), 100.0)
-    mat = node_material("mixed", "ShaderNodeMixShader")
-    tree = mat.node_tree
-    mix = next(n for n in tree.nodes if n.bl_idname == "ShaderNodeMixShader")
-    a = tree.nodes.new("ShaderNodeBsdfGlossy")
-    a.inputs["Roughness"].default_value = 0.25
-    b = tree.nodes.new("ShaderNodeBsdfPrincipled")
-    b.inputs["Metallic"].default_value = 1.0
-    b.inputs["Roughness"].default_value = 0.7
-    tree.links.new(a.outputs[0], mix.inputs[1])
-    tree.links.new(b.outputs[0], mix.inputs[2])
-    add_plane(1.0, material=mat)
-    assert highlight_lines(exported().warnings, "material 'mixed'") == [
-        "material 'mixed': " + HIGHLIGHT.format(
-            "'Glossy BSDF' (glossy, roughness 0.25), 'Principled BSDF' (metallic, roughness "
-            "0.7)")]
+    assert lines(warnings_, "material 'floor'") == []
+    assert lines(warnings_, "material 'brushed'") == []
+    assert not any("Blinn-Phong" in w or "Multiscatter" in w for w in warnings_)
 
 
 # -- motion blur -------------------------------------------------------------------------------

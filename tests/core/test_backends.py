@@ -145,6 +145,27 @@ def bundled_scenes():
         scene.camera = scene.camera.with_resolution(96, 54)
         yield name, scene
     yield "every stage", random_scene(3)
+    yield "rough metal", rough_metal_scene()
+
+
+def rough_metal_scene():
+    """GGX highlights of every light kind on rough metal and a rough dielectric layer,
+    single- and multiscatter."""
+    scene = core.Scene()
+    metal = scene.add_material(core.Material(diffuse=0, reflect=(0.9, 0.6, 0.3),
+                                             roughness=0.5, multiscatter=(0.9, 0.6, 0.3)))
+    coated = scene.add_material(core.Material(diffuse=0.2, fresnel_reflect=1, ior=1.45,
+                                              roughness=0.3))
+    scene.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=metal)
+    scene.add_sphere(center=(0, 0, 0.6), radius=0.6, material=coated)
+    scene.add_light(core.PointLight(position=(1.5, -1, 2), power=150))
+    scene.add_light(core.SpotLight(position=(-1.5, -1, 2), direction=(0.5, 0.3, -1),
+                                   power=150, radius=0.1))
+    scene.add_light(core.SunLight(direction=(0.3, 0.8, -1), strength=2))
+    scene.add_light(core.AreaLight(position=(0, 1.5, 2), size_x=0.6, power=100))
+    scene.camera = core.Camera.look_at(eye=(0, -4, 2), target=(0, 0, 0.4), width=48,
+                                       height=32)
+    return scene
 
 
 @pytest.mark.parametrize("name,scene", list(bundled_scenes()), ids=lambda v: v
@@ -167,7 +188,7 @@ def test_forcing_an_unknown_backend_is_a_clear_error(monkeypatch):
 
 
 def test_fresnel_models_agree():
-    from core.kernels.spawn import EXACT, SCHLICK, fresnel
+    from core.kernels.fresnel import EXACT, SCHLICK, fresnel
     from core.optics import fresnel_dielectric, fresnel_schlick
     cos = np.linspace(0, 1, 101)
     for eta in (1 / 1.5, 1.0, 1.33, 2.4):

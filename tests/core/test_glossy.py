@@ -79,12 +79,14 @@ def sphere_scene(roughness, size=32):
 
 
 def test_the_reflection_changes_continuously_with_roughness():
-    """Issue 14's cliff: 0.19 was a perfect mirror and 0.2 black with one highlight."""
+    """Issue 14's cliff: 0.19 was a perfect mirror and 0.2 black with one highlight. The
+    Reflection pass: the sun's own highlight in the lobe is direct light, and sharpens
+    towards a point as the roughness falls."""
     roughness = [0.0, 0.05, 0.19, 0.2, 0.5]
     stats = []
     for r in roughness:
         image = core.render(sphere_scene(r), core.RenderSettings(
-            samples=2, threads=1, glossy_samples=16)).image[8:24, 11:21, :3]
+            samples=2, threads=1, glossy_samples=16)).passes["reflection"][8:24, 11:21, :3]
         stats.append((image.mean(), image.std()))
     means, stds = np.array(stats).T
     assert means.min() > 0.5 * means.max()         # nothing goes black
