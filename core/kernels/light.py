@@ -215,7 +215,7 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
     for i in range(len(p)):
         m = material[i]
         has_lobe = highlights and shiny[m]
-        has_ggx = rough_on and rough[m]
+        has_ggx = rough_on and rough[m] and L[TYPE] != MESH    # rays meet emissive meshes
         if not (has_lobe or has_ggx) and max(albedo[i, 0], max(albedo[i, 1],
                                                                 albedo[i, 2])) <= 0:
             continue

@@ -185,7 +185,10 @@ def _light_samples(sp, beta, sample, branch, key, table, light, li, lobes, gener
     albedo = rows(sp.albedo, idx)
     m = sp.material[idx]
     shiny = table.shiny[m] if highlights else np.zeros(len(m), bool)
-    rough = table.rough[m] if rough_lobes is not None else np.zeros(len(m), bool)
+    # Emissive triangles are geometry that the glossy rays meet, and add the emission of:
+    # the mesh light adds no GGX highlight, which would count them twice.
+    rough = (table.rough[m] if rough_lobes is not None and not isinstance(light, MeshLight)
+             else np.zeros(len(m), bool))
     # No shadow ray where the light is behind the surface, outside a spot's cone (E = 0),
     # or the surface would not reflect it anyway (black diffuse and no highlight).
     responds = (channel_max(albedo) > 0) | shiny | rough
