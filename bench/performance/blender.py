@@ -157,9 +157,8 @@ def report_lines(rows: list, overhead: dict, picture: dict) -> list[str]:
               f"the Whitted domain (diffuse bounces 0, caustics off, box filter), "
               f"{picture['cycles_samples']} samples, {picture['cycles_s']:.1f} s. "
               f"{picture['size']}, Standard view transform, same scene file.* The exposure "
-              "matches; the highlights differ by model: Whitted's Blinn-Phong lobe on the "
-              "rough clay against Cycles' GGX, and Cycles' metal Fresnel (F82) brightening "
-              "the mirror towards grazing angles (docs/blender-mapping.md)."]
+              "matches; the highlights differ by model: Cycles' metal Fresnel (F82) "
+              "brightens the mirror towards grazing angles (docs/blender-mapping.md)."]
     return lines
 
 

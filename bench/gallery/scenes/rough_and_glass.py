@@ -12,8 +12,8 @@ CAPTION = (f"Gold GGX spheres of roughness {', '.join(f'{r:g}' for r in ROUGHNES
            "filtered (its default, closer to Cycles with caustics on; "
            "tests/addon/test_surfaces_cycles.py); Cycles here, in the Whitted domain, traces "
            "no caustics, so its glass shadow is black. Point-light highlights on the rough "
-           "spheres are Whitted's Blinn-Phong fit of the GGX lobe; the glowing walls light "
-           "the floor only in Cycles (emission as light is issue 14's item 2).")
+           "spheres are each sphere's GGX lobe itself, as in Cycles (they were a Blinn-Phong "
+           "fit of it); the glowing walls light the floor in both.")
 CYCLES_SAMPLES = 512
 
 
