@@ -10,7 +10,7 @@ from ..scene.emitters import MESH_SHADOW_MARGIN
 from . import helper, kernel
 from .fresnel import fresnel
 from .geometry import offset_one
-from .microfacet import ggx_lobe, multiscatter_scale
+from .microfacet import albedos, compensation, ggx_lobe
 from .random import grid_shape, sobol_light_sample, uniform
 from .vectors import _unit
 
@@ -172,10 +172,13 @@ def _ggx(wx, wy, wz, wo, ns, i, alpha, reflect, layer, eta, fss, fresnel_model, 
     cos_m = min(max(wo[i, 0] * hx + wo[i, 1] * hy + wo[i, 2] * hz, 0.0), 1.0)
     cos_h = min(max(ns[i, 0] * hx + ns[i, 1] * hy + ns[i, 2] * hz, 0.0), 1.0)
     lobe = ggx_lobe(cos_o, cos_i, cos_h, alpha)
-    F = fresnel(cos_m, eta, fresnel_model)
+    layered = layer[0] > 0 or layer[1] > 0 or layer[2] > 0
+    F = fresnel(cos_m, eta, fresnel_model) if layered else 0.0
+    E = E_avg = 1.0
+    if fss[0] >= 0 or fss[1] >= 0 or fss[2] >= 0:
+        E, E_avg = albedos(cos_o, alpha)
     for k in range(3):
-        out[k] = (reflect[k] + layer[k] * F) * lobe * multiscatter_scale(cos_o, alpha,
-                                                                          fss[k])
+        out[k] = (reflect[k] + layer[k] * F) * lobe * compensation(E, E_avg, fss[k])
 
 
 @kernel

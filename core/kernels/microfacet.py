@@ -17,17 +17,21 @@ def _lerp_index(x):
 
 
 @kernel
-def multiscatter_scale(cos_o, alpha, fss):
-    """Multiscatter GGX's factor on a single-scatter lobe of mean Fresnel fss (1 where fss
-    is negative: single scatter)."""
-    if fss < 0:
-        return 1.0
+def albedos(cos_o, alpha):
+    """(E(cos θo, √α), E_avg(√α)), bilinear in the tables."""
     r, wr = _lerp_index(math.sqrt(alpha))
     m, wm = _lerp_index(max(cos_o, SMALLEST_COS))
     low = ALBEDO[r, m] * (1 - wm) + ALBEDO[r, m + 1] * wm
     high = ALBEDO[r + 1, m] * (1 - wm) + ALBEDO[r + 1, m + 1] * wm
-    E = low * (1 - wr) + high * wr
-    E_avg = AVERAGE[r] * (1 - wr) + AVERAGE[r + 1] * wr
+    return low * (1 - wr) + high * wr, AVERAGE[r] * (1 - wr) + AVERAGE[r + 1] * wr
+
+
+@kernel
+def compensation(E, E_avg, fss):
+    """Multiscatter GGX's factor on a single-scatter lobe of mean Fresnel fss, from the
+    albedos (1 where fss is negative: single scatter)."""
+    if fss < 0:
+        return 1.0
     f = min(fss, 1.0)
     fms = f * E_avg / (1.0 - f * (1.0 - E_avg))
     return 1.0 + fms * (1.0 - E) / E

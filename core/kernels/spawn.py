@@ -10,7 +10,7 @@ from . import helper, kernel
 from .fresnel import _cos_t, fresnel
 from .geometry import offset_one
 from .glossy import child_key, lobe_uniforms, shadowing_over_masking, visible_normal
-from .microfacet import multiscatter_scale
+from .microfacet import albedos, compensation
 
 DIRECT = int(Branch.DIRECT)
 # A reflection ray's kind and the branch it starts are the same number, and so are a
@@ -177,9 +177,12 @@ def _rough_ray(d, i, ns, ng, m, pass_, j, count, key, salts, depth, beta, reflec
             fw_any = fw_any or fresnel_reflect[m, k] + transmit[m, k] * glass > 0
         F = fresnel(cos_m, eta[i], fresnel_model) if fw_any else 0.0
         g = shadowing_over_masking(cos_o, _dot3(dir_, s, ns, i), a) / count
+        E = E_avg = 1.0
+        if fss[m, 0] >= 0 or fss[m, 1] >= 0 or fss[m, 2] >= 0:
+            E, E_avg = albedos(cos_o, a)
         for k in range(3):
             fw = fresnel_reflect[m, k] + (transmit[m, k] if glass else 0.0)
-            share = (reflect[m, k] + fw * F) * multiscatter_scale(cos_o, a, fss[m, k])
+            share = (reflect[m, k] + fw * F) * compensation(E, E_avg, fss[m, k])
             w_out[s, k] = beta[i, k] * share * g
         valid = _dot3(dir_, s, ng, i) > 0 and _dot3(dir_, s, ns, i) > 0
     else:

@@ -132,15 +132,19 @@ class RoughLobes:
 
 def rough_lobes(media: Media, material: np.ndarray, table: MaterialTable, refraction: bool,
                 fresnel) -> RoughLobes:
-    """η as core/reference/scatter.py spawn_rays computes it for the reflection lobe."""
-    eta = table.ior[material] / media.top_ior(table.ior)
-    layer = table.fresnel_reflect
-    if refraction:
-        clear = np.flatnonzero(table.clear[material])
-        if len(clear):
-            n_here, n_beyond, _ = media.take(clear).crossing(material[clear], table.ior)
-            eta[clear] = n_beyond / n_here
-        layer = layer + table.transmit
+    """η as core/reference/scatter.py spawn_rays computes it for the reflection lobe, at
+    the points whose material has a rough lobe (1 elsewhere, where nothing reads it)."""
+    eta = np.ones(len(material))
+    rough = np.flatnonzero(table.rough[material])
+    if len(rough):
+        m, here = material[rough], media.take(rough)
+        eta[rough] = table.ior[m] / here.top_ior(table.ior)
+        if refraction:
+            clear = np.flatnonzero(table.clear[m])
+            if len(clear):
+                n_here, n_beyond, _ = here.take(clear).crossing(m[clear], table.ior)
+                eta[rough[clear]] = n_beyond / n_here
+    layer = table.fresnel_reflect + table.transmit if refraction else table.fresnel_reflect
     return RoughLobes(eta, layer, fresnel)
 
 

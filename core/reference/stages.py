@@ -166,11 +166,16 @@ class NumpyStages:
                             self.rough_lobes(sp, rays))
 
     def rough_lobes(self, sp: ShadingPoints, rays: RayBatch) -> RoughLobes | None:
-        """η and layers of the GGX highlights, when some rough surface shows lights."""
+        """η and layers of the GGX highlights, when some rough surface shows lights; worked
+        out once per batch of shading points, not once per light."""
         if not self.plan.rough_highlights:
             return None
-        return rough_lobes(rays.media, sp.material, self.table, self.plan.refraction,
-                           self.fresnel)
+        cached = getattr(self, "_rough_lobes_of", None)
+        if cached is None or cached[0] is not sp:
+            cached = (sp, rough_lobes(rays.media, sp.material, self.table,
+                                      self.plan.refraction, self.fresnel))
+            self._rough_lobes_of = cached
+        return cached[1]
 
     def trace_shadows(self, shadow: ShadowBatch) -> None:
         """Zero (in place) the radiance of shadow rays that do not reach their light, and
