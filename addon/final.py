@@ -7,12 +7,15 @@ import time
 import traceback
 import warnings
 
+import bpy
+
 from ..core import render as core_render
 from ..core.errors import BudgetWarning, SceneError, SceneWarning, SettingsError
 from ..core.integrator.presets import preset_settings
 from ..core.integrator.render import prepare_backend
 from ..core.wavefront.plan import EffectPlan
 from ..core.wavefront.stats import time_split_text
+from . import first_run
 from .export import ExportCancelled, export_scene
 from .export.compositor import compositor_warnings
 from .result import RowWriter, core_passes
@@ -147,6 +150,7 @@ def _render(engine, depsgraph) -> None:
     line = prediction_line(result.stats)
     if line:
         engine.report({"INFO"}, line)
+    first_run.start(bpy.app.background)
 
 
 def prediction_line(stats: dict) -> str | None:

@@ -17,6 +17,7 @@ from ..core.errors import SceneError, SettingsError
 from ..core.integrator.calibration import load_calibration
 from ..core.integrator.pilot import run_pilot
 from ..core.integrator.predict import extrapolate
+from . import first_run
 from .export import ExportCancelled, export_scene
 
 # scene name → (pilot, the knobs it was traced with but samples, the core scene's camera)
@@ -90,6 +91,8 @@ def draw_prediction(layout, scene) -> None:
         error = "?" if predicted.rmse is None else f"{predicted.rmse:.3f}"
         row.label(text=f"Predicted {predicted.seconds:.1f} s, RMSE ≈ {error}")
     row.operator(WHITTED_OT_predict.bl_idname, text="", icon="FILE_REFRESH")
+    if first_run.STATE["status"] and first_run.STATE["status"] != "calibrated":
+        layout.label(text=f"Whitted: {first_run.STATE['status']}")
 
 
 @bpy.app.handlers.persistent

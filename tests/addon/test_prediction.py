@@ -69,3 +69,18 @@ def test_an_edit_of_the_scene_makes_the_prediction_stale(lit):
     lit.objects["Plane"].location.z += 0.1
     bpy.context.view_layer.update()
     assert prediction.current_prediction(lit) is None
+
+
+def test_first_run_calibrates_in_the_background_once(whitted, monkeypatch, tmp_path):
+    from whitted.addon import first_run
+    monkeypatch.setenv("WHITTED_CACHE", str(tmp_path))
+    monkeypatch.delenv("WHITTED_NO_CALIBRATION", raising=False)
+    monkeypatch.setitem(first_run.STATE, "thread", None)
+    assert first_run.start(background=True) is None          # headless: never
+    thread = first_run.start(background=False)
+    assert thread is not None and thread.daemon
+    thread.join(timeout=300)
+    assert first_run.STATE["status"] == "calibrated", first_run.STATE["error"]
+    assert (tmp_path / "calibration.json").exists()
+    monkeypatch.setitem(first_run.STATE, "thread", None)
+    assert first_run.start(background=False) is None         # calibrated: not again
