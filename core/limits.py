@@ -33,6 +33,9 @@ MAX_TERRAIN_RESOLUTION = 2049   # 8.4 M triangles, ~1.3 GB while generated
 MAX_TERRAIN_OCTAVES = 24        # past 24 doublings a 1 m wave is below float precision
 MAX_SPHERE_SEGMENTS = 4096
 MAX_SPHERE_RINGS = 2048
+# All generated objects of one scene together, checked before any is made: 33.5 M triangles
+# is about 5 GB by the render budget's 150 bytes a triangle (four terrains at their limit).
+MAX_GENERATED_TRIANGLES = 2**25
 
 # Textures: decoded to float32 RGB (12 bytes per pixel); 8192² is 805 MB.
 MAX_TEXTURE_PIXELS = 8192 * 8192

@@ -25,8 +25,8 @@ from ..io.scenefile import load_scene_with_settings
 from ..scene.image import write_atomically
 # The render command's checks, settings and writing, so that both commands behave alike.
 from .render import (
-    OUT_OF_MEMORY,
     ProgressBar,
+    Stage,
     apply_resolution,
     check_scene_file,
     image_outputs,
@@ -94,7 +94,7 @@ def run_distributed(args) -> int:
             print(f"error: {exc}", file=sys.stderr)
             return 2
         except MemoryError:
-            print(OUT_OF_MEMORY, file=sys.stderr)
+            print(Stage.message(), file=sys.stderr)
             return 2
     print(text, file=sys.stderr)
     return 0 if written else 2

@@ -154,8 +154,24 @@ def _show_warning(message, category, filename, lineno, file=None, line=None) -> 
     print(f"warning: {message}", file=sys.stderr)
 
 
-OUT_OF_MEMORY = ("error: out of memory: lower the resolution, samples, area_samples or "
-                 "threads, or set a lower --memory-limit so that the chunk size shrinks")
+# What ran out of memory, by the stage it happened in, and the knob to lower for each.
+_STAGE_FIX = {
+    "loading": "while loading the scene: lower its meshes' or generators' resolution or "
+               "its textures' size",
+    "rendering": "while rendering (the BVH, the film or rays in flight): lower the "
+                 "triangle count, the resolution, samples, area_samples or threads, or give "
+                 "a lower --memory-limit so that the chunk size shrinks",
+    "writing": "while writing the image: lower the resolution",
+}
+
+
+class Stage:
+    """The stage a command is in, for the one line an out-of-memory error prints."""
+    now = "rendering"
+
+    @classmethod
+    def message(cls) -> str:
+        return f"error: out of memory {_STAGE_FIX.get(cls.now, _STAGE_FIX['rendering'])}"
 
 
 @contextlib.contextmanager
@@ -176,7 +192,7 @@ def run_render(args) -> int:
         except (SceneError, SettingsError, ValueError) as exc:
             print(f"error: {exc}", file=sys.stderr)
         except MemoryError:
-            print(OUT_OF_MEMORY, file=sys.stderr)
+            print(Stage.message(), file=sys.stderr)
         return 2
 
 
@@ -192,12 +208,15 @@ def _render(args) -> int:
     scene_path = check_scene_file(args.scene)
     outputs = image_outputs(args)
     check_outputs(outputs, [("the scene file", scene_path)])      # before the long load
+    Stage.now = "loading"
     scene, defaults = load_scene_with_settings(scene_path,
                                                allow_outside=args.allow_outside_paths)
     check_outputs(outputs, scene_inputs(scene, scene_path))        # and its textures
     apply_resolution(scene, args)
     settings = settings_from_args(defaults, args)
+    Stage.now = "rendering"
     result = render(scene, settings, progress=None if args.quiet else ProgressBar())
+    Stage.now = "writing"
     written = write_all(result.image, [out.path for out in outputs])
     problem = _nonfinite_report(result.stats)
     if problem:

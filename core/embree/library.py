@@ -82,6 +82,7 @@ GEOMETRY_TYPE_TRIANGLE = 0
 BUFFER_TYPE_INDEX, BUFFER_TYPE_VERTEX = 0, 1
 FORMAT_UINT3, FORMAT_FLOAT3 = 0x5003, 0x9003
 SCENE_FLAG_ROBUST = 1 << 2
+ERROR_OUT_OF_MEMORY = 4          # RTC_ERROR_OUT_OF_MEMORY (rtcore_device.h)
 _BUILD_CALLS = [
     ("rtcNewDevice", "vp", ["char_p"]),
     ("rtcGetDeviceError", "int", ["vp"]),
@@ -165,6 +166,8 @@ class NativeScene:
         lib = self._lib = library(self.version)
         self._device = _device(self.version)
         self.handle = lib.rtcNewScene(self._device)
+        if not self.handle:         # Embree's only answer when it cannot allocate one
+            raise MemoryError(f"Embree {self.version} could not make a scene (out of memory)")
         lib.rtcSetSceneFlags(self.handle, SCENE_FLAG_ROBUST)
         self._buffers = []    # Embree reads these in place: keep them alive with the scene
         # RTCIntersectContext (Embree 3): all-zero is "incoherent rays, no filter".
@@ -181,6 +184,8 @@ class NativeScene:
         verts[:-1] = vertices
         tris = np.ascontiguousarray(triangles, np.uint32)
         geom = lib.rtcNewGeometry(self._device, GEOMETRY_TYPE_TRIANGLE)
+        if not geom:
+            raise MemoryError(f"Embree {self.version} could not make a mesh (out of memory)")
         lib.rtcSetSharedGeometryBuffer(geom, BUFFER_TYPE_VERTEX, 0, FORMAT_FLOAT3,
                                        verts.ctypes.data, 0, 12, len(vertices))
         lib.rtcSetSharedGeometryBuffer(geom, BUFFER_TYPE_INDEX, 0, FORMAT_UINT3,
@@ -194,6 +199,8 @@ class NativeScene:
         """Build the BVH; ctypes lets other Python threads run meanwhile."""
         self._lib.rtcCommitScene(self.handle)
         error = self._lib.rtcGetDeviceError(self._device)
+        if error == ERROR_OUT_OF_MEMORY:
+            raise MemoryError(f"Embree {self.version} ran out of memory building the BVH")
         if error:
             raise RuntimeError(f"Embree {self.version} could not build the scene "
                                f"(error code {error})")

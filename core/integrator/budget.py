@@ -14,6 +14,11 @@ estimate beside the measured peak for several settings):
   shading point's area samples are traced together, 290–350 bytes per ray (NumPy; 360
   taken) or ~60 (compiled; 80 taken);
 - the geometry: Embree's BVH and our copies, ~150 bytes per triangle;
+- the textures: each decoded image once however many materials use it (float32, 4 bytes
+  a channel), and for the compiled back end the float64 copy each shader program packs
+  its images into (core/nodes/program.py packed_images, 8 bytes a channel). The decoded
+  images are in the resident set already when the budget is checked, so they are taken
+  out of "what the process holds" rather than counted twice;
 - what the process holds already (its resident set now: the interpreter, the libraries,
   the scene, in Blender all of Blender), plus ~64 MiB when the compiled kernels
   (core/kernels/compiled.py) are yet to be loaded, and a 32 MiB margin.
@@ -67,11 +72,32 @@ def physical_memory() -> int | None:
     return total
 
 
+def address_space_room() -> int | None:
+    """Where the process runs under an address-space limit (ulimit -v, RLIMIT_AS): that
+    limit, less what is mapped and not resident now, so that it reads as a limit on the
+    resident set the estimate counts in. None where there is no such limit."""
+    try:
+        import resource
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if soft == resource.RLIM_INFINITY or soft <= 0:
+            return None
+        fields = Path("/proc/self/statm").read_text().split()
+        page = os.sysconf("SC_PAGE_SIZE")
+        mapped, resident = int(fields[0]) * page, int(fields[1]) * page
+    except (ImportError, OSError, ValueError, IndexError, AttributeError):
+        return None
+    return max(soft - (mapped - resident), 0)
+
+
 def memory_limit(settings: RenderSettings) -> int | None:
+    """The limit given, or 75 % of physical memory; never above what ulimit -v leaves."""
     if settings.memory_limit:
-        return settings.memory_limit
-    total = physical_memory()
-    return None if total is None else int(total * DEFAULT_SHARE)
+        limit = settings.memory_limit
+    else:
+        total = physical_memory()
+        limit = None if total is None else int(total * DEFAULT_SHARE)
+    room = address_space_room()
+    return room if limit is None else limit if room is None else min(limit, room)
 
 
 def resident_bytes() -> int:
@@ -95,10 +121,35 @@ class Estimate:
     threads: int
     geometry: int
     process: int
+    textures: int = 0
 
     @property
     def total(self) -> int:
-        return self.process + self.film + self.geometry + self.per_thread * self.threads
+        return (self.process + self.film + self.geometry + self.textures
+                + self.per_thread * self.threads)
+
+
+def _images(texture) -> list:
+    """The ImageTextures a material's texture (an image, or a shader program's) reads."""
+    if hasattr(texture, "pixels"):
+        return [texture]
+    return [t for t in getattr(texture, "images", ()) if hasattr(t, "pixels")]
+
+
+def texture_bytes(scene, backend: str) -> tuple[int, int]:
+    """(bytes of the decoded images, each once; bytes the render adds to them)."""
+    decoded, added = {}, 0
+    programs = {id(m.texture): m.texture for m in scene.materials
+                if getattr(m.texture, "images", None)}
+    for material in scene.materials:
+        for image in _images(material.texture):
+            decoded[id(image.pixels)] = image.pixels.nbytes
+    env = getattr(scene.world, "texture", None)
+    if env is not None:
+        decoded[id(env.image.pixels)] = env.image.pixels.nbytes
+    if backend == "numba":      # each program packs its images as float64 (once, cached)
+        added = sum(2 * t.pixels.nbytes for p in programs.values() for t in _images(p))
+    return sum(decoded.values()), added
 
 
 def film_bytes_per_pixel(passes=None) -> int:
@@ -120,10 +171,12 @@ def estimate(scene, settings: RenderSettings, pixels: int, passes=None) -> Estim
     shadow = SHADOW_SAMPLE_BYTES[backend] * settings.area_samples if extended else 0
     per_thread = rays * (RAY_BYTES[backend] + shadow)
     chunks = -(-pixels // max(1, settings.chunk_size // settings.samples))
+    decoded, added = texture_bytes(scene, backend)
     return Estimate(film=pixels * film_bytes_per_pixel(passes), per_thread=per_thread,
                     threads=max(1, min(settings.thread_count, chunks)),
                     geometry=scene.triangle_count * TRIANGLE_BYTES,
-                    process=process_bytes(backend))
+                    process=max(process_bytes(backend) - decoded, MARGIN_BYTES),
+                    textures=decoded + added)
 
 
 def fit(scene, settings: RenderSettings, pixels: int, passes=None) -> RenderSettings:
@@ -151,12 +204,21 @@ def fit(scene, settings: RenderSettings, pixels: int, passes=None) -> RenderSett
 def _over_budget(est: Estimate, settings: RenderSettings, pixels: int, limit: int) -> str:
     parts = {"the resolution (film)": est.film,
              "threads, samples or area_samples (rays in flight)": est.per_thread * est.threads,
-             "the triangle count (geometry)": est.geometry}
+             "the triangle count (geometry)": est.geometry,
+             "the textures' resolution (textures)": est.textures}
     biggest = max(parts, key=parts.get)
     return (f"render needs about {size_text(est.total)} at its peak, more than the memory "
             f"limit of {size_text(limit)}, even at chunk_size {MIN_CHUNK_SIZE}: film "
             f"{size_text(est.film)} for {pixels:,} pixels, {size_text(est.per_thread)} per "
             f"thread x {est.threads} threads (samples {settings.samples}, area_samples "
-            f"{settings.area_samples}), geometry {size_text(est.geometry)}, this process "
+            f"{settings.area_samples}), geometry {size_text(est.geometry)}, textures "
+            f"{size_text(est.textures)}, this process "
             f"{size_text(est.process)}; lower {biggest}, "
-            f"or raise the limit (--memory-limit, RenderSettings.memory_limit)")
+            f"or raise the limit ({_limit_knob(settings, limit)})")
+
+
+def _limit_knob(settings: RenderSettings, limit: int) -> str:
+    room = address_space_room()
+    if room is not None and room <= limit:
+        return "ulimit -v, the address-space limit this process runs under"
+    return "--memory-limit, RenderSettings.memory_limit"

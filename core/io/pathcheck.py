@@ -25,16 +25,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO, Iterable
 
+from .. import files
 from ..errors import SceneError
+from ..files import file_kind
 from ..scene.material import ImageTexture
 
 # POSIX's usual limits (Linux, macOS): a name of at most 255 bytes, a path below 4096.
 NAME_MAX = 255
 PATH_MAX = 4096
 SEPARATORS = tuple({os.sep, os.altsep} - {None})
-_FILE_KINDS = ((stat.S_ISREG, "a regular file"), (stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
-               (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
-               (stat.S_ISSOCK, "a socket"), (stat.S_ISLNK, "a symlink"))
 
 
 class PathRefused(SceneError):
@@ -64,10 +63,6 @@ def shown(path) -> str:
     if len(text) > 160:
         text = f"{text[:80]}...{text[-60:]} ({len(os.fspath(path)):,} characters)"
     return text
-
-
-def file_kind(mode: int) -> str:
-    return next((name for test, name in _FILE_KINDS if test(mode)), "not a regular file")
 
 
 def os_phrase(exc: OSError) -> str:
@@ -143,18 +138,10 @@ def is_folder(path) -> bool:
 def open_regular(path, *, follow_links: bool = True) -> BinaryIO:
     """`path` opened for reading, refused unless it is a regular file. O_NONBLOCK: a FIFO
     opens at once (and is refused) instead of waiting forever for a writer."""
-    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0)
-    if not follow_links:
-        flags |= getattr(os, "O_NOFOLLOW", 0)
-    fd = os.open(path, flags)
     try:
-        mode = os.fstat(fd).st_mode
-        if not stat.S_ISREG(mode):
-            raise PathRefused(f"{shown(path)}: is {file_kind(mode)}, not a regular file")
-        return os.fdopen(fd, "rb")
-    except BaseException:
-        os.close(fd)
-        raise
+        return files.open_regular(path, follow_links=follow_links)
+    except files.NotRegularFile as exc:
+        raise PathRefused(f"{shown(path)}: is {file_kind(exc.mode)}, not a regular file") from None
 
 
 def open_inside(folder: Path, name: str) -> tuple[BinaryIO, os.stat_result]:

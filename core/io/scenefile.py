@@ -16,17 +16,19 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import files
 from ..checks import is_whole, short, type_phrase
 from ..errors import SceneError, SceneWarning
 from ..limits import MAX_REPORTED_ERRORS, MAX_SCENE_FILE_BYTES
 from ..nodes import ShaderProgram
 from ..scene.camera import Camera
 from ..scene.environment import EnvironmentTexture
-from ..scene.generators import GENERATORS
+from ..scene.generators import GENERATORS, check_generated_total
 from ..scene.image import TextureUnusable
 from ..scene.lights import AreaLight, PointLight, SpotLight, SunLight
 from ..scene.material import CheckerTexture, ImageTexture, Material
 from ..scene.scene import Scene, World
+from .pathcheck import file_kind, name_problem, os_phrase
 from .paths import confined
 from .schema import (
     labelled_path,
@@ -121,6 +123,7 @@ class _Loader:
         self.path, self.allow_outside = path, allow_outside
         self.base = path.parent
         self.problems: list[str] = []
+        self.images: dict = {}          # decoded textures, by file (decoded)
 
     def where(self, *parts) -> str:
         return f"{printable(self.path.name)}: " + "".join(parts)
@@ -154,15 +157,24 @@ class _Loader:
         return doc
 
     def read(self) -> bytes:
+        """The file's bytes, bounded by what is read (a FIFO, a device or a growing file
+        says nothing true in st_size) and opened without blocking (a FIFO would wait
+        forever for a writer)."""
         shown = printable(self.path)
+        problem = name_problem(str(self.path))
+        if problem:
+            raise SceneError(f"{shown}: {problem}")
         try:
-            size = self.path.stat().st_size
-            if size > MAX_SCENE_FILE_BYTES:
-                raise SceneError(f"{shown}: {size:,} bytes; a scene file may hold at most "
-                                 f"{MAX_SCENE_FILE_BYTES:,} (generate large meshes instead)")
-            raw = self.path.read_bytes()
+            raw = files.read_regular(self.path, MAX_SCENE_FILE_BYTES)
+        except files.NotRegularFile as exc:
+            raise SceneError(f"{shown}: is {file_kind(exc.mode)}, not a regular file; give "
+                             f"the scene file (.json) itself") from None
+        except files.TooLarge:
+            raise SceneError(f"{shown}: more than {MAX_SCENE_FILE_BYTES:,} bytes; a scene "
+                             f"file may hold at most that (generate large meshes "
+                             f"instead)") from None
         except OSError as exc:
-            raise SceneError(f"{shown}: cannot be read ({exc.strerror})") from None
+            raise SceneError(f"{shown}: cannot be read ({os_phrase(exc)})") from None
         deep = nesting_error(raw)
         if deep:
             raise SceneError(self.where(deep))
@@ -190,6 +202,10 @@ class _Loader:
 
     def load(self) -> tuple[Scene, dict]:
         doc = self.document()
+        try:
+            check_generated_total(doc.get("objects", []))
+        except SceneError as exc:
+            raise SceneError(self.where(f"objects: {exc}")) from None
         scene = Scene()
         names = self.materials(scene, doc.get("materials", {}))
         for i, obj in enumerate(doc.get("objects", [])):
@@ -233,9 +249,7 @@ class _Loader:
         _check_file_name(spec["path"])
         path = confined(self.base, spec["path"], "path", self.allow_outside)
         try:
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always", SceneWarning)
-                image = ImageTexture.from_file(str(path), spec.get("colorspace", "sRGB"))
+            image, caught = self.decoded(path, spec.get("colorspace", "sRGB"))
         except TextureUnusable as exc:
             # Render on with Blender's stand-in for a missing image: loud magenta.
             warnings.warn(self.where(f"{where}: {exc}; magenta is used instead"),
@@ -246,6 +260,24 @@ class _Loader:
                        else w.message)
             warnings.warn(message, w.category, stacklevel=2)
         return image
+
+    def decoded(self, path: Path, colorspace: str) -> tuple[ImageTexture, list]:
+        """The texture and the warnings its decoding gave, decoded once per file and colour
+        space however many materials use it (40 materials of one 8192² texture were 40
+        decodes, 32 GB). A file is known by its device, inode, size and time of change."""
+        try:
+            st = os.stat(path)
+            key = (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns, colorspace)
+        except (OSError, ValueError):
+            key = None                  # the reader says what is wrong with it
+        if key in self.images:
+            return self.images[key]
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", SceneWarning)
+            image = ImageTexture.from_file(str(path), colorspace)
+        if key is not None:
+            self.images[key] = image, caught
+        return image, caught
 
     def world(self, spec: dict) -> World:
         args = dict(spec)

@@ -231,15 +231,37 @@ def number_errors(doc) -> list[str]:
     return out
 
 
-_STRING = re.compile(rb'"(?:[^"\\]|\\.)*"')
+NESTING_BLOCK = 1 << 18         # bytes; the arrays of one block take ~20 bytes each
 
 
 def nesting_depth(text: bytes) -> int:
-    """How deep [ and { nest, counted without parsing (strings are skipped)."""
-    stripped = np.frombuffer(_STRING.sub(b'""', text), dtype=np.uint8)
-    step = (np.isin(stripped, (ord("["), ord("{"))).astype(np.int32)
-            - np.isin(stripped, (ord("]"), ord("}"))).astype(np.int32))
-    return int(np.cumsum(step).max(initial=0))
+    """How deep [ and { nest, counted without parsing (brackets inside strings are skipped).
+
+    Read a block at a time, carrying what the next block needs (inside a string or not,
+    the backslashes just before, the depth), so that the memory used is a few arrays of one
+    block whatever the file holds (a regex over strings took ~125 bytes per character)."""
+    deepest = depth = backslashes = 0
+    inside = False
+    view = memoryview(text)
+    for start in range(0, len(text), NESTING_BLOCK):
+        block = np.frombuffer(view[start:start + NESTING_BLOCK], dtype=np.uint8)
+        n = len(block)
+        at = np.arange(n)
+        # The run of backslashes just before each byte: an odd run escapes a quote.
+        last_other = np.maximum.accumulate(np.where(block != ord("\\"), at, -1 - backslashes))
+        run_through = at - last_other
+        run_before = np.concatenate(([backslashes], run_through[:-1]))
+        quotes = (block == ord('"')) & (run_before % 2 == 0)
+        quotes_so_far = np.cumsum(quotes) + inside
+        outside = quotes_so_far % 2 == 0        # a bracket is never a quote
+        opens = (block == ord("[")) | (block == ord("{"))
+        closes = (block == ord("]")) | (block == ord("}"))
+        step = (opens.astype(np.int64) - closes) * outside
+        levels = depth + np.cumsum(step)
+        deepest = max(deepest, int(levels.max(initial=depth)))
+        depth, inside = int(levels[-1]), bool(quotes_so_far[-1] % 2)
+        backslashes = int(run_through[-1])
+    return deepest
 
 
 def nesting_error(text: bytes) -> str | None:

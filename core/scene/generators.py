@@ -8,10 +8,11 @@ import math
 
 import numpy as np
 
-from ..checks import flag, number, positive_int, vec3, whole
+from ..checks import flag, is_whole, number, positive_int, vec3, whole
 from ..errors import SceneError
 from ..limits import (
     MAX_COORDINATE,
+    MAX_GENERATED_TRIANGLES,
     MAX_SEED,
     MAX_SPHERE_RINGS,
     MAX_SPHERE_SEGMENTS,
@@ -118,3 +119,36 @@ def box(center=(0, 0, 0), size=(1, 1, 1)):
 
 
 GENERATORS = {"terrain": terrain, "uv_sphere": uv_sphere, "box": box}
+
+
+def _whole_or(value, default: int) -> int:
+    return value if is_whole(value) and value > 0 else default
+
+
+def triangle_count(generator: str, params: dict) -> int:
+    """The triangles `generator` would make from `params`, counted without making them
+    (a parameter out of range counts as its default: the generator itself refuses it)."""
+    if generator == "terrain":
+        res = min(_whole_or(params.get("resolution"), 709), MAX_TERRAIN_RESOLUTION)
+        return 2 * (res - 1) ** 2
+    if generator == "uv_sphere":
+        seg = min(_whole_or(params.get("segments"), 64), MAX_SPHERE_SEGMENTS)
+        rings = min(_whole_or(params.get("rings"), 32), MAX_SPHERE_RINGS)
+        return 2 * seg * (rings - 1)
+    return 12 if generator == "box" else 0
+
+
+def check_generated_total(objects: list) -> None:
+    """The triangles of every generated object together, before any is made: each
+    generator's own limits bound one object, and six terrains at theirs (50 M triangles,
+    about 7 GB) in a 1 KB file ran past a minute."""
+    counts = [(i, o["generator"], triangle_count(o["generator"], o.get("params", {})))
+              for i, o in enumerate(objects) if o.get("type") == "generated"]
+    total = sum(n for _, _, n in counts)
+    if total > MAX_GENERATED_TRIANGLES:
+        largest = max(counts, key=lambda c: c[2])
+        raise SceneError(f"the generated objects make {total:,} triangles together, more "
+                         f"than the {MAX_GENERATED_TRIANGLES:,} a scene may generate "
+                         f"({len(counts)} objects; the largest, objects[{largest[0]}] "
+                         f"({largest[1]}), makes {largest[2]:,}); lower their resolution, "
+                         f"segments or rings, or generate fewer")

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import files
 from ..errors import SceneError
 from ..limits import MAX_TEXTURE_PIXELS
 
@@ -156,15 +157,21 @@ def texture_format(head: bytes) -> str | None:
 
 
 def _read_bounded(path: Path) -> bytes:
+    """The file's bytes, bounded by what is read, opened without blocking: a FIFO or a
+    device is refused by what the opened file is, not by a stat before (or its st_size)."""
     try:
-        with open(path, "rb") as f:
-            data = f.read(MAX_TEXTURE_FILE_BYTES + 1)
-    except OSError:
-        raise TextureUnusable(path) from None
-    if len(data) > MAX_TEXTURE_FILE_BYTES:
+        return files.read_regular(path, MAX_TEXTURE_FILE_BYTES)
+    except files.NotRegularFile as exc:
+        if stat.S_ISDIR(exc.mode):      # as a missing file: a scene cannot probe the disk
+            raise TextureUnusable(path) from None
+        raise SceneError(f"image texture {str(path)!r}: is {files.file_kind(exc.mode)}, not "
+                         f"an image file (reading it would block or never end); give the "
+                         f"image file itself") from None
+    except files.TooLarge:
         raise SceneError(f"image texture {str(path)!r}: larger than "
-                         f"{MAX_TEXTURE_FILE_BYTES:,} bytes")
-    return data
+                         f"{MAX_TEXTURE_FILE_BYTES:,} bytes") from None
+    except (OSError, ValueError):
+        raise TextureUnusable(path) from None
 
 
 def _check_name(path: Path, kind: str) -> None:
