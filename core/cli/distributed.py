@@ -29,20 +29,22 @@ from .render import (
     Stage,
     apply_resolution,
     check_scene_file,
+    decimal_number,
     image_outputs,
     memory_size,
     settings_from_args,
     warnings_as_lines,
+    whole_number,
     write_all,
 )
 
-QUALITY_FLAGS = (("--samples", int, "camera samples per pixel"),
-                 ("--max-depth", int, "reflection/refraction bounces"),
-                 ("--area-samples", int, "shadow rays per area light sample"),
-                 ("--adaptive", float, "adaptive anti-aliasing threshold"),
-                 ("--max-samples", int, "samples per refined pixel (--adaptive)"),
-                 ("--width", int, "image width in pixels"),
-                 ("--height", int, "image height in pixels"))
+QUALITY_FLAGS = (("--samples", whole_number, "camera samples per pixel"),
+                 ("--max-depth", whole_number, "reflection/refraction bounces"),
+                 ("--area-samples", whole_number, "shadow rays per area light sample"),
+                 ("--adaptive", decimal_number, "adaptive anti-aliasing threshold"),
+                 ("--max-samples", whole_number, "samples per refined pixel (--adaptive)"),
+                 ("--width", whole_number, "image width in pixels"),
+                 ("--height", whole_number, "image height in pixels"))
 
 
 def add_distributed_command(subparsers) -> None:
@@ -53,14 +55,15 @@ def add_distributed_command(subparsers) -> None:
     what = d.add_mutually_exclusive_group(required=True)
     what.add_argument("--frames", metavar="GLOB", help="bundle folders, one task per frame")
     what.add_argument("--tiles", metavar="COLSxROWS", help="one frame in this many tiles")
-    what.add_argument("--tile-size", type=int, metavar="PIXELS", help="one frame in tiles this big")
+    what.add_argument("--tile-size", type=whole_number, metavar="PIXELS",
+                      help="one frame in tiles this big")
     where = d.add_mutually_exclusive_group(required=True)
     where.add_argument("--scheduler", metavar="ADDRESS", help="an existing cluster: tcp://host:8786")
-    where.add_argument("--local-workers", type=int, metavar="N",
+    where.add_argument("--local-workers", type=whole_number, metavar="N",
                        help="start N worker processes on 127.0.0.1 and stop them afterwards")
     where.add_argument("--in-process", action="store_true",
                        help="no cluster: render every task here (a farm's one task per frame)")
-    d.add_argument("--frame", type=int, metavar="N",
+    d.add_argument("--frame", type=whole_number, metavar="N",
                    help="with --frames: the #### in its pattern is this frame number")
     d.add_argument("-o", "--output", required=True,
                    help="image (.png or .npy); frames: with #### for the frame number")
@@ -68,8 +71,9 @@ def add_distributed_command(subparsers) -> None:
     d.add_argument("--passes", help="also write every pass here (.npz; #### for frames)")
     d.add_argument("--balance", action="store_true",
                    help="tiles of equal predicted cost (a Draft pass measures rays per pixel)")
-    d.add_argument("--threads", type=int, default=1, help="render threads per task (0: all cores)")
-    d.add_argument("--timeout", type=float, default=30.0,
+    d.add_argument("--threads", type=whole_number, default=1,
+                   help="render threads per task (0: all cores)")
+    d.add_argument("--timeout", type=decimal_number, default=30.0,
                    help="seconds to wait for the scheduler and the first worker")
     d.add_argument("--preset", choices=PRESET_NAMES, help="quality preset (tiles)")
     d.add_argument("--memory-limit", type=memory_size, metavar="SIZE",

@@ -35,9 +35,40 @@ from ..wavefront.stats import time_split_text
 UNITS = {"": 1, "K": 2**10, "M": 2**20, "G": 2**30, "T": 2**40}
 
 
+# What the command line takes as numbers: ASCII digits only. Python's int() and float()
+# also read '٤' (Arabic-Indic four), '１６' and '1_0', which no user means as a count.
+_WHOLE = re.compile(r"[-+]?[0-9]+", re.ASCII)
+_DECIMAL = re.compile(r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?"
+                      r"|[-+]?(?:nan|inf|infinity)", re.ASCII | re.IGNORECASE)
+
+
+def _refused_number(text: str, kind: str) -> argparse.ArgumentTypeError:
+    odd = next((c for c in text if not (c.isascii() and c.isprintable())), None)
+    why = (f": {odd!r} is not one of the digits 0-9" if odd is not None
+           else ": '_' is not allowed in numbers here" if "_" in text else "")
+    return argparse.ArgumentTypeError(f"{text!r} is not {kind}{why}; write it with the "
+                                      f"digits 0-9")
+
+
+def whole_number(text: str) -> int:
+    """A whole number in ASCII digits ('16', '-1'); refused: '٤', '1_0', '1e3', '4.0'."""
+    if not _WHOLE.fullmatch(text.strip()):
+        raise _refused_number(text, "a whole number")
+    return int(text)
+
+
+def decimal_number(text: str) -> float:
+    """A number in ASCII digits ('0.05', '1e-3'; 'nan' and 'inf' are left to the checks
+    of each option, which say why they are refused); refused: '٠٫٥', '1_0'."""
+    if not _DECIMAL.fullmatch(text.strip()):
+        raise _refused_number(text, "a number")
+    return float(text)
+
+
 def memory_size(text: str) -> int:
     """'8G', '512M', '1.5GiB' or a number of bytes."""
-    match = re.fullmatch(r"\s*(\d+(?:\.\d+)?)\s*([KMGT]?)(?:i?B)?\s*", text, re.IGNORECASE)
+    match = re.fullmatch(r"\s*([0-9]+(?:\.[0-9]+)?)\s*([KMGT]?)(?:i?B)?\s*", text,
+                         re.IGNORECASE | re.ASCII)
     if not match:
         raise argparse.ArgumentTypeError(f"{text!r} is not a size: write e.g. 8G, 512M or "
                                          f"a number of bytes")
@@ -53,16 +84,18 @@ def add_render_command(sub) -> None:
     r.add_argument("-o", "--output", required=True,
                    help="image to write: .png (sRGB, 8 bit) or .npy (linear float32 RGBA)")
     r.add_argument("--linear", help="also write the linear image here (.npy)")
-    r.add_argument("--samples", type=int, help="camera samples per pixel")
-    r.add_argument("--max-depth", type=int, help="reflection/refraction bounces")
-    r.add_argument("--width", type=int, help="image width in pixels")
-    r.add_argument("--height", type=int, help="image height in pixels")
-    r.add_argument("--threads", type=int, default=0,
+    r.add_argument("--samples", type=whole_number, help="camera samples per pixel")
+    r.add_argument("--max-depth", type=whole_number, help="reflection/refraction bounces")
+    r.add_argument("--width", type=whole_number, help="image width in pixels")
+    r.add_argument("--height", type=whole_number, help="image height in pixels")
+    r.add_argument("--threads", type=whole_number, default=0,
                    help="worker threads (0: one per core; never more than the cores)")
-    r.add_argument("--area-samples", type=int, help="shadow rays per area light sample")
-    r.add_argument("--adaptive", type=float, metavar="THRESHOLD",
+    r.add_argument("--area-samples", type=whole_number,
+                   help="shadow rays per area light sample")
+    r.add_argument("--adaptive", type=decimal_number, metavar="THRESHOLD",
                    help="adaptive anti-aliasing: refine pixels whose samples differ by more")
-    r.add_argument("--max-samples", type=int, help="samples per refined pixel (--adaptive)")
+    r.add_argument("--max-samples", type=whole_number,
+                   help="samples per refined pixel (--adaptive)")
     r.add_argument("--preset", choices=PRESET_NAMES,
                    help="quality preset (docs/accuracy.md); the flags above override it")
     r.add_argument("--memory-limit", type=memory_size, metavar="SIZE",
