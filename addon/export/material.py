@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...core import ImageTexture, Material
-from ...core.reference.glossy import single_scatter_albedo
+from ...core import ImageTexture, Material, SceneError
+from ...core.limits import MAX_TEXTURE_PIXELS
 from ...core.nodes import ShaderProgram
+from ...core.reference.glossy import single_scatter_albedo
 from ...core.scene.image import srgb_to_linear
 from .lobes import Lobes, fresnel_f0, roughness_to_shininess, specular_ior
 from .nodes import node_tree_of, surface_source
@@ -100,6 +101,13 @@ def volume_node(tree):
     return None if link.is_muted else link.from_node
 
 
+def invalid_link_note(link) -> str:
+    """The report line of a link Blender marks invalid: one that closes a cycle."""
+    return (f"the link from {link.from_node.name!r} to {link.to_node.name!r} "
+            f"{link.to_socket.name} is invalid (it closes a cycle of shader nodes, which "
+            f"Blender draws red) and is left out, as Cycles leaves it out: remove it")
+
+
 def volume_name(node) -> str:
     """How the report names a volume node: its label or name, and its kind."""
     title = node.label or node.name
@@ -127,6 +135,7 @@ class _Walker:
         self.nodes = NodeCompiler(self.warn, context, images,
                                   attributes if attributes is not None else [], baked)
         self.normal = None           # the Normal Map or Bump of the material's BSDFs
+        self._walking: list = []     # the shader nodes being walked, outermost first
         self._normal_socket = None
         # Rough metal and glossy lobes (node name, roughness, kind), whose highlights of
         # lights are the Blinn-Phong fit: reported when the scene has lights.
@@ -141,6 +150,19 @@ class _Walker:
             node = node.inputs[0].links[0].from_node if node.inputs[0].is_linked else None
             if node is None:
                 return Lobes()
+        walking = self._walking
+        if any(n == node for n in walking):     # two Mix Shaders feeding each other, say
+            loop = walking[next(i for i, n in enumerate(walking) if n == node):] + [node]
+            self.warn(f"shader nodes link in a cycle ({' -> '.join(repr(n.name) for n in loop)}"
+                      f"); the link that closes it is left out: remove one of those links")
+            return Lobes()
+        walking.append(node)
+        try:
+            return self._shader(node)
+        finally:
+            walking.pop()
+
+    def _shader(self, node) -> Lobes:
         handler = SHADERS.get(node.bl_idname)
         if handler is None:
             self.warn(f"{node.bl_idname} ({node.name!r}) is not supported; it is rendered "
@@ -165,7 +187,13 @@ class _Walker:
                       "per material; the first BSDF's is used")
 
     def linked_shader(self, socket) -> Lobes:
-        return self.shader(socket.links[0].from_node) if socket.is_linked else Lobes()
+        if not socket.is_linked:
+            return Lobes()
+        link = socket.links[0]
+        if not link.is_valid:           # Blender's mark of a link in a cycle (drawn red)
+            self.warn(invalid_link_note(link))
+            return Lobes()
+        return self.shader(link.from_node)
 
     def principled(self, node) -> Lobes:
         base, texture = self.color(node, "Base Color")
@@ -362,6 +390,11 @@ def image_to_texture(image, warn) -> ImageTexture:
     if width == 0 or height == 0:
         warn(f"image {image.name!r} could not be loaded; grey is used")
         return ImageTexture(pixels=np.full((1, 1, 3), 0.8, np.float32))
+    if width * height > MAX_TEXTURE_PIXELS:     # before 4 bytes x channels of each is copied
+        raise SceneError(f"image {image.name!r}: {width}x{height} = {width * height:,} "
+                         f"pixels, more than the limit of {MAX_TEXTURE_PIXELS:,} (8192²) a "
+                         f"texture may have; scale it down (Image > Resize) or use a "
+                         f"smaller copy")
     flat = np.empty(width * height * image.channels, dtype=np.float32)
     image.pixels.foreach_get(flat)
     pixels = flat.reshape(height, width, image.channels)[::-1, :, :min(3, image.channels)]

@@ -16,6 +16,7 @@ from .context import ObjectContext
 from .handlers import HANDLERS
 
 FLOAT_TYPES = {"VALUE", "INT", "BOOLEAN"}
+_IN_PROGRESS = object()         # a memo entry while its node's inputs are compiled
 
 
 class NodeCompiler:
@@ -34,6 +35,12 @@ class NodeCompiler:
     # -- sockets ---------------------------------------------------------------------------
     def socket(self, socket, stack=()) -> Val:
         """The value of an input socket, as the socket's type wants it."""
+        if socket.is_linked and not socket.links[0].is_valid:    # closes a cycle
+            link = socket.links[0]
+            self.warn(f"the link from {link.from_node.name!r} to {link.to_node.name!r} "
+                      f"{socket.name} is invalid (it closes a cycle of shader nodes, which "
+                      f"Blender draws red) and is left out, as Cycles leaves it out: "
+                      f"remove it")
         try:
             src = source_of(socket, stack)
         except GroupCycle as cycle:
@@ -48,7 +55,13 @@ class NodeCompiler:
             return self.default(socket)
         key = (src.node.as_pointer(), src.output.identifier,
                tuple(g.as_pointer() for g in src.stack))
+        if self._memo.get(key, 0) is _IN_PROGRESS:     # a node that feeds itself
+            self.warn(f"shader nodes link in a cycle through {src.node.name!r} (feeding "
+                      f"{socket.node.name!r} {socket.name}); the unlinked value of "
+                      f"{socket.name} is used: remove one of the links of the cycle")
+            return self.default(socket)
         if key not in self._memo:
+            self._memo[key] = _IN_PROGRESS
             self._memo[key] = self.node_output(src)
         value = self._memo[key]
         if value is None:                   # unsupported: named in the report already
