@@ -100,11 +100,15 @@ def vec3(value, where: str) -> np.ndarray:
 
 
 def unit3(value, where: str) -> np.ndarray:
+    """A non-zero direction, as a unit vector. Scaled by its largest part before its
+    length is taken: the squares of [0, 1e-200, 0] underflow to 0, which called a non-zero
+    direction zero (and [1e200, 0, 0] would overflow to inf)."""
     v = vec3(value, where)
-    n = float(np.linalg.norm(v))
-    if n == 0.0 or not np.isfinite(1.0 / n):
+    largest = float(np.abs(v).max())
+    if largest == 0.0:
         raise SceneError(f"{where}: must be a non-zero direction, got {v.tolist()}")
-    return v / n
+    scaled = v / largest
+    return scaled / float(np.linalg.norm(scaled))
 
 
 def colour(value, where: str) -> np.ndarray:

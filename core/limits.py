@@ -27,6 +27,11 @@ MAX_REPORTED_ERRORS = 20        # the rest of a bad file's errors are counted, n
 # (issue 13's measurements); past that a sphere or mesh may silently vanish.
 MAX_COORDINATE = 1e12
 FLOAT32_MAX = float(np.finfo(np.float32).max)
+# The smallest scene (its largest coordinate) that renders as it would at 1 m: lengths are
+# squared in float64 (1/d² of lights, |o - c|² of spheres, |n|² of triangles), and the
+# square of 1.5e-154 is float64's smallest normal number. Measured: 1e-150 renders as 1 m
+# in both back ends, 1e-160 is black (docs/robustness.md, tests/core/hard_cases).
+MIN_SCENE_SCALE = 1e-150
 
 # Generators (core/scene/generators.py): each bounds the triangles one object can ask for.
 MAX_TERRAIN_RESOLUTION = 2049   # 8.4 M triangles, ~1.3 GB while generated

@@ -109,7 +109,7 @@ def raw_binding_rays_per_second(scene, ray_count: int, threads: int, chunk: int)
     def span(s):
         a, b = s
         m = b - a
-        trace.closest(native.handle, native.version, offsets, o[a:b], d[a:b], tmax[a:b],
+        trace.closest(native.handle, native.version, 1.0, offsets, o[a:b], d[a:b], tmax[a:b],
                       np.empty(m), np.zeros(m, np.int8), np.empty(m, np.int64), np.empty(m),
                       np.empty(m), *none)
 

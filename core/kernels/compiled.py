@@ -62,9 +62,12 @@ class CompiledGeometry(Geometry):
         return NativeScene(ktrace.VERSION)     # the library the kernels call
 
     @property
-    def _embree(self) -> tuple[int, int]:
-        """(RTCScene handle or 0 without triangles, Embree major version)."""
-        return (0, 4) if self.embree is None else (self.embree.handle, self.embree.version)
+    def _embree(self) -> tuple[int, int, float]:
+        """(RTCScene handle or 0 without triangles, Embree major version, the scale of
+        Embree's copy of the meshes: core/embree/bvh.py embree_scale)."""
+        if self.embree is None:
+            return 0, 4, 1.0
+        return self.embree.handle, self.embree.version, self.embree_scale
 
     @property
     def _shapes(self) -> tuple:

@@ -174,17 +174,20 @@ def offset_one(out, i, n, j, sign, frames, epsilon):
     """Move the point out[i] off its surface along sign·n[j], in place (spawn.offset_origin,
     or the fixed epsilon when epsilon > 0). frames[j] is the offset frame of the object
     shading point j lies on (Geometry.offset_frames: origin x, y, z, scale): the move is
-    made in float32 on out[i] - origin, as Embree sees world points in float32, and put
-    back in world coordinates in float64."""
+    made in float32 on (out[i] - origin) / scale, as Embree sees points in float32 (scaled,
+    core/embree/bvh.py embree_scale), and put back in world coordinates in float64.
+    Dividing by the scale first, rather than scaling the constants, gives the same moves
+    (ULPs scale exactly by powers of two) without the float32 underflow of a scene at
+    1e-40, whose coordinates float32 cannot hold."""
     if epsilon > 0:
         for k in range(3):
             out[i, k] = out[i, k] + epsilon * (sign * n[j, k])
         return
-    scale = frames[j, 3]
-    near = np.float32(_ORIGIN * scale)
-    step = np.float32(_FLOAT_SCALE * scale)
+    scale = frames[j, 3]            # a power of two: dividing by it is exact
+    near = np.float32(_ORIGIN)
+    step = np.float32(_FLOAT_SCALE)
     for k in range(3):
-        p32 = np.float32(out[i, k] - frames[j, k])
+        p32 = np.float32((out[i, k] - frames[j, k]) / scale)
         n32 = np.float32(sign * n[j, k])
         if abs(p32) < near:
             moved = p32 + step * n32
@@ -192,7 +195,7 @@ def offset_one(out, i, n, j, sign, frames, epsilon):
             of_i = np.int32(_INT_SCALE * n32)
             bits = float_bits(p32)
             moved = bits_float(np.int32(bits - of_i) if p32 < 0 else np.int32(bits + of_i))
-        out[i, k] = frames[j, k] + np.float64(moved)
+        out[i, k] = frames[j, k] + scale * np.float64(moved)
 
 
 @kernel

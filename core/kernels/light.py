@@ -225,6 +225,7 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
                 L_out[s, k] = beta[i, k] * (brdf * E[k] * cos / count)
                 o_out[s, k] = p[i, k]
             d_out[s, 0], d_out[s, 1], d_out[s, 2] = wx, wy, wz
+            # in the units of the object's frame (no underflow in tiny scenes)
             offset_one(o_out, s, ng, i, 1.0, frames, epsilon)
             tmax_out[s] = max(dist - epsilon, 0.0) if epsilon > 0 else dist * shadow_end
             if L[TYPE] == MESH:

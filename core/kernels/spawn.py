@@ -259,6 +259,7 @@ def emit(d, p, ng, ns, sample, key, depth, branch, stack, w_r, w_t, eta, beyond,
                         stack_out[s, k] = beyond[i, k]
                 for k in range(3):
                     o[s, k] = p[i, k]
+                # in the units of the object's frame (no underflow in tiny scenes)
                 offset_one(o, s, ng, i, sign, frames, epsilon)
                 sample_out[s] = sample[i]
                 branch_out[s] = _child(branch[i], REFLECTION + pass_)

@@ -55,22 +55,24 @@ def scratch():
 
 
 @helper
-def _load_ray(buf, ui, r, o, d, i, tfar):
+def _load_ray(buf, ui, r, o, d, i, tfar, scale):
+    """Ray i into the record, in the frame of Embree's copy of the meshes: its origin and
+    length times `scale` (a power of two: exact), its direction as it is."""
     for k in range(3):
-        buf[r + k] = np.float32(o[i, k])
+        buf[r + k] = np.float32(o[i, k] * scale)
         buf[r + 4 + k] = np.float32(d[i, k])
     buf[r + 3] = 0.0                # tnear
     buf[r + 7] = 0.0                # time
-    buf[r + _TFAR] = np.float32(min(tfar, _FAR))
+    buf[r + _TFAR] = np.float32(min(tfar * scale, _FAR))
     ui[r + _MASK] = _INVALID        # every geometry
     ui[r + _ID] = 0
     ui[r + _FLAGS] = 0
 
 
 @helper
-def embree_closest(scene, version, buf, ui, r, address, o, d, i, tmax):
+def embree_closest(scene, version, scale, buf, ui, r, address, o, d, i, tmax):
     """Ray i's closest triangle before tmax: (found, t, Embree geometry, primitive, u, v)."""
-    _load_ray(buf, ui, r, o, d, i, tmax)
+    _load_ray(buf, ui, r, o, d, i, tmax, scale)
     ui[r + _PRIM] = _INVALID
     ui[r + _GEOM] = _INVALID
     ui[r + _INST] = _INVALID
@@ -80,14 +82,14 @@ def embree_closest(scene, version, buf, ui, r, address, o, d, i, tmax):
         _rtc_intersect1(scene, address, 0)
     if ui[r + _GEOM] == _INVALID:
         return False, 0.0, 0, 0, 0.0, 0.0
-    return (True, np.float64(buf[r + _TFAR]), np.int64(ui[r + _GEOM]),
+    return (True, np.float64(buf[r + _TFAR]) / scale, np.int64(ui[r + _GEOM]),
             np.int64(ui[r + _PRIM]), np.float64(buf[r + _U]), np.float64(buf[r + _V]))
 
 
 @helper
-def embree_blocked(scene, version, buf, ui, r, address, o, d, i, tmax):
+def embree_blocked(scene, version, scale, buf, ui, r, address, o, d, i, tmax):
     """Whether a triangle lies on ray i before tmax (Embree sets tfar to -inf)."""
-    _load_ray(buf, ui, r, o, d, i, tmax)
+    _load_ray(buf, ui, r, o, d, i, tmax, scale)
     if version == 3:
         _rtc_occluded1(scene, address + 4 * _CONTEXT, address)
     else:
@@ -96,7 +98,7 @@ def embree_blocked(scene, version, buf, ui, r, address, o, d, i, tmax):
 
 
 @kernel
-def closest(scene, version, tri_offset, o, d, tmax, t, kind, index, u, v,
+def closest(scene, version, scale, tri_offset, o, d, tmax, t, kind, index, u, v,
             centers, radii, points, normals):
     """Nearest hits of a batch (Geometry.intersect): Embree's triangles, then the analytic
     shapes, into t, kind, index, u, v."""
@@ -104,8 +106,8 @@ def closest(scene, version, tri_offset, o, d, tmax, t, kind, index, u, v,
     for i in range(len(o)):
         t[i], kind[i], index[i], u[i], v[i] = tmax[i], MISS, -1, 0.0, 0.0
         if scene != 0:
-            found, th, geom, prim, uh, vh = embree_closest(scene, version, buf, ui, r,
-                                                           address, o, d, i, tmax[i])
+            found, th, geom, prim, uh, vh = embree_closest(scene, version, scale, buf, ui,
+                                                           r, address, o, d, i, tmax[i])
             if found:
                 t[i], kind[i], index[i] = th, TRIANGLE, tri_offset[geom] + prim
                 u[i], v[i] = uh, vh
@@ -113,17 +115,17 @@ def closest(scene, version, tri_offset, o, d, tmax, t, kind, index, u, v,
 
 
 @kernel
-def occluded(scene, version, o, d, tmax, blocked, centers, radii, points, normals):
+def occluded(scene, version, scale, o, d, tmax, blocked, centers, radii, points, normals):
     """True where something lies strictly between o and o + tmax·d (Geometry.occluded)."""
     buf, ui, r, address = scratch()
     for i in range(len(o)):
-        blocked[i] = scene != 0 and embree_blocked(scene, version, buf, ui, r, address,
-                                                   o, d, i, tmax[i])
+        blocked[i] = scene != 0 and embree_blocked(scene, version, scale, buf, ui, r,
+                                                   address, o, d, i, tmax[i])
     occluded_shapes(o, d, tmax, blocked, centers, radii, points, normals)
 
 
 @kernel
-def transmittance(scene, version, tri_offset, o_in, d_in, tmax, max_layers,
+def transmittance(scene, version, scale, tri_offset, o_in, d_in, tmax, max_layers,
                   table, filtered, colour, ior, clear, stack,
                   verts, tris, face_n, smooth, vnormals, vuvs, tri_material, tri_mesh,
                   centers, radii, sphere_material, points, normals, plane_u, plane_v,
@@ -145,7 +147,7 @@ def transmittance(scene, version, tri_offset, o_in, d_in, tmax, max_layers,
         oa, da, ra = o[alive], d_in[alive], remaining[alive]
         t, kind, index = np.empty(m), np.zeros(m, np.int8), np.empty(m, np.int64)
         u, v = np.empty(m), np.empty(m)
-        closest(scene, version, tri_offset, oa, da, ra, t, kind, index, u, v,
+        closest(scene, version, scale, tri_offset, oa, da, ra, t, kind, index, u, v,
                 centers, radii, points, normals)
         hit = np.flatnonzero(kind != MISS)
         if len(hit) == 0:

@@ -15,7 +15,7 @@ from functools import partial
 import numpy as np
 
 from ..arrays import channel_max, rows
-from ..embree.bvh import add_to_embree, face_normals, poll
+from ..embree.bvh import add_to_embree, embree_scale, face_normals, poll
 from ..embree.library import new_scene
 from ..optics import dot, normalize
 from ..scene.scene import Scene
@@ -120,12 +120,13 @@ class Geometry:
 
     def _build_meshes(self, meshes) -> None:
         self.embree = self.new_embree_scene() if meshes else None
+        self.embree_scale = embree_scale(meshes)
         vert_offset = 0
         tri_offsets, verts, tris, mats, normals, uvs, has_normals, mesh_of_tri = \
             [], [], [], [], [], [], [], []
         for i, mesh in enumerate(meshes):
             add_to_embree(self.embree, mesh, sum(len(t) for t in tris), tri_offsets,
-                          self._cancel)
+                          self._cancel, self.embree_scale)
             verts.append(mesh.vertices)
             tris.append(mesh.triangles.astype(np.int64) + vert_offset)
             mats.append(mesh.materials)
@@ -161,11 +162,12 @@ class Geometry:
         u = np.zeros(n)
         v = np.zeros(n)
         if self.embree is not None and n:
-            res = self.embree.intersect(o.astype(np.float32), d.astype(np.float32),
-                                        np.minimum(t, FAR).astype(np.float32))
+            k = self.embree_scale           # Embree's copy is scaled by k (exactly)
+            res = self.embree.intersect((o * k).astype(np.float32), d.astype(np.float32),
+                                        np.minimum(t * k, FAR).astype(np.float32))
             geom = res["geomID"]
             got = geom >= 0
-            t[got] = res["tfar"][got]
+            t[got] = res["tfar"][got] / k
             kind[got] = TRIANGLE
             index[got] = self.tri_offset[geom[got]] + res["primID"][got]
             u[got] = res["u"][got]
@@ -189,8 +191,9 @@ class Geometry:
         """True where something lies strictly between o and o + tmax·d."""
         blocked = np.zeros(len(o), dtype=bool)
         if self.embree is not None and len(o):
-            blocked |= self.embree.occluded(o.astype(np.float32), d.astype(np.float32),
-                                            np.minimum(tmax, FAR).astype(np.float32))
+            k = self.embree_scale
+            blocked |= self.embree.occluded((o * k).astype(np.float32), d.astype(np.float32),
+                                            np.minimum(tmax * k, FAR).astype(np.float32))
         self._occluded_shapes(o, d, tmax, blocked)
         return blocked
 

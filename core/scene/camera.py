@@ -52,8 +52,10 @@ class Camera:
         self.position = vec3(self.position, "camera: position")
         self.forward = unit3(self.forward, "camera: forward")
         up = vec3(self.up, "camera: up")
+        if np.any(up != 0):     # only its direction matters: [0, 0, 1e-300] is up
+            up = unit3(up, "camera: up")
         right = np.cross(self.forward, up)
-        if np.linalg.norm(right) < 1e-12 * max(1.0, np.linalg.norm(up)):
+        if np.linalg.norm(right) < 1e-12:
             raise SceneError(f"camera: up {up.tolist()} is parallel to the view direction "
                              f"{self.forward.tolist()}")
         self.right = right / np.linalg.norm(right)

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..checks import colour, number, unit3, vec3
 from ..errors import SceneError
-from ..limits import MAX_COORDINATE, MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE
+from ..limits import MAX_COORDINATE, MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE, MIN_SCENE_SCALE
 from .camera import Camera
 from .environment import EnvironmentTexture
 from .lights import AreaLight, Light, PointLight, SpotLight, SunLight
@@ -239,6 +239,26 @@ class Scene:
         for i, light in enumerate(self.lights):
             if hasattr(light, "position"):
                 _within_reach(light.position, f"lights[{i}] ({type(light).__name__}): position")
+        self._check_scale()
+
+    def size(self) -> float:
+        """The scene's largest coordinate magnitude: camera, lights, meshes, spheres (planes
+        are infinite: their point says nothing of the scene's size)."""
+        parts = [np.abs(self.camera.position).max()]
+        parts += [np.abs(light.position).max() for light in self.lights
+                  if hasattr(light, "position")]
+        parts += [np.abs(m.vertices).max(initial=0.0) for m in self.meshes]
+        parts += [np.abs(s.center).max() + s.radius for s in self.spheres]
+        return float(max(parts))
+
+    def _check_scale(self) -> None:
+        size = self.size()
+        if 0 < size < MIN_SCENE_SCALE:
+            raise SceneError(f"the scene's largest coordinate is {size:.3g}, below the "
+                             f"smallest scale Whitted renders, {MIN_SCENE_SCALE:g} (lengths "
+                             f"are squared in float64, which ends near 1e-308; "
+                             f"docs/robustness.md): scale the scene up, and the power of "
+                             f"point, spot and area lights by the square of the factor")
 
     def _check_resolution(self) -> None:
         w, h = self.camera.width, self.camera.height

@@ -35,16 +35,18 @@ def offset_origin(p: np.ndarray, n: np.ndarray, scale=1.0, origin=None) -> np.nd
     move is made on p - origin. Without one, the result is float32-exact world points.
     """
     local = p if origin is None else p - origin
-    p32 = np.ascontiguousarray(local, dtype=np.float32)
+    scale = np.asarray(scale, dtype=np.float64)
+    scale = scale[:, None] if scale.ndim == 1 else scale
+    # In units of the scale (a power of two, so exactly): the same moves as scaling the
+    # constants, without float32 underflow where coordinates are below its range.
+    p32 = np.ascontiguousarray(local / scale, dtype=np.float32)
     n32 = n.astype(np.float32)
     of_i = (INT_SCALE * n32).astype(np.int32)
     p_bits = p32.view(np.int32)
     moved = np.where(p32 < 0, p_bits - of_i, p_bits + of_i).view(np.float32)
-    scale = np.asarray(scale, dtype=np.float64)
-    scale = scale[:, None] if scale.ndim == 1 else scale
-    near_origin = np.abs(p32) < (ORIGIN * scale).astype(np.float32)
-    step = (FLOAT_SCALE * scale).astype(np.float32)
-    moved = np.where(near_origin, p32 + step * n32, moved).astype(np.float64)
+    near_origin = np.abs(p32) < np.float32(ORIGIN)
+    moved = np.where(near_origin, p32 + np.float32(FLOAT_SCALE) * n32, moved)
+    moved = moved.astype(np.float64) * scale
     return moved if origin is None else origin + moved
 
 

@@ -35,14 +35,14 @@ def kernel_hits(scene, o, d, tmax):
     n = len(o)
     t, kind, index = np.empty(n), np.zeros(n, np.int8), np.empty(n, np.int64)
     u, v = np.empty(n), np.empty(n)
-    trace.closest(scene.handle, scene.version, np.zeros(1, np.int64), o, d, tmax,
+    trace.closest(scene.handle, scene.version, 1.0, np.zeros(1, np.int64), o, d, tmax,
                   t, kind, index, u, v, *NO_SHAPES)
     return t, kind, index, u, v
 
 
 def kernel_blocked(scene, o, d, tmax):
     blocked = np.empty(len(o), bool)
-    trace.occluded(scene.handle, scene.version, o, d, tmax, blocked, *NO_SHAPES)
+    trace.occluded(scene.handle, scene.version, 1.0, o, d, tmax, blocked, *NO_SHAPES)
     return blocked
 
 
