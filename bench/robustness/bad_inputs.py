@@ -45,6 +45,7 @@ class Case:
     command: str = "render"                     # a key of COMMANDS
     keep: tuple = ()                            # files that must come through unchanged
     mode: int | str | None = None               # the output's mode afterwards; "new": the umask's
+    address_space: int | None = None            # bytes: run under this ulimit -v (RLIMIT_AS)
 
 
 def put(path: str, value):
@@ -371,6 +372,14 @@ def _first_message(stderr: str, folder: Path) -> str:
     return message.replace(f"{folder}/", "").replace(str(folder), ".")
 
 
+def _address_space_limit(size: int | None):
+    """A preexec_fn that puts the child under `ulimit -v size` (None: no limit)."""
+    if size is None:
+        return None
+    import resource
+    return lambda: resource.setrlimit(resource.RLIMIT_AS, (size, size))
+
+
 def run_case(case: Case, folder: Path, root: Path) -> Outcome:
     import subprocess
     import sys
@@ -382,7 +391,8 @@ def run_case(case: Case, folder: Path, root: Path) -> Outcome:
     argv = [sys.executable, *COMMANDS[case.command](str(scene), out_text), *case.args]
     try:
         run = subprocess.run(argv, cwd=folder, capture_output=True, text=True,
-                             timeout=HANG_SECONDS, env={**os.environ, "PYTHONPATH": str(root)})
+                             timeout=HANG_SECONDS, env={**os.environ, "PYTHONPATH": str(root)},
+                             preexec_fn=_address_space_limit(case.address_space))
     except subprocess.TimeoutExpired:
         return Outcome(case, -1, f"(no answer in {HANG_SECONDS} s)", False, False, hung=True)
     after = _mtime(marker)

@@ -73,11 +73,13 @@ def case_table() -> list[str]:
 
 
 def bad_input_section() -> list[str]:
-    """Every case of bench/robustness/bad_inputs.py and bad_paths.py through the CLI, as a table."""
+    """Every case of bench/robustness/bad_inputs.py, bad_paths.py and bad_more.py through the
+    CLI, as a table."""
     import tempfile
     from bench.robustness.bad_inputs import CASES, run_case
+    from bench.robustness.bad_more import MORE_CASES
     from bench.robustness.bad_paths import PATH_CASES
-    cases = CASES + PATH_CASES
+    cases = CASES + PATH_CASES + MORE_CASES
     outcomes = []
     with tempfile.TemporaryDirectory() as tmp:
         for i, case in enumerate(cases):
@@ -88,7 +90,8 @@ def bad_input_section() -> list[str]:
               for kind in ("TRACEBACK", "SILENT WRONG IMAGE", "HANG", "DATA LOSS")}
     wrong = [o for o in outcomes if o.verdict != "as expected"]
     categories = sorted({c.category for c in cases}, key=[c.category for c in cases].index)
-    lines = ["## Bad input through the CLI (bench/robustness/bad_inputs.py, bad_paths.py)", "",
+    lines = ["## Bad input through the CLI (bench/robustness/bad_inputs.py, bad_paths.py, "
+             "bad_more.py)", "",
              f"Each kind of bad or extreme input below was put through `python -m core "
              f"render scene.json -o out.png` (or, where its table says so, `distributed` in "
              f"tiles or frames, or `core.save_bundle`) in a process of its own by "
