@@ -34,12 +34,13 @@ class InstancedBuild:
     def _add_to_bvh(self, i, mesh, first_triangle, tri_offsets) -> None:
         if i in self._prototypes:
             child = self.new_embree_scene()
-            add_to_embree(child, mesh, first_triangle, [], self._cancel)
+            add_to_embree(child, mesh, first_triangle, [], self._cancel, self.embree_scale)
             poll(self._cancel)
             child.commit()
             self._children[i], self._mesh_first[i] = child, first_triangle
             return
-        add_to_embree(self.embree, mesh, first_triangle, tri_offsets, self._cancel)
+        add_to_embree(self.embree, mesh, first_triangle, tri_offsets, self._cancel,
+                      self.embree_scale)
 
     def _build_instances(self, scene) -> None:
         self.instance_count = len(scene.instances)
@@ -53,7 +54,11 @@ class InstancedBuild:
             child = self._children[mesh]
             for start in range(0, len(matrices), INSTANCE_BATCH):
                 poll(self._cancel)
-                self.embree.add_instances(child, matrices[start:start + INSTANCE_BATCH, :3])
+                batch = matrices[start:start + INSTANCE_BATCH, :3].copy()
+                # The child's vertices are scaled by embree_scale (core/embree/bvh.py), so
+                # only the translation is: s·(A·x + b) = A·(s·x) + s·b.
+                batch[:, :, 3] *= self.embree_scale
+                self.embree.add_instances(child, batch)
         cols = scene.instances.columns
         first = np.array([self._mesh_first.get(j, 0) for j in range(len(scene.meshes))],
                          np.int64)

@@ -61,23 +61,25 @@ def scratch():
 
 
 @helper
-def _load_ray(buf, ui, r, o, d, i, tfar):
+def _load_ray(buf, ui, r, o, d, i, tfar, scale):
+    """Ray i into the record, in the frame of Embree's copy of the meshes: its origin and
+    length times `scale` (a power of two: exact), its direction as it is."""
     for k in range(3):
-        buf[r + k] = np.float32(o[i, k])
+        buf[r + k] = np.float32(o[i, k] * scale)
         buf[r + 4 + k] = np.float32(d[i, k])
     buf[r + 3] = 0.0                # tnear
     buf[r + 7] = 0.0                # time
-    buf[r + _TFAR] = np.float32(min(tfar, _FAR))
+    buf[r + _TFAR] = np.float32(min(tfar * scale, _FAR))
     ui[r + _MASK] = _INVALID        # every geometry
     ui[r + _ID] = 0
     ui[r + _FLAGS] = 0
 
 
 @helper
-def embree_closest(scene, version, buf, ui, r, address, o, d, i, tmax):
+def embree_closest(scene, version, scale, buf, ui, r, address, o, d, i, tmax):
     """Ray i's closest triangle before tmax: (found, t, Embree geometry, primitive, u, v,
     the instance's geometry in the top-level scene or -1)."""
-    _load_ray(buf, ui, r, o, d, i, tmax)
+    _load_ray(buf, ui, r, o, d, i, tmax, scale)
     ui[r + _PRIM] = _INVALID
     ui[r + _GEOM] = _INVALID
     ui[r + _INST] = _INVALID
@@ -88,14 +90,14 @@ def embree_closest(scene, version, buf, ui, r, address, o, d, i, tmax):
     if ui[r + _GEOM] == _INVALID:
         return False, 0.0, 0, 0, 0.0, 0.0, -1
     inst = np.int64(-1) if ui[r + _INST] == _INVALID else np.int64(ui[r + _INST])
-    return (True, np.float64(buf[r + _TFAR]), np.int64(ui[r + _GEOM]),
+    return (True, np.float64(buf[r + _TFAR]) / scale, np.int64(ui[r + _GEOM]),
             np.int64(ui[r + _PRIM]), np.float64(buf[r + _U]), np.float64(buf[r + _V]), inst)
 
 
 @helper
-def embree_blocked(scene, version, buf, ui, r, address, o, d, i, tmax):
+def embree_blocked(scene, version, scale, buf, ui, r, address, o, d, i, tmax):
     """Whether a triangle lies on ray i before tmax (Embree sets tfar to -inf)."""
-    _load_ray(buf, ui, r, o, d, i, tmax)
+    _load_ray(buf, ui, r, o, d, i, tmax, scale)
     if version == 3:
         _rtc_occluded1(scene, address + 4 * _CONTEXT, address)
     else:
@@ -104,8 +106,8 @@ def embree_blocked(scene, version, buf, ui, r, address, o, d, i, tmax):
 
 
 @kernel
-def closest(scene, version, tri_offset, inst_geom0, inst_first, o, d, tmax, t, kind, index,
-            instance, u, v, centers, radii, points, normals):
+def closest(scene, version, scale, tri_offset, inst_geom0, inst_first, o, d, tmax, t, kind,
+            index, instance, u, v, centers, radii, points, normals):
     """Nearest hits of a batch (Geometry.intersect): Embree's triangles, then the analytic
     shapes, into t, kind, index, instance, u, v. A hit inside an instance (Embree's instID,
     the instance's geometry in the top-level scene, from inst_geom0 on) gets the index of
@@ -114,8 +116,8 @@ def closest(scene, version, tri_offset, inst_geom0, inst_first, o, d, tmax, t, k
     for i in range(len(o)):
         t[i], kind[i], index[i], instance[i], u[i], v[i] = tmax[i], MISS, -1, -1, 0.0, 0.0
         if scene != 0:
-            found, th, geom, prim, uh, vh, top = embree_closest(scene, version, buf, ui, r,
-                                                                address, o, d, i, tmax[i])
+            found, th, geom, prim, uh, vh, top = embree_closest(scene, version, scale, buf, ui,
+                                                                r, address, o, d, i, tmax[i])
             if found:
                 t[i], kind[i], u[i], v[i] = th, TRIANGLE, uh, vh
                 if top < 0:
@@ -128,18 +130,18 @@ def closest(scene, version, tri_offset, inst_geom0, inst_first, o, d, tmax, t, k
 
 
 @kernel
-def occluded(scene, version, o, d, tmax, blocked, centers, radii, points, normals):
+def occluded(scene, version, scale, o, d, tmax, blocked, centers, radii, points, normals):
     """True where something lies strictly between o and o + tmax·d (Geometry.occluded)."""
     buf, ui, r, address = scratch()
     for i in range(len(o)):
-        blocked[i] = scene != 0 and embree_blocked(scene, version, buf, ui, r, address,
-                                                   o, d, i, tmax[i])
+        blocked[i] = scene != 0 and embree_blocked(scene, version, scale, buf, ui, r,
+                                                   address, o, d, i, tmax[i])
     occluded_shapes(o, d, tmax, blocked, centers, radii, points, normals)
 
 
 @kernel
-def transmittance(scene, version, tri_offset, inst_geom0, inst_first, inst_arrays, o_in, d_in,
-                  tmax, max_layers,
+def transmittance(scene, version, scale, tri_offset, inst_geom0, inst_first, inst_arrays,
+                  o_in, d_in, tmax, max_layers,
                   table, filtered, colour, ior, clear, stack,
                   verts, tris, face_n, smooth, vnormals, vuvs, tri_material, tri_mesh,
                   centers, radii, sphere_material, points, normals, plane_u, plane_v,
@@ -162,7 +164,7 @@ def transmittance(scene, version, tri_offset, inst_geom0, inst_first, inst_array
         t, kind, index = np.empty(m), np.zeros(m, np.int8), np.empty(m, np.int64)
         inst = np.empty(m, np.int64)
         u, v = np.empty(m), np.empty(m)
-        closest(scene, version, tri_offset, inst_geom0, inst_first, oa, da, ra, t, kind,
+        closest(scene, version, scale, tri_offset, inst_geom0, inst_first, oa, da, ra, t, kind,
                 index, inst, u, v, centers, radii, points, normals)
         hit = np.flatnonzero(kind != MISS)
         if len(hit) == 0:

@@ -35,15 +35,16 @@ def kernel_hits(scene, o, d, tmax):
     n = len(o)
     t, kind, index = np.empty(n), np.zeros(n, np.int8), np.empty(n, np.int64)
     u, v, instance = np.empty(n), np.empty(n), np.empty(n, np.int64)
-    trace.closest(scene.handle, scene.version, np.zeros(1, np.int64), 0, np.zeros(1, np.int64),
-                  o, d, tmax, t, kind, index, instance, u, v, *NO_SHAPES)
+    trace.closest(scene.handle, scene.version, 1.0, np.zeros(1, np.int64), 0,
+                  np.zeros(1, np.int64), o, d, tmax, t, kind, index, instance, u, v,
+                  *NO_SHAPES)
     assert np.all(instance == -1)       # no instances in these scenes
     return t, kind, index, u, v
 
 
 def kernel_blocked(scene, o, d, tmax):
     blocked = np.empty(len(o), bool)
-    trace.occluded(scene.handle, scene.version, o, d, tmax, blocked, *NO_SHAPES)
+    trace.occluded(scene.handle, scene.version, 1.0, o, d, tmax, blocked, *NO_SHAPES)
     return blocked
 
 
@@ -126,7 +127,7 @@ def instanced_hits(verts, tris, matrices, o, d):
     n = len(o)
     t, kind, index = np.empty(n), np.zeros(n, np.int8), np.empty(n, np.int64)
     u, v, instance = np.empty(n), np.empty(n), np.empty(n, np.int64)
-    trace.closest(top.handle, top.version, np.zeros(1, np.int64), first,
+    trace.closest(top.handle, top.version, 1.0, np.zeros(1, np.int64), first,
                   np.zeros(len(matrices), np.int64), o, d, np.full(n, np.inf), t, kind, index,
                   instance, u, v, *NO_SHAPES)
     return t, index, instance
