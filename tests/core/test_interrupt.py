@@ -100,10 +100,12 @@ def assert_cancelled(command: Command, *outputs: Path):
     err = command.stderr()
     assert code == EXIT_CANCELLED, err[-3000:]
     assert "Traceback" not in err and "Error" not in err, err[-3000:]
-    # The one line, after whatever the progress bar drew (\r-separated, on one line).
+    # The one line, after the prediction the render prints first and whatever the progress
+    # bar drew (\r-separated, on one line).
     lines = [line for line in err.split("\n") if line.strip()]
     assert lines[-1] == "cancelled", err[-3000:]
-    assert all(line.lstrip("\r").startswith("[") for line in lines[:-1]), err[-3000:]
+    assert all(line.lstrip("\r").startswith(("[", "predicted ")) for line in lines[:-1]), \
+        err[-3000:]
     for out in outputs:
         assert not out.exists(), f"{out} was left behind"
         assert not part_file(out.parent)(), sorted(p.name for p in out.parent.iterdir())
