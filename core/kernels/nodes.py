@@ -24,6 +24,7 @@ from .node_ops import (
     sign,
     wrap,
 )
+from .noise import noise_texture
 from .texture import bilinear
 
 OP, SUB, DST, A, B, C, D, E, F, K = c.OP, c.SUB, c.DST, c.A, c.B, c.C, c.D, c.E, c.F, c.K
@@ -144,6 +145,11 @@ def step(code, row, regs, consts, pixels, images, uv, p, n, attr, i):
         else:
             v = (regs[a, 0] + regs[a, 1] + regs[a, 2]) / 3.0
         _put(regs, dst, v, v, v)
+    elif op == c.NOISE:
+        noise_texture(sub % c.NOISE_TYPE_STEP, sub // c.NOISE_TYPE_STEP,
+                      (k & c.NOISE_NORMALIZE) != 0, (k & c.NOISE_COLOR) != 0,
+                      regs[a, 0], regs[a, 1], regs[a, 2], regs[b, 0], regs[b, 1], regs[b, 2],
+                      regs[cc, 0], regs[cc, 1], regs[cc, 2], regs[d, 0], regs[d, 1], regs[dst])
 
 
 @kernel

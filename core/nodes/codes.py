@@ -6,7 +6,7 @@ ROW = 10
 OP, SUB, DST, A, B, C, D, E, F, K = range(ROW)
 
 CONST, INPUT, MATH, VMATH, MIX, LERP, TABLE, HSV, BRIGHT, GAMMA, INVERT, SEPARATE, \
-    COMBINE, CLAMP, MAP_RANGE, MAPPING, CHECKER, IMAGE, AFFINE, TO_FLOAT = range(20)
+    COMBINE, CLAMP, MAP_RANGE, MAPPING, CHECKER, IMAGE, AFFINE, TO_FLOAT, NOISE = range(21)
 
 # INPUT sub-codes: what a hit knows about itself.
 IN_UV, IN_POSITION, IN_NORMAL, IN_ATTRIBUTE = range(4)   # attribute: the mesh's colours
@@ -40,8 +40,14 @@ COLOR_TO_FLOAT, VECTOR_TO_FLOAT = 0, 1
 LUMINANCE = (0.2126, 0.7152, 0.0722)  # linear Rec.709, Blender's default scene_linear
 # MIX flag in k: clamp the result to [0, 1].
 MIX_CLAMP = 1
+# NOISE: sub = dimensions + NOISE_TYPE_STEP · index in NOISE_TYPES; k holds the flags.
+# Operands: vector, (W, scale, detail), (roughness, lacunarity, offset), (gain, distortion, -).
+NOISE_TYPES = ("MULTIFRACTAL", "FBM", "HYBRID_MULTIFRACTAL", "RIDGED_MULTIFRACTAL",
+               "HETERO_TERRAIN")
+NOISE_TYPE_STEP = 8
+NOISE_NORMALIZE, NOISE_COLOR = 1, 2
 
 # Register operands each op reads (the builder checks; kernels trust it).
 ARITY = {CONST: 0, INPUT: 0, MATH: 3, VMATH: 4, MIX: 3, LERP: 3, TABLE: 1, HSV: 3, BRIGHT: 3,
          GAMMA: 2, INVERT: 2, SEPARATE: 1, COMBINE: 3, CLAMP: 3, MAP_RANGE: 6, MAPPING: 4,
-         CHECKER: 4, IMAGE: 1, AFFINE: 1, TO_FLOAT: 1}
+         CHECKER: 4, IMAGE: 1, AFFINE: 1, TO_FLOAT: 1, NOISE: 4}

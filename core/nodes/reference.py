@@ -8,6 +8,7 @@ from . import codes as c
 from .blend import BLEND, lerp
 from .colour import hsv_to_rgb, rgb_to_hsv
 from .math_ops import MATH, VMATH, safe_divide, safe_normalize
+from .noise import noise_texture
 
 MATH_FN = [MATH[name] for name in c.MATH_OPS]
 VMATH_FN = [VMATH[name] for name in c.VMATH_OPS]
@@ -90,7 +91,16 @@ def apply(row, regs, program, inputs, n: int) -> np.ndarray:
         if sub == c.COLOR_TO_FLOAT:
             return broadcast(a @ np.array(c.LUMINANCE))
         return broadcast(a.mean(axis=1))
+    if op == c.NOISE:
+        return noise(sub, k, a, b, cc, d)
     raise ValueError(f"shader program: unknown op code {op}")
+
+
+def noise(sub, flags, vector, b, cc, d):
+    dims, kind = sub % c.NOISE_TYPE_STEP, sub // c.NOISE_TYPE_STEP
+    return noise_texture(dims, kind, bool(flags & c.NOISE_NORMALIZE),
+                         bool(flags & c.NOISE_COLOR), vector, b[:, 0], b[:, 1], b[:, 2],
+                         cc[:, 0], cc[:, 1], cc[:, 2], d[:, 0], d[:, 1])
 
 
 def table_lookup(consts, k: int, flags: int, x: np.ndarray) -> np.ndarray:

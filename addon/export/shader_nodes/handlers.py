@@ -9,6 +9,7 @@ from ....core.nodes import codes as c
 from .inputs import (attribute, checker, color_attribute, geometry, image, mapping,
                      object_info, rgb_node, texture_coordinate, uv_map, value_node)
 from .sockets import const, read
+from .textures import HANDLERS as TEXTURE_HANDLERS
 
 TABLE = c.TABLE_SIZE
 
@@ -181,4 +182,5 @@ HANDLERS = {
     "ShaderNodeMapRange": map_range,
     "ShaderNodeAttribute": attribute,
     "ShaderNodeVertexColor": color_attribute,
+    **TEXTURE_HANDLERS,
 }

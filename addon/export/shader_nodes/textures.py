@@ -1,0 +1,61 @@
+"""Procedural texture nodes (Noise and the rest), compiled to core's texture ops, which
+compute what Cycles' svm/*.h compute (core/nodes/noise.py ...). One function per node:
+(compiler, node, output socket, group stack) → the Val of that output."""
+from __future__ import annotations
+
+from ....core.nodes import codes as c
+from .inputs import default_vector
+from .sockets import const, read
+
+DIMENSIONS = {"1D": 1, "2D": 2, "3D": 3, "4D": 4}
+
+
+def _vector(comp, node, stack):
+    """The Vector input; Generated coordinates when unlinked, as in Cycles."""
+    if not any(s.identifier == "Vector" and s.enabled for s in node.inputs):
+        return const(comp, 0.0)
+    return default_vector(comp, node, stack, "Generated")
+
+
+# What an input absent from older Blenders means (Noise had no Lacunarity before 4.0).
+ABSENT = {"Lacunarity": 2.0, "Gain": 1.0}
+
+
+def _triple(comp, node, names, stack):
+    """Three float inputs packed in one register (texture ops read up to six)."""
+    vals = [read(comp, node, n, stack, ABSENT.get(n, 0.0)) if n else const(comp, 0.0)
+            for n in names]
+    return comp.b.op(c.COMBINE, 0, vals)
+
+
+def check_texture_mapping(comp, node):
+    """The legacy per-node texture mapping (2.7x files; hidden in today's UI): Cycles
+    applies it, Whitted does not, so a non-identity one is named."""
+    m = getattr(node, "texture_mapping", None)
+    if m is None:
+        return
+    moved = (any(abs(v) > 1e-9 for v in m.translation) or any(abs(v) > 1e-9 for v in m.rotation)
+             or any(abs(v - 1.0) > 1e-9 for v in m.scale) or m.use_min or m.use_max
+             or (m.mapping_x, m.mapping_y, m.mapping_z) != ("X", "Y", "Z"))
+    if moved:
+        comp.warn(f"{node.bl_label} {node.name!r}: its legacy texture mapping is ignored "
+                  f"(use a Mapping node)")
+
+
+def noise(comp, node, out, stack):
+    check_texture_mapping(comp, node)
+    dims = DIMENSIONS[node.noise_dimensions]
+    kind = getattr(node, "noise_type", "FBM")        # Blender before 4.1: always fBM
+    sub = dims + c.NOISE_TYPE_STEP * c.NOISE_TYPES.index(kind)
+    flags = (c.NOISE_NORMALIZE if getattr(node, "normalize", True) else 0) \
+        | (c.NOISE_COLOR if out.identifier == "Color" else 0)
+    ins = [_vector(comp, node, stack),
+           _triple(comp, node, ("W", "Scale", "Detail"), stack),
+           _triple(comp, node, ("Roughness", "Lacunarity", "Offset"), stack),
+           _triple(comp, node, ("Gain", "Distortion", None), stack)]
+    return comp.b.op(c.NOISE, sub, ins, flags)
+
+
+HANDLERS = {
+    "ShaderNodeTexNoise": noise,
+}
