@@ -25,6 +25,7 @@ from .node_ops import (
     wrap,
 )
 from .noise import noise_texture
+from .patterns import gradient, magic, wave, white_noise
 from .texture import bilinear
 
 OP, SUB, DST, A, B, C, D, E, F, K = c.OP, c.SUB, c.DST, c.A, c.B, c.C, c.D, c.E, c.F, c.K
@@ -150,6 +151,23 @@ def step(code, row, regs, consts, pixels, images, uv, p, n, attr, i):
                       (k & c.NOISE_NORMALIZE) != 0, (k & c.NOISE_COLOR) != 0,
                       regs[a, 0], regs[a, 1], regs[a, 2], regs[b, 0], regs[b, 1], regs[b, 2],
                       regs[cc, 0], regs[cc, 1], regs[cc, 2], regs[d, 0], regs[d, 1], regs[dst])
+    elif op == c.WHITE_NOISE:
+        white_noise(sub, (k & c.NOISE_COLOR) != 0, regs[a, 0], regs[a, 1], regs[a, 2],
+                    regs[b, 0], regs[dst])
+    elif op == c.GRADIENT:
+        x = gradient(sub, regs[a, 0], regs[a, 1], regs[a, 2])
+        _put(regs, dst, x, x, x)
+    elif op == c.WAVE:
+        step = c.WAVE_STEP
+        x = wave(sub // (step * step), (sub // step) % step, sub % step, regs[a, 0],
+                 regs[a, 1], regs[a, 2], regs[b, 0], regs[b, 1], regs[b, 2], regs[cc, 0],
+                 regs[cc, 1], regs[cc, 2])
+        _put(regs, dst, x, x, x)
+    elif op == c.MAGIC:
+        magic(sub, regs[a, 0], regs[a, 1], regs[a, 2], regs[b, 0], regs[b, 1], regs[dst])
+        if k & c.MAGIC_FAC:
+            x = (regs[dst, 0] + regs[dst, 1] + regs[dst, 2]) / 3.0
+            _put(regs, dst, x, x, x)
 
 
 @kernel

@@ -6,7 +6,8 @@ ROW = 10
 OP, SUB, DST, A, B, C, D, E, F, K = range(ROW)
 
 CONST, INPUT, MATH, VMATH, MIX, LERP, TABLE, HSV, BRIGHT, GAMMA, INVERT, SEPARATE, \
-    COMBINE, CLAMP, MAP_RANGE, MAPPING, CHECKER, IMAGE, AFFINE, TO_FLOAT, NOISE = range(21)
+    COMBINE, CLAMP, MAP_RANGE, MAPPING, CHECKER, IMAGE, AFFINE, TO_FLOAT, NOISE, WHITE_NOISE, \
+    GRADIENT, WAVE, MAGIC = range(25)
 
 # INPUT sub-codes: what a hit knows about itself.
 IN_UV, IN_POSITION, IN_NORMAL, IN_ATTRIBUTE = range(4)   # attribute: the mesh's colours
@@ -46,8 +47,17 @@ NOISE_TYPES = ("MULTIFRACTAL", "FBM", "HYBRID_MULTIFRACTAL", "RIDGED_MULTIFRACTA
                "HETERO_TERRAIN")
 NOISE_TYPE_STEP = 8
 NOISE_NORMALIZE, NOISE_COLOR = 1, 2
+# WHITE_NOISE: sub = dimensions, k = NOISE_COLOR; operands vector, W.
+# GRADIENT: sub = index in patterns.GRADIENT_TYPES.
+# WAVE: sub = profile + WAVE_STEP · (direction + WAVE_STEP · type), indices in the tuples of
+# core/nodes/patterns.py; operands vector, (scale, distortion, detail),
+# (detail scale, detail roughness, phase).
+WAVE_STEP = 4
+# MAGIC: sub = turbulence depth, k = MAGIC_FAC; operands vector, (scale, distortion, -).
+MAGIC_FAC = 1
 
 # Register operands each op reads (the builder checks; kernels trust it).
 ARITY = {CONST: 0, INPUT: 0, MATH: 3, VMATH: 4, MIX: 3, LERP: 3, TABLE: 1, HSV: 3, BRIGHT: 3,
          GAMMA: 2, INVERT: 2, SEPARATE: 1, COMBINE: 3, CLAMP: 3, MAP_RANGE: 6, MAPPING: 4,
-         CHECKER: 4, IMAGE: 1, AFFINE: 1, TO_FLOAT: 1, NOISE: 4}
+         CHECKER: 4, IMAGE: 1, AFFINE: 1, TO_FLOAT: 1, NOISE: 4,
+         WHITE_NOISE: 2, GRADIENT: 1, WAVE: 3, MAGIC: 2}

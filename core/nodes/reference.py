@@ -9,6 +9,7 @@ from .blend import BLEND, lerp
 from .colour import hsv_to_rgb, rgb_to_hsv
 from .math_ops import MATH, VMATH, safe_divide, safe_normalize
 from .noise import noise_texture
+from .patterns import gradient, magic, wave, white_noise
 
 MATH_FN = [MATH[name] for name in c.MATH_OPS]
 VMATH_FN = [VMATH[name] for name in c.VMATH_OPS]
@@ -93,6 +94,16 @@ def apply(row, regs, program, inputs, n: int) -> np.ndarray:
         return broadcast(a.mean(axis=1))
     if op == c.NOISE:
         return noise(sub, k, a, b, cc, d)
+    if op == c.WHITE_NOISE:
+        return white_noise(sub, bool(k & c.NOISE_COLOR), a, b[:, 0])
+    if op == c.GRADIENT:
+        return gradient(sub, a)
+    if op == c.WAVE:
+        step = c.WAVE_STEP
+        return wave(sub // (step * step), (sub // step) % step, sub % step, a, b[:, 0],
+                    b[:, 1], b[:, 2], cc[:, 0], cc[:, 1], cc[:, 2])
+    if op == c.MAGIC:
+        return magic(sub, bool(k & c.MAGIC_FAC), a, b[:, 0], b[:, 1])
     raise ValueError(f"shader program: unknown op code {op}")
 
 

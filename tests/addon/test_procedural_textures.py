@@ -2,6 +2,8 @@
 lit straight down by a sun, its colour fed by the texture, so that the picture is the
 texture times one constant in both renderers. The issue's criterion: mean within 1 %, at
 most 1 % of the pixels off by more than 0.016 after sRGB."""
+import math
+
 import pytest
 
 from blender_helpers import add_camera, add_light, add_plane, assert_agrees_with_cycles, bpy
@@ -80,3 +82,57 @@ def test_noise_is_not_reported_as_a_fallback(whitted):
     from whitted.addon.export import export_scene
     exported = export_scene(bpy.context.evaluated_depsgraph_get())
     assert not [w for w in exported.warnings if "Noise" in w], exported.warnings
+
+
+def cells(build):
+    """The texture's Vector: floor(4 · Object), whose cells' edges fall on pixel edges
+    (White Noise hashes float bits: only integers are the same in both renderers)."""
+    def on_cells(tree, vector):
+        scale = node(tree, "ShaderNodeVectorMath", operation="SCALE")
+        scale.inputs[3].default_value = 4.0
+        floor = node(tree, "ShaderNodeVectorMath", operation="FLOOR")
+        tree.links.new(vector, scale.inputs[0])
+        tree.links.new(scale.outputs[0], floor.inputs[0])
+        return build(tree, floor.outputs[0])
+    return on_cells
+
+
+@pytest.mark.parametrize("dims, output", [("2D", "Color"), ("3D", "Value"), ("4D", "Color")])
+def test_white_noise_matches_cycles(scene, tmp_path, dims, output):
+    w = dict(W=0.3) if dims == "4D" else {}
+    textured_plane(scene, cells(texture("ShaderNodeTexWhiteNoise", output,
+                                        dict(noise_dimensions=dims), **w)))
+    agrees(scene, tmp_path, samples=4)
+
+
+@pytest.mark.parametrize("kind", ["LINEAR", "QUADRATIC", "EASING", "DIAGONAL", "SPHERICAL",
+                                  "QUADRATIC_SPHERE", "RADIAL"])
+def test_gradient_matches_cycles(scene, tmp_path, kind):
+    textured_plane(scene, texture("ShaderNodeTexGradient", "Fac", dict(gradient_type=kind)))
+    agrees(scene, tmp_path)
+
+
+WAVES = [
+    (dict(wave_type="BANDS", bands_direction="X", wave_profile="SIN"), dict(Scale=0.5)),
+    (dict(wave_type="BANDS", bands_direction="DIAGONAL", wave_profile="TRI"),
+     dict(Scale=0.3, Distortion=4.0, Detail=3.0, Detail_Scale=0.5)),
+    (dict(wave_type="RINGS", rings_direction="SPHERICAL", wave_profile="SIN"),
+     dict(Scale=0.3, Distortion=2.0, Detail=1.5, Phase_Offset=1.0)),
+    (dict(wave_type="RINGS", rings_direction="Y", wave_profile="TRI"), dict(Scale=0.4)),
+    # A saw jumps: a period of one unit (16 pixels) puts every jump on a pixel edge.
+    (dict(wave_type="BANDS", bands_direction="X", wave_profile="SAW"), dict(Scale=math.pi / 10)),
+]
+
+
+@pytest.mark.parametrize("props, inputs", WAVES)
+def test_wave_matches_cycles(scene, tmp_path, props, inputs):
+    textured_plane(scene, texture("ShaderNodeTexWave", "Fac", props, **inputs))
+    agrees(scene, tmp_path)
+
+
+@pytest.mark.parametrize("depth, output, inputs", [
+    (2, "Color", dict(Scale=0.6, Distortion=1.0)), (4, "Fac", dict(Scale=0.4, Distortion=2.0))])
+def test_magic_matches_cycles(scene, tmp_path, depth, output, inputs):
+    textured_plane(scene, texture("ShaderNodeTexMagic", output,
+                                  dict(turbulence_depth=depth), **inputs))
+    agrees(scene, tmp_path)

@@ -98,3 +98,93 @@ def test_compiled_noise_agrees_with_reference(dims, kind, flags):
     got = evaluate(program, p, "numba", n)
     assert np.all(np.isfinite(ref))
     assert np.allclose(got, ref, rtol=1e-9, atol=1e-9), np.abs(got - ref).max()
+
+
+def pattern_program(code, sub, k, *operands, vector=None):
+    """One texture op on the position (or `vector(builder)`), its other operands constant."""
+    b = ProgramBuilder()
+    v = b.input(c.IN_POSITION) if vector is None else vector(b)
+    return b.finish(b.op(code, sub, [v] + [K(x) for x in operands], k))
+
+
+def floored_cells(b):
+    """floor(4 · position): White Noise hashes float bits, so only inputs both renderers
+    compute exactly (integers) can agree."""
+    scaled = b.op(c.VMATH, c.VMATH_OPS.index("SCALE"), [b.input(c.IN_POSITION)] * 3 + [K(4.0)])
+    return b.op(c.VMATH, c.VMATH_OPS.index("FLOOR"), [scaled] * 3 + [K(1.0)])
+
+
+WAVE = c.WAVE_STEP
+# (program, channel, Cycles' values on the diagonal, tolerance)
+CYCLES_PATTERNS = [
+    ("gradient radial", lambda: pattern_program(c.GRADIENT, 6, 0), 0,
+     [0.87499, 0.87498, 0.87495, 0.37505, 0.37502, 0.37501], 1e-3),
+    ("gradient quadratic sphere", lambda: pattern_program(c.GRADIENT, 5, 0), 0,
+     [0.0, 0.04182, 0.53998, 0.53998, 0.04182, 0.0], 1e-3),
+    ("gradient easing", lambda: pattern_program(c.GRADIENT, 2, 0), 0,
+     [0.0, 0.0, 0.0, 0.09234, 0.59335, 0.98879], 1e-3),
+    ("wave rings spherical saw", lambda: pattern_program(
+        c.WAVE, 1 + WAVE * (3 + WAVE * 1), 0, (1.0, 3.0, 2.5), (1.0, 0.5, 0.5)), 0,
+     [0.33318, 0.64904, 0.89091, 0.0068, 0.69616, 0.2941], 3e-3),
+    ("wave rings z tri", lambda: pattern_program(
+        c.WAVE, 2 + WAVE * (2 + WAVE * 1), 0, (0.7, 1.0, 2.0), (2.0, 0.5, 0.0)), 0,
+     [0.16549, 0.39768, 0.84003, 0.75157, 0.47772, 0.0417], 3e-3),
+    ("magic depth 2 colour", lambda: pattern_program(c.MAGIC, 2, 0, (1.0, 1.5, 0)), 1,
+     [1.0, 0.05106, 0.74888, 0.74888, 0.05106, 1.0], 3e-3),
+    ("magic depth 0 fac", lambda: pattern_program(c.MAGIC, 0, c.MAGIC_FAC, (1.0, 0.0, 0)), 0,
+     [1.16605, 0.56943, 0.93297, 0.93297, 0.56943, 1.16605], 1e-3),
+    ("white noise 3D colour", lambda: pattern_program(
+        c.WHITE_NOISE, 3, c.NOISE_COLOR, 0.0, vector=floored_cells), 1,
+     [0.73528, 0.82964, 0.62776, 0.04462, 0.5059, 0.25594], 1e-6),
+    ("white noise 2D colour", lambda: pattern_program(
+        c.WHITE_NOISE, 2, c.NOISE_COLOR, 0.0, vector=floored_cells), 1,
+     [0.53743, 0.57488, 0.4871, 0.26635, 0.66244, 0.41466], 1e-6),
+    ("white noise 4D colour", lambda: pattern_program(
+        c.WHITE_NOISE, 4, c.NOISE_COLOR, 0.25, vector=floored_cells), 1,
+     [0.14223, 0.42975, 0.9085, 0.37653, 0.921, 0.72053], 1e-6),
+    ("white noise 3D value", lambda: pattern_program(
+        c.WHITE_NOISE, 3, 0, 0.0, vector=floored_cells), 0,
+     [0.35615, 0.70347, 0.27967, 0.25902, 0.75174, 0.56097], 1e-6),
+]
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+@pytest.mark.parametrize("name, make, channel, expected, tol", CYCLES_PATTERNS,
+                         ids=[case[0] for case in CYCLES_PATTERNS])
+def test_patterns_match_cycles_at_known_points(name, make, channel, expected, tol, backend):
+    got = evaluate(make(), diagonal_points(), backend)
+    assert np.allclose(got[:, channel], expected, atol=tol + 1e-5), got[:, channel]
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_white_noise_1d_reads_w_alone(backend):
+    got = evaluate(pattern_program(c.WHITE_NOISE, 1, c.NOISE_COLOR, 0.25), diagonal_points(),
+                   backend)
+    assert np.allclose(got[:, 1], 0.75773, atol=1e-5)       # Cycles, at every pixel
+
+
+def varying_pattern_program(code, sub, k):
+    """The op with every operand varying per hit (position, normal and their mixes)."""
+    b = ProgramBuilder()
+    pos, nrm = b.input(c.IN_POSITION), b.input(c.IN_NORMAL)
+    pool = [pos, b.op(c.VMATH, 0, [nrm, K((1.0, 1.5, 2.0)), nrm, K(1)]),
+            b.op(c.VMATH, 2, [nrm, K((1.0, 0.5, 0.3)), nrm, K(1)])]
+    return b.finish(b.op(code, sub, pool[:c.ARITY[code]], k))
+
+
+PATTERN_OPS = ([(c.WHITE_NOISE, d, k) for d in (1, 2, 3, 4) for k in (0, c.NOISE_COLOR)]
+               + [(c.GRADIENT, t, 0) for t in range(7)]
+               + [(c.WAVE, p + WAVE * (d + WAVE * t), 0)
+                  for t in (0, 1) for d in range(4) for p in range(3)]
+               + [(c.MAGIC, depth, k) for depth in range(11) for k in (0, c.MAGIC_FAC)])
+
+
+@pytest.mark.parametrize("code, sub, k", PATTERN_OPS)
+def test_compiled_patterns_agree_with_reference(code, sub, k):
+    rng = np.random.default_rng(sub)
+    p, n = rng.uniform(-3, 3, (200, 3)), rng.uniform(-2, 2, (200, 3))
+    program = varying_pattern_program(code, sub, k)
+    ref = evaluate(program, p, "numpy", n)
+    got = evaluate(program, p, "numba", n)
+    assert np.all(np.isfinite(ref))
+    assert np.allclose(got, ref, rtol=1e-9, atol=1e-9), np.abs(got - ref).max()

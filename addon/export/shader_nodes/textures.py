@@ -4,6 +4,7 @@ compute what Cycles' svm/*.h compute (core/nodes/noise.py ...). One function per
 from __future__ import annotations
 
 from ....core.nodes import codes as c
+from ....core.nodes import patterns
 from .inputs import default_vector
 from .sockets import const, read
 
@@ -18,7 +19,7 @@ def _vector(comp, node, stack):
 
 
 # What an input absent from older Blenders means (Noise had no Lacunarity before 4.0).
-ABSENT = {"Lacunarity": 2.0, "Gain": 1.0}
+ABSENT = {"Lacunarity": 2.0, "Gain": 1.0, "Detail Scale": 1.0, "Detail Roughness": 0.5}
 
 
 def _triple(comp, node, names, stack):
@@ -56,6 +57,44 @@ def noise(comp, node, out, stack):
     return comp.b.op(c.NOISE, sub, ins, flags)
 
 
+def white_noise(comp, node, out, stack):
+    dims = DIMENSIONS[node.noise_dimensions]
+    flags = c.NOISE_COLOR if out.identifier == "Color" else 0
+    return comp.b.op(c.WHITE_NOISE, dims, [_vector(comp, node, stack),
+                                           read(comp, node, "W", stack)], flags)
+
+
+def gradient(comp, node, out, stack):
+    check_texture_mapping(comp, node)
+    kind = patterns.GRADIENT_TYPES.index(node.gradient_type)
+    return comp.b.op(c.GRADIENT, kind, [_vector(comp, node, stack)])
+
+
+def wave(comp, node, out, stack):
+    check_texture_mapping(comp, node)
+    bands = node.wave_type == "BANDS"
+    direction = (patterns.BANDS_DIRECTIONS.index(node.bands_direction) if bands
+                 else patterns.RINGS_DIRECTIONS.index(node.rings_direction))
+    profile = patterns.WAVE_PROFILES.index(node.wave_profile)
+    step = c.WAVE_STEP
+    sub = profile + step * (direction + step * patterns.WAVE_TYPES.index(node.wave_type))
+    ins = [_vector(comp, node, stack),
+           _triple(comp, node, ("Scale", "Distortion", "Detail"), stack),
+           _triple(comp, node, ("Detail Scale", "Detail Roughness", "Phase Offset"), stack)]
+    return comp.b.op(c.WAVE, sub, ins)
+
+
+def magic(comp, node, out, stack):
+    check_texture_mapping(comp, node)
+    ins = [_vector(comp, node, stack), _triple(comp, node, ("Scale", "Distortion", None), stack)]
+    return comp.b.op(c.MAGIC, int(node.turbulence_depth), ins,
+                     c.MAGIC_FAC if out.identifier == "Fac" else 0)
+
+
 HANDLERS = {
     "ShaderNodeTexNoise": noise,
+    "ShaderNodeTexWhiteNoise": white_noise,
+    "ShaderNodeTexGradient": gradient,
+    "ShaderNodeTexWave": wave,
+    "ShaderNodeTexMagic": magic,
 }
