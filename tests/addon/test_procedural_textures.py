@@ -136,3 +136,27 @@ def test_magic_matches_cycles(scene, tmp_path, depth, output, inputs):
     textured_plane(scene, texture("ShaderNodeTexMagic", output,
                                   dict(turbulence_depth=depth), **inputs))
     agrees(scene, tmp_path)
+
+
+def test_unmapped_texture_and_legacy_mapping_are_named(whitted):
+    """Voronoi still falls back with docs/blender-mapping.md's line; a Noise's hidden 2.7x
+    texture mapping, which Cycles applies, is named too."""
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    sc = bpy.context.scene
+    textured_plane(sc, texture("ShaderNodeTexVoronoi", "Color"))
+    plane = next(o for o in sc.objects if o.type == "MESH")
+    plane.active_material.name = "cells"
+    mapped = texture("ShaderNodeTexNoise", "Fac")
+
+    def moved(tree, vector):
+        out = mapped(tree, vector)
+        out.node.texture_mapping.scale = (2.0, 1.0, 1.0)
+        return out
+    from whitted.addon.export import export_scene
+    textured_plane(sc, moved)
+    warnings = export_scene(bpy.context.evaluated_depsgraph_get()).warnings
+    assert ("material 'cells': shader node ShaderNodeTexVoronoi ('Voronoi Texture') feeding "
+            "'Diffuse BSDF' Color is not supported; the unlinked value of Color is used"
+            in warnings), warnings
+    assert any("Noise Texture 'Noise Texture': its legacy texture mapping is ignored" in w
+               for w in warnings), warnings
