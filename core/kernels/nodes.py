@@ -25,7 +25,7 @@ from .node_ops import (
     wrap,
 )
 from .noise import noise_texture
-from .patterns import gradient, magic, wave, white_noise
+from .patterns import brick, gradient, magic, wave, white_noise
 from .texture import bilinear
 
 OP, SUB, DST, A, B, C, D, E, F, K = c.OP, c.SUB, c.DST, c.A, c.B, c.C, c.D, c.E, c.F, c.K
@@ -168,6 +168,16 @@ def step(code, row, regs, consts, pixels, images, uv, p, n, attr, i):
         if k & c.MAGIC_FAC:
             x = (regs[dst, 0] + regs[dst, 1] + regs[dst, 2]) / 3.0
             _put(regs, dst, x, x, x)
+    elif op == c.BRICK:
+        tint, f = brick(consts, k, regs, a, b, cc, d, code[row, E], code[row, F])
+        if sub:
+            _put(regs, dst, f, f, f)
+        else:
+            for ch in range(3):
+                inside = regs[b, ch]
+                if f != 1.0:
+                    inside = (1.0 - tint) * regs[b, ch] + tint * regs[cc, ch]
+                regs[dst, ch] = inside * (1.0 - f) + regs[d, ch] * f
 
 
 @kernel

@@ -136,3 +136,43 @@ def magic(depth, vx, vy, vz, scale, d, out):
     if d != 0.0:
         x, y, z = x / (2.0 * d), y / (2.0 * d), z / (2.0 * d)
     out[0], out[1], out[2] = 0.5 - x, 0.5 - y, 0.5 - z
+
+
+@kernel
+def brick_noise(n):
+    m = 0xFFFFFFFF
+    n = (n & m) + 1013 & 0x7FFFFFFF
+    n = (n >> 13) ^ n
+    t = (((n * n) & m) * 60493 + 19990303) & m
+    nn = ((n * t) & m) + 1376312589 & 0x7FFFFFFF
+    return 0.5 * np.float64(np.float32(nn) / np.float32(1073741824.0))
+
+
+@kernel
+def brick(consts, k, regs, a, c1, c2, mortar, b, cc):
+    """svm_brick into (tint, mortar factor); k: (offset, its frequency, squash, its
+    frequency) in the constant table."""
+    offset_amount, offset_freq = consts[k], int(consts[k + 1])
+    squash_amount, squash_freq = consts[k + 2], int(consts[k + 3])
+    scale, mortar_size, mortar_smooth = regs[b, 0], regs[b, 1], regs[b, 2]
+    bias, width, height = regs[cc, 0], regs[cc, 1], regs[cc, 2]
+    px, py = regs[a, 0] * scale, regs[a, 1] * scale
+    row = np.int64(math.floor(py / height))
+    shift = 0.0
+    if offset_freq != 0 and squash_freq != 0:
+        if row % squash_freq == 0:
+            width *= squash_amount
+        shift = 0.0 if row % offset_freq != 0 else width * offset_amount
+    number = np.int64(math.floor((px + shift) / width))
+    x = px + shift - width * number
+    y = py - height * row
+    tint = min(max(brick_noise((row << 16) + (number & 0xFFFF)) + bias, 0.0), 1.0)
+    edge = min(min(x, y), min(width - x, height - y))
+    if edge >= mortar_size:
+        f = 0.0
+    elif mortar_smooth == 0.0:
+        f = 1.0
+    else:
+        t = (1.0 - edge / mortar_size) / mortar_smooth
+        f = 0.0 if t <= 0.0 else (1.0 if t >= 1.0 else 3.0 * t * t - 2.0 * t * t * t)
+    return tint, f

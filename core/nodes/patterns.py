@@ -105,3 +105,43 @@ def magic(depth: int, want_fac: bool, vector, scale, distortion):
     twice = np.where(d != 0.0, 2.0 * d, 1.0)
     color = np.column_stack([0.5 - x / twice, 0.5 - y / twice, 0.5 - z / twice])
     return _grey(color.mean(axis=1)) if want_fac else color
+
+
+def brick_noise(n):
+    """Cycles' fast integer noise of the brick's number, in uint32 arithmetic: [0, 1)."""
+    n = np.asarray(n, dtype=np.int64).astype(np.uint32)
+    with np.errstate(over="ignore"):
+        n = (n + np.uint32(1013)) & np.uint32(0x7FFFFFFF)
+        n = (n >> np.uint32(13)) ^ n
+        nn = (n * (n * n * np.uint32(60493) + np.uint32(19990303)) + np.uint32(1376312589)) \
+            & np.uint32(0x7FFFFFFF)
+    return 0.5 * (nn.astype(np.float32) / np.float32(1073741824.0)).astype(np.float64)
+
+
+def brick(want_fac: bool, settings, vector, color1, color2, mortar, scale, mortar_size,
+          mortar_smooth, bias, brick_width, row_height):
+    """svm_brick: rows of bricks, every offset_frequency-th row shifted and every
+    squash_frequency-th squashed; a tint per brick between the colours; mortar at the
+    edges. `settings` = (offset, offset_frequency, squash, squash_frequency)."""
+    offset_amount, offset_freq, squash_amount, squash_freq = settings
+    p = vector * scale[:, None]
+    row = np.floor(p[:, 1] / row_height).astype(np.int64)
+    shift = np.zeros(len(p))
+    if offset_freq and squash_freq:
+        brick_width = np.where(row % int(squash_freq) != 0, brick_width,
+                               brick_width * squash_amount)
+        shift = np.where(row % int(offset_freq) != 0, 0.0, brick_width * offset_amount)
+    number = np.floor((p[:, 0] + shift) / brick_width).astype(np.int64)
+    x = p[:, 0] + shift - brick_width * number
+    y = p[:, 1] - row_height * row
+    tint = np.clip(brick_noise((row << 16) + (number & 0xFFFF)) + bias, 0.0, 1.0)
+    edge = np.minimum(np.minimum(x, y), np.minimum(brick_width - x, row_height - y))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (1.0 - edge / mortar_size) / np.where(mortar_smooth != 0.0, mortar_smooth, 1.0)
+    smooth = np.where(t <= 0.0, 0.0, np.where(t >= 1.0, 1.0, 3.0 * t * t - 2.0 * t * t * t))
+    f = np.where(edge >= mortar_size, 0.0, np.where(mortar_smooth == 0.0, 1.0, smooth))
+    if want_fac:
+        return _grey(f)
+    tint, f = tint[:, None], f[:, None]
+    inside = np.where(f != 1.0, (1.0 - tint) * color1 + tint * color2, color1)
+    return inside * (1.0 - f) + mortar * f

@@ -110,8 +110,9 @@ class ProgramBuilder:
         row[c.OP], row[c.SUB], row[c.DST], row[c.K] = code, sub, len(operands), k
         row[c.A:c.A + len(operands)] = range(len(operands))
         regs = [np.array([v.const]) for v in operands] + [None]
-        # Only tables and matrices read the constant table; other ops need no copy of it.
-        probe = _Folding(np.array(self.consts) if code in (c.TABLE, c.AFFINE) else None)
+        # Only tables, matrices and bricks read the constant table; other ops need no copy.
+        reads_table = code in (c.TABLE, c.AFFINE, c.BRICK)
+        probe = _Folding(np.array(self.consts) if reads_table else None)
         return Val(const=tuple(float(x) for x in apply(row, regs, probe, None, 1)[0]))
 
     def _emit(self, head, operands, k) -> Val:

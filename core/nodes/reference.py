@@ -9,7 +9,7 @@ from .blend import BLEND, lerp
 from .colour import hsv_to_rgb, rgb_to_hsv
 from .math_ops import MATH, VMATH, safe_divide, safe_normalize
 from .noise import noise_texture
-from .patterns import gradient, magic, wave, white_noise
+from .patterns import brick, gradient, magic, wave, white_noise
 
 MATH_FN = [MATH[name] for name in c.MATH_OPS]
 VMATH_FN = [VMATH[name] for name in c.VMATH_OPS]
@@ -104,6 +104,9 @@ def apply(row, regs, program, inputs, n: int) -> np.ndarray:
                     b[:, 1], b[:, 2], cc[:, 0], cc[:, 1], cc[:, 2])
     if op == c.MAGIC:
         return magic(sub, bool(k & c.MAGIC_FAC), a, b[:, 0], b[:, 1])
+    if op == c.BRICK:
+        return brick(bool(sub), consts[k:k + 4], a, b, cc, d, e[:, 0], e[:, 1], e[:, 2],
+                     f[:, 0], f[:, 1], f[:, 2])
     raise ValueError(f"shader program: unknown op code {op}")
 
 

@@ -160,3 +160,18 @@ def test_unmapped_texture_and_legacy_mapping_are_named(whitted):
             in warnings), warnings
     assert any("Noise Texture 'Noise Texture': its legacy texture mapping is ignored" in w
                for w in warnings), warnings
+
+
+@pytest.mark.parametrize("props, inputs", [
+    # Scale 1 on Object coordinates (16 pixels a unit): bricks of 1 × 0.5 with mortar
+    # 1/16, every edge on a pixel edge; then a squashed, offset, smoothed and tinted wall.
+    ({}, dict(Scale=1.0, Brick_Width=1.0, Row_Height=0.5, Mortar_Size=0.0625,
+              Mortar_Smooth=0.0)),
+    (dict(offset=0.25, offset_frequency=3, squash=0.5, squash_frequency=2),
+     dict(Scale=1.0, Brick_Width=1.0, Row_Height=0.5, Mortar_Size=0.25, Mortar_Smooth=1.0,
+          Bias=0.2, Color1=(0.9, 0.3, 0.1, 1))),
+])
+@pytest.mark.parametrize("output", ["Color", "Fac"])
+def test_brick_matches_cycles(scene, tmp_path, props, inputs, output):
+    textured_plane(scene, texture("ShaderNodeTexBrick", output, props, **inputs))
+    agrees(scene, tmp_path)

@@ -172,6 +172,47 @@ def varying_pattern_program(code, sub, k):
     return b.finish(b.op(code, sub, pool[:c.ARITY[code]], k))
 
 
+def brick_program(want_fac, settings, scale, mortar_size, mortar_smooth, bias, color1=0.8):
+    b = ProgramBuilder()
+    k = b.table(settings)
+    ins = [b.input(c.IN_POSITION), K(color1), K(0.2), K(0.0),
+           K((scale, mortar_size, mortar_smooth)), K((bias, 0.5, 0.25))]
+    return b.finish(b.op(c.BRICK, int(want_fac), ins, k))
+
+
+SQUASHED = (0.3, 3, 0.6, 2)           # offset, offset frequency, squash, squash frequency
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+@pytest.mark.parametrize("program, expected", [
+    (lambda: brick_program(False, (0.5, 2, 1.0, 2), 2.0, 0.02, 0.1, 0.0),
+     [0.27517, 0.38165, 0.71303, 0.43199, 0.53824, 0.25013]),
+    (lambda: brick_program(True, SQUASHED, 1.5, 0.05, 0.5, 0.2),
+     [0.0, 0.0, 0.83961, 1.0, 0.0, 1.0]),
+    (lambda: brick_program(False, SQUASHED, 1.5, 0.05, 0.5, 0.2, (0.9, 0.2, 0.1)),
+     [0.2, 0.72797, 0.10562, 0.0, 0.42236, 0.0])])
+def test_brick_matches_cycles_at_known_points(program, expected, backend):
+    got = evaluate(program(), diagonal_points(), backend)
+    assert np.allclose(got[:, 0], expected, atol=6e-3), got[:, 0]
+
+
+@pytest.mark.parametrize("want_fac", [False, True])
+@pytest.mark.parametrize("settings", [(0.5, 2, 1.0, 2), SQUASHED, (0.7, 0, 1.0, 0)])
+def test_compiled_brick_agrees_with_reference(want_fac, settings):
+    rng = np.random.default_rng(5)
+    p, n = rng.uniform(-3, 3, (300, 3)), rng.uniform(-1, 1, (300, 3))
+    b = ProgramBuilder()
+    k = b.table(settings)
+    pos, nrm = b.input(c.IN_POSITION), b.input(c.IN_NORMAL)
+    colour = b.op(c.VMATH, 15, [nrm, nrm, nrm, K(1)])           # |normal|: per hit
+    sizes = b.op(c.VMATH, 0, [b.op(c.VMATH, 13, [colour] * 3 + [K(0.1)]), K((1.5, 0.02, 0.3)),
+                              nrm, K(1)])
+    ins = [pos, colour, K((0.1, 0.5, 0.9)), K(0.05), sizes, K((0.1, 0.5, 0.25))]
+    program = b.finish(b.op(c.BRICK, int(want_fac), ins, k))
+    ref = evaluate(program, p, "numpy", n)
+    assert np.allclose(evaluate(program, p, "numba", n), ref, rtol=1e-9, atol=1e-9)
+
+
 PATTERN_OPS = ([(c.WHITE_NOISE, d, k) for d in (1, 2, 3, 4) for k in (0, c.NOISE_COLOR)]
                + [(c.GRADIENT, t, 0) for t in range(7)]
                + [(c.WAVE, p + WAVE * (d + WAVE * t), 0)

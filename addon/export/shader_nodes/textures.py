@@ -91,10 +91,22 @@ def magic(comp, node, out, stack):
                      c.MAGIC_FAC if out.identifier == "Fac" else 0)
 
 
+def brick(comp, node, out, stack):
+    check_texture_mapping(comp, node)
+    settings = comp.b.table([node.offset, node.offset_frequency, node.squash,
+                             node.squash_frequency])
+    ins = [_vector(comp, node, stack)] + [comp.input(node, name, stack)
+                                          for name in ("Color1", "Color2", "Mortar")]
+    ins += [_triple(comp, node, ("Scale", "Mortar Size", "Mortar Smooth"), stack),
+            _triple(comp, node, ("Bias", "Brick Width", "Row Height"), stack)]
+    return comp.b.op(c.BRICK, 1 if out.identifier == "Fac" else 0, ins, settings)
+
+
 HANDLERS = {
     "ShaderNodeTexNoise": noise,
     "ShaderNodeTexWhiteNoise": white_noise,
     "ShaderNodeTexGradient": gradient,
     "ShaderNodeTexWave": wave,
     "ShaderNodeTexMagic": magic,
+    "ShaderNodeTexBrick": brick,
 }
