@@ -24,6 +24,8 @@ from .node_ops import (
     sign,
     wrap,
 )
+from .noise import noise_texture
+from .patterns import brick, gradient, magic, wave, white_noise
 from .texture import bilinear
 
 OP, SUB, DST, A, B, C, D, E, F, K = c.OP, c.SUB, c.DST, c.A, c.B, c.C, c.D, c.E, c.F, c.K
@@ -144,6 +146,38 @@ def step(code, row, regs, consts, pixels, images, uv, p, n, attr, i):
         else:
             v = (regs[a, 0] + regs[a, 1] + regs[a, 2]) / 3.0
         _put(regs, dst, v, v, v)
+    elif op == c.NOISE:
+        noise_texture(sub % c.NOISE_TYPE_STEP, sub // c.NOISE_TYPE_STEP,
+                      (k & c.NOISE_NORMALIZE) != 0, (k & c.NOISE_COLOR) != 0,
+                      regs[a, 0], regs[a, 1], regs[a, 2], regs[b, 0], regs[b, 1], regs[b, 2],
+                      regs[cc, 0], regs[cc, 1], regs[cc, 2], regs[d, 0], regs[d, 1], regs[dst])
+    elif op == c.WHITE_NOISE:
+        white_noise(sub, (k & c.NOISE_COLOR) != 0, regs[a, 0], regs[a, 1], regs[a, 2],
+                    regs[b, 0], regs[dst])
+    elif op == c.GRADIENT:
+        x = gradient(sub, regs[a, 0], regs[a, 1], regs[a, 2])
+        _put(regs, dst, x, x, x)
+    elif op == c.WAVE:
+        step = c.WAVE_STEP
+        x = wave(sub // (step * step), (sub // step) % step, sub % step, regs[a, 0],
+                 regs[a, 1], regs[a, 2], regs[b, 0], regs[b, 1], regs[b, 2], regs[cc, 0],
+                 regs[cc, 1], regs[cc, 2])
+        _put(regs, dst, x, x, x)
+    elif op == c.MAGIC:
+        magic(sub, regs[a, 0], regs[a, 1], regs[a, 2], regs[b, 0], regs[b, 1], regs[dst])
+        if k & c.MAGIC_FAC:
+            x = (regs[dst, 0] + regs[dst, 1] + regs[dst, 2]) / 3.0
+            _put(regs, dst, x, x, x)
+    elif op == c.BRICK:
+        tint, f = brick(consts, k, regs, a, b, cc, d, code[row, E], code[row, F])
+        if sub:
+            _put(regs, dst, f, f, f)
+        else:
+            for ch in range(3):
+                inside = regs[b, ch]
+                if f != 1.0:
+                    inside = (1.0 - tint) * regs[b, ch] + tint * regs[cc, ch]
+                regs[dst, ch] = inside * (1.0 - f) + regs[d, ch] * f
 
 
 @kernel

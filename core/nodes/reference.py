@@ -8,6 +8,8 @@ from . import codes as c
 from .blend import BLEND, lerp
 from .colour import hsv_to_rgb, rgb_to_hsv
 from .math_ops import MATH, VMATH, safe_divide, safe_normalize
+from .noise import noise_texture
+from .patterns import brick, gradient, magic, wave, white_noise
 
 MATH_FN = [MATH[name] for name in c.MATH_OPS]
 VMATH_FN = [VMATH[name] for name in c.VMATH_OPS]
@@ -90,7 +92,29 @@ def apply(row, regs, program, inputs, n: int) -> np.ndarray:
         if sub == c.COLOR_TO_FLOAT:
             return broadcast(a @ np.array(c.LUMINANCE))
         return broadcast(a.mean(axis=1))
+    if op == c.NOISE:
+        return noise(sub, k, a, b, cc, d)
+    if op == c.WHITE_NOISE:
+        return white_noise(sub, bool(k & c.NOISE_COLOR), a, b[:, 0])
+    if op == c.GRADIENT:
+        return gradient(sub, a)
+    if op == c.WAVE:
+        step = c.WAVE_STEP
+        return wave(sub // (step * step), (sub // step) % step, sub % step, a, b[:, 0],
+                    b[:, 1], b[:, 2], cc[:, 0], cc[:, 1], cc[:, 2])
+    if op == c.MAGIC:
+        return magic(sub, bool(k & c.MAGIC_FAC), a, b[:, 0], b[:, 1])
+    if op == c.BRICK:
+        return brick(bool(sub), consts[k:k + 4], a, b, cc, d, e[:, 0], e[:, 1], e[:, 2],
+                     f[:, 0], f[:, 1], f[:, 2])
     raise ValueError(f"shader program: unknown op code {op}")
+
+
+def noise(sub, flags, vector, b, cc, d):
+    dims, kind = sub % c.NOISE_TYPE_STEP, sub // c.NOISE_TYPE_STEP
+    return noise_texture(dims, kind, bool(flags & c.NOISE_NORMALIZE),
+                         bool(flags & c.NOISE_COLOR), vector, b[:, 0], b[:, 1], b[:, 2],
+                         cc[:, 0], cc[:, 1], cc[:, 2], d[:, 0], d[:, 1])
 
 
 def table_lookup(consts, k: int, flags: int, x: np.ndarray) -> np.ndarray:
