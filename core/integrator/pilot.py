@@ -6,12 +6,14 @@ frame's own resolution, so that a pixel costs and spreads what it will in the re
 Whole rows, not small squares: a row is one batch as long as a render's, so the kernels'
 per-call cost weighs on each ray as it will then (8x8 squares of 4 samples made a ray
 look twice as dear). The first row builds the whole scene's BVH, and the others reuse
-it. One thread traces them: the render's threads come in through the calibrated speed-up
-(core/integrator/calibration.py).
+it. One thread traces them; then the first few again, as many at a time as the render
+has threads, which measures what the threads give now (threads_speedup).
 """
 from __future__ import annotations
 
 import math
+import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -22,9 +24,10 @@ from ..wavefront.rays import RAY_KINDS
 from ..wavefront.stats import STAGES
 from .render import prepare_backend, render
 
-PILOT_CAMERA_RAYS = 32768     # about this many camera samples in all rows together
+PILOT_CAMERA_RAYS = 49152     # about this many camera samples in all rows together
 MIN_ROWS, MAX_ROWS = 4, 64
-UNTIMED = ("build", "total")  # stages that are not the tracing of the window's pixels
+UNTIMED = ("build", "total")
+OUTLIER = 3.0                 # a row this much dearer per priced ray than the median's  # stages that are not the tracing of the window's pixels
 
 
 @dataclass
@@ -37,16 +40,24 @@ class Pilot:
     build_seconds: float        # the scene's BVH and stages, built once
     fixed_seconds: float        # what any render costs besides that and its rays
     squared_error: float | None  # mean squared standard error per pixel, display units
+    speedup: float | None = None  # of the render's threads over one, measured (None: one)
 
     def scene_factor(self, calibration) -> float:
         """This scene's tracing time against what calibrated ray costs give for its rays:
-        dearer shaders or a deeper BVH than the calibration scenes'. The median of the
-        rows' ratios: a row the OS preempted (these cores are shared) is one of many;
-        clamped, so that a pilot too short to time cannot throw the prediction far."""
+        dearer shaders or a deeper BVH than the calibration scenes'. A ratio of sums over
+        the rows, leaving out any row over OUTLIER times the median row's ratio (one the
+        OS preempted: these cores are shared; rows differ too much, sky against glass,
+        for the median alone to be the answer); clamped, so that a pilot too short to
+        time cannot throw the prediction far."""
         price = lambda rays: sum(rays.get(k, 0) * calibration.ray_seconds[k]
                                  for k in RAY_KINDS)
-        ratios = [seconds / price(rays) for seconds, rays in self.row_times if price(rays) > 0]
-        return float(np.clip(np.median(ratios), 0.2, 5.0)) if ratios else 1.0
+        rows = [(seconds, price(rays)) for seconds, rays in self.row_times if price(rays) > 0]
+        if not rows:
+            return 1.0
+        median = float(np.median([seconds / cost for seconds, cost in rows]))
+        kept = [(seconds, cost) for seconds, cost in rows if seconds <= OUTLIER * median * cost]
+        factor = sum(seconds for seconds, _ in kept) / sum(cost for _, cost in kept)
+        return float(np.clip(factor, 0.2, 5.0))
 
 
 def pilot_settings(settings: RenderSettings) -> RenderSettings:
@@ -73,7 +84,8 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None) -> Pilot:
     # Every kernel loaded first: a one-off process loads them lazily, each on its first
     # call, which would land in whichever row first meets its effect and be timed as rays.
     prepare_backend(complete=True)
-    for window in pilot_windows(cam.width, cam.height, knobs.samples):
+    windows = pilot_windows(cam.width, cam.height, knobs.samples)
+    for window in windows:
         result = render(scene, knobs, window=window, passes=("error",), cancel=cancel,
                         geometry=geometry, keep_geometry=True)
         geometry = result.geometry
@@ -89,7 +101,27 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None) -> Pilot:
     # What a render costs besides its BVH and its rays: the later rows' median, whose
     # "build" is only the plan and the stages, their BVH being handed over.
     per_render = float(np.median(fixed[1:])) if len(fixed) > 1 else fixed[0] - build[0]
-    return Pilot(pixels=pixels, samples=knobs.samples, rays=rays,
-                 trace_seconds=trace, row_times=row_times, build_seconds=build[0], fixed_seconds=per_render,
+    return Pilot(pixels=pixels, samples=knobs.samples, rays=rays, trace_seconds=trace,
+                 row_times=row_times, build_seconds=build[0], fixed_seconds=per_render,
                  squared_error=float(np.concatenate(errors).mean()) if knobs.samples > 1
-                 else None)
+                 else None,
+                 speedup=threads_speedup(scene, knobs, windows, row_times, geometry,
+                                         settings.thread_count))
+
+
+def threads_speedup(scene, knobs, windows, row_times, geometry, threads: int):
+    """What `threads` threads give over one now, on this machine as loaded as it is: the
+    first rows traced again, `threads` at a time, against their one-thread times. (These
+    cores are shared: measured so, two threads gave 1.0x one under load and 1.8x an hour
+    later, so a figure calibrated once could be far off.) None with one thread."""
+    if threads <= 1 or len(windows) < 2:
+        return None
+    again = windows[:min(len(windows), 2 * threads)]
+    alone = sum(seconds for seconds, _ in row_times[:len(again)])
+    trace_row = lambda window: render(scene, knobs, window=window, passes=("error",),
+                                      geometry=geometry)
+    start = time.perf_counter()
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        list(pool.map(trace_row, again))
+    together = time.perf_counter() - start
+    return float(np.clip(alone / together, 1.0, threads)) if together > 0 else None

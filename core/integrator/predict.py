@@ -10,8 +10,8 @@ samples spread. From them:
 - seconds = the BVH build the pilot timed (the first window builds the whole scene's) + a
   render's fixed cost (the later windows' median) + Σ rays of a kind × its cost on this machine (core/integrator/
   calibration.py), scaled by this scene's own cost against that sum in the pilot (its
-  shaders and BVH may be dearer than the calibration scenes'), divided by the thread
-  speed-up calibration measured;
+  shaders and BVH may be dearer than the calibration scenes'), divided by the threads'
+  speed-up, which the pilot measures too (the calibrated one when it could not);
 - RMSE = the pilot's mean squared standard error per pixel, scaled from its samples to the
   render's: the expected display-unit RMSE from the converged image *of these knobs*.
   What the knobs leave out (depth, cutoff, light samples against a reference's) is bias,
@@ -86,7 +86,7 @@ def extrapolate(pilot: Pilot, scene: Scene, settings: RenderSettings,
     weighted = sum(rays[k] * calibration.ray_seconds[k] for k in RAY_KINDS)
     chunks = len(pixel_ranges(cam.width * cam.height, settings.samples, settings.chunk_size))
     threads = min(settings.thread_count, chunks)
-    trace = weighted * pilot.scene_factor(calibration) / calibration.speedup(threads)
+    trace = weighted * pilot.scene_factor(calibration) / speedup(pilot, calibration, threads)
     seconds = pilot.build_seconds + pilot.fixed_seconds + trace
     rmse = None
     if pilot.squared_error is not None:
@@ -94,6 +94,14 @@ def extrapolate(pilot: Pilot, scene: Scene, settings: RenderSettings,
     return Prediction(seconds=seconds, rmse=rmse, rays=rays, pilot_seconds=pilot_seconds,
                       costs=calibration.source,
                       detail={"build_seconds": pilot.build_seconds, "trace_seconds": trace})
+
+
+def speedup(pilot: Pilot, calibration: Calibration, threads: int) -> float:
+    """The pilot's own measure of the threads where it has one for this many, else the
+    calibrated one."""
+    if threads > 1 and pilot.speedup is not None:
+        return pilot.speedup
+    return calibration.speedup(threads)
 
 
 def with_samples(settings: RenderSettings, samples: int) -> RenderSettings:

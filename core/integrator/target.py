@@ -32,6 +32,11 @@ from .render import RenderResult
 from .render import render as render_once
 
 AIM = 0.85          # of the target error, or of the time left
+# The first pass of a target error takes this share of the samples the pilot asks for:
+# the pilot extrapolates 1/sqrt(N) from a few samples, and stratified pixels converge
+# faster (measured: 0.6-0.7 E reached when all were taken at once); the picture's own
+# estimate, better at the higher count, then says how many more.
+FIRST_SHARE = 0.6
 MAX_PASSES = 3
 MIN_EXTRA_SHARE = 0.25   # a later pass of fewer samples than this share of the first is not worth its fixed cost
 
@@ -97,8 +102,8 @@ def first_samples(settings: RenderSettings, price, spent: float) -> int:
     error = price(1).rmse
     if error is None:
         return min(ceiling, settings.samples)
-    needed = math.ceil((error / (AIM * settings.target_error)) ** 2)
-    return int(min(max(needed, 1), ceiling))
+    needed = FIRST_SHARE * (error / (AIM * settings.target_error)) ** 2
+    return int(min(max(math.ceil(needed), 1), ceiling))
 
 
 def fit_samples(price, seconds: float, ceiling: int) -> int:
