@@ -96,7 +96,12 @@ def target_rows(scenes, size, sweep, reference_samples, budgets) -> tuple[list, 
                   f"with {targets[-1]['samples']} samples", flush=True)
         for budget in budgets:
             start = time.perf_counter()
-            result = core.render(scene, settings_of(defaults, time_budget=budget, seed=3))
+            try:
+                result = core.render(scene, settings_of(defaults, time_budget=budget, seed=3))
+            except core.SettingsError as refused:      # shorter than one sample here
+                print(f"budget {name} {budget} s: refused ({refused})", flush=True)
+                budget_rows.append(dict(scene=name, budget=budget, refused=str(refused)))
+                continue
             wall = time.perf_counter() - start
             measured = rmse(result.image, reference)
             best = min((e for s, e in points if s <= budget), default=None)
@@ -138,7 +143,9 @@ def share(rows, ok) -> str:
 
 
 def report_lines(result: dict, image: str) -> list[str]:
-    t, g, b, e = result["time"], result["target"], result["budget"], result["estimate"]
+    t, g, e = result["time"], result["target"], result["estimate"]
+    refused = [r for r in result["budget"] if "refused" in r]
+    b = [r for r in result["budget"] if "refused" not in r]
     e = [r for r in e if r["estimated"] is not None]
     lines = [
         "## Render to a target (bench/accuracy/prediction.py)", "",
@@ -155,7 +162,8 @@ def report_lines(result: dict, image: str) -> list[str]:
         f"{min(r['ratio'] for r in g):.2f} to {max(r['ratio'] for r in g):.2f}.",
         f"- **Time budget** kept (wall ≤ 1.15 S): {share(b, lambda r: r['wall'] <= 1.15 * r['budget'])}; "
         f"RMSE within 1.3x of the best sweep point in the budget: "
-        f"{share([r for r in b if r['best_in_budget']], lambda r: r['measured'] <= 1.3 * r['best_in_budget'])}.",
+        f"{share([r for r in b if r['best_in_budget']], lambda r: r['measured'] <= 1.3 * r['best_in_budget'])}"
+        f"; refused as shorter than one sample: {len(refused)}.",
         f"- **estimated_rmse** within ±30 % of the measured RMSE: "
         f"{share(e, lambda r: 0.7 <= r['estimated'] / r['measured'] <= 1.3)}.", "",
         "| scene | size | predicted s | measured s | ratio |", "|---|---|---|---|---|"]

@@ -75,7 +75,10 @@ def pilot_windows(width: int, height: int, samples: int) -> list[tuple[int, int,
     return [(0, y, width, y + 1) for y in rows]
 
 
-def run_pilot(scene: Scene, settings: RenderSettings, cancel=None) -> Pilot:
+def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
+              time_limit: float | None = None) -> Pilot:
+    """The pilot (module docstring); with `time_limit`, rows stop once it has spent that long
+    (a time budget must not go on the pilot), after two at least."""
     knobs = pilot_settings(settings)
     cam = scene.camera
     rays = dict.fromkeys(RAY_KINDS, 0)
@@ -85,7 +88,11 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None) -> Pilot:
     # call, which would land in whichever row first meets its effect and be timed as rays.
     prepare_backend(complete=True)
     windows = pilot_windows(cam.width, cam.height, knobs.samples)
-    for window in windows:
+    start = time.perf_counter()
+    for i, window in enumerate(windows):
+        if time_limit is not None and i >= 2 and time.perf_counter() - start > time_limit:
+            windows = windows[:i]
+            break
         result = render(scene, knobs, window=window, passes=("error",), cancel=cancel,
                         geometry=geometry, keep_geometry=True)
         geometry = result.geometry

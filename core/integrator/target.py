@@ -37,6 +37,7 @@ AIM = 0.85          # of the target error, or of the time left
 # faster (measured: 0.6-0.7 E reached when all were taken at once); the picture's own
 # estimate, better at the higher count, then says how many more.
 FIRST_SHARE = 0.6
+PILOT_SHARE = 0.15   # of a time budget, at most, for the pilot's rows
 MAX_PASSES = 3
 MIN_EXTRA_SHARE = 0.25   # a later pass of fewer samples than this share of the first is not worth its fixed cost
 
@@ -56,7 +57,8 @@ def render_to_target(scene, settings: RenderSettings, **kwargs) -> RenderResult:
     start = time.perf_counter()
     untargeted = replace(settings, target_error=0.0, time_budget=0.0)
     calibration = load_calibration()
-    pilot = run_pilot(scene, untargeted, cancel=kwargs.get("cancel"))
+    pilot = run_pilot(scene, untargeted, cancel=kwargs.get("cancel"),
+                      time_limit=PILOT_SHARE * settings.time_budget or None)
     price = lambda n: extrapolate(pilot, scene, with_samples(untargeted, n), calibration)
     samples = first_samples(settings, price, time.perf_counter() - start)
     planned = price(samples)
