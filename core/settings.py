@@ -33,6 +33,9 @@ class RenderSettings:
     # Rays per rough reflection or refraction at what the camera sees; fewer where the
     # lobe's throughput is smaller, one on smooth surfaces (core/reference/glossy.py).
     glossy_samples: int = 16
+    # Shadow rays per shading point towards the world, where the world is a light
+    # (core/scene/world_light.py); fewer where the throughput is small, as area_samples.
+    world_samples: int = 16
     # What clear objects cast: "opaque" shadows (Whitted 1980) or shadows "filtered" by
     # their transmission colour and Fresnel, unbent (POV-Ray); see core/reference/accel.py.
     transmissive_shadows: str = "filtered"
@@ -67,6 +70,7 @@ class RenderSettings:
         whole("threads", 0)
         whole("area_samples", 1, MAX_AREA_SAMPLES)
         whole("glossy_samples", 1, MAX_GLOSSY_SAMPLES)
+        whole("world_samples", 1, MAX_AREA_SAMPLES)
         whole("seed", 0, MAX_SEED)
         whole("chunk_size", 1, MAX_CHUNK_SIZE)
         whole("max_samples", 1, MAX_SAMPLES)

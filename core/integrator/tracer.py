@@ -39,7 +39,7 @@ class Tracer:
         self.stages, self.settings, self.plan = stages, settings, plan
         table = stages.table
         # Emission and ambient light need a stage of their own only if they exist.
-        self.glows = bool(np.any(table.emission > 0) or np.any(stages.world_color > 0))
+        self.glows = bool(np.any(table.emission > 0) or np.any(stages.ambient_color > 0))
 
     def trace_chunk(self, first_pixel: int, last_pixel: int) -> ChunkResult:
         return self.trace_pixels(np.arange(first_pixel, last_pixel), self.settings.samples)

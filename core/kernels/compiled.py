@@ -23,12 +23,14 @@ from ..scene.camera import DIM_LENS_PAIRING, DIM_LENS_U, DIM_LENS_V
 from ..scene.emitters import MeshLight
 from ..scene.lights import AreaLight, PointLight, SpotLight, SunLight
 from ..scene.material import CheckerTexture
+from ..scene.world_light import WorldLight
 from ..wavefront.film import ChunkPixels, Film
 from ..wavefront.media import Media
 from ..wavefront.rays import RayBatch, ShadowBatch
 from ..wavefront.error import neighbour_pairs
 from ..wavefront.samples import SampleBuffers
 from ..wavefront.seen_lights import SWITCH, radiance as seen_light_radiance
+from ..wavefront.world_seen import world_visible
 from ..wavefront.spawn import SHADOW_END
 from . import (
     batch as kbatch,
@@ -213,10 +215,35 @@ def mesh_light_arrays(light) -> tuple:
             np.ascontiguousarray(light.normal), scale, light.cdf)
 
 
+def world_light_arrays(light) -> tuple:
+    """The world light's environment as core/kernels/world_light.py's `world` tuple:
+    pixels, row CDF, column CDFs, pixel probabilities, M⁻¹, M and the offset (stand-ins
+    for a constant world and for other lights, so that one compiled kernel serves all)."""
+    texture = light.texture if isinstance(light, WorldLight) else None
+    if texture is None or light.uniform:
+        pixels = texture.image.pixels if texture is not None else np.zeros((1, 1, 3))
+        matrix, offset = ((texture.matrix, texture.offset) if texture is not None
+                          else (np.eye(3), np.zeros(3)))
+        return (_f64(pixels[..., :3]), np.ones(1), np.ones((1, 1)), np.ones((1, 1)),
+                np.eye(3), _f64(matrix), _f64(offset))
+    return (_f64(texture.image.pixels[..., :3]), light.row_cdf,
+            np.ascontiguousarray(light.col_cdf), np.ascontiguousarray(light.pixel_p),
+            _f64(light.inverse), _f64(texture.matrix), _f64(texture.offset))
+
+
 def light_params(light) -> np.ndarray:
     """A light as the flat parameter vector core/kernels/light.py reads."""
     L = np.zeros(klight.PARAMS)
     put = lambda at, value: L.__setitem__(slice(at, at + np.size(value)), value)
+    if isinstance(light, WorldLight):
+        put(klight.TYPE, klight.WORLD)
+        put(klight.COLOR, light.color)
+        has_texture = light.texture is not None
+        put(klight.POWER, light.texture.strength if has_texture else 0.0)
+        put(klight.HAS_TEXTURE, float(has_texture))
+        put(klight.UNIFORM_SPHERE, float(light.uniform))
+        put(klight.DET, light.det if has_texture and not light.uniform else 1.0)
+        return L
     if isinstance(light, MeshLight):
         put(klight.TYPE, klight.MESH)
         return L
@@ -281,6 +308,7 @@ class NumbaStages(NumpyStages):
         super().__init__(scene, settings, geometry, plan, window)
         self.light_params = [light_params(light) for light in self.lights]
         self.mesh_arrays = [mesh_light_arrays(light) for light in self.lights]
+        self.world_arrays = [world_light_arrays(light) for light in self.lights]
         self.seen_params = seen_params(self.lights, plan.seen_lights)
         self.camera_salts = (dimension_salt(DIM_PIXEL_X, settings.seed),
                              dimension_salt(DIM_PIXEL_Y, settings.seed))
@@ -300,12 +328,15 @@ class NumbaStages(NumpyStages):
 
     def escaped(self, buf, rays, hits) -> None:
         env = self.environment
+        found = hits.found
+        if not self.world.all_visible:     # rays whose switch is off count as if they hit
+            found = np.ascontiguousarray(found | ~world_visible(self.world, rays))
         if env is not None:
-            kenv.add_environment(buf.L, buf.n, rays.sample, rays.branch, rays.beta, hits.found,
+            kenv.add_environment(buf.L, buf.n, rays.sample, rays.branch, rays.beta, found,
                                  np.ascontiguousarray(rays.d), env.matrix, env.offset,
                                  env.strength, env.image.pixels)
         elif np.any(self.world_color > 0):
-            kfilm.add_world(buf.L, buf.n, rays.sample, rays.branch, rays.beta, hits.found,
+            kfilm.add_world(buf.L, buf.n, rays.sample, rays.branch, rays.beta, found,
                             self.world_color)
 
     def _seen_radiance(self, rays, hits) -> np.ndarray:
@@ -333,11 +364,14 @@ class NumbaStages(NumpyStages):
         t = self.table
         kfilm.add_emitted(buf.L, buf.n, rays.sample, rays.branch, rays.beta, sp.material,
                           sp.albedo, t.emission, t.ambient, t.ambient_is_albedo,
-                          self.world_color)
+                          self.ambient_color)
 
     def direct_light(self, sp, rays, li, generation) -> ShadowBatch:
         s, light, geometry = self.settings, self.lights[li], self.geometry
-        counts = klight.sample_counts(rays.beta, generation, s.area_samples, light.has_extent)
+        world = isinstance(light, WorldLight)
+        counts = klight.sample_counts(rays.beta, generation,
+                                      s.world_samples if world else s.area_samples,
+                                      light.has_extent)
         n = int(counts.sum())
         o, d, L = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3))
         tmax = np.empty(n)
@@ -350,8 +384,9 @@ class NumbaStages(NumpyStages):
             sp.p, sp.ng, sp.ns, np.ascontiguousarray(sp.wo), sp.albedo, sp.material, rays.key,
             rays.beta, rays.sample, rays.branch, counts, light.has_extent, *salts,
             s.light_sampler == "sobol",
-            self.light_params[li], self.mesh_arrays[li], self.table.shiny, self.table.specular,
-            self.table.shininess, self.plan.highlights, frames, geometry.offset_epsilon,
+            self.light_params[li], self.mesh_arrays[li], self.world_arrays[li],
+            self.table.shiny, self.table.specular, self.table.shininess,
+            self.plan.highlights and not world, frames, geometry.offset_epsilon,
             SHADOW_END,
             o, d, tmax, L, sample, branch)
         return ShadowBatch(o[:lit], d[:lit], tmax[:lit], L[:lit], sample[:lit], branch[:lit])

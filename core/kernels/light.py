@@ -9,12 +9,16 @@ from ..scene.emitters import MESH_SHADOW_MARGIN
 from . import helper, kernel
 from .geometry import offset_one
 from .random import grid_shape, sobol_light_sample, uniform
+from .world_light import world_sample
 
-POINT, SPOT, SUN, AREA, MESH = 0, 1, 2, 3, 4
+POINT, SPOT, SUN, AREA, MESH, WORLD = 0, 1, 2, 3, 4, 5
 # Layout of a light's parameter vector (LightParams in core/kernels/compiled.py writes it).
 TYPE, POS, DIR, AXIS_U, AXIS_V, COLOR, POWER, RADIUS, SIZE_X, SIZE_Y, DISK, COS_HALF, \
     BLEND = 0, 1, 4, 7, 10, 13, 16, 17, 18, 19, 20, 21, 22
 PARAMS = 23
+# The world light (core/kernels/world_light.py) reads COLOR (its constant colour), POWER
+# (its texture's strength) and these slots, which no other kind of light of its uses.
+HAS_TEXTURE, UNIFORM_SPHERE, DET = RADIUS, SIZE_X, SIZE_Y
 _INV_PI = 1.0 / math.pi
 _FOUR_PI = 4.0 * math.pi
 
@@ -131,9 +135,13 @@ def _mesh_sample(mesh, p, i, u1, u2):
 
 
 @helper
-def _incident(L, mesh, p, i, u1, u2):
+def _incident(L, mesh, world, p, ns, i, u1, u2, E):
     """(wi, distance, irradiance E) of one light sample."""
     kind = L[TYPE]
+    if kind == WORLD:
+        wx, wy, wz = world_sample(world, L[COLOR:COLOR + 3], L[POWER], L[HAS_TEXTURE] > 0,
+                                  L[UNIFORM_SPHERE] > 0, L[DET], ns, i, u1, u2, E)
+        return wx, wy, wz, np.inf, E[0, 0], E[0, 1], E[0, 2]
     if kind == MESH:
         return _mesh_sample(mesh, p, i, u1, u2)
     if kind == SUN:
@@ -181,7 +189,8 @@ def sample_counts(beta, generation, area_samples, has_extent):
 
 @kernel
 def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, counts,
-                 sampled, salt0, salt1, sobol, L, mesh, shiny, specular, shininess, highlights,
+                 sampled, salt0, salt1, sobol, L, mesh, world, shiny, specular, shininess,
+                 highlights,
                  frames, epsilon, shadow_end, o_out, d_out, tmax_out, L_out, sample_out,
                  branch_out):
     """Fill the shadow-ray arrays with every lit light sample; return how many.
@@ -189,9 +198,10 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
     A sample is lit where the light is in front of both normals, delivers something and
     the surface reflects anything at all (non-black diffuse or a highlight). `mesh` holds
     the emissive triangles' arrays (MeshLightArrays in core/kernels/compiled.py) for a
-    MESH light. A light without extent (`sampled` False: a point or spot of radius 0, the
+    MESH light, `world` the environment's (world_light_arrays there) for the WORLD. A light without extent (`sampled` False: a point or spot of radius 0, the
     sun) is the same from every sample point, so no random numbers are drawn for it."""
     E = np.empty(3)
+    world_E = np.empty((1, 3))
     s = 0
     for i in range(len(p)):
         m = material[i]
@@ -208,7 +218,8 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
             else:
                 u1 = (j % cols + uniform(key[i], salt0)) / cols
                 u2 = (j // cols + uniform(key[i], salt1)) / rows
-            wx, wy, wz, dist, E[0], E[1], E[2] = _incident(L, mesh, p, i, u1, u2)
+            wx, wy, wz, dist, E[0], E[1], E[2] = _incident(L, mesh, world, p, ns, i, u1, u2,
+                                                           world_E)
             cos = ns[i, 0] * wx + ns[i, 1] * wy + ns[i, 2] * wz
             if not (cos > 0 and ng[i, 0] * wx + ng[i, 1] * wy + ng[i, 2] * wz > 0
                     and max(E[0], max(E[1], E[2])) > 0):

@@ -144,7 +144,10 @@ def _light_samples(sp, beta, sample, branch, key, table, light, li, highlights, 
     which = np.repeat(np.arange(count), len(sel))
     p, ng, ns = rows(sp.p, idx), rows(sp.ng, idx), rows(sp.ns, idx)
     u1, u2 = light_sample_points(key[idx], which, count, generation, li, *seeding)
-    wi, dist, E = light.incident(p, u1, u2)
+    if getattr(light, "needs_normal", False):     # the world: cosine-weighted about ns
+        wi, dist, E = light.incident(p, u1, u2, ns)
+    else:
+        wi, dist, E = light.incident(p, u1, u2)
     cos = dot(ns, wi)
     albedo = rows(sp.albedo, idx)
     m = sp.material[idx]

@@ -14,6 +14,7 @@ from ..sampling import DIM_PIXEL_X, DIM_PIXEL_Y, stratified, uniform
 from ..scene.camera import lens_samples
 from ..scene.emitters import scene_lights
 from ..scene.scene import Scene
+from ..scene.world_light import WorldLight
 from ..settings import RenderSettings
 from ..wavefront.adaptive import neighbour_contrast
 from ..wavefront.film import Film
@@ -22,6 +23,7 @@ from ..wavefront.plan import EffectPlan
 from ..wavefront.rays import Branch, RayBatch, RayKind, ShadowBatch
 from ..wavefront.samples import SampleBuffers
 from ..wavefront.seen_lights import seen_radiance
+from ..wavefront.world_seen import world_visible
 from .accel import Geometry, Hits
 from .attributes import hit_colors
 from .bump import NUMPY_OPS, perturb_normals, uv_frames
@@ -45,7 +47,9 @@ class NumpyStages:
         self.camera = scene.camera
         self.table = MaterialTable(scene.materials)
         self.lights = scene_lights(scene)     # the plan's light indices point in here
+        self.world = scene.world
         self.world_color = scene.world.color
+        self.ambient_color = scene.world.ambient_color
         self.environment = scene.world.texture
         self.fresnel = FRESNEL_MODELS[settings.fresnel]
         self.shadow_filter = shadow_filter(self.table.transmit, self.table.ior,
@@ -100,7 +104,7 @@ class NumpyStages:
         radiance from their direction."""
         env = self.environment
         if (env is not None or np.any(self.world_color > 0)) and not hits.found.all():
-            missed = np.flatnonzero(~hits.found)
+            missed = np.flatnonzero(~hits.found & world_visible(self.world, rays))
             seen = (self.world_color if env is None else
                     env.radiance(np.ascontiguousarray(rows(rays.d, missed))))
             buf.add(rows(rays.sample, missed), rows(rays.branch, missed),
@@ -147,15 +151,17 @@ class NumpyStages:
         return rays.take(idx)
 
     def add_emitted(self, buf: SampleBuffers, rays: RayBatch, sp: ShadingPoints) -> None:
-        buf.add(rays.sample, rays.branch, rays.beta * emitted(sp, self.table, self.world_color))
+        buf.add(rays.sample, rays.branch, rays.beta * emitted(sp, self.table, self.ambient_color))
 
     # -- direct light, shadows ---------------------------------------------------------------
     def direct_light(self, sp: ShadingPoints, rays: RayBatch, li: int,
                      generation: int) -> ShadowBatch:
-        s = self.settings
+        s, light = self.settings, self.lights[li]
+        world = isinstance(light, WorldLight)
         return direct_light(sp, rays.beta, rays.sample, rays.branch, rays.key, self.table,
-                            self.lights[li], li, self.plan.highlights, generation,
-                            s.area_samples, s.seed, self.geometry, s.light_sampler)
+                            light, li, self.plan.highlights and not world, generation,
+                            s.world_samples if world else s.area_samples, s.seed,
+                            self.geometry, s.light_sampler)
 
     def trace_shadows(self, shadow: ShadowBatch) -> None:
         """Zero (in place) the radiance of shadow rays that do not reach their light, and

@@ -15,6 +15,7 @@ import numpy as np
 
 from .instances import instance_triangle_materials, prototypes
 from .lights import _safe_normalize
+from .world_light import WorldLight
 
 # A shadow ray towards a point light ends just short of it, but an emissive triangle is
 # geometry too: the ray must stop before it, by more than its origin's offset off the
@@ -132,6 +133,11 @@ def emitting_analytic_shapes(scene) -> int:
 
 
 def scene_lights(scene) -> list:
-    """The lights that direct lighting loops over: the scene's, then its emissive meshes."""
+    """The lights that direct lighting loops over: the scene's, then its emissive meshes,
+    then the world where it is a light that diffuse surfaces see."""
     mesh_light = emissive_triangles(scene)
-    return list(scene.lights) + ([mesh_light] if mesh_light is not None else [])
+    lights = list(scene.lights) + ([mesh_light] if mesh_light is not None else [])
+    world = scene.world
+    if world.lighting == "light" and world.visible_diffuse:
+        lights.append(WorldLight(world.color, world.texture))
+    return lights

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..checks import colour, number, unit3, vec3
+from ..checks import colour, flag, number, unit3, vec3
 from ..errors import SceneError
 from ..limits import MAX_COORDINATE, MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE
 from .camera import Camera
@@ -22,20 +22,50 @@ LIGHT_TYPES = (PointLight, SpotLight, SunLight, AreaLight)
 MAX_VERTICES = 2**31 - 1
 
 
+WORLD_LIGHTING = ("ambient", "light")
+WORLD_VISIBILITY = ("visible_camera", "visible_diffuse", "visible_glossy",
+                    "visible_transmission")
+
+
 @dataclass
 class World:
-    """Background radiance seen by rays that escape; also the ambient term's light.
+    """Background radiance seen by rays that escape, and the world's light on surfaces.
 
-    With a texture (core.scene.environment), escaped rays see the texture instead, and the
-    colour is only the ambient term's light."""
+    With a texture (core.scene.environment), escaped rays see the texture instead of the
+    colour. `lighting` says how the world lights surfaces: "ambient" (the classic Whitted
+    term: the colour × each material's ambient albedo, unshadowed; a texture lights
+    nothing) or "light" (the colour, or the texture, is a light sampled with shadow rays,
+    core/scene/world_light.py: what Blender's world does). The visibility switches are
+    Cycles' world Ray Visibility: camera, reflection (glossy) and refraction (transmission)
+    rays that escape see the world only where theirs is on; visible_diffuse off leaves
+    the world light out."""
     color: tuple = (0.0, 0.0, 0.0)
     texture: EnvironmentTexture | None = None
+    lighting: str = "ambient"
+    visible_camera: bool = True
+    visible_diffuse: bool = True
+    visible_glossy: bool = True
+    visible_transmission: bool = True
 
     def __post_init__(self):
         self.color = colour(self.color, "world: color")
         if self.texture is not None and not isinstance(self.texture, EnvironmentTexture):
             raise SceneError(f"world: texture must be a core.EnvironmentTexture, got "
                              f"{type(self.texture).__name__}")
+        if self.lighting not in WORLD_LIGHTING:
+            raise SceneError(f"world: lighting must be one of {list(WORLD_LIGHTING)}, got "
+                             f"{self.lighting!r}")
+        for name in WORLD_VISIBILITY:
+            setattr(self, name, flag(getattr(self, name), f"world: {name}"))
+
+    @property
+    def ambient_color(self) -> np.ndarray:
+        """The colour the ambient term multiplies (black when the world is a light)."""
+        return self.color if self.lighting == "ambient" else np.zeros(3)
+
+    @property
+    def all_visible(self) -> bool:
+        return self.visible_camera and self.visible_glossy and self.visible_transmission
 
 
 @dataclass

@@ -3,8 +3,9 @@
 Each field switches a stage of the integrator on or off, or bounds it, from the scene and
 the settings alone, so that no ray is traced that cannot change the picture:
 
-- lights are the scene's and one mesh light made of every emissive mesh triangle
-  (core/scene/emitters.py); a light that is black delivers nothing; it needs shadow rays only
+- lights are the scene's, one mesh light made of every emissive mesh triangle
+  (core/scene/emitters.py) and the world where it is a light (a black world traces no
+  ray for it); a light that is black delivers nothing; it needs shadow rays only
   if it casts shadows and something could stand between it and a lit point (a lone plane or a lone sphere,
   being convex, cannot shade itself);
 - reflection and refraction stages exist only if some material reflects or transmits;
@@ -21,8 +22,9 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..scene.emitters import emissive_triangles, emitting_analytic_shapes
+from ..scene.emitters import emissive_triangles, emitting_analytic_shapes, scene_lights
 from ..scene.scene import Scene
+from ..scene.world_light import WorldLight
 from ..settings import RenderSettings
 from .seen_lights import seen_by_some_ray
 
@@ -109,7 +111,7 @@ def _notes(scene: Scene, lit: list) -> list[str]:
 def make_plan(scene: Scene, settings: RenderSettings) -> EffectPlan:
     mats = scene.materials
     mesh_light = emissive_triangles(scene)
-    lights = list(scene.lights) + ([mesh_light] if mesh_light is not None else [])
+    lights = scene_lights(scene)      # the world light last, where it lights
     lit = [i for i, light in enumerate(lights) if not light.is_black]
     shapes = len(scene.meshes) + len(scene.spheres) + len(scene.planes)
     can_occlude = bool(scene.meshes) or shapes > 1
@@ -121,7 +123,7 @@ def make_plan(scene: Scene, settings: RenderSettings) -> EffectPlan:
         lit_lights=lit,
         reflection=reflection,
         refraction=refraction,
-        highlights=bool(lit) and any(np.any(m.specular > 0) for m in mats),
+        highlights=any(not isinstance(lights[i], WorldLight) for i in lit) and any(np.any(m.specular > 0) for m in mats),
         max_depth=depth,
         depth_reason=reason,
         smooth_normals=any(m.normals is not None for m in scene.meshes),

@@ -1,0 +1,101 @@
+"""The world as a light, compiled (core/scene/world_light.py): cosine-weighted samples of a
+constant colour about the shading normal, or an environment texture sampled by its
+luminance CDF (marginal rows, conditional columns), through a Mapping node's inverse."""
+import math
+
+import numpy as np
+
+from . import helper, kernel
+from .environment import equirectangular_lookup
+
+
+@kernel
+def _pick_row(cdf, u):
+    """np.searchsorted(cdf, u, "right") clamped, and u stretched to [0, 1) within it."""
+    lo, hi = 0, len(cdf) - 1
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if cdf[mid] > u:
+            hi = mid
+        else:
+            lo = mid + 1
+    low = cdf[lo - 1] if lo > 0 else 0.0
+    width = cdf[lo] - low
+    v = (u - low) / width if width > 0 else 0.0
+    return lo, min(max(v, 0.0), np.nextafter(1.0, 0.0))
+
+
+@helper
+def _cosine(ns, i, u1, u2):
+    """A cosine-weighted direction about ns[i] (the same basis and disk as the reference)."""
+    nx, ny, nz = ns[i, 0], ns[i, 1], ns[i, 2]
+    sign = 1.0 if nz >= 0 else -1.0
+    a = -1.0 / (sign + nz)
+    b = nx * ny * a
+    tx, ty, tz = 1 + sign * nx * nx * a, sign * b, -sign * nx
+    sx, sy, sz = b, sign + ny * ny * a, -ny
+    p, q = 2 * u1 - 1, 2 * u2 - 1
+    if p == 0 and q == 0:
+        dx = dy = 0.0
+    elif abs(p) > abs(q):
+        phi = (math.pi / 4) * (q / p)
+        dx, dy = p * math.cos(phi), p * math.sin(phi)
+    else:
+        phi = math.pi / 2 - (math.pi / 4) * (p / q)
+        dx, dy = q * math.cos(phi), q * math.sin(phi)
+    dz = math.sqrt(max(1.0 - dx * dx - dy * dy, 0.0))
+    return (dx * tx + dy * sx + dz * nx, dx * ty + dy * sy + dz * ny,
+            dx * tz + dy * sz + dz * nz)
+
+
+@helper
+def _radiance(world, strength, wx, wy, wz, out):
+    """The texture's radiance from direction w, into out[0]."""
+    pixels, matrix, offset = world[0], world[5], world[6]
+    vx = matrix[0, 0] * wx + matrix[0, 1] * wy + matrix[0, 2] * wz + offset[0]
+    vy = matrix[1, 0] * wx + matrix[1, 1] * wy + matrix[1, 2] * wz + offset[1]
+    vz = matrix[2, 0] * wx + matrix[2, 1] * wy + matrix[2, 2] * wz + offset[2]
+    equirectangular_lookup(pixels, vx, vy, vz, out, 0)
+    for k in range(3):
+        out[0, k] *= strength
+
+
+@helper
+def world_sample(world, color, strength, has_texture, uniform_sphere, det, ns, i, u1, u2,
+                 out):
+    """(wi, E = L / pdf into out[0]) of one world sample at shading point i."""
+    if not has_texture:
+        wx, wy, wz = _cosine(ns, i, u1, u2)
+        cos = max(wx * ns[i, 0] + wy * ns[i, 1] + wz * ns[i, 2], 1e-12)
+        for k in range(3):
+            out[0, k] = math.pi / cos * color[k]
+        return wx, wy, wz
+    if uniform_sphere:
+        z = 1.0 - 2.0 * u1
+        r = math.sqrt(max(1.0 - z * z, 0.0))
+        phi = 2 * math.pi * u2
+        wx, wy, wz = r * math.cos(phi), r * math.sin(phi), z
+        _radiance(world, strength, wx, wy, wz, out)
+        for k in range(3):
+            out[0, k] *= 4 * math.pi
+        return wx, wy, wz
+    row_cdf, col_cdf, pixel_p, inverse = world[1], world[2], world[3], world[4]
+    h, w = col_cdf.shape[0], col_cdf.shape[1]
+    row, fy = _pick_row(row_cdf, u1)
+    col, fx = _pick_row(col_cdf[row], u2)
+    theta = math.pi * (row + fy) / h
+    phi = math.pi - 2 * math.pi * (col + fx) / w
+    st = math.sin(theta)
+    vx, vy, vz = st * math.cos(phi), st * math.sin(phi), math.cos(theta)
+    dx = inverse[0, 0] * vx + inverse[0, 1] * vy + inverse[0, 2] * vz
+    dy = inverse[1, 0] * vx + inverse[1, 1] * vy + inverse[1, 2] * vz
+    dz = inverse[2, 0] * vx + inverse[2, 1] * vy + inverse[2, 2] * vz
+    length = math.sqrt(dx * dx + dy * dy + dz * dz)
+    wx, wy, wz = dx / length, dy / length, dz / length
+    pdf = (pixel_p[row, col] * w * h / (2 * math.pi ** 2 * st) if st > 0 else 0.0)
+    pdf = pdf * det * length ** 3
+    _radiance(world, strength, wx, wy, wz, out)
+    scale = 1.0 / pdf if pdf > 0 else 0.0
+    for k in range(3):
+        out[0, k] *= scale
+    return wx, wy, wz
