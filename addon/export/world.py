@@ -1,8 +1,8 @@
 """World → core.World: the background colour times its strength, or an Environment
-Texture (equirectangular, through a Mapping node or none) seen by escaped rays.
-
-An environment lights nothing in Whitted except through what rays see directly and in
-mirrors; the report says so, since Cycles lights diffuse surfaces with it too.
+Texture (equirectangular, through a Mapping node or none), seen by escaped rays and a
+light on surfaces (core/scene/world_light.py, lighting "light"), with the world's Ray
+Visibility. The world lights the diffuse lobe with shadow rays, as Cycles' background
+light does; glossy surfaces see it through their escaping rays.
 """
 from __future__ import annotations
 
@@ -14,16 +14,33 @@ from .nodes import node_tree_of, surface_source
 from .report import ExportReport
 
 BLACK = (0.0, 0.0, 0.0)
-ENVIRONMENT_NOTE = ("the environment texture is seen by camera, reflection and refraction "
-                    "rays only; it lights nothing (Whitted lights with lamps alone)")
-AMBIENT_NOTE = ("its colour lights surfaces as unshadowed ambient light (colour × diffuse "
-                "albedo); Cycles shadows the world's light, so what it would shade (the "
-                "underside of an object on a floor, the inside of a room) is brighter here")
+LIGHT_NOTE = ("the world lights surfaces directly only (World Samples shadow rays per "
+              "point); light it sends that bounces off diffuse surfaces is not traced")
+VISIBILITY = {"camera": "visible_camera", "diffuse": "visible_diffuse",
+              "glossy": "visible_glossy", "transmission": "visible_transmission"}
 
 
 def export_world(world, report: ExportReport) -> World:
     if world is None:
         return World(color=BLACK)
+    made = _export_world(world, report)
+    for blender_name, name in VISIBILITY.items():
+        setattr(made, name, bool(getattr(world.cycles_visibility, blender_name)))
+    if not world.cycles_visibility.shadow and made.lighting == "light":
+        report.warn(f"world {world.name!r}", "its Shadow ray visibility off is not "
+                    "simulated; objects still shadow the world's light")
+    if made.lighting == "light" and made.visible_diffuse and not _black(made):
+        report.warn(f"world {world.name!r}", LIGHT_NOTE)
+    return made
+
+
+def _black(world: World) -> bool:
+    if world.texture is None:
+        return not max(world.color) > 0
+    return world.texture.strength == 0
+
+
+def _export_world(world, report: ExportReport) -> World:
     tree = node_tree_of(world)
     owner = f"world {world.name!r}"
     if tree is None:
@@ -50,8 +67,7 @@ def export_world(world, report: ExportReport) -> World:
     if source is not None and source.bl_idname == "ShaderNodeTexEnvironment":
         texture = _environment(source, float(strength.default_value), owner, report)
         if texture is not None:
-            report.warn(owner, ENVIRONMENT_NOTE)
-            return World(color=BLACK, texture=texture)
+            return World(color=BLACK, texture=texture, lighting="light")
     elif source is not None:
         what = ("the Sky Texture" if source.bl_idname == "ShaderNodeTexSky"
                 else f"{source.bl_idname} feeding the Background")
@@ -62,12 +78,8 @@ def export_world(world, report: ExportReport) -> World:
 
 
 def _colour_world(rgb, owner: str, report: ExportReport) -> World:
-    """A world of one colour, which is also the ambient term's light (said when it is not
-    black: Cycles' world light casts shadows, the ambient term does not)."""
-    rgb = tuple(float(c) for c in rgb[:3])
-    if max(rgb) > 0:
-        report.warn(owner, AMBIENT_NOTE)
-    return World(color=rgb)
+    """A world of one colour, a light on surfaces as in Cycles."""
+    return World(color=tuple(float(c) for c in rgb[:3]), lighting="light")
 
 
 def _environment(node, strength: float, owner: str, report: ExportReport):

@@ -26,7 +26,7 @@ from ..scene.generators import GENERATORS
 from ..scene.image import TextureUnusable
 from ..scene.lights import AreaLight, PointLight, SpotLight, SunLight
 from ..scene.material import CheckerTexture, ImageTexture, Material
-from ..scene.scene import Scene, World
+from ..scene.scene import WORLD_VISIBILITY, Scene, World
 from .paths import confined
 from .schema import (
     labelled_path,
@@ -421,6 +421,11 @@ def _camera_doc(cam: Camera) -> dict:
 
 def _world_doc(world: World, base: Path | None) -> dict:
     doc = {"color": _list(world.color)}
+    if world.lighting != "ambient":
+        doc["lighting"] = world.lighting
+    for name in WORLD_VISIBILITY:
+        if not getattr(world, name):
+            doc[name] = False
     env = world.texture
     if env is not None:
         if not env.image.path:

@@ -212,7 +212,8 @@ def test_the_environment_is_exported_with_its_strength_and_mapping(scene, whitte
     assert env is not None and env.strength == pytest.approx(2.0)
     assert np.allclose(env.matrix @ [1, 0, 0], [0, 1, 0], atol=1e-6)
     assert np.allclose(result.scene.world.color, 0)
-    assert any("lights nothing" in w for w in result.warnings)
+    assert result.scene.world.lighting == "light"
+    assert any("lights surfaces directly only" in w for w in result.warnings)
 
 
 def test_a_sky_texture_falls_back_with_a_report_line(scene, whitted):

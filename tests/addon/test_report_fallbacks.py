@@ -1,7 +1,7 @@
 """What Whitted cannot simulate is named in the render report (issue 22's silent cases):
 a volume beside a surface (materials and worlds), compositor links from passes Whitted
 never writes, the Blinn-Phong highlights of rough metal and glossy lobes, motion blur of
-shape keys, and the world colour's unshadowed ambient light. Each line exactly, once per
+shape keys, and the world light's missing bounces. Each line exactly, once per
 render however many instances share the material."""
 import warnings
 
@@ -14,9 +14,8 @@ from blender_helpers import (add_camera, add_light, add_plane, bpy, node_materia
 BLENDER_5 = bpy.app.version >= (5, 0, 0)
 HIGHLIGHT = ("highlights of lights on rough surfaces are a Blinn-Phong fit of GGX, not GGX "
              "itself: {}; Cycles' highlights differ")
-AMBIENT = ("world 'sky': its colour lights surfaces as unshadowed ambient light (colour × "
-           "diffuse albedo); Cycles shadows the world's light, so what it would shade (the "
-           "underside of an object on a floor, the inside of a room) is brighter here")
+AMBIENT = ("world 'sky': the world lights surfaces directly only (World Samples shadow rays "
+           "per point); light it sends that bounces off diffuse surfaces is not traced")
 NOT_WRITTEN = ("which Whitted does not write: it is empty (black) in Whitted's render "
                "(Whitted writes Combined, Depth, Normal and its own Whitted passes)")
 
