@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...core import EnvironmentTexture, World
+from ...core.scene.sky import preetham_texture
 from .material import has_volume, image_to_texture, volume_name, volume_node
 from .nodes import node_tree_of, surface_source
 from .report import ExportReport
@@ -68,8 +69,12 @@ def _export_world(world, report: ExportReport) -> World:
         texture = _environment(source, float(strength.default_value), owner, report)
         if texture is not None:
             return World(color=BLACK, texture=texture, lighting="light")
+    elif source is not None and _is_preetham(source):
+        return World(color=BLACK, texture=_preetham(source, float(strength.default_value),
+                                                    owner, report), lighting="light")
     elif source is not None:
-        what = ("the Sky Texture" if source.bl_idname == "ShaderNodeTexSky"
+        what = (f"the Sky Texture's {source.sky_type.replace('_', '/').title()} model"
+                if source.bl_idname == "ShaderNodeTexSky"
                 else f"{source.bl_idname} feeding the Background")
         report.warn(owner, f"{what} is not supported; the Background's unlinked colour "
                     f"and strength are used")
@@ -80,6 +85,18 @@ def _export_world(world, report: ExportReport) -> World:
 def _colour_world(rgb, owner: str, report: ExportReport) -> World:
     """A world of one colour, a light on surfaces as in Cycles."""
     return World(color=tuple(float(c) for c in rgb[:3]), lighting="light")
+
+
+def _is_preetham(node) -> bool:
+    return node.bl_idname == "ShaderNodeTexSky" and node.sky_type == "PREETHAM"
+
+
+def _preetham(node, strength: float, owner: str, report: ExportReport):
+    """The Preetham Sky Texture, baked (core/scene/sky.py); its vector is the direction."""
+    if node.inputs["Vector"].is_linked:
+        report.warn(owner, "a node feeding the Sky Texture's vector is not supported; the "
+                    "ray direction is used")
+    return preetham_texture(tuple(node.sun_direction), float(node.turbidity), strength)
 
 
 def _environment(node, strength: float, owner: str, report: ExportReport):
