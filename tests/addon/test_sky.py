@@ -7,7 +7,7 @@ import pytest
 
 from blender_helpers import (add_camera, assert_agrees_with_cycles, bpy, render_pixels,
                              set_use_nodes, to_display, use_cycles_in_whitted_domain)
-from test_world_light import agreement, sphere_on_floor
+from test_world_cycles import agreement, sphere_on_floor
 
 
 def sky_world(sc, elevation_deg, azimuth_deg=30.0, turbidity=2.2, strength=1.0):
