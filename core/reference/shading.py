@@ -21,6 +21,7 @@ from ..nodes import ShaderProgram
 from ..optics import dot, normalize
 from ..sampling import dimension_salt, light_dimension, sobol_light_samples, stratified, uniform
 from ..scene.emitters import MeshLight, mesh_shadow_end
+from ..scene.world_light import WorldLight
 from ..wavefront.media import Media
 from ..wavefront.rays import ShadowBatch
 from .microfacet import highlight
@@ -184,15 +185,18 @@ def _light_samples(sp, beta, sample, branch, key, table, light, li, lobes, gener
     which = np.repeat(np.arange(count), len(sel))
     p, ng, ns = rows(sp.p, idx), rows(sp.ng, idx), rows(sp.ns, idx)
     u1, u2 = light_sample_points(key[idx], which, count, generation, li, *seeding)
-    wi, dist, E = light.incident(p, u1, u2)
+    if getattr(light, "needs_normal", False):     # the world: cosine-weighted about ns
+        wi, dist, E = light.incident(p, u1, u2, ns)
+    else:
+        wi, dist, E = light.incident(p, u1, u2)
     cos = dot(ns, wi)
     albedo = rows(sp.albedo, idx)
     m = sp.material[idx]
     shiny = table.shiny[m] if highlights else np.zeros(len(m), bool)
-    # Emissive triangles are geometry that the glossy rays meet, and add the emission of:
-    # the mesh light adds no GGX highlight, which would count them twice.
-    rough = (table.rough[m] if rough_lobes is not None and not isinstance(light, MeshLight)
-             else np.zeros(len(m), bool))
+    # Emissive triangles and the world are what the glossy rays meet, and add the emission
+    # of: the mesh and world lights add no GGX highlight, which would count them twice.
+    rough = (table.rough[m] if rough_lobes is not None
+             and not isinstance(light, (MeshLight, WorldLight)) else np.zeros(len(m), bool))
     # No shadow ray where the light is behind the surface, outside a spot's cone (E = 0),
     # or the surface would not reflect it anyway (black diffuse and no highlight).
     responds = (channel_max(albedo) > 0) | shiny | rough

@@ -3,8 +3,9 @@
 Each field switches a stage of the integrator on or off, or bounds it, from the scene and
 the settings alone, so that no ray is traced that cannot change the picture:
 
-- lights are the scene's and one mesh light made of every emissive mesh triangle
-  (core/scene/emitters.py); a light that is black delivers nothing; it needs shadow rays only
+- lights are the scene's, one mesh light made of every emissive mesh triangle
+  (core/scene/emitters.py) and the world where it is a light (a black world traces no
+  ray for it); a light that is black delivers nothing; it needs shadow rays only
   if it casts shadows and something could stand between it and a lit point (a lone plane or a lone sphere,
   being convex, cannot shade itself);
 - reflection and refraction stages exist only if some material reflects or transmits;
@@ -21,8 +22,9 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from ..scene.emitters import emissive_triangles, emitting_analytic_shapes
+from ..scene.emitters import emissive_triangles, emitting_analytic_shapes, scene_lights
 from ..scene.scene import Scene
+from ..scene.world_light import WorldLight
 from ..settings import RenderSettings
 from .seen_lights import seen_by_some_ray
 
@@ -111,20 +113,23 @@ def _notes(scene: Scene, lit: list) -> list[str]:
 def make_plan(scene: Scene, settings: RenderSettings) -> EffectPlan:
     mats = scene.materials
     mesh_light = emissive_triangles(scene)
-    lights = list(scene.lights) + ([mesh_light] if mesh_light is not None else [])
+    lights = scene_lights(scene)      # the world light last, where it lights
     lit = [i for i, light in enumerate(lights) if not light.is_black]
     shapes = len(scene.meshes) + len(scene.spheres) + len(scene.planes)
     can_occlude = bool(scene.meshes) or shapes > 1
     reflection = any(m.is_specular for m in mats)
     refraction = any(np.any(m.transmit > 0) for m in mats)
     depth, reason = _useful_depth(scene, settings)
+    # highlights come from lights other than the world: what a shiny or rough surface
+    # reflects of the world, its reflection and glossy rays see
+    lamps = any(not isinstance(lights[i], WorldLight) for i in lit)
     return EffectPlan(
         shadow_lights=[i for i in lit if lights[i].cast_shadow and can_occlude],
         lit_lights=lit,
         reflection=reflection,
         refraction=refraction,
-        highlights=bool(lit) and any(np.any(m.specular > 0) for m in mats),
-        rough_highlights=bool(lit) and any(m.has_rough_highlight for m in mats),
+        highlights=lamps and any(np.any(m.specular > 0) for m in mats),
+        rough_highlights=lamps and any(m.has_rough_highlight for m in mats),
         max_depth=depth,
         depth_reason=reason,
         smooth_normals=any(m.normals is not None for m in scene.meshes),

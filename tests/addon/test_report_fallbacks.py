@@ -1,8 +1,8 @@
 """What Whitted cannot simulate is named in the render report (issue 22's silent cases):
 a volume beside a surface (materials and worlds), compositor links from passes Whitted
-never writes, motion blur of shape keys, and the world colour's unshadowed ambient light
-(and no longer the highlights of rough lobes). Each line exactly, once per render however
-many instances share the material."""
+never writes, motion blur of shape keys, and the world light's missing bounces (and no
+longer the highlights of rough lobes: they are GGX now). Each line exactly, once per render
+however many instances share the material."""
 import warnings
 
 import numpy as np
@@ -12,9 +12,8 @@ from blender_helpers import (add_camera, add_light, add_plane, bpy, node_materia
                              render_pixels, set_use_nodes, volume_only)
 
 BLENDER_5 = bpy.app.version >= (5, 0, 0)
-AMBIENT = ("world 'sky': its colour lights surfaces as unshadowed ambient light (colour × "
-           "diffuse albedo); Cycles shadows the world's light, so what it would shade (the "
-           "underside of an object on a floor, the inside of a room) is brighter here")
+AMBIENT = ("world 'sky': the world lights surfaces directly only (World Samples shadow rays "
+           "per point); light it sends that bounces off diffuse surfaces is not traced")
 NOT_WRITTEN = ("which Whitted does not write: it is empty (black) in Whitted's render "
                "(Whitted writes Combined, Depth, Normal and its own Whitted passes)")
 
