@@ -26,12 +26,13 @@ from .scene.environment import EnvironmentTexture
 from .scene.lights import AreaLight, PointLight, SpotLight, SunLight
 from .scene.material import CheckerTexture, ImageTexture, Material
 from .scene.scene import Scene, World
+from .scene.volume import Volume
 from .settings import RenderSettings
 
 __all__ = [
     "AreaLight", "Camera", "CheckerTexture", "EnvironmentTexture", "ImageTexture", "Material", "PRESET_NAMES", "PointLight",
     "RenderResult", "RenderSettings", "Scene", "SceneError", "SceneWarning", "SettingsError", "SpotLight",
-    "SunLight", "World", "calibrate", "load_bundle", "load_scene", "predict", "preset_settings", "render",
+    "SunLight", "Volume", "World", "calibrate", "load_bundle", "load_scene", "predict", "preset_settings", "render",
     "save_bundle", "save_scene",
 ]
 

@@ -13,6 +13,7 @@ from .limits import (
     MAX_GLOSSY_SAMPLES,
     MAX_SAMPLES,
     MAX_SEED,
+    MAX_VOLUME_STEPS,
 )
 from .optics import FRESNEL_MODELS
 from .sampling import LIGHT_SAMPLERS
@@ -53,6 +54,9 @@ class RenderSettings:
     # the seconds to fit, by choosing the samples after a pilot; 0: off.
     target_error: float = 0.0
     time_budget: float = 0.0
+    # Stratified distances along each ray segment inside a scattering medium, each with a
+    # shadow ray per light (core/wavefront/inscatter.py); unused without one.
+    volume_steps: int = 8
 
     def validate(self) -> None:
         def whole(name, low, high=None):
@@ -70,6 +74,7 @@ class RenderSettings:
         whole("seed", 0, MAX_SEED)
         whole("chunk_size", 1, MAX_CHUNK_SIZE)
         whole("max_samples", 1, MAX_SAMPLES)
+        whole("volume_steps", 1, MAX_VOLUME_STEPS)
         whole("memory_limit", 0)
         for name in ("adaptive_threshold", "cutoff", "offset_epsilon", "target_error",
                      "time_budget"):

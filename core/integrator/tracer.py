@@ -80,6 +80,8 @@ class Tracer:
         st = self.stages
         with counters.timed("intersect"):
             hits = st.intersect(rays)
+        if self.plan.volumes:
+            self._media(rays, hits, generation, buf, counters)
         with counters.timed("shade"):
             buf.count(rays.sample)
             if self.plan.seen_lights:
@@ -109,13 +111,35 @@ class Tracer:
                     counters.rays[kind.label] += int(kinds[kind])
         return children
 
+    def _media(self, rays, hits, generation, buf, counters) -> None:
+        """The media the rays cross before their hit: emission and in-scattered lamp light
+        along each segment are added, then what lies beyond is seen through it."""
+        with counters.timed("shade"):
+            seg = self.stages.volume_segments(buf, rays, hits)
+        if seg is None:
+            return
+        if self.plan.scattering:
+            for li in self.plan.lit_lights:
+                with counters.timed("shade"):
+                    shadow = self.stages.inscatter(rays, seg, li, generation)
+                self._resolve(shadow, li, buf, counters)
+        with counters.timed("shade"):
+            self.stages.attenuate_segments(rays, seg)
+
     def _direct_light(self, sp, rays, li, generation, buf, counters) -> None:
         with counters.timed("shade"):
             shadow = self.stages.direct_light(sp, rays, li, generation)
+        self._resolve(shadow, li, buf, counters)
+
+    def _resolve(self, shadow, li, buf, counters) -> None:
+        """Shadow rays of light li: traced where it casts shadows, else only dimmed by the
+        medium they start in (where the scene has volumes); then added."""
         if li in self.plan.shadow_lights:
             with counters.timed("shadow"):
                 counters.rays[RayKind.SHADOW.label] += len(shadow)
                 buf.count(shadow.sample)
                 self.stages.trace_shadows(shadow)
+        elif shadow.stack is not None:
+            self.stages.attenuate_in_media(shadow)
         with counters.timed("shade"):
             buf.add(shadow.sample, shadow.branch, shadow.L)

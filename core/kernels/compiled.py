@@ -89,18 +89,27 @@ class CompiledGeometry(InstancedBuild, Geometry):
                         *self._shapes)
         return blocked
 
-    def transmittance(self, o, d, tmax, shadow_transmit, max_layers: int = 64) -> np.ndarray:
+    def transmittance(self, o, d, tmax, shadow_transmit, max_layers: int = 64,
+                      volume=None) -> np.ndarray:
         n = len(o)
         T = np.empty((n, 3))
         if isinstance(shadow_transmit, np.ndarray):
             table, filtered, colour, ior, clear = (_f64(shadow_transmit), False, _NO_COLOUR,
                                                    _NO_FLOAT, _NO_BOOL)
             stack = Media.holding(n).stack
+            if volume is not None:      # the media stack is followed all the same
+                ior, clear = _f64(volume.ior), np.ascontiguousarray(volume.clear, bool)
         else:       # a media.ShadowFilter: follows each ray's media
             table, filtered = _NO_COLOUR, True
             colour, ior, clear = (_f64(shadow_transmit.colour), _f64(shadow_transmit.ior),
                                   np.ascontiguousarray(shadow_transmit.clear, bool))
             stack = shadow_transmit.media.stack
+        if volume is not None:
+            stack = volume.media.stack
+            media = (True, _f64(volume.table.sigma_t), volume.table.world,
+                     _f64(volume.table.box))
+        else:
+            media = (False, _NO_COLOUR, 0, np.zeros((2, 3)))
         ktrace.transmittance(*self._embree, self.tri_offset, self.inst_geom0, self.inst_first,
                              self.inst_arrays, _f64(o), _f64(d),
                              _f64(tmax).ravel(), max_layers, table, filtered, colour, ior,
@@ -110,7 +119,7 @@ class CompiledGeometry(InstancedBuild, Geometry):
                              self.sphere_radius, self.sphere_material, self.plane_point,
                              self.plane_normal, self.plane_u, self.plane_v,
                              self.plane_material, self.sphere_id0, self.plane_id0,
-                             self.frame_table, self.offset_epsilon, T)
+                             self.frame_table, self.offset_epsilon, *media, T)
         return T
 
     def surface(self, hits: Hits, o, d, face: bool = False) -> Surface:
@@ -335,7 +344,7 @@ class NumbaStages(NumpyStages):
                           sp.albedo, t.emission, t.ambient, t.ambient_is_albedo,
                           self.world_color)
 
-    def direct_light(self, sp, rays, li, generation) -> ShadowBatch:
+    def _direct_light(self, sp, rays, li, generation) -> ShadowBatch:
         s, light, geometry = self.settings, self.lights[li], self.geometry
         counts = klight.sample_counts(rays.beta, generation, s.area_samples, light.has_extent)
         n = int(counts.sum())

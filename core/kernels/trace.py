@@ -21,6 +21,7 @@ from ..embree.library import library, native_version
 from . import helper, kernel
 from .geometry import MISS, TRIANGLE, closest_shapes, occluded_shapes, offset_rows, surface
 from .spawn import EXACT, _cross, _top_ior, fresnel
+from .volume import attenuate, box_length, medium_of
 
 
 # Decided once per process: every scene the kernels trace is built with this library
@@ -142,12 +143,16 @@ def transmittance(scene, version, tri_offset, inst_geom0, inst_first, inst_array
                   table, filtered, colour, ior, clear, stack,
                   verts, tris, face_n, smooth, vnormals, vuvs, tri_material, tri_mesh,
                   centers, radii, sphere_material, points, normals, plane_u, plane_v,
-                  plane_material, sphere_id0, plane_id0, frame_table, epsilon, T):
+                  plane_material, sphere_id0, plane_id0, frame_table, epsilon,
+                  volume, sigma_t, world, box, T):
     """(N,3) share of light crossing o → o + tmax·d through clear surfaces, into T
     (Geometry.transmittance, layer by layer over the rays still crossing): each layer
     multiplies by table[material] or, when `filtered`, by colour[material] times 1 − F at
     each clear crossing, following each ray's media stack (media.ShadowFilter); a black
-    one blocks, and so does still crossing layers after max_layers."""
+    one blocks, and so does still crossing layers after max_layers. With `volume`, each
+    stretch also multiplies by exp(−σt·length) of the medium the ray's stack says it is in
+    (medium `world` clipped to the scene's box), and the stack follows every clear
+    crossing in either mode (wavefront/shadow_media.py)."""
     n = len(o_in)
     o, remaining = o_in.copy(), tmax.copy()
     T[:] = 1.0
@@ -164,6 +169,12 @@ def transmittance(scene, version, tri_offset, inst_geom0, inst_first, inst_array
         closest(scene, version, tri_offset, inst_geom0, inst_first, oa, da, ra, t, kind,
                 index, inst, u, v, centers, radii, points, normals)
         hit = np.flatnonzero(kind != MISS)
+        if volume:          # the last stretch, to the light, of the rays that met nothing
+            for j in range(m):
+                if kind[j] == MISS:
+                    i = alive[j]
+                    attenuate(T, i, sigma_t, medium_of(stack, i, world),
+                              box_length(o, d_in, i, remaining[i], box))
         if len(hit) == 0:
             return
         k = len(hit)
@@ -180,6 +191,9 @@ def transmittance(scene, version, tri_offset, inst_geom0, inst_first, inst_array
             i = alive[hit[j]]
             mat = material[j]
             cos = ng[j, 0] * d_in[i, 0] + ng[j, 1] * d_in[i, 1] + ng[j, 2] * d_in[i, 2]
+            if volume:      # the medium up to this surface
+                attenuate(T, i, sigma_t, medium_of(stack, i, world),
+                          box_length(o, d_in, i, t[hit[j]], box))
             if filtered:
                 share = 1.0
                 if clear[mat]:
@@ -193,6 +207,9 @@ def transmittance(scene, version, tri_offset, inst_geom0, inst_first, inst_array
             else:
                 for c in range(3):
                     T[i, c] *= table[mat, c]
+                if volume and clear[mat]:
+                    _cross(stack, i, mat, beyond)
+                    stack[i, :] = beyond[i, :]
             sign = 1.0 if cos >= 0 else -1.0            # spawn.leaving_side
             for c in range(3):
                 side[j, c] = ng[j, c] * sign

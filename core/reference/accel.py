@@ -238,10 +238,12 @@ class Geometry:
             blocked[open_] = False
 
     def transmittance(self, o: np.ndarray, d: np.ndarray, tmax: np.ndarray,
-                      shadow_transmit, max_layers: int = 64) -> np.ndarray:
+                      shadow_transmit, max_layers: int = 64, volume=None) -> np.ndarray:
         """(N,3) share of light that crosses o → o + tmax·d, through clear surfaces: each
         multiplies by its `shadow_transmit` colour (an (M,3) table), or by what a
-        media.ShadowFilter says; a black one blocks."""
+        media.ShadowFilter says; a black one blocks. With `volume` (a
+        wavefront.shadow_media.ShadowMedia), each stretch between surfaces also
+        multiplies by its medium's Beer–Lambert transmittance."""
         T = np.ones((len(o), 3))
         o, remaining = o.copy(), tmax.copy()
         alive = np.arange(len(o))
@@ -251,11 +253,18 @@ class Geometry:
             hits = self.intersect(o[alive], d[alive], remaining[alive])
             found = hits.found
             alive_hit = alive[found]
+            if volume is not None:      # the last stretch, to the light
+                last = alive[~found]
+                volume.segment(T, last, o[last], d[last], remaining[last])
             if not len(alive_hit):
                 break
             surf = self.surface(hits.take(np.flatnonzero(found)), o[alive_hit], d[alive_hit])
+            if volume is not None:      # the medium up to this surface, then cross it
+                volume.segment(T, alive_hit, o[alive_hit], d[alive_hit], hits.t[found])
             if isinstance(shadow_transmit, np.ndarray):
                 T[alive_hit] *= shadow_transmit[surf.material]
+                if volume is not None:
+                    volume.cross(alive_hit, surf.material)
             else:
                 T[alive_hit] *= shadow_transmit.through(alive_hit, surf.material,
                                                         dot(surf.ng, d[alive_hit]))

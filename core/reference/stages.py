@@ -6,6 +6,8 @@ run both and compare; `WHITTED_BACKEND=numpy` renders with this one.
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ..arrays import rows
@@ -17,11 +19,14 @@ from ..scene.scene import Scene
 from ..settings import RenderSettings
 from ..wavefront.adaptive import neighbour_contrast
 from ..wavefront.film import Film
+from ..wavefront.inscatter import inscatter_shadows
 from ..wavefront.media import Media, media_holding, shadow_filter
 from ..wavefront.plan import EffectPlan
 from ..wavefront.rays import Branch, RayBatch, RayKind, ShadowBatch
 from ..wavefront.samples import SampleBuffers
 from ..wavefront.seen_lights import seen_radiance
+from ..wavefront.shadow_media import ShadowMedia, unblocked_transmittance
+from ..wavefront.volume import MediumTable, Segments, emitted_along, transmittance
 from .accel import Geometry, Hits
 from .attributes import hit_colors
 from .bump import NUMPY_OPS, perturb_normals, uv_frames
@@ -53,6 +58,7 @@ class NumpyStages:
         self.uv_frames = uv_frames(self.table, geometry)   # None without normal maps
         self.camera_media = (media_holding(self.camera.position, geometry, self.table.clear)
                              if plan.refraction else [])
+        self.media_table = MediumTable(scene)     # inactive (and unused) without volumes
 
     neighbour_contrast = staticmethod(neighbour_contrast)
 
@@ -149,9 +155,53 @@ class NumpyStages:
     def add_emitted(self, buf: SampleBuffers, rays: RayBatch, sp: ShadingPoints) -> None:
         buf.add(rays.sample, rays.branch, rays.beta * emitted(sp, self.table, self.world_color))
 
+    # -- media along the segments: emission, in-scattering, Beer–Lambert -------------------
+    def volume_segments(self, buf: SampleBuffers, rays: RayBatch, hits: Hits) -> Segments | None:
+        """The segments of rays that cross a medium (up to their hit, or through the scene's
+        box), with the medium's emission along each added to the image."""
+        table = self.media_table
+        medium = table.medium_of(rays.media.stack)
+        inside = np.flatnonzero((table.sigma_t[medium].max(axis=1) > 0)
+                                | (table.emission[medium].max(axis=1) > 0))
+        if not len(inside):
+            return None
+        t_end = np.where(hits.found[inside], hits.t[inside], rays.tmax[inside])
+        a, b = table.lengths(rows(rays.o, inside), rows(rays.d, inside), t_end)
+        seg = Segments(inside, a, b, medium[inside])
+        if table.emits:
+            glow = emitted_along(table.emission[seg.medium], table.sigma_t[seg.medium], b - a)
+            buf.add(rays.sample[inside], rays.branch[inside], rows(rays.beta, inside) * glow)
+        return seg
+
+    def inscatter(self, rays: RayBatch, seg: Segments, li: int, generation: int) -> ShadowBatch:
+        """Shadow rays of light li from the stratified distances on scattering segments."""
+        table = self.media_table
+        sc = np.flatnonzero(table.sigma_s[seg.medium].max(axis=1) > 0)
+        return inscatter_shadows(rays, seg.rays[sc], seg.a[sc], seg.b[sc], seg.medium[sc],
+                                 table, self.lights[li], li, generation,
+                                 self.settings.volume_steps, self.settings.seed, self.geometry)
+
+    def attenuate_segments(self, rays: RayBatch, seg: Segments) -> None:
+        """What lies beyond each segment is seen through it: beta times exp(−σt d)."""
+        beta = rays.beta.copy()
+        beta[seg.rays] *= transmittance(self.media_table.sigma_t[seg.medium], seg.b - seg.a)
+        rays.beta = beta
+
     # -- direct light, shadows ---------------------------------------------------------------
     def direct_light(self, sp: ShadingPoints, rays: RayBatch, li: int,
                      generation: int) -> ShadowBatch:
+        """The shadow rays of light li; with volumes, each knows the media it starts in
+        (its source ray's, found through the sample field)."""
+        if not self.media_table.active:
+            return self._direct_light(sp, rays, li, generation)
+        source = replace(rays, sample=np.arange(len(rays)))
+        shadow = self._direct_light(sp, source, li, generation)
+        shadow.stack = rays.media.stack[shadow.sample]
+        shadow.sample = rays.sample[shadow.sample]
+        return shadow
+
+    def _direct_light(self, sp: ShadingPoints, rays: RayBatch, li: int,
+                      generation: int) -> ShadowBatch:
         s = self.settings
         return direct_light(sp, rays.beta, rays.sample, rays.branch, rays.key, self.table,
                             self.lights[li], li, self.plan.highlights, generation,
@@ -163,6 +213,8 @@ class NumpyStages:
         transmissive_shadows is "filtered")."""
         geometry = self.geometry
         blocked = geometry.occluded(shadow.o, shadow.d, shadow.tmax)
+        if shadow.stack is not None:
+            return self._trace_shadows_in_media(shadow, blocked)
         if not self.plan.transparent_shadows:
             shadow.L[blocked] = 0.0
             return
@@ -170,6 +222,34 @@ class NumpyStages:
         if len(b):
             shadow.L[b] *= geometry.transmittance(rows(shadow.o, b), rows(shadow.d, b),
                                                   shadow.tmax[b], self._shadow_filter(len(b)))
+
+    def _trace_shadows_in_media(self, shadow: ShadowBatch, blocked: np.ndarray) -> None:
+        """Shadow rays that start in media: the unblocked cross one medium to the light;
+        the blocked cross layers, each stretch attenuated by its medium."""
+        free = np.flatnonzero(~blocked)
+        if len(free):
+            shadow.L[free] *= unblocked_transmittance(
+                self.media_table, shadow.stack[free], rows(shadow.o, free),
+                rows(shadow.d, free), shadow.tmax[free])
+        b = np.flatnonzero(blocked)
+        if not len(b):
+            return
+        if not self.plan.transparent_shadows:
+            shadow.L[b] = 0.0
+            return
+        filt = self._shadow_filter(len(b))
+        stack = Media(shadow.stack[b].copy())
+        if not isinstance(filt, np.ndarray):
+            filt.media = stack
+        media = ShadowMedia(stack, self.media_table, self.table.ior, self.table.clear)
+        shadow.L[b] *= self.geometry.transmittance(rows(shadow.o, b), rows(shadow.d, b),
+                                                   shadow.tmax[b], filt, volume=media)
+
+    def attenuate_in_media(self, shadow: ShadowBatch) -> None:
+        """A light that casts no shadows is still dimmed by the medium its rays start in."""
+        if shadow.stack is not None and len(shadow):
+            shadow.L *= unblocked_transmittance(self.media_table, shadow.stack, shadow.o,
+                                                shadow.d, shadow.tmax)
 
     def _shadow_filter(self, n: int):
         f = self.shadow_filter

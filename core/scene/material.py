@@ -10,6 +10,7 @@ from ..checks import colour, number
 from ..errors import SceneError, SceneWarning
 from ..nodes import ShaderProgram
 from .perturbation import PERTURBATION_TYPES, Perturbation
+from .volume import Volume, checked_volume
 
 
 @dataclass
@@ -123,6 +124,8 @@ class Material:
               Blender); 0 is one mirror ray, above 0 `glossy_samples` rays (core/reference/glossy.py)
     emission  emitted radiance, added where the surface is seen
     normal    a Normal Map or Bump (core/reference/bump.py) perturbing the shading normal, or None
+    volume    the homogeneous medium inside (core/scene/volume.py), or None; it matters only
+              where rays get inside: a material that transmits
     """
     diffuse: tuple = (0.8, 0.8, 0.8)
     specular: tuple = (0.0, 0.0, 0.0)
@@ -137,6 +140,7 @@ class Material:
     texture: Texture | None = None
     name: str = ""
     normal: Perturbation | None = None
+    volume: Volume | None = None
 
     def __post_init__(self):
         where = f"material {self.name!r}" if self.name else "material"
@@ -157,6 +161,7 @@ class Material:
         if self.normal is not None and not isinstance(self.normal, PERTURBATION_TYPES):
             raise SceneError(f"{where}: normal must be a NormalMap or Bump, "
                              f"got {type(self.normal).__name__}")
+        self.volume = checked_volume(self.volume, where)
 
     @property
     def ambient_albedo(self) -> np.ndarray:

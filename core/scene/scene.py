@@ -17,6 +17,7 @@ from .environment import EnvironmentTexture
 from .instances import Instances
 from .lights import AreaLight, Light, PointLight, SpotLight, SunLight
 from .material import Material
+from .volume import Volume, checked_volume
 
 LIGHT_TYPES = (PointLight, SpotLight, SunLight, AreaLight)
 MAX_VERTICES = 2**31 - 1
@@ -30,9 +31,11 @@ class World:
     colour is only the ambient term's light."""
     color: tuple = (0.0, 0.0, 0.0)
     texture: EnvironmentTexture | None = None
+    volume: Volume | None = None    # the medium the camera sits in, bounded by the scene
 
     def __post_init__(self):
         self.color = colour(self.color, "world: color")
+        self.volume = checked_volume(self.volume, "world")
         if self.texture is not None and not isinstance(self.texture, EnvironmentTexture):
             raise SceneError(f"world: texture must be a core.EnvironmentTexture, got "
                              f"{type(self.texture).__name__}")

@@ -25,6 +25,7 @@ from ..scene.emitters import emissive_triangles, emitting_analytic_shapes
 from ..scene.scene import Scene
 from ..settings import RenderSettings
 from .seen_lights import seen_by_some_ray
+from .volume import MediumTable
 
 
 @dataclass
@@ -43,6 +44,8 @@ class EffectPlan:
     depth_of_field: bool = False        # the camera has a lens aperture: rays start on it
     emissive_triangles: int = 0         # mesh triangles sampled as a light (the last light)
     seen_lights: list = field(default_factory=list)   # lights that rays can see (seen_lights.py)
+    volumes: bool = False       # some medium absorbs or emits along rays (wavefront/volume.py)
+    scattering: bool = False    # some medium scatters lamps' light (wavefront/inscatter.py)
     notes: list = field(default_factory=list)         # what the scene lacks, said in the report
 
     def as_dict(self) -> dict:
@@ -51,7 +54,8 @@ class EffectPlan:
     def summary(self) -> str:
         """One line for a status bar: which effects run, and how deep."""
         effects = [name for name in ("reflection", "refraction", "highlights", "textures",
-                                     "area_sampling", "transparent_shadows", "depth_of_field")
+                                     "area_sampling", "transparent_shadows", "depth_of_field",
+                                     "volumes", "scattering")
                    if getattr(self, name)]
         shadows = f"shadows from {len(self.shadow_lights)}/{len(self.lit_lights)} lights"
         if self.emissive_triangles:
@@ -112,7 +116,9 @@ def make_plan(scene: Scene, settings: RenderSettings) -> EffectPlan:
     lights = list(scene.lights) + ([mesh_light] if mesh_light is not None else [])
     lit = [i for i, light in enumerate(lights) if not light.is_black]
     shapes = len(scene.meshes) + len(scene.spheres) + len(scene.planes)
-    can_occlude = bool(scene.meshes) or shapes > 1
+    table = MediumTable(scene)
+    # A medium's shadow rays may cross even a lone sphere's surface (leaving it).
+    can_occlude = bool(scene.meshes) or shapes > 1 or table.active
     reflection = any(m.is_specular for m in mats)
     refraction = any(np.any(m.transmit > 0) for m in mats)
     depth, reason = _useful_depth(scene, settings)
@@ -132,5 +138,17 @@ def make_plan(scene: Scene, settings: RenderSettings) -> EffectPlan:
         depth_of_field=scene.camera is not None and scene.camera.has_lens,
         emissive_triangles=len(mesh_light) if mesh_light is not None else 0,
         seen_lights=[i for i in lit if seen_by_some_ray(lights[i], reflection, refraction)],
-        notes=_notes(scene, lit),
+        volumes=table.active,
+        scattering=table.scatters and bool(lit),
+        notes=_notes(scene, lit) + _volume_notes(scene),
     )
+
+
+def _volume_notes(scene: Scene) -> list[str]:
+    """Volumes on materials that no ray enters: they change nothing, and the report says so."""
+    unseen = [m.name or f"#{i}" for i, m in enumerate(scene.materials)
+              if m.volume is not None and not m.volume.is_empty and not np.any(m.transmit > 0)]
+    if not unseen:
+        return []
+    return [f"volume of {', '.join(unseen)} not rendered: rays enter only a material that "
+            f"transmits"]

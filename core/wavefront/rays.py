@@ -84,12 +84,16 @@ class ShadowBatch:
     L: np.ndarray        # (S,3) radiance added at the camera (throughput included)
     sample: np.ndarray   # (S,) the camera sample it adds to
     branch: np.ndarray   # (S,) Branch it adds to
+    # (S, media.DEPTH) the media stack each ray starts in, where the scene has volumes
+    # (core/wavefront/volume.py); None: every ray starts in air and no medium attenuates.
+    stack: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.o)
 
     def arrays(self) -> tuple:
-        return self.o, self.d, self.tmax, self.L, self.sample, self.branch
+        base = self.o, self.d, self.tmax, self.L, self.sample, self.branch
+        return base if self.stack is None else base + (self.stack,)
 
     def take(self, idx) -> "ShadowBatch":
         return ShadowBatch(*(rows(a, idx) for a in self.arrays()))
