@@ -75,6 +75,8 @@ def add_render_command(sub) -> None:
     r.add_argument("--threads", type=int, default=0,
                    help="worker threads (0: one per core; never more than the cores)")
     r.add_argument("--area-samples", type=int, help="shadow rays per area light sample")
+    r.add_argument("--volume-steps", type=int,
+                   help="distances marched per ray segment in a scattering medium")
     r.add_argument("--adaptive", type=float, metavar="THRESHOLD",
                    help="adaptive anti-aliasing: refine pixels whose samples differ by more")
     r.add_argument("--max-samples", type=int, help="samples per refined pixel (--adaptive)")
@@ -115,6 +117,7 @@ def settings_from_args(file_defaults: dict, args) -> RenderSettings:
         values = asdict(preset_settings(args.preset, RenderSettings(**values)))
     for name, value in (("samples", args.samples), ("max_depth", args.max_depth),
                         ("area_samples", args.area_samples),
+                        ("volume_steps", getattr(args, "volume_steps", None)),
                         ("adaptive_threshold", args.adaptive),
                         ("max_samples", args.max_samples),
                         ("memory_limit", getattr(args, "memory_limit", None)),

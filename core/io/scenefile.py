@@ -27,6 +27,7 @@ from ..scene.image import TextureUnusable
 from ..scene.lights import AreaLight, PointLight, SpotLight, SunLight
 from ..scene.material import CheckerTexture, ImageTexture, Material
 from ..scene.scene import Scene, World
+from ..scene.volume import Volume
 from .paths import confined
 from .schema import (
     labelled_path,
@@ -225,6 +226,8 @@ class _Loader:
             if "texture" in spec:       # if it fails, it is noted and the material kept
                 spec["texture"] = self.attempt(f"{where}.texture", self.texture,
                                                spec["texture"], f"{where}.texture")
+            if "volume" in spec:
+                spec["volume"] = self.attempt(f"{where}.volume", lambda: Volume(**spec["volume"]))
             material = self.attempt("", lambda: Material(**spec, name=name))
             if material is not None:
                 names[name] = scene.add_material(material)
@@ -261,6 +264,8 @@ class _Loader:
             if not isinstance(image, ImageTexture):     # missing: magenta, as for materials
                 image = ImageTexture(pixels=np.reshape(MISSING_TEXTURE, (1, 1, 3)))
             args["texture"] = EnvironmentTexture(image, **tex)
+        if "volume" in args:
+            args["volume"] = Volume(**args["volume"])
         return World(**args)
 
     def material_ref(self, name, names: dict):
@@ -380,6 +385,8 @@ def _material_doc(m: Material, where: str, base: Path | None) -> dict:
         doc["fresnel_reflect"] = _list(m.fresnel_reflect)
     if m.ambient is not None:
         doc["ambient"] = _list(m.ambient)
+    if m.volume is not None:
+        doc["volume"] = _volume_doc(m.volume)
     if m.normal is not None:       # its programs have no JSON form, as textures' have not
         raise SceneError(f"{where}: a normal map or bump cannot be saved in a scene file "
                          f"yet; render it from Blender")
@@ -396,6 +403,11 @@ def _material_doc(m: Material, where: str, base: Path | None) -> dict:
         doc["texture"] = {"type": "image", "path": _texture_path(m.texture.path, base),
                           "colorspace": m.texture.colorspace}
     return doc
+
+
+def _volume_doc(v: Volume) -> dict:
+    return {"absorption": _list(v.absorption), "scattering": _list(v.scattering),
+            "emission": _list(v.emission), "anisotropy": v.anisotropy}
 
 
 def _light_doc(light) -> dict:
@@ -421,6 +433,8 @@ def _camera_doc(cam: Camera) -> dict:
 
 def _world_doc(world: World, base: Path | None) -> dict:
     doc = {"color": _list(world.color)}
+    if world.volume is not None:
+        doc["volume"] = _volume_doc(world.volume)
     env = world.texture
     if env is not None:
         if not env.image.path:

@@ -184,3 +184,37 @@ def test_both_back_ends_agree_on_media(monkeypatch):
     assert a.stats["rays"] == b.stats["rays"]
     close(a.image, b.image, RTOL)
     assert a.image[..., :3].max() > 0.05
+
+
+def test_volumes_round_trip_through_a_scene_file(tmp_path):
+    scene = glowing_glass_in_fog()
+    path = core.save_scene(scene, tmp_path / "fog.json")
+    again = core.load_scene(path)
+    assert again.world.volume.scattering == pytest.approx([0.05] * 3)
+    assert again.world.volume.anisotropy == 0.3
+    inner = again.materials[2].volume
+    assert inner.emission == pytest.approx([2.0, 0.5, 0.1])
+    assert inner.absorption == pytest.approx([1.0, 0.2, 0.1])
+
+
+def test_a_bad_volume_in_a_scene_file_names_its_path(tmp_path):
+    import json
+    path = core.save_scene(glowing_glass_in_fog(), tmp_path / "fog.json")
+    doc = json.loads(path.read_text())
+    doc["world"]["volume"]["anisotropy"] = 2
+    name = next(iter(doc["materials"]))
+    doc["materials"][name]["volume"] = {"absorption": -1}
+    path.write_text(json.dumps(doc))
+    with pytest.raises(core.SceneError) as err:
+        core.load_scene(path)
+    assert "world.volume.anisotropy" in str(err.value)
+    assert f"materials.{name}.volume.absorption" in str(err.value)
+
+
+def test_the_command_line_takes_volume_steps(tmp_path):
+    from core.cli.main import main
+    path = core.save_scene(fog_scene(0.3, 0.2, 0.0), tmp_path / "fog.json")
+    out = tmp_path / "fog.npy"
+    assert main(["render", str(path), "-o", str(out), "--volume-steps", "3",
+                 "--quiet"]) == 0
+    assert np.load(out).max() > 0
