@@ -70,6 +70,11 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
         soft_max=64,
         description="Rays per rough reflection or refraction that the camera sees; fewer "
                     "where the lobe carries less light, one on smooth surfaces")
+    volume_steps: IntProperty(
+        name="Volume Steps", default=_DEFAULTS.volume_steps, min=1, max=1024, soft_max=64,
+        description="Distances marched along each ray segment inside a scattering volume, "
+                    "with a shadow ray per light at each (only scenes with a scattering "
+                    "volume trace them)")
     transmissive_shadows: EnumProperty(
         name="Glass Shadows", default=_DEFAULTS.transmissive_shadows.upper(),
         items=[("FILTERED", "Filtered",
@@ -127,6 +132,7 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
         return RenderSettings(samples=self.samples, max_depth=self.max_depth,
                               cutoff=self.cutoff, area_samples=self.area_samples,
                               glossy_samples=self.glossy_samples,
+                              volume_steps=self.volume_steps,
                               transmissive_shadows=self.transmissive_shadows.lower(),
                               light_sampler=self.light_sampler.lower(),
                               threads=threads, chunk_size=chunk_size,

@@ -57,6 +57,7 @@ class WHITTED_PT_light_paths(WhittedPanel, bpy.types.Panel):
         layout.prop(settings, "cutoff")
         layout.prop(settings, "area_samples")
         layout.prop(settings, "glossy_samples")
+        layout.prop(settings, "volume_steps")
         layout.prop(settings, "transmissive_shadows")
         layout.prop(settings, "light_sampler")
 

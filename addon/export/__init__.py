@@ -128,6 +128,9 @@ def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None
             light = _light(obj, inst.matrix_world, cache, lights_now, report)
             if light is not None:
                 scene.add_light(light)
+        elif obj.type == "VOLUME" and _renders(inst):
+            report.warn(f"object {obj.name!r}", "volume objects (OpenVDB grids, "
+                        "heterogeneous density) are not simulated; not rendered")
         elif obj.type in GEOMETRY_TYPES and _renders(inst):
             if obj.type != "MESH" and not inst.is_instance:
                 matrix = inst.matrix_world.copy()

@@ -18,6 +18,7 @@ from .nodes import node_tree_of, surface_source
 from .shader_nodes import NodeCompiler, ObjectContext
 from .shader_nodes.normal import normal_key, perturbation_of
 from .report import ExportReport
+from .volume import export_volume
 
 FALLBACK_GREY = (0.8, 0.8, 0.8)
 # Below 1 an IOR says the medium is less dense than air: usually a mesh made inside out.
@@ -41,7 +42,11 @@ def material_key(m: Material) -> tuple:
     elif texture is not None:
         texture = id(texture)
     ambient = None if m.ambient is None else tuple(np.round(m.ambient, 12))
-    return values + (m.shininess, m.ior, m.roughness, ambient, texture, normal_key(m.normal))
+    volume = None if m.volume is None else tuple(
+        tuple(np.round(getattr(m.volume, k), 12)) for k in
+        ("absorption", "scattering", "emission")) + (m.volume.anisotropy,)
+    return values + (m.shininess, m.ior, m.roughness, ambient, texture, normal_key(m.normal),
+                     volume)
 
 
 
@@ -61,19 +66,25 @@ def export_material(mat, report: ExportReport, context: ObjectContext | None = N
         # Cycles renders a node-less material as a Diffuse BSDF of its viewport colour.
         return Material(diffuse=tuple(mat.diffuse_color[:3]), name=mat.name)
     source = surface_source(tree)
+    node = volume_node(tree)
+    medium = export_volume(node, owner, report) if node is not None else None
     if source is None and has_volume(tree):
-        report.warn(owner, "volume not simulated; object rendered transparent")
+        if medium is None:
+            report.warn(owner, "volume not simulated (nothing in it maps to a homogeneous "
+                        "medium); object rendered transparent")
+        # An index-matched boundary: invisible itself, holding the medium.
         return Material(diffuse=(0.0, 0.0, 0.0), transmit=(1.0, 1.0, 1.0), ior=1.0,
-                        name=mat.name)     # an index-matched boundary: invisible, unshadowing
+                        name=mat.name, volume=medium)
     if source is None:
         return Material(diffuse=(0.0, 0.0, 0.0), name=mat.name)   # Cycles shows black
-    volume = volume_node(tree)
-    if volume is not None:
-        report.warn(owner, f"volume not simulated ({volume_name(volume)} on the Material "
-                    f"Output's Volume is ignored); only the surface is rendered")
     walker = _Walker(owner, report, context, images, attributes, baked)
     material = walker.shader(source).material(mat.name)
     material.normal = walker.normal
+    if medium is not None and not np.any(material.transmit > 0):
+        report.warn(owner, f"volume not rendered ({volume_name(node)}): its surface lets "
+                    f"no ray in (Whitted enters only a transmissive surface, such as glass)")
+    elif medium is not None:
+        material.volume = medium
     if walker.rough_lobes and max(material.specular) > 0:
         report.hold("lit", owner, rough_highlight_note(walker.rough_lobes))
     return material

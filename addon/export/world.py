@@ -12,6 +12,7 @@ from ...core import EnvironmentTexture, World
 from .material import has_volume, image_to_texture, volume_name, volume_node
 from .nodes import node_tree_of, surface_source
 from .report import ExportReport
+from .volume import export_volume
 
 BLACK = (0.0, 0.0, 0.0)
 ENVIRONMENT_NOTE = ("the environment texture is seen by camera, reflection and refraction "
@@ -28,15 +29,23 @@ def export_world(world, report: ExportReport) -> World:
     owner = f"world {world.name!r}"
     if tree is None:
         return _colour_world(tuple(world.color), owner, report)
-    node = surface_source(tree)
+    world_out = _background(tree, world, owner, report)
     volume = volume_node(tree)
-    if node is not None and volume is not None:
-        report.warn(owner, f"volume not simulated ({volume_name(volume)} on the World "
-                    f"Output's Volume is ignored); only the background is rendered")
+    if volume is not None:
+        world_out.volume = export_volume(volume, owner, report)
+        if world_out.volume is None:
+            report.warn(owner, f"volume not simulated ({volume_name(volume)} on the World "
+                        f"Output maps to no homogeneous medium); only the background is "
+                        f"rendered")
+    elif has_volume(tree):
+        report.warn(owner, "volume not simulated (its link is muted or leads nowhere)")
+    return world_out
+
+
+def _background(tree, world, owner: str, report: ExportReport) -> World:
+    """The World from what feeds the output's Surface socket."""
+    node = surface_source(tree)
     if node is None:
-        if has_volume(tree):
-            report.warn(owner, "volume not simulated; the world's volume is ignored and "
-                        "its background is black")
         return World(color=BLACK)     # what Cycles shows for an unconnected world output
     if node.bl_idname != "ShaderNodeBackground":
         report.warn(owner, f"{node.bl_idname} is not supported (only Background); the "

@@ -79,22 +79,26 @@ def test_multiscatter_at_high_roughness_is_reported(whitted):
     assert len(warnings) == 1 and "Multiscatter GGX" in warnings[0] and "%" in warnings[0]
 
 
-def test_a_volume_only_material_is_an_invisible_boundary_and_reported(whitted):
+def test_a_volume_only_material_is_an_invisible_boundary_holding_its_medium(whitted):
     fog = bpy.data.materials.new("fog")
-    volume_only(fog)
+    volume_only(fog)        # Principled Volume's defaults: colour 0.5, density 1
     m, warnings = export(fog)
     assert np.allclose(m.transmit, 1) and m.ior == 1.0 and np.allclose(m.diffuse, 0)
-    assert warnings == ["material 'fog': volume not simulated; object rendered transparent"]
+    assert np.allclose(m.volume.scattering, 0.5) and np.allclose(m.volume.absorption, 0.5)
+    assert warnings == []
 
 
-def test_a_volume_only_world_is_ignored_and_reported(whitted):
+def test_a_volume_only_world_is_a_medium_with_a_black_background(whitted):
     from whitted.addon.export.report import ExportReport
     from whitted.addon.export.world import export_world
     world = bpy.data.worlds.new("misty")
-    volume_only(world, "ShaderNodeOutputWorld", "ShaderNodeVolumeScatter")
+    node = volume_only(world, "ShaderNodeOutputWorld", "ShaderNodeVolumeScatter")
+    node.inputs["Density"].default_value = 0.2
     report = ExportReport()
-    assert np.allclose(export_world(world, report).color, 0)
-    assert len(report.warnings) == 1 and "volume not simulated" in report.warnings[0]
+    exported = export_world(world, report)
+    assert np.allclose(exported.color, 0)
+    assert np.allclose(exported.volume.scattering, 0.2 * 0.8)     # colour 0.8 by default
+    assert report.warnings == []
 
 
 def test_principled_glass(whitted):

@@ -89,8 +89,8 @@ def test_volume_beside_a_surface_is_named_once(framed):
     instances(core)
     result = exported()
     assert lines(result.warnings, "material 'core'") == [
-        "material 'core': volume not simulated ('Principled Volume' on the Material Output's "
-        "Volume is ignored); only the surface is rendered"]
+        "material 'core': volume not rendered ('Principled Volume'): its surface lets no ray "
+        "in (Whitted enters only a transmissive surface, such as glass)"]
     assert result.objects == 6
     # What is rendered is unchanged: the surface, as without the volume.
     assert all(np.allclose(m.transmit, 0) for m in result.scene.materials)
@@ -106,10 +106,9 @@ def test_renamed_volume_node_and_volume_only_material(framed):
     add_plane(1.0, location=(1, 0, 0), material=fog)
     result = exported()
     assert lines(result.warnings, "material 'glow'") == [
-        "material 'glow': volume not simulated ('mist' (Volume Scatter) on the Material "
-        "Output's Volume is ignored); only the surface is rendered"]
-    assert lines(result.warnings, "material 'fog'") == [
-        "material 'fog': volume not simulated; object rendered transparent"]
+        "material 'glow': volume not rendered ('mist' (Volume Scatter)): its surface lets "
+        "no ray in (Whitted enters only a transmissive surface, such as glass)"]
+    assert lines(result.warnings, "material 'fog'") == []      # a medium now: nothing lost
 
 
 def test_muted_volume_link_is_not_reported(framed):
@@ -137,19 +136,19 @@ def test_world_volume_beside_a_background_is_named(framed):
     world = world_with()
     add_volume(world)
     result = exported()
-    assert lines(result.warnings, "world 'sky'") == [
-        "world 'sky': volume not simulated ('Principled Volume' on the World Output's Volume "
-        "is ignored); only the background is rendered"]
+    assert lines(result.warnings, "world 'sky'") == []        # the fog is simulated
     assert tuple(result.scene.world.color) == (0.0, 0.0, 0.0)
+    assert np.allclose(result.scene.world.volume.scattering, 0.5)
 
 
-def test_volume_only_world_keeps_its_line(framed):
+def test_a_world_volume_nothing_maps_is_named(framed):
     world = bpy.data.worlds.new("fog world")
-    volume_only(world, "ShaderNodeOutputWorld")
+    volume_only(world, "ShaderNodeOutputWorld", "ShaderNodeBsdfDiffuse")
     framed.world = world
     assert lines(exported().warnings, "world 'fog world'") == [
-        "world 'fog world': volume not simulated; the world's volume is ignored and its "
-        "background is black"]
+        "world 'fog world': 'Diffuse BSDF' in the volume is not simulated; it adds no medium",
+        "world 'fog world': volume not simulated ('Diffuse BSDF' on the World Output maps to "
+        "no homogeneous medium); only the background is rendered"]
 
 
 # -- the world colour as ambient light --------------------------------------------------------
