@@ -80,7 +80,7 @@ def export_material(mat, report: ExportReport, context: ObjectContext | None = N
     walker = _Walker(owner, report, context, images, attributes, baked)
     material = walker.shader(source).material(mat.name)
     material.normal = walker.normal
-    if medium is not None and not np.any(material.transmit > 0):
+    if medium is not None and not medium.is_empty and not np.any(material.transmit > 0):
         report.warn(owner, f"volume not rendered ({volume_name(node)}): its surface lets "
                     f"no ray in (Whitted enters only a transmissive surface, such as glass)")
     elif medium is not None:

@@ -53,8 +53,8 @@ class _Medium:
 
 
 def export_volume(node, owner: str, report) -> Volume | None:
-    """The medium `node` (what feeds an output's Volume socket) describes, or None when it
-    adds nothing; whatever is approximated is reported against `owner`."""
+    """The medium `node` (what feeds an output's Volume socket) describes, or None when
+    nothing in it maps to one; whatever is approximated is reported against `owner`."""
     medium = _Walk(owner, report).medium(node)
     if medium is None:
         return None
@@ -62,8 +62,7 @@ def export_volume(node, owner: str, report) -> Volume | None:
         report.warn(owner, f"volume scatterers of different anisotropies "
                     f"({', '.join(f'{g:g}' for g in sorted(medium.anisotropies))}) are "
                     f"mixed into one, their scattering-weighted mean")
-    volume = medium.volume()
-    return None if volume.is_empty else volume
+    return medium.volume()      # empty (density 0, say) where it holds nothing
 
 
 class _Walk:

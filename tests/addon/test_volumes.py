@@ -148,3 +148,25 @@ def test_fog_lit_by_a_spot_agrees_with_cycles(scene, tmp_path):
     # at 96×72 and 2048 Cycles samples 0.995× and 1.2 %.
     assert_agrees_with_cycles(scene, tmp_path, whitted_samples=16, cycles_samples=1024,
                               mean_tol=0.03, pixel_tol=0.03)
+
+
+def test_a_scattering_cube_under_a_sun_agrees_with_cycles(scene, tmp_path):
+    """A Volume-only cube (Principled Volume) on a floor: the medium bounded by a mesh,
+    its shadow rays leaving through the cube's faces, and its shadow on the floor."""
+    add_plane(60.0, material=node_material("floor", Color=(0.7, 0.7, 0.7, 1)))
+    bpy.ops.mesh.primitive_cube_add(size=1.0, location=(0, 0, 1.0))
+    fog = bpy.data.materials.new("fog")
+    node = with_volume_only(fog)
+    node.inputs["Density"].default_value = 1.5
+    node.inputs["Color"].default_value = (0.9, 0.6, 0.3, 1)
+    bpy.context.object.data.materials.append(fog)
+    add_light(scene, "SUN", (0, 0, 3), 3.0, target=(0.5, 0.3, 0), angle=0.0)
+    add_camera(scene, (0, -3, 2.5), (0, 0, 0.8), lens=35)
+    scene.whitted.volume_steps = 16
+    assert_agrees_with_cycles(scene, tmp_path, whitted_samples=16, cycles_samples=1024,
+                              mean_tol=0.02, pixel_tol=0.02)
+
+
+def with_volume_only(mat):
+    from blender_helpers import volume_only
+    return volume_only(mat)
