@@ -72,9 +72,9 @@ def export_material(mat, report: ExportReport, context: ObjectContext | None = N
         if medium is None:
             report.warn(owner, "volume not simulated (nothing in it maps to a homogeneous "
                         "medium); object rendered transparent")
-        # An index-matched boundary: invisible itself, holding the medium.
-        return Material(diffuse=(0.0, 0.0, 0.0), transmit=(1.0, 1.0, 1.0), ior=1.0,
-                        name=mat.name, volume=medium)
+        # A boundary of nothing (Material.surface False): invisible itself, unbent
+        # whatever holds it, holding the medium.
+        return Material(surface=False, name=mat.name, volume=medium)
     if source is None:
         return Material(diffuse=(0.0, 0.0, 0.0), name=mat.name)   # Cycles shows black
     walker = _Walker(owner, report, context, images, attributes, baked)

@@ -387,6 +387,8 @@ def _material_doc(m: Material, where: str, base: Path | None) -> dict:
         doc["ambient"] = _list(m.ambient)
     if m.volume is not None:
         doc["volume"] = _volume_doc(m.volume)
+    if not m.surface:
+        doc["surface"] = False
     if m.normal is not None:       # its programs have no JSON form, as textures' have not
         raise SceneError(f"{where}: a normal map or bump cannot be saved in a scene file "
                          f"yet; render it from Blender")

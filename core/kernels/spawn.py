@@ -4,7 +4,7 @@ ones (core/kernels/glossy.py), the stack of media each ray is in, the throughput
 cutoff, and the offset origins of the new rays."""
 import math
 
-from ..wavefront.media import EMPTY
+from ..wavefront.media import EMPTY, PASS_THROUGH
 from ..wavefront.rays import Branch, RayKind
 from . import helper, kernel
 from .geometry import offset_one
@@ -22,10 +22,13 @@ GLOSSY = int(RayKind.GLOSSY)
 
 @helper
 def _top_ior(stack, i, ior):
-    depth = 0
-    for k in range(stack.shape[1]):
-        depth += stack[i, k] != EMPTY
-    return ior[stack[i, depth - 1]] if depth > 0 else 1.0
+    """The innermost index on ray i's stack, skipping boundaries without a surface
+    (media.PASS_THROUGH); air below all."""
+    for k in range(stack.shape[1] - 1, -1, -1):
+        m = stack[i, k]
+        if m != EMPTY and ior[m] != PASS_THROUGH:
+            return ior[m]
+    return 1.0
 
 
 @helper
@@ -142,7 +145,7 @@ def split(d, beta, depth, stack, p, ng, ns, material, reflect, fresnel_reflect, 
             w_t[i, k] = 0.0
         if refraction and clear[m]:
             leaving = _cross(stack, i, m, beyond)
-            n_here = ior[m] if leaving else _top_ior(stack, i, ior)
+            n_here = ior[m] if leaving and ior[m] != PASS_THROUGH else _top_ior(stack, i, ior)
             eta[i] = _top_ior(beyond, i, ior) / n_here
             F = 1.0 if _trapped(d, i, ns, ng, cos_i, eta[i]) else \
                 fresnel(cos_i, eta[i], fresnel_model)

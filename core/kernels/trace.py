@@ -18,6 +18,7 @@ from numba import types
 
 from ..embree.bvh import BVH_PIECE
 from ..embree.library import library, native_version
+from ..wavefront.media import PASS_THROUGH
 from . import helper, kernel
 from .geometry import MISS, TRIANGLE, closest_shapes, occluded_shapes, offset_rows, surface
 from .spawn import EXACT, _cross, _top_ior, fresnel
@@ -198,7 +199,8 @@ def transmittance(scene, version, tri_offset, inst_geom0, inst_first, inst_array
                 share = 1.0
                 if clear[mat]:
                     leaving = _cross(stack, i, mat, beyond)
-                    n_here = ior[mat] if leaving else _top_ior(stack, i, ior)
+                    n_here = (ior[mat] if leaving and ior[mat] != PASS_THROUGH
+                              else _top_ior(stack, i, ior))
                     stack[i, :] = beyond[i, :]
                     eta = _top_ior(stack, i, ior) / n_here
                     share = 1.0 - fresnel(abs(cos), max(eta, 1.0 / eta), EXACT)

@@ -19,6 +19,7 @@ from ..nodes import ShaderProgram
 from ..optics import dot, normalize
 from ..sampling import dimension_salt, light_dimension, sobol_light_samples, stratified, uniform
 from ..scene.emitters import MeshLight, mesh_shadow_end
+from ..wavefront.media import PASS_THROUGH
 from ..wavefront.rays import ShadowBatch
 
 INV_PI = 1.0 / math.pi
@@ -39,7 +40,10 @@ class MaterialTable:
         self.ambient = np.array([m.ambient_albedo for m in materials]).reshape(-1, 3)
         self.ambient_is_albedo = np.array([m.ambient is None for m in materials], dtype=bool)
         self.shininess = np.array([m.shininess for m in materials], dtype=np.float64)
-        self.ior = np.array([m.ior for m in materials], dtype=np.float64)
+        # PASS_THROUGH for a boundary without a surface: it takes the index of the medium
+        # around it (core/wavefront/media.py), so nothing bends or reflects there.
+        self.ior = np.array([m.ior if m.surface else PASS_THROUGH for m in materials],
+                            dtype=np.float64)
         self.clear = self.transmit.max(axis=1) > 0          # refracts (or lets light by)
         self.shiny = self.specular.max(axis=1) > 0          # has a highlight
         self.textures = [(i, m.texture) for i, m in enumerate(materials) if m.texture is not None]

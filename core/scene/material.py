@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..checks import colour, number
+from ..checks import colour, flag, number
 from ..errors import SceneError, SceneWarning
 from ..nodes import ShaderProgram
 from .perturbation import PERTURBATION_TYPES, Perturbation
@@ -126,6 +126,9 @@ class Material:
     normal    a Normal Map or Bump (core/reference/bump.py) perturbing the shading normal, or None
     volume    the homogeneous medium inside (core/scene/volume.py), or None; it matters only
               where rays get inside: a material that transmits
+    surface   False: no surface at all, only the medium inside (a Blender material with
+              nothing on Surface): rays and shadow rays cross its boundary unbent and
+              unreflected, whatever medium holds it; it transmits everything, nothing else
     """
     diffuse: tuple = (0.8, 0.8, 0.8)
     specular: tuple = (0.0, 0.0, 0.0)
@@ -141,6 +144,7 @@ class Material:
     name: str = ""
     normal: Perturbation | None = None
     volume: Volume | None = None
+    surface: bool = True
 
     def __post_init__(self):
         where = f"material {self.name!r}" if self.name else "material"
@@ -162,6 +166,11 @@ class Material:
             raise SceneError(f"{where}: normal must be a NormalMap or Bump, "
                              f"got {type(self.normal).__name__}")
         self.volume = checked_volume(self.volume, where)
+        self.surface = flag(self.surface, f"{where}: surface")
+        if not self.surface:        # a boundary of nothing
+            self.transmit, self.ior = np.ones(3), 1.0
+            for name in ("diffuse", "specular", "reflect", "fresnel_reflect", "emission"):
+                setattr(self, name, np.zeros(3))
 
     @property
     def ambient_albedo(self) -> np.ndarray:

@@ -20,6 +20,8 @@ DEPTH = 4          # media nested deeper than this are not told apart (the outer
                    # warn_if_nested_too_deep warns of a scene that may)
 EMPTY = -1
 AIR_IOR = 1.0
+PASS_THROUGH = 0.0  # the IOR table's mark of a boundary without a surface (Material.surface
+                    # False): it has the index of the medium around it
 
 
 class Media:
@@ -49,9 +51,17 @@ class Media:
         return (self.stack != EMPTY).sum(axis=1)
 
     def top_ior(self, ior_of: np.ndarray) -> np.ndarray:
-        depth = self.depth()
-        top = self.stack[np.arange(len(self)), np.maximum(depth - 1, 0)]
-        return np.where(depth > 0, ior_of[np.maximum(top, 0)], AIR_IOR)
+        """The index of the innermost medium that has one (boundaries without a surface
+        are skipped), air below all."""
+        n = np.full(len(self), AIR_IOR)
+        found = np.zeros(len(self), bool)
+        for k in range(DEPTH - 1, -1, -1):
+            m = self.stack[:, k]
+            value = np.where(m >= 0, ior_of[np.maximum(m, 0)], PASS_THROUGH)
+            take = ~found & (value != PASS_THROUGH)
+            n[take] = value[take]
+            found |= take
+        return n
 
     def holds(self, material: np.ndarray) -> np.ndarray:
         return (self.stack == material[:, None]).any(axis=1)
@@ -61,7 +71,8 @@ class Media:
         leaving = self.holds(material)
         beyond = Media(np.where(leaving[:, None], self._without(material),
                                 self._with(material)))
-        n_here = np.where(leaving, ior_of[material], self.top_ior(ior_of))
+        own = ior_of[material]
+        n_here = np.where(leaving & (own != PASS_THROUGH), own, self.top_ior(ior_of))
         return n_here, beyond.top_ior(ior_of), beyond
 
     def _with(self, material: np.ndarray) -> np.ndarray:
@@ -95,7 +106,8 @@ def shadow_filter(transmit: np.ndarray, ior: np.ndarray, mode: str):
     """
     clear = transmit.max(axis=1) > 0
     if mode == "opaque":
-        return np.where((clear & (ior == 1.0))[:, None], transmit, 0.0)
+        unbent = (ior == 1.0) | (ior == PASS_THROUGH)
+        return np.where((clear & unbent)[:, None], transmit, 0.0)
     return lambda n: ShadowFilter(n, np.where(clear[:, None], transmit, 0.0), ior, clear)
 
 

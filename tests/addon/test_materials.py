@@ -83,7 +83,7 @@ def test_a_volume_only_material_is_an_invisible_boundary_holding_its_medium(whit
     fog = bpy.data.materials.new("fog")
     volume_only(fog)        # Principled Volume's defaults: colour 0.5, density 1
     m, warnings = export(fog)
-    assert np.allclose(m.transmit, 1) and m.ior == 1.0 and np.allclose(m.diffuse, 0)
+    assert np.allclose(m.transmit, 1) and not m.surface and np.allclose(m.diffuse, 0)
     assert np.allclose(m.volume.scattering, 0.5) and np.allclose(m.volume.absorption, 0.5)
     assert warnings == []
 

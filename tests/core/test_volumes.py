@@ -219,3 +219,38 @@ def test_the_command_line_takes_volume_steps(tmp_path):
     assert main(["render", str(path), "-o", str(out), "--volume-steps", "3",
                  "--quiet"]) == 0
     assert np.load(out).max() > 0
+
+
+def glass_ball(inner=None):
+    """A glass ball (IOR 1.5) on a checker floor under a point light, optionally holding
+    a smaller ball of the material `inner`."""
+    scene = core.Scene()
+    floor = scene.add_material(core.Material(texture=core.CheckerTexture(scale=4)))
+    scene.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=floor)
+    glass = scene.add_material(core.Material(diffuse=0, transmit=1, ior=1.5))
+    scene.add_sphere(center=(0, 0, 1), radius=1, material=glass)
+    if inner is not None:
+        scene.add_sphere(center=(0.1, 0, 1.05), radius=0.5,
+                         material=scene.add_material(inner))
+    scene.add_light(core.PointLight(position=(2, -3, 5), power=1500))
+    scene.camera = core.Camera.look_at(eye=(0, -5, 2), target=(0, 0, 1), width=24,
+                                       height=16, fov_y=50)
+    return scene
+
+
+def test_a_boundary_without_surface_bends_and_reflects_nothing_inside_glass():
+    """Blender's Volume-only material inside glass: its boundary takes the glass's index,
+    so the picture is the glass ball's alone (an IOR-1 surface would refract there)."""
+    settings = core.RenderSettings(samples=1, threads=1, transmissive_shadows="opaque")
+    alone = core.render(glass_ball(), settings).image
+    empty = core.render(glass_ball(core.Material(surface=False)), settings).image
+    assert np.allclose(empty, alone, atol=1e-5)
+    ior_one = core.render(glass_ball(core.Material(diffuse=0, transmit=1, ior=1.0)),
+                          settings).image
+    assert np.abs(ior_one - alone).max() > 0.05
+
+
+def test_a_surfaceless_material_is_only_its_medium():
+    m = core.Material(diffuse=0.5, emission=1.0, surface=False,
+                      volume=core.Volume(absorption=1.0))
+    assert np.all(m.diffuse == 0) and np.all(m.emission == 0) and np.all(m.transmit == 1)
