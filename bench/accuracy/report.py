@@ -12,7 +12,7 @@ KNOB_STYLE = {"samples": ("o", "tab:blue"), "adaptive": ("s", "tab:green"),
               "max_depth": ("^", "tab:orange"), "cutoff": ("v", "tab:purple"),
               "area_samples": ("D", "tab:brown"), "light_sampler": ("d", "tab:pink"),
               "fresnel": ("x", "tab:gray"), "offset": ("1", "tab:olive"),
-              "glossy_samples": ("h", "tab:cyan"),
+              "glossy_samples": ("h", "tab:cyan"), "volume_steps": ("p", "teal"),
               "preset": ("*", "tab:red"), "cycles": ("P", "black")}
 TABLE_HEAD = ["| knob | setting | time s | rays | RMSE | max abs | PSNR dB | pixels off > 1/255 "
               "| Pareto |", "|---|---|---|---|---|---|---|---|---|"]

@@ -15,6 +15,7 @@ from core.scene.emitters import scene_lights
 from core.integrator.presets import PRESETS
 from core.sampling import LIGHT_SAMPLERS
 from core.io.scenefile import load_scene_with_settings
+from core.wavefront.volume import MediumTable
 from bench.common.effects_scene import scene_at     # the effects scene (area light: step 4)
 from bench.common.metrics import errors, pareto_front
 
@@ -38,14 +39,15 @@ class Study:
     area_samples: tuple = (1, 4, 16, 64)
     glossy_samples: tuple = (1, 4, 16, 64)
     offsets: tuple = (0.0, 1e-4, 1e-2)
+    volume_steps: tuple = (1, 2, 4, 8, 16, 32)
 
 
 FULL = Study((160, 90), 256, (1, 2, 4, 8, 16, 64), 64, 3,
              (1, 4, 16, 64, 256, 1024, 4096), (160, 90), 512)
 QUICK = Study((32, 18), 16, (1, 4), 16, 1, (1, 16), (48, 27), 16, thresholds=(0.05,),
               depths=(1, 8), cutoffs=(0.1, 0.0), area_samples=(1, 16), offsets=(0.0, 1e-2),
-              glossy_samples=(1, 16))
-SCENE_FILES = ("three_spheres", "glass_stack", "terrain")
+              glossy_samples=(1, 16), volume_steps=(1, 8))
+SCENE_FILES = ("three_spheres", "glass_stack", "terrain", "fog_glass")
 LONG_RUN_S = 2.0     # settings slower than this are timed once: noise matters less there
 
 
@@ -55,15 +57,17 @@ LONG_RUN_S = 2.0     # settings slower than this are timed once: noise matters l
 REFERENCE_CUTOFF = 1e-4
 # The glass stack's and the area light's references take a quarter of the samples: at 256
 # either alone would take longer than the whole study may.
-REFERENCE_SAMPLES = {"glass_stack": 64, "area_light": 64, "rough": 64}
+REFERENCE_SAMPLES = {"glass_stack": 64, "area_light": 64, "rough": 64, "fog_glass": 64}
 REFERENCE_GLOSSY_SAMPLES = 64
+REFERENCE_VOLUME_STEPS = 64     # fog_glass at 160×90: its reference took 22 s at 32 steps
 ROUGHNESS = 0.3     # of the effects scene's mirror and glass in the "rough" study scene
 
 
 def reference_settings(base: core.RenderSettings, study: Study) -> core.RenderSettings:
     return replace(base, samples=study.reference_samples, max_depth=16,
                    cutoff=REFERENCE_CUTOFF, area_samples=64, adaptive_threshold=0.0,
-                   fresnel="exact", glossy_samples=REFERENCE_GLOSSY_SAMPLES)
+                   fresnel="exact", glossy_samples=REFERENCE_GLOSSY_SAMPLES,
+                   volume_steps=REFERENCE_VOLUME_STEPS)
 
 
 def sweep(base: core.RenderSettings, scene: core.Scene, study: Study) -> list[tuple]:
@@ -85,6 +89,9 @@ def sweep(base: core.RenderSettings, scene: core.Scene, study: Study) -> list[tu
     if any(m.is_glossy for m in scene.materials):
         rows += [("glossy_samples", str(n), replace(base, glossy_samples=n))
                  for n in study.glossy_samples]
+    if MediumTable(scene).scatters:
+        rows += [("volume_steps", str(n), replace(base, volume_steps=n))
+                 for n in study.volume_steps]
     rows += [("fresnel", f, replace(base, fresnel=f)) for f in ("exact", "schlick")]
     # The textbook fixed offset against the robust one (0), docs/robustness.md.
     rows += [("offset", "robust" if e == 0 else f"epsilon {e:g}",

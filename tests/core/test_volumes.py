@@ -254,3 +254,15 @@ def test_a_surfaceless_material_is_only_its_medium():
     m = core.Material(diffuse=0.5, emission=1.0, surface=False,
                       volume=core.Volume(absorption=1.0))
     assert np.all(m.diffuse == 0) and np.all(m.emission == 0) and np.all(m.transmit == 1)
+
+
+def test_the_bundled_fog_scene_renders_alike_on_both_back_ends(monkeypatch):
+    from core_helpers import ROOT
+    from test_backends import RTOL, close, render_with
+    scene = core.load_scene(ROOT / "scenes" / "fog_glass.json")
+    scene.camera = scene.camera.with_resolution(32, 18)
+    assert not scene.materials[2].surface and scene.world.volume.scatters
+    settings = core.RenderSettings(samples=1, area_samples=2, threads=2, volume_steps=2)
+    a = render_with("numpy", monkeypatch, scene, settings)
+    b = render_with("numba", monkeypatch, scene, settings)
+    close(a.image, b.image, RTOL)
