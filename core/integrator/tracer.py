@@ -119,10 +119,14 @@ class Tracer:
         if seg is None:
             return
         if self.plan.scattering:
+            # Each segment makes volume_steps shadow rays per light: at most chunk_size
+            # of them are alive at once.
+            size = max(1, self.settings.chunk_size // self.settings.volume_steps)
             for li in self.plan.lit_lights:
-                with counters.timed("shade"):
-                    shadow = self.stages.inscatter(rays, seg, li, generation)
-                self._resolve(shadow, li, buf, counters)
+                for part in seg.pieces(size):
+                    with counters.timed("shade"):
+                        shadow = self.stages.inscatter(rays, part, li, generation)
+                    self._resolve(shadow, li, buf, counters)
         with counters.timed("shade"):
             self.stages.attenuate_segments(rays, seg)
 

@@ -33,6 +33,13 @@ class Segments:
     b: np.ndarray
     medium: np.ndarray
 
+    def pieces(self, size: int):
+        """Consecutive parts of at most `size` segments (bounding the shadow rays that
+        in-scattering makes from one part: size × volume_steps)."""
+        for s in range(0, len(self.rays), size):
+            part = slice(s, s + size)
+            yield Segments(self.rays[part], self.a[part], self.b[part], self.medium[part])
+
 
 class MediumTable:
     """Each material's volume as rows (M, 3), then the World's at row M (`world`)."""

@@ -266,3 +266,12 @@ def test_the_bundled_fog_scene_renders_alike_on_both_back_ends(monkeypatch):
     a = render_with("numpy", monkeypatch, scene, settings)
     b = render_with("numba", monkeypatch, scene, settings)
     close(a.image, b.image, RTOL)
+
+
+def test_in_scattering_in_pieces_adds_up_to_the_same_picture():
+    """chunk_size bounds the shadow rays of in-scattering too (pieces of segments)."""
+    settings = core.RenderSettings(samples=1, threads=1, volume_steps=16, area_samples=2)
+    whole = core.render(glowing_glass_in_fog(), settings).image
+    small = core.render(glowing_glass_in_fog(), core.RenderSettings(
+        samples=1, threads=1, volume_steps=16, area_samples=2, chunk_size=64)).image
+    assert np.allclose(whole, small, rtol=1e-6, atol=1e-7)
