@@ -17,6 +17,7 @@ from .environment import EnvironmentTexture
 from .instances import Instances
 from .lights import AreaLight, Light, PointLight, SpotLight, SunLight
 from .material import Material
+from .volume import Volume, checked_volume
 
 LIGHT_TYPES = (PointLight, SpotLight, SunLight, AreaLight)
 MAX_VERTICES = 2**31 - 1
@@ -46,9 +47,11 @@ class World:
     visible_diffuse: bool = True
     visible_glossy: bool = True
     visible_transmission: bool = True
+    volume: Volume | None = None    # the medium the camera sits in, bounded by the scene
 
     def __post_init__(self):
         self.color = colour(self.color, "world: color")
+        self.volume = checked_volume(self.volume, "world")
         if self.texture is not None and not isinstance(self.texture, EnvironmentTexture):
             raise SceneError(f"world: texture must be a core.EnvironmentTexture, got "
                              f"{type(self.texture).__name__}")

@@ -27,6 +27,7 @@ from ..scene.scene import Scene
 from ..scene.world_light import WorldLight
 from ..settings import RenderSettings
 from .seen_lights import seen_by_some_ray
+from .volume import MediumTable
 
 
 @dataclass
@@ -46,6 +47,10 @@ class EffectPlan:
     depth_of_field: bool = False        # the camera has a lens aperture: rays start on it
     emissive_triangles: int = 0         # mesh triangles sampled as a light (the last light)
     seen_lights: list = field(default_factory=list)   # lights that rays can see (seen_lights.py)
+    volumes: bool = False       # some medium absorbs or emits along rays (wavefront/volume.py)
+    scattering: bool = False    # some medium scatters lamps' light (wavefront/inscatter.py)
+    # the lit lights that media scatter: all but the world (inscatter.py samples lamps)
+    scatter_lights: list = field(default_factory=list)
     notes: list = field(default_factory=list)         # what the scene lacks, said in the report
 
     def as_dict(self) -> dict:
@@ -55,7 +60,8 @@ class EffectPlan:
         """One line for a status bar: which effects run, and how deep."""
         effects = [name for name in ("reflection", "refraction", "highlights",
                                      "rough_highlights", "textures",
-                                     "area_sampling", "transparent_shadows", "depth_of_field")
+                                     "area_sampling", "transparent_shadows", "depth_of_field",
+                                     "volumes", "scattering")
                    if getattr(self, name)]
         shadows = f"shadows from {len(self.shadow_lights)}/{len(self.lit_lights)} lights"
         if self.emissive_triangles:
@@ -116,13 +122,16 @@ def make_plan(scene: Scene, settings: RenderSettings) -> EffectPlan:
     lights = scene_lights(scene)      # the world light last, where it lights
     lit = [i for i, light in enumerate(lights) if not light.is_black]
     shapes = len(scene.meshes) + len(scene.spheres) + len(scene.planes)
-    can_occlude = bool(scene.meshes) or shapes > 1
+    table = MediumTable(scene)
+    # A medium's shadow rays may cross even a lone sphere's surface (leaving it).
+    can_occlude = bool(scene.meshes) or shapes > 1 or table.active
     reflection = any(m.is_specular for m in mats)
     refraction = any(np.any(m.transmit > 0) for m in mats)
     depth, reason = _useful_depth(scene, settings)
     # highlights come from lights other than the world: what a shiny or rough surface
     # reflects of the world, its reflection and glossy rays see
-    lamps = any(not isinstance(lights[i], WorldLight) for i in lit)
+    lamp_lights = [i for i in lit if not isinstance(lights[i], WorldLight)]
+    lamps = bool(lamp_lights)
     return EffectPlan(
         shadow_lights=[i for i in lit if lights[i].cast_shadow and can_occlude],
         lit_lights=lit,
@@ -140,5 +149,25 @@ def make_plan(scene: Scene, settings: RenderSettings) -> EffectPlan:
         depth_of_field=scene.camera is not None and scene.camera.has_lens,
         emissive_triangles=len(mesh_light) if mesh_light is not None else 0,
         seen_lights=[i for i in lit if seen_by_some_ray(lights[i], reflection, refraction)],
-        notes=_notes(scene, lit),
+        volumes=table.active,
+        scattering=table.scatters and lamps,
+        scatter_lights=lamp_lights if table.scatters else [],
+        notes=_notes(scene, lit) + _volume_notes(scene)
+        + _world_scatter_note(table.scatters and len(lamp_lights) < len(lit)),
     )
+
+
+def _world_scatter_note(world_in_fog: bool) -> list[str]:
+    """The world light is not scattered in media (only lamps are): the report says so."""
+    return (["the world's light is not scattered in volumes (only lamps' light is)"]
+            if world_in_fog else [])
+
+
+def _volume_notes(scene: Scene) -> list[str]:
+    """Volumes on materials that no ray enters: they change nothing, and the report says so."""
+    unseen = [m.name or f"#{i}" for i, m in enumerate(scene.materials)
+              if m.volume is not None and not m.volume.is_empty and not np.any(m.transmit > 0)]
+    if not unseen:
+        return []
+    return [f"volume of {', '.join(unseen)} not rendered: rays enter only a material that "
+            f"transmits"]
