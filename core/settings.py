@@ -13,6 +13,7 @@ from .limits import (
     MAX_GLOSSY_SAMPLES,
     MAX_SAMPLES,
     MAX_SEED,
+    MAX_VOLUME_STEPS,
 )
 from .optics import FRESNEL_MODELS
 from .sampling import LIGHT_SAMPLERS
@@ -33,6 +34,9 @@ class RenderSettings:
     # Rays per rough reflection or refraction at what the camera sees; fewer where the
     # lobe's throughput is smaller, one on smooth surfaces (core/reference/glossy.py).
     glossy_samples: int = 16
+    # Shadow rays per shading point towards the world, where the world is a light
+    # (core/scene/world_light.py); fewer where the throughput is small, as area_samples.
+    world_samples: int = 16
     # What clear objects cast: "opaque" shadows (Whitted 1980) or shadows "filtered" by
     # their transmission colour and Fresnel, unbent (POV-Ray); see core/reference/accel.py.
     transmissive_shadows: str = "filtered"
@@ -53,6 +57,9 @@ class RenderSettings:
     # the seconds to fit, by choosing the samples after a pilot; 0: off.
     target_error: float = 0.0
     time_budget: float = 0.0
+    # Stratified distances along each ray segment inside a scattering medium, each with a
+    # shadow ray per light (core/wavefront/inscatter.py); unused without one.
+    volume_steps: int = 8
 
     def validate(self) -> None:
         def whole(name, low, high=None):
@@ -67,9 +74,11 @@ class RenderSettings:
         whole("threads", 0)
         whole("area_samples", 1, MAX_AREA_SAMPLES)
         whole("glossy_samples", 1, MAX_GLOSSY_SAMPLES)
+        whole("world_samples", 1, MAX_AREA_SAMPLES)
         whole("seed", 0, MAX_SEED)
         whole("chunk_size", 1, MAX_CHUNK_SIZE)
         whole("max_samples", 1, MAX_SAMPLES)
+        whole("volume_steps", 1, MAX_VOLUME_STEPS)
         whole("memory_limit", 0)
         for name in ("adaptive_threshold", "cutoff", "offset_epsilon", "target_error",
                      "time_budget"):

@@ -21,7 +21,8 @@ from ..nodes import ShaderProgram
 from ..optics import dot, normalize
 from ..sampling import dimension_salt, light_dimension, sobol_light_samples, stratified, uniform
 from ..scene.emitters import MeshLight, mesh_shadow_end
-from ..wavefront.media import Media
+from ..scene.world_light import WorldLight
+from ..wavefront.media import PASS_THROUGH, Media
 from ..wavefront.rays import ShadowBatch
 from .microfacet import highlight
 
@@ -43,7 +44,10 @@ class MaterialTable:
         self.ambient = np.array([m.ambient_albedo for m in materials]).reshape(-1, 3)
         self.ambient_is_albedo = np.array([m.ambient is None for m in materials], dtype=bool)
         self.shininess = np.array([m.shininess for m in materials], dtype=np.float64)
-        self.ior = np.array([m.ior for m in materials], dtype=np.float64)
+        # PASS_THROUGH for a boundary without a surface: it takes the index of the medium
+        # around it (core/wavefront/media.py), so nothing bends or reflects there.
+        self.ior = np.array([m.ior if m.surface else PASS_THROUGH for m in materials],
+                            dtype=np.float64)
         self.clear = self.transmit.max(axis=1) > 0          # refracts (or lets light by)
         self.shiny = self.specular.max(axis=1) > 0          # has a Phong highlight
         self.rough = np.array([m.has_rough_highlight for m in materials], dtype=bool)
@@ -184,15 +188,18 @@ def _light_samples(sp, beta, sample, branch, key, table, light, li, lobes, gener
     which = np.repeat(np.arange(count), len(sel))
     p, ng, ns = rows(sp.p, idx), rows(sp.ng, idx), rows(sp.ns, idx)
     u1, u2 = light_sample_points(key[idx], which, count, generation, li, *seeding)
-    wi, dist, E = light.incident(p, u1, u2)
+    if getattr(light, "needs_normal", False):     # the world: cosine-weighted about ns
+        wi, dist, E = light.incident(p, u1, u2, ns)
+    else:
+        wi, dist, E = light.incident(p, u1, u2)
     cos = dot(ns, wi)
     albedo = rows(sp.albedo, idx)
     m = sp.material[idx]
     shiny = table.shiny[m] if highlights else np.zeros(len(m), bool)
-    # Emissive triangles are geometry that the glossy rays meet, and add the emission of:
-    # the mesh light adds no GGX highlight, which would count them twice.
-    rough = (table.rough[m] if rough_lobes is not None and not isinstance(light, MeshLight)
-             else np.zeros(len(m), bool))
+    # Emissive triangles and the world are what the glossy rays meet, and add the emission
+    # of: the mesh and world lights add no GGX highlight, which would count them twice.
+    rough = (table.rough[m] if rough_lobes is not None
+             and not isinstance(light, (MeshLight, WorldLight)) else np.zeros(len(m), bool))
     # No shadow ray where the light is behind the surface, outside a spot's cone (E = 0),
     # or the surface would not reflect it anyway (black diffuse and no highlight).
     responds = (channel_max(albedo) > 0) | shiny | rough

@@ -1,8 +1,8 @@
 """What Whitted cannot simulate is named in the render report (issue 22's silent cases):
 a volume beside a surface (materials and worlds), compositor links from passes Whitted
-never writes, motion blur of shape keys, and the world colour's unshadowed ambient light
-(and no longer the highlights of rough lobes). Each line exactly, once per render however
-many instances share the material."""
+never writes, motion blur of shape keys, and the world light's missing bounces (and no
+longer the highlights of rough lobes: they are GGX now). Each line exactly, once per render
+however many instances share the material."""
 import warnings
 
 import numpy as np
@@ -12,9 +12,8 @@ from blender_helpers import (add_camera, add_light, add_plane, bpy, node_materia
                              render_pixels, set_use_nodes, volume_only)
 
 BLENDER_5 = bpy.app.version >= (5, 0, 0)
-AMBIENT = ("world 'sky': its colour lights surfaces as unshadowed ambient light (colour × "
-           "diffuse albedo); Cycles shadows the world's light, so what it would shade (the "
-           "underside of an object on a floor, the inside of a room) is brighter here")
+AMBIENT = ("world 'sky': the world lights surfaces directly only (World Samples shadow rays "
+           "per point); light it sends that bounces off diffuse surfaces is not traced")
 NOT_WRITTEN = ("which Whitted does not write: it is empty (black) in Whitted's render "
                "(Whitted writes Combined, Depth, Normal and its own Whitted passes)")
 
@@ -83,8 +82,8 @@ def test_volume_beside_a_surface_is_named_once(framed):
     instances(core)
     result = exported()
     assert lines(result.warnings, "material 'core'") == [
-        "material 'core': volume not simulated ('Principled Volume' on the Material Output's "
-        "Volume is ignored); only the surface is rendered"]
+        "material 'core': volume not rendered ('Principled Volume'): its surface lets no ray "
+        "in (Whitted enters only a transmissive surface, such as glass)"]
     assert result.objects == 6
     # What is rendered is unchanged: the surface, as without the volume.
     assert all(np.allclose(m.transmit, 0) for m in result.scene.materials)
@@ -100,10 +99,9 @@ def test_renamed_volume_node_and_volume_only_material(framed):
     add_plane(1.0, location=(1, 0, 0), material=fog)
     result = exported()
     assert lines(result.warnings, "material 'glow'") == [
-        "material 'glow': volume not simulated ('mist' (Volume Scatter) on the Material "
-        "Output's Volume is ignored); only the surface is rendered"]
-    assert lines(result.warnings, "material 'fog'") == [
-        "material 'fog': volume not simulated; object rendered transparent"]
+        "material 'glow': volume not rendered ('mist' (Volume Scatter)): its surface lets "
+        "no ray in (Whitted enters only a transmissive surface, such as glass)"]
+    assert lines(result.warnings, "material 'fog'") == []      # a medium now: nothing lost
 
 
 def test_muted_volume_link_is_not_reported(framed):
@@ -131,19 +129,19 @@ def test_world_volume_beside_a_background_is_named(framed):
     world = world_with()
     add_volume(world)
     result = exported()
-    assert lines(result.warnings, "world 'sky'") == [
-        "world 'sky': volume not simulated ('Principled Volume' on the World Output's Volume "
-        "is ignored); only the background is rendered"]
+    assert lines(result.warnings, "world 'sky'") == []        # the fog is simulated
     assert tuple(result.scene.world.color) == (0.0, 0.0, 0.0)
+    assert np.allclose(result.scene.world.volume.scattering, 0.5)
 
 
-def test_volume_only_world_keeps_its_line(framed):
+def test_a_world_volume_nothing_maps_is_named(framed):
     world = bpy.data.worlds.new("fog world")
-    volume_only(world, "ShaderNodeOutputWorld")
+    volume_only(world, "ShaderNodeOutputWorld", "ShaderNodeBsdfDiffuse")
     framed.world = world
     assert lines(exported().warnings, "world 'fog world'") == [
-        "world 'fog world': volume not simulated; the world's volume is ignored and its "
-        "background is black"]
+        "world 'fog world': 'Diffuse BSDF' in the volume is not simulated; it adds no medium",
+        "world 'fog world': volume not simulated ('Diffuse BSDF' on the World Output maps to "
+        "no homogeneous medium); only the background is rendered"]
 
 
 # -- the world colour as ambient light --------------------------------------------------------
