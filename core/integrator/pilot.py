@@ -27,6 +27,7 @@ from .render import prepare_backend, render
 PILOT_CAMERA_RAYS = 49152     # about this many camera samples in all rows together
 MIN_ROWS, MAX_ROWS = 4, 64
 UNTIMED = ("build", "total")
+SPEEDUP_RAYS = 32768          # camera samples of the block that times the threads
 OUTLIER = 3.0                 # a row this much dearer per priced ray than the median's  # stages that are not the tracing of the window's pixels
 
 
@@ -117,18 +118,21 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
 
 
 def threads_speedup(scene, knobs, windows, row_times, geometry, threads: int):
-    """What `threads` threads give over one now, on this machine as loaded as it is: the
-    first rows traced again, `threads` at a time, against their one-thread times. (These
-    cores are shared: measured so, two threads gave 1.0x one under load and 1.8x an hour
-    later, so a figure calibrated once could be far off.) None with one thread."""
+    """What `threads` threads give over one now, on this machine as loaded as it is: one
+    block of rows traced on one thread, then on `threads`, in chunks small enough that
+    every thread has some. (These cores are shared: two threads gave 1.0x one under load
+    and 1.8x an hour later, so a figure calibrated once could be far off. Single rows
+    traced side by side measured 1.0x even then: too short, their Python held the GIL.)
+    None with one thread."""
     if threads <= 1 or len(windows) < 2:
         return None
-    again = windows[:min(len(windows), 2 * threads)]
-    alone = sum(seconds for seconds, _ in row_times[:len(again)])
-    trace_row = lambda window: render(scene, knobs, window=window, passes=("error",),
-                                      geometry=geometry)
-    start = time.perf_counter()
-    with ThreadPoolExecutor(max_workers=threads) as pool:
-        list(pool.map(trace_row, again))
-    together = time.perf_counter() - start
-    return float(np.clip(alone / together, 1.0, threads)) if together > 0 else None
+    cam = scene.camera
+    rows = max(1, min(cam.height, SPEEDUP_RAYS // (cam.width * knobs.samples)))
+    y0 = min(windows[len(windows) // 2][1], cam.height - rows)
+    block = (0, y0, cam.width, y0 + rows)
+    chunk = max(knobs.samples, SPEEDUP_RAYS // (4 * threads))
+    timed = lambda n: render(scene, replace(knobs, threads=n, chunk_size=chunk), window=block,
+                             passes=(), geometry=geometry).stats["seconds"]
+    wall = lambda seconds: seconds["total"] - seconds["build"]
+    one, many = wall(timed(1)), wall(timed(threads))
+    return float(np.clip(one / many, 1.0, threads)) if many > 0 else None
