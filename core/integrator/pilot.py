@@ -109,12 +109,15 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
     # What a render costs besides its BVH and its rays: the later rows' median, whose
     # "build" is only the plan and the stages, their BVH being handed over.
     per_render = float(np.median(fixed[1:])) if len(fixed) > 1 else fixed[0] - build[0]
+    # Timing the threads costs two more traces: not when the pilot's time is up (the
+    # calibrated speed-up serves then).
+    out_of_time = time_limit is not None and time.perf_counter() - start > time_limit
     return Pilot(pixels=pixels, samples=knobs.samples, rays=rays, trace_seconds=trace,
                  row_times=row_times, build_seconds=build[0], fixed_seconds=per_render,
                  squared_error=float(np.concatenate(errors).mean()) if knobs.samples > 1
                  else None,
-                 speedup=threads_speedup(scene, knobs, windows, row_times, geometry,
-                                         settings.thread_count))
+                 speedup=None if out_of_time else threads_speedup(
+                     scene, knobs, windows, row_times, geometry, settings.thread_count))
 
 
 def threads_speedup(scene, knobs, windows, row_times, geometry, threads: int):
