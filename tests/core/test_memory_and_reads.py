@@ -210,7 +210,11 @@ def _terrain_scene(tmp_path) -> Path:
 @pytest.mark.skipif(sys.platform != "linux", reason="RLIMIT_AS as Linux keeps it")
 def test_running_out_of_memory_is_one_line_never_a_traceback_or_a_hang(tmp_path):
     scene = _terrain_scene(tmp_path)
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    # The CLI's own back end: under WHITTED_BACKEND=numpy the reference's embreex, out of
+    # memory in its BVH build, crashes the process (SIGSEGV after "ERROR CAUGHT IN
+    # EMBREE", measured at 2.2 GiB): embreex's, not ours to catch; the compiled back end
+    # builds through core/embree/library.py, which turns it into a MemoryError.
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "WHITTED_BACKEND": "numba"}
     # The kernels compiled (or loaded) once without a limit: LLVM compiling under one is
     # not ours to make graceful (it aborted once, see docs/robustness.md).
     subprocess.run([sys.executable, "-m", "core", "render", str(ROOT / "scenes/three_spheres.json"),
