@@ -27,6 +27,7 @@ from .node_ops import (
 from .noise import noise_texture
 from .patterns import brick, gradient, magic, wave, white_noise
 from .texture import bilinear
+from .voronoi import voronoi_texture
 
 OP, SUB, DST, A, B, C, D, E, F, K = c.OP, c.SUB, c.DST, c.A, c.B, c.C, c.D, c.E, c.F, c.K
 LUMA = c.LUMINANCE
@@ -178,6 +179,12 @@ def step(code, row, regs, consts, pixels, images, uv, p, n, attr, i):
                 if f != 1.0:
                     inside = (1.0 - tint) * regs[b, ch] + tint * regs[cc, ch]
                 regs[dst, ch] = inside * (1.0 - f) + regs[d, ch] * f
+    elif op == c.VORONOI:
+        vs = c.VORONOI_STEP
+        voronoi_texture(sub % vs, (sub // vs) % vs, sub // (vs * vs),
+                        (k & c.VORONOI_NORMALIZE) != 0, k >> 1, regs[a, 0], regs[a, 1],
+                        regs[a, 2], regs[b, 0], regs[b, 1], regs[b, 2], regs[cc, 0],
+                        regs[cc, 1], regs[cc, 2], regs[d, 0], regs[dst])
 
 
 @kernel

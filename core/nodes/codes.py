@@ -7,7 +7,7 @@ OP, SUB, DST, A, B, C, D, E, F, K = range(ROW)
 
 CONST, INPUT, MATH, VMATH, MIX, LERP, TABLE, HSV, BRIGHT, GAMMA, INVERT, SEPARATE, \
     COMBINE, CLAMP, MAP_RANGE, MAPPING, CHECKER, IMAGE, AFFINE, TO_FLOAT, NOISE, WHITE_NOISE, \
-    GRADIENT, WAVE, MAGIC, BRICK = range(26)
+    GRADIENT, WAVE, MAGIC, BRICK, VORONOI = range(27)
 
 # INPUT sub-codes: what a hit knows about itself.
 IN_UV, IN_POSITION, IN_NORMAL, IN_ATTRIBUTE = range(4)   # attribute: the mesh's colours
@@ -58,9 +58,16 @@ MAGIC_FAC = 1
 # BRICK: sub = 1 for the Fac, 0 for the Color; k = offset of (offset, offset frequency,
 # squash, squash frequency) in the constants; operands vector, colour 1, colour 2, mortar,
 # (scale, mortar size, mortar smooth), (bias, brick width, row height).
+# VORONOI: sub = dimensions + VORONOI_STEP · (feature + VORONOI_STEP · metric), indices in
+# core/nodes/voronoi.py's FEATURES and METRICS; k = VORONOI_NORMALIZE + 2 · the output's
+# index in its OUTPUTS; operands vector, (scale, detail, roughness),
+# (lacunarity, smoothness, exponent), (randomness, -, -).
+VORONOI_STEP = 8
+VORONOI_NORMALIZE = 1
 
 # Register operands each op reads (the builder checks; kernels trust it).
 ARITY = {CONST: 0, INPUT: 0, MATH: 3, VMATH: 4, MIX: 3, LERP: 3, TABLE: 1, HSV: 3, BRIGHT: 3,
          GAMMA: 2, INVERT: 2, SEPARATE: 1, COMBINE: 3, CLAMP: 3, MAP_RANGE: 6, MAPPING: 4,
          CHECKER: 4, IMAGE: 1, AFFINE: 1, TO_FLOAT: 1, NOISE: 4,
-         WHITE_NOISE: 2, GRADIENT: 1, WAVE: 3, MAGIC: 2, BRICK: 6}
+         WHITE_NOISE: 2, GRADIENT: 1, WAVE: 3, MAGIC: 2, BRICK: 6,
+         VORONOI: 4}

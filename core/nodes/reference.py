@@ -10,6 +10,7 @@ from .colour import hsv_to_rgb, rgb_to_hsv
 from .math_ops import MATH, VMATH, safe_divide, safe_normalize
 from .noise import noise_texture
 from .patterns import brick, gradient, magic, wave, white_noise
+from .voronoi import voronoi_texture
 
 MATH_FN = [MATH[name] for name in c.MATH_OPS]
 VMATH_FN = [VMATH[name] for name in c.VMATH_OPS]
@@ -107,7 +108,16 @@ def apply(row, regs, program, inputs, n: int) -> np.ndarray:
     if op == c.BRICK:
         return brick(bool(sub), consts[k:k + 4], a, b, cc, d, e[:, 0], e[:, 1], e[:, 2],
                      f[:, 0], f[:, 1], f[:, 2])
+    if op == c.VORONOI:
+        return voronoi(sub, k, a, b, cc, d)
     raise ValueError(f"shader program: unknown op code {op}")
+
+
+def voronoi(sub, k, vector, b, cc, d):
+    step = c.VORONOI_STEP
+    return voronoi_texture(sub % step, (sub // step) % step, sub // (step * step),
+                           bool(k & c.VORONOI_NORMALIZE), k >> 1, vector, b[:, 0], b[:, 1],
+                           b[:, 2], cc[:, 0], cc[:, 1], cc[:, 2], d[:, 0])
 
 
 def noise(sub, flags, vector, b, cc, d):
