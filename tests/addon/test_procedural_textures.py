@@ -139,11 +139,11 @@ def test_magic_matches_cycles(scene, tmp_path, depth, output, inputs):
 
 
 def test_unmapped_texture_and_legacy_mapping_are_named(whitted):
-    """Voronoi still falls back with docs/blender-mapping.md's line; a Noise's hidden 2.7x
+    """Gabor still falls back with docs/blender-mapping.md's line; a Noise's hidden 2.7x
     texture mapping, which Cycles applies, is named too."""
     bpy.ops.wm.read_factory_settings(use_empty=True)
     sc = bpy.context.scene
-    textured_plane(sc, texture("ShaderNodeTexVoronoi", "Color"))
+    textured_plane(sc, texture("ShaderNodeTexGabor", "Value"))
     plane = next(o for o in sc.objects if o.type == "MESH")
     plane.active_material.name = "cells"
     mapped = texture("ShaderNodeTexNoise", "Fac")
@@ -155,7 +155,7 @@ def test_unmapped_texture_and_legacy_mapping_are_named(whitted):
     from whitted.addon.export import export_scene
     textured_plane(sc, moved)
     warnings = export_scene(bpy.context.evaluated_depsgraph_get()).warnings
-    assert ("material 'cells': shader node ShaderNodeTexVoronoi ('Voronoi Texture') feeding "
+    assert ("material 'cells': shader node ShaderNodeTexGabor ('Gabor Texture') feeding "
             "'Diffuse BSDF' Color is not supported; the unlinked value of Color is used"
             in warnings), warnings
     assert any("Noise Texture 'Noise Texture': its legacy texture mapping is ignored" in w

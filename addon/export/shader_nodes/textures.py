@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from ....core.nodes import codes as c
 from ....core.nodes import patterns
+from ....core.nodes import voronoi as cells
 from .inputs import default_vector
 from .sockets import const, read
 
@@ -102,6 +103,35 @@ def brick(comp, node, out, stack):
     return comp.b.op(c.BRICK, 1 if out.identifier == "Fac" else 0, ins, settings)
 
 
+def _label(node, prop):
+    """The UI name of an enum property's value ("N-Sphere Radius")."""
+    return node.bl_rna.properties[prop].enum_items[getattr(node, prop)].name
+
+
+def voronoi(comp, node, out, stack):
+    """Voronoi in 2D and 3D, every feature but N-Sphere Radius; 1D, 4D and the Radius are
+    named and fall back to the unlinked value of the input they feed."""
+    check_texture_mapping(comp, node)
+    dims = DIMENSIONS[node.voronoi_dimensions]
+    feature, metric = node.feature, getattr(node, "distance", "EUCLIDEAN")
+    unsupported = (f"{node.voronoi_dimensions}" if dims not in (2, 3) else
+                   _label(node, "feature") if feature not in cells.FEATURES else
+                   f"the {out.name} output" if out.identifier not in cells.OUTPUTS else None)
+    if unsupported:
+        comp.warn(f"Voronoi Texture {node.name!r}: {unsupported} is not supported; the "
+                  f"unlinked value of the input it feeds is used")
+        return None
+    step = c.VORONOI_STEP
+    sub = dims + step * (cells.FEATURES.index(feature) + step * cells.METRICS.index(metric))
+    k = (c.VORONOI_NORMALIZE if getattr(node, "normalize", False) else 0) \
+        | (cells.OUTPUTS.index(out.identifier) << 1)
+    ins = [_vector(comp, node, stack),
+           _triple(comp, node, ("Scale", "Detail", "Roughness"), stack),
+           _triple(comp, node, ("Lacunarity", "Smoothness", "Exponent"), stack),
+           _triple(comp, node, ("Randomness", None, None), stack)]
+    return comp.b.op(c.VORONOI, sub, ins, k)
+
+
 HANDLERS = {
     "ShaderNodeTexNoise": noise,
     "ShaderNodeTexWhiteNoise": white_noise,
@@ -109,4 +139,5 @@ HANDLERS = {
     "ShaderNodeTexWave": wave,
     "ShaderNodeTexMagic": magic,
     "ShaderNodeTexBrick": brick,
+    "ShaderNodeTexVoronoi": voronoi,
 }

@@ -1,0 +1,58 @@
+"""The Voronoi Texture against Cycles, pixel by pixel (issue 22, item 5), on
+test_procedural_textures.py's sunlit diffuse plane (16 pixels a unit on Object
+coordinates) and its criterion; the combinations Whitted does not map are named."""
+import pytest
+from test_procedural_textures import agrees, textured_plane, texture
+
+from blender_helpers import bpy
+
+# Continuous outputs (distances, Smooth F1's blended colour) at any randomness; the ones
+# that jump at cell edges (Color, Position) with randomness 0, which puts the points on
+# the lattice and every edge on a pixel edge (sampling noise at an edge pixel would
+# otherwise differ by more than the criterion allows). F2's regions on a lattice have
+# diagonal edges and ties, so F2 is compared by its distance.
+VORONOI = [
+    ("3D", "F1", "EUCLIDEAN", "Distance", dict(Scale=1.5)),
+    ("3D", "F2", "MANHATTAN", "Distance", dict(Scale=1.0, Randomness=0.7)),
+    ("2D", "F1", "CHEBYCHEV", "Distance", dict(Scale=1.2)),
+    ("3D", "F1", "MINKOWSKI", "Distance", dict(Scale=1.0, Exponent=1.5)),
+    ("3D", "DISTANCE_TO_EDGE", "EUCLIDEAN", "Distance", dict(Scale=1.0)),
+    ("2D", "DISTANCE_TO_EDGE", "EUCLIDEAN", "Distance",
+     dict(Scale=0.8, Detail=2.5, Roughness=0.6, normalize=True)),
+    ("3D", "F1", "EUCLIDEAN", "Distance",
+     dict(Scale=1.0, Detail=1.7, Roughness=0.5, Lacunarity=2.3, normalize=True)),
+    ("3D", "SMOOTH_F1", "EUCLIDEAN", "Color", dict(Scale=1.0, Smoothness=1.0)),
+    ("3D", "F1", "EUCLIDEAN", "Color", dict(Scale=2.0, Randomness=0.0)),
+    ("2D", "F1", "EUCLIDEAN", "Color", dict(Scale=2.0, Randomness=0.0)),
+    ("2D", "F2", "EUCLIDEAN", "Distance", dict(Scale=1.0, Detail=2.0, normalize=True)),
+    ("3D", "F1", "EUCLIDEAN", "Position", dict(Scale=1.0, Randomness=0.0)),
+]
+
+
+@pytest.mark.parametrize("dims, feature, metric, output, inputs", VORONOI)
+def test_voronoi_matches_cycles(scene, tmp_path, dims, feature, metric, output, inputs):
+    props = dict(voronoi_dimensions=dims, feature=feature, distance=metric,
+                 normalize=inputs.pop("normalize", False))
+    textured_plane(scene, texture("ShaderNodeTexVoronoi", output, props, **inputs))
+    agrees(scene, tmp_path)
+
+
+@pytest.mark.parametrize("props, output, named", [
+    (dict(voronoi_dimensions="4D"), "Distance", "4D"),
+    (dict(voronoi_dimensions="1D"), "Color", "1D"),
+    (dict(feature="N_SPHERE_RADIUS"), "Radius", "N-Sphere Radius")])
+def test_unmapped_voronoi_is_named(whitted, props, output, named):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    textured_plane(bpy.context.scene, texture("ShaderNodeTexVoronoi", output, props))
+    from whitted.addon.export import export_scene
+    warnings = export_scene(bpy.context.evaluated_depsgraph_get()).warnings
+    assert (f"material 'textured': Voronoi Texture 'Voronoi Texture': {named} is not supported; the unlinked "
+            f"value of the input it feeds is used" in warnings), warnings
+
+
+def test_mapped_voronoi_is_not_reported(whitted):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    textured_plane(bpy.context.scene, texture("ShaderNodeTexVoronoi", "Color"))
+    from whitted.addon.export import export_scene
+    exported = export_scene(bpy.context.evaluated_depsgraph_get())
+    assert not [w for w in exported.warnings if "Voronoi" in w], exported.warnings
