@@ -183,8 +183,8 @@ def step(code, row, regs, consts, pixels, images, uv, p, n, attr, i):
         vs = c.VORONOI_STEP
         voronoi_texture(sub % vs, (sub // vs) % vs, sub // (vs * vs),
                         (k & c.VORONOI_NORMALIZE) != 0, k >> 1, regs[a, 0], regs[a, 1],
-                        regs[a, 2], regs[b, 0], regs[b, 1], regs[b, 2], regs[cc, 0],
-                        regs[cc, 1], regs[cc, 2], regs[d, 0], regs[dst])
+                        regs[a, 2], regs[d, 1], regs[b, 0], regs[b, 1], regs[b, 2],
+                        regs[cc, 0], regs[cc, 1], regs[cc, 2], regs[d, 0], regs[dst])
 
 
 @kernel

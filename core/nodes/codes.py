@@ -61,7 +61,7 @@ MAGIC_FAC = 1
 # VORONOI: sub = dimensions + VORONOI_STEP · (feature + VORONOI_STEP · metric), indices in
 # core/nodes/voronoi.py's FEATURES and METRICS; k = VORONOI_NORMALIZE + 2 · the output's
 # index in its OUTPUTS; operands vector, (scale, detail, roughness),
-# (lacunarity, smoothness, exponent), (randomness, -, -).
+# (lacunarity, smoothness, exponent), (randomness, W, -).
 VORONOI_STEP = 8
 VORONOI_NORMALIZE = 1
 

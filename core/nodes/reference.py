@@ -116,8 +116,8 @@ def apply(row, regs, program, inputs, n: int) -> np.ndarray:
 def voronoi(sub, k, vector, b, cc, d):
     step = c.VORONOI_STEP
     return voronoi_texture(sub % step, (sub // step) % step, sub // (step * step),
-                           bool(k & c.VORONOI_NORMALIZE), k >> 1, vector, b[:, 0], b[:, 1],
-                           b[:, 2], cc[:, 0], cc[:, 1], cc[:, 2], d[:, 0])
+                           bool(k & c.VORONOI_NORMALIZE), k >> 1, vector, d[:, 1], b[:, 0],
+                           b[:, 1], b[:, 2], cc[:, 0], cc[:, 1], cc[:, 2], d[:, 0])
 
 
 def noise(sub, flags, vector, b, cc, d):

@@ -1,6 +1,6 @@
 """The Voronoi Texture against Cycles, pixel by pixel (issue 22, item 5), on
 test_procedural_textures.py's sunlit diffuse plane (16 pixels a unit on Object
-coordinates) and its criterion; the combinations Whitted does not map are named."""
+coordinates) and its criterion."""
 import pytest
 from test_procedural_textures import agrees, textured_plane, texture
 
@@ -26,6 +26,12 @@ VORONOI = [
     ("2D", "F1", "EUCLIDEAN", "Color", dict(Scale=2.0, Randomness=0.0)),
     ("2D", "F2", "EUCLIDEAN", "Distance", dict(Scale=1.0, Detail=2.0, normalize=True)),
     ("3D", "F1", "EUCLIDEAN", "Position", dict(Scale=1.0, Randomness=0.0)),
+    ("4D", "F1", "EUCLIDEAN", "Distance", dict(Scale=1.0, W=0.6)),
+    ("4D", "SMOOTH_F1", "MANHATTAN", "Color", dict(Scale=0.8, W=0.3, Smoothness=1.0)),
+    ("4D", "DISTANCE_TO_EDGE", "EUCLIDEAN", "Distance", dict(Scale=1.0, W=1.1)),
+    ("1D", "F2", "EUCLIDEAN", "Color", dict(W=0.37)),        # W alone: one colour
+    # N-Sphere Radius jumps at every cell edge: on the lattice it is 0.5 throughout.
+    ("2D", "N_SPHERE_RADIUS", "EUCLIDEAN", "Radius", dict(Scale=2.0, Randomness=0.0)),
 ]
 
 
@@ -37,22 +43,12 @@ def test_voronoi_matches_cycles(scene, tmp_path, dims, feature, metric, output, 
     agrees(scene, tmp_path)
 
 
-@pytest.mark.parametrize("props, output, named", [
-    (dict(voronoi_dimensions="4D"), "Distance", "4D"),
-    (dict(voronoi_dimensions="1D"), "Color", "1D"),
-    (dict(feature="N_SPHERE_RADIUS"), "Radius", "N-Sphere Radius")])
-def test_unmapped_voronoi_is_named(whitted, props, output, named):
+@pytest.mark.parametrize("props, output", [
+    ({}, "Color"), (dict(voronoi_dimensions="4D"), "W"), (dict(voronoi_dimensions="1D"), "Color"),
+    (dict(feature="N_SPHERE_RADIUS"), "Radius")])
+def test_mapped_voronoi_is_not_reported(whitted, props, output):
     bpy.ops.wm.read_factory_settings(use_empty=True)
     textured_plane(bpy.context.scene, texture("ShaderNodeTexVoronoi", output, props))
-    from whitted.addon.export import export_scene
-    warnings = export_scene(bpy.context.evaluated_depsgraph_get()).warnings
-    assert (f"material 'textured': Voronoi Texture 'Voronoi Texture': {named} is not supported; the unlinked "
-            f"value of the input it feeds is used" in warnings), warnings
-
-
-def test_mapped_voronoi_is_not_reported(whitted):
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    textured_plane(bpy.context.scene, texture("ShaderNodeTexVoronoi", "Color"))
     from whitted.addon.export import export_scene
     exported = export_scene(bpy.context.evaluated_depsgraph_get())
     assert not [w for w in exported.warnings if "Voronoi" in w], exported.warnings

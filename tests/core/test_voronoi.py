@@ -11,7 +11,7 @@ from core.nodes.voronoi import FEATURES, METRICS, OUTPUTS
 from test_procedural_textures import K, diagonal_points, evaluate
 
 DEFAULTS = {"Scale": 5.0, "Detail": 0.0, "Roughness": 0.5, "Lacunarity": 2.0,
-            "Smoothness": 1.0, "Exponent": 0.5, "Randomness": 1.0}
+            "Smoothness": 1.0, "Exponent": 0.5, "Randomness": 1.0, "W": 0.0}
 
 
 def voronoi_sub(dims, feature, metric):
@@ -25,7 +25,7 @@ def voronoi_program(dims, feature="F1", metric="EUCLIDEAN", normalize=False,
     b = ProgramBuilder()
     k = (c.VORONOI_NORMALIZE if normalize else 0) | (OUTPUTS.index(output) << 1)
     ins = [b.input(c.IN_POSITION), K((a["Scale"], a["Detail"], a["Roughness"])),
-           K((a["Lacunarity"], a["Smoothness"], a["Exponent"])), K((a["Randomness"], 0, 0))]
+           K((a["Lacunarity"], a["Smoothness"], a["Exponent"])), K((a["Randomness"], a["W"], 0))]
     return b.finish(b.op(c.VORONOI, voronoi_sub(dims, feature, metric), ins, k))
 
 
@@ -57,6 +57,36 @@ CYCLES_VORONOI = [
     (dict(dims=2, normalize=True, Scale=3.0, Detail=1.5, Randomness=0.8, output="Position"),
      [(-0.90707, 0.98465, 0.0), (-0.57909, 0.46781, 0.0), (-0.24982, 0.1582, 0.0),
       (0.12622, -0.19787, 0.0), (0.46102, -0.62199, 0.0), (1.00692, -0.94408, 0.0)]),
+    # 1D reads W alone: one value over the whole plane.
+    (dict(dims=1, Scale=5.0, W=0.37), [0.70164] * 6),
+    (dict(dims=1, feature="F2", Scale=3.0, W=1.3, output="Color"),
+     [(0.79373, 0.62768, 0.93408)] * 6),
+    (dict(dims=1, feature="DISTANCE_TO_EDGE", Scale=4.0, W=0.77), [0.25931] * 6),
+    (dict(dims=1, normalize=True, Scale=2.0, W=0.3, Detail=2.0, output="W"), [0.30702] * 6),
+    (dict(dims=1, feature="N_SPHERE_RADIUS", Scale=3.0, W=0.45, output="Radius"),
+     [0.28297] * 6),
+    (dict(dims=1, feature="SMOOTH_F1", Scale=2.0, W=0.3, Smoothness=0.5), [0.01757] * 6),
+    (dict(dims=4, Scale=3.0, W=0.6, output="Color"),
+     [(0.97116, 0.07805, 0.93513), (0.14844, 0.37605, 0.56165), (0.03047, 0.31453, 0.28523),
+      (0.45134, 0.72599, 0.86086), (0.26408, 0.28988, 0.50671), (0.379, 0.97127, 0.18912)]),
+    (dict(dims=4, Scale=3.0, W=0.6, output="Position"),
+     [(-1.00961, 1.02348, -0.06181), (-0.61719, 0.60605, 0.03099), (0.01016, 0.04881, -0.12353),
+      (0.15045, -0.37971, 0.11031), (0.42136, -0.47475, 0.09663), (1.12633, -0.85999, -0.05869)]),
+    (dict(dims=4, Scale=3.0, W=0.6, output="W"),
+     [0.45826, 0.52055, 0.59289, 0.54461, 0.60002, 0.49311]),
+    (dict(dims=4, feature="F2", metric="CHEBYCHEV", Scale=2.0, W=0.2, Detail=1.5),
+     [0.95294, 0.72195, 0.86076, 0.82268, 1.0412, 0.82611]),
+    (dict(dims=4, feature="DISTANCE_TO_EDGE", Scale=2.0, W=1.1),
+     [0.14947, 0.23376, 0.03033, 0.07194, 0.07804, 0.05033]),
+    (dict(dims=4, feature="SMOOTH_F1", Scale=2.0, W=0.3, Smoothness=0.5, output="Color"),
+     [(0.47701, 0.92771, 0.20786), (0.46714, 0.81432, 0.41259), (0.60635, 0.73973, 0.5227),
+      (0.3232, 0.17962, 0.51354), (0.50488, 0.32997, 0.61225), (0.83248, 0.53563, 0.6921)]),
+    (dict(dims=3, feature="N_SPHERE_RADIUS", Scale=4.0, output="Radius"),
+     [0.39195, 0.39717, 0.42983, 0.4388, 0.32802, 0.32486]),
+    (dict(dims=2, feature="N_SPHERE_RADIUS", Scale=3.0, Randomness=0.6, output="Radius"),
+     [0.40426, 0.2682, 0.44939, 0.39642, 0.33106, 0.43799]),
+    (dict(dims=4, feature="N_SPHERE_RADIUS", Scale=2.0, W=0.4, output="Radius"),
+     [0.28283, 0.4638, 0.4062, 0.34126, 0.48286, 0.39657]),
 ]
 
 
@@ -73,31 +103,36 @@ def test_voronoi_matches_cycles_at_known_points(settings, expected, backend):
 
 def varying_voronoi_program(sub, k):
     """Every input varies per hit: the vector from the position, the parameters from the
-    normal (scale 1-5, detail 0-3, roughness, lacunarity, smoothness, exponent 0.5-2.5,
-    randomness)."""
+    normal (scale 1-5, detail 0-3, roughness, lacunarity 1-3, smoothness, exponent
+    0.5-2.5, randomness, W -1.5-1.5)."""
     b = ProgramBuilder()
     pos, nrm = b.input(c.IN_POSITION), b.input(c.IN_NORMAL)
     unit = b.op(c.VMATH, c.VMATH_OPS.index("ABSOLUTE"), [nrm, nrm, nrm, K(1)])
     first = b.op(c.VMATH, 4, [unit, K((4.0, 3.0, 1.0)), K((1.0, 0.0, 0.0)), K(1)])
     second = b.op(c.VMATH, 4, [unit, K((2.0, 1.0, 2.0)), K((1.0, 0.0, 0.5)), K(1)])
-    return b.finish(b.op(c.VORONOI, sub, [pos, first, second, unit], k))
+    half_y = b.op(c.VMATH, c.VMATH_OPS.index("MULTIPLY"), [pos, K((0.0, 0.5, 0.0)), pos, K(1)])
+    third = b.op(c.VMATH, 4, [unit, K((1.0, 0.0, 0.0)), half_y, K(1)])
+    return b.finish(b.op(c.VORONOI, sub, [pos, first, second, third], k))
 
 
-VORONOI_OPS = [(voronoi_sub(d, f, m), (norm | (out << 1)))
-               for d in (2, 3) for f in FEATURES for m in METRICS
-               for norm in (0, c.VORONOI_NORMALIZE) for out in range(len(OUTPUTS))
-               if not (f == "DISTANCE_TO_EDGE" and m != "EUCLIDEAN")]
+# Metrics matter to F1, F2 and Smooth F1 from 2D up; each case checks every output.
+VORONOI_CASES = [(d, f, m) for d in (1, 2, 3, 4) for f in FEATURES for m in METRICS
+                 if m == "EUCLIDEAN" or (d > 1 and f in ("F1", "F2", "SMOOTH_F1"))]
 
 
-@pytest.mark.parametrize("sub, k", VORONOI_OPS)
-def test_compiled_voronoi_agrees_with_reference(sub, k):
-    rng = np.random.default_rng(sub + 97 * k)
-    p, n = rng.uniform(-3, 3, (60, 3)), rng.uniform(-1, 1, (60, 3))
-    program = varying_voronoi_program(sub, k)
-    ref = evaluate(program, p, "numpy", n)
-    got = evaluate(program, p, "numba", n)
-    assert np.all(np.isfinite(ref))
-    assert np.allclose(got, ref, rtol=1e-9, atol=1e-9), np.abs(got - ref).max()
+@pytest.mark.parametrize("dims, feature, metric", VORONOI_CASES)
+def test_compiled_voronoi_agrees_with_reference(dims, feature, metric):
+    sub = voronoi_sub(dims, feature, metric)
+    rng = np.random.default_rng(sub)
+    p, n = rng.uniform(-3, 3, (40, 3)), rng.uniform(-1, 1, (40, 3))
+    for output in range(len(OUTPUTS)):
+        k = (output << 1) | (METRICS.index(metric) + output) % 2      # normalize or not
+        program = varying_voronoi_program(sub, k)
+        ref = evaluate(program, p, "numpy", n)
+        got = evaluate(program, p, "numba", n)
+        assert np.all(np.isfinite(ref))
+        assert np.allclose(got, ref, rtol=1e-9, atol=1e-9), (OUTPUTS[output],
+                                                             np.abs(got - ref).max())
 
 
 def test_detail_zero_is_one_octave_and_integer_detail_adds_none():

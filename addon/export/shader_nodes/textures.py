@@ -103,23 +103,14 @@ def brick(comp, node, out, stack):
     return comp.b.op(c.BRICK, 1 if out.identifier == "Fac" else 0, ins, settings)
 
 
-def _label(node, prop):
-    """The UI name of an enum property's value ("N-Sphere Radius")."""
-    return node.bl_rna.properties[prop].enum_items[getattr(node, prop)].name
-
-
 def voronoi(comp, node, out, stack):
-    """Voronoi in 2D and 3D, every feature but N-Sphere Radius; 1D, 4D and the Radius are
-    named and fall back to the unlinked value of the input they feed."""
     check_texture_mapping(comp, node)
     dims = DIMENSIONS[node.voronoi_dimensions]
     feature, metric = node.feature, getattr(node, "distance", "EUCLIDEAN")
-    unsupported = (f"{node.voronoi_dimensions}" if dims not in (2, 3) else
-                   _label(node, "feature") if feature not in cells.FEATURES else
-                   f"the {out.name} output" if out.identifier not in cells.OUTPUTS else None)
-    if unsupported:
-        comp.warn(f"Voronoi Texture {node.name!r}: {unsupported} is not supported; the "
-                  f"unlinked value of the input it feeds is used")
+    if feature not in cells.FEATURES or metric not in cells.METRICS \
+            or out.identifier not in cells.OUTPUTS:          # a newer Blender's addition
+        comp.warn(f"Voronoi Texture {node.name!r}: {feature} / {metric} / {out.name} is not "
+                  f"supported; the unlinked value of the input it feeds is used")
         return None
     step = c.VORONOI_STEP
     sub = dims + step * (cells.FEATURES.index(feature) + step * cells.METRICS.index(metric))
@@ -128,7 +119,7 @@ def voronoi(comp, node, out, stack):
     ins = [_vector(comp, node, stack),
            _triple(comp, node, ("Scale", "Detail", "Roughness"), stack),
            _triple(comp, node, ("Lacunarity", "Smoothness", "Exponent"), stack),
-           _triple(comp, node, ("Randomness", None, None), stack)]
+           _triple(comp, node, ("Randomness", "W", None), stack)]
     return comp.b.op(c.VORONOI, sub, ins, k)
 
 
