@@ -144,3 +144,19 @@ def test_detail_zero_is_one_octave_and_integer_detail_adds_none():
     two = evaluate(voronoi_program(3, Scale=2.0, Detail=2.0), p, "numpy")
     near = evaluate(voronoi_program(3, Scale=2.0, Detail=2.0001), p, "numpy")
     assert np.allclose(two, near, atol=1e-3) and not np.array_equal(two, base)
+
+
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+def test_linked_lacunarity_varies_per_hit_as_in_cycles(backend):
+    """Lacunarity = 0.5·x + 2 from the position (Blender 4.5's Cycles honours the link;
+    an older svm_voronoi read it from the Smoothness socket)."""
+    b = ProgramBuilder()
+    pos = b.input(c.IN_POSITION)
+    x = b.op(c.SEPARATE, 0, [pos])
+    lacunarity = b.op(c.MATH, c.MATH_OPS.index("MULTIPLY_ADD"), [x, K(0.5), K(2.0)])
+    second = b.op(c.COMBINE, 0, [lacunarity, K(1.0), K(0.5)])
+    program = b.finish(b.op(c.VORONOI, voronoi_sub(3, "F1", "EUCLIDEAN"),
+                            [pos, K((2.0, 2.0, 0.5)), second, K((1.0, 0.0, 0.0))], 0))
+    got = evaluate(program, diagonal_points(), backend)[:, 0]
+    assert np.allclose(got, [0.98755, 0.69708, 0.66247, 0.98329, 0.76699, 0.33483],
+                       atol=2e-3), got
