@@ -6,6 +6,7 @@ import numpy as np
 
 from ..nodes.patterns import TWO_PI_F
 from . import kernel
+from .bits import float_bits as bitcast_float
 from .hashing import hash_words
 from .noise import fbm
 
@@ -14,10 +15,9 @@ INV_U32 = np.float32(1.0 / np.float32(0xFFFFFFFF))
 
 @kernel
 def float_bits(x):
-    """__float_as_uint of x rounded to float32."""
-    buf = np.empty(1, np.float32)
-    buf[0] = x
-    return np.int64(buf.view(np.uint32)[0])
+    """__float_as_uint of x rounded to float32 (a bitcast: a scratch array per hash made
+    Voronoi's 27-cell search slower than the NumPy back end)."""
+    return np.int64(bitcast_float(np.float32(x))) & 0xFFFFFFFF
 
 
 @kernel
