@@ -2,9 +2,9 @@
 test_procedural_textures.py's sunlit diffuse plane (16 pixels a unit on Object
 coordinates) and its criterion."""
 import pytest
-from test_procedural_textures import agrees, textured_plane, texture
 
 from blender_helpers import bpy
+from test_procedural_textures import agrees, texture, textured_plane
 
 # Continuous outputs (distances, Smooth F1's blended colour) at any randomness; the ones
 # that jump at cell edges (Color, Position) with randomness 0, which puts the points on
