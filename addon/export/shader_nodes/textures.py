@@ -5,6 +5,7 @@ from __future__ import annotations
 
 from ....core.nodes import codes as c
 from ....core.nodes import patterns
+from ....core.nodes import voronoi as cells
 from .inputs import default_vector
 from .sockets import const, read
 
@@ -102,6 +103,26 @@ def brick(comp, node, out, stack):
     return comp.b.op(c.BRICK, 1 if out.identifier == "Fac" else 0, ins, settings)
 
 
+def voronoi(comp, node, out, stack):
+    check_texture_mapping(comp, node)
+    dims = DIMENSIONS[node.voronoi_dimensions]
+    feature, metric = node.feature, getattr(node, "distance", "EUCLIDEAN")
+    if feature not in cells.FEATURES or metric not in cells.METRICS \
+            or out.identifier not in cells.OUTPUTS:          # a newer Blender's addition
+        comp.warn(f"Voronoi Texture {node.name!r}: {feature} / {metric} / {out.name} is not "
+                  f"supported; the unlinked value of the input it feeds is used")
+        return None
+    step = c.VORONOI_STEP
+    sub = dims + step * (cells.FEATURES.index(feature) + step * cells.METRICS.index(metric))
+    k = (c.VORONOI_NORMALIZE if getattr(node, "normalize", False) else 0) \
+        | (cells.OUTPUTS.index(out.identifier) << 1)
+    ins = [_vector(comp, node, stack),
+           _triple(comp, node, ("Scale", "Detail", "Roughness"), stack),
+           _triple(comp, node, ("Lacunarity", "Smoothness", "Exponent"), stack),
+           _triple(comp, node, ("Randomness", "W", None), stack)]
+    return comp.b.op(c.VORONOI, sub, ins, k)
+
+
 HANDLERS = {
     "ShaderNodeTexNoise": noise,
     "ShaderNodeTexWhiteNoise": white_noise,
@@ -109,4 +130,5 @@ HANDLERS = {
     "ShaderNodeTexWave": wave,
     "ShaderNodeTexMagic": magic,
     "ShaderNodeTexBrick": brick,
+    "ShaderNodeTexVoronoi": voronoi,
 }
