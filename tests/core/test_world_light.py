@@ -155,3 +155,23 @@ def test_both_back_ends_agree(kind, monkeypatch):
         images.append(render(scene, samples=2, world_samples=5))
     assert np.allclose(images[0], images[1], rtol=1e-9, atol=1e-12)
     assert images[0].max() > 0
+
+
+@pytest.mark.parametrize("roughness", [0.3, 0.7])
+def test_the_world_light_adds_no_highlight_to_rough_metal(roughness):
+    """The world lights the diffuse lobe only: the rough lobe sees the world through its
+    glossy rays, so a GGX highlight from the world light would count it twice. A black-
+    diffuse rough metal under a world that lights must look as under one that does not."""
+    def metal_plane(world_lights: bool):
+        scene = core.Scene()
+        metal = scene.add_material(core.Material(diffuse=0.0, reflect=0.9,
+                                                 roughness=roughness))
+        scene.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=metal)
+        scene.world = core.World(color=(0.6, 0.7, 0.9), lighting="light",
+                                 visible_diffuse=world_lights)
+        scene.camera = core.Camera.look_at(eye=(0, -3, 2), target=(0, 0, 0), width=24,
+                                           height=16)
+        return core.render(scene, core.RenderSettings(samples=2, glossy_samples=4)).image
+    lit, unlit = metal_plane(True), metal_plane(False)
+    assert unlit[..., :3].max() > 0.05              # the glossy rays do see the world
+    np.testing.assert_allclose(lit, unlit, atol=1e-6)
