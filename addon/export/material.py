@@ -11,10 +11,9 @@ import numpy as np
 
 from ...core import ImageTexture, Material, SceneError
 from ...core.limits import MAX_TEXTURE_PIXELS
-from ...core.reference.glossy import single_scatter_albedo
-from ...core.reference.microfacet import mean_fresnel
 from ...core.nodes import ShaderProgram
 from ...core.reference.glossy import single_scatter_albedo
+from ...core.reference.microfacet import mean_fresnel
 from ...core.scene.image import srgb_to_linear
 from .lobes import Lobes, fresnel_f0, specular_ior
 from .nodes import node_tree_of, surface_source

@@ -11,9 +11,7 @@ has threads, which measures what the threads give now (threads_speedup).
 """
 from __future__ import annotations
 
-import math
 import time
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 
 import numpy as np

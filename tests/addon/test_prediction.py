@@ -36,7 +36,7 @@ def test_a_budget_shorter_than_one_sample_is_a_report_not_a_traceback(lit, tmp_p
         render_pixels(lit, tmp_path)
 
 
-def test_whitted_error_pass_with_the_effect_passes(lit, tmp_path, pass_buffers):
+def test_whitted_error_pass_with_the_effect_passes(lit, tmp_path, pass_buffers):  # noqa: F811
     lit.whitted.effect_passes = True
     render_pixels(lit, tmp_path)
     error = pass_buffers["Whitted Error"]

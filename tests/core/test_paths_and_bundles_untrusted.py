@@ -16,7 +16,6 @@ import pytest
 import core
 from core.io.bundle import bundle_bytes, read_manifest, write_bundle_bytes
 from core.io.manifest import (
-    MAX_ARRAYS_BYTES,
     MAX_BUNDLE_FILES,
     MAX_FRAME,
     MAX_TRIANGLES,

@@ -17,7 +17,7 @@ import whitted  # noqa: E402
 whitted.register()
 try:
     from whitted.addon.export import export_scene
-    from whitted.core import RenderSettings, render
+    from whitted.core import render
 
     bpy.ops.wm.read_factory_settings(use_empty=False)      # cube, light, camera
     scene = bpy.context.scene
