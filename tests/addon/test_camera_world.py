@@ -226,7 +226,9 @@ def test_a_sky_texture_falls_back_with_a_report_line(scene, whitted):
     tree.links.new(sky.outputs["Color"], tree.nodes["Background"].inputs["Color"])
     result = exported(whitted)
     assert result.scene.world.texture is None
-    assert any("Sky Texture's Nishita model is not supported" in w for w in result.warnings)
+    # Nishita in Blender 4.x; Blender 5 names its default sky models otherwise
+    assert any("Sky Texture's" in w and "model is not supported" in w
+               for w in result.warnings), result.warnings
 
 
 def test_a_mirror_sphere_in_an_environment_agrees_with_cycles(scene, tmp_path):

@@ -201,7 +201,7 @@ def test_colour_adjustments(scene, tmp_path):
 
 def test_unsupported_node_is_named_and_falls_back(whitted):
     def build(tree):
-        return node(tree, "ShaderNodeTexPointDensity").outputs["Color"]
+        return node(tree, "ShaderNodeTexIES").outputs["Fac"]   # in Blender 4.5 and 5.3
     mat = shader_material("noisy", build)
     mat.node_tree.nodes["Diffuse BSDF"].inputs["Color"].default_value = (0.2, 0.4, 0.6, 1)
     from whitted.addon.export.material import export_material
@@ -209,7 +209,7 @@ def test_unsupported_node_is_named_and_falls_back(whitted):
     report = ExportReport()
     m = export_material(mat, report)
     assert np.allclose(m.diffuse, (0.2, 0.4, 0.6)) and m.texture is None
-    assert any("ShaderNodeTexPointDensity" in w for w in report.warnings), report.warnings
+    assert any("ShaderNodeTexIES" in w for w in report.warnings), report.warnings
 
 
 def test_colour_attribute_per_corner(scene, tmp_path):

@@ -35,6 +35,12 @@ VORONOI = [
 ]
 
 
+BLENDER_5 = bpy.app.version >= (5, 0, 0)
+only_4x = pytest.mark.skipif(BLENDER_5, reason="Blender 5's Voronoi differs from Whitted's "
+                             "(Blender 4's): there it falls back with a report line")
+
+
+@only_4x
 @pytest.mark.parametrize("dims, feature, metric, output, inputs", VORONOI)
 def test_voronoi_matches_cycles(scene, tmp_path, dims, feature, metric, output, inputs):
     props = dict(voronoi_dimensions=dims, feature=feature, distance=metric,
@@ -43,6 +49,7 @@ def test_voronoi_matches_cycles(scene, tmp_path, dims, feature, metric, output, 
     agrees(scene, tmp_path)
 
 
+@only_4x
 @pytest.mark.parametrize("props, output", [
     ({}, "Color"), (dict(voronoi_dimensions="4D"), "W"), (dict(voronoi_dimensions="1D"), "Color"),
     (dict(feature="N_SPHERE_RADIUS"), "Radius")])
@@ -52,3 +59,13 @@ def test_mapped_voronoi_is_not_reported(whitted, props, output):
     from whitted.addon.export import export_scene
     exported = export_scene(bpy.context.evaluated_depsgraph_get())
     assert not [w for w in exported.warnings if "Voronoi" in w], exported.warnings
+
+
+@pytest.mark.skipif(not BLENDER_5, reason="Blender 4's Voronoi is simulated")
+def test_voronoi_in_blender_5_falls_back_with_a_report_line(whitted):
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    textured_plane(bpy.context.scene, texture("ShaderNodeTexVoronoi", "Distance", {}))
+    from whitted.addon.export import export_scene
+    exported = export_scene(bpy.context.evaluated_depsgraph_get())
+    assert any("Voronoi Texture" in w and "not supported in Blender 5" in w
+               for w in exported.warnings), exported.warnings

@@ -3,6 +3,8 @@ compute what Cycles' svm/*.h compute (core/nodes/noise.py ...). One function per
 (compiler, node, output socket, group stack) → the Val of that output."""
 from __future__ import annotations
 
+import bpy
+
 from ....core.nodes import codes as c
 from ....core.nodes import patterns
 from ....core.nodes import voronoi as cells
@@ -103,8 +105,19 @@ def brick(comp, node, out, stack):
     return comp.b.op(c.BRICK, 1 if out.identifier == "Fac" else 0, ins, settings)
 
 
+# Voronoi's formulas are checked against Cycles of Blender 4.x (tests/addon/test_voronoi.py);
+# under bpy 5.3 the same comparisons differ at nearly every pixel, not yet understood, so
+# there it falls back, and the report says so, rather than look right and be wrong.
+VORONOI_CHECKED_BEFORE = (5, 0, 0)
+
+
 def voronoi(comp, node, out, stack):
     check_texture_mapping(comp, node)
+    if bpy.app.version >= VORONOI_CHECKED_BEFORE:
+        comp.warn(f"Voronoi Texture {node.name!r}: not supported in Blender "
+                  f"{bpy.app.version_string} (Whitted's Voronoi is Blender 4's); the unlinked "
+                  f"value of the input it feeds is used")
+        return None
     dims = DIMENSIONS[node.voronoi_dimensions]
     feature, metric = node.feature, getattr(node, "distance", "EUCLIDEAN")
     if feature not in cells.FEATURES or metric not in cells.METRICS \
