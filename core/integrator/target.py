@@ -169,8 +169,9 @@ def combine(results: list[RenderResult], passes: list[int]) -> RenderResult:
         elif name != "samples":
             passes_out[name] = mix(arrays)
     stats = merged_stats([r.stats for r in results])
-    if "error" in passes_out:
-        se = passes_out["error"].astype(np.float64)
+    measured = np.logical_and.reduce([k >= 2 for k in n])   # a one-sample pass: no spread
+    if "error" in passes_out and measured.any():
+        se = passes_out["error"].astype(np.float64)[measured]
         stats["estimated_rmse"] = float(np.sqrt(np.mean(se ** 2)))
     return RenderResult(image=image, stats=stats, passes=passes_out)
 

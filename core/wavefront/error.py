@@ -10,8 +10,9 @@ plain variance would overstate the error there about 1.5 times at 64 samples (me
 three_spheres). Divided by N it is the squared standard error of the pixel's mean; the sRGB
 curve's slope at the mean carries it into display units (the delta method), because the
 error that matters, bench/common/metrics.py's RMSE, compares sRGB values. A pixel with one
-sample has no spread to measure; it gets the mean squared error of the pixels that have
-one. docs/accuracy.md measures the estimate against references.
+sample has no spread to measure: the pass holds 0 there (a value of its own pixel alone,
+so that tiles of a frame give the frame's pass bit for bit), and estimated_rmse leaves
+it out. docs/accuracy.md measures the estimate against references.
 """
 from __future__ import annotations
 
@@ -51,12 +52,9 @@ def squared_error(moments: np.ndarray, samples: np.ndarray) -> np.ndarray:
 
 
 def standard_error(moments: np.ndarray, samples: np.ndarray) -> np.ndarray:
-    """(n,) float32 standard error per pixel, display units; one-sample pixels get the
-    image's RMS (estimated_rmse), 0 if no pixel has two samples."""
-    se2 = squared_error(moments, samples)
-    fill = estimated_rmse(moments, samples)
-    se = np.sqrt(se2)
-    se[np.isnan(se)] = 0.0 if fill is None else fill
+    """(n,) float32 standard error per pixel, display units; 0 for one-sample pixels."""
+    se = np.sqrt(squared_error(moments, samples))
+    se[np.isnan(se)] = 0.0
     return se.astype(np.float32)
 
 
