@@ -19,14 +19,13 @@ import numpy as np
 from ..scene.scene import Scene
 from ..settings import RenderSettings
 from ..wavefront.rays import RAY_KINDS
-from ..wavefront.stats import STAGES
+from .calibration import traced_seconds, wall_seconds
 from .render import prepare_backend, render
 
 PILOT_CAMERA_RAYS = 49152     # about this many camera samples in all rows together
 MIN_ROWS, MAX_ROWS = 4, 64
-UNTIMED = ("build", "total")
 SPEEDUP_RAYS = 32768          # camera samples of the block that times the threads
-OUTLIER = 3.0                 # a row this much dearer per priced ray than the median's  # stages that are not the tracing of the window's pixels
+OUTLIER = 3.0                 # a row this much dearer per priced ray than the median's
 
 
 @dataclass
@@ -96,7 +95,7 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
                         geometry=geometry, keep_geometry=True)
         geometry = result.geometry
         seconds = result.stats["seconds"]
-        traced = sum(seconds[s] for s in STAGES if s not in UNTIMED)
+        traced = traced_seconds(result.stats)
         trace += traced
         row_times.append((traced, result.stats["rays"]))
         build.append(seconds["build"])
@@ -132,8 +131,7 @@ def threads_speedup(scene, knobs, windows, row_times, geometry, threads: int):
     y0 = min(windows[len(windows) // 2][1], cam.height - rows)
     block = (0, y0, cam.width, y0 + rows)
     chunk = max(knobs.samples, SPEEDUP_RAYS // (4 * threads))
-    timed = lambda n: render(scene, replace(knobs, threads=n, chunk_size=chunk), window=block,
-                             passes=(), geometry=geometry).stats["seconds"]
-    wall = lambda seconds: seconds["total"] - seconds["build"]
-    one, many = wall(timed(1)), wall(timed(threads))
+    timed = lambda n: wall_seconds(render(scene, replace(knobs, threads=n, chunk_size=chunk),
+                                          window=block, passes=(), geometry=geometry).stats)
+    one, many = timed(1), timed(threads)
     return float(np.clip(one / many, 1.0, threads)) if many > 0 else None

@@ -2,26 +2,11 @@
 render, the Sampling panel's prediction and the Whitted Error pass."""
 import pytest
 
-from blender_helpers import (add_camera, add_light, add_plane, add_sphere, bpy, node_material,
-                             render_pixels)
-from test_engine import pass_buffers  # noqa: F401  (a fixture)
+from blender_helpers import bpy, render_pixels
+from test_engine import last_stats, lit, pass_buffers  # noqa: F401  (fixtures)
 
 
-@pytest.fixture
-def lit(scene):
-    add_plane(8.0, material=node_material("floor", Color=(0.8, 0.8, 0.8, 1)))
-    add_sphere((0, 0, 1), 1.0, node_material("ball", Color=(0.8, 0.3, 0.2, 1)), 24, 12)
-    add_light(scene, "SUN", (0, 0, 5), 3.0, target=(0.3, 0.2, 0), angle=0.0)
-    add_camera(scene, (0, -6, 3), (0, 0, 0.8))
-    return scene
-
-
-def last_stats():
-    from whitted.addon import engine
-    return engine.LAST_STATS
-
-
-def test_target_error_renders_until_the_estimate_reaches_it(lit, tmp_path):
+def test_target_error_renders_until_the_estimate_reaches_it(lit, tmp_path):  # noqa: F811
     lit.whitted.target_error = 0.03
     render_pixels(lit, tmp_path)
     stats = last_stats()
@@ -30,7 +15,7 @@ def test_target_error_renders_until_the_estimate_reaches_it(lit, tmp_path):
     assert stats["predicted_seconds"] > 0 and stats["predicted_rmse"] is not None
 
 
-def test_a_budget_shorter_than_one_sample_is_a_report_not_a_traceback(lit, tmp_path):
+def test_a_budget_shorter_than_one_sample_is_a_report_not_a_traceback(lit, tmp_path):  # noqa: F811
     lit.whitted.time_budget = 1e-6
     with pytest.raises(RuntimeError, match="Whitted: .*time budget.*shorter than one sample"):
         render_pixels(lit, tmp_path)
@@ -45,7 +30,7 @@ def test_whitted_error_pass_with_the_effect_passes(lit, tmp_path, pass_buffers):
         last_stats()["estimated_rmse"], rel=1e-3)
 
 
-def test_panel_prediction_follows_samples_and_goes_stale_on_other_knobs(lit):
+def test_panel_prediction_follows_samples_and_goes_stale_on_other_knobs(lit):  # noqa: F811
     from whitted.addon import prediction
     assert prediction.current_prediction(lit) is None
     assert bpy.ops.whitted.predict() == {"FINISHED"}
@@ -62,7 +47,7 @@ def test_panel_prediction_follows_samples_and_goes_stale_on_other_knobs(lit):
     assert prediction.current_prediction(lit) is None
 
 
-def test_an_edit_of_the_scene_makes_the_prediction_stale(lit):
+def test_an_edit_of_the_scene_makes_the_prediction_stale(lit):  # noqa: F811
     from whitted.addon import prediction
     bpy.ops.whitted.predict()
     assert prediction.current_prediction(lit) is not None
