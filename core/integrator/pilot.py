@@ -11,6 +11,7 @@ has threads, which measures what the threads give now (threads_speedup).
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, replace
 
@@ -18,6 +19,7 @@ import numpy as np
 
 from ..scene.scene import Scene
 from ..settings import RenderSettings
+from ..wavefront.adaptive import refinement_stages
 from ..wavefront.rays import RAY_KINDS
 from .calibration import traced_seconds, wall_seconds
 from .render import prepare_backend, render
@@ -26,6 +28,8 @@ PILOT_CAMERA_RAYS = 49152     # about this many camera samples in all rows toget
 MIN_ROWS, MAX_ROWS = 4, 64
 SPEEDUP_RAYS = 32768          # camera samples of the block that times the threads
 OUTLIER = 3.0                 # a row this much dearer per priced ray than the median's
+TINY_CHUNK = 64               # camera rays per chunk when the batches' own cost is timed
+OVERHEAD_ROWS = 3             # rows traced again to time it
 
 
 @dataclass
@@ -34,11 +38,32 @@ class Pilot:
     samples: int                # camera samples per pixel asked for
     rays: dict                  # rays of each kind traced
     trace_seconds: float        # single-thread time spent tracing them
-    row_times: list             # (seconds, rays by kind) of each row
+    row_times: list             # (seconds, rays by kind, batches) of each row
     build_seconds: float        # the scene's BVH and stages, built once
     fixed_seconds: float        # what any render costs besides that and its rays
     squared_error: float | None  # mean squared standard error per pixel, display units
     speedup: float | None = None  # of the render's threads over one, measured (None: one)
+    batch_seconds: float = 0.0  # Python's own cost of a batch of kernel calls, this scene
+    batches_per_chunk: float = 0.0
+    refined_share: float = 0.0  # of the pixels, refined by adaptive anti-aliasing
+
+    def ray_seconds(self, seconds: float, batches: int) -> float:
+        """Of `seconds` traced in `batches`, what the rays took: a row is a batch a few
+        hundred rays long where a render's are tens of thousands, so its batches' fixed
+        cost would otherwise be priced as rays (1.4x too dear on the three spheres)."""
+        return max(seconds - self.batch_seconds * batches, 0.1 * seconds)
+
+    def render_batches(self, settings: RenderSettings, pixels: int) -> float:
+        """Batches a render of `pixels` pixels at `settings` runs: its chunks, first pass
+        and adaptive stages (chunk_size camera rays each), times the pilot's batches per
+        chunk."""
+        chunks = math.ceil(pixels * settings.samples / settings.chunk_size)
+        if settings.adaptive_threshold > 0:
+            refined = self.refined_share * pixels
+            chunks += sum(math.ceil(refined * extra / settings.chunk_size)
+                          for extra in refinement_stages(settings.samples,
+                                                         settings.max_samples))
+        return chunks * self.batches_per_chunk
 
     def scene_factor(self, calibration) -> float:
         """This scene's tracing time against what calibrated ray costs give for its rays:
@@ -49,7 +74,8 @@ class Pilot:
         time cannot throw the prediction far."""
         price = lambda rays: sum(rays.get(k, 0) * calibration.ray_seconds[k]
                                  for k in RAY_KINDS)
-        rows = [(seconds, price(rays)) for seconds, rays in self.row_times if price(rays) > 0]
+        rows = [(self.ray_seconds(seconds, batches), price(rays))
+                for seconds, rays, batches in self.row_times if price(rays) > 0]
         if not rows:
             return 1.0
         median = float(np.median([seconds / cost for seconds, cost in rows]))
@@ -81,6 +107,7 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
     cam = scene.camera
     rays = dict.fromkeys(RAY_KINDS, 0)
     pixels, trace, geometry = 0, 0.0, None
+    chunks = batches = refined = 0
     build, fixed, errors, row_times = [], [], [], []
     # Every kernel loaded first: a one-off process loads them lazily, each on its first
     # call, which would land in whichever row first meets its effect and be timed as rays.
@@ -97,7 +124,10 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
         seconds = result.stats["seconds"]
         traced = traced_seconds(result.stats)
         trace += traced
-        row_times.append((traced, result.stats["rays"]))
+        row_times.append((traced, result.stats["rays"], result.stats["batches"]))
+        chunks += result.stats["traced_chunks"]
+        batches += result.stats["batches"]
+        refined += result.stats["refined_pixels"]
         build.append(seconds["build"])
         fixed.append(seconds["total"] - traced)
         rays = {k: rays[k] + result.stats["rays"][k] for k in RAY_KINDS}
@@ -109,12 +139,36 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
     # Timing the threads costs two more traces: not when the pilot's time is up (the
     # calibrated speed-up serves then).
     out_of_time = time_limit is not None and time.perf_counter() - start > time_limit
+    overhead = 0.0 if out_of_time else batch_overhead(scene, knobs, windows, row_times,
+                                                      geometry)
     return Pilot(pixels=pixels, samples=knobs.samples, rays=rays, trace_seconds=trace,
+                 batch_seconds=overhead, batches_per_chunk=batches / max(chunks, 1),
+                 refined_share=refined / max(pixels, 1),
                  row_times=row_times, build_seconds=build[0], fixed_seconds=per_render,
                  squared_error=float(np.concatenate(errors).mean()) if knobs.samples > 1
                  else None,
                  speedup=None if out_of_time else threads_speedup(
                      scene, knobs, windows, row_times, geometry, settings.thread_count))
+
+
+def batch_overhead(scene, knobs, windows, row_times, geometry) -> float:
+    """Seconds a batch of kernel calls costs besides its rays, in this scene: the
+    OVERHEAD_ROWS dearest rows traced again in chunks of TINY_CHUNK camera rays (the same
+    rays in many more batches), against their first trace; the median of the rows. It was
+    60-150 us a batch here, by scene, so it is measured, not calibrated. 0 where the pilot
+    is the whole frame: the render then runs the pilot's batches again."""
+    if len(windows) < 2:
+        return 0.0
+    dearest = sorted(range(len(windows)), key=lambda i: row_times[i][0])[-OVERHEAD_ROWS:]
+    tiny = replace(knobs, chunk_size=max(TINY_CHUNK, knobs.samples))
+    per_batch = []
+    for i in dearest:
+        stats = render(scene, tiny, window=windows[i], passes=("error",),
+                       geometry=geometry).stats
+        extra = stats["batches"] - row_times[i][2]
+        if extra > 0:
+            per_batch.append((traced_seconds(stats) - row_times[i][0]) / extra)
+    return max(float(np.median(per_batch)), 0.0) if per_batch else 0.0
 
 
 def threads_speedup(scene, knobs, windows, row_times, geometry, threads: int):

@@ -86,7 +86,9 @@ def extrapolate(pilot: Pilot, scene: Scene, settings: RenderSettings,
     weighted = sum(rays[k] * calibration.ray_seconds[k] for k in RAY_KINDS)
     chunks = len(pixel_ranges(cam.width * cam.height, settings.samples, settings.chunk_size))
     threads = min(settings.thread_count, chunks)
-    trace = weighted * pilot.scene_factor(calibration) / speedup(pilot, calibration, threads)
+    batches = pilot.batch_seconds * pilot.render_batches(settings, cam.width * cam.height)
+    trace = ((weighted * pilot.scene_factor(calibration) + batches)
+             / speedup(pilot, calibration, threads))
     seconds = pilot.build_seconds + pilot.fixed_seconds + trace
     rmse = None
     if pilot.squared_error is not None:

@@ -235,6 +235,8 @@ class _RenderJob:
             "pixels": film.pixel_count,
             "threads": self.threads,
             "chunks": len(self.ranges),
+            "traced_chunks": c.chunks,      # adaptive stages' chunks too
+            "batches": c.batches,
             "cancelled": self.cancelled,
             "nonfinite_pixels": film.nonfinite_pixels,
             "first_nonfinite_pixel": film.first_nonfinite_pixel,

@@ -46,6 +46,7 @@ class Tracer:
 
     def trace_pixels(self, pixels: np.ndarray, spp: int, stage: int = 0) -> ChunkResult:
         counters = Counters()
+        counters.chunks = 1
         with counters.timed("camera"):
             rays = self.stages.camera_rays(pixels, spp, stage)
         counters.rays[RayKind.CAMERA.label] += len(rays)
@@ -78,6 +79,7 @@ class Tracer:
                 counters: Counters) -> RayBatch | None:
         """One bounce of the wavefront: the stages, in order, over one batch."""
         st = self.stages
+        counters.batches += 1
         with counters.timed("intersect"):
             hits = st.intersect(rays)
         if self.plan.volumes:
@@ -138,6 +140,7 @@ class Tracer:
     def _resolve(self, shadow, li, buf, counters) -> None:
         """Shadow rays of light li: traced where it casts shadows, else only dimmed by the
         medium they start in (where the scene has volumes); then added."""
+        counters.batches += 1
         if li in self.plan.shadow_lights:
             with counters.timed("shadow"):
                 counters.rays[RayKind.SHADOW.label] += len(shadow)

@@ -27,6 +27,9 @@ class Counters:
         self.rays = dict.fromkeys(RAY_KINDS, 0)
         self.seconds = dict.fromkeys(STAGES, 0.0)
         self.effects = dict.fromkeys(EFFECTS, 0.0)
+        # Kernel-call batches (bounces and shadow batches) and camera chunks traced: each
+        # batch costs Python a fixed time besides its rays (the prediction prices both).
+        self.batches = self.chunks = 0
         self._nested = []   # per open stage: seconds spent in stages opened inside it
 
     @contextmanager
@@ -66,6 +69,8 @@ class Counters:
             self.seconds[k] += v
         for k, v in other.effects.items():
             self.effects[k] += v
+        self.batches += other.batches
+        self.chunks += other.chunks
 
 
 def shares_text(seconds: dict, keys) -> str:

@@ -17,7 +17,7 @@ from core.integrator.calibration import (
     ray_prices,
     save_calibration,
 )
-from core.integrator.pilot import pilot_windows
+from core.integrator.pilot import pilot_windows, run_pilot
 from core.wavefront.error import estimated_rmse, neighbour_pairs, srgb_slope
 
 sys.path.insert(0, str(ROOT))
@@ -100,6 +100,28 @@ def test_predicted_rmse_scales_with_samples(scene):
     many = core.predict(scene, core.RenderSettings(samples=64))
     assert many["rmse"] == pytest.approx(few["rmse"] / 4, rel=0.35)
     assert many["seconds"] > few["seconds"]
+
+
+def test_pilot_counts_the_batches_of_the_render_and_prices_them_apart():
+    """The pilot's rows are short batches: it times what a batch costs besides its rays
+    and counts the render's batches within 30 %."""
+    scene = three_spheres(320, 180)
+    settings = core.RenderSettings(samples=1, adaptive_threshold=0.05, max_samples=16,
+                                   chunk_size=8192, threads=1)
+    pilot = run_pilot(scene, settings)
+    stats = core.render(scene, settings).stats
+    assert stats["batches"] > stats["traced_chunks"] > stats["chunks"] > 1
+    assert pilot.batch_seconds > 0
+    assert pilot.render_batches(settings, 320 * 180) == pytest.approx(stats["batches"],
+                                                                     rel=0.3)
+
+
+def test_more_batches_for_the_same_rays_in_smaller_chunks(scene):
+    big = core.render(scene, core.RenderSettings(samples=2, threads=1)).stats
+    small = core.render(scene, core.RenderSettings(samples=2, threads=1, chunk_size=64)).stats
+    assert small["rays"] == big["rays"]
+    assert small["traced_chunks"] == math.ceil(96 * 54 * 2 / 64) and big["traced_chunks"] == 1
+    assert small["batches"] > 10 * big["batches"]
 
 
 def test_pilot_rows_spread_over_the_frame():
