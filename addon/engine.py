@@ -9,7 +9,7 @@ import weakref
 
 import bpy
 
-from . import final, kernel_cache
+from . import final, kernel_cache, kernel_compile
 from .draw import ViewportTexture
 from .final import CHUNK_RAYS, LAST_STATS  # noqa: F401 - read by tests and benchmarks
 from .result import EFFECT_PASSES
@@ -104,9 +104,12 @@ def _redraw_later(engine):
 
 
 def register() -> None:
-    kernel_cache.use_extension_cache(__package__.rsplit(".", 1)[0])
+    package = __package__.rsplit(".", 1)[0]
+    kernel_cache.use_extension_cache(package)
     bpy.utils.register_class(WhittedRenderEngine)
+    kernel_compile.start(package, bpy.app.background)
 
 
 def unregister() -> None:
+    kernel_compile.stop()
     bpy.utils.unregister_class(WhittedRenderEngine)

@@ -15,7 +15,7 @@ from ..core.integrator.presets import preset_settings
 from ..core.integrator.render import prepare_backend
 from ..core.wavefront.plan import EffectPlan
 from ..core.wavefront.stats import time_split_text
-from . import first_run
+from . import first_run, kernel_compile
 from .export import ExportCancelled, export_scene
 from .export.compositor import compositor_warnings
 from .result import RowWriter, core_passes
@@ -83,8 +83,13 @@ def _trace(engine, depsgraph, exported, settings):
 
     passes = core_passes(depsgraph.view_layer, scene.whitted.effect_passes)
     # Every kernel before the first chunk, as an interactive session wants, not only those
-    # this scene uses (what core.render alone would load).
-    prepare_backend(lambda text: engine.update_stats("", text), complete=True)
+    # this scene uses (what core.render alone would load); from the cache that the
+    # background compile fills, once it is done.
+    say = lambda text: engine.update_stats("", text)  # noqa: E731
+    if not kernel_compile.wait(say, cancel):
+        engine.update_stats("", "Whitted: cancelled while the kernels compiled")
+        return
+    prepare_backend(say, complete=True)
     result = core_render(exported.scene, settings, cancel=cancel, on_chunk=on_chunk,
                          window=exported.window, passes=passes,
                          notify=lambda text: engine.update_stats("", text))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import bpy
 
+from . import kernel_compile
 from .prediction import draw_prediction
 
 ENGINE = "WHITTED"
@@ -44,6 +45,8 @@ class WHITTED_PT_sampling(WhittedPanel, bpy.types.Panel):
         col.prop(settings, "viewport_samples")
         col.prop(settings, "viewport_start_divider")
         draw_prediction(layout.column(heading="Final"), context.scene)
+        if kernel_compile.STATE["status"]:
+            layout.label(text=f"Whitted: {kernel_compile.STATE['status']}", icon="INFO")
 
 
 class WHITTED_PT_light_paths(WhittedPanel, bpy.types.Panel):

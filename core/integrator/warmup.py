@@ -64,7 +64,7 @@ def warm_up(render, complete: bool = False) -> bool:
                                         max_samples=4, threads=1))
     render(warm_scene(), RenderSettings(samples=2, area_samples=2, threads=1,
                                         fresnel="schlick", offset_epsilon=1e-4))
-    compiled = any(sum(d.stats.cache_misses.values()) for d in _dispatchers(kernels))
+    compiled = any(sum(d.stats.cache_misses.values()) for d in dispatchers(kernels))
     if stamp is not None:
         _write(stamp, _kernel_sources_digest(kernels))
     return compiled
@@ -106,7 +106,7 @@ def _write(path, text: str) -> None:
         pass        # a read-only cache folder: warm up again next time, as before
 
 
-def _dispatchers(package):
+def dispatchers(package):
     import importlib
     import pkgutil
     for info in pkgutil.iter_modules(package.__path__):

@@ -36,8 +36,10 @@ pytestmark = pytest.mark.skipif(BLENDER is None or XVFB is None,
 
 def blender_env():
     deps = os.environ.get("BLENDER_DEPS", str(ROOT / "out" / "blender-deps"))
-    # No first-run calibration thread in the window whose stalls are measured.
-    return dict(os.environ, PYTHONPATH=deps, WHITTED_NO_CALIBRATION="1")
+    # No first-run calibration thread, nor background compile, in the window whose stalls
+    # are measured.
+    return dict(os.environ, PYTHONPATH=deps, WHITTED_NO_CALIBRATION="1",
+                WHITTED_NO_BACKGROUND_COMPILE="1")
 
 
 @pytest.fixture(scope="module")
