@@ -126,6 +126,9 @@ def add_render_command(sub) -> None:
                    help="peak memory the render may use, e.g. 8G (default: 75%% of RAM)")
     r.add_argument("--allow-outside-paths", action="store_true",
                    help="let the scene read textures outside its own folder")
+    r.add_argument("--no-predict", action="store_true",
+                   help="render at once, without the pilot that predicts time and error "
+                   "first (a few percent of a render; more of a tiny one)")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -276,7 +279,7 @@ def _render(args) -> int:
     apply_resolution(scene, args)
     settings = settings_from_args(defaults, args)
     Stage.now = "rendering"
-    result = render_predicted(scene, settings, args.quiet)
+    result = render_predicted(scene, settings, args.quiet, predict=not args.no_predict)
     Stage.now = "writing"
     written = write_all(result.image, [out.path for out in outputs])
     problem = _nonfinite_report(result.stats)
@@ -293,12 +296,17 @@ def _render(args) -> int:
     return 0
 
 
-def render_predicted(scene, settings, quiet: bool):
+def render_predicted(scene, settings, quiet: bool, predict: bool = True):
     """The prediction first, on its own line; a render to a target makes its own."""
     say = lambda line: print(line, file=sys.stderr, flush=True)
     progress = None if quiet else ProgressBar()
     if settings.target_error or settings.time_budget:
+        if not predict:
+            raise SettingsError("--no-predict: --target-error and --time-budget are reached "
+                                "through the prediction; leave one of them out")
         return render(scene, settings, progress=progress, notify=say)
+    if not predict:
+        return render(scene, settings, progress=progress)
     before = prediction(scene, settings)
     say(before.line())
     result = render(scene, settings, progress=progress)
@@ -316,5 +324,6 @@ def prediction_report(stats: dict) -> str:
     passes = "" if not target else (f"; {sum(target['passes'])} samples in "
                                     f"{len(target['passes'])} pass(es), target "
                                     f"{'reached' if target['reached'] else 'not reached'}")
-    return (f"predicted {stats['predicted_seconds']:.2f} s, measured "
-            f"{stats['seconds']['total']:.2f} s{error}{passes}")
+    predicted = ("" if stats.get("predicted_seconds") is None
+                 else f"predicted {stats['predicted_seconds']:.2f} s, ")
+    return f"{predicted}measured {stats['seconds']['total']:.2f} s{error}{passes}"

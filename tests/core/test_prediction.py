@@ -237,6 +237,19 @@ def test_cli_prints_the_prediction_first_then_predicted_against_measured(tmp_pat
     assert any(line.startswith("predicted ") and "measured" in line for line in lines[1:])
 
 
+def test_cli_no_predict_renders_at_once_and_refuses_a_target(tmp_path):
+    out = tmp_path / "a.png"
+    run = cli("render", "scenes/three_spheres.json", "-o", str(out), "--width", "64",
+              "--height", "36", "--quiet", "--no-predict")
+    assert run.returncode == 0 and out.exists(), run.stderr
+    assert not any(line.startswith("predicted") for line in run.stderr.splitlines())
+    assert any(line.startswith("measured ") for line in run.stderr.splitlines())
+    refused = cli("render", "scenes/three_spheres.json", "-o", str(tmp_path / "b.png"),
+                  "--no-predict", "--time-budget", "5")
+    assert refused.returncode == 2 and "--no-predict" in refused.stderr
+    assert "Traceback" not in refused.stderr and not (tmp_path / "b.png").exists()
+
+
 def test_cli_target_error_reports_the_target(tmp_path):
     run = cli("render", "scenes/three_spheres.json", "-o", str(tmp_path / "a.png"), "--width",
               "64", "--height", "36", "--quiet", "--target-error", "0.05")
