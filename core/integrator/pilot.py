@@ -26,10 +26,10 @@ from .render import prepare_backend, render
 
 PILOT_CAMERA_RAYS = 49152     # about this many camera samples in all rows together
 MIN_ROWS, MAX_ROWS = 4, 64
-SPEEDUP_RAYS = 32768          # camera samples of the block that times the threads
+SPEEDUP_RAYS = 8192           # camera samples of the block that times the threads
 OUTLIER = 3.0                 # a row this much dearer per priced ray than the median's
-TINY_CHUNK = 64               # camera rays per chunk when the batches' own cost is timed
-OVERHEAD_ROWS = 3             # rows traced again to time it
+TINY_CHUNK = 128              # camera rays per chunk when the batches' own cost is timed
+OVERHEAD_ROWS = 2             # rows traced again to time it
 
 
 @dataclass
@@ -148,44 +148,54 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
                  squared_error=float(np.concatenate(errors).mean()) if knobs.samples > 1
                  else None,
                  speedup=None if out_of_time else threads_speedup(
-                     scene, knobs, windows, row_times, geometry, settings.thread_count))
+                     scene, knobs, windows, geometry, settings.thread_count, overhead))
 
 
 def batch_overhead(scene, knobs, windows, row_times, geometry) -> float:
-    """Seconds a batch of kernel calls costs besides its rays, in this scene: the
-    OVERHEAD_ROWS dearest rows traced again in chunks of TINY_CHUNK camera rays (the same
-    rays in many more batches), against their first trace; the median of the rows. It was
-    60-150 us a batch here, by scene, so it is measured, not calibrated. 0 where the pilot
-    is the whole frame: the render then runs the pilot's batches again."""
+    """Seconds a batch of kernel calls costs besides its rays, in this scene: OVERHEAD_ROWS
+    rows of median cost traced again in chunks of TINY_CHUNK camera rays (the same rays in
+    many more batches), against their first trace; their mean. It was 50-150 us a batch
+    here, by scene, so it is measured, not calibrated. (The dearest rows of the glass stack
+    cost 1-2 s this way, a third of the pilot.) 0 where the pilot is the whole frame: the
+    render then runs the pilot's batches again."""
     if len(windows) < 2:
         return 0.0
-    dearest = sorted(range(len(windows)), key=lambda i: row_times[i][0])[-OVERHEAD_ROWS:]
+    by_cost = sorted(range(len(windows)), key=lambda i: row_times[i][0])
+    middle = len(by_cost) // 2
+    typical = by_cost[max(middle - OVERHEAD_ROWS // 2, 0):][:OVERHEAD_ROWS]
     tiny = replace(knobs, chunk_size=max(TINY_CHUNK, knobs.samples))
     per_batch = []
-    for i in dearest:
+    for i in typical:
         stats = render(scene, tiny, window=windows[i], passes=("error",),
                        geometry=geometry).stats
         extra = stats["batches"] - row_times[i][2]
         if extra > 0:
             per_batch.append((traced_seconds(stats) - row_times[i][0]) / extra)
-    return max(float(np.median(per_batch)), 0.0) if per_batch else 0.0
+    return max(float(np.mean(per_batch)), 0.0) if per_batch else 0.0
 
 
-def threads_speedup(scene, knobs, windows, row_times, geometry, threads: int):
+def threads_speedup(scene, knobs, windows, geometry, threads: int,
+                    batch_seconds: float = 0.0):
     """What `threads` threads give over one now, on this machine as loaded as it is: one
-    block of rows traced on one thread, then on `threads`, in chunks small enough that
-    every thread has some. (These cores are shared: two threads gave 1.0x one under load
-    and 1.8x an hour later, so a figure calibrated once could be far off. Single rows
-    traced side by side measured 1.0x even then: too short, their Python held the GIL.)
-    None with one thread."""
+    block of rows traced on one thread, then on `threads`, one chunk a thread. (These cores
+    are shared: two threads gave 1.0x one under load and 1.8x an hour later, so a figure
+    calibrated once could be far off.) The block's batches cost `batch_seconds` each of
+    Python, which holds the GIL, once on any number of threads; the speed-up is that of
+    the rest, the rays, whose batches in a render are long enough for the Python to be
+    small. (Timed whole, a block in chunks of 1,024 rays measured 1.0x where the render
+    then ran at 1.8x.) None with one thread."""
     if threads <= 1 or len(windows) < 2:
         return None
     cam = scene.camera
     rows = max(1, min(cam.height, SPEEDUP_RAYS // (cam.width * knobs.samples)))
     y0 = min(windows[len(windows) // 2][1], cam.height - rows)
     block = (0, y0, cam.width, y0 + rows)
-    chunk = max(knobs.samples, SPEEDUP_RAYS // (4 * threads))
-    timed = lambda n: wall_seconds(render(scene, replace(knobs, threads=n, chunk_size=chunk),
-                                          window=block, passes=(), geometry=geometry).stats)
-    one, many = timed(1), timed(threads)
+    chunk = max(knobs.samples, cam.width * rows * knobs.samples // threads)
+
+    def rays_seconds(n: int) -> float:
+        stats = render(scene, replace(knobs, threads=n, chunk_size=chunk), window=block,
+                       passes=(), geometry=geometry).stats
+        return max(wall_seconds(stats) - batch_seconds * stats["batches"], 0.0)
+
+    one, many = rays_seconds(1), rays_seconds(threads)
     return float(np.clip(one / many, 1.0, threads)) if many > 0 else None
