@@ -57,6 +57,9 @@ class RenderSettings:
     # the seconds to fit, by choosing the samples after a pilot; 0: off.
     target_error: float = 0.0
     time_budget: float = 0.0
+    # Wall seconds the render may take by its ray estimate, checked before any work
+    # (core/integrator/time_limit.py); 0: refuse only the absurd (its DEFAULT_CEILING).
+    time_limit: float = 0.0
     # Stratified distances along each ray segment inside a scattering medium, each with a
     # shadow ray per light (core/wavefront/inscatter.py); unused without one.
     volume_steps: int = 8
@@ -81,7 +84,7 @@ class RenderSettings:
         whole("volume_steps", 1, MAX_VOLUME_STEPS)
         whole("memory_limit", 0)
         for name in ("adaptive_threshold", "cutoff", "offset_epsilon", "target_error",
-                     "time_budget"):
+                     "time_budget", "time_limit"):
             if not is_real(getattr(self, name)):
                 raise SettingsError(f"RenderSettings.{name} must be a number, got "
                                     f"{getattr(self, name)!r}")
@@ -102,6 +105,9 @@ class RenderSettings:
         if not (0.0 <= float(self.time_budget) < float("inf")):
             raise SettingsError(f"RenderSettings.time_budget must be seconds > 0 and "
                                 f"finite (0: off), got {self.time_budget!r}")
+        if not (0.0 <= float(self.time_limit) < float("inf")):
+            raise SettingsError(f"RenderSettings.time_limit must be seconds > 0 and "
+                                f"finite (0: the default ceiling), got {self.time_limit!r}")
         if self.light_sampler not in LIGHT_SAMPLERS:
             raise SettingsError(f"RenderSettings.light_sampler must be one of "
                                 f"{list(LIGHT_SAMPLERS)}, got {self.light_sampler!r}")

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..errors import SceneError, SettingsError
 from ..integrator.presets import PRESET_NAMES
+from ..integrator.time_limit import check_time
 from ..io.bundle import MANIFEST, load_bundle_with_settings, read_manifest
 from ..io.pathcheck import Output, check_outputs, is_folder, os_phrase, scene_inputs, shown
 from ..io.scenefile import load_scene_with_settings
@@ -32,6 +33,7 @@ from .render import (
     decimal_number,
     image_outputs,
     memory_size,
+    positive_real,
     settings_from_args,
     warnings_as_lines,
     whole_number,
@@ -78,6 +80,9 @@ def add_distributed_command(subparsers) -> None:
     d.add_argument("--preset", choices=PRESET_NAMES, help="quality preset (tiles)")
     d.add_argument("--memory-limit", type=memory_size, metavar="SIZE",
                    help="peak memory each task may use, e.g. 8G (default: 75%% of RAM)")
+    d.add_argument("--time-limit", type=positive_real("--time-limit"), metavar="SECONDS",
+                   help="seconds each task may take by its ray estimate, checked before "
+                   "tracing (default: refuse only what would take over 8 hours on one thread)")
     d.add_argument("--allow-outside-paths", action="store_true",
                    help="let a scene file (tiles) read textures outside its own folder")
     for flag, kind, text in QUALITY_FLAGS:
@@ -193,7 +198,19 @@ def _prepare_tiles(args):
     check_outputs(outputs, inputs)
     apply_resolution(scene, args)
     settings = settings_from_args(defaults, args)   # the render command's, for the same image
+    # The frame's estimated rays before a cluster starts: within the limit of every tile
+    # together (each tile's render checks its own against the limit again).
+    check_time(scene, settings, scene.camera.width * scene.camera.height,
+               tasks=_tile_count(scene, args))
     return lambda runner: _one_frame(runner, args, scene, settings, outputs)
+
+
+def _tile_count(scene, args) -> int:
+    from ..distributed.tiles import grid_for_size, parse_grid
+    cam = scene.camera
+    cols, rows = (parse_grid(args.tiles) if args.tiles
+                  else grid_for_size(cam.width, cam.height, args.tile_size))
+    return cols * rows
 
 
 def _load_tile_source(args, outputs: list[Output]):
@@ -282,6 +299,8 @@ def _frames(runner, args, bundles: list, outputs: list) -> tuple[str, bool]:
     overrides = {"threads": args.threads}
     if args.memory_limit is not None:
         overrides["memory_limit"] = args.memory_limit
+    if args.time_limit is not None:
+        overrides["time_limit"] = args.time_limit
     wall = render_frames(runner, bundles, overrides, passes=bool(args.passes),
                          on_frame=write, progress=_progress(args))
     return (f"{len(bundles)} frame(s) on {runner.workers} worker(s) in {wall:.2f} s "

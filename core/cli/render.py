@@ -124,6 +124,9 @@ def add_render_command(sub) -> None:
                    help="as many samples as fit in this many seconds")
     r.add_argument("--memory-limit", type=memory_size, metavar="SIZE",
                    help="peak memory the render may use, e.g. 8G (default: 75%% of RAM)")
+    r.add_argument("--time-limit", type=positive_real("--time-limit"), metavar="SECONDS",
+                   help="refuse, before tracing, a render whose estimated rays take longer "
+                   "(default: refuse only what would take over 8 hours on one thread)")
     r.add_argument("--allow-outside-paths", action="store_true",
                    help="let the scene read textures outside its own folder")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -157,6 +160,7 @@ def settings_from_args(file_defaults: dict, args) -> RenderSettings:
                         ("adaptive_threshold", args.adaptive),
                         ("max_samples", args.max_samples),
                         ("memory_limit", getattr(args, "memory_limit", None)),
+                        ("time_limit", getattr(args, "time_limit", None)),
                         ("target_error", getattr(args, "target_error", None)),
                         ("time_budget", getattr(args, "time_budget", None))):
         if value is not None:

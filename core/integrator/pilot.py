@@ -21,6 +21,7 @@ from ..settings import RenderSettings
 from ..wavefront.rays import RAY_KINDS
 from .calibration import traced_seconds, wall_seconds
 from .render import prepare_backend, render
+from .time_limit import check_time
 
 PILOT_CAMERA_RAYS = 49152     # about this many camera samples in all rows together
 MIN_ROWS, MAX_ROWS = 4, 64
@@ -77,8 +78,11 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
               time_limit: float | None = None) -> Pilot:
     """The pilot (module docstring); with `time_limit`, rows stop once it has spent that long
     (a time budget must not go on the pilot), after two at least."""
-    knobs = pilot_settings(settings)
     cam = scene.camera
+    # Before the pilot, whose rows trace as the frame does: a frame over the time limit
+    # is refused here, not priced by a pilot as long as itself.
+    check_time(scene, settings, cam.width * cam.height)
+    knobs = pilot_settings(settings)
     rays = dict.fromkeys(RAY_KINDS, 0)
     pixels, trace, geometry = 0, 0.0, None
     build, fixed, errors, row_times = [], [], [], []

@@ -23,6 +23,7 @@ from ..wavefront.rays import RayKind
 from ..wavefront.stats import EFFECTS, Counters
 from . import allocator, backend
 from .budget import fit as fit_budget
+from .time_limit import check_time
 from .tracer import Tracer
 from .warmup import warm_up
 
@@ -85,8 +86,10 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
         warn_if_nested_too_deep(scene)
     window = check_window(window, scene.camera.width, scene.camera.height)
     kept = check_passes(passes)
-    # Before any work: the estimated peak memory must fit (a smaller chunk, or an error).
+    # Before any work: the estimated time and peak memory must fit (a smaller chunk for
+    # memory, or an error).
     pixels = (window[2] - window[0]) * (window[3] - window[1])
+    check_time(scene, settings, pixels)     # the estimated rays: the time limit
     settings = fit_budget(scene, settings, pixels, None if passes is None else kept)
     kernels = prepare_backend(notify)
     allocator.keep_freed_memory()
