@@ -143,12 +143,13 @@ def check_time(scene, settings: RenderSettings, pixels: int, *, tasks: int = 1,
 def _refusal(est: RayEstimate, settings: RenderSettings, took: str, limit: str,
              override: str) -> str:
     knob = est.dominant_knob(settings)
-    volume = f" + {est.volume_rays} in volumes" if est.volume_rays else ""
+    volume = f" and {est.volume_rays} in volumes" if est.volume_rays else ""
+    per_point = est.lights * est.light_samples + est.volume_rays
     return (f"render would trace about {_count(est.rays)} rays, estimated {took}, over "
             f"{limit}: {est.pixels:,} pixels x {est.samples} samples x "
-            f"{est.shading_points} shading point(s), each with {est.lights} lights x "
-            f"{est.light_samples:g} light samples{volume} shadow rays; lower "
-            f"{KNOB_NAMES[knob]}, or {override}")
+            f"{est.shading_points} shading point(s), each with {per_point:,.0f} shadow "
+            f"rays (from {est.lights} lights at area_samples {settings.area_samples}"
+            f"{volume}); lower {KNOB_NAMES[knob]}, or {override}")
 
 
 def _times(tasks: int, limit: str) -> str:

@@ -58,8 +58,9 @@ def test_nothing_fits_names_the_knob():
     scene = small_scene()
     scene.add_light(core.AreaLight(position=(0, 0, 4), direction=(0, 0, -1), size_x=1))
     with pytest.raises(core.SettingsError, match=r"lower threads, samples or area_samples"):
+        # (the time limit allows it, to reach the memory budget: tests/core/test_time_limit.py)
         core.render(scene, core.RenderSettings(samples=65536, area_samples=4096,
-                                               memory_limit=8 * 2**30))
+                                               memory_limit=8 * 2**30, time_limit=1e9))
 
 
 def test_the_default_limit_is_three_quarters_of_physical_memory():
