@@ -23,7 +23,7 @@ from .export import ExportCancelled, export_scene
 # scene name → (pilot, the knobs it was traced with but samples, the core scene's camera)
 PILOTS: dict = {}
 IGNORED_KNOBS = ("samples", "max_samples", "threads", "target_error", "time_budget",
-                 "chunk_size")
+                 "time_limit", "chunk_size")
 
 
 def knob_signature(settings) -> tuple:
@@ -82,6 +82,7 @@ def draw_prediction(layout, scene) -> None:
     settings = scene.whitted
     layout.prop(settings, "target_error")
     layout.prop(settings, "time_budget")
+    layout.prop(settings, "time_limit")
     predicted = current_prediction(scene)
     row = layout.row(align=True)
     if predicted is None:

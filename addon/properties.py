@@ -123,6 +123,11 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
         name="Time Budget", default=0.0, min=0.0, soft_max=600.0, precision=1,
         unit="TIME_ABSOLUTE",
         description="Render with as many samples as fit in this many seconds (0: off)")
+    time_limit: FloatProperty(
+        name="Time Limit", default=0.0, min=0.0, soft_max=3600.0, precision=0,
+        unit="TIME_ABSOLUTE",
+        description="Refuse, before tracing, a render whose estimated rays take longer "
+                    "than this (0: refuse only what would take over 8 hours on one thread)")
     effect_passes: BoolProperty(
         name="Effect Passes", default=False,
         description="Write the Whitted Direct, Reflection and Refraction passes (summing to "
@@ -145,7 +150,8 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
                               adaptive_threshold=self.adaptive_threshold if adaptive else 0.0,
                               max_samples=self.max_samples,
                               target_error=self.target_error if targets else 0.0,
-                              time_budget=self.time_budget if targets else 0.0)
+                              time_budget=self.time_budget if targets else 0.0,
+                              time_limit=self.time_limit)
 
 
 def register() -> None:

@@ -66,7 +66,33 @@ def scaled(s: float, analytic: bool):
     return change
 
 
+def area_lights(count: int, samples: int, width: int = 32, height: int = 24):
+    """BASE's sphere and floor under `count` small area lights of `samples` each."""
+    def change(doc):
+        doc["camera"].update(width=width, height=height)
+        doc["lights"] = [{"type": "area", "position": [(i % 40) * 0.2 - 4,
+                                                       (i // 40) * 0.2 - 2.5, 4],
+                          "size_x": 0.1, "power": 1} for i in range(count)]
+        doc["render"]["area_samples"] = samples
+    return change
+
+
 MORE_CASES = [
+    # -- time (item 6): the rays estimated before tracing --------------------------------------
+    Case("time", "1,000 area lights × 4,096 samples at 32×24, --time-limit 60 (ran past "
+         "60 s)", "error", area_lights(1000, 4096), args=["--time-limit", "60"]),
+    Case("time", "the same at 1920×1080, no limit (the default ceiling)", "error",
+         area_lights(1000, 4096, 1920, 1080)),
+    Case("time", "the same at 32×24 to distributed tiles, --time-limit 60", "error",
+         area_lights(1000, 4096), command="tiles", args=["--time-limit", "60"]),
+    Case("time", "--samples 65536 at 1920×1080, no limit", "error",
+         args=["--samples", "65536", "--width", "1920", "--height", "1080"]),
+    Case("time", "10 area lights × 16 samples, --time-limit 60 (within it)", "ok",
+         area_lights(10, 16), args=["--time-limit", "60"]),
+    Case("time", "--time-limit 0", "error", args=["--time-limit", "0"]),
+    Case("time", "--time-limit nan", "error", args=["--time-limit", "nan"]),
+    Case("time", "--time-limit ٦٠", "error", args=["--time-limit", "٦٠"]),
+
     # -- memory and reads (item 6) -------------------------------------------------------------
     Case("memory", "six terrains of 2049² in a 1 KB file (was 60 s and 4.4 GB)", "error",
          terrains(6)),

@@ -59,6 +59,7 @@ class RayEstimate:
     lights: int               # that deliver light
     light_samples: float      # shadow rays per light per shading point (their mean)
     volume_rays: int          # shadow rays per shading point for scattering media
+    extended: int = 0         # of the lights, those with an extent (area, world, meshes)
 
     @property
     def camera_rays(self) -> int:
@@ -108,7 +109,9 @@ def estimate_rays(scene, settings: RenderSettings, pixels: int) -> RayEstimate:
     return RayEstimate(pixels=pixels, samples=samples, shading_points=shading_points,
                        lights=len(per_light),
                        light_samples=sum(per_light) / len(per_light) if per_light else 0.0,
-                       volume_rays=volume_rays)
+                       volume_rays=volume_rays,
+                       extended=sum(getattr(lights[i], "has_extent", False)
+                                    for i in plan.lit_lights))
 
 
 def _light_samples(light, settings: RenderSettings) -> int:
@@ -131,12 +134,13 @@ def check_time(scene, settings: RenderSettings, pixels: int, *, tasks: int = 1,
             raise SettingsError(_refusal(
                 est, settings, f"{_duration(wall)} on {threads} thread(s)",
                 _times(tasks, f"the time limit of {_duration(settings.time_limit)}"),
-                "give a longer --time-limit"))
+                "give a longer time limit (--time-limit, Time Limit in Blender)"))
     elif single > DEFAULT_CEILING * tasks:
         raise SettingsError(_refusal(
             est, settings, f"{_duration(single)} on one thread",
             _times(tasks, f"the default ceiling of {_duration(DEFAULT_CEILING)}"),
-            "give --time-limit SECONDS (RenderSettings.time_limit) to allow it"))
+            "give a time limit to allow it (--time-limit SECONDS, RenderSettings.time_limit, "
+            "Time Limit in Blender's Sampling panel)"))
     return est
 
 
@@ -145,11 +149,13 @@ def _refusal(est: RayEstimate, settings: RenderSettings, took: str, limit: str,
     knob = est.dominant_knob(settings)
     volume = f" and {est.volume_rays} in volumes" if est.volume_rays else ""
     per_point = est.lights * est.light_samples + est.volume_rays
+    sampled = (f", {est.extended} of them sampled {settings.area_samples} times"
+               if est.extended else "")
     return (f"render would trace about {_count(est.rays)} rays, estimated {took}, over "
             f"{limit}: {est.pixels:,} pixels x {est.samples} samples x "
             f"{est.shading_points} shading point(s), each with {per_point:,.0f} shadow "
-            f"rays (from {est.lights} lights at area_samples {settings.area_samples}"
-            f"{volume}); lower {KNOB_NAMES[knob]}, or {override}")
+            f"rays (from {est.lights} lights{sampled}{volume}); lower {KNOB_NAMES[knob]}, "
+            f"or {override}")
 
 
 def _times(tasks: int, limit: str) -> str:

@@ -1,8 +1,10 @@
 """Render to a target in Blender (issue 25): Target Error and Time Budget on the final
 render, the Sampling panel's prediction and the Whitted Error pass."""
+import time
+
 import pytest
 
-from blender_helpers import bpy, render_pixels
+from blender_helpers import add_light, bpy, render_pixels
 from test_engine import last_stats, lit, pass_buffers  # noqa: F401  (fixtures)
 
 
@@ -19,6 +21,38 @@ def test_a_budget_shorter_than_one_sample_is_a_report_not_a_traceback(lit, tmp_p
     lit.whitted.time_budget = 1e-6
     with pytest.raises(RuntimeError, match="Whitted: .*time budget.*shorter than one sample"):
         render_pixels(lit, tmp_path)
+
+
+def absurd(sc):
+    """Samples and area samples at the panel's maxima, at 1920x1080: years of tracing."""
+    add_light(sc, "AREA", (0, 0, 4), 500.0, size=1.0)
+    sc.whitted.samples, sc.whitted.area_samples = 4096, 1024
+    sc.render.resolution_x, sc.render.resolution_y = 1920, 1080
+    sc.render.resolution_percentage = 100
+
+
+def test_an_absurd_render_is_refused_with_a_report_before_tracing(lit, tmp_path):  # noqa: F811
+    absurd(lit)
+    start = time.perf_counter()
+    with pytest.raises(RuntimeError, match=r"Whitted: render would trace about .* over the "
+                                           r"default ceiling of 8.0 h.*lower samples"):
+        render_pixels(lit, tmp_path)
+    assert time.perf_counter() - start < 60
+
+
+def test_the_time_limit_knob_refuses_what_it_does_not_allow(lit, tmp_path):  # noqa: F811
+    lit.whitted.time_limit = 1e-4
+    with pytest.raises(RuntimeError, match=r"Whitted: render would trace about .* over the "
+                                           r"time limit of 0.0001 s.*Time Limit in Blender"):
+        render_pixels(lit, tmp_path)
+    lit.whitted.time_limit = 60
+    render_pixels(lit, tmp_path)
+
+
+def test_an_absurd_prediction_is_refused_with_a_report(lit):  # noqa: F811
+    absurd(lit)
+    with pytest.raises(RuntimeError, match=r"Whitted: cannot predict: render would trace"):
+        bpy.ops.whitted.predict()
 
 
 def test_whitted_error_pass_with_the_effect_passes(lit, tmp_path, pass_buffers):  # noqa: F811

@@ -76,7 +76,7 @@ def test_a_thousand_area_lights_of_4096_samples_are_refused_before_tracing():
     # Without a limit, the same lights at 1920x1080 are over the default ceiling.
     big = replace(scene, camera=scene.camera.with_resolution(1920, 1080))
     with pytest.raises(core.SettingsError, match=r"over the default ceiling of 8.0 h.*"
-                                                 r"lower area_samples.*give --time-limit"):
+                                                 r"lower area_samples.*give a time limit.*--time-limit"):
         core.render(big, core.RenderSettings(area_samples=4096))
     assert time.perf_counter() - start < 10        # refused, not traced
 
