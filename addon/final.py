@@ -13,6 +13,7 @@ from ..core import render as core_render
 from ..core.errors import BudgetWarning, SceneError, SceneWarning, SettingsError
 from ..core.integrator.presets import preset_settings
 from ..core.integrator.render import prepare_backend
+from ..core.integrator.time_limit import check_time
 from ..core.wavefront.plan import EffectPlan
 from ..core.wavefront.stats import time_split_text
 from . import first_run
@@ -82,6 +83,8 @@ def _trace(engine, depsgraph, exported, settings):
         return stop.is_set()
 
     passes = core_passes(depsgraph.view_layer, scene.whitted.effect_passes)
+    # An absurd request is refused before the kernels load (core.render checks it again).
+    check_time(exported.scene, settings, writer.width * writer.height)
     # Every kernel before the first chunk, as an interactive session wants, not only those
     # this scene uses (what core.render alone would load).
     prepare_backend(lambda text: engine.update_stats("", text), complete=True)
