@@ -68,7 +68,8 @@ test-blender: $(STAMP)
 	else echo "no blender binary on PATH: the real-binary test is not run (CI installs it)"; fi
 
 # Rendered shading in a real window: the Debian binary under xvfb-run on Mesa's software
-# OpenGL (CI installs xvfb and libgl1-mesa-dri); needs the same BLENDER_DEPS (about 2 min).
+# OpenGL (CI installs xvfb, libgl1-mesa-dri and xdotool, which presses F12 and Esc for the
+# cancel test); needs the same BLENDER_DEPS (about 2 min).
 test-ui: $(STAMP)
 	@if command -v blender >/dev/null && command -v xvfb-run >/dev/null; then \
 	  $(INSTALL_BLENDER_DEPS); \

@@ -4,8 +4,9 @@ software OpenGL), driven by viewport_script.py through bpy.app.timers.
 Checks: the viewport's camera frame equals a final render of the same view at the frame's
 size in the window (both through the scene's view transform; compared after a 2x2 box
 filter, since the frame sits at a fraction of a pixel); a moved object shows in the
-viewport; material thumbnails come from Whitted quickly; the main thread stays free.
-numpy, embreex and numba come from BLENDER_DEPS (see `make test-ui`).
+viewport; material thumbnails come from Whitted quickly; the main thread stays free; a
+final render started with F12 stops soon after Esc, both pressed through xdotool
+(cancel_script.py). numpy, embreex and numba come from BLENDER_DEPS (see `make test-ui`).
 """
 import json
 import os
@@ -22,6 +23,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 BLENDER = shutil.which("blender")
 XVFB = shutil.which("xvfb-run")
+XDOTOOL = shutil.which("xdotool")
 COMPARE_SIZE = (160, 90)       # for the before/after-move comparison
 # The issue's agreement bound is the mean within 2 % and at most 1 % of pixels off by more
 # than 0.016 after sRGB; the frame's fractional pixel offset moves aliased checker edges
@@ -41,15 +43,26 @@ def blender_env():
 
 
 @pytest.fixture(scope="module")
-def run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("viewport-window")
-    blend = out / "scene.blend"
+def blend(tmp_path_factory):
+    """The demo scene saved with the factory UI (build_scene.py)."""
+    path = tmp_path_factory.mktemp("window-scene") / "scene.blend"
     subprocess.run([BLENDER, "-b", "--factory-startup", "-noaudio", "--python",
-                    str(HERE / "build_scene.py"), "--", str(blend)],
+                    str(HERE / "build_scene.py"), "--", str(path)],
                    check=True, capture_output=True, timeout=120, env=blender_env())
+    return path
+
+
+def in_window(blend, script: str, out: Path) -> str:
+    """Blender opening `blend` in a window on Xvfb, running `script` -- out; its log."""
     cmd = [XVFB, "-a", "-s", "-screen 0 1280x720x24", BLENDER, str(blend), "-noaudio",
-           "--python", str(HERE / "viewport_script.py"), "--", str(out)]
-    log = run_in_own_group(cmd, timeout=400)
+           "--python", str(HERE / script), "--", str(out)]
+    return run_in_own_group(cmd, timeout=400)
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory, blend):
+    out = tmp_path_factory.mktemp("viewport-window")
+    log = in_window(blend, "viewport_script.py", out)[-6000:]
     assert (out / "results.json").exists(), log
     results = json.loads((out / "results.json").read_text())
     assert results["errors"] == [], results["errors"]
@@ -68,7 +81,7 @@ def run(tmp_path_factory):
 
 def run_in_own_group(cmd, timeout) -> str:
     """Run cmd in a process group of its own and kill the whole group if it overruns:
-    killing xvfb-run alone would leave Blender and Xvfb running. The log's last lines."""
+    killing xvfb-run alone would leave Blender and Xvfb running. Its whole log."""
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, env=blender_env(), start_new_session=True)
     try:
@@ -77,7 +90,7 @@ def run_in_own_group(cmd, timeout) -> str:
         os.killpg(proc.pid, signal.SIGKILL)
         output, _ = proc.communicate()
         output += f"\n[killed after {timeout} s]"
-    return output[-6000:]
+    return output
 
 
 def frame_size(shot: dict) -> tuple[int, int]:
@@ -151,3 +164,46 @@ def test_the_ui_is_not_blocked_while_the_viewport_renders(run):
     assert main["p99_gap"] < 0.1, (main, results.get("long_gaps"))
     redraw = main["idle_redraw_max_gap"]
     assert max(main["level_gaps"]) < 3 * redraw + 0.2, (main, results.get("long_gaps"))
+
+
+# -- a final render cancelled with Esc (cancel_script.py) ------------------------------------
+ESC_STOP_SECONDS = 5.0      # from Esc to Blender's render job ending (measured: 0.6 s)
+
+
+@pytest.fixture(scope="module")
+def cancelled(tmp_path_factory, blend):
+    if XDOTOOL is None:
+        pytest.skip("needs xdotool to press F12 and Esc (CI installs it: apt-get install "
+                    "xdotool)")
+    out = tmp_path_factory.mktemp("cancel-window")
+    log = in_window(blend, "cancel_script.py", out)
+    assert (out / "results.json").exists(), log[-6000:]
+    results = json.loads((out / "results.json").read_text())
+    assert results["errors"] == [], (results["errors"], log[-6000:])
+    return results, log
+
+
+def test_esc_stops_a_final_render_soon_and_well_before_it_would_finish(cancelled):
+    results, _ = cancelled
+    events = results["events"]
+    assert "render_init" in events and results["progress"], events     # F12 rendered
+    assert "render_cancel" in events and "render_complete" not in events, events
+    stop = events["job_ended"] - events["esc_sent"]
+    last_chunk = results["progress"][-1][0] - events["esc_sent"]
+    print(f"Esc to the last chunk traced: {last_chunk:.2f} s, to render_cancel: "
+          f"{events['render_cancel'] - events['esc_sent']:.2f} s, to the render job's "
+          f"end: {stop:.2f} s")
+    assert 0 < stop < ESC_STOP_SECONDS, events
+    # Stopped early: most of the frame was never traced (a chunk is 64 pixels here).
+    _, done, total = results["progress"][-1]
+    assert done < total / 2, results["progress"][-1]
+    assert results["last_stats"]["cancelled"] is True
+
+
+def test_blender_stays_responsive_and_prints_no_traceback_after_esc(cancelled):
+    results, log = cancelled
+    # The 10 ms timer ran all along the two seconds after the render stopped, and an ID
+    # write (refused while a render holds Blender's flag) went through.
+    assert results["ticks_after"] > 50 and results["max_gap_after"] < 1.0, results
+    assert results["frame_after"] == results["frame_before"] + 1
+    assert "Traceback" not in log and "internal error" not in log, log[-6000:]
