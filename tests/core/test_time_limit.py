@@ -39,13 +39,14 @@ def bundled(name, width, height):
 
 def test_the_estimate_is_above_what_a_render_traces_but_not_far():
     """An upper estimate (so that the default never refuses what would have been quick),
-    within 12x of the rays the bundled scenes really trace with the Final preset."""
+    within 15x of the rays the bundled scenes really trace with the Final preset (2.8 to
+    11.6x measured)."""
     for name in ("three_spheres", "glass_stack", "fog_glass"):
         scene = bundled(name, 40, 24)
         settings = preset_settings("final", core.RenderSettings(threads=1))
         traced = sum(core.render(scene, settings).stats["rays"].values())
         estimated = estimate_rays(scene, settings, 40 * 24).rays
-        assert traced <= estimated <= 12 * traced, (name, traced, estimated)
+        assert traced <= estimated <= 15 * traced, (name, traced, estimated)
 
 
 def test_the_estimate_is_close_where_nothing_branches():

@@ -190,12 +190,12 @@ def test_esc_stops_a_final_render_soon_and_well_before_it_would_finish(cancelled
     assert "render_cancel" in events and "render_complete" not in events, events
     stop = events["job_ended"] - events["esc_sent"]
     last_chunk = results["progress"][-1][0] - events["esc_sent"]
+    _, done, total = results["progress"][-1]
     print(f"Esc to the last chunk traced: {last_chunk:.2f} s, to render_cancel: "
           f"{events['render_cancel'] - events['esc_sent']:.2f} s, to the render job's "
-          f"end: {stop:.2f} s")
+          f"end: {stop:.2f} s; {done / total:.1%} of the frame traced")
     assert 0 < stop < ESC_STOP_SECONDS, events
     # Stopped early: most of the frame was never traced (a chunk is 64 pixels here).
-    _, done, total = results["progress"][-1]
     assert done < total / 2, results["progress"][-1]
     assert results["last_stats"]["cancelled"] is True
 
