@@ -1,5 +1,5 @@
 """What a ray of each kind costs on this machine, and what threads buy: the prediction's
-prices (core/integrator/predict.py).
+and the time limit's prices (core/integrator/predict.py, time_limit.py), kept by prices.py.
 
 `python -m core calibrate` renders two scenes made in code, so that an installed add-on
 has them too (the warm-up's scene of every light, a mirror, clear and frosted glass and a
@@ -8,7 +8,7 @@ lights, and lit with knobs that change the mix of rays (light samples, depth, gl
 shadows). ray_prices turns their tracing times into seconds per ray of each kind. It then
 times one scene on every core against one thread. The result is kept in the user's cache
 (WHITTED_CACHE, else $XDG_CACHE_HOME/whitted, else ~/.cache/whitted); until then the
-prediction runs on DEFAULTS, measured the same way on the project's 2-core machine, and
+prediction runs on prices.py's defaults, measured the same way on the project's 2-core machine, and
 says so.
 """
 from __future__ import annotations
@@ -22,15 +22,7 @@ from ..settings import RenderSettings
 from ..wavefront.rays import RAY_KINDS
 from ..wavefront.stats import STAGES
 # The stored prices, here too for those that import them from calibration.
-from .prices import (  # noqa: F401
-    CALIBRATION_FILE,
-    DEFAULT_RAY_SECONDS,
-    DEFAULT_SPEEDUP,
-    Calibration,
-    cache_folder,
-    load_calibration,
-    save_calibration,
-)
+from .prices import Calibration, cache_folder, load_calibration, save_calibration  # noqa: F401
 from .render import render
 
 VARIANTS = ({}, {"area_samples": 4, "glossy_samples": 4}, {"max_depth": 2},
