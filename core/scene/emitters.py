@@ -92,6 +92,10 @@ class MeshLight:
 def emissive_triangles(scene) -> MeshLight | None:
     """The scene's emissive mesh triangles as one MeshLight, None if no mesh emits."""
     emission = np.array([m.emission for m in scene.materials]).reshape(-1, 3)
+    if not np.any(emission > 0):
+        # No material glows: no triangle to look for (0.4 s a call over 3M triangles,
+        # and the plan, the budgets and the light list each ask).
+        return None
     corners, radiance = [], []
     hidden = prototypes(scene)
     for i, mesh in enumerate(scene.meshes):
