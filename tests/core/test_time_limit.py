@@ -156,3 +156,15 @@ def test_the_cli_takes_the_limit_as_a_positive_number(tmp_path):
         done = cli("render", str(scene), "-o", "out.png", "--time-limit", bad, cwd=tmp_path)
         assert done.returncode == 2 and "--time-limit" in done.stderr, (bad, done.stderr)
         assert "Traceback" not in done.stderr
+
+
+def test_distributed_frames_pass_the_limit_to_each_frame(tmp_path):
+    bundle = core.save_bundle(many_area_lights(), tmp_path / "frame.whitted",
+                              core.RenderSettings(area_samples=4096))
+    done = cli("distributed", "--frames", str(bundle), "--in-process", "-o", "out.png",
+               "--time-limit", "60", cwd=tmp_path)
+    assert done.returncode == 2, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert lines[-1].startswith("error: render would trace about"), lines
+    assert "over the time limit of 60 s" in lines[-1] and "Traceback" not in done.stderr
+    assert not (tmp_path / "out.png").exists()
