@@ -1,8 +1,8 @@
 """The render budget's time side: rays estimated before any is traced, held under a limit.
 
-The estimate is made from the scene and the settings alone, in microseconds, so that a
-request that would run for days is refused before its pilot or its BVH (a pilot of it
-would trace as long as the frame). It counts, per pixel:
+The estimate is made from the scene and the settings alone, in milliseconds (5 ms over
+3M triangles: the effect plan's), so that a request that would run for days is refused
+before its pilot or its BVH (a pilot of it would trace as long as the frame). It counts, per pixel:
 
 - camera samples: `samples`, or `max_samples` where adaptive anti-aliasing may refine
   every pixel;
@@ -11,7 +11,7 @@ would trace as long as the frame). It counts, per pixel:
   per kind of branch a material spawns (reflection, refraction), plus `glossy_samples`
   where some surface is rough. The square root because few paths go deep: the bundled
   scenes trace 1.0 to 4.9 shading points per camera sample at depth 12 and 16 (glass
-  stack the most), where this says 1 to 9, and the full depth said 33;
+  stack the most), where this says 2 to 9, and the full depth said 33;
 - shadow rays per shading point: for each light that delivers any light, `area_samples`
   if it has an extent (`world_samples` for the world), else 1; and `volume_steps` per
   lamp where some medium scatters. Throughput lowers the light samples of later bounces,
@@ -23,8 +23,7 @@ given (RenderSettings.time_limit, `--time-limit`) is wall time: the single-threa
 seconds over the threads' calibrated speed-up. Without one, DEFAULT_CEILING refuses only
 what is absurd: 8 hours on one thread, above every bundled scene, test and benchmark
 (the largest, fog_glass.json at 3840x2160 with the Final preset, is estimated at 3.4 h,
-at 1920x1080 0.85 h; a thousand area lights of 4,096 samples at 1920x1080, weeks).
-
+at 1920x1080 0.85 h; a thousand area lights of 4,096 samples at 1920x1080, 29 days).
 """
 from __future__ import annotations
 
