@@ -1,0 +1,136 @@
+"""Start-up, measured (issue 21 item 5): the kernels' first compile as the add-on runs it
+(addon/compile_kernels.py, in a process of its own, into an empty cache), a process made
+ready from the warm cache, and `python -m core render` of three_spheres at 64x36 as a
+whole process, with its prediction and with --no-predict. Also what the interpreter's own
+teardown would cost (python -m core skips it): the same small render ended by sys.exit
+against os._exit.
+
+    .venv/bin/python bench/performance/startup.py     # about 3 min on 2 cores
+
+Writes the "startup" section of docs/performance.md and docs/startup.json.
+"""
+from __future__ import annotations
+
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from datetime import date
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT))
+
+from bench.common.sections import update_section  # noqa: E402
+from bench.performance.throughput import in_subprocess, load_text  # noqa: E402
+
+RUNS = 5
+SMALL = ["--width", "64", "--height", "36", "--quiet"]
+TEARDOWN = """
+import os, sys
+sys.path.insert(0, {root!r})
+import core
+from core.io.scenefile import load_scene
+scene = load_scene({scene!r})
+scene.camera.width, scene.camera.height = 64, 36
+core.render(scene, core.RenderSettings())
+sys.stdout.flush()
+if sys.argv[1] == "os._exit":
+    os._exit(0)
+"""
+
+
+def timed(cmd, env=None) -> tuple[float, float]:
+    """(wall seconds, CPU seconds of the child) of one process, start to exit."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, env=env)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def median_of(cmd, runs: int = RUNS, env=None) -> dict:
+    samples = [timed(cmd, env) for _ in range(runs)]
+    walls, cpus = sorted(s[0] for s in samples), sorted(s[1] for s in samples)
+    return {"wall_s": walls[runs // 2], "cpu_s": cpus[runs // 2], "best_wall_s": walls[0]}
+
+
+def background_compile() -> dict:
+    """The add-on's compile process into an empty cache, then again into the warm one."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        cmd = [sys.executable, str(ROOT / "addon" / "compile_kernels.py"), "whitted_bench",
+               str(ROOT)]
+        cold, cold_cpu = timed(cmd, env)
+        warm, _ = timed(cmd, env)
+        cached = in_subprocess("three_spheres", 32, 18, 1, 0, cache=cache)
+    return {"cold_s": cold, "cold_cpu_s": cold_cpu, "warm_check_s": warm,
+            "ready_and_32x18_s": cached["kernel_seconds"] + cached["wall_s"]}
+
+
+def whole_process() -> dict:
+    scene = str(ROOT / "scenes" / "three_spheres.json")
+    with tempfile.TemporaryDirectory() as tmp:
+        base = [sys.executable, "-m", "core", "render", scene, "-o", str(Path(tmp) / "x.png"),
+                *SMALL]
+        subprocess.run(base, cwd=ROOT, check=True, capture_output=True)   # caches warm
+        out = {"predicted": median_of(base), "no_predict": median_of(base + ["--no-predict"])}
+        script = TEARDOWN.format(root=str(ROOT), scene=scene)
+        out["sys_exit"] = median_of([sys.executable, "-c", script, "sys.exit"])
+        out["os_exit"] = median_of([sys.executable, "-c", script, "os._exit"])
+    return out
+
+
+def report(m: dict) -> list[str]:
+    c, p = m["compile"], m["process"]
+    met = lambda ok: "met" if ok else "not met"  # noqa: E731
+    lines = [
+        "## Start-up (bench/performance/startup.py)", "",
+        f"Measured by `.venv/bin/python bench/performance/startup.py` on {m['date']} on this "
+        f"project's 2-core machine, {m['load_before']} before and {m['load_after']} after "
+        "(shared with other work: wall times move with it; CPU times less). Medians of "
+        f"{RUNS} processes.", "",
+        "| figure | wall s | CPU s | target (issue 21) | |",
+        "|---|---|---|---|---|",
+        f"| first compile, the add-on's background process, empty cache | {c['cold_s']:.1f} | "
+        f"{c['cold_cpu_s']:.1f} | ≤ 30 | {met(c['cold_s'] <= 30)} |",
+        f"| the same process, cache warm (finds the stamp, exits) | {c['warm_check_s']:.2f} | "
+        "| | |",
+        f"| a process ready from the cache and through a 32x18 render | "
+        f"{c['ready_and_32x18_s']:.2f} | | ≤ 0.3 | {met(c['ready_and_32x18_s'] <= 0.3)} |",
+        f"| `python -m core render` 64x36, whole process | {p['predicted']['wall_s']:.2f} | "
+        f"{p['predicted']['cpu_s']:.2f} | ≤ 0.6 | {met(p['predicted']['wall_s'] <= 0.6)} |",
+        f"| the same with `--no-predict` | {p['no_predict']['wall_s']:.2f} | "
+        f"{p['no_predict']['cpu_s']:.2f} | ≤ 0.6 | {met(p['no_predict']['wall_s'] <= 0.6)} |",
+        f"| a 64x36 render in Python, ended by sys.exit (interpreter teardown) | "
+        f"{p['sys_exit']['wall_s']:.2f} | {p['sys_exit']['cpu_s']:.2f} | | |",
+        f"| the same ended by os._exit (what `python -m core` does) | "
+        f"{p['os_exit']['wall_s']:.2f} | {p['os_exit']['cpu_s']:.2f} | | |",
+        "",
+        "The background compile runs as soon as the add-on is enabled, so a user's first "
+        "render after an install waits only for what is left of it (addon/kernel_compile.py). "
+        "`python -m core` ends without tearing the interpreter down: freeing the loaded "
+        "kernels' LLVM modules one by one is the difference between the last two rows. The "
+        "prediction's pilot traces at least its own rows whatever the frame's size, which is "
+        "why a tiny render pays for it most.",
+    ]
+    return lines
+
+
+def main() -> None:
+    m = {"date": date.today().isoformat(), "load_before": load_text()}
+    m["compile"] = background_compile()
+    print(f"compile: {m['compile']}", flush=True)
+    m["process"] = whole_process()
+    print(f"process: {m['process']}", flush=True)
+    m["load_after"] = load_text()
+    (ROOT / "docs" / "startup.json").write_text(json.dumps(m, indent=1) + "\n")
+    update_section(ROOT / "docs" / "performance.md", "startup", report(m))
+
+
+if __name__ == "__main__":
+    main()
