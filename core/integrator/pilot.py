@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -27,9 +27,10 @@ from .time_limit import check_time
 
 PILOT_CAMERA_RAYS = 49152     # about this many camera samples in all rows together
 MIN_ROWS, MAX_ROWS = 4, 64
-SPEEDUP_RAYS = 8192           # camera samples of the block that times the threads
+SPEEDUP_RAYS = 16384          # camera samples of the block that times the threads
+SPEEDUP_PAIRS = 2             # times it is traced on one thread and on all, in turn
 OUTLIER = 3.0                 # a row this much dearer per priced ray than the median's
-TINY_CHUNK = 128              # camera rays per chunk when the batches' own cost is timed
+TINY_CHUNK = 32               # camera rays per chunk when the batches' own cost is timed
 OVERHEAD_ROWS = 2             # rows traced again to time it
 
 
@@ -47,6 +48,7 @@ class Pilot:
     batch_seconds: float = 0.0  # Python's own cost of a batch of kernel calls, this scene
     batches_per_chunk: float = 0.0
     refined_share: float = 0.0  # of the pixels, refined by adaptive anti-aliasing
+    geometry: object = field(default=None, repr=False, compare=False)  # its BVH, reusable
 
     def ray_seconds(self, seconds: float, batches: int) -> float:
         """Of `seconds` traced in `batches`, what the rays took: a row is a batch a few
@@ -140,19 +142,24 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
     # What a render costs besides its BVH and its rays: the later rows' median, whose
     # "build" is only the plan and the stages, their BVH being handed over.
     per_render = float(np.median(fixed[1:])) if len(fixed) > 1 else fixed[0] - build[0]
-    # Timing the threads costs two more traces: not when the pilot's time is up (the
-    # calibrated speed-up serves then).
-    out_of_time = time_limit is not None and time.perf_counter() - start > time_limit
-    overhead = 0.0 if out_of_time else batch_overhead(scene, knobs, windows, row_times,
-                                                      geometry)
+    # Timing the batches and the threads costs more traces: only where they fit in the
+    # pilot's time (the calibrated speed-up serves otherwise).
+    per_sample = trace / max(rays["camera"], 1)
+    fits = lambda seconds: (time_limit is None  # noqa: E731
+                            or time.perf_counter() - start + seconds <= time_limit)
+    typical_row = float(np.median([t for t, _, _ in row_times]))
+    overhead = (batch_overhead(scene, knobs, windows, row_times, geometry)
+                if fits(3 * OVERHEAD_ROWS * typical_row) else 0.0)
+    threads = settings.thread_count
+    speedup_cost = SPEEDUP_PAIRS * SPEEDUP_RAYS * per_sample * (1 + 1 / max(threads, 1))
+    speedup = (threads_speedup(scene, knobs, windows, geometry, threads, overhead)
+               if fits(speedup_cost) else None)
     return Pilot(pixels=pixels, samples=knobs.samples, rays=rays, trace_seconds=trace,
                  batch_seconds=overhead, batches_per_chunk=batches / max(chunks, 1),
                  refined_share=refined / max(pixels, 1),
                  row_times=row_times, build_seconds=build[0], fixed_seconds=per_render,
                  squared_error=float(np.concatenate(errors).mean()) if knobs.samples > 1
-                 else None,
-                 speedup=None if out_of_time else threads_speedup(
-                     scene, knobs, windows, geometry, settings.thread_count, overhead))
+                 else None, speedup=speedup, geometry=geometry)
 
 
 def batch_overhead(scene, knobs, windows, row_times, geometry) -> float:
@@ -201,5 +208,7 @@ def threads_speedup(scene, knobs, windows, geometry, threads: int,
                        passes=(), geometry=geometry).stats
         return max(wall_seconds(stats) - batch_seconds * stats["batches"], 0.0)
 
-    one, many = rays_seconds(1), rays_seconds(threads)
+    # In turn and the fastest of each: a short block is easily preempted on shared cores.
+    pairs = [(rays_seconds(1), rays_seconds(threads)) for _ in range(SPEEDUP_PAIRS)]
+    one, many = min(p[0] for p in pairs), min(p[1] for p in pairs)
     return float(np.clip(one / many, 1.0, threads)) if many > 0 else None

@@ -66,10 +66,14 @@ def render_to_target(scene, settings: RenderSettings, **kwargs) -> RenderResult:
     if kwargs.get("notify") is not None:
         kwargs["notify"](f"{planned.line()} with {samples} samples")
     passes, results = [samples], []
+    # The pilot's BVH serves every pass (a mesh's build is timed once, by the pilot).
+    kwargs.setdefault("geometry", pilot.geometry)
+    keep = kwargs.pop("keep_geometry", False)
     while True:
         results.append(render_once(scene, replace(with_samples(untargeted, passes[-1]),
                                                   seed=settings.seed + len(results)),
-                                   **kwargs))
+                                   keep_geometry=True, **kwargs))
+        kwargs["geometry"] = results[-1].geometry
         combined = combine(results, passes)
         more = more_samples(settings, combined, results[-1], sum(passes), passes[0],
                             time.perf_counter() - start)
@@ -85,6 +89,7 @@ def render_to_target(scene, settings: RenderSettings, **kwargs) -> RenderResult:
                 "costs": calibration.source,
                 "reached": reached(settings, combined, time.perf_counter() - start)})
     combined.stats["seconds"]["total"] = time.perf_counter() - start
+    combined.geometry = results[-1].geometry if keep else None
     return combined
 
 
