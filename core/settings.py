@@ -19,6 +19,7 @@ from .optics import FRESNEL_MODELS
 from .sampling import LIGHT_SAMPLERS
 
 TRANSMISSIVE_SHADOWS = ("opaque", "filtered")
+MESH_LIGHT_PICKING = ("tree", "power")
 
 
 @dataclass
@@ -31,6 +32,10 @@ class RenderSettings:
     # Where those samples lie: "sobol" (Owen-scrambled, shared across a pixel's samples)
     # or "jitter" (a jittered grid per shading point); docs/accuracy.md measures both.
     light_sampler: str = "sobol"
+    # How a mesh light picks the triangle of each light sample: "tree", by its estimated
+    # contribution at the shading point (core/scene/light_tree.py), or "power", by area ×
+    # radiance alone (before issue 22); docs/accuracy.md measures both.
+    mesh_light_picking: str = "tree"
     # Rays per rough reflection or refraction at what the camera sees; fewer where the
     # lobe's throughput is smaller, one on smooth surfaces (core/reference/glossy.py).
     glossy_samples: int = 16
@@ -105,6 +110,9 @@ class RenderSettings:
         if self.light_sampler not in LIGHT_SAMPLERS:
             raise SettingsError(f"RenderSettings.light_sampler must be one of "
                                 f"{list(LIGHT_SAMPLERS)}, got {self.light_sampler!r}")
+        if self.mesh_light_picking not in MESH_LIGHT_PICKING:
+            raise SettingsError(f"RenderSettings.mesh_light_picking must be one of "
+                                f"{list(MESH_LIGHT_PICKING)}, got {self.mesh_light_picking!r}")
         if self.transmissive_shadows not in TRANSMISSIVE_SHADOWS:
             raise SettingsError(f"RenderSettings.transmissive_shadows must be one of "
                                 f"{list(TRANSMISSIVE_SHADOWS)}, got {self.transmissive_shadows!r}")

@@ -217,15 +217,23 @@ def albedo(table, material, uv, p, n, attribute=None) -> np.ndarray:
     return rho
 
 
-def mesh_light_arrays(light) -> tuple:
-    """The emissive triangles as core/kernels/light.py's `mesh` tuple (empty for others):
-    corners (T,9), radiance (T,3), unit normal (T,3), area·total/weight (T,) and the CDF."""
+def mesh_light_arrays(light, tree: bool = True) -> tuple:
+    """The emissive triangles as core/kernels/light.py's `mesh` tuple (stand-ins for other
+    lights): corners (T,9), radiance (T,3), unit normal (T,3), area·total/weight (T,), the
+    CDF, the areas, the light tree's centres, radii, powers, leaves and leaf planes
+    (core/scene/light_tree.py), and whether to pick by the tree."""
     if not isinstance(light, MeshLight):
-        return (np.zeros((1, 9)), np.zeros((1, 3)), np.zeros((1, 3)), np.zeros(1), np.ones(1))
+        return (np.zeros((1, 9)), np.zeros((1, 3)), np.zeros((1, 3)), np.zeros(1), np.ones(1),
+                np.zeros(1), np.zeros((2, 3)), np.zeros(2), np.zeros(2),
+                np.zeros(1, np.int64), np.zeros((1, 4)), False)
     with np.errstate(divide="ignore", invalid="ignore"):
         scale = np.where(light.weight > 0, light.area * light.total / light.weight, 0.0)
+    t = light.tree if tree else None
     return (np.ascontiguousarray(light.corners.reshape(-1, 9)), light.radiance,
-            np.ascontiguousarray(light.normal), scale, light.cdf)
+            np.ascontiguousarray(light.normal), scale, light.cdf, light.area,
+            *((t.center, t.radius, t.power, t.leaf, t.plane) if tree else
+              (np.zeros((2, 3)), np.zeros(2), np.zeros(2), np.zeros(1, np.int64),
+               np.zeros((1, 4)))), tree)
 
 
 def world_light_arrays(light) -> tuple:
@@ -320,7 +328,8 @@ class NumbaStages(NumpyStages):
     def __init__(self, scene, settings, geometry, plan, window):
         super().__init__(scene, settings, geometry, plan, window)
         self.light_params = [light_params(light) for light in self.lights]
-        self.mesh_arrays = [mesh_light_arrays(light) for light in self.lights]
+        self.mesh_arrays = [mesh_light_arrays(light, settings.mesh_light_picking == "tree")
+                            for light in self.lights]
         self.world_arrays = [world_light_arrays(light) for light in self.lights]
         self.seen_params = seen_params(self.lights, plan.seen_lights)
         self.camera_salts = (dimension_salt(DIM_PIXEL_X, settings.seed),

@@ -10,6 +10,7 @@ from ..scene.emitters import MESH_SHADOW_MARGIN
 from . import helper, kernel
 from .fresnel import fresnel
 from .geometry import offset_one
+from .light_tree import cut_size, cut_weights, tree_pick
 from .microfacet import albedos, compensation, ggx_lobe
 from .random import grid_shape, sobol_light_sample, uniform
 from .vectors import _unit
@@ -115,10 +116,17 @@ def _pick(cdf, u):
 
 
 @helper
-def _mesh_sample(mesh, p, i, u1, u2):
-    """A point on the emissive triangles, chosen by area × radiance (MeshLight.incident)."""
-    corners, radiance, normal, scale, cdf = mesh
-    t, u = _pick(cdf, u1)
+def _mesh_sample(mesh, sums, p, ns, i, u1, u2):
+    """A point on the emissive triangles, chosen by the light tree (whose cut at point i
+    `sums` holds) or by area × radiance (MeshLight.incident)."""
+    corners, radiance, normal, scale, cdf, area, center, radius, power, leaf, plane, \
+        use_tree = mesh
+    if use_tree:
+        t, u, prob = tree_pick(center, radius, power, leaf, plane, sums, p, ns, i, u1)
+        inv_pdf = area[t] / prob if prob > 0 else 0.0
+    else:
+        t, u = _pick(cdf, u1)
+        inv_pdf = scale[t]
     root = math.sqrt(u)
     b1, b2 = 1.0 - root, u2 * root
     c = corners[t]
@@ -127,12 +135,12 @@ def _mesh_sample(mesh, p, i, u1, u2):
     qz = c[2] + b1 * (c[5] - c[2]) + b2 * (c[8] - c[2])
     wx, wy, wz, dist = _toward(qx, qy, qz, p, i)
     cos_light = abs(wx * normal[t, 0] + wy * normal[t, 1] + wz * normal[t, 2])
-    e = cos_light * scale[t] / (dist * dist) if dist > 0 else 0.0
+    e = cos_light * inv_pdf / (dist * dist) if dist > 0 else 0.0
     return wx, wy, wz, dist, e * radiance[t, 0], e * radiance[t, 1], e * radiance[t, 2]
 
 
 @helper
-def _incident(L, mesh, world, p, ns, i, u1, u2, E):
+def _incident(L, mesh, sums, world, p, ns, i, u1, u2, E):
     """(wi, distance, irradiance E) of one light sample."""
     kind = L[TYPE]
     if kind == WORLD:
@@ -140,7 +148,7 @@ def _incident(L, mesh, world, p, ns, i, u1, u2, E):
                                   L[UNIFORM_SPHERE] > 0, L[DET], ns, i, u1, u2, E)
         return wx, wy, wz, np.inf, E[0, 0], E[0, 1], E[0, 2]
     if kind == MESH:
-        return _mesh_sample(mesh, p, i, u1, u2)
+        return _mesh_sample(mesh, sums, p, ns, i, u1, u2)
     if kind == SUN:
         wx, wy, wz, dist, e = -L[DIR], -L[DIR + 1], -L[DIR + 2], np.inf, L[POWER]
     elif kind == AREA:
@@ -226,6 +234,8 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
     E = np.empty(3)
     G = np.empty(3)
     world_E = np.empty((1, 3))
+    tree = L[TYPE] == MESH and mesh[11]
+    sums = np.empty(cut_size(mesh[9]))     # the light tree's cut at the point (light_tree.py)
     s = 0
     for i in range(len(p)):
         m = material[i]
@@ -237,6 +247,8 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
             continue
         count = counts[i]
         cols, rows = grid_shape(count)
+        if tree:
+            cut_weights(mesh[6], mesh[7], mesh[8], mesh[10], p, ns, i, sums)
         for j in range(count):
             if not sampled:
                 u1 = u2 = 0.0
@@ -245,8 +257,8 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
             else:
                 u1 = (j % cols + uniform(key[i], salt0)) / cols
                 u2 = (j // cols + uniform(key[i], salt1)) / rows
-            wx, wy, wz, dist, E[0], E[1], E[2] = _incident(L, mesh, world, p, ns, i, u1, u2,
-                                                           world_E)
+            wx, wy, wz, dist, E[0], E[1], E[2] = _incident(L, mesh, sums, world, p, ns, i,
+                                                           u1, u2, world_E)
             cos = ns[i, 0] * wx + ns[i, 1] * wy + ns[i, 2] * wz
             if not (cos > 0 and ng[i, 0] * wx + ng[i, 1] * wy + ng[i, 2] * wz > 0
                     and max(E[0], max(E[1], E[2])) > 0):

@@ -154,17 +154,18 @@ def rough_lobes(media: Media, material: np.ndarray, table: MaterialTable, refrac
 
 def direct_light(sp: ShadingPoints, beta, sample, branch, key, table: MaterialTable, light,
                  li: int, highlights: bool, generation: int, area_samples: int, seed: int,
-                 geometry, sampler: str = "sobol", lobes: RoughLobes | None = None
-                 ) -> ShadowBatch:
+                 geometry, sampler: str = "sobol", lobes: RoughLobes | None = None,
+                 picking: str = "tree") -> ShadowBatch:
     """The shadow rays of every lit sample of one light, with what each adds. `highlights`
-    switches on the Phong highlight; `lobes`, the rough surfaces' GGX lobes."""
+    switches on the Phong highlight; `lobes`, the rough surfaces' GGX lobes; `picking`,
+    how a mesh light chooses its triangles (RenderSettings.mesh_light_picking)."""
     counts = sample_counts(beta, generation, area_samples, light.has_extent)
     parts = []
     for count in np.unique(counts):
         sel = np.flatnonzero(counts == count)
         parts.append(_light_samples(sp, beta, sample, branch, key, table, light, li,
                                     (highlights, lobes), generation, (seed, sampler),
-                                    geometry, sel, int(count)))
+                                    geometry, sel, int(count), picking))
     if not parts:
         return ShadowBatch(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3)),
                            np.zeros(0, np.int64), np.zeros(0, np.int8))
@@ -181,7 +182,7 @@ def light_sample_points(keys, which, count, generation, li, seed, sampler):
 
 
 def _light_samples(sp, beta, sample, branch, key, table, light, li, lobes, generation,
-                   seeding, geometry, sel, count):
+                   seeding, geometry, sel, count, picking="tree"):
     """`count` stratified samples of the light at each of the points `sel`."""
     highlights, rough_lobes = lobes
     idx = np.tile(sel, count)
@@ -190,6 +191,8 @@ def _light_samples(sp, beta, sample, branch, key, table, light, li, lobes, gener
     u1, u2 = light_sample_points(key[idx], which, count, generation, li, *seeding)
     if getattr(light, "needs_normal", False):     # the world: cosine-weighted about ns
         wi, dist, E = light.incident(p, u1, u2, ns)
+    elif isinstance(light, MeshLight):            # by contribution towards ns, or power
+        wi, dist, E = light.incident(p, u1, u2, ns, tree=picking == "tree")
     else:
         wi, dist, E = light.incident(p, u1, u2)
     cos = dot(ns, wi)

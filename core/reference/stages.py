@@ -220,7 +220,8 @@ class NumpyStages:
                             s.world_samples if world else s.area_samples, s.seed,
                             self.geometry, s.light_sampler,
                             # the world lights the diffuse lobe only: glossy rays see it
-                            None if world else self.rough_lobes(sp, rays))
+                            None if world else self.rough_lobes(sp, rays),
+                            s.mesh_light_picking)
 
     def rough_lobes(self, sp: ShadingPoints, rays: RayBatch) -> RoughLobes | None:
         """η and layers of the GGX highlights, when some rough surface shows lights; worked

@@ -3,17 +3,21 @@
 Cycles' units: an Emission shader of colour C and strength S leaves radiance L = C·S from
 both sides of the surface (measured with the bpy wheel's Cycles: a flipped emissive plane
 lights a diffuse floor the same). A light sample picks a triangle with probability
-proportional to area × radiance (a CDF over the triangles), then a uniform point on it, so
-E = L · cos_light / d² / pdf_area. The mesh light is derived from the scene's materials,
+proportional to area × radiance (a CDF over the triangles), or, by default, by its estimated
+contribution at the shading point (a light tree, core/scene/light_tree.py), then a uniform
+point on it, so E = L · cos_light / d² / pdf_area. The mesh light is derived from the scene's materials,
 not stored: the scene file carries it as emissive materials on meshes.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 from .instances import instance_triangle_materials, prototypes
+from .light_tree import LightTree, build_light_tree
+from .light_tree import pick as tree_pick
 from .lights import _safe_normalize
 from .world_light import WorldLight
 
@@ -73,8 +77,24 @@ class MeshLight:
             u = np.where(width > 0, (u1 - low) / width, 0.0)
         return t, np.clip(u, 0.0, np.nextafter(1.0, 0.0))
 
-    def incident(self, p, u1, u2):
-        t, u = self.pick(u1)
+    @cached_property
+    def tree(self) -> LightTree:
+        """The light tree over the triangles (built on first use)."""
+        return build_light_tree(self.corners, self.weight, self.normal)
+
+    def incident(self, p, u1, u2, ns=None, tree=False):
+        """Light samples at points p; `tree` picks the triangles by their contribution at
+        p (towards the side of ns where ns is given), else by power."""
+        if tree:
+            t, u, prob = tree_pick(self.tree, p, ns, u1)
+            with np.errstate(divide="ignore"):
+                inv_pdf = np.where(prob > 0, self.area[t] / prob, 0.0)    # 1 / pdf_area
+        else:
+            t, u = self.pick(u1)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                # pdf_area = weight_t / total / area_t
+                inv_pdf = np.where(self.weight[t] > 0,
+                                   self.area[t] * self.total / self.weight[t], 0.0)
         root = np.sqrt(u)
         b1, b2 = 1.0 - root, u2 * root      # uniform on the triangle (Shirley)
         c = self.corners[t]
@@ -82,10 +102,9 @@ class MeshLight:
         wi, dist = _safe_normalize(q - p)
         cos_light = np.abs(np.einsum("ij,ij->i", wi, self.normal[t]))
         with np.errstate(divide="ignore", invalid="ignore"):
-            # pdf_area = weight_t / total / area_t; the radiance of triangle t over it.
-            scale = np.where((dist > 0) & (self.weight[t] > 0),
-                             cos_light * self.total / (self.weight[t] * dist * dist), 0.0)
-        E = self.radiance[t] * (scale * self.area[t])[:, None]
+            # the radiance of triangle t over its pdf_area, to the solid angle at p
+            scale = np.where(dist > 0, cos_light * inv_pdf / (dist * dist), 0.0)
+        E = self.radiance[t] * scale[:, None]
         return wi, dist, E
 
 

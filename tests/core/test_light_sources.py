@@ -54,11 +54,12 @@ def square_form_factor_radiance(L, side, h, x):
     return ALBEDO * L * F
 
 
-@pytest.mark.parametrize("flip", [False, True])
-def test_an_emissive_square_lights_the_floor_as_the_form_factor_says(backend, flip):
+@pytest.mark.parametrize("flip, picking", [(False, "tree"), (True, "tree"), (False, "power")])
+def test_an_emissive_square_lights_the_floor_as_the_form_factor_says(backend, flip, picking):
     # Cycles' emission is two-sided (a flipped plane measured the same), so is Whitted's.
     image = core.render(emitter_over_floor(flip=flip),
-                        core.RenderSettings(samples=16, area_samples=64, threads=1)).image
+                        core.RenderSettings(samples=16, area_samples=64, threads=1,
+                                            mesh_light_picking=picking)).image
     expected = square_form_factor_radiance(5.0, 1.0, 1.0, 1.2)
     assert image[..., :3].mean() == pytest.approx(expected, rel=2e-3)
 
