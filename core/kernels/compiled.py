@@ -48,6 +48,7 @@ from . import (
 )
 from .compiled_bump import COMPILED_PERTURB_OPS
 from .instanced import InstancedBuild
+from .light_tree import packed_nodes
 
 _FRESNEL = {"exact": kfresnel.EXACT, "schlick": kfresnel.SCHLICK}
 # Stand-ins for the transmittance kernel's unused arguments (a colour table, or a filter).
@@ -220,20 +221,18 @@ def albedo(table, material, uv, p, n, attribute=None) -> np.ndarray:
 def mesh_light_arrays(light, tree: bool = True) -> tuple:
     """The emissive triangles as core/kernels/light.py's `mesh` tuple (stand-ins for other
     lights): corners (T,9), radiance (T,3), unit normal (T,3), area·total/weight (T,), the
-    CDF, the areas, the light tree's centres, radii, powers, leaves and leaf planes
-    (core/scene/light_tree.py), and whether to pick by the tree."""
+    CDF, the areas, the light tree's packed nodes and leaves (core/kernels/light_tree.py),
+    and whether to pick by the tree."""
     if not isinstance(light, MeshLight):
         return (np.zeros((1, 9)), np.zeros((1, 3)), np.zeros((1, 3)), np.zeros(1), np.ones(1),
-                np.zeros(1), np.zeros((2, 3)), np.zeros(2), np.zeros(2),
-                np.zeros(1, np.int64), np.zeros((1, 4)), False)
+                np.zeros(1), np.zeros((2, 9)), np.zeros(1, np.int64), False)
     with np.errstate(divide="ignore", invalid="ignore"):
         scale = np.where(light.weight > 0, light.area * light.total / light.weight, 0.0)
-    t = light.tree if tree else None
+    nodes, leaf = ((packed_nodes(light.tree), light.tree.leaf) if tree else
+                   (np.zeros((2, 9)), np.zeros(1, np.int64)))
     return (np.ascontiguousarray(light.corners.reshape(-1, 9)), light.radiance,
-            np.ascontiguousarray(light.normal), scale, light.cdf, light.area,
-            *((t.center, t.radius, t.power, t.leaf, t.plane) if tree else
-              (np.zeros((2, 3)), np.zeros(2), np.zeros(2), np.zeros(1, np.int64),
-               np.zeros((1, 4)))), tree)
+            np.ascontiguousarray(light.normal), scale, light.cdf, light.area, nodes, leaf,
+            tree)
 
 
 def world_light_arrays(light) -> tuple:

@@ -7,6 +7,7 @@ import numpy as np
 
 from ..reference.microfacet import SMALLEST_COS
 from ..scene.emitters import MESH_SHADOW_MARGIN
+from ..scene.light_tree import MAX_CUT
 from . import helper, kernel
 from .fresnel import fresnel
 from .geometry import offset_one
@@ -116,13 +117,12 @@ def _pick(cdf, u):
 
 
 @helper
-def _mesh_sample(mesh, sums, p, ns, i, u1, u2):
+def _mesh_sample(mesh, sums, k, p, ns, i, u1, u2):
     """A point on the emissive triangles, chosen by the light tree (whose cut at point i
-    `sums` holds) or by area × radiance (MeshLight.incident)."""
-    corners, radiance, normal, scale, cdf, area, center, radius, power, leaf, plane, \
-        use_tree = mesh
+    sums[:k] holds) or by area × radiance (MeshLight.incident)."""
+    corners, radiance, normal, scale, cdf, area, nodes, leaf, use_tree = mesh
     if use_tree:
-        t, u, prob = tree_pick(center, radius, power, leaf, plane, sums, p, ns, i, u1)
+        t, u, prob = tree_pick(nodes, leaf, sums, k, p, ns, i, u1)
         inv_pdf = area[t] / prob if prob > 0 else 0.0
     else:
         t, u = _pick(cdf, u1)
@@ -140,7 +140,7 @@ def _mesh_sample(mesh, sums, p, ns, i, u1, u2):
 
 
 @helper
-def _incident(L, mesh, sums, world, p, ns, i, u1, u2, E):
+def _incident(L, mesh, sums, k, world, p, ns, i, u1, u2, E):
     """(wi, distance, irradiance E) of one light sample."""
     kind = L[TYPE]
     if kind == WORLD:
@@ -148,7 +148,7 @@ def _incident(L, mesh, sums, world, p, ns, i, u1, u2, E):
                                   L[UNIFORM_SPHERE] > 0, L[DET], ns, i, u1, u2, E)
         return wx, wy, wz, np.inf, E[0, 0], E[0, 1], E[0, 2]
     if kind == MESH:
-        return _mesh_sample(mesh, sums, p, ns, i, u1, u2)
+        return _mesh_sample(mesh, sums, k, p, ns, i, u1, u2)
     if kind == SUN:
         wx, wy, wz, dist, e = -L[DIR], -L[DIR + 1], -L[DIR + 2], np.inf, L[POWER]
     elif kind == AREA:
@@ -234,8 +234,9 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
     E = np.empty(3)
     G = np.empty(3)
     world_E = np.empty((1, 3))
-    tree = L[TYPE] == MESH and mesh[11]
-    sums = np.empty(cut_size(mesh[9]))     # the light tree's cut at the point (light_tree.py)
+    tree = L[TYPE] == MESH and mesh[8]
+    sums = np.empty(MAX_CUT)     # the light tree's cut at the point (light_tree.py)
+    cut = 1
     s = 0
     for i in range(len(p)):
         m = material[i]
@@ -248,7 +249,8 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
         count = counts[i]
         cols, rows = grid_shape(count)
         if tree:
-            cut_weights(mesh[6], mesh[7], mesh[8], mesh[10], p, ns, i, sums)
+            cut = cut_size(len(mesh[7]), count)
+            cut_weights(mesh[6], len(mesh[7]), p, ns, i, sums, cut)
         for j in range(count):
             if not sampled:
                 u1 = u2 = 0.0
@@ -257,8 +259,8 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
             else:
                 u1 = (j % cols + uniform(key[i], salt0)) / cols
                 u2 = (j // cols + uniform(key[i], salt1)) / rows
-            wx, wy, wz, dist, E[0], E[1], E[2] = _incident(L, mesh, sums, world, p, ns, i,
-                                                           u1, u2, world_E)
+            wx, wy, wz, dist, E[0], E[1], E[2] = _incident(L, mesh, sums, cut, world, p, ns,
+                                                           i, u1, u2, world_E)
             cos = ns[i, 0] * wx + ns[i, 1] * wy + ns[i, 2] * wz
             if not (cos > 0 and ng[i, 0] * wx + ng[i, 1] * wy + ng[i, 2] * wz > 0
                     and max(E[0], max(E[1], E[2])) > 0):

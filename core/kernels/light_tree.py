@@ -1,48 +1,61 @@
 """The light tree's walk (core/scene/light_tree.py pick) for one light sample, compiled:
-the same operations in the same order, so both back ends pick the same triangle."""
+the same operations in the same order, so both back ends pick the same triangle.
+
+The tree comes packed (packed_nodes): one row per node of its sphere's centre and radius,
+its power and, for a leaf, its triangle's plane, so that a step down reads two adjacent
+rows rather than four arrays (the walk is bound by memory latency)."""
 import math
 
 import numpy as np
 
-from ..scene.light_tree import CUT
-from . import helper, kernel
+from ..scene.light_tree import CUT_PER_SAMPLE, MAX_CUT
+from . import helper
 
 _BELOW_ONE = float(np.nextafter(1.0, 0.0))    # a constant: libm's nextafter per step cost
+CX, CY, CZ, R, POWER, NX, NY, NZ, OFFSET = range(9)
+
+
+def packed_nodes(tree) -> np.ndarray:
+    """LightTree's arrays as one (2L, 9) array, heap order."""
+    planes = np.zeros((len(tree.power), 4))
+    planes[tree.leaves:] = tree.plane
+    return np.ascontiguousarray(np.column_stack([tree.center, tree.radius, tree.power,
+                                                 planes]))
 
 
 @helper
-def _importance(center, radius, power, node, p, ns, i):
+def _importance(nodes, node, p, ns, i):
     """core/scene/light_tree.py importance with the receiver term (a shading point), as a
     numerator, a denominator and the distance to the sphere less its radius (0 inside)."""
-    dx, dy, dz = center[node, 0] - p[i, 0], center[node, 1] - p[i, 1], center[node, 2] - p[i, 2]
+    dx, dy, dz = nodes[node, CX] - p[i, 0], nodes[node, CY] - p[i, 1], nodes[node, CZ] - p[i, 2]
     d2 = dx * dx + dy * dy + dz * dz
-    r = radius[node]
+    r = nodes[node, R]
     gap = math.sqrt(d2) - r
     nd = ns[i, 0] * dx + ns[i, 1] * dy + ns[i, 2] * dz
     # selects, not branches: which way a node goes is as good as random
     outside = gap > 0
-    num = power[node] * max(min(gap, nd + r), 0.0) if outside else power[node]
+    power = nodes[node, POWER]
+    num = power * max(min(gap, nd + r), 0.0) if outside else power
     den = gap * d2 if outside else r * r
     return num, den, gap if outside else 0.0
 
 
 @helper
-def _leaf_importance(center, radius, power, plane, node, p, ns, i):
+def _leaf_importance(nodes, node, p, ns, i):
     """_importance of a leaf, times the emitter's cosine (LightTree.plane)."""
-    num, den, gap = _importance(center, radius, power, node, p, ns, i)
+    num, den, gap = _importance(nodes, node, p, ns, i)
     if gap > 0:
-        k = node - len(plane)
-        e = abs(plane[k, 0] * p[i, 0] + plane[k, 1] * p[i, 1] + plane[k, 2] * p[i, 2]
-                - plane[k, 3])
-        num, den = num * e, den * (gap + radius[node])
+        e = abs(nodes[node, NX] * p[i, 0] + nodes[node, NY] * p[i, 1]
+                + nodes[node, NZ] * p[i, 2] - nodes[node, OFFSET])
+        num, den = num * e, den * (gap + nodes[node, R])
     return num, den
 
 
 @helper
-def _step(wl, wr, power, left, u, prob):
+def _step(wl, wr, nodes, left, u, prob):
     """Down to the left child or the right one: (child, u stretched, probability)."""
     if wl + wr <= 0:       # both behind the surface: by power (those samples are unlit)
-        wl, wr = power[left], power[left + 1]
+        wl, wr = nodes[left, POWER], nodes[left + 1, POWER]
     pl = wl / (wl + wr)
     go_left = u < pl
     share = pl if go_left else 1.0 - pl
@@ -50,34 +63,35 @@ def _step(wl, wr, power, left, u, prob):
     return left + (0 if go_left else 1), min(max(u, 0.0), _BELOW_ONE), prob * share
 
 
-@kernel
-def cut_size(leaf):
-    return min(len(leaf), CUT)
+@helper
+def cut_size(leaves, count):
+    """core/scene/light_tree.py cut_size."""
+    k = CUT_PER_SAMPLE
+    while 2 * k <= CUT_PER_SAMPLE * count and 2 * k <= MAX_CUT:
+        k *= 2
+    return min(k, leaves)
 
 
 @helper
-def cut_weights(center, radius, power, plane, p, ns, i, sums):
-    """core/scene/light_tree.py cut_weights at point i, into sums (K,)."""
-    k = len(sums)
-    leaves = len(plane)
+def cut_weights(nodes, leaves, p, ns, i, sums, k):
+    """core/scene/light_tree.py cut_weights at point i, into sums[:k]."""
     total = 0.0
     for j in range(k):
         if k == leaves:
-            num, den = _leaf_importance(center, radius, power, plane, k + j, p, ns, i)
+            num, den = _leaf_importance(nodes, k + j, p, ns, i)
         else:
-            num, den, _ = _importance(center, radius, power, k + j, p, ns, i)
+            num, den, _ = _importance(nodes, k + j, p, ns, i)
         total += num / den if num > 0 else 0.0
         sums[j] = total
     if not total > 0:
         for j in range(k):
-            total = power[k + j] if j == 0 else total + power[k + j]
+            total = nodes[k + j, POWER] if j == 0 else total + nodes[k + j, POWER]
             sums[j] = total
 
 
 @helper
-def _pick_in_cut(sums, u):
-    """core/scene/light_tree.py _pick_in_cut for one point."""
-    k = len(sums)
+def _pick_in_cut(sums, k, u):
+    """core/scene/light_tree.py _pick_in_cut for one point (its cut: sums[:k])."""
     total = sums[k - 1]
     target = u * total
     lo, hi = 0, k
@@ -95,20 +109,20 @@ def _pick_in_cut(sums, u):
 
 
 @helper
-def tree_pick(center, radius, power, leaf, plane, sums, p, ns, i, u):
+def tree_pick(nodes, leaf, sums, k, p, ns, i, u):
     """(triangle, u stretched back to [0, 1), probability of the triangle; 0 for none) at
-    point i, whose cut's running sums are `sums` (cut_weights)."""
+    point i, whose cut's running sums are sums[:k] (cut_weights)."""
     leaves = len(leaf)
-    j, u, prob = _pick_in_cut(sums, u)
-    node = len(sums) + j
+    j, u, prob = _pick_in_cut(sums, k, u)
+    node = k + j
     while 2 * node < leaves:       # children that are inner nodes
         left = 2 * node
-        nl, dl, _ = _importance(center, radius, power, left, p, ns, i)
-        nr, dr, _ = _importance(center, radius, power, left + 1, p, ns, i)
-        node, u, prob = _step(nl * dr, nr * dl, power, left, u, prob)
+        nl, dl, _ = _importance(nodes, left, p, ns, i)
+        nr, dr, _ = _importance(nodes, left + 1, p, ns, i)
+        node, u, prob = _step(nl * dr, nr * dl, nodes, left, u, prob)
     if node < leaves:              # then the leaves, unless the cut was made of them
         left = 2 * node
-        nl, dl = _leaf_importance(center, radius, power, plane, left, p, ns, i)
-        nr, dr = _leaf_importance(center, radius, power, plane, left + 1, p, ns, i)
-        node, u, prob = _step(nl * dr, nr * dl, power, left, u, prob)
+        nl, dl = _leaf_importance(nodes, left, p, ns, i)
+        nr, dr = _leaf_importance(nodes, left + 1, p, ns, i)
+        node, u, prob = _step(nl * dr, nr * dl, nodes, left, u, prob)
     return leaf[node - leaves], u, prob

@@ -192,7 +192,7 @@ def _light_samples(sp, beta, sample, branch, key, table, light, li, lobes, gener
     if getattr(light, "needs_normal", False):     # the world: cosine-weighted about ns
         wi, dist, E = light.incident(p, u1, u2, ns)
     elif isinstance(light, MeshLight):            # by contribution towards ns, or power
-        wi, dist, E = light.incident(p, u1, u2, ns, tree=picking == "tree")
+        wi, dist, E = light.incident(p, u1, u2, ns, tree=picking == "tree", count=count)
     else:
         wi, dist, E = light.incident(p, u1, u2)
     cos = dot(ns, wi)

@@ -82,11 +82,12 @@ class MeshLight:
         """The light tree over the triangles (built on first use)."""
         return build_light_tree(self.corners, self.weight, self.normal)
 
-    def incident(self, p, u1, u2, ns=None, tree=False):
+    def incident(self, p, u1, u2, ns=None, tree=False, count=1):
         """Light samples at points p; `tree` picks the triangles by their contribution at
-        p (towards the side of ns where ns is given), else by power."""
+        p of normal ns (each point taking `count` samples, which size the tree's cut),
+        else by power."""
         if tree:
-            t, u, prob = tree_pick(self.tree, p, ns, u1)
+            t, u, prob = tree_pick(self.tree, p, ns, u1, count)
             with np.errstate(divide="ignore"):
                 inv_pdf = np.where(prob > 0, self.area[t] / prob, 0.0)    # 1 / pdf_area
         else:

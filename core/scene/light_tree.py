@@ -125,21 +125,25 @@ def importance(tree: LightTree, node: np.ndarray, p: np.ndarray,
     return num, den
 
 
-# Each shading point weighs the (up to) 64 nodes of one level of the tree at once, its cut,
-# and picks among them through their CDF; below the cut, the walk goes down child by
-# child. The cut's importances are exact per triangle for emitters of up to 64 triangles,
-# and a point's light samples share its cut (core/kernels/light.py computes it once).
-CUT = 64
+# Each shading point weighs the nodes of one level of the tree at once, its cut, and picks
+# among them through their CDF; below the cut, the walk goes down child by child. A
+# point's light samples share its cut (core/kernels/light.py computes it once per point),
+# so the cut grows with them: 16 nodes a sample, up to 256, which weigh each triangle
+# exactly on emitters of up to that many.
+CUT_PER_SAMPLE, MAX_CUT = 16, 256
 
 
-def cut_size(tree: LightTree) -> int:
-    return min(tree.leaves, CUT)
+def cut_size(leaves: int, count: int) -> int:
+    """Nodes in the cut of a point with `count` light samples: a power of two (a level)."""
+    k = CUT_PER_SAMPLE
+    while 2 * k <= CUT_PER_SAMPLE * count and 2 * k <= MAX_CUT:
+        k *= 2
+    return min(k, leaves)
 
 
-def cut_weights(tree: LightTree, p: np.ndarray, n: np.ndarray) -> np.ndarray:
-    """The running sums (N, K) of the importances of the cut's K nodes at each point, by
+def cut_weights(tree: LightTree, p: np.ndarray, n: np.ndarray, k: int) -> np.ndarray:
+    """The running sums (N, k) of the importances of the cut's k nodes at each point, by
     power where all of them are behind the surface."""
-    k = cut_size(tree)
     nodes = np.arange(k, 2 * k)
     num, den = importance(tree, nodes[None, :], p[:, None, :], n[:, None, :])
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -166,24 +170,26 @@ def _pick_in_cut(sums: np.ndarray, u: np.ndarray):
 
 
 _BELOW_ONE = float(np.nextafter(1.0, 0.0))
-_ROWS = 8192        # points per pass: the cut's arrays stay a few MB
+_ROWS = 2048        # points per pass: the cut's arrays stay a few MB
 
 
-def pick(tree: LightTree, p: np.ndarray, n: np.ndarray, u: np.ndarray):
-    """For each point, a triangle (index into the mesh light), u stretched back to [0, 1)
-    within the choice, and the probability of having chosen that triangle (0 for none)."""
+def pick(tree: LightTree, p: np.ndarray, n: np.ndarray, u: np.ndarray, count: int = 1):
+    """For each point (with `count` light samples, which size its cut), a triangle (index
+    into the mesh light), u stretched back to [0, 1) within the choice, and the
+    probability of having chosen that triangle (0 for none)."""
     out = (np.empty(len(u), np.int64), np.empty(len(u)), np.empty(len(u)))
+    k = cut_size(tree.leaves, count)
     for start in range(0, len(u), _ROWS):
         part = slice(start, start + _ROWS)
-        for whole, piece in zip(out, _pick_rows(tree, p[part], n[part], u[part])):
+        for whole, piece in zip(out, _pick_rows(tree, p[part], n[part], u[part], k)):
             whole[part] = piece
     return out
 
 
-def _pick_rows(tree, p, n, u):
-    k, u, prob = _pick_in_cut(cut_weights(tree, p, n), np.asarray(u, np.float64))
-    node = cut_size(tree) + k
-    while node[0] < tree.leaves:       # every walk reaches the leaves together
+def _pick_rows(tree, p, n, u, k):
+    j, u, prob = _pick_in_cut(cut_weights(tree, p, n, k), np.asarray(u, np.float64))
+    node = k + j
+    while len(node) and node[0] < tree.leaves:       # every walk reaches the leaves together
         left, right = 2 * node, 2 * node + 1
         nl, dl = importance(tree, left, p, n)
         nr, dr = importance(tree, right, p, n)

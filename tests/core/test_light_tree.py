@@ -10,7 +10,7 @@ import pytest
 import core
 from core.errors import SettingsError
 from core.scene.emitters import MeshLight, emissive_triangles
-from core.scene.light_tree import CUT, pick
+from core.scene.light_tree import MAX_CUT, cut_size, pick
 from test_backends import both, close, hits_of, random_rays
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
@@ -44,7 +44,12 @@ def test_the_tree_holds_every_triangle_once_and_bounds_them(fifty):
                 gap = np.linalg.norm(mesh.corners[t] - tree.center[node], axis=1)
                 assert np.all(gap <= tree.radius[node] * (1 + 1e-12) + 1e-12)
                 node //= 2
-    assert light.tree.leaves > CUT      # the ring's cut is a level of inner nodes
+    assert light.tree.leaves > MAX_CUT      # the ring's cut is a level of inner nodes
+
+
+def test_the_cut_grows_with_the_samples_up_to_a_level_of_the_tree():
+    assert [cut_size(4096, c) for c in (1, 2, 3, 4, 16, 64)] == [16, 32, 32, 64, 256, 256]
+    assert cut_size(8, 16) == 8 and cut_size(1, 1) == 1
 
 
 def test_picks_have_the_probability_they_claim(fifty):
@@ -87,7 +92,8 @@ def test_a_mesh_light_sample_is_unbiased_against_lamberts_formula(fifty, tree):
     rng = np.random.default_rng(5)
     for k in range(len(p)):
         pp, nn = np.repeat(p[k:k + 1], count, 0), np.repeat(n[k:k + 1], count, 0)
-        wi, _, E = fifty.incident(pp, rng.random(count), rng.random(count), nn, tree=tree)
+        wi, _, E = fifty.incident(pp, rng.random(count), rng.random(count), nn, tree=tree,
+                                  count=16)
         f = E[:, 0] * np.maximum(np.einsum("ij,ij->i", wi, nn), 0.0)
         expected = lambert_irradiance(fifty, p[k], n[k])
         assert f.mean() == pytest.approx(expected, abs=5 * f.std() / np.sqrt(count))
@@ -103,7 +109,7 @@ def test_the_tree_has_less_variance_than_picking_by_power(fifty):
     u1, u2 = rng.random(len(pp)), rng.random(len(pp))
     spread = {}
     for tree in (True, False):
-        wi, _, E = fifty.incident(pp, u1, u2, nn, tree=tree)
+        wi, _, E = fifty.incident(pp, u1, u2, nn, tree=tree, count=16)
         f = (E[:, 0] * np.maximum(np.einsum("ij,ij->i", wi, nn), 0.0)).reshape(-1, count)
         spread[tree] = np.sqrt(f.var(axis=1).mean())
     assert spread[True] < 0.25 * spread[False]
