@@ -11,7 +11,7 @@ from ..scene.light_tree import MAX_CUT
 from . import helper, kernel
 from .fresnel import fresnel
 from .geometry import offset_one
-from .light_tree import cut_size, cut_weights, tree_pick
+from .light_tree import cut_size, cut_weights, tree_pick, worth_a_walk
 from .microfacet import albedos, compensation, ggx_lobe
 from .random import grid_shape, sobol_light_sample, uniform
 from .vectors import _unit
@@ -119,9 +119,9 @@ def _pick(cdf, u):
 @helper
 def _mesh_sample(mesh, sums, k, p, ns, i, u1, u2):
     """A point on the emissive triangles, chosen by the light tree (whose cut at point i
-    sums[:k] holds) or by area × radiance (MeshLight.incident)."""
-    corners, radiance, normal, scale, cdf, area, nodes, leaf, use_tree = mesh
-    if use_tree:
+    sums[:k] holds) or, where k is 0, by area × radiance (MeshLight.incident)."""
+    corners, radiance, normal, scale, cdf, area, nodes, leaf, _ = mesh
+    if k > 0:
         t, u, prob = tree_pick(nodes, leaf, sums, k, p, ns, i, u1)
         inv_pdf = area[t] / prob if prob > 0 else 0.0
     else:
@@ -236,7 +236,6 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
     world_E = np.empty((1, 3))
     tree = L[TYPE] == MESH and mesh[8]
     sums = np.empty(MAX_CUT)     # the light tree's cut at the point (light_tree.py)
-    cut = 1
     s = 0
     for i in range(len(p)):
         m = material[i]
@@ -248,7 +247,8 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
             continue
         count = counts[i]
         cols, rows = grid_shape(count)
-        if tree:
+        cut = 0         # 0: by power
+        if tree and worth_a_walk(mesh[6], p, i):
             cut = cut_size(len(mesh[7]), count)
             cut_weights(mesh[6], len(mesh[7]), p, ns, i, sums, cut)
         for j in range(count):

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from ..scene.light_tree import CUT_PER_SAMPLE, MAX_CUT
+from ..scene.light_tree import CUT_PER_SAMPLE, FAR2, MAX_CUT
 from . import helper
 
 _BELOW_ONE = float(np.nextafter(1.0, 0.0))    # a constant: libm's nextafter per step cost
@@ -61,6 +61,13 @@ def _step(wl, wr, nodes, left, u, prob):
     share = pl if go_left else 1.0 - pl
     u = (u - (0.0 if go_left else pl)) / share
     return left + (0 if go_left else 1), min(max(u, 0.0), _BELOW_ONE), prob * share
+
+
+@helper
+def worth_a_walk(nodes, p, i):
+    """core/scene/light_tree.py worth_a_walk at point i."""
+    dx, dy, dz = nodes[1, CX] - p[i, 0], nodes[1, CY] - p[i, 1], nodes[1, CZ] - p[i, 2]
+    return nodes[1, R] * nodes[1, R] >= FAR2 * (dx * dx + dy * dy + dz * dz)
 
 
 @helper

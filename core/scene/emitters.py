@@ -16,7 +16,7 @@ from functools import cached_property
 import numpy as np
 
 from .instances import instance_triangle_materials, prototypes
-from .light_tree import LightTree, build_light_tree
+from .light_tree import LightTree, build_light_tree, worth_a_walk
 from .light_tree import pick as tree_pick
 from .lights import _safe_normalize
 from .world_light import WorldLight
@@ -86,16 +86,17 @@ class MeshLight:
         """Light samples at points p; `tree` picks the triangles by their contribution at
         p of normal ns (each point taking `count` samples, which size the tree's cut),
         else by power."""
-        if tree:
-            t, u, prob = tree_pick(self.tree, p, ns, u1, count)
+        t, u = self.pick(u1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            # pdf_area = weight_t / total / area_t
+            inv_pdf = np.where(self.weight[t] > 0,
+                               self.area[t] * self.total / self.weight[t], 0.0)
+        near = np.flatnonzero(worth_a_walk(self.tree, p)) if tree else []
+        if len(near):
+            t_near, u_near, prob = tree_pick(self.tree, p[near], ns[near], u1[near], count)
+            t[near], u[near] = t_near, u_near
             with np.errstate(divide="ignore"):
-                inv_pdf = np.where(prob > 0, self.area[t] / prob, 0.0)    # 1 / pdf_area
-        else:
-            t, u = self.pick(u1)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                # pdf_area = weight_t / total / area_t
-                inv_pdf = np.where(self.weight[t] > 0,
-                                   self.area[t] * self.total / self.weight[t], 0.0)
+                inv_pdf[near] = np.where(prob > 0, self.area[t_near] / prob, 0.0)
         root = np.sqrt(u)
         b1, b2 = 1.0 - root, u2 * root      # uniform on the triangle (Shirley)
         c = self.corners[t]

@@ -141,6 +141,20 @@ def cut_size(leaves: int, count: int) -> int:
     return min(k, leaves)
 
 
+# Where the whole emitter's sphere is small as seen from the point (radius under a quarter
+# of the distance), the triangles' distances differ by less than (5/3)² in 1/d²: the walk
+# would pick nearly as power does, at twice its cost, so such points pick by power.
+FAR2 = 1.0 / 16.0
+
+
+def worth_a_walk(tree: LightTree, p: np.ndarray) -> np.ndarray:
+    """Whether each point is near enough to the emitter for the tree to pick its triangles
+    (core/kernels/light_tree.py worth_a_walk)."""
+    c, r = tree.center[1], tree.radius[1]
+    dx, dy, dz = c[0] - p[:, 0], c[1] - p[:, 1], c[2] - p[:, 2]
+    return r * r >= FAR2 * (dx * dx + dy * dy + dz * dz)
+
+
 def cut_weights(tree: LightTree, p: np.ndarray, n: np.ndarray, k: int) -> np.ndarray:
     """The running sums (N, k) of the importances of the cut's k nodes at each point, by
     power where all of them are behind the surface."""

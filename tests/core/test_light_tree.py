@@ -10,7 +10,7 @@ import pytest
 import core
 from core.errors import SettingsError
 from core.scene.emitters import MeshLight, emissive_triangles
-from core.scene.light_tree import MAX_CUT, cut_size, pick
+from core.scene.light_tree import MAX_CUT, cut_size, pick, worth_a_walk
 from test_backends import both, close, hits_of, random_rays
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
@@ -128,6 +128,19 @@ def test_the_back_ends_pick_the_same_triangles(build, picking):
     ia, ib = np.lexsort((a.d[:, 0], a.sample)), np.lexsort((b.d[:, 0], b.sample))
     for name in ("o", "d", "tmax", "L", "sample"):
         close(getattr(a, name)[ia], getattr(b, name)[ib])
+
+
+def test_points_far_from_the_emitter_pick_by_power():
+    light = emissive_triangles(lamp_head(16, 12))        # a ring of radius 0.45 at z 0.35
+    p = np.array([[0.0, 0.0, 0.0], [0.3, 0.0, 0.6], [0.0, 0.0, 20.0], [15.0, 0.0, 0.0]])
+    assert worth_a_walk(light.tree, p).tolist() == [True, True, False, False]
+    n = np.tile([0.0, 0.0, 1.0], (4, 1))
+    u1, u2 = np.full(4, 0.37), np.full(4, 0.61)
+    by_tree = light.incident(p, u1, u2, n, tree=True, count=16)
+    by_power = light.incident(p, u1, u2, n, tree=False)
+    for a, b in zip(by_tree, by_power):
+        assert np.array_equal(a[2:], b[2:])
+        assert not np.allclose(a[:2], b[:2])
 
 
 def test_a_bad_picking_is_a_settings_error():
