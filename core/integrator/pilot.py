@@ -1,13 +1,16 @@
-"""The pilot of a render: a few rows of the frame, traced with the render's knobs.
+"""The pilot of a render: a few bands of the frame, traced with the render's knobs.
 
-The rows are evenly spaced from top to bottom, each a window of the frame's full width,
-so that sky, glass, mirrors and lit floor are all met in their share, and traced at the
-frame's own resolution, so that a pixel costs and spreads what it will in the render.
-Whole rows, not small squares: a row is one batch as long as a render's, so the kernels'
-per-call cost weighs on each ray as it will then (8x8 squares of 4 samples made a ray
-look twice as dear). The first row builds the whole scene's BVH, and the others reuse
-it. One thread traces them; then the first few again, as many at a time as the render
-has threads, which measures what the threads give now (threads_speedup).
+The bands (a few whole rows each) are evenly spaced from top to bottom, each of the
+frame's full width, so that sky, glass, mirrors and lit floor are all met in their share,
+and traced at the frame's own resolution, so that a pixel costs and spreads what it will
+in the render. Bands of at least BAND_RAYS camera samples, not single rows or small
+squares: a band is a batch of the kind a render traces, so the kernels' per-call cost
+weighs on each ray about as it will then (8x8 squares of 4 samples made a ray look twice
+as dear, single rows of 960 pixels 1.3-1.5x). What is left of that cost, a batch's fixed
+Python, is timed apart (batch_overhead) and priced by the render's batch count. The first
+band builds the whole scene's BVH, and the others reuse it. One thread traces them; then
+two of them again on the render's threads, which measures what the threads give now
+(threads_speedup).
 """
 from __future__ import annotations
 
@@ -26,12 +29,11 @@ from .render import prepare_backend, render
 from .time_limit import check_time
 
 PILOT_CAMERA_RAYS = 49152     # about this many camera samples in all rows together
-MIN_ROWS, MAX_ROWS = 4, 64
-SPEEDUP_RAYS = 16384          # camera samples of the block that times the threads
-SPEEDUP_PAIRS = 2             # times it is traced on one thread and on all, in turn
+BAND_RAYS = 4096              # camera samples of a band at least: a batch of a render's kind
+MIN_BANDS, MAX_BANDS = 4, 64
 OUTLIER = 3.0                 # a row this much dearer per priced ray than the median's
 TINY_CHUNK = 32               # camera rays per chunk when the batches' own cost is timed
-OVERHEAD_ROWS = 2             # rows traced again to time it
+OVERHEAD_ROWS = 2             # bands traced again to time the batches and the threads
 
 
 @dataclass
@@ -94,12 +96,16 @@ def pilot_settings(settings: RenderSettings) -> RenderSettings:
 
 
 def pilot_windows(width: int, height: int, samples: int) -> list[tuple[int, int, int, int]]:
-    """Rows of the frame, evenly spaced from top to bottom; the whole frame if it is small."""
-    wanted = min(MAX_ROWS, max(MIN_ROWS, PILOT_CAMERA_RAYS // (width * samples)))
-    if wanted >= height:
+    """Bands of BAND_RAYS camera samples or more, of whole rows, evenly spaced from top to
+    bottom (MIN_BANDS at least); the whole frame if it is small."""
+    per_row = width * samples
+    band = max(1, math.ceil(BAND_RAYS / per_row))
+    wanted = min(MAX_BANDS, max(MIN_BANDS, PILOT_CAMERA_RAYS // (per_row * band)))
+    if wanted * band >= height:
         return [(0, 0, width, height)]
-    rows = sorted({int((r + 0.5) * height / wanted) for r in range(wanted)})
-    return [(0, y, width, y + 1) for y in rows]
+    tops = sorted({min(int((r + 0.5) * height / wanted + 0.5 - band / 2), height - band)
+                   for r in range(wanted)})
+    return [(0, max(y, 0), width, max(y, 0) + band) for y in tops]
 
 
 def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
@@ -144,16 +150,14 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
     per_render = float(np.median(fixed[1:])) if len(fixed) > 1 else fixed[0] - build[0]
     # Timing the batches and the threads costs more traces: only where they fit in the
     # pilot's time (the calibrated speed-up serves otherwise).
-    per_sample = trace / max(rays["camera"], 1)
     fits = lambda seconds: (time_limit is None  # noqa: E731
                             or time.perf_counter() - start + seconds <= time_limit)
     typical_row = float(np.median([t for t, _, _ in row_times]))
     overhead = (batch_overhead(scene, knobs, windows, row_times, geometry)
                 if fits(3 * OVERHEAD_ROWS * typical_row) else 0.0)
     threads = settings.thread_count
-    speedup_cost = SPEEDUP_PAIRS * SPEEDUP_RAYS * per_sample * (1 + 1 / max(threads, 1))
-    speedup = (threads_speedup(scene, knobs, windows, geometry, threads, overhead)
-               if fits(speedup_cost) else None)
+    speedup = (threads_speedup(scene, knobs, windows, row_times, geometry, threads, overhead)
+               if fits(OVERHEAD_ROWS * typical_row / max(threads, 1)) else None)
     return Pilot(pixels=pixels, samples=knobs.samples, rays=rays, trace_seconds=trace,
                  batch_seconds=overhead, batches_per_chunk=batches / max(chunks, 1),
                  refined_share=refined / max(pixels, 1),
@@ -171,9 +175,7 @@ def batch_overhead(scene, knobs, windows, row_times, geometry) -> float:
     render then runs the pilot's batches again."""
     if len(windows) < 2:
         return 0.0
-    by_cost = sorted(range(len(windows)), key=lambda i: row_times[i][0])
-    middle = len(by_cost) // 2
-    typical = by_cost[max(middle - OVERHEAD_ROWS // 2, 0):][:OVERHEAD_ROWS]
+    typical = typical_bands(row_times)
     tiny = replace(knobs, chunk_size=max(TINY_CHUNK, knobs.samples))
     per_batch = []
     for i in typical:
@@ -185,30 +187,32 @@ def batch_overhead(scene, knobs, windows, row_times, geometry) -> float:
     return max(float(np.mean(per_batch)), 0.0) if per_batch else 0.0
 
 
-def threads_speedup(scene, knobs, windows, geometry, threads: int,
+def threads_speedup(scene, knobs, windows, row_times, geometry, threads: int,
                     batch_seconds: float = 0.0):
-    """What `threads` threads give over one now, on this machine as loaded as it is: one
-    block of rows traced on one thread, then on `threads`, one chunk a thread. (These cores
-    are shared: two threads gave 1.0x one under load and 1.8x an hour later, so a figure
-    calibrated once could be far off.) The block's batches cost `batch_seconds` each of
-    Python, which holds the GIL, once on any number of threads; the speed-up is that of
-    the rest, the rays, whose batches in a render are long enough for the Python to be
-    small. (Timed whole, a block in chunks of 1,024 rays measured 1.0x where the render
-    then ran at 1.8x.) None with one thread."""
+    """What `threads` threads give over one now, on this machine as loaded as it is: the
+    bands of median cost traced again on `threads`, one chunk a thread, against their
+    single-thread trace. (These cores are shared: two threads gave 1.0x one under load
+    and 1.8x an hour later, so a figure calibrated once could be far off.) Each batch
+    costs `batch_seconds` of Python, which holds the GIL, on any number of threads; the
+    speed-up is that of the rest, the rays, whose batches in a render are long enough for
+    the Python to be small. (A block timed whole in chunks of 1,024 rays measured 1.0x
+    where the render then ran at 1.8x.) None with one thread."""
     if threads <= 1 or len(windows) < 2:
         return None
-    cam = scene.camera
-    rows = max(1, min(cam.height, SPEEDUP_RAYS // (cam.width * knobs.samples)))
-    y0 = min(windows[len(windows) // 2][1], cam.height - rows)
-    block = (0, y0, cam.width, y0 + rows)
-    chunk = max(knobs.samples, cam.width * rows * knobs.samples // threads)
-
-    def rays_seconds(n: int) -> float:
-        stats = render(scene, replace(knobs, threads=n, chunk_size=chunk), window=block,
-                       passes=(), geometry=geometry).stats
-        return max(wall_seconds(stats) - batch_seconds * stats["batches"], 0.0)
-
-    # In turn and the fastest of each: a short block is easily preempted on shared cores.
-    pairs = [(rays_seconds(1), rays_seconds(threads)) for _ in range(SPEEDUP_PAIRS)]
-    one, many = min(p[0] for p in pairs), min(p[1] for p in pairs)
+    one = many = 0.0
+    for i in typical_bands(row_times):
+        x0, y0, x1, y1 = windows[i]
+        chunk = max(knobs.samples, (x1 - x0) * (y1 - y0) * knobs.samples // threads)
+        stats = render(scene, replace(knobs, threads=threads, chunk_size=chunk),
+                       window=windows[i], passes=(), geometry=geometry).stats
+        seconds, _, batches = row_times[i]
+        one += max(seconds - batch_seconds * batches, 0.0)
+        many += max(wall_seconds(stats) - batch_seconds * stats["batches"], 0.0)
     return float(np.clip(one / many, 1.0, threads)) if many > 0 else None
+
+
+def typical_bands(row_times) -> list[int]:
+    """OVERHEAD_ROWS bands of median cost (their indices): neither sky nor the dearest glass."""
+    by_cost = sorted(range(len(row_times)), key=lambda i: row_times[i][0])
+    middle = len(by_cost) // 2
+    return by_cost[max(middle - OVERHEAD_ROWS // 2, 0):][:OVERHEAD_ROWS]

@@ -124,11 +124,14 @@ def test_more_batches_for_the_same_rays_in_smaller_chunks(scene):
     assert small["batches"] > 10 * big["batches"]
 
 
-def test_pilot_rows_spread_over_the_frame():
-    rows = pilot_windows(1920, 1080, 4)
-    assert 4 <= len(rows) <= 64 and all(w[2] - w[0] == 1920 for w in rows)
-    ys = [w[1] for w in rows]
-    assert ys[0] < 1080 / len(rows) and ys[-1] > 1080 * (1 - 1 / len(rows))
+def test_pilot_bands_spread_over_the_frame_each_a_batch_of_a_render_s_kind():
+    bands = pilot_windows(1920, 1080, 4)
+    assert 4 <= len(bands) <= 64 and all(w[2] - w[0] == 1920 for w in bands)
+    assert all((w[3] - w[1]) * 1920 * 4 >= 4096 for w in bands)
+    ys = [w[1] for w in bands]
+    assert ys == sorted(ys) and all(a[3] <= b[1] for a, b in zip(bands, bands[1:]))
+    assert ys[0] < 1080 / len(bands) and ys[-1] > 1080 * (1 - 1 / len(bands))
+    assert all(0 <= w[1] < w[3] <= 1080 for w in bands)
     assert pilot_windows(32, 18, 4) == [(0, 0, 32, 18)]
 
 
