@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from dataclasses import replace
@@ -150,9 +151,11 @@ def report_lines(result: dict, image: str) -> list[str]:
     lines = [
         "## Render to a target (bench/accuracy/prediction.py)", "",
         f"Measured {result['date']} on this 2-core machine (shared with other work while it "
-        f"ran), costs: {result['costs']}. `core.predict` traces a pilot of a few rows of the "
-        "frame (core/integrator/pilot.py); targets pick the samples from it and refine in "
-        "passes (core/integrator/target.py).", "",
+        f"ran{', ' + result['load'] if result.get('load') else ''}), costs: "
+        f"{result['costs']}. `core.predict` traces a pilot of a few bands of the frame's "
+        "rows, each a batch of the kind a render traces, and times in it what a batch costs "
+        "besides its rays and what the threads give (core/integrator/pilot.py); targets "
+        "pick the samples from it and refine in passes (core/integrator/target.py).", "",
         f"![predicted against measured]({image})", "",
         f"- **Time** within ±30 %: {share(t, lambda r: 0.7 <= r['ratio'] <= 1.3)} renders; "
         f"predicted/measured from {min(r['ratio'] for r in t):.2f} to "
@@ -187,11 +190,13 @@ def main() -> None:
     args = ap.parse_args()
     q = QUICK if args.quick else {}
     core.render(load("three_spheres", 32, 18)[0])          # kernels loaded before any timing
+    before = os.getloadavg()[0]
     result = {"date": date.today().isoformat(), "costs": load_calibration().source,
               "time": time_rows(q.get("scenes", SCENES), q.get("time_sizes", TIME_SIZES))}
     result["target"], result["budget"], result["estimate"] = target_rows(
         q.get("scenes", SCENES), q.get("target_size", TARGET_SIZE), q.get("sweep", SWEEP),
         q.get("reference", REFERENCE_SAMPLES), q.get("budgets", BUDGETS))
+    result["load"] = f"load average {before:.1f} before, {os.getloadavg()[0]:.1f} after"
     docs = ROOT / ("out/prediction-quick" if args.quick else "docs")
     (docs / "images").mkdir(parents=True, exist_ok=True)
     (docs / "prediction.json").write_text(json.dumps(result, indent=1) + "\n")

@@ -9,8 +9,8 @@ weighs on each ray about as it will then (8x8 squares of 4 samples made a ray lo
 as dear, single rows of 960 pixels 1.3-1.5x). What is left of that cost, a batch's fixed
 Python, is timed apart (batch_overhead) and priced by the render's batch count. The first
 band builds the whole scene's BVH, and the others reuse it. One thread traces them; then
-two of them again on the render's threads, which measures what the threads give now
-(threads_speedup).
+a compiled loop on one thread and on the render's threads measures what the cores give
+now (core/integrator/cores.py).
 """
 from __future__ import annotations
 
@@ -24,7 +24,8 @@ from ..scene.scene import Scene
 from ..settings import RenderSettings
 from ..wavefront.adaptive import refinement_stages
 from ..wavefront.rays import RAY_KINDS
-from .calibration import traced_seconds, wall_seconds
+from .calibration import traced_seconds
+from .cores import compute_speedup
 from .render import prepare_backend, render
 from .time_limit import check_time
 
@@ -46,7 +47,7 @@ class Pilot:
     build_seconds: float        # the scene's BVH and stages, built once
     fixed_seconds: float        # what any render costs besides that and its rays
     squared_error: float | None  # mean squared standard error per pixel, display units
-    speedup: float | None = None  # of the render's threads over one, measured (None: one)
+    speedup: float | None = None  # of the cores for the render's threads, now (None: one)
     batch_seconds: float = 0.0  # Python's own cost of a batch of kernel calls, this scene
     batches_per_chunk: float = 0.0
     refined_share: float = 0.0  # of the pixels, refined by adaptive anti-aliasing
@@ -156,8 +157,7 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
     overhead = (batch_overhead(scene, knobs, windows, row_times, geometry)
                 if fits(3 * OVERHEAD_ROWS * typical_row) else 0.0)
     threads = settings.thread_count
-    speedup = (threads_speedup(scene, knobs, windows, row_times, geometry, threads, overhead)
-               if fits(OVERHEAD_ROWS * typical_row / max(threads, 1)) else None)
+    speedup = compute_speedup(threads) if fits(0.05) else None
     return Pilot(pixels=pixels, samples=knobs.samples, rays=rays, trace_seconds=trace,
                  batch_seconds=overhead, batches_per_chunk=batches / max(chunks, 1),
                  refined_share=refined / max(pixels, 1),
@@ -185,30 +185,6 @@ def batch_overhead(scene, knobs, windows, row_times, geometry) -> float:
         if extra > 0:
             per_batch.append((traced_seconds(stats) - row_times[i][0]) / extra)
     return max(float(np.mean(per_batch)), 0.0) if per_batch else 0.0
-
-
-def threads_speedup(scene, knobs, windows, row_times, geometry, threads: int,
-                    batch_seconds: float = 0.0):
-    """What `threads` threads give over one now, on this machine as loaded as it is: the
-    bands of median cost traced again on `threads`, one chunk a thread, against their
-    single-thread trace. (These cores are shared: two threads gave 1.0x one under load
-    and 1.8x an hour later, so a figure calibrated once could be far off.) Each batch
-    costs `batch_seconds` of Python, which holds the GIL, on any number of threads; the
-    speed-up is that of the rest, the rays, whose batches in a render are long enough for
-    the Python to be small. (A block timed whole in chunks of 1,024 rays measured 1.0x
-    where the render then ran at 1.8x.) None with one thread."""
-    if threads <= 1 or len(windows) < 2:
-        return None
-    one = many = 0.0
-    for i in typical_bands(row_times):
-        x0, y0, x1, y1 = windows[i]
-        chunk = max(knobs.samples, (x1 - x0) * (y1 - y0) * knobs.samples // threads)
-        stats = render(scene, replace(knobs, threads=threads, chunk_size=chunk),
-                       window=windows[i], passes=(), geometry=geometry).stats
-        seconds, _, batches = row_times[i]
-        one += max(seconds - batch_seconds * batches, 0.0)
-        many += max(wall_seconds(stats) - batch_seconds * stats["batches"], 0.0)
-    return float(np.clip(one / many, 1.0, threads)) if many > 0 else None
 
 
 def typical_bands(row_times) -> list[int]:

@@ -86,9 +86,10 @@ def extrapolate(pilot: Pilot, scene: Scene, settings: RenderSettings,
     weighted = sum(rays[k] * calibration.ray_seconds[k] for k in RAY_KINDS)
     chunks = len(pixel_ranges(cam.width * cam.height, settings.samples, settings.chunk_size))
     threads = min(settings.thread_count, chunks)
+    # A batch's Python holds the GIL: on one thread at a time, whatever the threads.
     batches = pilot.batch_seconds * pilot.render_batches(settings, cam.width * cam.height)
-    trace = ((weighted * pilot.scene_factor(calibration) + batches)
-             / speedup(pilot, calibration, threads))
+    trace = batches + weighted * pilot.scene_factor(calibration) / speedup(pilot, calibration,
+                                                                          threads)
     seconds = pilot.build_seconds + pilot.fixed_seconds + trace
     rmse = None
     if pilot.squared_error is not None:
