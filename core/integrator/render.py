@@ -147,6 +147,7 @@ class _RenderJob:
         self.scene, self.settings, self.window = scene, settings, window
         self.geometry = geometry
         self.progress, self.cancel, self.on_chunk = progress, cancel, on_chunk
+        self.kept = passes
         self.counters = Counters()
         self.cancelled = False
         stages = backend.stages_class()
@@ -170,7 +171,7 @@ class _RenderJob:
                 self.cancelled = True
                 return None
         return Tracer(stages(self.scene, self.settings, self.geometry, self.plan, self.window),
-                      self.settings, self.plan)
+                      self.settings, self.plan, light_passes="light" in self.kept)
 
     def run(self, job):
         if self.cancel is not None and self.cancel():

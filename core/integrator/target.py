@@ -25,6 +25,7 @@ from ..errors import SettingsError
 from ..limits import MAX_SAMPLES
 from ..settings import RenderSettings
 from ..wavefront.film import check_passes
+from ..wavefront.light_passes import DIVIDED, safe_divide_even_color
 from .calibration import load_calibration
 from .pilot import run_pilot
 from .predict import extrapolate, with_samples
@@ -166,6 +167,10 @@ def combine(results: list[RenderResult], passes: list[int]) -> RenderResult:
         elif name == "error":      # standard errors of independent means, weighted
             passes_out[name] = np.sqrt(sum((w * a.astype(np.float64)) ** 2
                                            for a, w in zip(arrays, weight))).astype(np.float32)
+        elif name in DIVIDED:     # a Direct or Indirect pass: the product with its colour mixes
+            colours = [r.passes[DIVIDED[name]] for r in results]
+            passes_out[name] = safe_divide_even_color(
+                mix([a * c for a, c in zip(arrays, colours)]), mix(colours))
         elif name != "samples":
             passes_out[name] = mix(arrays)
     stats = merged_stats([r.stats for r in results])

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..wavefront.film import ChunkPixels
+from ..wavefront.light_passes import Category, ambient_light
 from ..wavefront.rays import RayBatch, RayKind
 from ..wavefront.samples import SampleBuffers
 from ..wavefront.stats import Counters
@@ -35,8 +36,11 @@ class ChunkResult:
 class Tracer:
     """Traces sets of pixels with one back end's stages (one Tracer per render)."""
 
-    def __init__(self, stages, settings, plan):
+    def __init__(self, stages, settings, plan, light_passes: bool = False):
         self.stages, self.settings, self.plan = stages, settings, plan
+        # Cycles' light passes (core/wavefront/light_passes.py): the stages also tell
+        # diffuse from highlight light, and the buffers file what each stage adds.
+        self.light_passes = stages.light_passes = light_passes
         table = stages.table
         # Emission and ambient light need a stage of their own only if they exist.
         self.glows = bool(np.any(table.emission > 0) or np.any(stages.ambient_color > 0))
@@ -50,6 +54,8 @@ class Tracer:
             rays = self.stages.camera_rays(pixels, spp, stage)
         counters.rays[RayKind.CAMERA.label] += len(rays)
         buf = self.stages.buffers(len(rays))
+        if self.light_passes:
+            buf.keep_light_passes()
         self._trace(rays, buf, counters)
         with counters.timed("film"):
             refine = (buf.disagreement(spp, self.settings.adaptive_threshold)
@@ -85,8 +91,10 @@ class Tracer:
         with counters.timed("shade"):
             buf.count(rays.sample)
             if self.plan.seen_lights:
-                st.seen_lights(buf, rays, hits)
-            st.escaped(buf, rays, hits)
+                with buf.watch(rays.sample, rays.branch, rays.depth, Category.HIT):
+                    st.seen_lights(buf, rays, hits)
+            with buf.watch(rays.sample, rays.branch, rays.depth, Category.ESCAPE):
+                st.escaped(buf, rays, hits)
             found = np.flatnonzero(hits.found)
             if not len(found):
                 return None
@@ -97,8 +105,9 @@ class Tracer:
             seen = np.flatnonzero(rays.depth == 0)
             if len(seen):
                 buf.record_first_hits(seen, rays.sample, sp, st.camera)
+                buf.record_colours(seen, rays.sample, rays.beta, sp, st.table, st.fresnel)
             if self.glows:
-                st.add_emitted(buf, rays, sp)
+                self._emitted(rays, sp, buf)
         for li in self.plan.lit_lights:
             self._direct_light(sp, rays, li, generation, buf, counters)
         if not self.plan.reflection:
@@ -111,10 +120,23 @@ class Tracer:
                     counters.rays[kind.label] += int(kinds[kind])
         return children
 
+    def _emitted(self, rays, sp, buf) -> None:
+        """Emission and the ambient term; with light passes, the ambient part is then
+        refiled from Emission to Diffuse Direct (ambient light is the world's, reflected by
+        the albedo)."""
+        st = self.stages
+        with buf.watch(rays.sample, rays.branch, rays.depth, Category.HIT):
+            st.add_emitted(buf, rays, sp)
+        if self.light_passes and np.any(st.ambient_color > 0):
+            buf.refile(rays.sample, rays.branch, rays.depth,
+                       rays.beta * ambient_light(sp, st.table, st.ambient_color),
+                       Category.HIT, Category.GATHER)
+
     def _media(self, rays, hits, generation, buf, counters) -> None:
         """The media the rays cross before their hit: emission and in-scattered lamp light
         along each segment are added, then what lies beyond is seen through it."""
-        with counters.timed("shade"):
+        with counters.timed("shade"), buf.watch(rays.sample, rays.branch, rays.depth,
+                                                Category.HIT):
             seg = self.stages.volume_segments(buf, rays, hits)
         if seg is None:
             return
@@ -126,18 +148,19 @@ class Tracer:
                 for part in seg.pieces(size):
                     with counters.timed("shade"):
                         shadow = self.stages.inscatter(rays, part, li, generation)
-                    self._resolve(shadow, li, buf, counters)
+                    self._resolve(shadow, li, buf, counters, (rays, Category.SCATTER))
         with counters.timed("shade"):
             self.stages.attenuate_segments(rays, seg)
 
     def _direct_light(self, sp, rays, li, generation, buf, counters) -> None:
         with counters.timed("shade"):
             shadow = self.stages.direct_light(sp, rays, li, generation)
-        self._resolve(shadow, li, buf, counters)
+        self._resolve(shadow, li, buf, counters, (rays, Category.GATHER))
 
-    def _resolve(self, shadow, li, buf, counters) -> None:
+    def _resolve(self, shadow, li, buf, counters, source) -> None:
         """Shadow rays of light li: traced where it casts shadows, else only dimmed by the
-        medium they start in (where the scene has volumes); then added."""
+        medium they start in (where the scene has volumes); then added, as light of the
+        source rays' `category` (source: the rays and the category)."""
         if li in self.plan.shadow_lights:
             with counters.timed("shadow"):
                 counters.rays[RayKind.SHADOW.label] += len(shadow)
@@ -146,4 +169,19 @@ class Tracer:
         elif shadow.stack is not None:
             self.stages.attenuate_in_media(shadow)
         with counters.timed("shade"):
-            buf.add(shadow.sample, shadow.branch, shadow.L)
+            if self.light_passes:
+                self._add_filed(shadow, buf, *source)
+            else:
+                buf.add(shadow.sample, shadow.branch, shadow.L)
+
+    @staticmethod
+    def _add_filed(shadow, buf, rays, category) -> None:
+        """What the shadow rays bring, filed by the rays they light: the highlights' share
+        (shadow.glossy, per channel) as highlight light, the rest as `category`."""
+        glossy = shadow.L * shadow.glossy if shadow.glossy is not None else None
+        with buf.watch(rays.sample, rays.branch, rays.depth, category):
+            buf.add(shadow.sample, shadow.branch,
+                    shadow.L if glossy is None else shadow.L - glossy)
+        if glossy is not None:
+            with buf.watch(rays.sample, rays.branch, rays.depth, Category.HIGHLIGHT):
+                buf.add(shadow.sample, shadow.branch, glossy)

@@ -182,7 +182,7 @@ class CompiledSampleBuffers(SampleBuffers):
                         depth, normal, branches, rays)
         return ChunkPixels(pixels=pixels, spp=spp, rgb=rgb, alpha=alpha, depth=depth,
                            normal=normal, branches=branches, rays=rays,
-                           moments=self.moments(k, spp))
+                           moments=self.moments(k, spp), **self.light_means(k, spp))
 
     def moments(self, k: int, spp: int) -> np.ndarray:
         out = np.empty((k, 2, 3))
@@ -193,6 +193,7 @@ class CompiledSampleBuffers(SampleBuffers):
 class CompiledFilm(Film):
     def store(self, part: ChunkPixels) -> None:
         self.store_moments(part)
+        self.store_lights(part)
         self.count_nonfinite(*kfilm.store(
             part.pixels.astype(np.int64), part.spp, part.rgb, part.alpha, part.depth,
             part.normal, part.branches, part.rays, self.rgba, self.depth, self.normal,
@@ -390,6 +391,7 @@ class NumbaStages(NumpyStages):
         tmax = np.empty(n)
         sample = np.empty(n, np.int64)
         branch = np.empty(n, np.int8)
+        glossy = np.empty((n if self.light_passes else 0, 3))
         salts = (np.uint64(dimension_salt(light_dimension(generation, li, axis), s.seed))
                  for axis in (0, 1))
         frames = geometry.offset_frames(sp.object_id, len(sp.p))
@@ -401,8 +403,9 @@ class NumbaStages(NumpyStages):
             self.table.shiny, self.table.specular, self.table.shininess,
             self.plan.highlights and not world, self._rough_lobe_arrays(sp, rays, world),
             frames, geometry.offset_epsilon, SHADOW_END,
-            o, d, tmax, L, sample, branch)
-        return ShadowBatch(o[:lit], d[:lit], tmax[:lit], L[:lit], sample[:lit], branch[:lit])
+            o, d, tmax, L, sample, branch, glossy)
+        return ShadowBatch(o[:lit], d[:lit], tmax[:lit], L[:lit], sample[:lit], branch[:lit],
+                           glossy=glossy[:lit] if self.light_passes else None)
 
     def _rough_lobe_arrays(self, sp, rays, world: bool = False) -> tuple:
         """RoughLobeArrays: (on, rough per material, alpha, reflect, layer, η per point,

@@ -210,8 +210,7 @@ def sample_counts(beta, generation, area_samples, has_extent):
 def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, counts,
                  sampled, salt0, salt1, sobol, L, mesh, world, shiny, specular, shininess,
                  highlights, lobes, frames, epsilon, shadow_end, o_out, d_out, tmax_out, L_out,
-                 sample_out,
-                 branch_out):
+                 sample_out, branch_out, glossy_out):
     """Fill the shadow-ray arrays with every lit light sample; return how many.
 
     A sample is lit where the light is in front of both normals, delivers something and
@@ -221,7 +220,10 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
     without extent (`sampled` False: a point or spot of radius 0, the sun) is the same from
     every sample point, so no random numbers are drawn for it. `lobes` are the rough
     surfaces' GGX lobes (RoughLobeArrays in core/kernels/compiled.py); the world lights the
-    diffuse lobe only (glossy rays that escape to it already see it)."""
+    diffuse lobe only (glossy rays that escape to it already see it). `glossy_out` gets
+    each ray's highlight share of its light per channel (ShadowBatch.glossy) unless it has
+    no rows."""
+    shares = len(glossy_out) > 0
     rough_on, rough, alpha, reflect, layer, eta, fss, fresnel_model = lobes
     E = np.empty(3)
     G = np.empty(3)
@@ -268,6 +270,8 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
                     brdf += G[k]
                 L_out[s, k] = beta[i, k] * (brdf * E[k] * cos / count)
                 o_out[s, k] = p[i, k]
+                if shares:
+                    glossy_out[s, k] = (brdf - albedo[i, k] * _INV_PI) / brdf if brdf > 0 else 0.0
             d_out[s, 0], d_out[s, 1], d_out[s, 2] = wx, wy, wz
             # in the units of the object's frame (no underflow in tiny scenes)
             offset_one(o_out, s, ng, i, 1.0, frames, epsilon)

@@ -154,20 +154,22 @@ def rough_lobes(media: Media, material: np.ndarray, table: MaterialTable, refrac
 
 def direct_light(sp: ShadingPoints, beta, sample, branch, key, table: MaterialTable, light,
                  li: int, highlights: bool, generation: int, area_samples: int, seed: int,
-                 geometry, sampler: str = "sobol", lobes: RoughLobes | None = None
-                 ) -> ShadowBatch:
+                 geometry, sampler: str = "sobol", lobes: RoughLobes | None = None,
+                 shares: bool = False) -> ShadowBatch:
     """The shadow rays of every lit sample of one light, with what each adds. `highlights`
-    switches on the Phong highlight; `lobes`, the rough surfaces' GGX lobes."""
+    switches on the Phong highlight; `lobes`, the rough surfaces' GGX lobes; `shares`
+    asks for the highlights' share of each ray's light (ShadowBatch.glossy)."""
     counts = sample_counts(beta, generation, area_samples, light.has_extent)
     parts = []
     for count in np.unique(counts):
         sel = np.flatnonzero(counts == count)
         parts.append(_light_samples(sp, beta, sample, branch, key, table, light, li,
                                     (highlights, lobes), generation, (seed, sampler),
-                                    geometry, sel, int(count)))
+                                    geometry, sel, int(count), shares))
     if not parts:
         return ShadowBatch(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), np.zeros((0, 3)),
-                           np.zeros(0, np.int64), np.zeros(0, np.int8))
+                           np.zeros(0, np.int64), np.zeros(0, np.int8),
+                           glossy=np.zeros((0, 3)) if shares else None)
     return ShadowBatch.concat(parts)
 
 
@@ -181,7 +183,7 @@ def light_sample_points(keys, which, count, generation, li, seed, sampler):
 
 
 def _light_samples(sp, beta, sample, branch, key, table, light, li, lobes, generation,
-                   seeding, geometry, sel, count):
+                   seeding, geometry, sel, count, shares=False):
     """`count` stratified samples of the light at each of the points `sel`."""
     highlights, rough_lobes = lobes
     idx = np.tile(sel, count)
@@ -216,13 +218,20 @@ def _light_samples(sp, beta, sample, branch, key, table, light, li, lobes, gener
         brdf[glossy] += _ggx(table, rough_lobes, m[at], idx[at], rows(ns, at), rows(wi, at),
                              rows(sp.wo, idx[at]))
     src = idx[lit]
+    glossy = highlight_share(brdf, rows(albedo, lit) * INV_PI) if shares else None
     L = rows(beta, src) * (brdf * rows(E, lit) * cos[lit, None] / count)
     wi_lit = np.ascontiguousarray(rows(wi, lit))
     origins = geometry.spawn(rows(p, lit), rows(ng, lit), sp.object_id[src])
     tmax = geometry.shadow_end(dist[lit])
     if isinstance(light, MeshLight):
         tmax = mesh_shadow_end(tmax, origins, rows(p, lit))
-    return ShadowBatch(origins, wi_lit, tmax, L, sample[src], branch[src])
+    return ShadowBatch(origins, wi_lit, tmax, L, sample[src], branch[src], glossy=glossy)
+
+
+def highlight_share(brdf: np.ndarray, diffuse: np.ndarray) -> np.ndarray:
+    """Per channel, the share of the BRDF that is not the diffuse lobe (0 where it is 0)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(brdf > 0, (brdf - diffuse) / np.where(brdf > 0, brdf, 1.0), 0.0)
 
 
 def _ggx(table, lobes: RoughLobes, m, point, ns, wi, wo):

@@ -48,6 +48,7 @@ STAGE_BIT = 56
 
 class NumpyStages:
     name = "numpy"
+    light_passes = False      # the tracer sets it: shadow rays then say their highlight share
     geometry_class = Geometry
     buffers_class = SampleBuffers
     film_class = Film
@@ -220,7 +221,8 @@ class NumpyStages:
                             s.world_samples if world else s.area_samples, s.seed,
                             self.geometry, s.light_sampler,
                             # the world lights the diffuse lobe only: glossy rays see it
-                            None if world else self.rough_lobes(sp, rays))
+                            None if world else self.rough_lobes(sp, rays),
+                            shares=self.light_passes)
 
     def rough_lobes(self, sp: ShadingPoints, rays: RayBatch) -> RoughLobes | None:
         """η and layers of the GGX highlights, when some rough surface shows lights; worked

@@ -7,7 +7,9 @@ the pixel's samples, MISS_DEPTH where nothing was hit, as Blender writes it) and
 average shading normal in world space; the image split by effect (core/wavefront/samples.py); the
 rays traced and the samples taken per pixel; and the first two moments of each pixel's
 samples, clipped to the displayable [0, 1], from which the "error" pass estimates the
-pixel's standard error as a viewer sees it (core/wavefront/error.py).
+pixel's standard error as a viewer sees it (core/wavefront/error.py); and Cycles' light
+passes (core/wavefront/light_passes.py), kept raw with their colours and divided on the way
+out as Cycles divides them.
 
 Only the colour and the sample counts are always kept (20 bytes a pixel, float32 and
 int32); each other pass is kept only when the caller asks for it (`passes=`), because at
@@ -22,12 +24,18 @@ import numpy as np
 
 from ..errors import SettingsError
 from .error import standard_error
+from .light_passes import COLOUR_PASSES, DIVIDED, RAW_PASSES, safe_divide_even_color
 from .rays import Branch
 
 MISS_DEPTH = 1.0e10
 # Passes a render may keep besides colour and samples; "effects" is the image split into
 # direct / reflection / refraction (core.wavefront.rays.Branch).
 OPTIONAL_PASSES = ("depth", "normal", "effects", "rays", "error")
+# Passes kept only when named (passes=None keeps OPTIONAL_PASSES, not these): "light" is
+# Cycles' Diffuse / Glossy / Transmission Direct, Indirect and Color, Emission, Environment
+# and Volume Direct / Indirect.
+NAMED_PASSES = ("light",)
+KNOWN_PASSES = OPTIONAL_PASSES + NAMED_PASSES
 
 
 def check_passes(passes) -> frozenset:
@@ -40,11 +48,11 @@ def check_passes(passes) -> frozenset:
         chosen = frozenset(passes)
     except TypeError:
         raise SettingsError(f"render: passes must be a list of names from "
-                            f"{OPTIONAL_PASSES}, got {passes!r}") from None
-    unknown = sorted(str(p) for p in chosen - set(OPTIONAL_PASSES))
+                            f"{KNOWN_PASSES}, got {passes!r}") from None
+    unknown = sorted(str(p) for p in chosen - set(KNOWN_PASSES))
     if unknown:
         raise SettingsError(f"render: unknown pass {', '.join(unknown)}; "
-                            f"passes are {', '.join(OPTIONAL_PASSES)}")
+                            f"passes are {', '.join(KNOWN_PASSES)}")
     return chosen
 
 
@@ -79,6 +87,9 @@ class ChunkPixels:
     rays: np.ndarray     # (n,) rays traced for the pixel, of every kind
     # (n,2,3) mean and mean square of the samples' radiance clipped to [0, 1]
     moments: np.ndarray | None = None
+    # (len(RAW_PASSES),n,3) and (len(COLOUR_PASSES),n,3) means, where light passes are kept
+    lights: np.ndarray | None = None
+    colours: np.ndarray | None = None
 
 
 class Film:
@@ -95,6 +106,8 @@ class Film:
         self.branches = np.zeros((3, size("effects"), 3), dtype=np.float32)
         self.rays = np.zeros(size("rays"), dtype=np.float32)
         self.moments = np.zeros((size("error"), 2, 3), dtype=np.float32)
+        self.lights = np.zeros((len(RAW_PASSES), size("light"), 3), dtype=np.float32)
+        self.colours = np.zeros((len(COLOUR_PASSES), size("light"), 3), dtype=np.float32)
         self.nonfinite_pixels = 0
         self.first_nonfinite: int | None = None   # window pixel index of the first one
 
@@ -107,6 +120,7 @@ class Film:
         by sample count (adaptive anti-aliasing's extra samples)."""
         px = part.pixels
         self.store_moments(part)
+        self.store_lights(part)
         before = self.samples[px].astype(np.float64)
         w_old = (before / (before + part.spp))[:, None]
         w_new = 1.0 - w_old
@@ -133,6 +147,18 @@ class Film:
         before = self.samples[px].astype(np.float64)
         w_old = (before / (before + part.spp))[:, None, None]
         self.moments[px] = self.moments[px] * w_old + part.moments * (1.0 - w_old)
+
+    def store_lights(self, part: ChunkPixels) -> None:
+        """Blend the set's light passes in by sample count; before the counts change. A
+        value that is not finite is zeroed, as the colour is."""
+        if "light" not in self.kept or part.lights is None:
+            return
+        px = part.pixels
+        before = self.samples[px].astype(np.float64)
+        w_old = (before / (before + part.spp))[None, :, None]
+        for film, new in ((self.lights, part.lights), (self.colours, part.colours)):
+            blended = film[:, px] * w_old + new * (1.0 - w_old)
+            film[:, px] = np.where(np.isfinite(blended), blended, 0.0)
 
     def _zero_nonfinite(self, px: np.ndarray) -> None:
         """No NaN or Inf may reach a pixel (none should exist); count any that would have."""
@@ -173,4 +199,17 @@ class Film:
         if "effects" in self.kept:
             for b in Branch:
                 passes[b.label] = self.branches[b].reshape(h, w, 3)
+        if "light" in self.kept:
+            passes.update(self.light_passes())
         return passes
+
+    def light_passes(self) -> dict:
+        """Cycles' light passes: Direct and Indirect divided by their Color (copies)."""
+        h, w = self.height, self.width
+        out = {name: self.colours[c].reshape(h, w, 3) for c, name in enumerate(COLOUR_PASSES)}
+        for r, name in enumerate(RAW_PASSES):
+            raw = self.lights[r].reshape(h, w, 3)
+            out[name] = (safe_divide_even_color(raw, out[DIVIDED[name]]) if name in DIVIDED
+                         else raw)
+        out["diffuse_indirect"] = np.zeros((h, w, 3), np.float32)
+        return out

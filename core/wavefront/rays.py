@@ -87,23 +87,32 @@ class ShadowBatch:
     # (S, media.DEPTH) the media stack each ray starts in, where the scene has volumes
     # (core/wavefront/volume.py); None: every ray starts in air and no medium attenuates.
     stack: np.ndarray | None = None
+    # (S,3) the share of L that highlights (Phong, GGX) reflect, per channel, where light
+    # passes are kept (core/wavefront/light_passes.py); None otherwise.
+    glossy: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.o)
 
     def arrays(self) -> tuple:
-        base = self.o, self.d, self.tmax, self.L, self.sample, self.branch
-        return base if self.stack is None else base + (self.stack,)
+        return self.o, self.d, self.tmax, self.L, self.sample, self.branch
+
+    def optional(self) -> dict:
+        return {name: getattr(self, name) for name in ("stack", "glossy")
+                if getattr(self, name) is not None}
 
     def take(self, idx) -> "ShadowBatch":
-        return ShadowBatch(*(rows(a, idx) for a in self.arrays()))
+        return ShadowBatch(*(rows(a, idx) for a in self.arrays()),
+                           **{k: rows(a, idx) for k, a in self.optional().items()})
 
     @staticmethod
     def concat(batches: list) -> "ShadowBatch":
         if len(batches) == 1:
             return batches[0]
-        return ShadowBatch(*(np.concatenate(parts) for parts in
-                             zip(*(b.arrays() for b in batches))))
+        base = (np.concatenate(parts) for parts in zip(*(b.arrays() for b in batches)))
+        extra = {k: np.concatenate([b.optional()[k] for b in batches])
+                 for k in batches[0].optional()}
+        return ShadowBatch(*base, **extra)
 
 
 def child_branch(parent: np.ndarray, kind: Branch) -> np.ndarray:

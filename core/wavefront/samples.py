@@ -3,14 +3,20 @@
 Radiance is kept per *branch* of the ray tree: what the camera ray's own hit gathered
 (direct), and what arrived through a reflection or a refraction ray spawned there. The
 three always sum to the image, and are the "Whitted Direct/Reflection/Refraction" passes.
-Every ray traced for a sample is counted too (the "Whitted Rays" pass).
+Every ray traced for a sample is counted too (the "Whitted Rays" pass). Where Cycles'
+light passes are asked for (`keep_light_passes`), each stage's additions are also filed by
+category into rows of their own (core/wavefront/light_passes.py), and the camera's hits
+leave their lobes' colours.
 """
 from __future__ import annotations
+
+from contextlib import contextmanager
 
 import numpy as np
 
 from .error import neighbour_pairs
 from .film import MISS_DEPTH, ChunkPixels
+from .light_passes import COLOUR_PASSES, RAW_PASSES, lobe_colours, rows_of
 from .rays import BRANCHES
 
 NO_OBJECT = -1
@@ -25,6 +31,45 @@ class SampleBuffers:
         self.normal = np.zeros((n, 3))
         self.identity = np.full(n, NO_OBJECT, dtype=np.int64)   # what the camera ray saw
         self.rays = np.zeros(n)
+        self.lights = None      # (len(RAW_PASSES)·n, 3) where light passes are kept
+        self.colours = None     # (len(COLOUR_PASSES), n, 3) likewise
+
+    def keep_light_passes(self) -> None:
+        self.lights = np.zeros((len(RAW_PASSES) * self.n, 3))
+        self.colours = np.zeros((len(COLOUR_PASSES), self.n, 3))
+
+    @contextmanager
+    def watch(self, sample: np.ndarray, branch: np.ndarray, depth: np.ndarray, category):
+        """File what the stage run inside adds to these rays' samples as `category` light
+        (nothing to do without light passes). The stage adds to branch rows; the change of
+        each (branch, sample) row goes to the pass row of its first ray's depth."""
+        if self.lights is None or not len(sample):
+            yield
+            return
+        key = branch.astype(np.int64) * self.n + sample
+        key, first = np.unique(key, return_index=True)
+        before = self.L[key].copy()
+        yield
+        target = rows_of(branch[first], depth[first], category) * self.n + sample[first]
+        np.add.at(self.lights, target, self.L[key] - before)
+
+    def refile(self, sample, branch, depth, value, was, now) -> None:
+        """Move light a stage added as category `was` to category `now`."""
+        if self.lights is None:
+            return
+        np.add.at(self.lights, rows_of(branch, depth, was) * self.n + sample, -value)
+        np.add.at(self.lights, rows_of(branch, depth, now) * self.n + sample, value)
+
+    def record_colours(self, seen: np.ndarray, sample: np.ndarray, beta: np.ndarray, sp,
+                       table, fresnel) -> None:
+        """The camera hits' lobe colours, times throughput (several hits of one sample add:
+        what lies behind an index-matched surface is seen through it)."""
+        if self.colours is None:
+            return
+        colours = lobe_colours(sp, beta, seen, table, fresnel)
+        s = sample[seen]
+        for c in range(len(COLOUR_PASSES)):
+            np.add.at(self.colours[c], s, colours[c])
 
     def add(self, sample: np.ndarray, branch: np.ndarray, value: np.ndarray) -> None:
         # One unbuffered scatter-add over the flat buffer: samples repeat within a batch
@@ -60,7 +105,15 @@ class SampleBuffers:
                            depth=self.depth.reshape(k, spp).min(axis=1),
                            normal=self.normal.reshape(k, spp, 3).mean(axis=1),
                            branches=per, rays=self.rays.reshape(k, spp).sum(axis=1),
-                           moments=self.moments(k, spp))
+                           moments=self.moments(k, spp), **self.light_means(k, spp))
+
+    def light_means(self, k: int, spp: int) -> dict:
+        """The light passes' and colours' means over each pixel's samples, if kept."""
+        if self.lights is None:
+            return {}
+        raw = self.lights.reshape(len(RAW_PASSES), k, spp, 3).mean(axis=2)
+        colours = self.colours.reshape(len(COLOUR_PASSES), k, spp, 3).mean(axis=2)
+        return {"lights": raw, "colours": colours}
 
     def moments(self, k: int, spp: int) -> np.ndarray:
         """(k,2,3): each pixel's mean of its samples clipped to [0, 1], and their local
