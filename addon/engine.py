@@ -9,7 +9,7 @@ import weakref
 
 import bpy
 
-from . import final, kernel_cache
+from . import final, kernel_cache, light_passes
 from .draw import ViewportTexture
 from .final import CHUNK_RAYS, LAST_STATS  # noqa: F401 - read by tests and benchmarks
 from .result import EFFECT_PASSES
@@ -48,6 +48,9 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
         if settings is not None and settings.effect_passes:
             for name, channels, chan_id, kind in EFFECT_PASSES.values():
                 self.register_pass(scene, renderlayer, name, channels, chan_id, kind)
+        for light in light_passes.wanted(renderlayer):     # Cycles' light passes
+            self.register_pass(scene, renderlayer, light.name(bpy.app.version), 3, "RGB",
+                               "COLOR")
 
     def escape_pressed(self) -> bool:
         """Blender's Esc test, called from the main thread only (between chunks)."""

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..core.wavefront.film import MISS_DEPTH
 from ..core.wavefront.rays import Branch
+from . import light_passes
 
 # Pixels per tile of the final write-back: a few milliseconds of foreach_set each.
 TILE_PIXELS = 1 << 20
@@ -27,6 +28,8 @@ def core_passes(view_layer, effect_passes: bool) -> tuple[str, ...]:
         wanted.append("normal")
     if effect_passes:
         wanted += ["effects", "rays", "error"]
+    if light_passes.wanted(view_layer):
+        wanted.append("light")
     return tuple(wanted)
 
 
@@ -134,4 +137,7 @@ def blender_passes(passes: dict) -> dict:
     for key, (name, *_rest) in EFFECT_PASSES.items():
         if key in passes:
             named[name] = passes[key]
+    if "diffuse_direct" in passes:
+        import bpy
+        named.update(light_passes.blender_arrays(passes, bpy.app.version))
     return named

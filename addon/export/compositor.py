@@ -2,7 +2,8 @@
 
 Blender composites after the engine has filled the render result. A Render Layers node
 offers every pass of the engine the file was made with, and links from passes that Whitted
-never writes (Cycles' Diffuse Direct, Emission, Mist, …) stay in the file when the engine
+never writes (Cycles' Ambient Occlusion, Shadow Catcher, Cryptomatte, …), or writes only
+when the view layer asks (Diffuse Direct, Emission, …), stay in the file when the engine
 is switched: the compositor then reads them as empty, black, and says nothing. Each such
 link is named here, once per node and pass.
 
@@ -17,6 +18,7 @@ from __future__ import annotations
 
 import warnings
 
+from .. import light_passes
 from ..result import EFFECT_PASSES
 from .report import ExportReport
 
@@ -101,6 +103,12 @@ def _missing(name: str, scene, view_layer) -> str | None:
             return None
         return (f"is off in view layer {view_layer.name!r}: it is empty (black) in "
                 f"Whitted's render (turn on {where})")
+    light = light_passes.by_name(name)
+    if light is not None:
+        if light.is_on(view_layer):
+            return None
+        return (f"is off in view layer {view_layer.name!r}: it is empty (black) in "
+                f"Whitted's render (turn on {light.panel})")
     if name in WHITTED_PASSES:
         settings = getattr(scene, "whitted", None)
         if settings is not None and settings.effect_passes:
@@ -108,7 +116,8 @@ def _missing(name: str, scene, view_layer) -> str | None:
         return (f"is off: it is empty (black) in Whitted's render (turn on "
                 f"{EFFECT_SWITCH})")
     return ("Whitted does not write: it is empty (black) in Whitted's render (Whitted "
-            "writes Combined, Depth, Normal and its own Whitted passes)")
+            "writes Combined, Depth, Normal, Cycles' light passes and its own Whitted "
+            "passes)")
 
 
 def compositor_warnings(scene, view_layer) -> list[str]:

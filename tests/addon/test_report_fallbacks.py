@@ -15,7 +15,8 @@ BLENDER_5 = bpy.app.version >= (5, 0, 0)
 AMBIENT = ("world 'sky': the world lights surfaces directly only (World Samples shadow rays "
            "per point); light it sends that bounces off diffuse surfaces is not traced")
 NOT_WRITTEN = ("which Whitted does not write: it is empty (black) in Whitted's render "
-               "(Whitted writes Combined, Depth, Normal and its own Whitted passes)")
+               "(Whitted writes Combined, Depth, Normal, Cycles' light passes and its own "
+               "Whitted passes)")
 
 
 def exported():
@@ -226,13 +227,14 @@ def pass_socket(node, *names):
 def cycles_compositor(framed):
     """A compositor made with Cycles' light passes (as in issue 22's files), then the
     engine switched to Whitted: Diffuse Direct minus Emission into the output, Glossy
-    Direct into a Glare node (a glow), the image into a Viewer."""
+    Direct into a Glare node (a glow), Ambient Occlusion (which Whitted lacks) into a
+    Multiply node, the image into a Viewer."""
     add_light(framed, "SUN", (0, 0, 5), 3.0)
     add_plane(4.0, material=node_material("floor"))
     framed.render.engine = "CYCLES"
     layer = framed.view_layers[0]
     layer.use_pass_diffuse_direct = layer.use_pass_glossy_direct = True
-    layer.use_pass_emit = True
+    layer.use_pass_emit = layer.use_pass_ambient_occlusion = True
     tree, output = compositor(framed)
     layers = tree.nodes.new("CompositorNodeRLayers")
     minus = tree.nodes.new("ShaderNodeMix")
@@ -244,6 +246,11 @@ def cycles_compositor(framed):
     tree.links.new(minus.outputs[2], output)
     glare = tree.nodes.new("CompositorNodeGlare")
     tree.links.new(pass_socket(layers, "GlossDir", "Glossy Direct"), glare.inputs[0])
+    occlusion = tree.nodes.new("ShaderNodeMix")
+    occlusion.name = "Multiply"
+    occlusion.data_type = "RGBA"
+    occlusion.blend_type = "MULTIPLY"
+    tree.links.new(pass_socket(layers, "AO", "Ambient Occlusion"), occlusion.inputs[6])
     viewer = tree.nodes.new("CompositorNodeViewer")
     tree.links.new(pass_socket(layers, "Image"), viewer.inputs[0])
     framed.render.engine = "WHITTED"
@@ -263,15 +270,19 @@ def names(*cycles_4, blender_5):
 
 def test_compositor_reading_cycles_passes_is_named(cycles_compositor):
     sc, _, _ = cycles_compositor
-    diffuse, emission, glossy = names("DiffDir", "Emit", "GlossDir", blender_5=(
-        "Diffuse Direct", "Emission", "Glossy Direct"))
+    occlusion, glossy = names("AO", "GlossDir", blender_5=("Ambient Occlusion",
+                                                           "Glossy Direct"))
+    # The light passes the view layer asks for are written: only the AO is missing.
+    assert compositor_lines(sc) == [
+        f"compositor node 'Render Layers': reads the {occlusion} pass (into 'Multiply'), "
+        + NOT_WRITTEN]
+    sc.view_layers[0].use_pass_glossy_direct = False
     assert compositor_lines(sc) == sorted([
-        f"compositor node 'Render Layers': reads the {diffuse} pass (into 'Subtract'), "
+        f"compositor node 'Render Layers': reads the {occlusion} pass (into 'Multiply'), "
         + NOT_WRITTEN,
-        f"compositor node 'Render Layers': reads the {emission} pass (into 'Subtract'), "
-        + NOT_WRITTEN,
-        f"compositor node 'Render Layers': reads the {glossy} pass (into 'Glare'), "
-        + NOT_WRITTEN])
+        f"compositor node 'Render Layers': reads the {glossy} pass (into 'Glare'), which is "
+        "off in view layer 'ViewLayer': it is empty (black) in Whitted's render (turn on "
+        "View Layer → Passes → Light → Glossy → Direct)"])
 
 
 def test_compositor_not_used_for_the_render_says_nothing(cycles_compositor):
@@ -296,8 +307,9 @@ def test_muted_links_nodes_and_other_layers_say_nothing(cycles_compositor):
         if link.to_node.name == "Subtract":
             link.is_muted = True
     tree.nodes["Glare"].mute = True
+    tree.nodes["Multiply"].mute = True
     assert compositor_lines(sc) == []
-    tree.nodes["Glare"].mute = False
+    tree.nodes["Glare"].mute = tree.nodes["Multiply"].mute = False
     sc.view_layers.new("other")
     layers.layer = "other"           # rendered (and reported) with the other view layer
     assert compositor_lines(sc) == []
@@ -334,6 +346,6 @@ def test_final_render_reports_the_compositor_once(cycles_compositor, tmp_path, c
     assert np.all(np.isfinite(image))
     from whitted.addon import engine
     reported = [w for w in engine.LAST_STATS["warnings"] if w.startswith("compositor node")]
-    assert len(reported) == 3 and len(set(reported)) == 3
+    assert len(reported) == 1             # the AO: the light passes asked for are written
     out = capfd.readouterr().out
-    assert out.count("Whitted: compositor node 'Render Layers': reads the") == 3
+    assert out.count("Whitted: compositor node 'Render Layers': reads the") == 1
