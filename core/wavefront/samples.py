@@ -16,7 +16,7 @@ import numpy as np
 
 from .error import neighbour_pairs
 from .film import MISS_DEPTH, ChunkPixels
-from .light_passes import COLOUR_PASSES, RAW_PASSES, lobe_colours, rows_of
+from .light_passes import COLOUR_PASSES, RAW_PASSES, Category, lobe_colours, rows_of
 from .rays import BRANCHES
 
 NO_OBJECT = -1
@@ -37,21 +37,41 @@ class SampleBuffers:
     def keep_light_passes(self) -> None:
         self.lights = np.zeros((len(RAW_PASSES) * self.n, 3))
         self.colours = np.zeros((len(COLOUR_PASSES), self.n, 3))
+        self._slot = np.empty(len(BRANCHES) * self.n, np.int64)   # scratch of `watch`
 
     @contextmanager
     def watch(self, sample: np.ndarray, branch: np.ndarray, depth: np.ndarray, category):
         """File what the stage run inside adds to these rays' samples as `category` light
         (nothing to do without light passes). The stage adds to branch rows; the change of
-        each (branch, sample) row goes to the pass row of its first ray's depth."""
+        each (branch, sample) row goes to the pass row of one of its rays' depth."""
         if self.lights is None or not len(sample):
             yield
             return
         key = branch.astype(np.int64) * self.n + sample
-        key, first = np.unique(key, return_index=True)
-        before = self.L[key].copy()
+        # One ray per (branch, sample) row, without sorting: the last to claim its slot.
+        order = np.arange(len(key))
+        self._slot[key] = order
+        first = np.flatnonzero(self._slot[key] == order)
+        key = key[first]
+        before = self.L[key]
         yield
-        target = rows_of(branch[first], depth[first], category) * self.n + sample[first]
-        np.add.at(self.lights, target, self.L[key] - before)
+        branch, depth = branch[first], depth[first]
+        target = rows_of(branch, depth, category) * self.n + sample[first]
+        delta = self.L[key] - before
+        if self._may_share_rows(branch, depth, category):
+            np.add.at(self.lights, target, delta)
+        else:
+            self.lights[target] += delta
+
+    @staticmethod
+    def _may_share_rows(branch, depth, category) -> bool:
+        """Whether distinct (branch, sample) rows may file into one pass row: scattered
+        light of the reflection and refraction branches (both Volume Indirect), or a camera
+        ray (Direct branch) beside a ray behind an index-matched surface (depth 0, another
+        branch). Camera rays come alone, so plain indexing almost always does."""
+        if category == Category.SCATTER:
+            return True
+        return bool((branch == 0).any() and ((branch != 0) & (depth == 0)).any())
 
     def refile(self, sample, branch, depth, value, was, now) -> None:
         """Move light a stage added as category `was` to category `now`."""
