@@ -9,7 +9,7 @@ import weakref
 
 import bpy
 
-from . import final, kernel_cache, light_passes
+from . import data_passes, final, kernel_cache, light_passes
 from .draw import ViewportTexture
 from .final import CHUNK_RAYS, LAST_STATS  # noqa: F401 - read by tests and benchmarks
 from .result import EFFECT_PASSES
@@ -48,6 +48,8 @@ class WhittedRenderEngine(bpy.types.RenderEngine):
         if settings is not None and settings.effect_passes:
             for name, channels, chan_id, kind in EFFECT_PASSES.values():
                 self.register_pass(scene, renderlayer, name, channels, chan_id, kind)
+        for name, channels, chan_id, kind in data_passes.registered(renderlayer):
+            self.register_pass(scene, renderlayer, name, channels, chan_id, kind)
         for light in light_passes.wanted(renderlayer):     # Cycles' light passes
             self.register_pass(scene, renderlayer, light.name(bpy.app.version), 3, "RGB",
                                "COLOR")

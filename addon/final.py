@@ -15,7 +15,7 @@ from ..core.integrator.presets import preset_settings
 from ..core.integrator.render import prepare_backend
 from ..core.wavefront.plan import EffectPlan
 from ..core.wavefront.stats import time_split_text
-from . import first_run
+from . import data_passes, first_run
 from .export import ExportCancelled, export_scene
 from .export.compositor import compositor_warnings
 from .result import RowWriter, core_passes
@@ -82,6 +82,7 @@ def _trace(engine, depsgraph, exported, settings):
         return stop.is_set()
 
     passes = core_passes(depsgraph.view_layer, scene.whitted.effect_passes)
+    passes = tuple(dict.fromkeys(passes + tuple(data_passes.core_passes(depsgraph.view_layer))))
     # Every kernel before the first chunk, as an interactive session wants, not only those
     # this scene uses (what core.render alone would load).
     prepare_backend(lambda text: engine.update_stats("", text), complete=True)
@@ -90,6 +91,7 @@ def _trace(engine, depsgraph, exported, settings):
                          notify=lambda text: engine.update_stats("", text))
     if "error" not in passes:    # a target reads it; the view layer did not ask for it
         result.passes.pop("error", None)
+    result.passes.update(data_passes.blender_arrays(result.passes, depsgraph.view_layer))
     if not result.stats["cancelled"]:
         # Pixels refined, or passes of a target averaged: the rows shown are not the image.
         passes_run = len((result.stats.get("target") or {}).get("passes", ()))

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..core.wavefront.film import MISS_DEPTH
 from ..core.wavefront.rays import Branch
-from . import light_passes
+from . import data_passes, light_passes
 
 # Pixels per tile of the final write-back: a few milliseconds of foreach_set each.
 TILE_PIXELS = 1 << 20
@@ -137,6 +137,9 @@ def blender_passes(passes: dict) -> dict:
     for key, (name, *_rest) in EFFECT_PASSES.items():
         if key in passes:
             named[name] = passes[key]
+    for name, *_rest in (data_passes.VECTOR, *data_passes.DENOISING):
+        if name in passes:        # already under Blender's name (addon/data_passes.py)
+            named[name] = passes[name]
     if "diffuse_direct" in passes:
         import bpy
         named.update(light_passes.blender_arrays(passes, bpy.app.version))

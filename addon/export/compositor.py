@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import warnings
 
-from .. import light_passes
+from .. import data_passes, light_passes
 from ..result import EFFECT_PASSES
 from .report import ExportReport
 
@@ -103,6 +103,13 @@ def _missing(name: str, scene, view_layer) -> str | None:
             return None
         return (f"is off in view layer {view_layer.name!r}: it is empty (black) in "
                 f"Whitted's render (turn on {where})")
+    data = _data_switch(name)
+    if data is not None:
+        wanted, where = data
+        if wanted(view_layer):
+            return None
+        return (f"is off in view layer {view_layer.name!r}: it is empty (black) in "
+                f"Whitted's render (turn on {where})")
     light = light_passes.by_name(name)
     if light is not None:
         if light.is_on(view_layer):
@@ -116,8 +123,17 @@ def _missing(name: str, scene, view_layer) -> str | None:
         return (f"is off: it is empty (black) in Whitted's render (turn on "
                 f"{EFFECT_SWITCH})")
     return ("Whitted does not write: it is empty (black) in Whitted's render (Whitted "
-            "writes Combined, Depth, Normal, Cycles' light passes and its own Whitted "
-            "passes)")
+            "writes Combined, Depth, Normal, Vector, Denoising Data, Cycles' light passes "
+            "and its own Whitted passes)")
+
+
+def _data_switch(name: str):
+    """(the view-layer test, where to switch it on) of a data pass Whitted derives."""
+    if name == data_passes.VECTOR[0]:
+        return data_passes.wants_vector, "View Layer → Passes → Data → Vector"
+    if name in [d[0] for d in data_passes.DENOISING]:
+        return data_passes.wants_denoising, "View Layer → Passes → Data → Denoising Data"
+    return None
 
 
 def compositor_warnings(scene, view_layer) -> list[str]:

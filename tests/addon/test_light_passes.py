@@ -124,3 +124,46 @@ def test_a_compositor_subtracting_the_light_passes_from_the_image_leaves_emissio
     lit_floor = rest[SIZE - 3, SIZE // 2]
     assert np.abs(lit_floor).max() < 1e-3
     assert rest.min() > -1e-3
+
+
+def test_vector_and_denoising_data_are_written(shiny, tmp_path, pass_buffers):  # noqa: F811
+    layer = shiny.view_layers[0]
+    layer.use_pass_vector = True
+    layer.cycles.denoising_store_passes = True
+    render_pixels(shiny, tmp_path)
+    assert {"Vector", "Denoising Normal", "Denoising Albedo", "Denoising Depth"} <= set(
+        pass_buffers)
+    assert not np.any(pass_buffers["Vector"])              # nothing moves in the frame
+    albedo = pass_buffers["Denoising Albedo"].reshape(SIZE, SIZE, 3)[::-1]
+    normal = pass_buffers["Denoising Normal"].reshape(SIZE, SIZE, 3)[::-1]
+    assert np.allclose(albedo[SIZE - 2, SIZE // 2], (0.8, 0.6, 0.4), atol=1e-5)   # the floor
+    assert 0.0 <= albedo.min() and albedo.max() <= 1.0
+    assert np.allclose(normal[SIZE - 2, SIZE // 2], (0, 0, 1), atol=1e-3)
+
+
+@pytest.mark.skipif(BLENDER_5, reason="the compositor here is Blender 4's node tree")
+def test_blenders_denoise_node_works_with_whitteds_albedo_and_normal(scene, tmp_path):
+    """A soft shadow at one sample, denoised by the Denoise node from Whitted's Denoising
+    Albedo and Normal, comes closer to the converged picture."""
+    scene.render.resolution_x = scene.render.resolution_y = 48
+    add_plane(8.0, material=node_material("floor", Color=(0.8, 0.6, 0.4, 1)))
+    add_sphere((0, 0, 0.8), 0.8, node_material("ball", Color=(0.3, 0.5, 0.8, 1)), 24, 12)
+    add_light(scene, "AREA", (1, -1, 3), 300.0, target=(0, 0, 0), size=2.0)
+    add_camera(scene, (0, -6, 3), (0, 0, 0.8))
+    scene.view_layers[0].cycles.denoising_store_passes = True
+    scene.whitted.samples = 32
+    scene.whitted.area_samples = 16
+    converged = render_pixels(scene, tmp_path, "converged")[..., :3]
+    scene.whitted.samples = scene.whitted.area_samples = 1
+    noisy = render_pixels(scene, tmp_path, "noisy")[..., :3]
+    tree, composite = compositor_tree(scene)
+    layers = tree.nodes.new("CompositorNodeRLayers")
+    denoise = tree.nodes.new("CompositorNodeDenoise")
+    tree.links.new(layers.outputs["Image"], denoise.inputs["Image"])
+    tree.links.new(layers.outputs["Denoising Normal"], denoise.inputs["Normal"])
+    tree.links.new(layers.outputs["Denoising Albedo"], denoise.inputs["Albedo"])
+    tree.links.new(denoise.outputs[0], composite.inputs["Image"])
+    denoised = render_pixels(scene, tmp_path, "denoised")[..., :3]
+    rmse = lambda a: float(np.sqrt(np.mean((a - converged) ** 2)))
+    assert np.all(np.isfinite(denoised))
+    assert rmse(denoised) < 0.7 * rmse(noisy), (rmse(denoised), rmse(noisy))

@@ -1,0 +1,54 @@
+"""Data passes Whitted derives from what the film already keeps: Vector, and the denoising
+data that Blender's Denoise node reads (Cycles writes them under View Layer → Passes → Data
+→ Denoising Data).
+
+- Vector: 0 everywhere (Whitted renders the frame's instant: nothing moves in it);
+- Denoising Normal: the Normal pass (world space, the first hit's shading normal);
+- Denoising Albedo: Diffuse + Glossy + Transmission Color of the first hit, clipped to
+  [0, 1] (Cycles follows perfect mirrors to the next surface's albedo; Whitted stops at
+  the first hit);
+- Denoising Depth: the Depth pass.
+They need the core's depth, normal and light passes, which are then kept.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+# name, channels, chan_id, kind (as Cycles registers them)
+VECTOR = ("Vector", 4, "XYZW", "VECTOR")
+DENOISING = (("Denoising Normal", 3, "XYZ", "VECTOR"), ("Denoising Albedo", 3, "RGB", "COLOR"),
+             ("Denoising Depth", 1, "Z", "VALUE"))
+
+
+def wants_vector(view_layer) -> bool:
+    return bool(getattr(view_layer, "use_pass_vector", False))
+
+
+def wants_denoising(view_layer) -> bool:
+    cycles = getattr(view_layer, "cycles", None)
+    return bool(getattr(cycles, "denoising_store_passes", False))
+
+
+def registered(view_layer) -> list[tuple]:
+    """The data passes this view layer asks for, as (name, channels, chan_id, kind)."""
+    return ([VECTOR] if wants_vector(view_layer) else []) + (
+        list(DENOISING) if wants_denoising(view_layer) else [])
+
+
+def core_passes(view_layer) -> list[str]:
+    """The core passes they are made from."""
+    return ["depth", "normal", "light"] if wants_denoising(view_layer) else []
+
+
+def blender_arrays(passes: dict, view_layer) -> dict:
+    """The data passes' arrays (views or small arrays where possible)."""
+    named = {}
+    shape = passes["samples"].shape
+    if wants_vector(view_layer):
+        named["Vector"] = np.broadcast_to(np.zeros(4, np.float32), shape + (4,))
+    if wants_denoising(view_layer) and "diffuse_color" in passes:
+        named["Denoising Normal"] = passes["normal"]
+        named["Denoising Depth"] = passes["depth"]
+        named["Denoising Albedo"] = np.clip(passes["diffuse_color"] + passes["glossy_color"]
+                                            + passes["transmission_color"], 0.0, 1.0)
+    return named
