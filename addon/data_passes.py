@@ -1,7 +1,9 @@
-"""Data passes Whitted derives from what the film already keeps: Vector, and the denoising
-data that Blender's Denoise node reads (Cycles writes them under View Layer → Passes → Data
-→ Denoising Data).
+"""Data passes beyond Depth and Normal: Position (the core's "position" pass), and those
+Whitted derives from what the film already keeps: Vector, and the denoising data that
+Blender's Denoise node reads (Cycles writes them under View Layer → Passes → Data →
+Denoising Data).
 
+- Position: the first hit's world position, averaged over the pixel's samples, 0 on sky;
 - Vector: 0 everywhere (Whitted renders the frame's instant: nothing moves in it);
 - Denoising Normal: the Normal pass (world space, the first hit's shading normal);
 - Denoising Albedo: Diffuse + Glossy + Transmission Color of the first hit, clipped to
@@ -16,12 +18,17 @@ import numpy as np
 
 # name, channels, chan_id, kind (as Cycles registers them)
 VECTOR = ("Vector", 4, "XYZW", "VECTOR")
+POSITION = ("Position", 3, "XYZ", "VECTOR")
 DENOISING = (("Denoising Normal", 3, "XYZ", "VECTOR"), ("Denoising Albedo", 3, "RGB", "COLOR"),
              ("Denoising Depth", 1, "Z", "VALUE"))
 
 
 def wants_vector(view_layer) -> bool:
     return bool(getattr(view_layer, "use_pass_vector", False))
+
+
+def wants_position(view_layer) -> bool:
+    return bool(getattr(view_layer, "use_pass_position", False))
 
 
 def wants_denoising(view_layer) -> bool:
@@ -32,18 +39,22 @@ def wants_denoising(view_layer) -> bool:
 def registered(view_layer) -> list[tuple]:
     """The data passes this view layer asks for, as (name, channels, chan_id, kind)."""
     return ([VECTOR] if wants_vector(view_layer) else []) + (
+        [POSITION] if wants_position(view_layer) else []) + (
         list(DENOISING) if wants_denoising(view_layer) else [])
 
 
 def core_passes(view_layer) -> list[str]:
     """The core passes they are made from."""
-    return ["depth", "normal", "light"] if wants_denoising(view_layer) else []
+    return (["position"] if wants_position(view_layer) else []) + (
+        ["depth", "normal", "light"] if wants_denoising(view_layer) else [])
 
 
 def blender_arrays(passes: dict, view_layer) -> dict:
     """The data passes' arrays (views or small arrays where possible)."""
     named = {}
     shape = passes["samples"].shape
+    if wants_position(view_layer) and "position" in passes:
+        named["Position"] = passes["position"]
     if wants_vector(view_layer):
         named["Vector"] = np.broadcast_to(np.zeros(4, np.float32), shape + (4,))
     if wants_denoising(view_layer) and "diffuse_color" in passes:

@@ -123,14 +123,16 @@ def _missing(name: str, scene, view_layer) -> str | None:
         return (f"is off: it is empty (black) in Whitted's render (turn on "
                 f"{EFFECT_SWITCH})")
     return ("Whitted does not write: it is empty (black) in Whitted's render (Whitted "
-            "writes Combined, Depth, Normal, Vector, Denoising Data, Cycles' light passes "
-            "and its own Whitted passes)")
+            "writes Combined, Depth, Normal, Position, Vector, Denoising Data, Cycles' "
+            "light passes and its own Whitted passes)")
 
 
 def _data_switch(name: str):
     """(the view-layer test, where to switch it on) of a data pass Whitted derives."""
     if name == data_passes.VECTOR[0]:
         return data_passes.wants_vector, "View Layer → Passes → Data → Vector"
+    if name == data_passes.POSITION[0]:
+        return data_passes.wants_position, "View Layer → Passes → Data → Position"
     if name in [d[0] for d in data_passes.DENOISING]:
         return data_passes.wants_denoising, "View Layer → Passes → Data → Denoising Data"
     return None

@@ -171,7 +171,8 @@ class _RenderJob:
                 self.cancelled = True
                 return None
         return Tracer(stages(self.scene, self.settings, self.geometry, self.plan, self.window),
-                      self.settings, self.plan, light_passes="light" in self.kept)
+                      self.settings, self.plan, light_passes="light" in self.kept,
+                      position="position" in self.kept)
 
     def run(self, job):
         if self.cancel is not None and self.cancel():

@@ -36,8 +36,10 @@ class ChunkResult:
 class Tracer:
     """Traces sets of pixels with one back end's stages (one Tracer per render)."""
 
-    def __init__(self, stages, settings, plan, light_passes: bool = False):
+    def __init__(self, stages, settings, plan, light_passes: bool = False,
+                 position: bool = False):
         self.stages, self.settings, self.plan = stages, settings, plan
+        self.position = position      # keep the first hit's position (the Position pass)
         # Cycles' light passes (core/wavefront/light_passes.py): the stages also tell
         # diffuse from highlight light, and the buffers file what each stage adds.
         self.light_passes = stages.light_passes = light_passes
@@ -56,6 +58,8 @@ class Tracer:
         buf = self.stages.buffers(len(rays))
         if self.light_passes:
             buf.keep_light_passes()
+        if self.position:
+            buf.keep_position()
         self._trace(rays, buf, counters)
         with counters.timed("film"):
             refine = (buf.disagreement(spp, self.settings.adaptive_threshold)

@@ -170,6 +170,7 @@ class CompiledSampleBuffers(SampleBuffers):
         kfilm.record_first_hits(seen, sample, sp.p, sp.ns, sp.object_id, sp.material,
                                 camera.position, camera.forward, self.hit, self.depth,
                                 self.normal, self.identity)
+        self.record_position(seen, sample, sp)
 
     def disagreement(self, spp: int, threshold: float) -> np.ndarray:
         return kfilm.disagreement(self.L, self.identity, self.n, spp, float(threshold))

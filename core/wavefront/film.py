@@ -33,8 +33,8 @@ MISS_DEPTH = 1.0e10
 OPTIONAL_PASSES = ("depth", "normal", "effects", "rays", "error")
 # Passes kept only when named (passes=None keeps OPTIONAL_PASSES, not these): "light" is
 # Cycles' Diffuse / Glossy / Transmission Direct, Indirect and Color, Emission, Environment
-# and Volume Direct / Indirect.
-NAMED_PASSES = ("light",)
+# and Volume Direct / Indirect; "position" the first hit's world position (0 on a miss).
+NAMED_PASSES = ("light", "position")
 KNOWN_PASSES = OPTIONAL_PASSES + NAMED_PASSES
 
 
@@ -90,6 +90,7 @@ class ChunkPixels:
     # (len(RAW_PASSES),n,3) and (len(COLOUR_PASSES),n,3) means, where light passes are kept
     lights: np.ndarray | None = None
     colours: np.ndarray | None = None
+    position: np.ndarray | None = None   # (n,3) mean first-hit position, where kept
 
 
 class Film:
@@ -108,6 +109,7 @@ class Film:
         self.moments = np.zeros((size("error"), 2, 3), dtype=np.float32)
         self.lights = np.zeros((len(RAW_PASSES), size("light"), 3), dtype=np.float32)
         self.colours = np.zeros((len(COLOUR_PASSES), size("light"), 3), dtype=np.float32)
+        self.position = np.zeros((size("position"), 3), dtype=np.float32)
         self.nonfinite_pixels = 0
         self.first_nonfinite: int | None = None   # window pixel index of the first one
 
@@ -149,13 +151,15 @@ class Film:
         self.moments[px] = self.moments[px] * w_old + part.moments * (1.0 - w_old)
 
     def store_lights(self, part: ChunkPixels) -> None:
-        """Blend the set's light passes in by sample count; before the counts change. A
-        value that is not finite is zeroed, as the colour is."""
-        if "light" not in self.kept or part.lights is None:
-            return
+        """Blend the set's light passes and position in by sample count; before the counts
+        change. A light value that is not finite is zeroed, as the colour is."""
         px = part.pixels
         before = self.samples[px].astype(np.float64)
         w_old = (before / (before + part.spp))[None, :, None]
+        if "position" in self.kept and part.position is not None:
+            self.position[px] = self.position[px] * w_old[0] + part.position * (1.0 - w_old[0])
+        if "light" not in self.kept or part.lights is None:
+            return
         for film, new in ((self.lights, part.lights), (self.colours, part.colours)):
             blended = film[:, px] * w_old + new * (1.0 - w_old)
             film[:, px] = np.where(np.isfinite(blended), blended, 0.0)
@@ -201,6 +205,8 @@ class Film:
                 passes[b.label] = self.branches[b].reshape(h, w, 3)
         if "light" in self.kept:
             passes.update(self.light_passes())
+        if "position" in self.kept:
+            passes["position"] = self.position.reshape(h, w, 3)
         return passes
 
     def light_passes(self) -> dict:

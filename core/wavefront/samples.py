@@ -33,6 +33,14 @@ class SampleBuffers:
         self.rays = np.zeros(n)
         self.lights = None      # (len(RAW_PASSES)·n, 3) where light passes are kept
         self.colours = None     # (len(COLOUR_PASSES), n, 3) likewise
+        self.position = None    # (n, 3) the first hit's position, where kept
+
+    def keep_position(self) -> None:
+        self.position = np.zeros((self.n, 3))
+
+    def record_position(self, seen: np.ndarray, sample: np.ndarray, sp) -> None:
+        if self.position is not None:
+            self.position[sample[seen]] = sp.p[seen]
 
     def keep_light_passes(self) -> None:
         self.lights = np.zeros((len(RAW_PASSES) * self.n, 3))
@@ -111,6 +119,7 @@ class SampleBuffers:
         self.depth[s] = (sp.p[seen] - camera.position) @ camera.forward
         self.normal[s] = sp.ns[seen]
         self.identity[s] = sp.object_id[seen].astype(np.int64) * 65536 + sp.material[seen]
+        self.record_position(seen, sample, sp)
 
     def branch_radiance(self) -> np.ndarray:
         """(3, n, 3): radiance per branch per sample."""
@@ -128,12 +137,16 @@ class SampleBuffers:
                            moments=self.moments(k, spp), **self.light_means(k, spp))
 
     def light_means(self, k: int, spp: int) -> dict:
-        """The light passes' and colours' means over each pixel's samples, if kept."""
+        """The light passes', colours' and position's means over each pixel's samples, if
+        kept."""
+        means = {}
+        if self.position is not None:
+            means["position"] = self.position.reshape(k, spp, 3).mean(axis=1)
         if self.lights is None:
-            return {}
+            return means
         raw = self.lights.reshape(len(RAW_PASSES), k, spp, 3).mean(axis=2)
         colours = self.colours.reshape(len(COLOUR_PASSES), k, spp, 3).mean(axis=2)
-        return {"lights": raw, "colours": colours}
+        return means | {"lights": raw, "colours": colours}
 
     def moments(self, k: int, spp: int) -> np.ndarray:
         """(k,2,3): each pixel's mean of its samples clipped to [0, 1], and their local

@@ -126,13 +126,16 @@ def test_a_compositor_subtracting_the_light_passes_from_the_image_leaves_emissio
     assert rest.min() > -1e-3
 
 
-def test_vector_and_denoising_data_are_written(shiny, tmp_path, pass_buffers):  # noqa: F811
+def test_position_vector_and_denoising_data_are_written(shiny, tmp_path, pass_buffers):  # noqa: F811
     layer = shiny.view_layers[0]
-    layer.use_pass_vector = True
+    layer.use_pass_vector = layer.use_pass_position = True
     layer.cycles.denoising_store_passes = True
     render_pixels(shiny, tmp_path)
-    assert {"Vector", "Denoising Normal", "Denoising Albedo", "Denoising Depth"} <= set(
-        pass_buffers)
+    assert {"Vector", "Position", "Denoising Normal", "Denoising Albedo",
+            "Denoising Depth"} <= set(pass_buffers)
+    position = pass_buffers["Position"].reshape(SIZE, SIZE, 3)[::-1]
+    assert abs(position[SIZE - 2, SIZE // 2, 2]) < 1e-4          # on the floor, z = 0
+    assert np.all(position[0, 0] == 0)                           # the sky
     assert not np.any(pass_buffers["Vector"])              # nothing moves in the frame
     albedo = pass_buffers["Denoising Albedo"].reshape(SIZE, SIZE, 3)[::-1]
     normal = pass_buffers["Denoising Normal"].reshape(SIZE, SIZE, 3)[::-1]

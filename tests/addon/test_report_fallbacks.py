@@ -15,8 +15,8 @@ BLENDER_5 = bpy.app.version >= (5, 0, 0)
 AMBIENT = ("world 'sky': the world lights surfaces directly only (World Samples shadow rays "
            "per point); light it sends that bounces off diffuse surfaces is not traced")
 NOT_WRITTEN = ("which Whitted does not write: it is empty (black) in Whitted's render "
-               "(Whitted writes Combined, Depth, Normal, Vector, Denoising Data, Cycles' "
-               "light passes and its own Whitted passes)")
+               "(Whitted writes Combined, Depth, Normal, Position, Vector, Denoising Data, "
+               "Cycles' light passes and its own Whitted passes)")
 
 
 def exported():

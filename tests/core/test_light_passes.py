@@ -7,7 +7,7 @@ import pytest
 import core
 from core.wavefront.film import OPTIONAL_PASSES, check_passes
 from core.wavefront.light_passes import LIGHT_PASSES, safe_divide_even_color
-from core_helpers import ROOT, three_spheres, top_down_camera
+from core_helpers import ROOT, pixel_centres_on_floor, three_spheres, top_down_camera
 from test_backends import close, render_with, rough_metal_scene
 
 LOBES = ("diffuse", "glossy", "transmission")
@@ -138,3 +138,32 @@ def test_both_back_ends_agree_on_the_light_passes(name, scene, monkeypatch):
 
 def _with_light(render_fn):
     return lambda scene, settings: render_fn(scene, settings, passes=["light"])
+
+
+def test_the_position_pass_is_the_first_hit_and_0_on_the_sky():
+    scene = core.Scene()
+    scene.add_plane((0, 0, 0), (0, 0, 1), core.Material())
+    scene.camera = top_down_camera(size=4.0, pixels=16, height=5.0)
+    position = render(scene, passes=("position",), samples=1).passes["position"]
+    xy = pixel_centres_on_floor(scene.camera)
+    assert np.allclose(position[..., :2], xy, atol=1e-5)
+    assert np.allclose(position[..., 2], 0.0, atol=1e-5)
+    assert "position" not in render(scene, passes=None, samples=1).passes
+    sky = core.Scene()
+    sky.camera = scene.camera
+    sky.add_sphere((0, 0, -3), 0.1, core.Material())
+    assert np.count_nonzero(np.abs(render(sky, passes=("position",), samples=1)
+                                   .passes["position"]).max(axis=2) == 0) > 200
+
+
+def test_both_back_ends_agree_on_the_position_pass(monkeypatch):
+    pytest.importorskip("numba")
+    settings = core.RenderSettings(samples=2, adaptive_threshold=0.05, max_samples=8,
+                                   threads=2)
+    monkeypatch.setattr(core, "render", lambda scene, s, f=core.render: f(
+        scene, s, passes=["position", "light"]))
+    scene = every_kind_scene()
+    a = render_with("numpy", monkeypatch, scene, settings)
+    b = render_with("numba", monkeypatch, scene, settings)
+    close(a.passes["position"], b.passes["position"], 1e-6)
+    assert np.abs(a.passes["position"]).max() > 0
