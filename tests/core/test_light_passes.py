@@ -167,3 +167,16 @@ def test_both_back_ends_agree_on_the_position_pass(monkeypatch):
     b = render_with("numba", monkeypatch, scene, settings)
     close(a.passes["position"], b.passes["position"], 1e-6)
     assert np.abs(a.passes["position"]).max() > 0
+
+
+def test_a_target_renders_passes_still_sum_to_its_image():
+    """Passes of fresh samples averaged as a target render does (core/integrator/target.py):
+    Direct·Color mixes, then is divided again."""
+    from core.integrator.target import combine
+    scene = every_kind_scene()
+    results = [render(scene, samples=n, seed=seed, area_samples=2)
+               for n, seed in ((1, 0), (3, 1))]
+    mixed = combine(results, [1, 3])
+    image = mixed.image[..., :3]
+    assert np.abs(recombined(mixed.passes) - image).max() <= 1e-5 * max(1.0, image.max())
+    assert np.abs(mixed.passes["glossy_color"] - results[0].passes["glossy_color"]).max() > 0
