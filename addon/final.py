@@ -16,7 +16,7 @@ from ..core.integrator.render import prepare_backend
 from ..core.integrator.time_limit import check_time
 from ..core.wavefront.plan import EffectPlan
 from ..core.wavefront.stats import time_split_text
-from . import first_run, kernel_compile
+from . import data_passes, first_run, kernel_compile
 from .export import ExportCancelled, export_scene
 from .export.compositor import compositor_warnings
 from .result import RowWriter, core_passes
@@ -83,6 +83,7 @@ def _trace(engine, depsgraph, exported, settings):
         return stop.is_set()
 
     passes = core_passes(depsgraph.view_layer, scene.whitted.effect_passes)
+    passes = tuple(dict.fromkeys(passes + tuple(data_passes.core_passes(depsgraph.view_layer))))
     # An absurd request is refused before the kernels load (core.render checks it again).
     check_time(exported.scene, settings, writer.width * writer.height)
     # Every kernel before the first chunk, as an interactive session wants, not only those
@@ -98,6 +99,7 @@ def _trace(engine, depsgraph, exported, settings):
                          notify=lambda text: engine.update_stats("", text))
     if "error" not in passes:    # a target reads it; the view layer did not ask for it
         result.passes.pop("error", None)
+    result.passes.update(data_passes.blender_arrays(result.passes, depsgraph.view_layer))
     if not result.stats["cancelled"]:
         # Pixels refined, or passes of a target averaged: the rows shown are not the image.
         passes_run = len((result.stats.get("target") or {}).get("passes", ()))

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..core.wavefront.film import MISS_DEPTH
 from ..core.wavefront.rays import Branch
+from . import data_passes, light_passes
 
 # Pixels per tile of the final write-back: a few milliseconds of foreach_set each.
 TILE_PIXELS = 1 << 20
@@ -27,6 +28,8 @@ def core_passes(view_layer, effect_passes: bool) -> tuple[str, ...]:
         wanted.append("normal")
     if effect_passes:
         wanted += ["effects", "rays", "error"]
+    if light_passes.wanted(view_layer):
+        wanted.append("light")
     return tuple(wanted)
 
 
@@ -134,4 +137,10 @@ def blender_passes(passes: dict) -> dict:
     for key, (name, *_rest) in EFFECT_PASSES.items():
         if key in passes:
             named[name] = passes[key]
+    for name, *_rest in (data_passes.VECTOR, data_passes.POSITION, *data_passes.DENOISING):
+        if name in passes:        # already under Blender's name (addon/data_passes.py)
+            named[name] = passes[name]
+    if "diffuse_direct" in passes:
+        import bpy
+        named.update(light_passes.blender_arrays(passes, bpy.app.version))
     return named

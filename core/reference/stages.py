@@ -48,6 +48,7 @@ STAGE_BIT = 56
 
 class NumpyStages:
     name = "numpy"
+    light_passes = False      # the tracer sets it: shadow rays then say their highlight share
     geometry_class = Geometry
     buffers_class = SampleBuffers
     film_class = Film
@@ -221,7 +222,7 @@ class NumpyStages:
                             self.geometry, s.light_sampler,
                             # the world lights the diffuse lobe only: glossy rays see it
                             None if world else self.rough_lobes(sp, rays),
-                            s.mesh_light_picking)
+                            s.mesh_light_picking, shares=self.light_passes)
 
     def rough_lobes(self, sp: ShadingPoints, rays: RayBatch) -> RoughLobes | None:
         """η and layers of the GGX highlights, when some rough surface shows lights; worked
