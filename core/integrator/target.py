@@ -38,7 +38,7 @@ AIM = 0.85          # of the target error, or of the time left
 # faster (measured: 0.6-0.7 E reached when all were taken at once); the picture's own
 # estimate, better at the higher count, then says how many more.
 FIRST_SHARE = 0.6
-FIRST_BUDGET_SHARE = 0.5
+FIRST_BUDGET_SHARE = 0.8
 PILOT_SHARE = 0.15   # of a time budget, at most, for the pilot's rows
 MAX_PASSES = 3
 MIN_EXTRA_SHARE = 0.25   # a later pass of fewer samples than this share of the first is not worth its fixed cost
@@ -105,9 +105,11 @@ def first_samples(settings: RenderSettings, price, spent: float) -> int:
                 f"time budget of {settings.time_budget:g} s is shorter than one sample of "
                 f"this frame (predicted {one:.2f} s with {spent:.2f} s spent on the pilot): "
                 f"raise --time-budget or lower the resolution")
-        # Half of what is predicted to fit: the pass then measures what a sample costs
-        # now (these cores are shared, a prediction can be 2x off), and the next pass
-        # takes what is left of the budget at that price.
+        # Most of what is predicted to fit, not all: the pass then measures what a sample
+        # costs now (these cores are shared, a prediction can be 30 % off), and the next
+        # pass takes what is left of the budget at that price. Not half: passes of fresh
+        # samples average to less than one pass of as many stratified ones (half and half:
+        # 78 samples gave the RMSE that 64 in one pass beat by 1.35x; 0.8 first, 1.12x).
         ceiling = max(1, int(FIRST_BUDGET_SHARE * fit_samples(price, left, ceiling)))
     if not settings.target_error:
         return ceiling
