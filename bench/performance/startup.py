@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from bench.common.sections import update_section  # noqa: E402
-from bench.performance.throughput import in_subprocess, load_text  # noqa: E402
+from bench.performance.throughput import compile_times, load_text  # noqa: E402
 
 RUNS = 5
 SMALL = ["--width", "64", "--height", "36", "--quiet"]
@@ -67,9 +67,11 @@ def background_compile() -> dict:
                str(ROOT)]
         cold, cold_cpu = timed(cmd, env)
         warm, _ = timed(cmd, env)
-        cached = in_subprocess("three_spheres", 32, 18, 1, 0, cache=cache)
+    # A cache is loadable only under the module name it was written under (whitted_bench
+    # above): the ready-from-cache figure is the checkout's own, `core`.
+    in_process, ready = compile_times()
     return {"cold_s": cold, "cold_cpu_s": cold_cpu, "warm_check_s": warm,
-            "ready_and_32x18_s": cached["kernel_seconds"] + cached["wall_s"]}
+            "cold_in_process_s": in_process, "ready_and_32x18_s": ready}
 
 
 def whole_process() -> dict:
@@ -100,6 +102,8 @@ def report(m: dict) -> list[str]:
         f"{c['cold_cpu_s']:.1f} | ≤ 30 | {met(c['cold_s'] <= 30)} |",
         f"| the same process, cache warm (finds the stamp, exits) | {c['warm_check_s']:.2f} | "
         "| | |",
+        f"| first compile inside a render's own process (`prepare_backend`), for comparison | "
+        f"{c['cold_in_process_s']:.1f} | | | |",
         f"| a process ready from the cache and through a 32x18 render | "
         f"{c['ready_and_32x18_s']:.2f} | | ≤ 0.3 | {met(c['ready_and_32x18_s'] <= 0.3)} |",
         f"| `python -m core render` 64x36, whole process | {p['predicted']['wall_s']:.2f} | "

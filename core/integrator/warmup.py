@@ -82,8 +82,11 @@ def _kernel_sources_digest(kernels) -> str:
     (Numba's own test of a cached kernel), and the compiler's versions."""
     import llvmlite
     import numba
+    # The kernels' module name too: a cached kernel refers to the modules it was compiled
+    # under (core.kernels from a checkout, whitted.core.kernels in Blender), and cannot be
+    # loaded under another name.
     digest = hashlib.sha256(f"{numba.__version__} {llvmlite.__version__} "
-                            f"{sys.version}".encode())
+                            f"{sys.version} {kernels.__name__}".encode())
     for path in sorted(Path(kernels.__file__).parent.glob("*.py")):
         digest.update(f"{path.name} {path.stat().st_mtime_ns}".encode() + b"\0"
                       + path.read_bytes())

@@ -10,7 +10,7 @@ def figures(cold, ready, predicted, no_predict):
     process = lambda wall: {"wall_s": wall, "cpu_s": wall * 0.9, "best_wall_s": wall}  # noqa: E731
     return {"date": "2026-12-24", "load_before": "load 1", "load_after": "load 2",
             "compile": {"cold_s": cold, "cold_cpu_s": cold, "warm_check_s": 0.4,
-                        "ready_and_32x18_s": ready},
+                        "ready_and_32x18_s": ready, "cold_in_process_s": cold},
             "process": {"predicted": process(predicted), "no_predict": process(no_predict),
                         "sys_exit": process(1.1), "os_exit": process(0.7)}}
 
