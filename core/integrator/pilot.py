@@ -26,12 +26,14 @@ from ..wavefront.adaptive import refinement_stages
 from ..wavefront.rays import RAY_KINDS
 from .calibration import traced_seconds
 from .cores import compute_speedup
+from .prices import load_calibration
 from .render import prepare_backend, render
 from .time_limit import check_time
 
 PILOT_CAMERA_RAYS = 49152     # about this many camera samples in all rows together
 BAND_RAYS = 4096              # camera samples of a band at least: a batch of a render's kind
 MIN_BANDS, MAX_BANDS = 4, 64
+MAX_PILOT_SECONDS = 5.0       # by the time limit's upper estimate of the pilot's rays
 OUTLIER = 3.0                 # a row this much dearer per priced ray than the median's
 TINY_CHUNK = 32               # camera rays per chunk when the batches' own cost is timed
 OVERHEAD_ROWS = 2             # bands traced again to time the batches and the threads
@@ -96,12 +98,21 @@ def pilot_settings(settings: RenderSettings) -> RenderSettings:
                    max_samples=max(settings.max_samples, settings.samples * 4, 2))
 
 
-def pilot_windows(width: int, height: int, samples: int) -> list[tuple[int, int, int, int]]:
+def pilot_windows(width: int, height: int, samples: int,
+                  camera_rays: int = PILOT_CAMERA_RAYS) -> list[tuple[int, int, int, int]]:
     """Bands of BAND_RAYS camera samples or more, of whole rows, evenly spaced from top to
-    bottom (MIN_BANDS at least); the whole frame if it is small."""
+    bottom (MIN_BANDS at least), about `camera_rays` in all; the whole frame if it is
+    small. Where `camera_rays` is less than MIN_BANDS rows, MIN_BANDS pieces of rows from
+    the middle of the frame's width, as long as it allows (a pixel at least)."""
     per_row = width * samples
+    if camera_rays < MIN_BANDS * per_row:
+        length = min(width, max(1, camera_rays // (MIN_BANDS * samples)))
+        x0 = (width - length) // 2
+        rows = sorted({min(int((r + 0.5) * height / MIN_BANDS), height - 1)
+                       for r in range(MIN_BANDS)})
+        return [(x0, y, x0 + length, y + 1) for y in rows]
     band = max(1, math.ceil(BAND_RAYS / per_row))
-    wanted = min(MAX_BANDS, max(MIN_BANDS, PILOT_CAMERA_RAYS // (per_row * band)))
+    wanted = min(MAX_BANDS, max(MIN_BANDS, camera_rays // (per_row * band)))
     if wanted * band >= height:
         return [(0, 0, width, height)]
     tops = sorted({min(int((r + 0.5) * height / wanted + 0.5 - band / 2), height - band)
@@ -116,8 +127,14 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
     cam = scene.camera
     # Before the pilot, whose rows trace as the frame does: a frame over the time limit
     # is refused here, not priced by a pilot as long as itself.
-    check_time(scene, settings, cam.width * cam.height)
+    estimate = check_time(scene, settings, cam.width * cam.height)
     knobs = pilot_settings(settings)
+    # No pilot longer than MAX_PILOT_SECONDS by the (upper) estimate: a frame of a
+    # thousand area lights of 4,096 samples at 32x24 is smaller than a pilot, which
+    # would then have traced all of it (16 minutes), and then the render again.
+    per_sample = estimate.seconds(load_calibration()) / max(estimate.camera_rays, 1)
+    budget = int(min(PILOT_CAMERA_RAYS, MAX_PILOT_SECONDS / max(per_sample, 1e-12)))
+    time_limit = min(time_limit or MAX_PILOT_SECONDS, MAX_PILOT_SECONDS)
     rays = dict.fromkeys(RAY_KINDS, 0)
     pixels, trace, geometry = 0, 0.0, None
     chunks = batches = refined = 0
@@ -125,7 +142,7 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
     # Every kernel loaded first: a one-off process loads them lazily, each on its first
     # call, which would land in whichever row first meets its effect and be timed as rays.
     prepare_backend(complete=True)
-    windows = pilot_windows(cam.width, cam.height, knobs.samples)
+    windows = pilot_windows(cam.width, cam.height, knobs.samples, budget)
     start = time.perf_counter()
     for i, window in enumerate(windows):
         if time_limit is not None and i >= 2 and time.perf_counter() - start > time_limit:

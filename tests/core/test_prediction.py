@@ -116,6 +116,26 @@ def test_pilot_counts_the_batches_of_the_render_and_prices_them_apart():
                                                                      rel=0.3)
 
 
+def test_pilot_of_a_small_but_dear_frame_traces_a_few_pixels_not_the_frame():
+    """A frame smaller than a pilot, of 40 area lights of 4,096 samples: the pilot's share
+    of the frame is bounded by its estimated time, not the whole frame twice over."""
+    from core.scene.lights import AreaLight
+    scene = three_spheres(32, 24)
+    scene.lights[:] = [AreaLight(position=(i * 0.1 - 2, -2, 4), power=50) for i in range(40)]
+    settings = core.RenderSettings(samples=1, area_samples=4096, threads=1)
+    assert pilot_windows(32, 24, 2) == [(0, 0, 32, 24)]       # a cheap frame: all of it
+    pilot = run_pilot(scene, settings)
+    assert 4 <= pilot.pixels <= 32 * 24 // 4
+    assert pilot.rays["shadow"] > 0
+
+
+def test_pilot_windows_shrink_to_pieces_of_rows_for_a_small_budget():
+    pieces = pilot_windows(1920, 1080, 4, camera_rays=400)
+    assert len(pieces) == 4 and all(w[3] - w[1] == 1 for w in pieces)
+    assert all(w[2] - w[0] == 25 for w in pieces) and pieces[0][1] < pieces[-1][1]
+    assert all(w[2] - w[0] == 1 for w in pilot_windows(32, 24, 2, camera_rays=1))
+
+
 def test_more_batches_for_the_same_rays_in_smaller_chunks(scene):
     big = core.render(scene, core.RenderSettings(samples=2, threads=1)).stats
     small = core.render(scene, core.RenderSettings(samples=2, threads=1, chunk_size=64)).stats
