@@ -17,7 +17,6 @@ import os
 import subprocess
 import sys
 import threading
-import time
 from pathlib import Path
 
 import bpy
@@ -26,6 +25,10 @@ RUNNER = Path(__file__).with_name("compile_kernels.py")
 ROOT = Path(__file__).resolve().parents[1]       # the add-on's package folder
 STATE = {"process": None, "reader": None, "total": 0, "done": 0, "status": "",
          "seconds": None, "compiled": None}
+# Set while no compile process runs: the viewport's render thread waits on it through
+# core's prepare_backend(after=), running no add-on code itself.
+DONE = threading.Event()
+DONE.set()
 
 
 def wanted(background: bool) -> bool:
@@ -50,6 +53,7 @@ def start(package: str, background: bool) -> subprocess.Popen | None:
     except OSError as err:
         STATE["status"] = f"background compile not started ({err.strerror})"
         return None
+    DONE.clear()
     STATE.update(process=process, total=0, done=0, seconds=None, compiled=None,
                  status="checking the kernels' cache")
     reader = threading.Thread(target=_read, args=(process,), name="whitted-compile",
@@ -78,6 +82,7 @@ def _read(process) -> None:
     if STATE["seconds"] is None and not STATE["status"].startswith("background compile"):
         STATE["status"] = (f"background compile stopped (exit {process.returncode}); "
                            "renders compile instead")
+    DONE.set()
 
 
 def progress_text() -> str:
@@ -88,12 +93,12 @@ def progress_text() -> str:
 def wait(notify=None, cancel=None, poll: float = 0.25) -> bool:
     """Block a render's thread (never the UI's) until the compile is over: True when it
     is, False if cancel() said stop first. notify(text) hears its progress."""
-    while running():
+    while not DONE.is_set():
         if cancel is not None and cancel():
             return False
         if notify is not None:
             notify(f"Whitted: waiting for the kernels' background compile, {progress_text()}")
-        time.sleep(poll)
+        DONE.wait(timeout=poll)
     reader = STATE["reader"]
     if reader is not None:
         reader.join(timeout=5)

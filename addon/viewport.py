@@ -13,6 +13,7 @@ import itertools
 import time
 import weakref
 from dataclasses import dataclass
+from functools import partial
 
 from ..core.integrator.progressive import VIEWPORT_CHUNK, ProgressiveRenderer, levels
 from ..core.integrator.render import prepare_backend
@@ -47,13 +48,6 @@ class ViewState:
         return view_camera(self.view_matrix, self.window_matrix, self.width, self.height)
 
 
-def _prepare_after_background_compile():
-    """On the viewport's render thread: the background compile first (addon/kernel_compile.py),
-    then every kernel from the cache."""
-    kernel_compile.wait()
-    return prepare_backend(complete=True)
-
-
 class ViewportSession:
     """One 3D view's Rendered shading; lives as long as Blender's engine instance."""
 
@@ -62,7 +56,8 @@ class ViewportSession:
         self.opaque = True           # the film's alpha is 1 (Film > Transparent off)
         # Every kernel loaded before the first change, so that no level waits on a load.
         self.renderer = ProgressiveRenderer(notify,
-                                            prepare=_prepare_after_background_compile)
+                                            prepare=partial(prepare_backend, complete=True,
+                                                            after=kernel_compile.DONE))
         self.clock = clock
         self.scene = None            # the newest exported core.Scene (view camera inside)
         self.plan = None             # the refinement levels of the current settings

@@ -108,10 +108,14 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
 
 
 
-def prepare_backend(notify=None, complete: bool = False) -> dict:
+def prepare_backend(notify=None, complete: bool = False, after=None) -> dict:
     """Compile (or load from Numba's cache) every kernel before the first render, once per
     process, by a tiny render; benchmarks call it so that no timed render pays for it, and
-    interactive sessions with `complete` (core/integrator/backend.py's prepare)."""
+    interactive sessions with `complete` (core/integrator/backend.py's prepare). `after`:
+    an event (threading.Event) to wait for first, set when another process has filled the
+    cache (the add-on's background compile)."""
+    if after is not None:
+        after.wait()
     return backend.prepare(partial(warm_up, render), notify, complete)
 
 

@@ -1,8 +1,28 @@
 """Fixtures of the add-on tests; the helpers (and the `whitted` package path) are in
 blender_helpers.py, so that this file and tests/core's conftest never shadow each other."""
+import os
+import sys
+
 import pytest
 
 from blender_helpers import bpy
+
+_EXIT = {"status": 0}
+
+
+def pytest_sessionfinish(session, exitstatus):
+    _EXIT["status"] = int(exitstatus)
+
+
+@pytest.hookimpl(trylast=True)
+def pytest_unconfigure(config):
+    """Leave without C exit handlers once the results are printed: bpy 4.5 can hang for
+    good in its GlobalState destructor at exit (gdb: pthread_cond_destroy on a condition
+    variable its delayed-close thread still waits on), which held a CI run until its
+    timeout after every test had finished."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(_EXIT["status"])
 
 
 @pytest.fixture(scope="session")
