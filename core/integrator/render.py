@@ -107,15 +107,18 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
                         geometry=job.geometry if keep_geometry else None)
 
 
+AFTER_TIMEOUT = 300.0     # seconds prepare_backend waits for another process's compile
+
 
 def prepare_backend(notify=None, complete: bool = False, after=None) -> dict:
     """Compile (or load from Numba's cache) every kernel before the first render, once per
     process, by a tiny render; benchmarks call it so that no timed render pays for it, and
     interactive sessions with `complete` (core/integrator/backend.py's prepare). `after`:
     an event (threading.Event) to wait for first, set when another process has filled the
-    cache (the add-on's background compile)."""
+    cache (the add-on's background compile); AFTER_TIMEOUT at most (the compile took 52 s
+    here), after which this process compiles what it needs itself."""
     if after is not None:
-        after.wait()
+        after.wait(timeout=AFTER_TIMEOUT)
     return backend.prepare(partial(warm_up, render), notify, complete)
 
 

@@ -10,9 +10,10 @@ times as many, randomly.
 import json
 import math
 import os
-import resource
 import subprocess
 import sys
+import tempfile
+import threading
 import warnings
 
 from hypothesis import HealthCheck, given, settings
@@ -205,11 +206,25 @@ def test_cli_options_end_in_an_image_or_a_clear_error(tmp_path, doc, call):
 @given(doc=st.one_of(document, mutated()), call=cli_args())
 def test_cli_in_a_process_of_its_own_prints_no_traceback(tmp_path, doc, call):
     def subprocess_runner(argv):
-        run = subprocess.run([sys.executable, "-m", "core", *argv], cwd=ROOT,
-                             capture_output=True, text=True, timeout=120)
-        assert "Traceback" not in run.stderr, run.stderr
-        assert run.returncode == 0 or "error:" in run.stderr, run.stderr
-        return run.returncode
+        code, stderr, peak = run_measured([sys.executable, "-m", "core", *argv], timeout=120)
+        assert "Traceback" not in stderr, stderr
+        assert code == 0 or "error:" in stderr, stderr
+        assert peak < MEMORY_LIMIT, f"the CLI peaked at {peak / 2**20:.0f} MiB"
+        return code
     run_cli(tmp_path, doc, *call, runner=subprocess_runner)
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
-    assert peak < MEMORY_LIMIT, f"a child process peaked at {peak / 2**20:.0f} MiB"
+
+
+def run_measured(argv, timeout: float) -> tuple[int, str, int]:
+    """(exit status, stderr, peak RSS in bytes) of this one child: os.wait4's own rusage,
+    not RUSAGE_CHILDREN, which holds the largest child of the whole test session."""
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+        proc = subprocess.Popen(argv, cwd=ROOT, stdout=out, stderr=err)
+        timer = threading.Timer(timeout, proc.kill)
+        timer.start()
+        try:
+            _, status, usage = os.wait4(proc.pid, 0)
+        finally:
+            timer.cancel()
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        err.seek(0)
+        return proc.returncode, err.read().decode(errors="replace"), usage.ru_maxrss * 1024
