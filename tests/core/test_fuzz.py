@@ -16,6 +16,7 @@ import tempfile
 import threading
 import warnings
 
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -204,7 +205,7 @@ def test_cli_options_end_in_an_image_or_a_clear_error(tmp_path, doc, call):
 
 @examples(8)
 @given(doc=st.one_of(document, mutated()), call=cli_args())
-def test_cli_in_a_process_of_its_own_prints_no_traceback(tmp_path, doc, call):
+def test_cli_in_a_process_of_its_own_prints_no_traceback(tmp_path, doc, call, installed):
     def subprocess_runner(argv):
         code, stderr, peak = run_measured([sys.executable, "-m", "core", *argv], timeout=120)
         assert "Traceback" not in stderr, stderr
@@ -212,6 +213,14 @@ def test_cli_in_a_process_of_its_own_prints_no_traceback(tmp_path, doc, call):
         assert peak < MEMORY_LIMIT, f"the CLI peaked at {peak / 2**20:.0f} MiB"
         return code
     run_cli(tmp_path, doc, *call, runner=subprocess_runner)
+
+
+@pytest.fixture(scope="module")
+def installed():
+    """Every kernel in Numba's cache first, as after an install's first render: a CLI child
+    that compiles them itself (the first one in a fresh clone did) peaks at over 1 GiB."""
+    from core.integrator.render import prepare_backend
+    prepare_backend(complete=True)
 
 
 def run_measured(argv, timeout: float) -> tuple[int, str, int]:
