@@ -1,24 +1,27 @@
 """core.predict: a render's time and error, told before it runs, from a pilot of it.
 
-The pilot traces a few small windows of the frame, spread over it on a grid, at the
-frame's own resolution and with the render's own knobs (core/integrator/pilot.py). Each
-window is an ordinary core.render, so it counts the rays of every kind a pixel of this
+The pilot traces a few bands of the frame's rows, spread over it from top to bottom, at
+the frame's own resolution and with the render's own knobs (core/integrator/pilot.py).
+Each band is an ordinary core.render, so it counts the rays of every kind a pixel of this
 scene costs, and its error pass (core/wavefront/error.py) measures how much a pixel's
 samples spread. From them:
 
 - rays of each kind = the pilot's per pixel and sample × the frame's pixels × samples;
-- seconds = the BVH build the pilot timed (the first window builds the whole scene's) + a
-  render's fixed cost (the later windows' median) + Σ rays of a kind × its cost on this machine (core/integrator/
-  calibration.py), scaled by this scene's own cost against that sum in the pilot (its
-  shaders and BVH may be dearer than the calibration scenes'), divided by the threads'
-  speed-up, which the pilot measures too (the calibrated one when it could not);
+- seconds = the BVH build the pilot timed (the first band builds the whole scene's)
+  + a render's fixed cost (the later bands' median)
+  + the render's batches × what a batch's Python costs besides its rays (the pilot times
+  it; it holds the GIL, so it is counted once whatever the threads)
+  + Σ rays of a kind × its cost on this machine (core/integrator/calibration.py), scaled
+  by this scene's own cost against that sum in the pilot (its shaders and BVH may be
+  dearer than the calibration scenes'), divided by what the cores give the render's
+  threads now (core/integrator/cores.py; the calibrated speed-up where not measured);
 - RMSE = the pilot's mean squared standard error per pixel, scaled from its samples to the
   render's: the expected display-unit RMSE from the converged image *of these knobs*.
   What the knobs leave out (depth, cutoff, light samples against a reference's) is bias,
   which the accuracy study prices instead (docs/accuracy.md).
 
-The pilot costs about 32k camera rays, a tenth of a second to a second here; predict()
-reports its own time.
+The pilot costs about 49k camera samples and is held to 5 s by the time limit's upper
+estimate; predict() reports its own time.
 """
 from __future__ import annotations
 
