@@ -64,6 +64,10 @@ def warm_up(render, complete: bool = False) -> bool:
                                         max_samples=4, threads=1))
     render(warm_scene(), RenderSettings(samples=2, area_samples=2, threads=1,
                                         fresnel="schlick", offset_epsilon=1e-4))
+    # The prediction's probe of the cores (core/integrator/cores.py): compiled here too,
+    # or the first CLI render after an install would compile it in its pilot.
+    from ..kernels.spin import spin
+    spin(10)
     compiled = any(sum(d.stats.cache_misses.values()) for d in dispatchers(kernels))
     if stamp is not None:
         _write(stamp, _kernel_sources_digest(kernels))
