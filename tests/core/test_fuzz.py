@@ -13,7 +13,6 @@ import os
 import subprocess
 import sys
 import tempfile
-import threading
 import warnings
 
 import pytest
@@ -207,7 +206,7 @@ def test_cli_options_end_in_an_image_or_a_clear_error(tmp_path, doc, call):
 @given(doc=st.one_of(document, mutated()), call=cli_args())
 def test_cli_in_a_process_of_its_own_prints_no_traceback(tmp_path, doc, call, installed):
     def subprocess_runner(argv):
-        code, stderr, peak = run_measured([sys.executable, "-m", "core", *argv], timeout=120)
+        code, stderr, peak = run_measured(["-m", "core", *argv], timeout=120)
         assert "Traceback" not in stderr, stderr
         assert code == 0 or "error:" in stderr, stderr
         assert peak < MEMORY_LIMIT, f"the CLI peaked at {peak / 2**20:.0f} MiB"
@@ -223,17 +222,27 @@ def installed():
     prepare_backend(complete=True)
 
 
+# A child's peak RSS counts the memory it was forked from (Linux keeps the larger of the
+# mm's high-water marks across fork and exec), and pytest's process passes 1 GiB after the
+# suite's earlier tests: so a small Python in between forks the CLI itself and reports it.
+_PEAK_OF_CHILD = """import os, sys
+pid = os.fork()
+if pid == 0:
+    os.execv(sys.executable, [sys.executable] + sys.argv[2:])
+_, status, usage = os.wait4(pid, 0)
+with open(sys.argv[1], "w") as f:
+    f.write(str(usage.ru_maxrss))
+sys.exit(os.waitstatus_to_exitcode(status) % 256)
+"""
+
+
 def run_measured(argv, timeout: float) -> tuple[int, str, int]:
-    """(exit status, stderr, peak RSS in bytes) of this one child: os.wait4's own rusage,
-    not RUSAGE_CHILDREN, which holds the largest child of the whole test session."""
-    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
-        proc = subprocess.Popen(argv, cwd=ROOT, stdout=out, stderr=err)
-        timer = threading.Timer(timeout, proc.kill)
-        timer.start()
-        try:
-            _, status, usage = os.wait4(proc.pid, 0)
-        finally:
-            timer.cancel()
-        proc.returncode = os.waitstatus_to_exitcode(status)
-        err.seek(0)
-        return proc.returncode, err.read().decode(errors="replace"), usage.ru_maxrss * 1024
+    """(exit status, stderr, peak RSS in bytes) of `python *argv`: its own high-water
+    mark, through _PEAK_OF_CHILD."""
+    with tempfile.TemporaryDirectory() as tmp:
+        peak_file = os.path.join(tmp, "peak")
+        run = subprocess.run([sys.executable, "-c", _PEAK_OF_CHILD, peak_file, *argv],
+                             cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+        with open(peak_file) as f:
+            peak = int(f.read()) * 1024
+    return run.returncode, run.stderr, peak
