@@ -14,7 +14,6 @@ from __future__ import annotations
 import argparse
 from datetime import date
 import json
-import math
 import os
 import resource
 import subprocess
@@ -30,6 +29,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 import core  # noqa: E402
+from core.integrator.cores import compute_times  # noqa: E402
 from core.scene.generators import uv_sphere  # noqa: E402
 from core.scene.image import write_image  # noqa: E402
 from core.io.scenefile import load_scene_with_settings  # noqa: E402
@@ -120,31 +120,13 @@ def raw_binding_rays_per_second(scene, ray_count: int, threads: int, chunk: int)
     return rays_per_second(span, ray_count, n, threads, chunk)
 
 
-def compute_control(seconds: float = 2.0) -> dict:
-    """What 2 threads give pure compiled compute on this machine now: the same nogil Numba
-    loop on 1 thread and on 2 (the control the renderer's thread scaling is read against)."""
-    from numba import njit
-
-    @njit(nogil=True, cache=False)
-    def spin(n):
-        x = 0.0
-        for i in range(n):
-            x += math.sin(i * 1e-3) * 1e-9
-        return x
-
-    spin(10)
-    n = 1_000_000
-    start = time.perf_counter()
-    spin(n)
-    n = int(n * seconds / 2 / (time.perf_counter() - start))
-    start = time.perf_counter()
-    spin(2 * n)
-    one = time.perf_counter() - start
-    start = time.perf_counter()
-    with ThreadPoolExecutor(2) as pool:
-        list(pool.map(spin, (n, n)))
-    two = time.perf_counter() - start
-    return {"one_thread_s": one, "two_threads_s": two, "speedup": one / two}
+def compute_control(seconds: float = 1.0) -> dict:
+    """What 2 threads give pure compiled compute on this machine now: the prediction's own
+    probe (core/integrator/cores.py), sized longer, the control the renderer's thread
+    scaling is read against."""
+    one, two = compute_times(2, seconds / 2, probes=1)
+    # the same work, both halves on one thread against one half on each of two
+    return {"one_thread_s": 2 * one, "two_threads_s": two, "speedup": 2 * one / two}
 
 
 def scene_path(name: str) -> Path:

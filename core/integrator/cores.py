@@ -20,6 +20,13 @@ def compute_speedup(threads: int, seconds: float = PROBE_SECONDS) -> float | Non
     between 1 and threads; None with one thread or without the compiled back end."""
     if threads <= 1 or backend_name() != "numba":
         return None
+    one, many = compute_times(threads, seconds)
+    return min(max(threads * one / many, 1.0), float(threads))
+
+
+def compute_times(threads: int, seconds: float, probes: int = PROBES) -> tuple[float, float]:
+    """(fastest time of one thread's loop, fastest time of that loop on each of `threads`
+    at once), the loop sized to take `seconds` on one thread. Compiled back end only."""
     from ..kernels.spin import spin
     spin(10)
     n = 200_000
@@ -29,11 +36,11 @@ def compute_speedup(threads: int, seconds: float = PROBE_SECONDS) -> float | Non
     one = many = float("inf")
     with ThreadPoolExecutor(threads) as pool:
         list(pool.map(spin, [10] * threads))          # the pool's threads started
-        for _ in range(PROBES):
+        for _ in range(probes):
             start = time.perf_counter()
             spin(n)
             one = min(one, time.perf_counter() - start)
             start = time.perf_counter()
             list(pool.map(spin, [n] * threads))
             many = min(many, time.perf_counter() - start)
-    return min(max(threads * one / many, 1.0), float(threads))
+    return one, many

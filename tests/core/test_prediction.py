@@ -213,6 +213,18 @@ def test_one_pass_render_refuses_a_target_it_would_ignore(scene):
         render_once(scene, core.RenderSettings(target_error=0.1))
 
 
+# -- the cores' probe -------------------------------------------------------------------------
+def test_the_cores_probe_gives_a_speedup_between_one_and_the_threads():
+    from core.integrator.cores import compute_speedup, compute_times
+    if core.integrator.backend.backend_name() != "numba":
+        assert compute_speedup(2) is None                # nothing to probe without kernels
+        return
+    assert compute_speedup(1) is None
+    one, many = compute_times(2, 0.005)
+    assert 0 < one < 1 and 0 < many < 1                  # sized to the seconds asked
+    assert 1.0 <= compute_speedup(2) <= 2.0
+
+
 # -- calibration ------------------------------------------------------------------------------
 def test_ray_prices_recover_the_prices_of_made_up_renders():
     hit, shadow = 2e-7, 5e-7
