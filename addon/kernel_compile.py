@@ -65,9 +65,25 @@ def start(package: str, background: bool) -> subprocess.Popen | None:
 
 
 def _read(process) -> None:
-    """The process's lines into STATE (the module docstring of compile_kernels.py)."""
-    for line in process.stdout:
-        word, _, rest = line.strip().partition(" ")
+    """The process's lines into STATE (the module docstring of compile_kernels.py). DONE
+    is set however this ends: a render waiting on it must never wait for nothing."""
+    try:
+        for line in process.stdout:
+            _take(line)
+        process.wait()
+        if STATE["seconds"] is None and not STATE["status"].startswith("background compile"):
+            STATE["status"] = (f"background compile stopped (exit {process.returncode}); "
+                               "renders compile instead")
+    except (OSError, ValueError) as err:          # a broken pipe or undecodable output
+        STATE["status"] = f"background compile unreadable ({err}); renders compile instead"
+    finally:
+        DONE.set()
+
+
+def _take(line: str) -> None:
+    """One progress line into STATE; a line that is not one (a stray print) is skipped."""
+    word, _, rest = line.strip().partition(" ")
+    try:
         if word == "total":
             STATE["total"] = int(rest)
         elif word == "compiled":
@@ -78,11 +94,8 @@ def _read(process) -> None:
             STATE.update(compiled=how == "compiled", seconds=float(seconds), status="")
         elif word == "failed":
             STATE["status"] = f"background compile failed ({rest}); renders compile instead"
-    process.wait()
-    if STATE["seconds"] is None and not STATE["status"].startswith("background compile"):
-        STATE["status"] = (f"background compile stopped (exit {process.returncode}); "
-                           "renders compile instead")
-    DONE.set()
+    except ValueError:
+        pass
 
 
 def progress_text() -> str:

@@ -40,3 +40,28 @@ def test_background_compile_fills_an_empty_cache_and_reports_progress(whitted, m
     again = kernel_compile.start("whitted", background=False)
     assert kernel_compile.wait() is True
     assert again.returncode == 0 and state["compiled"] is False
+
+
+def test_a_garbled_progress_stream_still_ends_the_wait(whitted, monkeypatch):
+    """A stray print or a cut line from the process must not kill the reader before it
+    sets DONE: a render waiting on it would wait for nothing."""
+    import io
+
+    from whitted.addon import kernel_compile
+
+    class Garbled:
+        stdout = io.StringIO("total 12\ncompiled x\nhello from numba\ndone compiled\n"
+                             "compiled 3\n")
+        returncode = 0
+
+        def wait(self):
+            return 0
+
+    monkeypatch.setattr(kernel_compile, "STATE", dict(kernel_compile.STATE, total=0,
+                                                      done=0, seconds=None, status=""))
+    kernel_compile.DONE.clear()
+    kernel_compile._read(Garbled())
+    assert kernel_compile.DONE.is_set()
+    state = kernel_compile.STATE
+    assert state["total"] == 12 and state["done"] == 3
+    assert "stopped" in state["status"], state["status"]    # no finished line was read
