@@ -4,10 +4,10 @@ reached, time budgets kept, and the picture's own error estimate against referen
     .venv/bin/python bench/accuracy/prediction.py           # about 10 min on 2 cores
     .venv/bin/python bench/accuracy/prediction.py --quick   # tiny frames, under out/
 
-1. Time: core.predict, then core.render of the same settings, on every bundled scene and
-   the peers' tessellated spheres, at 480x270, 960x540 and 1920x1080 (target: within
-   ±30 %). Seconds are the render call's (stats["seconds"]["total"]); predict's own time
-   is reported beside.
+1. Time: the prediction, then core.render of the same settings handed the pilot's BVH, as
+   the CLI does, on every bundled scene and the peers' tessellated spheres, at 480x270,
+   960x540 and 1920x1080 (target: within ±30 %). Seconds are the render call's
+   (stats["seconds"]["total"]); the pilot's own time is reported beside.
 2. Target error E in {0.05, 0.02, 0.01} at 240x135: RMSE against a 256-sample render of
    the same knobs (target: between 0.5 E and 1.3 E).
 3. Time budget S: wall time of core.render (target ≤ 1.15 S) and its RMSE against the best
@@ -36,6 +36,8 @@ from bench.common.metrics import rmse  # noqa: E402
 from bench.common.sections import update_section  # noqa: E402
 from bench.peers.scenes import load  # noqa: E402
 from core.integrator.calibration import load_calibration  # noqa: E402
+from core.integrator.pilot import run_pilot  # noqa: E402
+from core.integrator.predict import prediction  # noqa: E402
 
 SCENES = ("three_spheres", "three_spheres_mesh", "glass_stack", "terrain")
 TIME_SIZES = ((480, 270), (960, 540), (1920, 1080))
@@ -60,10 +62,14 @@ def time_rows(scenes, sizes) -> list[dict]:
         for w, h in sizes:
             scene, defaults = load(name, w, h)
             settings = settings_of(defaults)
+            # As the CLI predicts and renders: the render is handed the pilot's BVH.
             start = time.perf_counter()
-            predicted = core.predict(scene, settings)
+            pilot = run_pilot(scene, settings)
+            predicted = prediction(scene, settings, pilot=pilot, built=True).as_dict()
             predict_seconds = time.perf_counter() - start
-            measured = core.render(scene, settings).stats["seconds"]["total"]
+            measured = core.render(scene, settings, geometry=pilot.geometry
+                                   ).stats["seconds"]["total"]
+            del pilot
             rows.append(dict(scene=name, size=f"{w}x{h}", predicted=predicted["seconds"],
                              measured=measured, ratio=predicted["seconds"] / measured,
                              predict_seconds=predict_seconds))

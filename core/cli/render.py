@@ -18,8 +18,9 @@ from dataclasses import asdict, fields
 from pathlib import Path
 
 from ..errors import SceneError, SettingsError
-from ..integrator.presets import PRESET_NAMES, preset_settings
+from ..integrator.pilot import run_pilot
 from ..integrator.predict import prediction
+from ..integrator.presets import PRESET_NAMES, preset_settings
 from ..integrator.target import render
 from ..io.pathcheck import (
     Output,
@@ -311,9 +312,11 @@ def render_predicted(scene, settings, quiet: bool, predict: bool = True):
         return render(scene, settings, progress=progress, notify=say)
     if not predict:
         return render(scene, settings, progress=progress)
-    before = prediction(scene, settings)
+    # The render is handed the pilot's BVH: a million triangles are built once, not twice.
+    pilot = run_pilot(scene, settings)
+    before = prediction(scene, settings, pilot=pilot, built=True)
     say(before.line())
-    result = render(scene, settings, progress=progress)
+    result = render(scene, settings, progress=progress, geometry=pilot.geometry)
     result.stats.update(predicted_seconds=before.seconds, predicted_rmse=before.rmse)
     return result
 

@@ -7,7 +7,8 @@ scene costs, and its error pass (core/wavefront/error.py) measures how much a pi
 samples spread. From them:
 
 - rays of each kind = the pilot's per pixel and sample × the frame's pixels × samples;
-- seconds = the BVH build the pilot timed (the first band builds the whole scene's)
+- seconds = the BVH build the pilot timed (the first band builds the whole scene's;
+  nothing where the render is handed the pilot's BVH, as the CLI and targets do)
   + a render's fixed cost (the later bands' median)
   + the render's batches × what a batch's Python costs besides its rays (the pilot times
   it; it holds the GIL, so it is counted once whatever the threads)
@@ -66,8 +67,9 @@ def predict(scene: Scene, settings: RenderSettings | None = None, *,
 
 
 def prediction(scene: Scene, settings: RenderSettings | None = None, *,
-               calibration: Calibration | None = None, pilot: Pilot | None = None
-               ) -> Prediction:
+               calibration: Calibration | None = None, pilot: Pilot | None = None,
+               built: bool = False) -> Prediction:
+    """As predict(); `built`: of a render handed the pilot's BVH (pilot.geometry)."""
     settings = settings or RenderSettings()
     settings.validate()
     if not isinstance(scene, Scene):
@@ -76,13 +78,15 @@ def prediction(scene: Scene, settings: RenderSettings | None = None, *,
     start = time.perf_counter()
     pilot = pilot or run_pilot(scene, settings)
     pilot_seconds = time.perf_counter() - start
-    return extrapolate(pilot, scene, settings, calibration, pilot_seconds)
+    return extrapolate(pilot, scene, settings, calibration, pilot_seconds, built)
 
 
 def extrapolate(pilot: Pilot, scene: Scene, settings: RenderSettings,
-                calibration: Calibration, pilot_seconds: float = 0.0) -> Prediction:
+                calibration: Calibration, pilot_seconds: float = 0.0,
+                built: bool = False) -> Prediction:
     """The frame's rays, time and error at `settings`, from a pilot of the same knobs;
-    the samples may differ from the pilot's (a target picks them this way)."""
+    the samples may differ from the pilot's (a target picks them this way). `built`: the
+    render is handed the pilot's BVH, so it builds nothing."""
     cam = scene.camera
     scale = cam.width * cam.height / pilot.pixels * settings.samples / pilot.samples
     rays = {k: pilot.rays.get(k, 0) * scale for k in RAY_KINDS}
@@ -93,13 +97,14 @@ def extrapolate(pilot: Pilot, scene: Scene, settings: RenderSettings,
     batches = pilot.batch_seconds * pilot.render_batches(settings, cam.width * cam.height)
     trace = batches + weighted * pilot.scene_factor(calibration) / speedup(pilot, calibration,
                                                                           threads)
-    seconds = pilot.build_seconds + pilot.fixed_seconds + trace
+    build = 0.0 if built else pilot.build_seconds
+    seconds = build + pilot.fixed_seconds + trace
     rmse = None
     if pilot.squared_error is not None:
         rmse = math.sqrt(pilot.squared_error * pilot.samples / settings.samples)
     return Prediction(seconds=seconds, rmse=rmse, rays=rays, pilot_seconds=pilot_seconds,
                       costs=calibration.source,
-                      detail={"build_seconds": pilot.build_seconds, "trace_seconds": trace})
+                      detail={"build_seconds": build, "trace_seconds": trace})
 
 
 def speedup(pilot: Pilot, calibration: Calibration, threads: int) -> float:

@@ -61,7 +61,9 @@ def render_to_target(scene, settings: RenderSettings, **kwargs) -> RenderResult:
     calibration = load_calibration()
     pilot = run_pilot(scene, untargeted, cancel=kwargs.get("cancel"),
                       time_limit=PILOT_SHARE * settings.time_budget or None)
-    price = lambda n: extrapolate(pilot, scene, with_samples(untargeted, n), calibration)
+    # Every pass is handed the pilot's BVH: none builds one, so none is priced.
+    price = lambda n: extrapolate(pilot, scene, with_samples(untargeted, n), calibration,  # noqa: E731
+                                  built=True)
     samples = first_samples(settings, price, time.perf_counter() - start)
     planned = price(samples)
     if kwargs.get("notify") is not None:

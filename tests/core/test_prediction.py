@@ -116,6 +116,25 @@ def test_pilot_counts_the_batches_of_the_render_and_prices_them_apart():
                                                                      rel=0.3)
 
 
+def test_a_render_handed_the_pilots_bvh_builds_nothing_and_is_predicted_so():
+    """The CLI hands the pilot's BVH to the render: a big mesh is built once, and the
+    prediction of that render leaves the build out."""
+    from core.integrator.predict import prediction
+    from core.scene.generators import uv_sphere
+    scene = three_spheres(96, 54)
+    v, t, n, _ = uv_sphere((0.0, 0.0, -3.0), 1.0, segments=600, rings=300)
+    scene.add_mesh(v, t, 0, normals=n)
+    settings = core.RenderSettings(samples=1)
+    pilot = run_pilot(scene, settings)
+    alone = prediction(scene, settings, pilot=pilot)
+    handed = prediction(scene, settings, pilot=pilot, built=True)
+    assert alone.seconds - handed.seconds == pytest.approx(pilot.build_seconds)
+    assert pilot.build_seconds > 0
+    built_again = core.render(scene, settings).stats["seconds"]["build"]
+    reused = core.render(scene, settings, geometry=pilot.geometry).stats["seconds"]["build"]
+    assert reused < built_again / 3, (reused, built_again)
+
+
 def test_pilot_of_a_small_but_dear_frame_traces_a_few_pixels_not_the_frame():
     """A frame smaller than a pilot, of 40 area lights of 4,096 samples: the pilot's share
     of the frame is bounded by its estimated time, not the whole frame twice over."""
