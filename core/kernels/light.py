@@ -9,6 +9,7 @@ from ..reference.microfacet import SMALLEST_COS
 from ..scene.emitters import MESH_SHADOW_MARGIN
 from ..scene.light_tree import MAX_CUT
 from . import helper, kernel
+from .cdf import pick_from_cdf
 from .fresnel import fresnel
 from .geometry import offset_one
 from .light_tree import cut_size, cut_weights, tree_pick, worth_a_walk
@@ -100,23 +101,6 @@ def _area_sample(L, p, i, u1, u2):
 
 
 @helper
-def _pick(cdf, u):
-    """The first triangle whose CDF entry exceeds u (np.searchsorted side="right"), and u
-    stretched back to [0, 1) within it (MeshLight.pick)."""
-    lo, hi = 0, len(cdf) - 1
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if cdf[mid] > u:
-            hi = mid
-        else:
-            lo = mid + 1
-    low = cdf[lo - 1] if lo > 0 else 0.0
-    width = cdf[lo] - low
-    v = (u - low) / width if width > 0 else 0.0
-    return lo, min(max(v, 0.0), np.nextafter(1.0, 0.0))
-
-
-@helper
 def _mesh_sample(mesh, sums, k, p, ns, i, u1, u2):
     """A point on the emissive triangles, chosen by the light tree (whose cut at point i
     sums[:k] holds) or, where k is 0, by area × radiance (MeshLight.incident)."""
@@ -125,7 +109,7 @@ def _mesh_sample(mesh, sums, k, p, ns, i, u1, u2):
         t, u, prob = tree_pick(nodes, leaf, sums, k, p, ns, i, u1)
         inv_pdf = area[t] / prob if prob > 0 else 0.0
     else:
-        t, u = _pick(cdf, u1)
+        t, u = pick_from_cdf(cdf, u1)
         inv_pdf = scale[t]
     root = math.sqrt(u)
     b1, b2 = 1.0 - root, u2 * root

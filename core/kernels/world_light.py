@@ -3,26 +3,9 @@ constant colour about the shading normal, or an environment texture sampled by i
 luminance CDF (marginal rows, conditional columns), through a Mapping node's inverse."""
 import math
 
-import numpy as np
-
-from . import helper, kernel
+from . import helper
+from .cdf import pick_from_cdf
 from .environment import equirectangular_lookup
-
-
-@kernel
-def _pick_row(cdf, u):
-    """np.searchsorted(cdf, u, "right") clamped, and u stretched to [0, 1) within it."""
-    lo, hi = 0, len(cdf) - 1
-    while lo < hi:
-        mid = (lo + hi) // 2
-        if cdf[mid] > u:
-            hi = mid
-        else:
-            lo = mid + 1
-    low = cdf[lo - 1] if lo > 0 else 0.0
-    width = cdf[lo] - low
-    v = (u - low) / width if width > 0 else 0.0
-    return lo, min(max(v, 0.0), np.nextafter(1.0, 0.0))
 
 
 @helper
@@ -81,8 +64,8 @@ def world_sample(world, color, strength, has_texture, uniform_sphere, det, ns, i
         return wx, wy, wz
     row_cdf, col_cdf, pixel_p, inverse = world[1], world[2], world[3], world[4]
     h, w = col_cdf.shape[0], col_cdf.shape[1]
-    row, fy = _pick_row(row_cdf, u1)
-    col, fx = _pick_row(col_cdf[row], u2)
+    row, fy = pick_from_cdf(row_cdf, u1)
+    col, fx = pick_from_cdf(col_cdf[row], u2)
     theta = math.pi * (row + fy) / h
     phi = math.pi - 2 * math.pi * (col + fx) / w
     st = math.sin(theta)
