@@ -112,7 +112,9 @@ def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None
         window = border_window(bl_scene.render, scene.camera.width, scene.camera.height)
     else:
         scene.camera = camera
-    scene.world = _world(bl_scene.world, cache, report)
+    scene.world, world_lights = _world(bl_scene.world, cache, report)
+    for light in world_lights:
+        scene.add_light(light)
     materials = _Materials(scene, report, cache)
     meshes = CachedMeshCollector(poll, cache)
     meshes.attribute_names = materials.attribute_names     # read as materials ask for them
@@ -160,9 +162,10 @@ def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None
 def _world(world, cache: ExportCache, report: ExportReport):
     key = world.as_pointer() if world is not None else None
     if cache.world is None or cache.world[0] != key:
-        cache.world = (key, export_world(world, report))
+        lights = []
+        cache.world = (key, export_world(world, report, lights), lights)
         cache.counts["world"] += 1
-    return cache.world[1]
+    return cache.world[1], cache.world[2]
 
 
 def _light(obj, matrix, cache: ExportCache, lights_now: dict, report: ExportReport):

@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 
 from ...core import EnvironmentTexture, World
+from ...core.errors import SceneError
+from ...core.scene.nishita import NishitaParameters, nishita_sky
 from ...core.scene.sky import preetham_texture
 from .material import has_volume, image_to_texture, volume_name, volume_node
 from .nodes import node_tree_of, surface_source
@@ -22,10 +24,14 @@ VISIBILITY = {"camera": "visible_camera", "diffuse": "visible_diffuse",
               "glossy": "visible_glossy", "transmission": "visible_transmission"}
 
 
-def export_world(world, report: ExportReport) -> World:
+def export_world(world, report: ExportReport, lights: list | None = None) -> World:
+    """The core World; lights the world brings (the Nishita sun disc) go into `lights`."""
     if world is None:
         return World(color=BLACK)
-    made = _export_world(world, report)
+    found = []
+    made = _export_world(world, report, found)
+    if lights is not None and made.visible_diffuse:
+        lights.extend(found)
     for blender_name, name in VISIBILITY.items():
         setattr(made, name, bool(getattr(world.cycles_visibility, blender_name)))
     if not world.cycles_visibility.shadow and made.lighting == "light":
@@ -42,12 +48,12 @@ def _black(world: World) -> bool:
     return world.texture.strength == 0
 
 
-def _export_world(world, report: ExportReport) -> World:
+def _export_world(world, report: ExportReport, lights: list) -> World:
     tree = node_tree_of(world)
     owner = f"world {world.name!r}"
     if tree is None:
         return _colour_world(tuple(world.color), owner, report)
-    world_out = _background(tree, world, owner, report)
+    world_out = _background(tree, world, owner, report, lights)
     volume = volume_node(tree)
     if volume is not None:
         world_out.volume = export_volume(volume, owner, report)
@@ -60,7 +66,7 @@ def _export_world(world, report: ExportReport) -> World:
     return world_out
 
 
-def _background(tree, world, owner: str, report: ExportReport) -> World:
+def _background(tree, world, owner: str, report: ExportReport, lights: list) -> World:
     """The World from what feeds the output's Surface socket."""
     node = surface_source(tree)
     if node is None:
@@ -81,6 +87,10 @@ def _background(tree, world, owner: str, report: ExportReport) -> World:
     elif source is not None and _is_preetham(source):
         return World(color=BLACK, texture=_preetham(source, float(strength.default_value),
                                                     owner, report), lighting="light")
+    elif source is not None and _is_nishita(source):
+        texture = _nishita(source, float(strength.default_value), owner, report, lights)
+        if texture is not None:
+            return World(color=BLACK, texture=texture, lighting="light")
     elif source is not None:
         what = (f"the Sky Texture's {source.sky_type.replace('_', '/').title()} model"
                 if source.bl_idname == "ShaderNodeTexSky"
@@ -106,6 +116,35 @@ def _preetham(node, strength: float, owner: str, report: ExportReport):
         report.warn(owner, "a node feeding the Sky Texture's vector is not supported; the "
                     "ray direction is used")
     return preetham_texture(tuple(node.sun_direction), float(node.turbidity), strength)
+
+
+def _is_nishita(node) -> bool:
+    return node.bl_idname == "ShaderNodeTexSky" and node.sky_type == "NISHITA"
+
+
+NISHITA_SETTINGS = ("sun_elevation", "sun_rotation", "sun_size", "sun_intensity", "sun_disc",
+                    "altitude", "air_density", "dust_density", "ozone_density")
+
+
+def _nishita(node, strength: float, owner: str, report: ExportReport, lights: list):
+    """The Nishita Sky Texture baked (core/scene/nishita.py), its sun disc a sun light
+    appended to `lights`; None (reported) where its settings are unusable."""
+    if node.inputs["Vector"].is_linked:
+        report.warn(owner, "a node feeding the Sky Texture's vector is not supported; the "
+                    "ray direction is used")
+    try:
+        params = NishitaParameters(**{name: getattr(node, name) for name in NISHITA_SETTINGS})
+        sky = nishita_sky(params, strength)
+    except SceneError as error:
+        report.warn(owner, f"the Sky Texture's Nishita settings cannot be used ({error}); "
+                    f"the Background's unlinked colour and strength are used")
+        return None
+    if sky.sun is not None:
+        lights.append(sky.sun)
+        report.warn(owner, "the Sky Texture's sun disc lights the scene as a sun light with "
+                    "hard shadows (its angular size is not simulated); camera and mirror "
+                    "rays do not see the disc")
+    return sky.texture
 
 
 def _environment(node, strength: float, owner: str, report: ExportReport):

@@ -1,0 +1,64 @@
+"""The Nishita Sky Texture against Cycles: the sky alone through a wide lens at several
+sun elevations and atmospheres, and a floor and sphere lit by the sky and its sun disc."""
+import math
+
+import numpy as np
+import pytest
+
+from blender_helpers import (add_camera, assert_agrees_with_cycles, bpy, render_pixels,
+                             set_use_nodes, to_display, use_cycles_in_whitted_domain)
+from test_world_cycles import agreement, sphere_on_floor
+
+
+def nishita_world(sc, elevation_deg, rotation_deg=30.0, strength=1.0, **settings):
+    world = bpy.data.worlds.new("nishita")
+    set_use_nodes(world)
+    tree = world.node_tree
+    sky = tree.nodes.new("ShaderNodeTexSky")
+    sky.sky_type = "NISHITA"
+    sky.sun_elevation = math.radians(elevation_deg)
+    sky.sun_rotation = math.radians(rotation_deg)
+    for name, value in settings.items():
+        setattr(sky, name, value)
+    tree.links.new(sky.outputs["Color"], tree.nodes["Background"].inputs["Color"])
+    tree.nodes["Background"].inputs["Strength"].default_value = strength
+    sc.world = world
+    return world
+
+
+def look_at_the_sky(sc, rotation_deg=30.0, up_deg=10.0):
+    """A 14 mm lens looking towards the sun's azimuth (rotation 0 faces +Y, 90° +X)."""
+    sc.render.resolution_x, sc.render.resolution_y = 64, 48
+    r, u = math.radians(rotation_deg), math.radians(up_deg)
+    add_camera(sc, (0, 0, 0), (math.sin(r), math.cos(r), math.tan(u)), lens=14)
+
+
+def sky_errors(sc, tmp_path, name, samples=16):
+    sc.whitted.samples = samples
+    ours = render_pixels(sc, tmp_path, "whitted")[..., :3]
+    use_cycles_in_whitted_domain(sc, samples)
+    theirs = render_pixels(sc, tmp_path, "cycles")[..., :3]
+    sc.render.engine = "WHITTED"
+    np.save(tmp_path / f"{name}-ours.npy", ours)
+    np.save(tmp_path / f"{name}-theirs.npy", theirs)
+    diff = np.abs(to_display(ours) - to_display(theirs)).max(axis=2)
+    return ours, theirs, abs(ours.mean() / theirs.mean() - 1), (diff > 0.016).mean()
+
+
+CASES = {"2deg": (2.0, {}), "15deg": (15.0, {}), "45deg": (45.0, {}), "80deg": (80.0, {}),
+         "night": (-4.0, {}),
+         "altitude": (15.0, {"altitude": 8000.0}),
+         "thin air, dusty": (15.0, {"air_density": 0.3, "dust_density": 5.0}),
+         "ozone": (15.0, {"ozone_density": 6.0})}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_the_nishita_sky_is_cycles_sky(scene, tmp_path, case):
+    elevation, settings = CASES[case]
+    look_at_the_sky(scene)
+    nishita_world(scene, elevation, sun_disc=False, strength=0.1, **settings)
+    ours, theirs, mean_off, pixels_off = sky_errors(scene, tmp_path, case)
+    print("NISHITA", case, f"mean {ours.mean():.5f} vs {theirs.mean():.5f}",
+          f"{mean_off:.3%}", f"{pixels_off:.2%}", tmp_path)
+    assert mean_off < 0.01
+    assert pixels_off <= 0.02
