@@ -129,7 +129,7 @@ NISHITA_SETTINGS = ("sun_elevation", "sun_rotation", "sun_size", "sun_intensity"
 def _nishita(node, strength: float, owner: str, report: ExportReport, lights: list):
     """The Nishita Sky Texture baked (core/scene/nishita.py), its sun disc a sun light
     appended to `lights`; None (reported) where its settings are unusable."""
-    if node.inputs["Vector"].is_linked:
+    if any(socket.is_linked for socket in node.inputs if socket.name == "Vector"):
         report.warn(owner, "a node feeding the Sky Texture's vector is not supported; the "
                     "ray direction is used")
     try:

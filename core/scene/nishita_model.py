@@ -108,7 +108,10 @@ def single_scattering_xyz(dirs: np.ndarray, sun: np.ndarray, altitude: float,
     # Blender asks whether the sun's ray meets the ground only when the sun is below
     # the horizon (its z < 0): the root of the ray-sphere quadratic exists.
     lit = ~((sun[2] < 0) & (along_sun * along_sun - r2 + D.EARTH_RADIUS ** 2 >= 0))
-    attenuation = np.exp(-(depth.astype(np.float32) @ _EXTINCTION.astype(np.float32)))
+    # float32 from here: 21 wavelengths a point are most of the work. A sun below the
+    # horizon gives huge depths through the Earth, clipped so that the cast stays finite.
+    attenuation = np.exp(-(np.minimum(depth, 1e30).astype(np.float32)
+                           @ _EXTINCTION.astype(np.float32)))
     attenuation *= lit[..., None]                                        # (n, S, 21)
     rayleigh = np.einsum("ns,nsw->nw", dens[..., 0].astype(np.float32), attenuation)
     mie = np.einsum("ns,nsw->nw", dens[..., 1].astype(np.float32), attenuation)

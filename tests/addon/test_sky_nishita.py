@@ -62,3 +62,17 @@ def test_the_nishita_sky_is_cycles_sky(scene, tmp_path, case):
           f"{mean_off:.3%}", f"{pixels_off:.2%}", tmp_path)
     assert mean_off < 0.01
     assert pixels_off <= 0.02
+
+
+@pytest.mark.parametrize("elevation", [15.0, 50.0])
+def test_a_sphere_on_a_floor_under_a_nishita_sky_and_sun_agrees_with_cycles(
+        scene, tmp_path, elevation):
+    sphere_on_floor(scene)
+    nishita_world(scene, elevation, rotation_deg=200.0, strength=0.02)
+    scene.whitted.world_samples = 32
+    ours, theirs = assert_agrees_with_cycles(scene, tmp_path, whitted_samples=16,
+                                             cycles_samples=512, mean_tol=0.02,
+                                             pixel_tol=0.05)
+    np.save(tmp_path / "lit-ours.npy", ours[..., :3])
+    np.save(tmp_path / "lit-theirs.npy", theirs[..., :3])
+    print("LIT", elevation, agreement(ours, theirs), tmp_path)

@@ -1,0 +1,123 @@
+"""The Nishita sky (core/scene/nishita.py, nishita_model.py): its bake, its sun, its known
+behaviour, bad settings, and both back ends alike on a scene it lights."""
+import math
+import time
+
+import numpy as np
+import pytest
+
+import core
+from core.scene.nishita import (NishitaParameters, disc_xyz, nishita_sky, sky_xyz, sun_light,
+                                xyz_to_rgb)
+from core.scene.nishita_model import optical_depth, sky_lut, sun_pixels
+from core.scene import nishita_data as D
+
+SUN_UP = NishitaParameters(sun_elevation=math.radians(20), sun_rotation=math.radians(40))
+
+
+def unit(*v):
+    v = np.asarray(v, np.float64).reshape(-1, 3)
+    return v / np.linalg.norm(v, axis=1)[:, None]
+
+
+def towards(elevation_deg, rotation_deg):
+    e, r = math.radians(elevation_deg), math.radians(rotation_deg)
+    return unit(math.cos(e) * math.sin(r), math.cos(e) * math.cos(r), math.sin(e))
+
+
+def test_the_bake_is_finite_non_negative_and_quick():
+    start = time.perf_counter()
+    sky = nishita_sky(SUN_UP)
+    took = time.perf_counter() - start
+    pixels = sky.texture.image.pixels
+    assert pixels.shape == (512, 1024, 3)
+    assert np.all(np.isfinite(pixels)) and pixels.min() >= 0 and pixels.max() > 0
+    print(f"BAKE {took:.3f} s")
+    assert took < 3.0           # ~0.4-0.6 s measured on 2 shared cores
+
+
+def test_the_sky_is_brighter_towards_the_sun_and_black_deep_under_the_horizon():
+    sky = nishita_sky(SUN_UP).texture
+    near, far, zenith = sky.radiance(np.concatenate([towards(25, 40), towards(25, 220),
+                                                     towards(90, 0)]))
+    assert near.sum() > 3 * far.sum() > 0 and zenith.sum() > 0
+    assert zenith[2] > zenith[0]                  # Rayleigh: a blue zenith
+    below = sky.radiance(unit([0.3, 0.2, -0.95], [0.9, 0.1, -0.45]))
+    assert np.all(below == 0)                     # Cycles fades the ground out by z = -0.4
+
+
+def test_the_sky_at_night_is_far_darker_and_has_no_sun():
+    day = nishita_sky(SUN_UP)
+    night = nishita_sky(NishitaParameters(sun_elevation=math.radians(-10)))
+    assert night.sun is None
+    assert night.texture.image.pixels.mean() < 1e-3 * day.texture.image.pixels.mean()
+
+
+def test_the_lut_row_zero_is_the_horizon_and_mirrored_about_the_sun():
+    lut = sky_lut(math.radians(10), 1.0, 1.0, 1.0, 1.0, size=(16, 32))
+    assert np.array_equal(lut[:, :16], lut[:, 16:][:, ::-1])
+    # Towards the sun (the middle columns) the horizon glows more than at the zenith row.
+    assert lut[0, 15, 1] > lut[-1, 15, 1]
+
+
+def test_denser_air_or_ozone_change_the_sky_as_the_physics_says():
+    base = xyz_to_rgb(sky_xyz(towards(60, 220), sky_lut(math.radians(30), 1, 1, 1, 1), SUN_UP))
+    no_air = xyz_to_rgb(sky_xyz(towards(60, 220), sky_lut(math.radians(30), 1, 0, 1, 1), SUN_UP))
+    ozone = xyz_to_rgb(sky_xyz(towards(60, 220), sky_lut(math.radians(30), 1, 1, 1, 8), SUN_UP))
+    assert no_air[0, 2] < 0.5 * base[0, 2]          # the blue is Rayleigh's
+    assert ozone[0, 1] < base[0, 1]                 # ozone absorbs (most in the green-red)
+
+
+def test_the_optical_depth_straight_up_is_the_scale_heights():
+    """Straight up from sea level, ∫ e^{-h/H} dh over 60 km ≈ H (1 − e^{-60/H}): the
+    Gauss-Laguerre rule gives that within 1 % for air and dust; ozone's tent integrates
+    to 15 km."""
+    depth = optical_depth(np.array([0.0, 0.0, D.EARTH_RADIUS]), np.array([0.0, 0.0, 1.0]))
+    assert depth[0] == pytest.approx(8000 * (1 - math.exp(-60 / 8)), rel=0.01)
+    assert depth[1] == pytest.approx(1200, rel=0.01)
+    assert depth[2] == pytest.approx(15000, rel=0.05)
+
+
+def test_the_sun_light_carries_the_disc_irradiance():
+    """A high sun: the disc's radiance varies little from bottom to top, so its integral
+    is about the mean edge radiance × limb darkening's mean (1 − 0.6/3 = 0.8) × its solid
+    angle."""
+    params = NishitaParameters(sun_elevation=math.radians(60), sun_intensity=2.0)
+    light = sun_light(params, strength=0.5)
+    bottom, top = sun_pixels(params.sun_elevation, params.sun_size, 1.0, 1.0, 1.0)
+    omega = 2 * math.pi * (1 - math.cos(params.sun_size / 2))
+    expected = xyz_to_rgb((bottom + top) / 2) * 0.8 * omega * 2.0 * 0.5
+    assert np.allclose(light.color * light.strength, expected, rtol=0.01)
+    assert np.allclose(light.direction, -params.sun_direction)
+    inside, xyz = disc_xyz(unit(params.sun_direction), params, (bottom, top))
+    assert inside[0] and np.allclose(xyz[0], (bottom + top) / 2 * 2.0)   # no darkening mid-disc
+    assert sun_light(NishitaParameters(sun_disc=False), 1.0) is None
+
+
+@pytest.mark.parametrize("name, value", [("sun_elevation", math.nan), ("altitude", math.inf),
+                                         ("air_density", -1.0), ("sun_size", math.nan),
+                                         ("ozone_density", "much")])
+def test_bad_settings_are_named(name, value):
+    with pytest.raises(core.SceneError, match=name):
+        NishitaParameters(**{name: value})
+    with pytest.raises(core.SceneError, match="strength"):
+        nishita_sky(SUN_UP, strength=math.nan)
+
+
+def test_both_back_ends_agree_under_a_nishita_sky(monkeypatch):
+    sky = nishita_sky(NishitaParameters(sun_elevation=math.radians(35)), strength=0.05,
+                      size=(64, 128))
+    scene = core.Scene()
+    scene.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=core.Material(diffuse=(0.8,) * 3))
+    scene.add_sphere(center=(0, 0, 1), radius=0.7, material=core.Material(diffuse=(0.6, 0.4, 0.3)))
+    scene.add_light(sky.sun)
+    scene.world = core.World(texture=sky.texture, lighting="light")
+    scene.camera = core.Camera.look_at(eye=(0, -5, 2.5), target=(0, 0, 0.8), width=16,
+                                       height=12, fov_y=60)
+    images = []
+    for backend in ("numpy", "numba"):
+        monkeypatch.setenv("WHITTED_BACKEND", backend)
+        images.append(core.render(scene, core.RenderSettings(samples=2, world_samples=4,
+                                                             threads=1)).image[..., :3])
+    assert np.allclose(images[0], images[1], rtol=1e-9, atol=1e-12)
+    assert images[0].min() > 0
