@@ -216,18 +216,58 @@ def test_the_environment_is_exported_with_its_strength_and_mapping(scene, whitte
     assert any("lights surfaces directly only" in w for w in result.warnings)
 
 
-def test_a_sky_texture_falls_back_with_a_report_line(scene, whitted):
+def sky_node(scene, sky_type=None):
     add_camera(scene, (0, -6, 3), (0, 0, 0))
     world = bpy.data.worlds.new("sky")
     scene.world = world
     set_use_nodes(world)
     tree = world.node_tree
     sky = tree.nodes.new("ShaderNodeTexSky")
+    if sky_type is not None:
+        sky.sky_type = sky_type
     tree.links.new(sky.outputs["Color"], tree.nodes["Background"].inputs["Color"])
+    return sky
+
+
+def test_a_sky_texture_model_not_simulated_falls_back_with_a_report_line(scene, whitted):
+    """Hosek/Wilkie on Blender 4.x; Blender 5's default models are named otherwise and
+    fall back too."""
+    sky = sky_node(scene)
+    if sky.sky_type == "NISHITA":
+        sky.sky_type = "HOSEK_WILKIE"
     result = exported(whitted)
     assert result.scene.world.texture is None
-    # Nishita in Blender 4.x; Blender 5 names its default sky models otherwise
     assert any("Sky Texture's" in w and "model is not supported" in w
+               for w in result.warnings), result.warnings
+
+
+def test_a_nishita_sky_is_baked_and_its_sun_disc_is_a_sun_light(scene, whitted):
+    sky = sky_node(scene)
+    if sky.sky_type != "NISHITA":
+        pytest.skip("no Nishita model in this Blender")
+    sky.sun_elevation, sky.sun_rotation = math.radians(30), math.radians(90)
+    result = exported(whitted)
+    assert result.scene.world.texture is not None
+    suns = [light for light in result.scene.lights if type(light).__name__ == "SunLight"]
+    assert len(suns) == 1
+    # rotation 90° puts the sun towards +X; the light travels away from it
+    assert np.allclose(suns[0].direction, (-math.cos(math.radians(30)), 0,
+                                           -math.sin(math.radians(30))), atol=1e-6)
+    assert any("sun disc lights the scene as a sun light" in w for w in result.warnings)
+    sky.sun_disc = False
+    scene.world = scene.world.copy()            # a new world: the export cache lets go
+    result = exported(whitted)
+    assert not [light for light in result.scene.lights if type(light).__name__ == "SunLight"]
+
+
+def test_a_nishita_sky_with_unusable_settings_falls_back_with_a_report_line(scene, whitted):
+    sky = sky_node(scene)
+    if sky.sky_type != "NISHITA":
+        pytest.skip("no Nishita model in this Blender")
+    sky.sun_elevation = float("nan")
+    result = exported(whitted)
+    assert result.scene.world.texture is None and not result.scene.lights
+    assert any("Nishita settings cannot be used" in w and "sun_elevation" in w
                for w in result.warnings), result.warnings
 
 
