@@ -10,6 +10,7 @@ import numpy as np
 
 from ...core import EnvironmentTexture, World
 from ...core.errors import SceneError
+from ...core.scene.hosek import hosek_texture
 from ...core.scene.nishita import NishitaParameters, nishita_sky
 from ...core.scene.sky import preetham_texture
 from .material import has_volume, image_to_texture, volume_name, volume_node
@@ -87,6 +88,9 @@ def _background(tree, world, owner: str, report: ExportReport, lights: list) -> 
     elif source is not None and _is_preetham(source):
         return World(color=BLACK, texture=_preetham(source, float(strength.default_value),
                                                     owner, report), lighting="light")
+    elif source is not None and _is_sky(source, "HOSEK_WILKIE"):
+        return World(color=BLACK, texture=_hosek(source, float(strength.default_value), owner,
+                                                 report), lighting="light")
     elif source is not None and _is_nishita(source):
         texture = _nishita(source, float(strength.default_value), owner, report, lights)
         if texture is not None:
@@ -118,6 +122,23 @@ def _preetham(node, strength: float, owner: str, report: ExportReport):
     return preetham_texture(tuple(node.sun_direction), float(node.turbidity), strength)
 
 
+def _is_sky(node, sky_type: str) -> bool:
+    return node.bl_idname == "ShaderNodeTexSky" and node.sky_type == sky_type
+
+
+def _vector_fed(node, owner: str, report: ExportReport) -> None:
+    if any(socket.is_linked for socket in node.inputs if socket.name == "Vector"):
+        report.warn(owner, "a node feeding the Sky Texture's vector is not supported; the "
+                    "ray direction is used")
+
+
+def _hosek(node, strength: float, owner: str, report: ExportReport):
+    """The Hosek/Wilkie Sky Texture, baked (core/scene/hosek.py)."""
+    _vector_fed(node, owner, report)
+    return hosek_texture(tuple(node.sun_direction), float(node.turbidity),
+                         float(node.ground_albedo), strength)
+
+
 def _is_nishita(node) -> bool:
     return node.bl_idname == "ShaderNodeTexSky" and node.sky_type == "NISHITA"
 
@@ -129,9 +150,7 @@ NISHITA_SETTINGS = ("sun_elevation", "sun_rotation", "sun_size", "sun_intensity"
 def _nishita(node, strength: float, owner: str, report: ExportReport, lights: list):
     """The Nishita Sky Texture baked (core/scene/nishita.py), its sun disc a sun light
     appended to `lights`; None (reported) where its settings are unusable."""
-    if any(socket.is_linked for socket in node.inputs if socket.name == "Vector"):
-        report.warn(owner, "a node feeding the Sky Texture's vector is not supported; the "
-                    "ray direction is used")
+    _vector_fed(node, owner, report)
     try:
         params = NishitaParameters(**{name: getattr(node, name) for name in NISHITA_SETTINGS})
         sky = nishita_sky(params, strength)

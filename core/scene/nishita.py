@@ -36,6 +36,7 @@ BAKE_SIZE = (512, 1024)     # rows × columns of the baked sky: 0.35° a pixel
 LIMB_DARKENING = 0.6
 # Cycles clamps the altitude: below 1 m the model misbehaves, above 60 km is space.
 ALTITUDE_RANGE = (1.0, 59999.0)
+MIN_SUN_SIZE = 0.0005
 DISC_RINGS, DISC_SPOKES = 48, 48     # the disc's integral, midpoint rule in angle and azimuth
 
 
@@ -62,6 +63,11 @@ class NishitaParameters:
         self.altitude = number(self.altitude, f"{where}: altitude")
         for name in ("air_density", "dust_density", "ozone_density"):
             setattr(self, name, number(getattr(self, name), f"{where}: {name}", low=0))
+
+    @property
+    def disc_size(self) -> float:
+        """The size Cycles uses: at least 0.0005 rad (0.03°), for numerical precision."""
+        return max(self.sun_size, MIN_SUN_SIZE)
 
     @property
     def model_altitude(self) -> float:
@@ -114,14 +120,14 @@ def disc_xyz(d: np.ndarray, params: NishitaParameters, pixels) -> tuple[np.ndarr
     """(inside, XYZ): which unit directions d (n, 3) see the disc, and its radiance there
     (sun intensity and limb darkening included)."""
     bottom, top = pixels
-    half = params.sun_size / 2
+    half = params.disc_size / 2
     angle = np.arccos(np.clip(d @ params.sun_direction, -1.0, 1.0))
     inside = (params.sun_disc & (d[:, 2] >= 0) & (angle < half)
               & (params.sun_elevation + half > 0))
     elevation = math.pi / 2 - np.arccos(np.clip(d[:, 2], -1.0, 1.0))
     e = params.sun_elevation
     if e - half > 0:
-        y = (elevation - e) / max(params.sun_size, 1e-300) + 0.5
+        y = (elevation - e) / params.disc_size + 0.5
     else:                               # the disc cut by the horizon: its visible part
         y = elevation / (e + half)
     with np.errstate(invalid="ignore"):
@@ -132,7 +138,7 @@ def disc_xyz(d: np.ndarray, params: NishitaParameters, pixels) -> tuple[np.ndarr
 
 def _disc_directions(params: NishitaParameters) -> tuple[np.ndarray, np.ndarray]:
     """Directions over the disc and their solid angles (midpoint rule in polar angle)."""
-    half = params.sun_size / 2
+    half = params.disc_size / 2
     s = params.sun_direction
     helper = np.array([0.0, 0.0, 1.0]) if abs(s[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
     t = np.cross(s, helper)
@@ -149,10 +155,10 @@ def _disc_directions(params: NishitaParameters) -> tuple[np.ndarray, np.ndarray]
 
 def sun_light(params: NishitaParameters, strength: float) -> SunLight | None:
     """The disc as a SunLight: its irradiance ∫ L dω in linear Rec. 709, or None where
-    there is no disc to see (switched off, zero size or intensity, below the horizon)."""
-    if not params.sun_disc or params.sun_size == 0 or params.sun_intensity == 0:
+    there is no disc to see (switched off, zero intensity, below the horizon)."""
+    if not params.sun_disc or params.sun_intensity == 0:
         return None
-    pixels = sun_pixels(params.sun_elevation, params.sun_size, params.model_altitude,
+    pixels = sun_pixels(params.sun_elevation, params.disc_size, params.model_altitude,
                         params.air_density, params.dust_density)
     d, weight = _disc_directions(params)
     inside, xyz = disc_xyz(d, params, pixels)

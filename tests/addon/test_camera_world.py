@@ -229,16 +229,22 @@ def sky_node(scene, sky_type=None):
     return sky
 
 
-def test_a_sky_texture_model_not_simulated_falls_back_with_a_report_line(scene, whitted):
-    """Hosek/Wilkie on Blender 4.x; Blender 5's default models are named otherwise and
-    fall back too."""
+def test_each_sky_texture_model_of_blender_4_is_baked(scene, whitted):
+    """Preetham, Hosek/Wilkie and Nishita map (core/scene/sky.py, hosek.py, nishita.py);
+    Blender 5's Single and Multiple Scattering models fall back with a report line."""
     sky = sky_node(scene)
-    if sky.sky_type == "NISHITA":
-        sky.sky_type = "HOSEK_WILKIE"
-    result = exported(whitted)
-    assert result.scene.world.texture is None
-    assert any("Sky Texture's" in w and "model is not supported" in w
-               for w in result.warnings), result.warnings
+    kinds = [item.identifier for item in sky.bl_rna.properties["sky_type"].enum_items]
+    for kind in kinds:
+        scene.world = scene.world.copy()        # a new world: the export cache lets go
+        scene.world.node_tree.nodes[sky.name].sky_type = kind
+        result = exported(whitted)
+        if kind in ("PREETHAM", "HOSEK_WILKIE", "NISHITA"):
+            assert result.scene.world.texture is not None, kind
+            assert not any("model is not supported" in w for w in result.warnings), kind
+        else:
+            assert result.scene.world.texture is None
+            assert any("Sky Texture's" in w and "model is not supported" in w
+                       for w in result.warnings), result.warnings
 
 
 def test_a_nishita_sky_is_baked_and_its_sun_disc_is_a_sun_light(scene, whitted):

@@ -1,5 +1,6 @@
-"""The Nishita Sky Texture against Cycles: the sky alone through a wide lens at several
-sun elevations and atmospheres, and a floor and sphere lit by the sky and its sun disc."""
+"""The Nishita and Hosek/Wilkie Sky Textures against Cycles: the sky alone through a wide
+lens at several sun elevations and atmospheres, and a floor and sphere lit by the Nishita
+sky and its sun disc."""
 import math
 
 import numpy as np
@@ -54,25 +55,66 @@ CASES = {"2deg": (2.0, {}), "15deg": (15.0, {}), "45deg": (45.0, {}), "80deg": (
 
 @pytest.mark.parametrize("case", list(CASES))
 def test_the_nishita_sky_is_cycles_sky(scene, tmp_path, case):
+    """Measured (64×48, 16 samples each, the disc off): means within 0.06 % (2°: 0.057 %,
+    night 0.028 %, 8 km up 0.001 %), at most 0.33 % of the pixels off by more than 0.016
+    after sRGB (thin air and dust 5, along the horizon's steep band; 0.03 % or none in
+    the other cases). Asked: 0.3 % and 1 %."""
     elevation, settings = CASES[case]
     look_at_the_sky(scene)
     nishita_world(scene, elevation, sun_disc=False, strength=0.1, **settings)
     ours, theirs, mean_off, pixels_off = sky_errors(scene, tmp_path, case)
     print("NISHITA", case, f"mean {ours.mean():.5f} vs {theirs.mean():.5f}",
           f"{mean_off:.3%}", f"{pixels_off:.2%}", tmp_path)
-    assert mean_off < 0.01
-    assert pixels_off <= 0.02
+    assert mean_off < 0.003
+    assert pixels_off <= 0.01
 
 
 @pytest.mark.parametrize("elevation", [15.0, 50.0])
 def test_a_sphere_on_a_floor_under_a_nishita_sky_and_sun_agrees_with_cycles(
         scene, tmp_path, elevation):
+    """The disc as a sun light and the sky as the world light, against Cycles' direct
+    light. Measured (64×40, Whitted 16 × 32 world samples, Cycles 512): means 0.11029 vs
+    0.11017 at 15° and 0.32380 vs 0.32322 at 50°, 1.95 % and 3.20 % of the pixels off by
+    more than 0.016 (the silhouettes' anti-aliasing and noise). Asked: 1 % and 5 %."""
     sphere_on_floor(scene)
     nishita_world(scene, elevation, rotation_deg=200.0, strength=0.02)
     scene.whitted.world_samples = 32
     ours, theirs = assert_agrees_with_cycles(scene, tmp_path, whitted_samples=16,
-                                             cycles_samples=512, mean_tol=0.02,
+                                             cycles_samples=512, mean_tol=0.01,
                                              pixel_tol=0.05)
     np.save(tmp_path / "lit-ours.npy", ours[..., :3])
     np.save(tmp_path / "lit-theirs.npy", theirs[..., :3])
     print("LIT", elevation, agreement(ours, theirs), tmp_path)
+
+
+def hosek_world(sc, elevation_deg, azimuth_deg=30.0, turbidity=2.2, albedo=0.3):
+    world = bpy.data.worlds.new("hosek")
+    set_use_nodes(world)
+    tree = world.node_tree
+    sky = tree.nodes.new("ShaderNodeTexSky")
+    sky.sky_type = "HOSEK_WILKIE"
+    e, a = math.radians(elevation_deg), math.radians(azimuth_deg)
+    sky.sun_direction = (math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e))
+    sky.turbidity, sky.ground_albedo = turbidity, albedo
+    tree.links.new(sky.outputs["Color"], tree.nodes["Background"].inputs["Color"])
+    sc.world = world
+
+
+HOSEK = {"5deg": (5.0, 2.2, 0.3), "20deg": (20.0, 2.2, 0.3), "45deg hazy": (45.0, 7.5, 0.3),
+         "80deg bright ground": (80.0, 3.0, 0.9), "below the horizon": (-3.0, 2.2, 0.3)}
+
+
+@pytest.mark.parametrize("case", list(HOSEK))
+def test_the_hosek_wilkie_sky_is_cycles_sky(scene, tmp_path, case):
+    """Measured (64×48, 16 samples each): means within 0.02 %, no pixel off by more than
+    0.016 after sRGB. Asked: 0.3 % and 1 %."""
+    elevation, turbidity, albedo = HOSEK[case]
+    scene.render.resolution_x, scene.render.resolution_y = 64, 48
+    add_camera(scene, (0, 0, 0), (math.cos(math.radians(30)), math.sin(math.radians(30)),
+                                  math.tan(math.radians(10))), lens=14)
+    hosek_world(scene, elevation, turbidity=turbidity, albedo=albedo)
+    ours, theirs, mean_off, pixels_off = sky_errors(scene, tmp_path, case)
+    print("HOSEK", case, f"mean {ours.mean():.5f} vs {theirs.mean():.5f}",
+          f"{mean_off:.3%}", f"{pixels_off:.2%}", tmp_path)
+    assert mean_off < 0.003
+    assert pixels_off <= 0.01

@@ -84,7 +84,7 @@ def test_the_sun_light_carries_the_disc_irradiance():
     angle."""
     params = NishitaParameters(sun_elevation=math.radians(60), sun_intensity=2.0)
     light = sun_light(params, strength=0.5)
-    bottom, top = sun_pixels(params.sun_elevation, params.sun_size, 1.0, 1.0, 1.0)
+    bottom, top = sun_pixels(params.sun_elevation, params.disc_size, 1.0, 1.0, 1.0)
     omega = 2 * math.pi * (1 - math.cos(params.sun_size / 2))
     expected = xyz_to_rgb((bottom + top) / 2) * 0.8 * omega * 2.0 * 0.5
     assert np.allclose(light.color * light.strength, expected, rtol=0.01)
@@ -92,6 +92,9 @@ def test_the_sun_light_carries_the_disc_irradiance():
     inside, xyz = disc_xyz(unit(params.sun_direction), params, (bottom, top))
     assert inside[0] and np.allclose(xyz[0], (bottom + top) / 2 * 2.0)   # no darkening mid-disc
     assert sun_light(NishitaParameters(sun_disc=False), 1.0) is None
+    # Cycles keeps a disc of size 0 at 0.0005 rad: the same irradiance (radiance is ∝ 1/Ω)
+    tiny = sun_light(NishitaParameters(sun_elevation=math.radians(60), sun_size=0.0), 1.0)
+    assert np.allclose(tiny.color, light.color / 2.0 / 0.5, rtol=0.01)
 
 
 @pytest.mark.parametrize("name, value", [("sun_elevation", math.nan), ("altitude", math.inf),
