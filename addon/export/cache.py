@@ -104,7 +104,7 @@ class ExportCache:
         self.meshes: dict = {}        # mesh key (as MeshCollector makes it) → LocalMesh
         self.materials: dict = {}     # material pointer → core.Material
         self.lights: dict = {}        # (object pointer, matrix) → core light or None
-        self.world = None             # (world pointer, core.World)
+        self.world = None             # (world pointer, core.World, lights it brings)
         self.attribute_names: list = []   # colour attributes materials read (export/__init__)
         self.counts = Counter()       # what the last export read: meshes, materials, …
 

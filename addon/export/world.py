@@ -96,13 +96,18 @@ def _background(tree, world, owner: str, report: ExportReport, lights: list) -> 
         if texture is not None:
             return World(color=BLACK, texture=texture, lighting="light")
     elif source is not None:
-        what = (f"the Sky Texture's {source.sky_type.replace('_', '/').title()} model"
+        what = (f"the Sky Texture's {_sky_type_name(source.sky_type)} model"
                 if source.bl_idname == "ShaderNodeTexSky"
                 else f"{source.bl_idname} feeding the Background")
         report.warn(owner, f"{what} is not supported; the Background's unlinked colour "
                     f"and strength are used")
     rgb = tuple(float(c) * float(strength.default_value) for c in color.default_value[:3])
     return _colour_world(rgb, owner, report)
+
+
+def _sky_type_name(sky_type: str) -> str:
+    """As Blender's menu names it: 'Hosek / Wilkie', 'Single Scattering' (Blender 5)."""
+    return sky_type.replace("_", " ").title().replace("Hosek Wilkie", "Hosek/Wilkie")
 
 
 def _colour_world(rgb, owner: str, report: ExportReport) -> World:
