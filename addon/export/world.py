@@ -92,9 +92,10 @@ def _background(tree, world, owner: str, report: ExportReport, lights: list) -> 
         return World(color=BLACK, texture=_hosek(source, float(strength.default_value), owner,
                                                  report), lighting="light")
     elif source is not None and _is_nishita(source):
-        texture = _nishita(source, float(strength.default_value), owner, report, lights)
-        if texture is not None:
-            return World(color=BLACK, texture=texture, lighting="light")
+        sky = _nishita(source, float(strength.default_value), owner, report, lights)
+        if sky is not None:
+            return World(color=BLACK, texture=sky.texture, lighting="light",
+                         sun_disc=sky.disc)
     elif source is not None:
         what = (f"the Sky Texture's {_sky_type_name(source.sky_type)} model"
                 if source.bl_idname == "ShaderNodeTexSky"
@@ -153,8 +154,9 @@ NISHITA_SETTINGS = ("sun_elevation", "sun_rotation", "sun_size", "sun_intensity"
 
 
 def _nishita(node, strength: float, owner: str, report: ExportReport, lights: list):
-    """The Nishita Sky Texture baked (core/scene/nishita.py), its sun disc a sun light
-    appended to `lights`; None (reported) where its settings are unusable."""
+    """The Nishita Sky Texture baked (core/scene/nishita.py: the sky, the disc rays see),
+    its sun disc a sun light appended to `lights`; None (reported) where its settings are
+    unusable."""
     _vector_fed(node, owner, report)
     try:
         params = NishitaParameters(**{name: getattr(node, name) for name in NISHITA_SETTINGS})
@@ -166,9 +168,8 @@ def _nishita(node, strength: float, owner: str, report: ExportReport, lights: li
     if sky.sun is not None:
         lights.append(sky.sun)
         report.warn(owner, "the Sky Texture's sun disc lights the scene as a sun light with "
-                    "hard shadows (its angular size is not simulated); camera and mirror "
-                    "rays do not see the disc")
-    return sky.texture
+                    "hard shadows (its angular size is not simulated in shadows)")
+    return sky
 
 
 def _environment(node, strength: float, owner: str, report: ExportReport):

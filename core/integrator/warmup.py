@@ -16,6 +16,7 @@ def warm_scene():
     from ..scene.lights import AreaLight, PointLight, SpotLight, SunLight
     from ..scene.material import CheckerTexture, Material
     from ..scene.scene import Scene, World
+    from ..scene.sun_disc import SunDisc
     scene = Scene()
     glass = scene.add_material(Material(diffuse=0, specular=1, transmit=1, ior=1.5))
     mirror = scene.add_material(Material(diffuse=0.1, reflect=0.8, texture=_warm_program()))
@@ -36,7 +37,11 @@ def warm_scene():
     scene.add_light(SunLight(direction=(-1, 1, -2), strength=1))
     scene.add_light(AreaLight(position=(0, 0, 3), size_x=0.5, power=100, shape="DISK"))
     scene.camera = Camera.look_at(eye=(0, -4, 2), target=(0, 0, 1), width=4, height=3)
-    scene.world = World(color=(0.05, 0.05, 0.05))
+    # A sun disc (a Nishita sky's) just above the horizon, in the camera's view: its kernel
+    # compiles with the rest.
+    scene.world = World(color=(0.05, 0.05, 0.05), sun_disc=SunDisc(
+        direction=(0.0, 1.0, 0.1), size=0.3, elevation=0.1, bottom=(5.0, 4.0, 3.0),
+        top=(6.0, 5.0, 4.0)))
     return scene
 
 

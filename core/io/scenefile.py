@@ -28,6 +28,7 @@ from ..scene.image import TextureUnusable
 from ..scene.lights import AreaLight, PointLight, SpotLight, SunLight
 from ..scene.material import CheckerTexture, ImageTexture, Material
 from ..scene.scene import WORLD_VISIBILITY, Scene, World
+from ..scene.sun_disc import SunDisc
 from ..scene.volume import Volume
 from .pathcheck import file_kind, name_problem, os_phrase
 from .paths import confined
@@ -298,6 +299,8 @@ class _Loader:
             args["texture"] = EnvironmentTexture(image, **tex)
         if "volume" in args:
             args["volume"] = Volume(**args["volume"])
+        if "sun_disc" in args:
+            args["sun_disc"] = SunDisc(**args["sun_disc"])
         return World(**args)
 
     def material_ref(self, name, names: dict):
@@ -476,6 +479,8 @@ def _world_doc(world: World, base: Path | None) -> dict:
             doc[name] = False
     if world.volume is not None:
         doc["volume"] = _volume_doc(world.volume)
+    if world.sun_disc is not None:
+        doc["sun_disc"] = world.sun_disc.document()
     env = world.texture
     if env is not None:
         if not env.image.path:

@@ -43,6 +43,7 @@ from . import (
     nodes as knodes,
     seen as kseen,
     spawn as kspawn,
+    sun_disc as kdisc,
     texture as ktexture,
     trace as ktrace,
 )
@@ -361,6 +362,12 @@ class NumbaStages(NumpyStages):
         elif np.any(self.world_color > 0):
             kfilm.add_world(buf.L, buf.n, rays.sample, rays.branch, rays.beta, found,
                             self.world_color)
+        disc = self.world.sun_disc
+        if disc is not None:
+            kdisc.add_sun_disc(buf.L, buf.n, rays.sample, rays.branch, rays.beta, found,
+                               np.ascontiguousarray(rays.kind), np.ascontiguousarray(rays.d),
+                               _f64(disc.direction), disc.size, disc.elevation,
+                               _f64(disc.bottom), _f64(disc.top))
 
     def _seen_radiance(self, rays, hits) -> np.ndarray:
         out = np.zeros((len(rays), 3))

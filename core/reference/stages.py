@@ -123,6 +123,14 @@ class NumpyStages:
                     env.radiance(np.ascontiguousarray(rows(rays.d, missed))))
             buf.add(rows(rays.sample, missed), rows(rays.branch, missed),
                     rows(rays.beta, missed) * seen)
+        disc = self.world.sun_disc
+        if disc is not None and not hits.found.all():
+            # a rough lobe's rays do not see it: the disc's sun light adds their highlight
+            missed = np.flatnonzero(~hits.found & world_visible(self.world, rays)
+                                    & (rays.kind != RayKind.GLOSSY))
+            seen = disc.radiance(np.ascontiguousarray(rows(rays.d, missed)))
+            buf.add(rows(rays.sample, missed), rows(rays.branch, missed),
+                    rows(rays.beta, missed) * seen)
 
     def seen_lights(self, buf: SampleBuffers, rays: RayBatch, hits: Hits) -> None:
         """Rays that meet a visible light's shape before any surface add its radiance."""

@@ -13,10 +13,11 @@ darkening 1 − 0.6 (1 − sqrt(1 − (angle / half size)²)). XYZ → linear Re
 channels clamped at 0.
 
 The disc is not in the map: a pixel of the map is coarser than the disc, and the world
-light would spend most of its samples on it. It becomes a core SunLight from the sun's
-direction of the disc's irradiance (the disc's radiance integrated over its solid
-angle), so that it lights surfaces with shadow rays and rough highlights; it casts hard
-shadows (the angular size is not simulated) and camera and mirror rays do not see it.
+light would spend most of its samples on it. Escaped camera, mirror and refraction rays
+see it evaluated per ray (core/scene/sun_disc.py, World.sun_disc), and it becomes a core
+SunLight from the sun's direction of the disc's irradiance (its radiance integrated over
+its solid angle), so that it lights surfaces with shadow rays and rough highlights; its
+shadows are hard (the angular size is not simulated for the light).
 """
 from __future__ import annotations
 
@@ -31,9 +32,9 @@ from .lights import SunLight
 from .material import ImageTexture
 from .nishita_model import sky_lut, sun_pixels
 from .sky import XYZ_TO_REC709, pixel_directions
+from .sun_disc import SunDisc
 
 BAKE_SIZE = (512, 1024)     # rows × columns of the baked sky: 0.35° a pixel
-LIMB_DARKENING = 0.6
 # Cycles clamps the altitude: below 1 m the model misbehaves, above 60 km is space.
 ALTITUDE_RANGE = (1.0, 59999.0)
 MIN_SUN_SIZE = 0.0005
@@ -116,24 +117,18 @@ def sky_xyz(d: np.ndarray, lut: np.ndarray, params: NishitaParameters) -> np.nda
     return xyz * fade[:, None]
 
 
-def disc_xyz(d: np.ndarray, params: NishitaParameters, pixels) -> tuple[np.ndarray, np.ndarray]:
-    """(inside, XYZ): which unit directions d (n, 3) see the disc, and its radiance there
-    (sun intensity and limb darkening included)."""
-    bottom, top = pixels
-    half = params.disc_size / 2
-    angle = np.arccos(np.clip(d @ params.sun_direction, -1.0, 1.0))
-    inside = (params.sun_disc & (d[:, 2] >= 0) & (angle < half)
-              & (params.sun_elevation + half > 0))
-    elevation = math.pi / 2 - np.arccos(np.clip(d[:, 2], -1.0, 1.0))
-    e = params.sun_elevation
-    if e - half > 0:
-        y = (elevation - e) / params.disc_size + 0.5
-    else:                               # the disc cut by the horizon: its visible part
-        y = elevation / (e + half)
-    with np.errstate(invalid="ignore"):
-        limb = 1 - LIMB_DARKENING * (1 - np.sqrt(np.maximum(1 - (angle / half) ** 2, 0.0)))
-    xyz = (bottom + y[:, None] * (top - bottom)) * (params.sun_intensity * limb)[:, None]
-    return inside, np.where(inside[:, None], xyz, 0.0)
+def sun_disc(params: NishitaParameters, strength: float) -> SunDisc | None:
+    """The disc as escaped rays see it, or None where there is none to see (switched off,
+    zero intensity or strength, wholly under the horizon)."""
+    if (not params.sun_disc or params.sun_intensity == 0 or strength == 0
+            or params.sun_elevation + params.disc_size / 2 <= 0):
+        return None
+    bottom, top = sun_pixels(params.sun_elevation, params.disc_size, params.model_altitude,
+                             params.air_density, params.dust_density)
+    scale = params.sun_intensity * strength
+    return SunDisc(direction=params.sun_direction, size=params.disc_size,
+                   elevation=params.sun_elevation, bottom=XYZ_TO_REC709 @ bottom * scale,
+                   top=XYZ_TO_REC709 @ top * scale)
 
 
 def _disc_directions(params: NishitaParameters) -> tuple[np.ndarray, np.ndarray]:
@@ -153,16 +148,12 @@ def _disc_directions(params: NishitaParameters) -> tuple[np.ndarray, np.ndarray]
     return d, weight
 
 
-def sun_light(params: NishitaParameters, strength: float) -> SunLight | None:
-    """The disc as a SunLight: its irradiance ∫ L dω in linear Rec. 709, or None where
-    there is no disc to see (switched off, zero intensity, below the horizon)."""
-    if not params.sun_disc or params.sun_intensity == 0:
+def sun_light(params: NishitaParameters, disc: SunDisc | None) -> SunLight | None:
+    """The disc as a SunLight: its irradiance ∫ L dω over the disc in linear Rec. 709."""
+    if disc is None:
         return None
-    pixels = sun_pixels(params.sun_elevation, params.disc_size, params.model_altitude,
-                        params.air_density, params.dust_density)
     d, weight = _disc_directions(params)
-    inside, xyz = disc_xyz(d, params, pixels)
-    irradiance = (xyz_to_rgb(xyz) * (weight * inside)[:, None]).sum(axis=0) * strength
+    irradiance = (disc.radiance(d) * weight[:, None]).sum(axis=0)
     if not np.any(irradiance > 0):
         return None
     return SunLight(direction=tuple(-params.sun_direction), color=tuple(irradiance),
@@ -172,7 +163,8 @@ def sun_light(params: NishitaParameters, strength: float) -> SunLight | None:
 @dataclass
 class NishitaSky:
     texture: EnvironmentTexture       # the sky, baked (no disc)
-    sun: SunLight | None              # the disc's light, if it has one
+    disc: SunDisc | None              # the disc as rays see it
+    sun: SunLight | None              # the disc's light
 
 
 def nishita_sky(params: NishitaParameters, strength: float = 1.0,
@@ -184,5 +176,6 @@ def nishita_sky(params: NishitaParameters, strength: float = 1.0,
                   params.dust_density, params.ozone_density)
     h, w = size
     pixels = xyz_to_rgb(sky_xyz(pixel_directions(h, w), lut, params)).reshape(h, w, 3)
+    disc = sun_disc(params, strength)
     return NishitaSky(EnvironmentTexture(ImageTexture(pixels=pixels), strength=strength),
-                      sun_light(params, strength))
+                      disc, sun_light(params, disc))

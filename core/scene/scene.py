@@ -16,6 +16,7 @@ from .camera import Camera
 from .environment import EnvironmentTexture
 from .instances import Instances
 from .lights import AreaLight, Light, PointLight, SpotLight, SunLight
+from .sun_disc import SunDisc
 from .material import Material
 from .volume import Volume, checked_volume
 
@@ -39,7 +40,8 @@ class World:
     core/scene/world_light.py: what Blender's world does). The visibility switches are
     Cycles' world Ray Visibility: camera, reflection (glossy) and refraction (transmission)
     rays that escape see the world only where theirs is on; visible_diffuse off leaves
-    the world light out."""
+    the world light out. `sun_disc` (a Nishita sky's) is added to what escaped camera,
+    mirror and refraction rays see."""
     color: tuple = (0.0, 0.0, 0.0)
     texture: EnvironmentTexture | None = None
     lighting: str = "ambient"
@@ -48,6 +50,7 @@ class World:
     visible_glossy: bool = True
     visible_transmission: bool = True
     volume: Volume | None = None    # the medium the camera sits in, bounded by the scene
+    sun_disc: SunDisc | None = None  # a Sky Texture's sun as escaped rays see it
 
     def __post_init__(self):
         self.color = colour(self.color, "world: color")
@@ -55,6 +58,9 @@ class World:
         if self.texture is not None and not isinstance(self.texture, EnvironmentTexture):
             raise SceneError(f"world: texture must be a core.EnvironmentTexture, got "
                              f"{type(self.texture).__name__}")
+        if self.sun_disc is not None and not isinstance(self.sun_disc, SunDisc):
+            raise SceneError(f"world: sun_disc must be a core.scene.sun_disc.SunDisc, got "
+                             f"{type(self.sun_disc).__name__}")
         if self.lighting not in WORLD_LIGHTING:
             raise SceneError(f"world: lighting must be one of {list(WORLD_LIGHTING)}, got "
                              f"{self.lighting!r}")

@@ -118,3 +118,23 @@ def test_the_hosek_wilkie_sky_is_cycles_sky(scene, tmp_path, case):
           f"{mean_off:.3%}", f"{pixels_off:.2%}", tmp_path)
     assert mean_off < 0.003
     assert pixels_off <= 0.01
+
+
+@pytest.mark.parametrize("elevation", [0.1, 3.0, 40.0])
+def test_the_nishita_sun_disc_is_cycles_disc(scene, tmp_path, elevation):
+    """A 300 mm lens on the sun (6.9° across 64 pixels, the 0.545° disc 5 pixels wide; at
+    0.1° the horizon cuts it), 64 samples each. Measured: means within 0.62 % (0.1°), 0.51 %
+    (3°, 40°), peak pixels 122.76 vs 122.69, 1584.2 vs 1582.9, 4944.6 vs 4940.8; no pixel
+    off by more than 0.016 after sRGB (the disc saturates there: the means judge it).
+    Asked: 2 % and 3 %."""
+    scene.render.resolution_x, scene.render.resolution_y = 64, 48
+    r, e = math.radians(30.0), math.radians(max(elevation, 0.5))
+    add_camera(scene, (0, 0, 0), (math.sin(r) * math.cos(e), math.cos(r) * math.cos(e),
+                                  math.sin(e)), lens=300)
+    nishita_world(scene, elevation, strength=0.002)
+    ours, theirs, mean_off, pixels_off = sky_errors(scene, tmp_path, f"disc{elevation}", 64)
+    print("DISC", elevation, f"mean {ours.mean():.5f} vs {theirs.mean():.5f}",
+          f"{mean_off:.3%}", f"{pixels_off:.2%}", f"peak {ours.max():.2f} vs {theirs.max():.2f}",
+          tmp_path)
+    assert mean_off < 0.02
+    assert pixels_off <= 0.03

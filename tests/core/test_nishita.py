@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 import core
-from core.scene.nishita import (NishitaParameters, disc_xyz, nishita_sky, sky_xyz, sun_light,
+from core.scene.nishita import (NishitaParameters, nishita_sky, sky_xyz, sun_disc, sun_light,
                                 xyz_to_rgb)
+from core.scene.sun_disc import SunDisc
 from core.scene.nishita_model import optical_depth, sky_lut, sun_pixels
 from core.scene import nishita_data as D
 
@@ -83,18 +84,31 @@ def test_the_sun_light_carries_the_disc_irradiance():
     is about the mean edge radiance × limb darkening's mean (1 − 0.6/3 = 0.8) × its solid
     angle."""
     params = NishitaParameters(sun_elevation=math.radians(60), sun_intensity=2.0)
-    light = sun_light(params, strength=0.5)
+    disc = sun_disc(params, strength=0.5)
+    light = sun_light(params, disc)
     bottom, top = sun_pixels(params.sun_elevation, params.disc_size, 1.0, 1.0, 1.0)
     omega = 2 * math.pi * (1 - math.cos(params.sun_size / 2))
     expected = xyz_to_rgb((bottom + top) / 2) * 0.8 * omega * 2.0 * 0.5
     assert np.allclose(light.color * light.strength, expected, rtol=0.01)
     assert np.allclose(light.direction, -params.sun_direction)
-    inside, xyz = disc_xyz(unit(params.sun_direction), params, (bottom, top))
-    assert inside[0] and np.allclose(xyz[0], (bottom + top) / 2 * 2.0)   # no darkening mid-disc
-    assert sun_light(NishitaParameters(sun_disc=False), 1.0) is None
+    centre = disc.radiance(unit(params.sun_direction))[0]
+    assert np.allclose(centre, xyz_to_rgb((bottom + top) / 2) * 2.0 * 0.5)   # no darkening
+    edge = params.sun_direction + 0.999 * params.sun_size / 2 * np.cross(
+        params.sun_direction, (0, 0, 1)) / math.cos(params.sun_elevation)
+    assert 0.4 * centre.sum() < disc.radiance(unit(edge))[0].sum() < 0.6 * centre.sum()
+    assert sun_disc(NishitaParameters(sun_disc=False), 1.0) is None
+    assert sun_disc(NishitaParameters(sun_elevation=math.radians(-1)), 1.0) is None
     # Cycles keeps a disc of size 0 at 0.0005 rad: the same irradiance (radiance is ∝ 1/Ω)
-    tiny = sun_light(NishitaParameters(sun_elevation=math.radians(60), sun_size=0.0), 1.0)
+    tiny_params = NishitaParameters(sun_elevation=math.radians(60), sun_size=0.0)
+    tiny = sun_light(tiny_params, sun_disc(tiny_params, 1.0))
     assert np.allclose(tiny.color, light.color / 2.0 / 0.5, rtol=0.01)
+
+
+def test_a_disc_cut_by_the_horizon_shows_only_its_upper_part():
+    params = NishitaParameters(sun_elevation=0.0, sun_size=math.radians(2))
+    disc = sun_disc(params, 1.0)
+    up, down = disc.radiance(unit([0, 1, 0.005], [0, 1, -0.005]))
+    assert up.sum() > 0 and down.sum() == 0
 
 
 @pytest.mark.parametrize("name, value", [("sun_elevation", math.nan), ("altitude", math.inf),
@@ -107,20 +121,63 @@ def test_bad_settings_are_named(name, value):
         nishita_sky(SUN_UP, strength=math.nan)
 
 
-def test_both_back_ends_agree_under_a_nishita_sky(monkeypatch):
-    sky = nishita_sky(NishitaParameters(sun_elevation=math.radians(35)), strength=0.05,
-                      size=(64, 128))
+def sun_scene(sky, roughness=None):
     scene = core.Scene()
-    scene.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=core.Material(diffuse=(0.8,) * 3))
+    floor = core.Material(diffuse=(0.8,) * 3)
+    if roughness is not None:
+        floor = core.Material(diffuse=0, reflect=1.0, roughness=roughness)
+    scene.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=floor)
     scene.add_sphere(center=(0, 0, 1), radius=0.7, material=core.Material(diffuse=(0.6, 0.4, 0.3)))
     scene.add_light(sky.sun)
-    scene.world = core.World(texture=sky.texture, lighting="light")
-    scene.camera = core.Camera.look_at(eye=(0, -5, 2.5), target=(0, 0, 0.8), width=16,
-                                       height=12, fov_y=60)
+    scene.world = core.World(texture=sky.texture, lighting="light", sun_disc=sky.disc)
+    return scene
+
+
+def test_both_back_ends_agree_under_a_nishita_sky_and_see_its_disc(monkeypatch):
+    sky = nishita_sky(NishitaParameters(sun_elevation=math.radians(35),
+                                        sun_size=math.radians(5)), strength=0.05,
+                      size=(64, 128))
+    scene = sun_scene(sky)
+    # from below the floor's edge… the camera looks at the sun over the sphere: the disc
+    # (5° here) fills the middle of a 10° view
+    scene.camera = core.Camera.look_at(eye=(0, -3, 1.2), target=tuple(
+        np.array([0, -3, 1.2]) + sky.disc.direction), width=16, height=12, fov_y=10)
     images = []
     for backend in ("numpy", "numba"):
         monkeypatch.setenv("WHITTED_BACKEND", backend)
         images.append(core.render(scene, core.RenderSettings(samples=2, world_samples=4,
                                                              threads=1)).image[..., :3])
     assert np.allclose(images[0], images[1], rtol=1e-9, atol=1e-12)
-    assert images[0].min() > 0
+    centre = sky.disc.radiance(unit(sky.disc.direction))[0]
+    assert np.allclose(images[0][6, 8], centre, rtol=0.05)      # ~limb-darkened at 0.1 r
+    assert images[0][0, 0].sum() < 0.01 * centre.sum()          # the sky beside it
+
+
+def test_a_rough_floor_shows_the_sun_once(monkeypatch):
+    """A rough lobe's rays do not see the disc (its sun light adds the lobe's highlight),
+    so the disc on or off in the world changes nothing on a rough mirror."""
+    sky = nishita_sky(NishitaParameters(sun_elevation=math.radians(30)), strength=0.05,
+                      size=(64, 128))
+    scene = sun_scene(sky, roughness=0.3)
+    scene.camera = core.Camera.look_at(eye=(0, 4, 2), target=(0, -1, 0), width=12, height=8,
+                                       fov_y=60)
+    with_disc = core.render(scene, core.RenderSettings(samples=2, threads=1)).image
+    scene.world = core.World(texture=sky.texture, lighting="light")
+    without = core.render(scene, core.RenderSettings(samples=2, threads=1)).image
+    assert np.array_equal(with_disc, without)
+
+
+def test_the_disc_round_trips_through_a_scene_file(tmp_path):
+    disc = SunDisc(direction=(0, 1, 1), size=0.01, elevation=0.7, bottom=(1, 2, -0.1),
+                   top=(2, 3, 0.5))
+    scene = core.Scene()
+    scene.world = core.World(sun_disc=disc)
+    scene.camera = core.Camera.look_at(eye=(0, -3, 1), target=(0, 0, 0), width=4, height=3)
+    path = tmp_path / "scene.json"
+    core.save_scene(scene, str(path))
+    back = core.load_scene(str(path)).world.sun_disc
+    assert back.document() == disc.document()
+    with pytest.raises(core.SceneError, match="sun disc: size"):
+        SunDisc(direction=(0, 0, 1), size=0.0, elevation=1, bottom=(1, 1, 1), top=(1, 1, 1))
+    with pytest.raises(core.SceneError, match="sun_disc"):
+        core.World(sun_disc="sun")

@@ -8,10 +8,9 @@ import demo
 TITLE = "Lit by a Nishita sky and its sun"
 CAPTION = ("Clay and mirror spheres on a checker floor under Blender's default Sky Texture, "
            "Nishita (sun 12° up, dust 2, strength 0.03), with no lamp: Whitted bakes the "
-           "single-scattering sky as Blender precomputes it and Cycles looks it up, and its "
-           "sun disc becomes a sun light, so the floor gets the sun's hard shadow and the "
-           "sky's soft one. The mirror shows the sky; the disc itself is not seen by "
-           "Whitted's rays (reported).")
+           "single-scattering sky as Blender precomputes it and Cycles looks it up; its sun "
+           "disc is seen as Cycles draws it and lights as a sun light, so the floor gets "
+           "the sun's hard shadow and the sky's soft one.")
 CYCLES_SAMPLES = 256
 
 
