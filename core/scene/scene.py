@@ -16,8 +16,8 @@ from .camera import Camera
 from .environment import EnvironmentTexture
 from .instances import Instances
 from .lights import AreaLight, Light, PointLight, SpotLight, SunLight
-from .sun_disc import SunDisc
 from .material import Material
+from .sun_disc import SunDisc
 from .volume import Volume, checked_volume
 
 LIGHT_TYPES = (PointLight, SpotLight, SunLight, AreaLight)

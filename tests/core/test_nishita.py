@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 import core
+from core.scene import nishita_data as D
 from core.scene.nishita import (NishitaParameters, nishita_sky, sky_xyz, sun_disc, sun_light,
                                 xyz_to_rgb)
-from core.scene.sun_disc import SunDisc
 from core.scene.nishita_model import optical_depth, sky_lut, sun_pixels
-from core.scene import nishita_data as D
+from core.scene.sun_disc import SunDisc
 
 SUN_UP = NishitaParameters(sun_elevation=math.radians(20), sun_rotation=math.radians(40))
 
