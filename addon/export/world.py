@@ -167,8 +167,8 @@ def _nishita(node, strength: float, owner: str, report: ExportReport, lights: li
         return None
     if sky.sun is not None:
         lights.append(sky.sun)
-        report.warn(owner, "the Sky Texture's sun disc lights the scene as a sun light with "
-                    "hard shadows (its angular size is not simulated in shadows)")
+        report.warn(owner, "the Sky Texture's sun disc lights the scene as a sun light of "
+                    "its size, uniformly bright (its limb darkening is seen, not cast)")
     return sky
 
 

@@ -275,6 +275,7 @@ def light_params(light) -> np.ndarray:
         put(klight.TYPE, klight.SUN)
         put(klight.DIR, light.direction)
         put(klight.POWER, light.strength)
+        put(klight.SUN_COS_HALF, math.cos(light.angle / 2))
         return L
     put(klight.POS, light.position)
     put(klight.POWER, light.power)

@@ -25,6 +25,7 @@ PARAMS = 23
 # The world light (core/kernels/world_light.py) reads COLOR (its constant colour), POWER
 # (its texture's strength) and these slots, which no other kind of light of its uses.
 HAS_TEXTURE, UNIFORM_SPHERE, DET = RADIUS, SIZE_X, SIZE_Y
+SUN_COS_HALF = COS_HALF      # a sun's: cos of half its angular diameter (1: a point)
 _INV_PI = 1.0 / math.pi
 _FOUR_PI = 4.0 * math.pi
 
@@ -140,6 +141,22 @@ def _mesh_sample(mesh, sums, k, p, ns, i, u1, u2):
 
 
 @helper
+def _cone(ax, ay, az, cos_half, u1, u2):
+    """A direction uniform within the cone about unit a (lights.cone_directions)."""
+    cos_t = 1.0 - u1 * (1.0 - cos_half)
+    sin_t = math.sqrt(max(1.0 - cos_t * cos_t, 0.0))
+    phi = 2 * math.pi * u2
+    sign = 1.0 if az >= 0 else -1.0
+    a = -1.0 / (sign + az)
+    b = ax * ay * a
+    tx, ty, tz = 1 + sign * ax * ax * a, sign * b, -sign * ax
+    sx, sy, sz = b, sign + ay * ay * a, -ay
+    c, s = sin_t * math.cos(phi), sin_t * math.sin(phi)
+    return (c * tx + s * sx + cos_t * ax, c * ty + s * sy + cos_t * ay,
+            c * tz + s * sz + cos_t * az)
+
+
+@helper
 def _incident(L, mesh, sums, k, world, p, ns, i, u1, u2, E):
     """(wi, distance, irradiance E) of one light sample."""
     kind = L[TYPE]
@@ -151,6 +168,8 @@ def _incident(L, mesh, sums, k, world, p, ns, i, u1, u2, E):
         return _mesh_sample(mesh, sums, k, p, ns, i, u1, u2)
     if kind == SUN:
         wx, wy, wz, dist, e = -L[DIR], -L[DIR + 1], -L[DIR + 2], np.inf, L[POWER]
+        if L[SUN_COS_HALF] < 1.0:
+            wx, wy, wz = _cone(wx, wy, wz, L[SUN_COS_HALF], u1, u2)
     elif kind == AREA:
         wx, wy, wz, dist, e = _area_sample(L, p, i, u1, u2)
     else:

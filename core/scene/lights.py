@@ -144,12 +144,18 @@ class SpotLight(PointLight):
 
 @dataclass
 class SunLight:
-    """Blender sun: strength S [W/m²] arriving from -direction; E = S, no falloff."""
+    """Blender sun: strength S [W/m²] arriving from -direction; E = S, no falloff.
+
+    `angle` > 0 (the sun's angular diameter, radians) gives soft shadows: each sample comes
+    from a direction uniform in the cone of half that angle about the sun, carrying E = S
+    (the irradiance of a small disc, whose directions differ from its centre's by less
+    than the angle: a cosine error under angle²/8)."""
     direction: tuple = (0.0, 0.0, -1.0)
     color: tuple = (1.0, 1.0, 1.0)
     strength: float = 1.0
     cast_shadow: bool = True
     name: str = ""
+    angle: float = 0.0
 
     def __post_init__(self):
         where = _label(self)
@@ -157,8 +163,11 @@ class SunLight:
         self.color = colour(self.color, f"{where}: color")
         self.strength = number(self.strength, f"{where}: strength", low=0)
         self.cast_shadow = flag(self.cast_shadow, f"{where}: cast_shadow")
+        self.angle = number(self.angle, f"{where}: angle", low=0, high=math.pi)
 
-    has_extent = False
+    @property
+    def has_extent(self) -> bool:
+        return self.angle > 0
 
     @property
     def is_black(self) -> bool:
@@ -166,8 +175,20 @@ class SunLight:
 
     def incident(self, p, u1, u2):
         n = len(p)
-        wi = np.broadcast_to(-self.direction, (n, 3))
-        return wi, np.full(n, np.inf), np.broadcast_to(self.strength * self.color, (n, 3))
+        E = np.broadcast_to(self.strength * self.color, (n, 3))
+        if self.angle == 0:
+            return np.broadcast_to(-self.direction, (n, 3)), np.full(n, np.inf), E
+        return cone_directions(-self.direction, self.angle / 2, u1, u2), np.full(n, np.inf), E
+
+
+def cone_directions(axis: np.ndarray, half: float, u1: np.ndarray, u2: np.ndarray):
+    """Directions uniform in solid angle within `half` of the unit axis (n, 3)."""
+    cos_t = 1.0 - u1 * (1.0 - math.cos(half))
+    sin_t = np.sqrt(np.maximum(1.0 - cos_t * cos_t, 0.0))
+    phi = 2 * math.pi * u2
+    t, s = _orthonormal_basis(np.asarray(axis, np.float64).reshape(1, 3))
+    return ((sin_t * np.cos(phi))[:, None] * t + (sin_t * np.sin(phi))[:, None] * s
+            + cos_t[:, None] * axis)
 
 
 AREA_SHAPES = ("SQUARE", "RECTANGLE", "DISK", "ELLIPSE")

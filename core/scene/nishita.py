@@ -16,8 +16,9 @@ The disc is not in the map: a pixel of the map is coarser than the disc, and the
 light would spend most of its samples on it. Escaped camera, mirror and refraction rays
 see it evaluated per ray (core/scene/sun_disc.py, World.sun_disc), and it becomes a core
 SunLight from the sun's direction of the disc's irradiance (its radiance integrated over
-its solid angle), so that it lights surfaces with shadow rays and rough highlights; its
-shadows are hard (the angular size is not simulated for the light).
+its solid angle, the disc's size as its angle), so that it lights surfaces with shadow
+rays (soft shadows: directions uniform over the disc, its limb darkening left out) and
+rough highlights.
 """
 from __future__ import annotations
 
@@ -157,7 +158,7 @@ def sun_light(params: NishitaParameters, disc: SunDisc | None) -> SunLight | Non
     if not np.any(irradiance > 0):
         return None
     return SunLight(direction=tuple(-params.sun_direction), color=tuple(irradiance),
-                    strength=1.0, name="sun disc of the Sky Texture")
+                    strength=1.0, name="sun disc of the Sky Texture", angle=disc.size)
 
 
 @dataclass

@@ -259,7 +259,9 @@ def test_a_nishita_sky_is_baked_and_its_sun_disc_is_a_sun_light(scene, whitted):
     # rotation 90° puts the sun towards +X; the light travels away from it
     assert np.allclose(suns[0].direction, (-math.cos(math.radians(30)), 0,
                                            -math.sin(math.radians(30))), atol=1e-6)
-    assert any("sun disc lights the scene as a sun light" in w for w in result.warnings)
+    assert any("sun disc lights the scene as a sun light of its size" in w
+               for w in result.warnings)
+    assert suns[0].angle == pytest.approx(sky.sun_size)
     sky.sun_disc = False
     scene.world = scene.world.copy()            # a new world: the export cache lets go
     result = exported(whitted)

@@ -74,8 +74,9 @@ def test_a_sphere_on_a_floor_under_a_nishita_sky_and_sun_agrees_with_cycles(
         scene, tmp_path, elevation):
     """The disc as a sun light and the sky as the world light, against Cycles' direct
     light. Measured (64×40, Whitted 16 × 32 world samples, Cycles 512): means 0.11029 vs
-    0.11017 at 15° and 0.32380 vs 0.32322 at 50°, 1.95 % and 3.20 % of the pixels off by
-    more than 0.016 (the silhouettes' anti-aliasing and noise). Asked: 1 % and 5 %."""
+    0.11017 at 15° and 0.32378 vs 0.32322 at 50°, 1.84 % and 3.16 % of the pixels off by
+    more than 0.016 (the silhouettes' anti-aliasing and noise; the sun's soft shadow,
+    0.545°, 16 rays a point). Asked: 1 % and 5 %."""
     sphere_on_floor(scene)
     nishita_world(scene, elevation, rotation_deg=200.0, strength=0.02)
     scene.whitted.world_samples = 32

@@ -181,3 +181,30 @@ def test_the_disc_round_trips_through_a_scene_file(tmp_path):
         SunDisc(direction=(0, 0, 1), size=0.0, elevation=1, bottom=(1, 1, 1), top=(1, 1, 1))
     with pytest.raises(core.SceneError, match="sun_disc"):
         core.World(sun_disc="sun")
+
+
+def test_a_sun_with_an_angle_casts_a_penumbra_of_that_angle(monkeypatch):
+    """A floor under a wide, high half-plane lit by a sun straight down with a 10° disc:
+    under the plane's edge half the disc is hidden, so E/2; tan(5°)·h beyond it, all of
+    it; as far inside, none. Both back ends alike."""
+    h = 2.0
+    scene = core.Scene()
+    scene.add_plane(point=(0, 0, 0), normal=(0, 0, 1), material=core.Material(diffuse=(1.0,) * 3))
+    quad = np.array([[-50, -50, h], [0, -50, h], [0, 50, h], [-50, 50, h]], float)
+    scene.add_mesh(quad, np.array([[0, 1, 2], [0, 2, 3]]), material=core.Material(diffuse=0))
+    scene.add_light(core.SunLight(direction=(0, 0, -1), strength=math.pi,
+                                  angle=math.radians(10)))
+    reach = h * math.tan(math.radians(5))
+    scene.camera = core.Camera.look_at(eye=(0, 0, 1.0), target=(0, 0, 0), up=(0, 1, 0),
+                                       width=3, height=1, projection="orthographic",
+                                       ortho_height=2 * reach * 1.2 / 3)
+    images = []
+    for backend in ("numpy", "numba"):
+        monkeypatch.setenv("WHITTED_BACKEND", backend)
+        images.append(core.render(scene, core.RenderSettings(
+            samples=1, area_samples=256, threads=1, adaptive_threshold=0)).image[0, :, 0])
+    assert np.allclose(images[0], images[1], rtol=1e-9, atol=1e-12)
+    print("PENUMBRA", images[0])
+    inside, edge, outside = images[0]
+    assert edge == pytest.approx(0.5, abs=0.03)
+    assert inside < 0.08 and outside > 0.92
