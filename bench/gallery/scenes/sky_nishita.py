@@ -10,7 +10,7 @@ CAPTION = ("Clay and mirror spheres on a checker floor under Blender's default S
            "Nishita (sun 12° up, dust 2, strength 0.03), with no lamp: Whitted bakes the "
            "single-scattering sky as Blender precomputes it and Cycles looks it up; its sun "
            "disc is seen as Cycles draws it and lights as a sun light, so the floor gets "
-           "the sun's hard shadow and the sky's soft one.")
+           "the sun's 0.5° penumbra and the sky's soft shadow.")
 CYCLES_SAMPLES = 256
 
 
