@@ -34,7 +34,7 @@ def test_the_bake_is_finite_non_negative_and_quick():
     assert pixels.shape == (512, 1024, 3)
     assert np.all(np.isfinite(pixels)) and pixels.min() >= 0 and pixels.max() > 0
     print(f"BAKE {took:.3f} s")
-    assert took < 3.0           # ~0.4-0.6 s measured on 2 shared cores
+    assert took < 3.0           # 0.6-1.2 s measured on 2 shared cores at load 4
 
 
 def test_the_sky_is_brighter_towards_the_sun_and_black_deep_under_the_horizon():
