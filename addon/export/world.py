@@ -9,6 +9,9 @@ from __future__ import annotations
 import numpy as np
 
 from ...core import EnvironmentTexture, World
+from ...core.errors import SceneError
+from ...core.scene.hosek import hosek_texture
+from ...core.scene.nishita import NishitaParameters, nishita_sky
 from ...core.scene.sky import preetham_texture
 from .material import has_volume, image_to_texture, volume_name, volume_node
 from .nodes import node_tree_of, surface_source
@@ -22,10 +25,14 @@ VISIBILITY = {"camera": "visible_camera", "diffuse": "visible_diffuse",
               "glossy": "visible_glossy", "transmission": "visible_transmission"}
 
 
-def export_world(world, report: ExportReport) -> World:
+def export_world(world, report: ExportReport, lights: list | None = None) -> World:
+    """The core World; lights the world brings (the Nishita sun disc) go into `lights`."""
     if world is None:
         return World(color=BLACK)
-    made = _export_world(world, report)
+    found = []
+    made = _export_world(world, report, found)
+    if lights is not None and made.visible_diffuse:
+        lights.extend(found)
     for blender_name, name in VISIBILITY.items():
         setattr(made, name, bool(getattr(world.cycles_visibility, blender_name)))
     if not world.cycles_visibility.shadow and made.lighting == "light":
@@ -42,12 +49,12 @@ def _black(world: World) -> bool:
     return world.texture.strength == 0
 
 
-def _export_world(world, report: ExportReport) -> World:
+def _export_world(world, report: ExportReport, lights: list) -> World:
     tree = node_tree_of(world)
     owner = f"world {world.name!r}"
     if tree is None:
         return _colour_world(tuple(world.color), owner, report)
-    world_out = _background(tree, world, owner, report)
+    world_out = _background(tree, world, owner, report, lights)
     volume = volume_node(tree)
     if volume is not None:
         world_out.volume = export_volume(volume, owner, report)
@@ -60,7 +67,7 @@ def _export_world(world, report: ExportReport) -> World:
     return world_out
 
 
-def _background(tree, world, owner: str, report: ExportReport) -> World:
+def _background(tree, world, owner: str, report: ExportReport, lights: list) -> World:
     """The World from what feeds the output's Surface socket."""
     node = surface_source(tree)
     if node is None:
@@ -81,14 +88,27 @@ def _background(tree, world, owner: str, report: ExportReport) -> World:
     elif source is not None and _is_preetham(source):
         return World(color=BLACK, texture=_preetham(source, float(strength.default_value),
                                                     owner, report), lighting="light")
+    elif source is not None and _is_sky(source, "HOSEK_WILKIE"):
+        return World(color=BLACK, texture=_hosek(source, float(strength.default_value), owner,
+                                                 report), lighting="light")
+    elif source is not None and _is_nishita(source):
+        sky = _nishita(source, float(strength.default_value), owner, report, lights)
+        if sky is not None:
+            return World(color=BLACK, texture=sky.texture, lighting="light",
+                         sun_disc=sky.disc)
     elif source is not None:
-        what = (f"the Sky Texture's {source.sky_type.replace('_', '/').title()} model"
+        what = (f"the Sky Texture's {_sky_type_name(source.sky_type)} model"
                 if source.bl_idname == "ShaderNodeTexSky"
                 else f"{source.bl_idname} feeding the Background")
         report.warn(owner, f"{what} is not supported; the Background's unlinked colour "
                     f"and strength are used")
     rgb = tuple(float(c) * float(strength.default_value) for c in color.default_value[:3])
     return _colour_world(rgb, owner, report)
+
+
+def _sky_type_name(sky_type: str) -> str:
+    """As Blender's menu names it: 'Hosek / Wilkie', 'Single Scattering' (Blender 5)."""
+    return sky_type.replace("_", " ").title().replace("Hosek Wilkie", "Hosek/Wilkie")
 
 
 def _colour_world(rgb, owner: str, report: ExportReport) -> World:
@@ -106,6 +126,50 @@ def _preetham(node, strength: float, owner: str, report: ExportReport):
         report.warn(owner, "a node feeding the Sky Texture's vector is not supported; the "
                     "ray direction is used")
     return preetham_texture(tuple(node.sun_direction), float(node.turbidity), strength)
+
+
+def _is_sky(node, sky_type: str) -> bool:
+    return node.bl_idname == "ShaderNodeTexSky" and node.sky_type == sky_type
+
+
+def _vector_fed(node, owner: str, report: ExportReport) -> None:
+    if any(socket.is_linked for socket in node.inputs if socket.name == "Vector"):
+        report.warn(owner, "a node feeding the Sky Texture's vector is not supported; the "
+                    "ray direction is used")
+
+
+def _hosek(node, strength: float, owner: str, report: ExportReport):
+    """The Hosek/Wilkie Sky Texture, baked (core/scene/hosek.py)."""
+    _vector_fed(node, owner, report)
+    return hosek_texture(tuple(node.sun_direction), float(node.turbidity),
+                         float(node.ground_albedo), strength)
+
+
+def _is_nishita(node) -> bool:
+    return node.bl_idname == "ShaderNodeTexSky" and node.sky_type == "NISHITA"
+
+
+NISHITA_SETTINGS = ("sun_elevation", "sun_rotation", "sun_size", "sun_intensity", "sun_disc",
+                    "altitude", "air_density", "dust_density", "ozone_density")
+
+
+def _nishita(node, strength: float, owner: str, report: ExportReport, lights: list):
+    """The Nishita Sky Texture baked (core/scene/nishita.py: the sky, the disc rays see),
+    its sun disc a sun light appended to `lights`; None (reported) where its settings are
+    unusable."""
+    _vector_fed(node, owner, report)
+    try:
+        params = NishitaParameters(**{name: getattr(node, name) for name in NISHITA_SETTINGS})
+        sky = nishita_sky(params, strength)
+    except SceneError as error:
+        report.warn(owner, f"the Sky Texture's Nishita settings cannot be used ({error}); "
+                    f"the Background's unlinked colour and strength are used")
+        return None
+    if sky.sun is not None:
+        lights.append(sky.sun)
+        report.warn(owner, "the Sky Texture's sun disc lights the scene as a sun light of "
+                    "its size, uniformly bright (its limb darkening is seen, not cast)")
+    return sky
 
 
 def _environment(node, strength: float, owner: str, report: ExportReport):

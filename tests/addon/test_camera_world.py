@@ -216,18 +216,66 @@ def test_the_environment_is_exported_with_its_strength_and_mapping(scene, whitte
     assert any("lights surfaces directly only" in w for w in result.warnings)
 
 
-def test_a_sky_texture_falls_back_with_a_report_line(scene, whitted):
+def sky_node(scene, sky_type=None):
     add_camera(scene, (0, -6, 3), (0, 0, 0))
     world = bpy.data.worlds.new("sky")
     scene.world = world
     set_use_nodes(world)
     tree = world.node_tree
     sky = tree.nodes.new("ShaderNodeTexSky")
+    if sky_type is not None:
+        sky.sky_type = sky_type
     tree.links.new(sky.outputs["Color"], tree.nodes["Background"].inputs["Color"])
+    return sky
+
+
+def test_each_sky_texture_model_of_blender_4_is_baked(scene, whitted):
+    """Preetham, Hosek/Wilkie and Nishita map (core/scene/sky.py, hosek.py, nishita.py);
+    Blender 5's Single and Multiple Scattering models fall back with a report line."""
+    sky = sky_node(scene)
+    kinds = [item.identifier for item in sky.bl_rna.properties["sky_type"].enum_items]
+    for kind in kinds:
+        scene.world = scene.world.copy()        # a new world: the export cache lets go
+        scene.world.node_tree.nodes[sky.name].sky_type = kind
+        result = exported(whitted)
+        if kind in ("PREETHAM", "HOSEK_WILKIE", "NISHITA"):
+            assert result.scene.world.texture is not None, kind
+            assert not any("model is not supported" in w for w in result.warnings), kind
+        else:
+            assert result.scene.world.texture is None
+            assert any("Sky Texture's" in w and "model is not supported" in w
+                       for w in result.warnings), result.warnings
+
+
+def test_a_nishita_sky_is_baked_and_its_sun_disc_is_a_sun_light(scene, whitted):
+    sky = sky_node(scene)
+    if sky.sky_type != "NISHITA":
+        pytest.skip("no Nishita model in this Blender")
+    sky.sun_elevation, sky.sun_rotation = math.radians(30), math.radians(90)
     result = exported(whitted)
-    assert result.scene.world.texture is None
-    # Nishita in Blender 4.x; Blender 5 names its default sky models otherwise
-    assert any("Sky Texture's" in w and "model is not supported" in w
+    assert result.scene.world.texture is not None
+    suns = [light for light in result.scene.lights if type(light).__name__ == "SunLight"]
+    assert len(suns) == 1
+    # rotation 90° puts the sun towards +X; the light travels away from it
+    assert np.allclose(suns[0].direction, (-math.cos(math.radians(30)), 0,
+                                           -math.sin(math.radians(30))), atol=1e-6)
+    assert any("sun disc lights the scene as a sun light of its size" in w
+               for w in result.warnings)
+    assert suns[0].angle == pytest.approx(sky.sun_size)
+    sky.sun_disc = False
+    scene.world = scene.world.copy()            # a new world: the export cache lets go
+    result = exported(whitted)
+    assert not [light for light in result.scene.lights if type(light).__name__ == "SunLight"]
+
+
+def test_a_nishita_sky_with_unusable_settings_falls_back_with_a_report_line(scene, whitted):
+    sky = sky_node(scene)
+    if sky.sky_type != "NISHITA":
+        pytest.skip("no Nishita model in this Blender")
+    sky.sun_elevation = float("nan")
+    result = exported(whitted)
+    assert result.scene.world.texture is None and not result.scene.lights
+    assert any("Nishita settings cannot be used" in w and "sun_elevation" in w
                for w in result.warnings), result.warnings
 
 
