@@ -22,6 +22,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 SCENES = Path(__file__).parent / "scenes"
 IMAGES = ROOT / "docs" / "images" / "gallery"
+sys.path.insert(0, str(ROOT))                         # bench.gallery.scenes share parts
 sys.path.insert(0, str(ROOT / "scenes"))
 sys.path.insert(0, str(ROOT / "tests" / "support"))   # cycles_domain
 
