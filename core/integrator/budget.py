@@ -41,6 +41,7 @@ from pathlib import Path
 from ..errors import BudgetWarning, SettingsError
 from ..scene.emitters import scene_lights
 from ..settings import RenderSettings
+from ..wavefront.film import NAMED_PASSES
 from .backend import backend_name
 
 BASE_BYTES = 64 * 2**20         # the process, where its resident set cannot be read
@@ -48,7 +49,9 @@ KERNEL_BYTES = 64 * 2**20       # Numba's compiled kernels, loaded on the first 
 MARGIN_BYTES = 32 * 2**20
 FILM_BYTES = {"colour": 20, "depth": 4, "normal": 12, "effects": 36, "rays": 4, "error": 24,
               # Cycles' light passes: 9 raw rows and 3 colours, float32; the position
-              "light": 144, "position": 12}
+              "light": 144, "position": 12,
+              # Cycles' data passes (core/wavefront/data_passes.py): mist, the two indices, uv
+              "mist": 4, "index": 8, "uv": 12}
 PNG_BYTES_PER_PIXEL = 50
 RAY_BYTES = {"numpy": 800, "numba": 600}               # by back end (core/integrator/backend.py)
 SHADOW_SAMPLE_BYTES = {"numpy": 360, "numba": 80}
@@ -165,7 +168,7 @@ def film_bytes_per_pixel(passes=None) -> int:
     """The film's bytes per pixel keeping `passes` (core.wavefront.film.OPTIONAL_PASSES; None: all,
     and a PNG encoded afterwards, as the CLI does)."""
     if passes is None:
-        kept = sum(FILM_BYTES[name] for name in FILM_BYTES if name not in ("light", "position"))
+        kept = sum(FILM_BYTES[name] for name in FILM_BYTES if name not in NAMED_PASSES)
         return kept + PNG_BYTES_PER_PIXEL
     return FILM_BYTES["colour"] + sum(FILM_BYTES[name] for name in passes)
 

@@ -12,9 +12,11 @@ import numpy as np
 
 from ..embree.bvh import BuildCancelled
 from ..errors import SceneError, SettingsError
+from ..reference.hit_data import HitData
 from ..scene.scene import Scene
 from ..settings import RenderSettings
 from ..wavefront.adaptive import AdaptiveSampler
+from ..wavefront.data_passes import DATA_PASSES, DataPassSetup
 from ..wavefront.error import estimated_rmse
 from ..wavefront.film import check_passes, check_window
 from ..wavefront.media import warn_if_nested_too_deep
@@ -180,9 +182,17 @@ class _RenderJob:
             except BuildCancelled:
                 self.cancelled = True
                 return None
+        # The UV pass needs texture coordinates even where no material reads them.
+        self.geometry.needs_uv = self.geometry.textured or "uv" in self.kept
         return Tracer(stages(self.scene, self.settings, self.geometry, self.plan, self.window),
                       self.settings, self.plan, light_passes="light" in self.kept,
-                      position="position" in self.kept)
+                      position="position" in self.kept, data=self._data_passes())
+
+    def _data_passes(self) -> DataPassSetup | None:
+        """What Mist, the indices and UV need, where one is kept (else nothing is built)."""
+        if not self.kept & set(DATA_PASSES):
+            return None
+        return DataPassSetup.of(self.scene, self.kept, HitData(self.scene, self.geometry))
 
     def run(self, job):
         if self.cancel is not None and self.cancel():

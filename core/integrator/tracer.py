@@ -37,9 +37,11 @@ class Tracer:
     """Traces sets of pixels with one back end's stages (one Tracer per render)."""
 
     def __init__(self, stages, settings, plan, light_passes: bool = False,
-                 position: bool = False):
+                 position: bool = False, data=None):
         self.stages, self.settings, self.plan = stages, settings, plan
         self.position = position      # keep the first hit's position (the Position pass)
+        # Mist, Object / Material Index, UV: a DataPassSetup, or None (none kept)
+        self.data = data
         # Cycles' light passes (core/wavefront/light_passes.py): the stages also tell
         # diffuse from highlight light, and the buffers file what each stage adds.
         self.light_passes = stages.light_passes = light_passes
@@ -61,6 +63,8 @@ class Tracer:
             buf.keep_light_passes()
         if self.position:
             buf.keep_position()
+        if self.data is not None:
+            buf.keep_data(self.data)
         self._trace(rays, buf, counters)
         with counters.timed("film"):
             refine = (buf.disagreement(spp, self.settings.adaptive_threshold)
@@ -105,13 +109,15 @@ class Tracer:
             if not len(found):
                 return None
             rays = st.compact(rays, found)
-            sp = st.surface(rays, hits.take(found))
+            hits = hits.take(found)
+            sp = st.surface(rays, hits)
             # What the camera sees first: its own hit, or what lies behind surfaces that
             # bend nothing (index-matched crossings keep depth 0).
             seen = np.flatnonzero(rays.depth == 0)
             if len(seen):
                 buf.record_first_hits(seen, rays.sample, sp, st.camera)
                 buf.record_colours(seen, rays.sample, rays.beta, sp, st.table, st.fresnel)
+                buf.record_data(seen, rays.sample, sp, hits)
             if self.glows:
                 self._emitted(rays, sp, buf)
         for li in self.plan.lit_lights:

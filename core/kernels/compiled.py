@@ -184,7 +184,8 @@ class CompiledSampleBuffers(SampleBuffers):
                         depth, normal, branches, rays)
         return ChunkPixels(pixels=pixels, spp=spp, rgb=rgb, alpha=alpha, depth=depth,
                            normal=normal, branches=branches, rays=rays,
-                           moments=self.moments(k, spp), **self.light_means(k, spp))
+                           moments=self.moments(k, spp), **self.light_means(k, spp),
+                           data=self.data.means(k, spp) if self.data is not None else None)
 
     def moments(self, k: int, spp: int) -> np.ndarray:
         out = np.empty((k, 2, 3))
@@ -196,6 +197,7 @@ class CompiledFilm(Film):
     def store(self, part: ChunkPixels) -> None:
         self.store_moments(part)
         self.store_lights(part)
+        self.store_data(part)
         self.count_nonfinite(*kfilm.store(
             part.pixels.astype(np.int64), part.spp, part.rgb, part.alpha, part.depth,
             part.normal, part.branches, part.rays, self.rgba, self.depth, self.normal,
@@ -379,7 +381,8 @@ class NumbaStages(NumpyStages):
         rho = albedo(self.table, surf.material, surf.uv, surf.p, surf.ns, attribute)
         self._perturb(hits, surf, surf.ng, surf.ns, rays.d, attribute)
         return ShadingPoints(p=surf.p, ng=surf.ng, ns=surf.ns, wo=-rays.d,
-                             material=surf.material, albedo=rho, object_id=surf.object_id)
+                             material=surf.material, albedo=rho, object_id=surf.object_id,
+                             uv=surf.uv)
 
     perturb_ops = COMPILED_PERTURB_OPS
 

@@ -83,9 +83,10 @@ class Geometry:
         self.offset_scale = scene_scale(self.extent())
         self.frame_table = object_frames(self)
         # Texture coordinates matter only to textured materials (a texture, a normal map
-        # or a bump); without any, uv stays 0.
-        self.needs_uv = any(m.texture is not None or m.normal is not None
+        # or a bump) and to the UV pass (the render sets needs_uv then); else uv stays 0.
+        self.textured = any(m.texture is not None or m.normal is not None
                             for m in scene.materials)
+        self.needs_uv = self.textured
         self._cancel = None       # built: a reused geometry keeps no render's cancel alive
 
     def extent(self, around=(0.0, 0.0, 0.0)) -> float:

@@ -97,6 +97,7 @@ class ShadingPoints:
     material: np.ndarray
     albedo: np.ndarray
     object_id: np.ndarray   # which shape (mesh, sphere, plane) the point lies on
+    uv: np.ndarray | None = None   # (K,2) texture coordinates (0 unless the geometry needs_uv)
 
 
 def emitted(sp: ShadingPoints, table: MaterialTable, world_color: np.ndarray) -> np.ndarray:

@@ -149,7 +149,7 @@ class NumpyStages:
         albedo = self.table.albedo(surf.material, surf.uv, surf.p, ns, attribute)
         self._perturb(hits, surf, ng, ns, rays.d, attribute)
         return ShadingPoints(p=surf.p, ng=ng, ns=ns, wo=-rays.d, material=surf.material,
-                             albedo=albedo, object_id=surf.object_id)
+                             albedo=albedo, object_id=surf.object_id, uv=surf.uv)
 
     perturb_ops = NUMPY_OPS
 

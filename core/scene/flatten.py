@@ -11,15 +11,18 @@ from .instances import instance_triangle_materials, normal_matrix, prototypes
 from .scene import Mesh, Scene
 
 
-def instance_mesh(mesh: Mesh, matrix: np.ndarray, table, name: str = "") -> Mesh:
+def instance_mesh(mesh: Mesh, matrix: np.ndarray, table, name: str = "",
+                  pass_index: int = 0) -> Mesh:
     """One instance of `mesh` as a world-space Mesh (a mirroring matrix turns the winding
-    back, so that the face normal is the normal matrix times the mesh's own)."""
+    back, so that the face normal is the normal matrix times the mesh's own); its Object
+    Index is the instance's, as Blender's instances carry their own."""
     linear = matrix[:3, :3]
     tris = mesh.triangles[:, ::-1] if np.linalg.det(linear) < 0 else mesh.triangles
     normals = None if mesh.normals is None else mesh.normals @ normal_matrix(matrix).T
     return Mesh(mesh.vertices @ linear.T + matrix[:3, 3], np.ascontiguousarray(tris),
                 instance_triangle_materials(mesh, table).astype(np.int32), normals, mesh.uvs,
-                name or mesh.name, colors=mesh.colors)
+                name or mesh.name, colors=mesh.colors,
+                pass_index=np.full(len(tris), pass_index, np.int32) if pass_index else None)
 
 
 def drawn_meshes(scene: Scene):
@@ -33,7 +36,7 @@ def drawn_meshes(scene: Scene):
         cols = scene.instances.columns
         for k in range(len(cols)):
             yield instance_mesh(scene.meshes[cols.mesh[k]], cols.matrix[k],
-                                cols.materials_of(k), cols.names[k])
+                                cols.materials_of(k), cols.names[k], int(cols.pass_index[k]))
 
 
 def flattened(scene: Scene) -> Scene:

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..checks import colour, flag, number
+from ..checks import colour, flag, number, whole
 from ..errors import SceneError, SceneWarning
 from ..nodes import ShaderProgram
 from .perturbation import PERTURBATION_TYPES, Perturbation
@@ -134,6 +134,7 @@ class Material:
     surface   False: no surface at all, only the medium inside (a Blender material with
               nothing on Surface): rays and shadow rays cross its boundary unbent and
               unreflected, whatever medium holds it; it transmits everything, nothing else
+    pass_index  Blender's material pass index: the Material Index pass of what it covers
     """
     diffuse: tuple = (0.8, 0.8, 0.8)
     specular: tuple = (0.0, 0.0, 0.0)
@@ -151,6 +152,7 @@ class Material:
     normal: Perturbation | None = None
     volume: Volume | None = None
     surface: bool = True
+    pass_index: int = 0
 
     def __post_init__(self):
         where = f"material {self.name!r}" if self.name else "material"
@@ -178,6 +180,7 @@ class Material:
                              f"got {type(self.normal).__name__}")
         self.volume = checked_volume(self.volume, where)
         self.surface = flag(self.surface, f"{where}: surface")
+        self.pass_index = whole(self.pass_index, f"{where}: pass_index", low=0, high=2**31 - 1)
         if not self.surface:        # a boundary of nothing
             self.transmit, self.ior = np.ones(3), 1.0
             for name in ("diffuse", "specular", "reflect", "fresnel_reflect", "emission"):

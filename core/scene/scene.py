@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..checks import colour, flag, number, unit3, vec3
+from ..checks import colour, flag, is_whole, number, unit3, vec3, whole
 from ..errors import SceneError
 from ..limits import MAX_COORDINATE, MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE, MIN_SCENE_SCALE
 from .camera import Camera
@@ -21,9 +21,12 @@ from .volume import Volume, checked_volume
 
 LIGHT_TYPES = (PointLight, SpotLight, SunLight, AreaLight)
 MAX_VERTICES = 2**31 - 1
+MAX_PASS_INDEX = 2**31 - 1
 
 
 WORLD_LIGHTING = ("ambient", "light")
+# Blender's mist falloffs, as Cycles' exponent of the linear ramp (Cycles' film sync)
+MIST_FALLOFFS = {"quadratic": 2.0, "linear": 1.0, "inverse_quadratic": 0.5}
 WORLD_VISIBILITY = ("visible_camera", "visible_diffuse", "visible_glossy",
                     "visible_transmission")
 
@@ -39,7 +42,9 @@ class World:
     core/scene/world_light.py: what Blender's world does). The visibility switches are
     Cycles' world Ray Visibility: camera, reflection (glossy) and refraction (transmission)
     rays that escape see the world only where theirs is on; visible_diffuse off leaves
-    the world light out."""
+    the world light out. The mist settings are Blender's World → Mist Pass (start and
+    depth in scene units from the camera; falloff one of MIST_FALLOFFS): they shape only
+    the Mist pass (core/wavefront/data_passes.py), never the image."""
     color: tuple = (0.0, 0.0, 0.0)
     texture: EnvironmentTexture | None = None
     lighting: str = "ambient"
@@ -48,9 +53,19 @@ class World:
     visible_glossy: bool = True
     visible_transmission: bool = True
     volume: Volume | None = None    # the medium the camera sits in, bounded by the scene
+    mist_start: float = 5.0
+    mist_depth: float = 25.0
+    mist_falloff: str = "quadratic"
 
     def __post_init__(self):
         self.color = colour(self.color, "world: color")
+        self.mist_start = number(self.mist_start, "world: mist_start", low=0,
+                                 high=MAX_COORDINATE)
+        self.mist_depth = number(self.mist_depth, "world: mist_depth", low=0,
+                                 high=MAX_COORDINATE)
+        if self.mist_falloff not in MIST_FALLOFFS:
+            raise SceneError(f"world: mist_falloff must be one of {list(MIST_FALLOFFS)}, got "
+                             f"{self.mist_falloff!r}")
         self.volume = checked_volume(self.volume, "world")
         if self.texture is not None and not isinstance(self.texture, EnvironmentTexture):
             raise SceneError(f"world: texture must be a core.EnvironmentTexture, got "
@@ -82,6 +97,9 @@ class Mesh:
     source: dict | None = None      # generator and params, when a scene file asked for one
     colors: np.ndarray | None = None  # (N, 3) float64 per vertex: a colour attribute that
                                       # shader programs read (core/nodes, IN_ATTRIBUTE)
+    # (M,) int32 per triangle: the Object Index pass of what it covers (one mesh may hold
+    # several Blender objects, merged); None is 0 everywhere
+    pass_index: np.ndarray | None = None
 
 
 @dataclass
@@ -90,6 +108,7 @@ class Sphere:
     radius: float
     material: int
     name: str
+    pass_index: int = 0     # its Object Index pass
 
 
 @dataclass
@@ -98,6 +117,25 @@ class Plane:
     normal: np.ndarray
     material: int
     name: str
+    pass_index: int = 0
+
+
+def _pass_indices(value, count: int, where: str) -> np.ndarray | None:
+    """A mesh's Object Index per triangle from one whole number or one per triangle
+    (None where all are 0, so that scenes without indices carry no array)."""
+    if is_whole(value):
+        index = whole(value, f"{where}: pass_index", low=0, high=MAX_PASS_INDEX)
+        return None if index == 0 else np.full(count, index, np.int32)
+    arr = _numeric(value, f"{where}: pass_index")
+    if arr.shape != (count,) or arr.dtype.kind not in "iu":
+        raise SceneError(f"{where}: pass_index must be one whole number or {count} (one per "
+                         f"triangle), got shape {arr.shape} of {arr.dtype.name}")
+    bad = (arr < 0) | (arr > MAX_PASS_INDEX)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise SceneError(f"{where}: pass_index[{i}] = {int(arr[i])} lies outside "
+                         f"0..{MAX_PASS_INDEX}")
+    return np.ascontiguousarray(arr.astype(np.int32)) if arr.any() else None
 
 
 def _first_bad_row(mask: np.ndarray) -> int:
@@ -177,7 +215,7 @@ class Scene:
 
     # -- shapes ------------------------------------------------------------------------------
     def add_mesh(self, vertices, triangles, material=None, *, normals=None, uvs=None,
-                 name: str = "", colors=None) -> int:
+                 name: str = "", colors=None, pass_index=0) -> int:
         where = f"mesh {len(self.meshes)}" + (f" ({name!r})" if name else "")
         vertices = _numeric(vertices, f"{where}: vertices")     # an array as it is, no copy
         if vertices.ndim and len(vertices) > MAX_VERTICES:     # before any copy of it
@@ -202,7 +240,8 @@ class Scene:
             if len(colors) != len(verts):
                 raise SceneError(f"{where}: colors has {len(colors)} rows, vertices "
                                  f"{len(verts)}; give one colour per vertex")
-        self.meshes.append(Mesh(verts, tris, mats, normals, uvs, name, colors=colors))
+        self.meshes.append(Mesh(verts, tris, mats, normals, uvs, name, colors=colors,
+                                pass_index=_pass_indices(pass_index, len(tris), where)))
         return len(self.meshes) - 1
 
     @staticmethod
@@ -237,18 +276,22 @@ class Scene:
                              f"{len(self.materials)} materials")
         return ids.astype(np.int32)
 
-    def add_sphere(self, center, radius, material=None, *, name: str = "") -> int:
+    def add_sphere(self, center, radius, material=None, *, name: str = "",
+                   pass_index: int = 0) -> int:
         where = f"sphere {len(self.spheres)}" + (f" ({name!r})" if name else "")
         c = _within_reach(vec3(center, f"{where}: center"), f"{where}: center")
         r = number(radius, f"{where}: radius", low=0, low_open=True, high=MAX_COORDINATE)
-        self.spheres.append(Sphere(c, r, self._material_index(material, where), name))
+        index = whole(pass_index, f"{where}: pass_index", low=0, high=MAX_PASS_INDEX)
+        self.spheres.append(Sphere(c, r, self._material_index(material, where), name, index))
         return len(self.spheres) - 1
 
-    def add_plane(self, point, normal, material=None, *, name: str = "") -> int:
+    def add_plane(self, point, normal, material=None, *, name: str = "",
+                  pass_index: int = 0) -> int:
         where = f"plane {len(self.planes)}" + (f" ({name!r})" if name else "")
         p = _within_reach(vec3(point, f"{where}: point"), f"{where}: point")
         n = unit3(normal, f"{where}: normal")
-        self.planes.append(Plane(p, n, self._material_index(material, where), name))
+        index = whole(pass_index, f"{where}: pass_index", low=0, high=MAX_PASS_INDEX)
+        self.planes.append(Plane(p, n, self._material_index(material, where), name, index))
         return len(self.planes) - 1
 
     # -- instances (core/scene/instances.py) -------------------------------------------------

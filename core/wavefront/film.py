@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import SettingsError
+from .data_passes import DATA_PASSES
 from .error import standard_error
 from .light_passes import COLOUR_PASSES, DIVIDED, RAW_PASSES, safe_divide_even_color
 from .rays import Branch
@@ -33,8 +34,10 @@ MISS_DEPTH = 1.0e10
 OPTIONAL_PASSES = ("depth", "normal", "effects", "rays", "error")
 # Passes kept only when named (passes=None keeps OPTIONAL_PASSES, not these): "light" is
 # Cycles' Diffuse / Glossy / Transmission Direct, Indirect and Color, Emission, Environment
-# and Volume Direct / Indirect; "position" the first hit's world position (0 on a miss).
-NAMED_PASSES = ("light", "position")
+# and Volume Direct / Indirect; "position" the first hit's world position (0 on a miss);
+# "mist", "index" (Object and Material Index) and "uv" Cycles' data passes
+# (core/wavefront/data_passes.py).
+NAMED_PASSES = ("light", "position") + DATA_PASSES
 KNOWN_PASSES = OPTIONAL_PASSES + NAMED_PASSES
 
 
@@ -91,6 +94,7 @@ class ChunkPixels:
     lights: np.ndarray | None = None
     colours: np.ndarray | None = None
     position: np.ndarray | None = None   # (n,3) mean first-hit position, where kept
+    data: dict | None = None    # the kept data passes' pixel values (DataSampleBuffers.means)
 
 
 class Film:
@@ -110,6 +114,10 @@ class Film:
         self.lights = np.zeros((len(RAW_PASSES), size("light"), 3), dtype=np.float32)
         self.colours = np.zeros((len(COLOUR_PASSES), size("light"), 3), dtype=np.float32)
         self.position = np.zeros((size("position"), 3), dtype=np.float32)
+        self.mist = np.ones(size("mist"), dtype=np.float32)
+        self.object_index = np.zeros(size("index"), dtype=np.float32)
+        self.material_index = np.zeros(size("index"), dtype=np.float32)
+        self.uv = np.zeros((size("uv"), 3), dtype=np.float32)
         self.nonfinite_pixels = 0
         self.first_nonfinite: int | None = None   # window pixel index of the first one
 
@@ -123,6 +131,7 @@ class Film:
         px = part.pixels
         self.store_moments(part)
         self.store_lights(part)
+        self.store_data(part)
         before = self.samples[px].astype(np.float64)
         w_old = (before / (before + part.spp))[:, None]
         w_new = 1.0 - w_old
@@ -163,6 +172,24 @@ class Film:
         for film, new in ((self.lights, part.lights), (self.colours, part.colours)):
             blended = film[:, px] * w_old + new * (1.0 - w_old)
             film[:, px] = np.where(np.isfinite(blended), blended, 0.0)
+
+    def store_data(self, part: ChunkPixels) -> None:
+        """Mist and UV blended in by sample count, before the counts change; the indices
+        are the pixel's first sample's, so only a pixel's first set writes them."""
+        if part.data is None:
+            return
+        px = part.pixels
+        before = self.samples[px].astype(np.float64)
+        w_old = before / (before + part.spp)
+        if "mist" in part.data:
+            self.mist[px] = self.mist[px] * w_old + part.data["mist"] * (1.0 - w_old)
+        if "uv" in part.data:
+            self.uv[px] = (self.uv[px] * w_old[:, None]
+                           + part.data["uv"] * (1.0 - w_old[:, None]))
+        if "object_index" in part.data:
+            new = before == 0
+            self.object_index[px[new]] = part.data["object_index"][new]
+            self.material_index[px[new]] = part.data["material_index"][new]
 
     def _zero_nonfinite(self, px: np.ndarray) -> None:
         """No NaN or Inf may reach a pixel (none should exist); count any that would have."""
@@ -207,6 +234,13 @@ class Film:
             passes.update(self.light_passes())
         if "position" in self.kept:
             passes["position"] = self.position.reshape(h, w, 3)
+        if "mist" in self.kept:
+            passes["mist"] = self.mist.reshape(h, w)
+        if "index" in self.kept:
+            passes["object_index"] = self.object_index.reshape(h, w)
+            passes["material_index"] = self.material_index.reshape(h, w)
+        if "uv" in self.kept:
+            passes["uv"] = self.uv.reshape(h, w, 3)
         return passes
 
     def light_passes(self) -> dict:

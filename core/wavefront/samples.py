@@ -14,6 +14,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
+from .data_passes import DataSampleBuffers
 from .error import neighbour_pairs
 from .film import MISS_DEPTH, ChunkPixels
 from .light_passes import COLOUR_PASSES, RAW_PASSES, Category, lobe_colours, rows_of
@@ -34,6 +35,14 @@ class SampleBuffers:
         self.lights = None      # (len(RAW_PASSES)·n, 3) where light passes are kept
         self.colours = None     # (len(COLOUR_PASSES), n, 3) likewise
         self.position = None    # (n, 3) the first hit's position, where kept
+        self.data = None        # Mist, Object / Material Index, UV (core/wavefront/data_passes.py)
+
+    def keep_data(self, setup) -> None:
+        self.data = DataSampleBuffers(self.n, setup)
+
+    def record_data(self, seen: np.ndarray, sample: np.ndarray, sp, hits) -> None:
+        if self.data is not None:
+            self.data.record(seen, sample, sp, hits)
 
     def keep_position(self) -> None:
         self.position = np.zeros((self.n, 3))
@@ -134,7 +143,8 @@ class SampleBuffers:
                            depth=self.depth.reshape(k, spp).min(axis=1),
                            normal=self.normal.reshape(k, spp, 3).mean(axis=1),
                            branches=per, rays=self.rays.reshape(k, spp).sum(axis=1),
-                           moments=self.moments(k, spp), **self.light_means(k, spp))
+                           moments=self.moments(k, spp), **self.light_means(k, spp),
+                           data=self.data.means(k, spp) if self.data is not None else None)
 
     def light_means(self, k: int, spp: int) -> dict:
         """The light passes', colours' and position's means over each pixel's samples, if
