@@ -1,9 +1,13 @@
-"""Data passes beyond Depth and Normal: Position (the core's "position" pass), and those
-Whitted derives from what the film already keeps: Vector, and the denoising data that
-Blender's Denoise node reads (Cycles writes them under View Layer → Passes → Data →
-Denoising Data).
+"""Data passes beyond Depth and Normal: Position (the core's "position" pass), Cycles'
+Mist, Object Index, Material Index and UV (the core's "mist", "index" and "uv" passes,
+core/wavefront/data_passes.py), and those Whitted derives from what the film already
+keeps: Vector, and the denoising data that Blender's Denoise node reads (Cycles writes them
+under View Layer → Passes → Data → Denoising Data).
 
 - Position: the first hit's world position, averaged over the pixel's samples, 0 on sky;
+- Mist: Cycles' mist of the first hit from the World's Mist Pass settings, 1 on the sky;
+- Object Index / Material Index: the pass index of the pixel's first sample's first hit;
+- UV: the first hit's render UV map in U and V, A 1 where it has one (averaged);
 - Vector: 0 everywhere (Whitted renders the frame's instant: nothing moves in it);
 - Denoising Normal: the Normal pass (world space, the first hit's shading normal);
 - Denoising Albedo: Diffuse + Glossy + Transmission Color of the first hit, clipped to
@@ -14,6 +18,8 @@ They need the core's depth, normal and light passes, which are then kept.
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 # name, channels, chan_id, kind (as Cycles registers them)
@@ -21,6 +27,55 @@ VECTOR = ("Vector", 4, "XYZW", "VECTOR")
 POSITION = ("Position", 3, "XYZ", "VECTOR")
 DENOISING = (("Denoising Normal", 3, "XYZ", "VECTOR"), ("Denoising Albedo", 3, "RGB", "COLOR"),
              ("Denoising Depth", 1, "Z", "VALUE"))
+
+
+@dataclass(frozen=True)
+class FirstHitPass:
+    """One of Cycles' first-hit data passes: its view-layer switch, the core pass that
+    holds it and the key of its array there, and its name in Blender 4 and 5 (which
+    renamed IndexOB and IndexMA)."""
+    switch: str
+    core: str
+    key: str
+    blender_4: str
+    blender_5: str
+    channels: int
+    chan_id: str
+    kind: str
+    panel: str
+
+    def name(self, version) -> str:
+        return self.blender_5 if tuple(version) >= (5, 0, 0) else self.blender_4
+
+    def is_on(self, view_layer) -> bool:
+        return bool(getattr(view_layer, self.switch, False))
+
+
+FIRST_HIT_PASSES = (
+    FirstHitPass("use_pass_mist", "mist", "mist", "Mist", "Mist", 1, "Z", "VALUE",
+                 "View Layer → Passes → Data → Mist"),
+    FirstHitPass("use_pass_object_index", "index", "object_index", "IndexOB", "Object Index",
+                 1, "X", "VALUE", "View Layer → Passes → Data → Indexes → Object Index"),
+    FirstHitPass("use_pass_material_index", "index", "material_index", "IndexMA",
+                 "Material Index", 1, "X", "VALUE",
+                 "View Layer → Passes → Data → Indexes → Material Index"),
+    FirstHitPass("use_pass_uv", "uv", "uv", "UV", "UV", 3, "UVA", "VECTOR",
+                 "View Layer → Passes → Data → UV"),
+)
+
+
+def _version() -> tuple:
+    import bpy          # only where Blender runs (this module is imported without it too)
+    return tuple(bpy.app.version)
+
+
+def first_hit_by_name(name: str) -> FirstHitPass | None:
+    """The first-hit pass a Render Layers socket of this name shows (either Blender's)."""
+    return next((p for p in FIRST_HIT_PASSES if name in (p.blender_4, p.blender_5)), None)
+
+
+def wanted_first_hit(view_layer) -> list[FirstHitPass]:
+    return [p for p in FIRST_HIT_PASSES if p.is_on(view_layer)]
 
 
 def wants_vector(view_layer) -> bool:
@@ -40,13 +95,16 @@ def registered(view_layer) -> list[tuple]:
     """The data passes this view layer asks for, as (name, channels, chan_id, kind)."""
     return ([VECTOR] if wants_vector(view_layer) else []) + (
         [POSITION] if wants_position(view_layer) else []) + (
-        list(DENOISING) if wants_denoising(view_layer) else [])
+        list(DENOISING) if wants_denoising(view_layer) else []) + [
+        (p.name(_version()), p.channels, p.chan_id, p.kind)
+        for p in wanted_first_hit(view_layer)]
 
 
 def core_passes(view_layer) -> list[str]:
     """The core passes they are made from."""
     return (["position"] if wants_position(view_layer) else []) + (
-        ["depth", "normal", "light"] if wants_denoising(view_layer) else [])
+        ["depth", "normal", "light"] if wants_denoising(view_layer) else []) + list(
+        dict.fromkeys(p.core for p in wanted_first_hit(view_layer)))
 
 
 def blender_arrays(passes: dict, view_layer) -> dict:
@@ -55,6 +113,9 @@ def blender_arrays(passes: dict, view_layer) -> dict:
     shape = passes["samples"].shape
     if wants_position(view_layer) and "position" in passes:
         named["Position"] = passes["position"]
+    for p in wanted_first_hit(view_layer):
+        if p.key in passes:
+            named[p.name(_version())] = passes[p.key]
     if wants_vector(view_layer):
         named["Vector"] = np.broadcast_to(np.zeros(4, np.float32), shape + (4,))
     if wants_denoising(view_layer) and "diffuse_color" in passes:

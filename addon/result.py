@@ -137,7 +137,10 @@ def blender_passes(passes: dict) -> dict:
     for key, (name, *_rest) in EFFECT_PASSES.items():
         if key in passes:
             named[name] = passes[key]
-    for name, *_rest in (data_passes.VECTOR, data_passes.POSITION, *data_passes.DENOISING):
+    first_hit = [(p.blender_4,) for p in data_passes.FIRST_HIT_PASSES] + [
+        (p.blender_5,) for p in data_passes.FIRST_HIT_PASSES]
+    for name, *_rest in (data_passes.VECTOR, data_passes.POSITION, *data_passes.DENOISING,
+                         *first_hit):
         if name in passes:        # already under Blender's name (addon/data_passes.py)
             named[name] = passes[name]
     if "diffuse_direct" in passes:

@@ -148,9 +148,10 @@ def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None
     cache.lights = lights_now          # lights that went away are not kept
     merged = meshes.merged()
     if merged is not None:
-        vertices, normals, uvs, triangles, material_ids, colors = merged
+        vertices, normals, uvs, triangles, material_ids, colors, pass_index, uv_mask = merged
         scene.add_mesh(vertices, triangles, material_ids, normals=normals, uvs=uvs,
-                       name="scene geometry", colors=colors)
+                       name="scene geometry", colors=colors, pass_index=pass_index,
+                       uv_mask=uv_mask)
     add_instanced(scene, meshes, poll)
     report_lighting(scene, report)
     return Exported(scene, window, report.warnings, objects, scene.drawn_triangle_count,

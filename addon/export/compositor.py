@@ -123,8 +123,8 @@ def _missing(name: str, scene, view_layer) -> str | None:
         return (f"is off: it is empty (black) in Whitted's render (turn on "
                 f"{EFFECT_SWITCH})")
     return ("Whitted does not write: it is empty (black) in Whitted's render (Whitted "
-            "writes Combined, Depth, Normal, Position, Vector, Denoising Data, Cycles' "
-            "light passes and its own Whitted passes)")
+            "writes Combined, Depth, Normal, Position, Vector, Mist, Object and Material "
+            "Index, UV, Denoising Data, Cycles' light passes and its own Whitted passes)")
 
 
 def _data_switch(name: str):
@@ -135,6 +135,9 @@ def _data_switch(name: str):
         return data_passes.wants_position, "View Layer → Passes → Data → Position"
     if name in [d[0] for d in data_passes.DENOISING]:
         return data_passes.wants_denoising, "View Layer → Passes → Data → Denoising Data"
+    first_hit = data_passes.first_hit_by_name(name)
+    if first_hit is not None:
+        return first_hit.is_on, first_hit.panel
     return None
 
 

@@ -50,13 +50,23 @@ def material_key(m: Material) -> tuple:
         tuple(np.round(getattr(m.volume, k), 12)) for k in
         ("absorption", "scattering", "emission")) + (m.volume.anisotropy,)
     return values + (m.shininess, m.ior, m.roughness, multiscatter, ambient, texture,
-                     normal_key(m.normal), volume)
+                     normal_key(m.normal), volume, m.pass_index)
 
 
 
 def export_material(mat, report: ExportReport, context: ObjectContext | None = None,
                     images=None, attributes: list | None = None,
                     baked: dict | None = None) -> Material:
+    """The material as core sees it, with its pass index (the Material Index pass)."""
+    material = _export_material(mat, report, context, images, attributes, baked)
+    if mat is not None:
+        material.pass_index = int(getattr(mat, "pass_index", 0))
+    return material
+
+
+def _export_material(mat, report: ExportReport, context: ObjectContext | None = None,
+                     images=None, attributes: list | None = None,
+                     baked: dict | None = None) -> Material:
     """The material as core sees it. `context` is the object it shades: a tree that reads
     it (Object Info, object coordinates) sets context.used, and is then exported once per
     object. `images` maps a Blender image to its core texture (a cache the caller keeps);

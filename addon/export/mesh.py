@@ -189,8 +189,9 @@ class MeshCollector:
         return True
 
     def merged(self):
-        """(vertices, normals, uvs or None, triangles, materials, colours or None), or None
-        if empty."""
+        """(vertices, normals, uvs or None, triangles, materials, colours or None, pass
+        index per triangle, which triangles have a UV map or None for all), or None if
+        empty."""
         parts = []
         for key, instances in self._instances.items():
             if len(instances) >= INSTANCE_MIN:
@@ -200,13 +201,18 @@ class MeshCollector:
         if not parts:
             return None
         offsets = np.cumsum([0] + [len(p[0]) for p in parts[:-1]])
-        positions, normals, uvs, triangles, materials, colors = zip(*parts)
+        positions, normals, uvs, triangles, materials, colors, indices = zip(*parts)
         any_uv = any(u is not None for u in uvs)
         merged_uv = (np.concatenate([u if u is not None else np.zeros((len(p), 2), np.float32)
                                      for p, u in zip(positions, uvs)]) if any_uv else None)
+        # Objects without a UV map beside some with one: the UV pass tells them apart.
+        uv_mask = (np.concatenate([np.full(len(t), u is not None) for t, u in
+                                   zip(triangles, uvs)])
+                   if any_uv and not all(u is not None for u in uvs) else None)
         return (np.concatenate(positions), np.concatenate(normals), merged_uv,
                 np.concatenate([t + o for t, o in zip(triangles, offsets)]),
-                np.concatenate(materials).astype(np.int32), _merged_colors(positions, colors))
+                np.concatenate(materials).astype(np.int32), _merged_colors(positions, colors),
+                np.concatenate(indices).astype(np.int32), uv_mask)
 
     @staticmethod
     def _transformed(local: LocalMesh, instances: list):
@@ -227,8 +233,11 @@ class MeshCollector:
         materials = np.concatenate([_slot_materials(local.slots, t) for t in slot_tables])
         uvs = None if local.uvs is None else np.tile(local.uvs, (k, 1))
         colors = None if local.colors is None else np.tile(local.colors, (k, 1))
+        # each instance's Object Index (its pass index) on all of its triangles
+        indices = np.repeat(np.array([use[2][2] for use in instances], np.int64),
+                            len(local.triangles))
         return (positions.reshape(-1, 3), normals.reshape(-1, 3), uvs, tris.reshape(-1, 3),
-                materials, colors)
+                materials, colors, indices)
 
 
 def _merged_colors(positions, colors):

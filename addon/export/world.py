@@ -26,6 +26,7 @@ def export_world(world, report: ExportReport) -> World:
     if world is None:
         return World(color=BLACK)
     made = _export_world(world, report)
+    _mist(world, made)
     for blender_name, name in VISIBILITY.items():
         setattr(made, name, bool(getattr(world.cycles_visibility, blender_name)))
     if not world.cycles_visibility.shadow and made.lighting == "light":
@@ -34,6 +35,16 @@ def export_world(world, report: ExportReport) -> World:
     if made.lighting == "light" and made.visible_diffuse and not _black(made):
         report.warn(f"world {world.name!r}", LIGHT_NOTE)
     return made
+
+
+def _mist(world, made: World) -> None:
+    """World → Mist Pass: what the Mist pass ramps over (it changes nothing else)."""
+    mist = getattr(world, "mist_settings", None)
+    if mist is None:
+        return
+    made.mist_start = max(float(mist.start), 0.0)
+    made.mist_depth = max(float(mist.depth), 0.0)
+    made.mist_falloff = str(mist.falloff).lower()
 
 
 def _black(world: World) -> bool:

@@ -25,7 +25,8 @@ class HitData:
             lambda m: m.pass_index if m.pass_index is not None
             else np.zeros(len(m.triangles), np.int32)).astype(np.float32)
         self.triangle_has_uv = per_mesh(
-            lambda m: np.full(len(m.triangles), m.uvs is not None)).astype(np.float32)
+            lambda m: m.uv_mask if m.uv_mask is not None
+            else np.full(len(m.triangles), m.uvs is not None)).astype(np.float32)
         self.instance_index = np.asarray(scene.instances.columns.pass_index, np.float32) \
             if scene.instances else np.zeros(0, np.float32)
         self.sphere_index = np.array([s.pass_index for s in scene.spheres], np.float32)

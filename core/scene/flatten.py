@@ -22,7 +22,8 @@ def instance_mesh(mesh: Mesh, matrix: np.ndarray, table, name: str = "",
     return Mesh(mesh.vertices @ linear.T + matrix[:3, 3], np.ascontiguousarray(tris),
                 instance_triangle_materials(mesh, table).astype(np.int32), normals, mesh.uvs,
                 name or mesh.name, colors=mesh.colors,
-                pass_index=np.full(len(tris), pass_index, np.int32) if pass_index else None)
+                pass_index=np.full(len(tris), pass_index, np.int32) if pass_index else None,
+                uv_mask=mesh.uv_mask)
 
 
 def drawn_meshes(scene: Scene):

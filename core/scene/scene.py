@@ -100,6 +100,10 @@ class Mesh:
     # (M,) int32 per triangle: the Object Index pass of what it covers (one mesh may hold
     # several Blender objects, merged); None is 0 everywhere
     pass_index: np.ndarray | None = None
+    # (M,) bool per triangle: which triangles' uvs come from a UV map (the UV pass's third
+    # channel), where a merged mesh holds objects with and without one; None: all of them
+    # where uvs are given
+    uv_mask: np.ndarray | None = None
 
 
 @dataclass
@@ -215,7 +219,7 @@ class Scene:
 
     # -- shapes ------------------------------------------------------------------------------
     def add_mesh(self, vertices, triangles, material=None, *, normals=None, uvs=None,
-                 name: str = "", colors=None, pass_index=0) -> int:
+                 name: str = "", colors=None, pass_index=0, uv_mask=None) -> int:
         where = f"mesh {len(self.meshes)}" + (f" ({name!r})" if name else "")
         vertices = _numeric(vertices, f"{where}: vertices")     # an array as it is, no copy
         if vertices.ndim and len(vertices) > MAX_VERTICES:     # before any copy of it
@@ -240,8 +244,16 @@ class Scene:
             if len(colors) != len(verts):
                 raise SceneError(f"{where}: colors has {len(colors)} rows, vertices "
                                  f"{len(verts)}; give one colour per vertex")
+        if uv_mask is not None:
+            uv_mask = np.asarray(uv_mask)
+            if uv_mask.shape != (len(tris),) or uv_mask.dtype != bool or uvs is None:
+                raise SceneError(f"{where}: uv_mask must be {len(tris)} booleans (one per "
+                                 f"triangle) beside uvs, got shape {uv_mask.shape} of "
+                                 f"{uv_mask.dtype.name}" + ("" if uvs is not None else
+                                                            " without uvs"))
         self.meshes.append(Mesh(verts, tris, mats, normals, uvs, name, colors=colors,
-                                pass_index=_pass_indices(pass_index, len(tris), where)))
+                                pass_index=_pass_indices(pass_index, len(tris), where),
+                                uv_mask=uv_mask))
         return len(self.meshes) - 1
 
     @staticmethod

@@ -15,8 +15,9 @@ BLENDER_5 = bpy.app.version >= (5, 0, 0)
 AMBIENT = ("world 'sky': the world lights surfaces directly only (World Samples shadow rays "
            "per point); light it sends that bounces off diffuse surfaces is not traced")
 NOT_WRITTEN = ("which Whitted does not write: it is empty (black) in Whitted's render "
-               "(Whitted writes Combined, Depth, Normal, Position, Vector, Denoising Data, "
-               "Cycles' light passes and its own Whitted passes)")
+               "(Whitted writes Combined, Depth, Normal, Position, Vector, Mist, Object and "
+               "Material Index, UV, Denoising Data, Cycles' light passes and its own Whitted "
+               "passes)")
 
 
 def exported():
@@ -336,6 +337,29 @@ def test_whitted_passes_off_and_on(framed):
         "compositor node 'Render Layers': reads the Whitted Direct pass (into 'Mix'), which "
         "is off: it is empty (black) in Whitted's render (turn on View Layer → Whitted Passes "
         "→ Effect Passes)"]
+
+
+def test_mist_index_and_uv_passes_off_and_on(framed):
+    """Cycles' data passes Whitted now writes are named only while they are off."""
+    tree, output = compositor(framed)
+    layers = tree.nodes.new("CompositorNodeRLayers")
+    layer = framed.view_layers[0]
+    layer.use_pass_mist = layer.use_pass_object_index = layer.use_pass_uv = True
+    tree.links.new(pass_socket(layers, "Image"), output)
+    for socket in ("Mist", "IndexOB", "UV"):
+        math = tree.nodes.new("ShaderNodeMath" if socket != "UV" else "ShaderNodeVectorMath")
+        math.name = f"uses {socket}"
+        tree.links.new(pass_socket(layers, socket, "Object Index"), math.inputs[0])
+    assert compositor_lines(framed) == []
+    layer.use_pass_mist = layer.use_pass_object_index = False
+    index = names("IndexOB", blender_5=("Object Index",))[0]
+    assert compositor_lines(framed) == sorted([
+        f"compositor node 'Render Layers': reads the {index} pass (into 'uses IndexOB'), "
+        "which is off in view layer 'ViewLayer': it is empty (black) in Whitted's render "
+        "(turn on View Layer → Passes → Data → Indexes → Object Index)",
+        "compositor node 'Render Layers': reads the Mist pass (into 'uses Mist'), which is "
+        "off in view layer 'ViewLayer': it is empty (black) in Whitted's render (turn on "
+        "View Layer → Passes → Data → Mist)"])
 
 
 def test_final_render_reports_the_compositor_once(cycles_compositor, tmp_path, capfd):

@@ -125,6 +125,18 @@ def test_uv_of_a_textured_quad_and_0_without_a_uv_map():
     bare = (xy[..., 0] > 1.25) & (xy[..., 0] < 1.95) & (np.abs(xy[..., 1]) < 1)
     assert bare.sum() > 20 and np.all(uv[bare] == 0)
     assert np.all(uv[~on & ~bare & (np.abs(xy[..., 0]) > 2.05)] == 0)   # the sky
+    # one mesh merged from a quad with a UV map and one without (as the add-on merges)
+    merged = core.Scene()
+    merged.add_mesh([[-1, -1, 0], [0, -1, 0], [0, 1, 0], [-1, 1, 0],
+                     [0, -1, 0], [1, -1, 0], [1, 1, 0], [0, 1, 0]],
+                    [[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]], core.Material(),
+                    uvs=np.zeros((8, 2)) + 0.5, uv_mask=np.array([1, 1, 0, 0], bool))
+    merged.camera = scene.camera
+    uv = render(merged, ["uv"]).passes["uv"]
+    assert np.all(uv[16, 10] == (0.5, 0.5, 1)) and np.all(uv[16, 20] == 0)
+    with pytest.raises(core.SceneError, match="uv_mask must be 2 booleans"):
+        merged.add_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], [[0, 1, 2], [1, 3, 2]],
+                        uvs=np.zeros((4, 2)), uv_mask=[1, 0])
 
 
 def test_data_passes_are_kept_only_when_named_and_bad_input_is_refused():

@@ -1,0 +1,137 @@
+"""Cycles' Mist, Object Index, Material Index and UV passes from Whitted in Blender (issue 22,
+item 4), compared with Cycles' own on the same scene: both renders are saved as multilayer
+OpenEXR and read back pass by pass.
+
+Tolerances are measured (docs/blender-mapping.md): the two renderers place their samples
+differently inside a pixel, so pixels on an edge differ; inside surfaces they agree to
+float precision."""
+import numpy as np
+import pytest
+
+from blender_helpers import add_camera, add_plane, add_sphere, bpy, node_material
+
+OpenEXR = pytest.importorskip("OpenEXR")
+SIZE = 32
+BLENDER_5 = bpy.app.version >= (5, 0, 0)
+OBJECT_INDEX = "Object Index" if BLENDER_5 else "IndexOB"
+MATERIAL_INDEX = "Material Index" if BLENDER_5 else "IndexMA"
+
+
+def render_layers(sc, tmp_path, name) -> dict:
+    """Every pass of the render, as (H, W) or (H, W, C) float arrays, row 0 at the top."""
+    sc.render.image_settings.file_format = "OPEN_EXR_MULTILAYER"
+    sc.render.image_settings.color_depth = "32"
+    path = tmp_path / f"{name}.exr"
+    sc.render.filepath = str(path)
+    bpy.ops.render.render(write_still=True)
+    layers = {}
+    for channel, data in OpenEXR.File(str(path)).parts[0].channels.items():
+        _layer, pass_name, *rest = channel.split(".")
+        if rest and rest[0] in "UVA":      # UV's channels come one by one
+            layers.setdefault(pass_name, {})[rest[0]] = data.pixels
+        else:
+            layers[pass_name] = data.pixels
+    if "UV" in layers:
+        layers["UV"] = np.stack([layers["UV"][c] for c in "UVA"], axis=-1)
+    return layers
+
+
+def with_cycles(sc, samples=16):
+    sc.render.engine = "CYCLES"
+    sc.cycles.device = "CPU"
+    sc.cycles.samples = samples
+    sc.cycles.use_adaptive_sampling = False
+    sc.cycles.use_denoising = False
+    sc.cycles.pixel_filter_type = "BOX"
+    sc.cycles.filter_width = 1.0
+    sc.cycles.seed = 1
+
+
+@pytest.fixture
+def props(scene):
+    """A floor, a ball, a glass ball and a cube without a UV map, each with its pass
+    indices; the camera looks down at them, the world's mist from 3 over 8."""
+    scene.render.resolution_x = scene.render.resolution_y = SIZE
+    world = bpy.data.worlds.new("sky")
+    scene.world = world
+    world.mist_settings.start, world.mist_settings.depth = 3.0, 8.0
+    parts = (("floor", add_plane(8.0), "ShaderNodeBsdfDiffuse", 2, 1),
+             ("ball", add_sphere((-1.1, 0, 0.8), 0.8, None, 24, 12), "ShaderNodeBsdfDiffuse",
+              4, 3),
+             ("glass", add_sphere((1.1, 0.3, 0.7), 0.7, None, 24, 12), "ShaderNodeBsdfGlass",
+              5, 6))
+    for name, obj, shader, obj_index, mat_index in parts:
+        mat = node_material(name, shader)
+        mat.pass_index = mat_index
+        obj.data.materials.append(mat)
+        obj.pass_index = obj_index
+    bpy.ops.mesh.primitive_cube_add(size=0.8, location=(0.1, 1.4, 0.4))
+    cube = bpy.context.object
+    cube.data.uv_layers.remove(cube.data.uv_layers[0])
+    cube.pass_index = 7
+    add_camera(scene, (0, -6, 4.5), (0, 0.2, 0.5))
+    layer = scene.view_layers[0]
+    layer.use_pass_mist = layer.use_pass_uv = True
+    layer.use_pass_object_index = layer.use_pass_material_index = True
+    scene.whitted.samples = 16
+    return scene
+
+
+def inner(mask):
+    """Pixels whose 8 neighbours share their value: off every edge."""
+    keep = np.zeros_like(mask, bool)
+    core = mask[1:-1, 1:-1]
+    same = np.ones_like(core, bool)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            same &= mask[1 + dy:SIZE - 1 + dy, 1 + dx:SIZE - 1 + dx] == core
+    keep[1:-1, 1:-1] = same
+    return keep
+
+
+@pytest.mark.parametrize("falloff", ["QUADRATIC", "LINEAR", "INVERSE_QUADRATIC"])
+def test_mist_agrees_with_cycles(props, tmp_path, falloff):
+    props.world.mist_settings.falloff = falloff
+    ours = render_layers(props, tmp_path, "whitted")["Mist"]
+    with_cycles(props)
+    theirs = render_layers(props, tmp_path, "cycles")["Mist"]
+    assert ours.shape == theirs.shape == (SIZE, SIZE)
+    sky = theirs == 1.0
+    assert sky.any() and (ours[sky] == 1.0).all()
+    # Measured (16 samples each): mean 0.0006-0.0013, 90th percentile 0.0008-0.0017,
+    # off the edges at most 0.0018-0.0032 (the samples' spread inside a pixel on the
+    # sloping floor), at an edge up to 0.08 (where the samples fell on the ball or beside).
+    diff = np.abs(ours - theirs)
+    assert diff.mean() < 0.003, diff.mean()
+    assert np.quantile(diff, 0.9) < 0.004
+    flat = inner(np.round(theirs, 1))
+    assert diff[flat].max() < 0.006, diff[flat].max()
+
+
+def test_object_and_material_index_and_uv_agree_with_cycles(props, tmp_path):
+    ours = render_layers(props, tmp_path, "whitted")
+    with_cycles(props)
+    theirs = render_layers(props, tmp_path, "cycles")
+    for name in (OBJECT_INDEX, MATERIAL_INDEX):
+        a, b = ours[name], theirs[name]
+        assert set(np.unique(a)) == set(np.unique(b))      # whole numbers, none averaged
+        same = a == b
+        assert same.mean() > 0.9, same.mean()              # measured 0.943
+        assert same[inner(b)].all()                        # only edges differ
+    assert {0.0, 2.0, 4.0, 5.0, 7.0} <= set(np.unique(ours[OBJECT_INDEX]).tolist())
+    uv_ours, uv_theirs = ours["UV"], theirs["UV"]
+    whole = inner(theirs[OBJECT_INDEX]) & (uv_theirs[..., 2] == 1)
+    assert whole.sum() > 200
+    assert np.abs(uv_ours[whole] - uv_theirs[whole]).max() < 0.01     # measured 0.0045
+    cube = inner(theirs[OBJECT_INDEX]) & (theirs[OBJECT_INDEX] == 7)
+    assert cube.any() and (uv_ours[cube] == 0).all() and (uv_theirs[cube] == 0).all()
+    coverage = np.abs(uv_ours[..., 2] - uv_theirs[..., 2])
+    assert coverage.mean() < 0.01                   # measured 0.0024 (edges)
+
+
+def test_the_passes_are_written_only_when_switched_on(props, tmp_path):
+    layer = props.view_layers[0]
+    layer.use_pass_mist = layer.use_pass_object_index = False
+    written = render_layers(props, tmp_path, "some")
+    assert {"UV", MATERIAL_INDEX} <= set(written)
+    assert not {"Mist", OBJECT_INDEX} & set(written)
