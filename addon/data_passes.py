@@ -1,6 +1,6 @@
 """Data passes beyond Depth and Normal: Position (the core's "position" pass), Cycles'
-Mist, Object Index, Material Index and UV (the core's "mist", "index" and "uv" passes,
-core/wavefront/data_passes.py), and those Whitted derives from what the film already
+Mist, Object Index, Material Index, UV and AO (the core's "mist", "index", "uv" and "ao"
+passes, core/wavefront/data_passes.py), and those Whitted derives from what the film already
 keeps: Vector, and the denoising data that Blender's Denoise node reads (Cycles writes them
 under View Layer → Passes → Data → Denoising Data).
 
@@ -8,6 +8,8 @@ under View Layer → Passes → Data → Denoising Data).
 - Mist: Cycles' mist of the first hit from the World's Mist Pass settings, 1 on the sky;
 - Object Index / Material Index: the pass index of the pixel's first sample's first hit;
 - UV: the first hit's render UV map in U and V, A 1 where it has one (averaged);
+- AO: the share of samples whose occlusion ray from the first hit gets out within the
+  World's AO distance (one ray per sample);
 - Vector: 0 everywhere (Whitted renders the frame's instant: nothing moves in it);
 - Denoising Normal: the Normal pass (world space, the first hit's shading normal);
 - Denoising Albedo: Diffuse + Glossy + Transmission Color of the first hit, clipped to
@@ -61,6 +63,8 @@ FIRST_HIT_PASSES = (
                  "View Layer → Passes → Data → Indexes → Material Index"),
     FirstHitPass("use_pass_uv", "uv", "uv", "UV", "UV", 3, "UVA", "VECTOR",
                  "View Layer → Passes → Data → UV"),
+    FirstHitPass("use_pass_ambient_occlusion", "ao", "ao", "AO", "Ambient Occlusion", 3,
+                 "RGB", "COLOR", "View Layer → Passes → Light → Other → Ambient Occlusion"),
 )
 
 

@@ -124,7 +124,8 @@ def _missing(name: str, scene, view_layer) -> str | None:
                 f"{EFFECT_SWITCH})")
     return ("Whitted does not write: it is empty (black) in Whitted's render (Whitted "
             "writes Combined, Depth, Normal, Position, Vector, Mist, Object and Material "
-            "Index, UV, Denoising Data, Cycles' light passes and its own Whitted passes)")
+            "Index, UV, AO, Denoising Data, Cycles' light passes and its own Whitted "
+            "passes)")
 
 
 def _data_switch(name: str):

@@ -38,13 +38,17 @@ def export_world(world, report: ExportReport) -> World:
 
 
 def _mist(world, made: World) -> None:
-    """World → Mist Pass: what the Mist pass ramps over (it changes nothing else)."""
+    """World → Mist Pass and the AO distance: what the Mist and AO passes use (they change
+    nothing else)."""
     mist = getattr(world, "mist_settings", None)
     if mist is None:
         return
     made.mist_start = max(float(mist.start), 0.0)
     made.mist_depth = max(float(mist.depth), 0.0)
     made.mist_falloff = str(mist.falloff).lower()
+    light = getattr(world, "light_settings", None)
+    if light is not None:        # World → Ambient Occlusion → Distance: the AO pass's reach
+        made.ao_distance = max(float(light.distance), 0.0)
 
 
 def _black(world: World) -> bool:

@@ -51,7 +51,7 @@ FILM_BYTES = {"colour": 20, "depth": 4, "normal": 12, "effects": 36, "rays": 4, 
               # Cycles' light passes: 9 raw rows and 3 colours, float32; the position
               "light": 144, "position": 12,
               # Cycles' data passes (core/wavefront/data_passes.py): mist, the two indices, uv
-              "mist": 4, "index": 8, "uv": 12}
+              "mist": 4, "index": 8, "uv": 12, "ao": 4}
 PNG_BYTES_PER_PIXEL = 50
 RAY_BYTES = {"numpy": 800, "numba": 600}               # by back end (core/integrator/backend.py)
 SHADOW_SAMPLE_BYTES = {"numpy": 360, "numba": 80}

@@ -12,6 +12,7 @@ import numpy as np
 
 from ..embree.bvh import BuildCancelled
 from ..errors import SceneError, SettingsError
+from ..reference import occlusion
 from ..reference.hit_data import HitData
 from ..scene.scene import Scene
 from ..settings import RenderSettings
@@ -192,7 +193,10 @@ class _RenderJob:
         """What Mist, the indices and UV need, where one is kept (else nothing is built)."""
         if not self.kept & set(DATA_PASSES):
             return None
-        return DataPassSetup.of(self.scene, self.kept, HitData(self.scene, self.geometry))
+        unoccluded = partial(occlusion.unoccluded, self.geometry,
+                             distance=self.scene.world.ao_distance, seed=self.settings.seed)
+        return DataPassSetup.of(self.scene, self.kept, HitData(self.scene, self.geometry),
+                                unoccluded)
 
     def run(self, job):
         if self.cancel is not None and self.cancel():

@@ -117,7 +117,7 @@ class Tracer:
             if len(seen):
                 buf.record_first_hits(seen, rays.sample, sp, st.camera)
                 buf.record_colours(seen, rays.sample, rays.beta, sp, st.table, st.fresnel)
-                buf.record_data(seen, rays.sample, sp, hits)
+                buf.record_data(seen, rays, sp, hits)
             if self.glows:
                 self._emitted(rays, sp, buf)
         for li in self.plan.lit_lights:

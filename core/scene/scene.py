@@ -44,7 +44,8 @@ class World:
     rays that escape see the world only where theirs is on; visible_diffuse off leaves
     the world light out. The mist settings are Blender's World → Mist Pass (start and
     depth in scene units from the camera; falloff one of MIST_FALLOFFS): they shape only
-    the Mist pass (core/wavefront/data_passes.py), never the image."""
+    the Mist pass (core/wavefront/data_passes.py), never the image; ao_distance likewise
+    shapes only the AO pass."""
     color: tuple = (0.0, 0.0, 0.0)
     texture: EnvironmentTexture | None = None
     lighting: str = "ambient"
@@ -56,6 +57,7 @@ class World:
     mist_start: float = 5.0
     mist_depth: float = 25.0
     mist_falloff: str = "quadratic"
+    ao_distance: float = 10.0     # World → Ambient Occlusion → Distance: the AO pass's reach
 
     def __post_init__(self):
         self.color = colour(self.color, "world: color")
@@ -63,6 +65,8 @@ class World:
                                  high=MAX_COORDINATE)
         self.mist_depth = number(self.mist_depth, "world: mist_depth", low=0,
                                  high=MAX_COORDINATE)
+        self.ao_distance = number(self.ao_distance, "world: ao_distance", low=0,
+                                  high=MAX_COORDINATE)
         if self.mist_falloff not in MIST_FALLOFFS:
             raise SceneError(f"world: mist_falloff must be one of {list(MIST_FALLOFFS)}, got "
                              f"{self.mist_falloff!r}")

@@ -1,4 +1,5 @@
-"""Cycles' data passes of the first hit: Mist, Object and Material Index, UV.
+"""Cycles' data passes of the first hit: Mist, Object and Material Index, UV, and its
+Ambient Occlusion pass.
 
 What each holds, as Cycles writes it (intern/cycles/kernel/film/data_passes.h, checked
 against Cycles' own renders in tests/addon/test_data_passes.py):
@@ -13,6 +14,9 @@ against Cycles' own renders in tests/addon/test_data_passes.py):
 - UV: the first hit's texture coordinates in the first two channels and 1 in the third
   where the surface has a UV map, averaged over the samples (the third is then the share
   of samples that hit a surface with one).
+- AO: one occlusion ray per sample from the first hit within the World's AO distance
+  (core/reference/occlusion.py): the share of the pixel's samples whose ray got out, in
+  R, G and B; 0 on the sky. The only one of these passes that traces rays.
 
 "First hit" is what the camera sees at depth 0, as for Depth and Normal: through surfaces
 that bend nothing (Transparent BSDF, surfaces with only a volume) to what lies behind them.
@@ -20,7 +24,7 @@ Cycles instead blends a partly transparent surface's mist with what lies behind 
 alpha; Whitted writes the surface behind (docs/blender-mapping.md).
 
 Each is kept only when the render asks for it (core.render's passes=["mist"], ["index"],
-["uv"]): a render without them traces and stores nothing more.
+["uv"], ["ao"]): a render without them traces and stores nothing more.
 """
 from __future__ import annotations
 
@@ -30,13 +34,14 @@ import numpy as np
 
 from ..scene.scene import MIST_FALLOFFS
 
-DATA_PASSES = ("mist", "index", "uv")
+DATA_PASSES = ("mist", "index", "uv", "ao")
 
 
 @dataclass
 class DataPassSetup:
     """What the first hits' data passes need from the scene; `hit_data` answers
-    object_index(hits), has_uv(hits) and holds material_index (core/reference/hit_data.py)."""
+    object_index(hits), has_uv(hits) and holds material_index (core/reference/hit_data.py);
+    `unoccluded(p, ng, ns, object_id, keys)` traces the AO rays (core/reference/occlusion.py)."""
     kept: frozenset
     hit_data: object
     camera_position: np.ndarray
@@ -45,16 +50,18 @@ class DataPassSetup:
     mist_start: float
     mist_inv_depth: float
     mist_falloff: float
+    unoccluded: object = None
 
     @classmethod
-    def of(cls, scene, kept, hit_data) -> "DataPassSetup":
+    def of(cls, scene, kept, hit_data, unoccluded=None) -> "DataPassSetup":
         world, camera = scene.world, scene.camera
         depth = world.mist_depth
         return cls(frozenset(kept) & frozenset(DATA_PASSES), hit_data,
                    np.asarray(camera.position, np.float64),
                    np.asarray(camera.forward, np.float64),
                    camera.projection == "orthographic", world.mist_start,
-                   1.0 / depth if depth > 0 else 0.0, MIST_FALLOFFS[world.mist_falloff])
+                   1.0 / depth if depth > 0 else 0.0, MIST_FALLOFFS[world.mist_falloff],
+                   unoccluded)
 
     def mist(self, p: np.ndarray) -> np.ndarray:
         """(K,) Cycles' mist of points p (before the pixel's 1 − mean)."""
@@ -80,11 +87,15 @@ class DataSampleBuffers:
         self.object_index = np.zeros(n, np.float32) if "index" in kept else None
         self.material_index = np.zeros(n, np.float32) if "index" in kept else None
         self.uv = np.zeros((n, 3)) if "uv" in kept else None
+        self.ao = np.zeros(n) if "ao" in kept else None
 
-    def record(self, seen: np.ndarray, sample: np.ndarray, sp, hits) -> None:
-        """The first hits `seen` (rows of sp and hits) of samples sample[seen]."""
-        s = sample[seen]
+    def record(self, seen: np.ndarray, rays, sp, hits) -> None:
+        """The first hits `seen` (rows of rays, sp and hits) of samples rays.sample[seen]."""
+        s = rays.sample[seen]
         setup = self.setup
+        if self.ao is not None:
+            self.ao[s] = setup.unoccluded(sp.p[seen], sp.ng[seen], sp.ns[seen],
+                                          sp.object_id[seen], rays.key[seen])
         if self.clear is not None:
             self.clear[s] = 1.0 - setup.mist(sp.p[seen])
         if self.object_index is not None or self.uv is not None:
@@ -107,4 +118,6 @@ class DataSampleBuffers:
             out["material_index"] = self.material_index.reshape(k, spp)[:, 0]
         if self.uv is not None:
             out["uv"] = self.uv.reshape(k, spp, 3).mean(axis=1)
+        if self.ao is not None:
+            out["ao"] = self.ao.reshape(k, spp).mean(axis=1)
         return out

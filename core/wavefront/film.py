@@ -35,8 +35,8 @@ OPTIONAL_PASSES = ("depth", "normal", "effects", "rays", "error")
 # Passes kept only when named (passes=None keeps OPTIONAL_PASSES, not these): "light" is
 # Cycles' Diffuse / Glossy / Transmission Direct, Indirect and Color, Emission, Environment
 # and Volume Direct / Indirect; "position" the first hit's world position (0 on a miss);
-# "mist", "index" (Object and Material Index) and "uv" Cycles' data passes
-# (core/wavefront/data_passes.py).
+# "mist", "index" (Object and Material Index), "uv" and "ao" (Ambient Occlusion) Cycles'
+# data passes (core/wavefront/data_passes.py).
 NAMED_PASSES = ("light", "position") + DATA_PASSES
 KNOWN_PASSES = OPTIONAL_PASSES + NAMED_PASSES
 
@@ -118,6 +118,7 @@ class Film:
         self.object_index = np.zeros(size("index"), dtype=np.float32)
         self.material_index = np.zeros(size("index"), dtype=np.float32)
         self.uv = np.zeros((size("uv"), 3), dtype=np.float32)
+        self.ao = np.zeros(size("ao"), dtype=np.float32)
         self.nonfinite_pixels = 0
         self.first_nonfinite: int | None = None   # window pixel index of the first one
 
@@ -181,8 +182,10 @@ class Film:
         px = part.pixels
         before = self.samples[px].astype(np.float64)
         w_old = before / (before + part.spp)
-        if "mist" in part.data:
-            self.mist[px] = self.mist[px] * w_old + part.data["mist"] * (1.0 - w_old)
+        for name in ("mist", "ao"):
+            if name in part.data:
+                film = getattr(self, name)
+                film[px] = film[px] * w_old + part.data[name] * (1.0 - w_old)
         if "uv" in part.data:
             self.uv[px] = (self.uv[px] * w_old[:, None]
                            + part.data["uv"] * (1.0 - w_old[:, None]))
@@ -241,6 +244,8 @@ class Film:
             passes["material_index"] = self.material_index.reshape(h, w)
         if "uv" in self.kept:
             passes["uv"] = self.uv.reshape(h, w, 3)
+        if "ao" in self.kept:       # Cycles' AO is a colour: the same in R, G and B
+            passes["ao"] = np.broadcast_to(self.ao.reshape(h, w, 1), (h, w, 3))
         return passes
 
     def light_passes(self) -> dict:

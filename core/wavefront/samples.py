@@ -40,9 +40,11 @@ class SampleBuffers:
     def keep_data(self, setup) -> None:
         self.data = DataSampleBuffers(self.n, setup)
 
-    def record_data(self, seen: np.ndarray, sample: np.ndarray, sp, hits) -> None:
+    def record_data(self, seen: np.ndarray, rays, sp, hits) -> None:
         if self.data is not None:
-            self.data.record(seen, sample, sp, hits)
+            self.data.record(seen, rays, sp, hits)
+            if self.data.ao is not None:         # one AO ray per first hit
+                self.count(rays.sample[seen])
 
     def keep_position(self) -> None:
         self.position = np.zeros((self.n, 3))

@@ -135,3 +135,23 @@ def test_the_passes_are_written_only_when_switched_on(props, tmp_path):
     written = render_layers(props, tmp_path, "some")
     assert {"UV", MATERIAL_INDEX} <= set(written)
     assert not {"Mist", OBJECT_INDEX} & set(written)
+
+
+def test_ao_agrees_with_cycles(props, tmp_path):
+    """One occlusion ray per sample within the World's AO distance, as Cycles traces it."""
+    props.world.light_settings.distance = 1.0
+    props.view_layers[0].use_pass_ambient_occlusion = True
+    props.whitted.samples = 64
+    ours = render_layers(props, tmp_path, "whitted")["AO"]
+    with_cycles(props, samples=64)
+    theirs = render_layers(props, tmp_path, "cycles")["AO"]
+    assert ours.shape == theirs.shape == (SIZE, SIZE, 3)
+    ours, theirs = ours[..., 0], theirs[..., 0]
+    blur = lambda a: sum(a[1 + dy:SIZE - 1 + dy, 1 + dx:SIZE - 1 + dx]
+                         for dy in (-1, 0, 1) for dx in (-1, 0, 1)) / 9
+    # Measured at 64 samples each: means 0.6448 and 0.6440, mean |difference| 0.012 (the
+    # noise of 64 rays a pixel), at most 0.0625 after a 3x3 box blur; the same sky.
+    assert abs(ours.mean() - theirs.mean()) < 0.01
+    assert np.abs(ours - theirs).mean() < 0.03
+    assert np.abs(blur(ours) - blur(theirs)).max() < 0.12
+    assert ((theirs == 0) == (ours == 0)).all() and (theirs == 0).any()

@@ -16,8 +16,8 @@ AMBIENT = ("world 'sky': the world lights surfaces directly only (World Samples 
            "per point); light it sends that bounces off diffuse surfaces is not traced")
 NOT_WRITTEN = ("which Whitted does not write: it is empty (black) in Whitted's render "
                "(Whitted writes Combined, Depth, Normal, Position, Vector, Mist, Object and "
-               "Material Index, UV, Denoising Data, Cycles' light passes and its own Whitted "
-               "passes)")
+               "Material Index, UV, AO, Denoising Data, Cycles' light passes and its own "
+               "Whitted passes)")
 
 
 def exported():
@@ -228,14 +228,14 @@ def pass_socket(node, *names):
 def cycles_compositor(framed):
     """A compositor made with Cycles' light passes (as in issue 22's files), then the
     engine switched to Whitted: Diffuse Direct minus Emission into the output, Glossy
-    Direct into a Glare node (a glow), Ambient Occlusion (which Whitted lacks) into a
+    Direct into a Glare node (a glow), Shadow Catcher (which Whitted lacks) into a
     Multiply node, the image into a Viewer."""
     add_light(framed, "SUN", (0, 0, 5), 3.0)
     add_plane(4.0, material=node_material("floor"))
     framed.render.engine = "CYCLES"
     layer = framed.view_layers[0]
     layer.use_pass_diffuse_direct = layer.use_pass_glossy_direct = True
-    layer.use_pass_emit = layer.use_pass_ambient_occlusion = True
+    layer.use_pass_emit = layer.cycles.use_pass_shadow_catcher = True
     tree, output = compositor(framed)
     layers = tree.nodes.new("CompositorNodeRLayers")
     minus = tree.nodes.new("ShaderNodeMix")
@@ -251,7 +251,7 @@ def cycles_compositor(framed):
     occlusion.name = "Multiply"
     occlusion.data_type = "RGBA"
     occlusion.blend_type = "MULTIPLY"
-    tree.links.new(pass_socket(layers, "AO", "Ambient Occlusion"), occlusion.inputs[6])
+    tree.links.new(pass_socket(layers, "Shadow Catcher"), occlusion.inputs[6])
     viewer = tree.nodes.new("CompositorNodeViewer")
     tree.links.new(pass_socket(layers, "Image"), viewer.inputs[0])
     framed.render.engine = "WHITTED"
@@ -271,9 +271,10 @@ def names(*cycles_4, blender_5):
 
 def test_compositor_reading_cycles_passes_is_named(cycles_compositor):
     sc, _, _ = cycles_compositor
-    occlusion, glossy = names("AO", "GlossDir", blender_5=("Ambient Occlusion",
-                                                           "Glossy Direct"))
-    # The light passes the view layer asks for are written: only the AO is missing.
+    occlusion = "Shadow Catcher"
+    glossy = names("GlossDir", blender_5=("Glossy Direct",))[0]
+    # The light passes the view layer asks for are written: only the Shadow Catcher is
+    # missing.
     assert compositor_lines(sc) == [
         f"compositor node 'Render Layers': reads the {occlusion} pass (into 'Multiply'), "
         + NOT_WRITTEN]
@@ -370,6 +371,6 @@ def test_final_render_reports_the_compositor_once(cycles_compositor, tmp_path, c
     assert np.all(np.isfinite(image))
     from whitted.addon import engine
     reported = [w for w in engine.LAST_STATS["warnings"] if w.startswith("compositor node")]
-    assert len(reported) == 1             # the AO: the light passes asked for are written
+    assert len(reported) == 1     # the Shadow Catcher: the light passes asked for are written
     out = capfd.readouterr().out
     assert out.count("Whitted: compositor node 'Render Layers': reads the") == 1

@@ -1,5 +1,5 @@
 """Cycles' data passes of the first hit (core/wavefront/data_passes.py): Mist, Object and
-Material Index, UV; known answers, and both back ends agreeing."""
+Material Index, UV, AO; known answers, and both back ends agreeing."""
 import numpy as np
 import pytest
 
@@ -141,8 +141,8 @@ def test_uv_of_a_textured_quad_and_0_without_a_uv_map():
 
 def test_data_passes_are_kept_only_when_named_and_bad_input_is_refused():
     scene = index_scene()
-    assert not {"mist", "object_index", "uv"} & set(render(scene, ["depth"]).passes)
-    assert not {"mist", "object_index", "uv"} & set(
+    assert not {"mist", "object_index", "uv", "ao"} & set(render(scene, ["depth"]).passes)
+    assert not {"mist", "object_index", "uv", "ao"} & set(
         core.render(scene, core.RenderSettings(samples=1, threads=1)).passes)
     with pytest.raises(core.SceneError, match="mist_falloff"):
         core.World(mist_falloff="cubic")
@@ -152,6 +152,36 @@ def test_data_passes_are_kept_only_when_named_and_bad_input_is_refused():
         scene.add_sphere((0, 0, 0), 1.0, pass_index=1.5)
     with pytest.raises(core.SceneError, match=r"pass_index must be one whole number or 1 "):
         scene.add_mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], pass_index=[1, 2])
+
+
+def walled_floor(ao_distance):
+    """A floor and an endless wall standing on it at x = 0.5, seen from straight above."""
+    scene = floor_scene(ao_distance=ao_distance)
+    scene.add_plane((0.5, 0, 0), (-1, 0, 0), core.Material())
+    return scene
+
+
+def test_ao_of_a_floor_beside_an_endless_wall_is_one_half():
+    """Cosine-weighted, the half of the sky on the wall's side holds half the weight: with
+    an AO distance beyond every point's reach, the floor's AO is 0.5 on either side."""
+    ao = render(walled_floor(1000.0), ["ao"], samples=64, adaptive_threshold=0.0).passes["ao"]
+    assert ao.shape == (16, 16, 3) and np.all(ao[..., 0] == ao[..., 2])
+    assert abs(ao[..., 0].mean() - 0.5) < 0.01, ao[..., 0].mean()
+    assert np.abs(ao[..., 0] - 0.5).max() < 0.25
+
+
+def test_ao_sees_nothing_beyond_the_world_ao_distance_and_is_0_on_the_sky():
+    xy = pixel_centres_on_floor(floor_scene().camera)
+    ao = render(walled_floor(0.3), ["ao"], samples=16).passes["ao"][..., 0]
+    far = xy[..., 0] < 0.5 - 0.3 - 0.125     # a pixel reaches 0.125 either side
+    assert np.all(ao[far] == 1.0) and ao[~far].mean() < 0.95
+    alone = render(floor_scene(), ["ao"], samples=4).passes["ao"]
+    assert np.all(alone == 1.0)
+    sky = floor_scene()
+    sky.planes.clear()
+    sky.add_sphere((0, 0, 0), 1.0, core.Material())
+    ao = render(sky, ["ao"]).passes["ao"]
+    assert ao[0, 0, 0] == 0.0 and ao[8, 8, 0] == 1.0
 
 
 def instanced_scene():
@@ -186,10 +216,11 @@ def test_both_back_ends_agree_on_the_data_passes(spp, monkeypatch):
     settings = core.RenderSettings(samples=spp, adaptive_threshold=0.05, max_samples=8,
                                    threads=2)
     monkeypatch.setattr(core, "render", lambda scene, s, f=core.render: f(
-        scene, s, passes=["mist", "index", "uv"]))
+        scene, s, passes=["mist", "index", "uv", "ao"]))
     a = render_with("numpy", monkeypatch, instanced_scene(), settings)
     b = render_with("numba", monkeypatch, instanced_scene(), settings)
-    for name in ("mist", "object_index", "material_index", "uv"):
+    for name in ("mist", "object_index", "material_index", "uv", "ao"):
         close(a.passes[name], b.passes[name], 1e-6)
     assert 0 < a.passes["mist"].min() and a.passes["mist"].max() == 1.0
     assert a.passes["uv"][..., 2].max() == 1.0
+    assert 0 < a.passes["ao"].mean() < 1
