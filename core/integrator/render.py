@@ -69,7 +69,9 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     black) and stats["cancelled"] says so. The image is the window's size. notify(text)
     hears of slow one-off work before it starts (compiling the kernels after an install).
     cancel is polled between the meshes' BVH builds too. passes names the optional passes
-    to keep (core.wavefront.film.OPTIONAL_PASSES; None keeps all): each costs film memory.
+    to keep (core.wavefront.film.OPTIONAL_PASSES; None keeps all of those) and those kept
+    only when named (NAMED_PASSES: Cycles' light passes, position, and the data passes
+    mist, index, uv, ao of core/wavefront/data_passes.py): each costs film memory.
     geometry is an earlier RenderResult.geometry of a scene with the same meshes, spheres,
     planes and materials (only the camera and the settings may differ), used instead of
     building the BVH again: the viewport's levels share one (keep_geometry=True returns

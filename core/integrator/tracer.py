@@ -118,6 +118,8 @@ class Tracer:
                 buf.record_first_hits(seen, rays.sample, sp, st.camera)
                 buf.record_colours(seen, rays.sample, rays.beta, sp, st.table, st.fresnel)
                 buf.record_data(seen, rays, sp, hits)
+                if self.data is not None and "ao" in self.data.kept:   # its occlusion rays
+                    counters.rays[RayKind.SHADOW.label] += len(seen)
             if self.glows:
                 self._emitted(rays, sp, buf)
         for li in self.plan.lit_lights:
