@@ -74,6 +74,18 @@ class WHITTED_PT_passes(WhittedPanel, bpy.types.Panel):
         layout = self.layout
         layout.use_property_split = True
         layout.prop(context.scene.whitted, "effect_passes")
+        # Cycles' data passes that EEVEE's panels, shown for Whitted, leave out; the AO
+        # distance there is EEVEE's own, Whitted's (and Cycles') is the World's.
+        layer = context.view_layer
+        col = layout.column(heading="Indexes", align=True)
+        col.prop(layer, "use_pass_object_index")
+        col.prop(layer, "use_pass_material_index")
+        layout.prop(layer, "use_pass_uv")
+        world = context.scene.world
+        if world is not None:
+            row = layout.row()
+            row.active = layer.use_pass_ambient_occlusion
+            row.prop(world.light_settings, "distance", text="AO Distance")
 
 
 CLASSES = (WHITTED_PT_sampling, WHITTED_PT_light_paths, WHITTED_PT_passes)
