@@ -311,10 +311,13 @@ class _Loader:
     def object(self, scene: Scene, obj: dict, names: dict) -> None:
         kind, name = obj["type"], obj.get("name", "")
         material = self.material_ref(obj.get("material"), names)
+        index = obj.get("pass_index", 0)
         if kind == "sphere":
-            scene.add_sphere(obj["center"], obj["radius"], material, name=name)
+            scene.add_sphere(obj["center"], obj["radius"], material, name=name,
+                             pass_index=index)
         elif kind == "plane":
-            scene.add_plane(obj["point"], obj["normal"], material, name=name)
+            scene.add_plane(obj["point"], obj["normal"], material, name=name,
+                            pass_index=index)
         elif kind == "mesh":
             self.mesh(scene, obj, "", names, name)
         else:
@@ -328,7 +331,8 @@ class _Loader:
         material = (self.palette(obj, names) if "material_indices" in obj
                     else self.material_ref(obj.get("material"), names))
         scene.add_mesh(obj["vertices"], obj["triangles"], material,
-                       normals=obj.get("normals"), uvs=obj.get("uvs"), name=name)
+                       normals=obj.get("normals"), uvs=obj.get("uvs"), name=name,
+                       pass_index=obj.get("pass_index", 0))
 
     def palette(self, obj: dict, names: dict) -> np.ndarray:
         palette = [self.material_ref(n, names) for n in obj.get("materials", [])]
@@ -423,6 +427,8 @@ def _material_doc(m: Material, where: str, base: Path | None) -> dict:
         doc["volume"] = _volume_doc(m.volume)
     if not m.surface:
         doc["surface"] = False
+    if m.pass_index:
+        doc["pass_index"] = m.pass_index
     if m.normal is not None:       # its programs have no JSON form, as textures' have not
         raise SceneError(f"{where}: a normal map or bump cannot be saved in a scene file "
                          f"yet; render it from Blender")
@@ -476,6 +482,10 @@ def _world_doc(world: World, base: Path | None) -> dict:
             doc[name] = False
     if world.volume is not None:
         doc["volume"] = _volume_doc(world.volume)
+    defaults = World()
+    for name in ("mist_start", "mist_depth", "mist_falloff", "ao_distance"):
+        if getattr(world, name) != getattr(defaults, name):   # only the Mist and AO passes'
+            doc[name] = getattr(world, name)
     env = world.texture
     if env is not None:
         if not env.image.path:
@@ -510,13 +520,18 @@ def scene_document(scene: Scene, base: Path | None = None) -> dict:
                 obj["normals"] = _list(mesh.normals)
             if mesh.uvs is not None:
                 obj["uvs"] = _list(mesh.uvs)
+            if mesh.pass_index is not None:
+                one = np.unique(mesh.pass_index)
+                obj["pass_index"] = int(one[0]) if len(one) == 1 else _list(mesh.pass_index)
         objects.append({**obj, "name": mesh.name} if mesh.name else obj)
+    index = lambda shape: {"pass_index": shape.pass_index} if shape.pass_index else {}
     for s in scene.spheres:
         objects.append({"type": "sphere", "name": s.name, "center": _list(s.center),
-                        "radius": s.radius, "material": names[s.material]})
+                        "radius": s.radius, "material": names[s.material], **index(s)})
     for p in scene.planes:
         objects.append({"type": "plane", "name": p.name, "point": _list(p.point),
-                        "normal": _list(p.normal), "material": names[p.material]})
+                        "normal": _list(p.normal), "material": names[p.material],
+                        **index(p)})
     doc = {
         "format": FORMAT, "version": VERSION,
         "camera": _camera_doc(scene.camera),

@@ -224,3 +224,20 @@ def test_both_back_ends_agree_on_the_data_passes(spp, monkeypatch):
     assert 0 < a.passes["mist"].min() and a.passes["mist"].max() == 1.0
     assert a.passes["uv"][..., 2].max() == 1.0
     assert 0 < a.passes["ao"].mean() < 1
+
+
+def test_the_data_pass_settings_survive_a_scene_file(tmp_path):
+    scene = index_scene()
+    scene.world = core.World(mist_start=1.5, mist_depth=4.0, mist_falloff="linear",
+                             ao_distance=0.7)
+    path = core.save_scene(scene, tmp_path / "indexed.json")
+    back = core.load_scene(path)
+    assert (back.world.mist_start, back.world.mist_depth, back.world.mist_falloff,
+            back.world.ao_distance) == (1.5, 4.0, "linear", 0.7)
+    assert [m.pass_index for m in back.materials] == [m.pass_index for m in scene.materials]
+    assert back.spheres[0].pass_index == 4 and back.planes[0].pass_index == 2
+    assert back.meshes[0].pass_index.tolist() == [7, 7, 8, 8]
+    ours = render(scene, ["index", "mist"]).passes
+    theirs = render(back, ["index", "mist"]).passes
+    for name in ("object_index", "material_index", "mist"):
+        assert np.array_equal(ours[name], theirs[name])
