@@ -79,12 +79,15 @@ __all__ = ["FORMAT", "VERSION", "MANIFEST", "SCENE", "ARRAYS", "TEXTURES", "save
            "load_bundle", "load_bundle_with_settings", "read_manifest", "bundle_bytes",
            "write_bundle_bytes"]
 
-MESH_ARRAYS = ("vertices", "triangles", "normals", "uvs", "material_indices")
+# pass_index: the Object Index per triangle; uv_mask: which triangles have a UV map
+MESH_ARRAYS = ("vertices", "triangles", "normals", "uvs", "material_indices", "pass_index",
+               "uv_mask")
 # An .npz member: "mesh<k>.<array>.npy", and the kinds of number each array may hold.
-ARRAY_MEMBER = re.compile(r"mesh(\d{1,9})\.(vertices|triangles|normals|uvs|material_indices)"
-                          r"\.npy")
+ARRAY_MEMBER = re.compile(r"mesh(\d{1,9})\.(vertices|triangles|normals|uvs|material_indices|"
+                          r"pass_index|uv_mask)\.npy")
 ARRAY_KINDS = {"vertices": "f", "normals": "f", "uvs": "f", "triangles": "iu",
-               "material_indices": "iu"}
+               "material_indices": "iu", "pass_index": "iu", "uv_mask": "b"}
+_KIND_WORDS = {"f": "floats", "iu": "integers", "b": "booleans"}
 _PLACEHOLDER_PIXELS = np.zeros((1, 1, 3), np.float32)
 _CHUNK = 1 << 20
 FOLDER_FIX = "give a new or empty folder, or one that an earlier save_bundle wrote"
@@ -298,7 +301,8 @@ def _mesh_arrays(scene: Scene) -> dict[str, np.ndarray]:
                   "normals": mesh.normals, "uvs": mesh.uvs,
                   # scene_document names the used materials in sorted order: index that list
                   "material_indices": (np.searchsorted(used, mesh.materials).astype(np.int32)
-                                       if len(used) > 1 else None)}
+                                       if len(used) > 1 else None),
+                  "pass_index": mesh.pass_index, "uv_mask": mesh.uv_mask}
         arrays.update({f"mesh{k}.{name}": value for name, value in values.items()
                        if value is not None})
     return arrays
@@ -514,7 +518,8 @@ def _check_zip_directory(stream, where: str) -> None:
 def _checked_array_members(infos: list, where: str) -> list:
     names = [info.filename for info in infos]
     problems = [f"{short(n)} is not a mesh array (mesh<k>.<vertices|triangles|normals|uvs|"
-                f"material_indices>.npy)" for n in names if not ARRAY_MEMBER.fullmatch(n)]
+                f"material_indices|pass_index|uv_mask>.npy)" for n in names
+                if not ARRAY_MEMBER.fullmatch(n)]
     problems += [f"{short(n)} is in it twice" for n in sorted(set(names)) if names.count(n) > 1]
     total = sum(info.file_size for info in infos)
     if total > MAX_ARRAYS_BYTES:
@@ -534,7 +539,7 @@ def _read_array(archive: zipfile.ZipFile, info: zipfile.ZipInfo, where: str) -> 
         shape, dtype, header = _npy_header(member, f"{where}: {info.filename}")
     if dtype.hasobject or dtype.kind not in ARRAY_KINDS[array] or dtype.itemsize > 8:
         raise SceneError(f"{where}: {info.filename} holds {dtype} values; a mesh's {array} "
-                         f"are {'floats' if ARRAY_KINDS[array] == 'f' else 'integers'}")
+                         f"are {_KIND_WORDS[ARRAY_KINDS[array]]}")
     claimed = header + math.prod(shape) * dtype.itemsize
     if claimed != info.file_size:
         raise SceneError(f"{where}: {info.filename} claims shape {shape} of {dtype} "

@@ -332,7 +332,8 @@ class _Loader:
                     else self.material_ref(obj.get("material"), names))
         scene.add_mesh(obj["vertices"], obj["triangles"], material,
                        normals=obj.get("normals"), uvs=obj.get("uvs"), name=name,
-                       pass_index=obj.get("pass_index", 0))
+                       pass_index=obj.get("pass_index", 0),
+                       uv_mask=obj.get("uv_mask"))     # only a bundle's arrays hold one
 
     def palette(self, obj: dict, names: dict) -> np.ndarray:
         palette = [self.material_ref(n, names) for n in obj.get("materials", [])]

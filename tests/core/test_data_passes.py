@@ -241,3 +241,15 @@ def test_the_data_pass_settings_survive_a_scene_file(tmp_path):
     theirs = render(back, ["index", "mist"]).passes
     for name in ("object_index", "material_index", "mist"):
         assert np.array_equal(ours[name], theirs[name])
+
+
+def test_a_bundle_carries_the_indices_per_triangle_and_the_uv_mask(tmp_path):
+    scene = index_scene()
+    scene.meshes[0].uvs = np.zeros((8, 2))
+    scene.meshes[0].uv_mask = np.array([True, True, False, False])
+    back = core.load_bundle(core.save_bundle(scene, tmp_path / "bundle"))
+    assert back.meshes[0].pass_index.tolist() == [7, 7, 8, 8]
+    assert back.meshes[0].uv_mask.tolist() == [True, True, False, False]
+    ours, theirs = (render(s, ["index", "uv"]).passes for s in (scene, back))
+    for name in ("object_index", "material_index", "uv"):
+        assert np.array_equal(ours[name], theirs[name])
