@@ -171,6 +171,8 @@ def combine(results: list[RenderResult], passes: list[int]) -> RenderResult:
             passes_out[name] = np.minimum.reduce(arrays)
         elif name == "rays":
             passes_out[name] = sum(arrays)
+        elif name in ("object_index", "material_index"):   # the first sample's, never mixed
+            passes_out[name] = arrays[0]
         elif name == "error":      # standard errors of independent means, weighted
             passes_out[name] = np.sqrt(sum((w * a.astype(np.float64)) ** 2
                                            for a, w in zip(arrays, weight))).astype(np.float32)

@@ -253,3 +253,22 @@ def test_a_bundle_carries_the_indices_per_triangle_and_the_uv_mask(tmp_path):
     ours, theirs = (render(s, ["index", "uv"]).passes for s in (scene, back))
     for name in ("object_index", "material_index", "uv"):
         assert np.array_equal(ours[name], theirs[name])
+
+
+def test_a_target_renders_passes_keep_the_first_ones_indices_and_mix_the_rest():
+    """A target render (core/integrator/target.py) averages its passes of fresh samples;
+    the indices stay those of the first pass (its first sample), never a blend."""
+    from core.integrator.target import combine
+    scene = core.Scene()
+    scene.add_sphere((0, 0, 0), 1.3, core.Material(pass_index=3), pass_index=4)
+    scene.camera = top_down_camera(size=4.0, pixels=16, height=5.0)
+    results = [core.render(scene, core.RenderSettings(samples=4, seed=seed, threads=1,
+                                                      adaptive_threshold=0.0),
+                           passes=["index", "mist"]) for seed in (1, 2)]
+    both = combine(results, [4, 4])
+    # the two first samples fell on different sides of the ball's edge somewhere
+    assert not np.array_equal(*(r.passes["object_index"] for r in results))
+    assert np.array_equal(both.passes["object_index"], results[0].passes["object_index"])
+    assert not np.array_equal(results[0].passes["mist"], results[1].passes["mist"])
+    assert np.allclose(both.passes["mist"],
+                       (results[0].passes["mist"] + results[1].passes["mist"]) / 2)
