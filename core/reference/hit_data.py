@@ -1,7 +1,7 @@
 """What a hit's object and material carry for Cycles' data passes: the Object Index
 (`pass_index` of the triangle's mesh, or of the instance it lies on, or of the sphere or
-plane), the Material Index, and whether the surface has texture coordinates (the UV
-pass's third channel, 1 where Cycles finds a UV map).
+plane), the Material Index, the material's alpha, and whether the surface has texture
+coordinates (the UV pass's third channel, 1 where Cycles finds a UV map).
 
 The tables are built from the scene and the geometry only when a render keeps one of
 these passes (core/wavefront/data_passes.py), so a render without them costs nothing.
@@ -14,6 +14,16 @@ from __future__ import annotations
 import numpy as np
 
 from .accel import PLANE, SPHERE, TRIANGLE, Hits
+
+
+def alpha(material) -> float:
+    """Cycles' surface alpha: 1 − its transparency, the share of light that crosses it
+    unbent. In Whitted that is the transmission of a material of IOR 1 (a Transparent BSDF,
+    a surface with only a volume: rays cross it at no depth); any other surface is opaque
+    to the data passes (glass is their first hit, as in Cycles)."""
+    if material.ior != 1.0:
+        return 1.0
+    return float(np.clip(1.0 - np.mean(material.transmit), 0.0, 1.0))
 
 
 class HitData:
@@ -32,6 +42,7 @@ class HitData:
         self.sphere_index = np.array([s.pass_index for s in scene.spheres], np.float32)
         self.plane_index = np.array([p.pass_index for p in scene.planes], np.float32)
         self.material_index = np.array([m.pass_index for m in scene.materials], np.float32)
+        self.material_alpha = np.array([alpha(m) for m in scene.materials], np.float64)
 
     def object_index(self, hits: Hits) -> np.ndarray:
         """(N,) the Object Index of each found hit."""

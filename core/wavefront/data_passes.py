@@ -18,10 +18,11 @@ against Cycles' own renders in tests/addon/test_data_passes.py):
   (core/reference/occlusion.py): the share of the pixel's samples whose ray got out, in
   R, G and B; 0 on the sky. The only one of these passes that traces rays.
 
-"First hit" is what the camera sees at depth 0, as for Depth and Normal: through surfaces
-that bend nothing (Transparent BSDF, surfaces with only a volume) to what lies behind them.
-Cycles instead blends a partly transparent surface's mist with what lies behind by its
-alpha; Whitted writes the surface behind (docs/blender-mapping.md).
+The first hits are what the camera sees at depth 0: its own hit, and through surfaces that
+bend nothing (a Transparent BSDF, a surface with only a volume) what lies behind them. As
+in Cycles, Mist and AO add each one's share, throughput × alpha (alpha: 1 − the part of
+the surface that is such a see-through crossing, core/reference/hit_data.py), and the
+indices and UV are those of the first one at least ALPHA_THRESHOLD opaque.
 
 Each is kept only when the render asks for it (core.render's passes=["mist"], ["index"],
 ["uv"], ["ao"]): a render without them traces and stores nothing more.
@@ -35,6 +36,9 @@ import numpy as np
 from ..scene.scene import MIST_FALLOFFS
 
 DATA_PASSES = ("mist", "index", "uv", "ao")
+# Cycles' pass_alpha_threshold (the view layer's Alpha Threshold, 0.5 by default): the
+# indices and uv are those of the first surface at least this opaque
+ALPHA_THRESHOLD = 0.5
 
 
 @dataclass
@@ -77,8 +81,9 @@ def mist_ramp(distance, start: float, inv_depth: float, falloff: float) -> np.nd
 
 
 class DataSampleBuffers:
-    """Per camera sample: 1 − mist of its first hit (0 on the sky), the pass indices, the
-    uv and its has-a-map flag; only the kept ones are allocated."""
+    """Per camera sample: Σ throughput·alpha·(1 − mist) over its first hits (0 on the sky),
+    likewise the AO rays that got out, and the pass indices, uv and has-a-map flag of its
+    first hit opaque enough (alpha ≥ ALPHA_THRESHOLD); only the kept ones are allocated."""
 
     def __init__(self, n: int, setup: DataPassSetup):
         self.setup = setup
@@ -88,18 +93,34 @@ class DataSampleBuffers:
         self.material_index = np.zeros(n, np.float32) if "index" in kept else None
         self.uv = np.zeros((n, 3)) if "uv" in kept else None
         self.ao = np.zeros(n) if "ao" in kept else None
+        written = "index" in kept or "uv" in kept
+        self.written = np.zeros(n, bool) if written else None   # the indices and uv are
 
     def record(self, seen: np.ndarray, rays, sp, hits) -> None:
-        """The first hits `seen` (rows of rays, sp and hits) of samples rays.sample[seen]."""
+        """The first hits `seen` (rows of rays, sp and hits) of samples rays.sample[seen]:
+        the camera's own hit, or one behind surfaces that bend nothing (a Transparent BSDF,
+        a surface with only a volume), whose throughput the ray carries."""
         s = rays.sample[seen]
         setup = self.setup
+        alpha = setup.hit_data.material_alpha[sp.material[seen]]
+        weight = rays.beta[seen].mean(axis=1) * alpha       # Cycles' average(throughput·α)
         if self.ao is not None:
-            self.ao[s] = setup.unoccluded(sp.p[seen], sp.ng[seen], sp.ns[seen],
-                                          sp.object_id[seen], rays.key[seen])
+            lit = np.flatnonzero(weight > 0)
+            got_out = setup.unoccluded(*(a[seen][lit] for a in (sp.p, sp.ng, sp.ns,
+                                                               sp.object_id, rays.key)))
+            np.add.at(self.ao, s[lit], weight[lit] * got_out)
         if self.clear is not None:
-            self.clear[s] = 1.0 - setup.mist(sp.p[seen])
-        if self.object_index is not None or self.uv is not None:
-            hits = hits.take(seen)
+            np.add.at(self.clear, s, weight * (1.0 - setup.mist(sp.p[seen])))
+        if self.written is not None:
+            self._first_opaque(seen[(alpha >= ALPHA_THRESHOLD) & ~self.written[s]], rays,
+                               sp, hits)
+
+    def _first_opaque(self, seen, rays, sp, hits) -> None:
+        """Cycles writes these once, at the first surface with alpha ≥ ALPHA_THRESHOLD."""
+        s = rays.sample[seen]
+        hits = hits.take(seen)
+        setup = self.setup
+        self.written[s] = True
         if self.object_index is not None:
             self.object_index[s] = setup.hit_data.object_index(hits)
             self.material_index[s] = setup.hit_data.material_index[sp.material[seen]]

@@ -272,3 +272,24 @@ def test_a_target_renders_passes_keep_the_first_ones_indices_and_mix_the_rest():
     assert not np.array_equal(results[0].passes["mist"], results[1].passes["mist"])
     assert np.allclose(both.passes["mist"],
                        (results[0].passes["mist"] + results[1].passes["mist"]) / 2)
+
+
+@pytest.mark.parametrize("see_through", [0.5, 0.8])
+def test_a_partly_transparent_surface_adds_its_share_as_cycles_does(see_through):
+    """A sheet that lets `see_through` of the light cross unbent (a Transparent BSDF mixed
+    in) 1 above the floor: Mist and AO add the sheet's share (alpha = 1 − see_through) and
+    the floor's (its throughput, see_through); the indices are the sheet's where it is at
+    least half opaque, else the floor's."""
+    scene = floor_scene(mist_start=0.0, mist_depth=10.0, mist_falloff="linear",
+                        ao_distance=1e6)      # far enough that no grazing ray gets out
+    scene.planes[0].pass_index = 2
+    scene.add_plane((0, 0, 1), (0, 0, 1), core.Material(transmit=(see_through,) * 3, ior=1.0,
+                                                        diffuse=(0.2, 0.2, 0.2)),
+                    pass_index=9)
+    passes = render(scene, ["mist", "index", "ao"]).passes
+    alpha = 1.0 - see_through
+    expected = 1.0 - (alpha * (1 - 0.4) + see_through * (1 - 0.5))    # at 4 and 5 away
+    assert np.allclose(passes["mist"], expected, atol=1e-6)
+    # the sheet's AO rays get out; every one of the floor's meets the endless sheet
+    assert np.allclose(passes["ao"], alpha, atol=1e-6)
+    assert np.all(passes["object_index"] == (9 if alpha >= 0.5 else 2))
