@@ -155,3 +155,42 @@ def test_ao_agrees_with_cycles(props, tmp_path):
     assert np.abs(ours - theirs).mean() < 0.03
     assert np.abs(blur(ours) - blur(theirs)).max() < 0.12
     assert ((theirs == 0) == (ours == 0)).all() and (theirs == 0).any()
+
+
+@pytest.mark.parametrize("see_through", [0.3, 0.7])
+def test_a_partly_transparent_sheet_agrees_with_cycles(props, tmp_path, see_through):
+    """A sheet over the props mixing a Transparent BSDF in: Mist and AO add its share and
+    that of what lies behind, the indices are the sheet's only where it is half opaque."""
+    props.world.light_settings.distance = 1.0
+    props.view_layers[0].use_pass_ambient_occlusion = True
+    sheet = add_plane(3.0, location=(0.5, 0.0, 1.9))
+    sheet.pass_index = 9
+    mat = node_material("sheet")
+    tree = mat.node_tree
+    out = tree.nodes["Material Output"]
+    mix = tree.nodes.new("ShaderNodeMixShader")
+    mix.inputs["Fac"].default_value = see_through
+    tree.links.new(tree.nodes["Diffuse BSDF"].outputs[0], mix.inputs[1])
+    tree.links.new(tree.nodes.new("ShaderNodeBsdfTransparent").outputs[0], mix.inputs[2])
+    tree.links.new(mix.outputs[0], out.inputs["Surface"])
+    sheet.data.materials.append(mat)
+    props.whitted.samples = 64
+    ours = render_layers(props, tmp_path, "whitted")
+    with_cycles(props, samples=64)
+    theirs = render_layers(props, tmp_path, "cycles")
+    # Measured at 64 samples each: Mist within 0.0010-0.0012 a pixel on average; AO's
+    # means 0.002 and 0.011 apart (Cycles lets the AO rays through the sheet by its
+    # transparency, Whitted's stop there: the balls' tops under it are darker).
+    assert np.abs(ours["Mist"] - theirs["Mist"]).mean() < 0.003
+    assert abs(ours["AO"][..., 0].mean() - theirs["AO"][..., 0].mean()) < 0.02
+    a, b = ours[OBJECT_INDEX], theirs[OBJECT_INDEX]
+    if see_through < 0.5:         # at least half opaque: the sheet's index, in both
+        assert (a == b).mean() > 0.9, (a == b).mean()          # measured 0.952
+        assert (a[inner(b == 9) & (b == 9)] == 9).all()
+    else:
+        # Less than half opaque: Whitted writes what lies behind. Cycles writes the sheet
+        # on a share of pixels about its opacity (measured alone: 36 %, 28 %, 11 % at
+        # opacity 0.4, 0.3, 0.1) and what lies behind elsewhere.
+        assert 9 not in a and (b == 9).any()
+        behind = b != 9
+        assert (a[behind] == b[behind]).mean() > 0.9      # measured 0.945
