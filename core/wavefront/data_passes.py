@@ -108,9 +108,11 @@ class DataSampleBuffers:
             lit = np.flatnonzero(weight > 0)
             got_out = setup.unoccluded(*(a[seen][lit] for a in (sp.p, sp.ng, sp.ns,
                                                                sp.object_id, rays.key)))
-            np.add.at(self.ao, s[lit], weight[lit] * got_out)
+            self.ao += np.bincount(s[lit], weight[lit] * got_out, minlength=len(self.ao))
         if self.clear is not None:
-            np.add.at(self.clear, s, weight * (1.0 - setup.mist(sp.p[seen])))
+            # bincount, not np.add.at (10x slower): a sample may come twice in a batch
+            self.clear += np.bincount(s, weight * (1.0 - setup.mist(sp.p[seen])),
+                                      minlength=len(self.clear))
         if self.written is not None:
             self._first_opaque(seen[(alpha >= ALPHA_THRESHOLD) & ~self.written[s]], rays,
                                sp, hits)
