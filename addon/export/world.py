@@ -31,16 +31,31 @@ def export_world(world, report: ExportReport, lights: list | None = None) -> Wor
         return World(color=BLACK)
     found = []
     made = _export_world(world, report, found)
-    if lights is not None and made.visible_diffuse:
-        lights.extend(found)
+    _mist(world, made)
     for blender_name, name in VISIBILITY.items():
         setattr(made, name, bool(getattr(world.cycles_visibility, blender_name)))
+    if lights is not None and made.visible_diffuse:     # the sun lights what the world does
+        lights.extend(found)
     if not world.cycles_visibility.shadow and made.lighting == "light":
         report.warn(f"world {world.name!r}", "its Shadow ray visibility off is not "
                     "simulated; objects still shadow the world's light")
     if made.lighting == "light" and made.visible_diffuse and not _black(made):
         report.warn(f"world {world.name!r}", LIGHT_NOTE)
     return made
+
+
+def _mist(world, made: World) -> None:
+    """World → Mist Pass and the AO distance: what the Mist and AO passes use (they change
+    nothing else)."""
+    mist = getattr(world, "mist_settings", None)
+    if mist is None:
+        return
+    made.mist_start = max(float(mist.start), 0.0)
+    made.mist_depth = max(float(mist.depth), 0.0)
+    made.mist_falloff = str(mist.falloff).lower()
+    light = getattr(world, "light_settings", None)
+    if light is not None:        # World → Ambient Occlusion → Distance: the AO pass's reach
+        made.ao_distance = max(float(light.distance), 0.0)
 
 
 def _black(world: World) -> bool:

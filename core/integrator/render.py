@@ -12,9 +12,12 @@ import numpy as np
 
 from ..embree.bvh import BuildCancelled
 from ..errors import SceneError, SettingsError
+from ..reference import occlusion
+from ..reference.hit_data import HitData
 from ..scene.scene import Scene
 from ..settings import RenderSettings
 from ..wavefront.adaptive import AdaptiveSampler
+from ..wavefront.data_passes import DATA_PASSES, DataPassSetup
 from ..wavefront.error import estimated_rmse
 from ..wavefront.film import check_passes, check_window
 from ..wavefront.media import warn_if_nested_too_deep
@@ -66,7 +69,9 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     black) and stats["cancelled"] says so. The image is the window's size. notify(text)
     hears of slow one-off work before it starts (compiling the kernels after an install).
     cancel is polled between the meshes' BVH builds too. passes names the optional passes
-    to keep (core.wavefront.film.OPTIONAL_PASSES; None keeps all): each costs film memory.
+    to keep (core.wavefront.film.OPTIONAL_PASSES; None keeps all of those) and those kept
+    only when named (NAMED_PASSES: Cycles' light passes, position, and the data passes
+    mist, index, uv, ao of core/wavefront/data_passes.py): each costs film memory.
     geometry is an earlier RenderResult.geometry of a scene with the same meshes, spheres,
     planes and materials (only the camera and the settings may differ), used instead of
     building the BVH again: the viewport's levels share one (keep_geometry=True returns
@@ -180,9 +185,20 @@ class _RenderJob:
             except BuildCancelled:
                 self.cancelled = True
                 return None
+        # The UV pass needs texture coordinates even where no material reads them.
+        self.geometry.needs_uv = self.geometry.textured or "uv" in self.kept
         return Tracer(stages(self.scene, self.settings, self.geometry, self.plan, self.window),
                       self.settings, self.plan, light_passes="light" in self.kept,
-                      position="position" in self.kept)
+                      position="position" in self.kept, data=self._data_passes())
+
+    def _data_passes(self) -> DataPassSetup | None:
+        """What Mist, the indices and UV need, where one is kept (else nothing is built)."""
+        if not self.kept & set(DATA_PASSES):
+            return None
+        unoccluded = partial(occlusion.unoccluded, self.geometry,
+                             distance=self.scene.world.ao_distance, seed=self.settings.seed)
+        return DataPassSetup.of(self.scene, self.kept, HitData(self.scene, self.geometry),
+                                unoccluded)
 
     def run(self, job):
         if self.cancel is not None and self.cancel():

@@ -15,8 +15,9 @@ BLENDER_5 = bpy.app.version >= (5, 0, 0)
 AMBIENT = ("world 'sky': the world lights surfaces directly only (World Samples shadow rays "
            "per point); light it sends that bounces off diffuse surfaces is not traced")
 NOT_WRITTEN = ("which Whitted does not write: it is empty (black) in Whitted's render "
-               "(Whitted writes Combined, Depth, Normal, Position, Vector, Denoising Data, "
-               "Cycles' light passes and its own Whitted passes)")
+               "(Whitted writes Combined, Depth, Normal, Position, Vector, Mist, Object and "
+               "Material Index, UV, AO, Denoising Data, Cycles' light passes and its own "
+               "Whitted passes)")
 
 
 def exported():
@@ -227,14 +228,14 @@ def pass_socket(node, *names):
 def cycles_compositor(framed):
     """A compositor made with Cycles' light passes (as in issue 22's files), then the
     engine switched to Whitted: Diffuse Direct minus Emission into the output, Glossy
-    Direct into a Glare node (a glow), Ambient Occlusion (which Whitted lacks) into a
+    Direct into a Glare node (a glow), Shadow Catcher (which Whitted lacks) into a
     Multiply node, the image into a Viewer."""
     add_light(framed, "SUN", (0, 0, 5), 3.0)
     add_plane(4.0, material=node_material("floor"))
     framed.render.engine = "CYCLES"
     layer = framed.view_layers[0]
     layer.use_pass_diffuse_direct = layer.use_pass_glossy_direct = True
-    layer.use_pass_emit = layer.use_pass_ambient_occlusion = True
+    layer.use_pass_emit = layer.cycles.use_pass_shadow_catcher = True
     tree, output = compositor(framed)
     layers = tree.nodes.new("CompositorNodeRLayers")
     minus = tree.nodes.new("ShaderNodeMix")
@@ -250,7 +251,7 @@ def cycles_compositor(framed):
     occlusion.name = "Multiply"
     occlusion.data_type = "RGBA"
     occlusion.blend_type = "MULTIPLY"
-    tree.links.new(pass_socket(layers, "AO", "Ambient Occlusion"), occlusion.inputs[6])
+    tree.links.new(pass_socket(layers, "Shadow Catcher"), occlusion.inputs[6])
     viewer = tree.nodes.new("CompositorNodeViewer")
     tree.links.new(pass_socket(layers, "Image"), viewer.inputs[0])
     framed.render.engine = "WHITTED"
@@ -270,9 +271,10 @@ def names(*cycles_4, blender_5):
 
 def test_compositor_reading_cycles_passes_is_named(cycles_compositor):
     sc, _, _ = cycles_compositor
-    occlusion, glossy = names("AO", "GlossDir", blender_5=("Ambient Occlusion",
-                                                           "Glossy Direct"))
-    # The light passes the view layer asks for are written: only the AO is missing.
+    occlusion = "Shadow Catcher"
+    glossy = names("GlossDir", blender_5=("Glossy Direct",))[0]
+    # The light passes the view layer asks for are written: only the Shadow Catcher is
+    # missing.
     assert compositor_lines(sc) == [
         f"compositor node 'Render Layers': reads the {occlusion} pass (into 'Multiply'), "
         + NOT_WRITTEN]
@@ -338,6 +340,29 @@ def test_whitted_passes_off_and_on(framed):
         "→ Effect Passes)"]
 
 
+def test_mist_index_and_uv_passes_off_and_on(framed):
+    """Cycles' data passes Whitted now writes are named only while they are off."""
+    tree, output = compositor(framed)
+    layers = tree.nodes.new("CompositorNodeRLayers")
+    layer = framed.view_layers[0]
+    layer.use_pass_mist = layer.use_pass_object_index = layer.use_pass_uv = True
+    tree.links.new(pass_socket(layers, "Image"), output)
+    for socket in ("Mist", "IndexOB", "UV"):
+        math = tree.nodes.new("ShaderNodeMath" if socket != "UV" else "ShaderNodeVectorMath")
+        math.name = f"uses {socket}"
+        tree.links.new(pass_socket(layers, socket, "Object Index"), math.inputs[0])
+    assert compositor_lines(framed) == []
+    layer.use_pass_mist = layer.use_pass_object_index = False
+    index = names("IndexOB", blender_5=("Object Index",))[0]
+    assert compositor_lines(framed) == sorted([
+        f"compositor node 'Render Layers': reads the {index} pass (into 'uses IndexOB'), "
+        "which is off in view layer 'ViewLayer': it is empty (black) in Whitted's render "
+        "(turn on View Layer → Passes → Data → Indexes → Object Index)",
+        "compositor node 'Render Layers': reads the Mist pass (into 'uses Mist'), which is "
+        "off in view layer 'ViewLayer': it is empty (black) in Whitted's render (turn on "
+        "View Layer → Passes → Data → Mist)"])
+
+
 def test_final_render_reports_the_compositor_once(cycles_compositor, tmp_path, capfd):
     sc, _, _ = cycles_compositor
     sc.whitted.samples = 1
@@ -346,6 +371,6 @@ def test_final_render_reports_the_compositor_once(cycles_compositor, tmp_path, c
     assert np.all(np.isfinite(image))
     from whitted.addon import engine
     reported = [w for w in engine.LAST_STATS["warnings"] if w.startswith("compositor node")]
-    assert len(reported) == 1             # the AO: the light passes asked for are written
+    assert len(reported) == 1     # the Shadow Catcher: the light passes asked for are written
     out = capfd.readouterr().out
     assert out.count("Whitted: compositor node 'Render Layers': reads the") == 1
