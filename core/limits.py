@@ -13,6 +13,8 @@ MAX_IMAGE_PIXELS = 2**28
 MAX_SAMPLES = 65536             # camera samples per pixel, also max_samples (adaptive)
 MAX_AREA_SAMPLES = 4096         # shadow rays per area light per shading point
 MAX_GLOSSY_SAMPLES = 256        # rays per rough hit; their keys keep 9 bits (core/reference/glossy.py)
+MAX_MOTION_STEPS = 1024       # transforms per moving camera or instance over the shutter
+MAX_TIME_SAMPLES = 1024       # time slices of one render (core/scene/motion.py)
 MAX_VOLUME_STEPS = 1024        # distances marched per ray segment in a scattering medium
 # The integrator recurses once per wavefront generation (core/integrator/tracer.py); 256 bounces
 # plus its 64 free index-matched crossings stay far below Python's recursion limit.

@@ -13,6 +13,7 @@ from .limits import (
     MAX_GLOSSY_SAMPLES,
     MAX_SAMPLES,
     MAX_SEED,
+    MAX_TIME_SAMPLES,
     MAX_VOLUME_STEPS,
 )
 from .optics import FRESNEL_MODELS
@@ -68,6 +69,9 @@ class RenderSettings:
     # Stratified distances along each ray segment inside a scattering medium, each with a
     # shadow ray per light (core/wavefront/inscatter.py); unused without one.
     volume_steps: int = 8
+    # Instants of the shutter a scene with motion is rendered at, at most: the samples are
+    # shared among min(time_samples, samples) time slices (core/scene/motion.py).
+    time_samples: int = 16
 
     def validate(self) -> None:
         def whole(name, low, high=None):
@@ -87,6 +91,7 @@ class RenderSettings:
         whole("chunk_size", 1, MAX_CHUNK_SIZE)
         whole("max_samples", 1, MAX_SAMPLES)
         whole("volume_steps", 1, MAX_VOLUME_STEPS)
+        whole("time_samples", 1, MAX_TIME_SAMPLES)
         whole("memory_limit", 0)
         for name in ("adaptive_threshold", "cutoff", "offset_epsilon", "target_error",
                      "time_budget", "time_limit"):

@@ -22,7 +22,7 @@ from typing import Callable, Iterable, Iterator
 
 import numpy as np
 
-from ..integrator.render import render
+from ..integrator.shutter import render
 from ..io.bundle import bundle_bytes, load_bundle_with_settings, read_manifest, write_bundle_bytes
 from ..settings import RenderSettings
 from . import worker_check

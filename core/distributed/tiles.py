@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import SettingsError
 from ..integrator.presets import preset_settings
-from ..integrator.render import render
+from ..integrator.shutter import render
 from ..wavefront.adaptive import NEIGHBOUR_REACH
 
 HALO = NEIGHBOUR_REACH     # what adaptive anti-aliasing looks across

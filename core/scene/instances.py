@@ -204,6 +204,17 @@ class Instances:
             material_count=np.concatenate(counts) if counts else np.zeros(0, np.int32),
             names=[n for x in g for n in x["names"]])
 
+    def moved(self, matrices: np.ndarray) -> "Instances":
+        """The same instances drawn by `matrices` (K, 4, 4) instead (core/scene/motion.py):
+        a new Instances; this one is unchanged."""
+        out = Instances()
+        row = 0
+        for x in self._groups:
+            k = len(x["mesh"])
+            out._groups.append(dict(x, matrix=np.ascontiguousarray(matrices[row:row + k])))
+            row += k
+        return out
+
     def groups(self):
         """(mesh, matrices, materials or None, random, color, pass_index, names) per group."""
         for x in self._groups:

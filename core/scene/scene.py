@@ -17,6 +17,7 @@ from .environment import EnvironmentTexture
 from .instances import Instances
 from .lights import AreaLight, Light, PointLight, SpotLight, SunLight
 from .material import Material
+from .motion import Motion
 from .volume import Volume, checked_volume
 
 LIGHT_TYPES = (PointLight, SpotLight, SunLight, AreaLight)
@@ -150,6 +151,7 @@ class Scene:
     camera: Camera | None = None
     world: World = field(default_factory=World)
     instances: Instances = field(default_factory=Instances)   # core/scene/instances.py
+    motion: Motion | None = None    # what moves over the shutter (core/scene/motion.py)
 
     # -- materials ---------------------------------------------------------------------------
     def add_material(self, material: Material) -> int:
@@ -287,6 +289,11 @@ class Scene:
         if not isinstance(self.world, World):
             raise SceneError(f"scene.world must be a core.World, got {type(self.world).__name__}")
         self._check_resolution()
+        if self.motion is not None:
+            if not isinstance(self.motion, Motion):
+                raise SceneError(f"scene.motion must be a core Motion, got "
+                                 f"{type(self.motion).__name__}")
+            self.motion.check_against(self)
         _within_reach(self.camera.position, "camera: position")
         for i, light in enumerate(self.lights):
             if hasattr(light, "position"):

@@ -1,0 +1,168 @@
+"""Motion blur (core/scene/motion.py, core/integrator/shutter.py): the shutter's time slices,
+their transforms, and the smeared image against the sharp instants it averages."""
+import numpy as np
+import pytest
+
+import core
+from core.integrator.shutter import SLICE_SEED_STRIDE, slice_count, slice_samples
+from core.scene.generators import uv_sphere
+from core.scene.motion import Motion, interpolate, inverse_cdf
+
+W, H = 64, 32
+
+
+def translation(x, y=0.0, z=0.0):
+    m = np.eye(4)
+    m[:3, 3] = (x, y, z)
+    return m
+
+
+def rotation_z(angle):
+    m = np.eye(4)
+    c, s = np.cos(angle), np.sin(angle)
+    m[:2, :2] = [[c, -s], [s, c]]
+    return m
+
+
+def moving_sphere_scene(x0=-1.5, x1=1.5):
+    """A white sphere (radius 0.5, instanced) sliding from x0 to x1 over the shutter, seen
+    by an orthographic camera under a sun, on black."""
+    scene = core.Scene()
+    white = scene.add_material(core.Material(diffuse=0.8, ambient=0.0))
+    v, t, n, uv = uv_sphere(radius=0.5, segments=24, rings=12)
+    mesh = scene.add_mesh(v, t, white, normals=n, uvs=uv)
+    scene.add_instance(mesh, translation(0.0))
+    scene.add_light(core.SunLight(direction=(0, 1, -0.3), strength=3.0))
+    scene.camera = core.Camera(position=(0, -5, 0), forward=(0, 1, 0), up=(0, 0, 1),
+                               projection="orthographic", ortho_height=2.0, width=W, height=H)
+    scene.motion = Motion(times=[0.0, 1.0], instances={0: [translation(x0), translation(x1)]})
+    return scene
+
+
+def settings(**kw):
+    base = dict(samples=8, time_samples=8, threads=2)
+    base.update(kw)
+    return core.RenderSettings(**base)
+
+
+def sharp_at(scene, t, s):
+    return core.render(scene.motion.scene_at(scene, t), s).image
+
+
+def test_blur_is_the_mean_of_the_sharp_instants_it_samples():
+    scene = moving_sphere_scene()
+    blurred = core.render(scene, settings())
+    times = scene.motion.slice_times(8)
+    assert blurred.stats["time_slices"]["count"] == 8
+    assert np.allclose(blurred.stats["time_slices"]["times"], (np.arange(8) + 0.5) / 8)
+    sharp = [sharp_at(scene, t, settings(samples=1, seed=SLICE_SEED_STRIDE * k))
+             for k, t in enumerate(times)]
+    assert np.allclose(blurred.image, np.mean(sharp, axis=0), atol=1e-6)
+
+
+def test_smear_covers_the_swept_path_and_keeps_the_mean():
+    """Orthographic, a sun: each instant covers as many pixels as another, so the smeared
+    image's mean is the sharp one's; the smear spans the path, thinner towards its ends."""
+    scene = moving_sphere_scene()
+    blurred = core.render(scene, settings(samples=32, time_samples=32)).image
+    sharp = sharp_at(scene, 0.5, settings(samples=32))
+    assert abs(blurred[..., :3].mean() / sharp[..., :3].mean() - 1) < 0.02
+    row = blurred[H // 2, :, :3].mean(axis=1)
+    lit = np.flatnonzero(row > 1e-3)
+    # The path's x from -2 to 2 (centre ±1.5, radius 0.5) is the whole width of 4 units.
+    assert lit[0] <= 2 and lit[-1] >= W - 3
+    sharp_row = sharp[H // 2, :, :3].mean(axis=1)
+    assert np.count_nonzero(sharp_row > 1e-3) < W // 3     # the sharp one is a disc
+    assert row[W // 2] > 0 and row[W // 2] < sharp_row[W // 2]    # spread, dimmer
+
+
+def test_a_shutter_that_moves_nothing_renders_the_sharp_image():
+    scene = moving_sphere_scene(0.0, 0.0)
+    assert not scene.motion.moves
+    still = core.render(scene, settings())
+    scene.motion = None
+    assert np.array_equal(still.image, core.render(scene, settings()).image)
+    assert "time_slices" not in still.stats
+
+
+@pytest.mark.parametrize("backend", ["numba"])
+def test_both_back_ends_agree_on_a_smear(backend, monkeypatch):
+    scene = moving_sphere_scene()
+    monkeypatch.setenv("WHITTED_BACKEND", "numpy")
+    a = core.render(scene, settings())
+    monkeypatch.setenv("WHITTED_BACKEND", backend)
+    b = core.render(scene, settings())
+    assert a.stats["backend"] == "numpy" and b.stats["backend"] == backend
+    assert a.stats["rays"] == b.stats["rays"]
+    assert np.allclose(a.image, b.image, rtol=1e-6, atol=1e-6)
+
+
+def test_a_moving_camera_smears_a_still_sphere_as_the_sphere_moving_back():
+    scene = moving_sphere_scene(0.0, 0.0)
+    cam = np.eye(4)
+    cam[:3, :3] = np.column_stack([(1, 0, 0), (0, 0, 1), (0, -1, 0)])  # looks down +Y
+    steps = []
+    for x in (1.5, -1.5):
+        m = cam.copy()
+        m[:3, 3] = (x, -5, 0)
+        steps.append(m)
+    scene.motion = Motion(times=[0, 1], camera=steps)
+    moving_camera = core.render(scene, settings()).image
+    moving_sphere = core.render(moving_sphere_scene(), settings()).image
+    # The same relative motion; the sun's shading of an orthographic view is the same.
+    assert np.abs(moving_camera - moving_sphere).max() < 1e-5
+
+
+def test_rotation_between_steps_keeps_the_size():
+    m = interpolate(np.array([0.0, 1.0]), np.array([rotation_z(0), rotation_z(np.pi / 2)]),
+                    0.5)
+    assert np.allclose(m[:3, :3], rotation_z(np.pi / 4)[:3, :3])
+    scaled = np.diag([2.0, 2.0, 2.0, 1.0])
+    m = interpolate(np.array([0.0, 1.0]), np.array([np.eye(4), scaled @ rotation_z(1.0)]), 0.5)
+    assert np.isclose(np.linalg.det(m[:3, :3]), 1.5 ** 3)
+
+
+def test_the_shutter_curve_weighs_the_instants():
+    assert np.allclose(inverse_cdf(np.array([1.0, 1.0]), np.array([0.25, 0.5])), [0.25, 0.5])
+    # A ramp opening linearly: CDF x², so the weight's median is at 1/√2.
+    assert np.isclose(inverse_cdf(np.array([0.0, 1.0]), np.array([0.5]))[0], 2 ** -0.5)
+    # A shutter shut before 0.2 and after 0.8 (points every 0.2, linear between) samples
+    # only between, symmetrically.
+    middle = np.array([0, 0, 1, 1, 0, 0], float)
+    times = Motion(times=[0, 1], curve=middle).slice_times(6)
+    assert times.min() > 0.2 and times.max() < 0.8
+    assert np.allclose(times + times[::-1], 1.0)
+
+
+def test_samples_are_shared_among_slices():
+    assert slice_count(settings(samples=4, time_samples=16)) == 4
+    assert slice_samples(10, 4) == [3, 3, 2, 2]
+    result = core.render(moving_sphere_scene(), settings(samples=10, time_samples=4))
+    assert result.stats["samples_per_pixel"] == 10
+    assert result.passes["samples"].min() == 10
+
+
+@pytest.mark.parametrize("kwargs,message", [
+    (dict(times=[0.5, 0.5], instances={0: [np.eye(4)] * 2}), "increase strictly"),
+    (dict(times=[0, 1.5]), r"lie in \[0, 1\]"),
+    (dict(times=[0, 1], instances={0: [np.eye(4)]}), r"expected shape \(2, 4, 4\)"),
+    (dict(times=[0, 1], instances={-1: [np.eye(4)] * 2}), "instance index"),
+    (dict(times=[0, 1], camera=[np.eye(4), np.full((4, 4), np.nan)]), "step"),
+    (dict(times=[0, 1], curve=[1, -1]), ">= 0"),
+    (dict(times=[0, 1], curve=[0, 0]), "never opens"),
+])
+def test_bad_motion_is_refused_by_name(kwargs, message):
+    with pytest.raises(core.SceneError, match=message):
+        Motion(**kwargs)
+
+
+def test_motion_of_a_missing_instance_is_refused():
+    scene = moving_sphere_scene()
+    scene.motion = Motion(times=[0, 1], instances={3: [np.eye(4)] * 2})
+    with pytest.raises(core.SceneError, match=r"instances\[3\] names no instance"):
+        core.render(scene, settings())
+
+
+def test_bad_time_samples_is_refused():
+    with pytest.raises(core.SettingsError, match="time_samples"):
+        core.render(moving_sphere_scene(), settings(time_samples=0))
