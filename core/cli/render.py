@@ -111,6 +111,8 @@ def add_render_command(sub) -> None:
                    help="shadow rays towards the world per shading point (a world that lights)")
     r.add_argument("--volume-steps", type=whole_number,
                    help="distances marched per ray segment in a scattering medium")
+    r.add_argument("--time-samples", type=whole_number,
+                   help="time slices of the shutter, at most, for a scene with motion")
     r.add_argument("--adaptive", type=decimal_number, metavar="THRESHOLD",
                    help="adaptive anti-aliasing: refine pixels whose samples differ by more")
     r.add_argument("--max-samples", type=whole_number,
@@ -160,6 +162,7 @@ def settings_from_args(file_defaults: dict, args) -> RenderSettings:
                         ("area_samples", args.area_samples),
                         ("world_samples", getattr(args, "world_samples", None)),
                         ("volume_steps", getattr(args, "volume_steps", None)),
+                        ("time_samples", getattr(args, "time_samples", None)),
                         ("adaptive_threshold", args.adaptive),
                         ("max_samples", args.max_samples),
                         ("memory_limit", getattr(args, "memory_limit", None)),

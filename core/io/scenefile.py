@@ -27,6 +27,7 @@ from ..scene.generators import GENERATORS, check_generated_total
 from ..scene.image import TextureUnusable
 from ..scene.lights import AreaLight, PointLight, SpotLight, SunLight
 from ..scene.material import CheckerTexture, ImageTexture, Material
+from ..scene.motion import Motion
 from ..scene.scene import WORLD_VISIBILITY, Scene, World
 from ..scene.volume import Volume
 from .pathcheck import file_kind, name_problem, os_phrase
@@ -219,6 +220,8 @@ class _Loader:
             self.attempt(f"lights[{i}] ({spec['type']})", self.light, scene, spec)
         scene.camera = self.attempt("", self.camera, doc["camera"])
         scene.world = self.attempt("", self.world, doc.get("world", {}))
+        if "motion" in doc:
+            scene.motion = self.attempt("", self.motion, doc["motion"])
         if not self.problems:
             self.attempt("", scene.validate)
         if self.problems:
@@ -353,6 +356,16 @@ class _Loader:
         scene.add_instance(mesh, spec["matrix"], materials, random=spec.get("random", 0.0),
                            color=spec.get("color"), pass_index=spec.get("pass_index", 0),
                            name=spec.get("name", ""), label=i)
+
+    def motion(self, spec: dict) -> Motion:
+        instances = {}
+        for i, entry in enumerate(spec.get("instances", [])):
+            if entry["instance"] in instances:
+                raise SceneError(f"motion: instances[{i}]: instance {entry['instance']} "
+                                 f"is given twice")
+            instances[entry["instance"]] = entry["matrices"]
+        return Motion(times=spec["times"], camera=spec.get("camera"), instances=instances,
+                      curve=spec.get("curve"))
 
     def light(self, scene: Scene, spec: dict) -> None:
         args = {k: v for k, v in spec.items() if k != "type"}
@@ -528,6 +541,20 @@ def scene_document(scene: Scene, base: Path | None = None) -> dict:
     }
     if scene.instances:
         doc["instances"] = _instances_doc(scene, names)
+    if scene.motion is not None:
+        doc["motion"] = _motion_doc(scene.motion)
+    return doc
+
+
+def _motion_doc(motion: Motion) -> dict:
+    doc = {"times": _list(motion.times)}
+    if motion.curve is not None:
+        doc["curve"] = _list(motion.curve)
+    if motion.camera is not None:
+        doc["camera"] = _list(motion.camera)
+    if motion.instances:
+        doc["instances"] = [{"instance": k, "matrices": _list(m)}
+                            for k, m in sorted(motion.instances.items())]
     return doc
 
 

@@ -166,3 +166,41 @@ def test_motion_of_a_missing_instance_is_refused():
 def test_bad_time_samples_is_refused():
     with pytest.raises(core.SettingsError, match="time_samples"):
         core.render(moving_sphere_scene(), settings(time_samples=0))
+
+
+def test_motion_survives_scene_files_and_bundles(tmp_path):
+    scene = moving_sphere_scene()
+    scene.motion = Motion(times=[0, 0.5, 1], curve=[0.2, 1, 0.2],
+                          instances={0: [translation(-1), translation(0), translation(1.5)]},
+                          camera=[np.eye(4)] * 3)
+    scene.camera = core.Camera(position=(0, 0, 5), forward=(0, 0, -1), up=(0, 1, 0),
+                               projection="orthographic", ortho_height=2.0, width=W, height=H)
+    s = settings(samples=4, time_samples=4)
+    want = core.render(scene, s).image
+    loaded = core.load_scene(core.save_scene(scene, tmp_path / "moving.json"))
+    assert np.allclose(loaded.motion.curve, [0.2, 1, 0.2])
+    assert np.array_equal(core.render(loaded, s).image, want)
+    core.save_bundle(scene, tmp_path / "bundle", s)
+    from core.io.bundle import load_bundle_with_settings
+    bundled, bundle_settings = load_bundle_with_settings(tmp_path / "bundle")
+    assert bundle_settings["time_samples"] == 4
+    assert np.array_equal(core.render(bundled, s).image, want)
+
+
+@pytest.mark.parametrize("motion,message", [
+    ({"times": [0, 2]}, "motion.times"),
+    ({"times": [0, 1], "instances": [{"instance": 0, "matrices": [np.eye(4).tolist()]}]},
+     r"expected shape \(2, 4, 4\)"),
+    ({"times": [0, 1], "instances": [{"instance": 5,
+                                      "matrices": [np.eye(4).tolist()] * 2}]},
+     "names no instance"),
+    ({"times": [0, 1], "speed": 3}, "speed"),
+])
+def test_bad_motion_in_a_scene_file_is_named(tmp_path, motion, message):
+    import json
+    path = core.save_scene(moving_sphere_scene(), tmp_path / "s.json")
+    doc = json.loads(path.read_text())
+    doc["motion"] = motion
+    path.write_text(json.dumps(doc))
+    with pytest.raises(core.SceneError, match=message):
+        core.load_scene(path)
