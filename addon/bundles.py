@@ -11,6 +11,7 @@ from pathlib import Path
 import bpy
 
 from ..core import RenderSettings, SceneError, save_bundle
+from ..core.integrator.shutter import slice_count
 from ..core.io.pathcheck import check_output_folder
 from .export import export_scene
 
@@ -53,7 +54,8 @@ def export_bundles(frames=None, out="//bundles", scene=None) -> list:
     try:
         for number in numbers:
             scene.frame_set(number)
-            exported = export_scene(bpy.context.evaluated_depsgraph_get())
+            exported = export_scene(bpy.context.evaluated_depsgraph_get(),
+                                    time_slices=slice_count(settings))
             for warning in exported.warnings:
                 print(f"Whitted: frame {number}: {warning}")
             if exported.window is not None:

@@ -13,6 +13,7 @@ from ..core import render as core_render
 from ..core.errors import BudgetWarning, SceneError, SceneWarning, SettingsError
 from ..core.integrator.presets import preset_settings
 from ..core.integrator.render import prepare_backend
+from ..core.integrator.shutter import slice_count
 from ..core.integrator.time_limit import check_time
 from ..core.wavefront.plan import EffectPlan
 from ..core.wavefront.stats import time_split_text
@@ -103,8 +104,10 @@ def _trace(engine, depsgraph, exported, settings):
     if not result.stats["cancelled"]:
         # Pixels refined, or passes of a target averaged: the rows shown are not the image.
         passes_run = len((result.stats.get("target") or {}).get("passes", ()))
+        slices = (result.stats.get("time_slices") or {}).get("count", 1)
         writer.finish(result.image, result.passes, cancel=engine.escape_pressed,
-                      changed=result.stats["refined_pixels"] > 0 or passes_run > 1)
+                      changed=result.stats["refined_pixels"] > 0 or passes_run > 1
+                      or slices > 1)
     elif writer.rows_written == 0:
         # Cancelled before any row was shown: Blender 5.x crashes saving a still whose
         # engine never began a result, so hand it one (black) row.
@@ -130,14 +133,16 @@ def _render(engine, depsgraph) -> None:
     scene = depsgraph.scene
     start = time.perf_counter()
     engine.update_stats("", "Whitted: exporting scene")
-    exported = export_scene(depsgraph, engine.escape_pressed)
+    settings = scene.whitted.render_settings(threads=scene.render.threads,
+                                             chunk_size=CHUNK_RAYS, targets=True)
+    # Motion blur: what moves, at the instants of the shutter the core renders.
+    exported = export_scene(depsgraph, engine.escape_pressed,
+                            time_slices=slice_count(settings), frame_set=engine.frame_set)
     # Only a final render is composited: its report also names the passes read in vain.
     exported.warnings.extend(compositor_warnings(scene, depsgraph.view_layer))
     export_seconds = time.perf_counter() - start
     for warning in exported.warnings:
         engine.report({"WARNING"}, f"Whitted: {warning}")
-    settings = scene.whitted.render_settings(threads=scene.render.threads,
-                                             chunk_size=CHUNK_RAYS, targets=True)
     with warnings.catch_warnings(record=True) as caught:     # the core's, for the report
         warnings.simplefilter("always", SceneWarning)
         warnings.simplefilter("always", BudgetWarning)

@@ -80,6 +80,11 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
         description="Distances marched along each ray segment inside a scattering volume, "
                     "with a shadow ray per light at each (only scenes with a scattering "
                     "volume trace them)")
+    time_samples: IntProperty(
+        name="Time Samples", default=_DEFAULTS.time_samples, min=1, max=1024, soft_max=64,
+        description="Instants of the shutter that Motion Blur renders, at most (never more "
+                    "than the samples, which they share): each is a render of its own, "
+                    "with its BVH built again")
     transmissive_shadows: EnumProperty(
         name="Glass Shadows", default=_DEFAULTS.transmissive_shadows.upper(),
         items=[("FILTERED", "Filtered",
@@ -144,6 +149,7 @@ class WhittedSceneSettings(bpy.types.PropertyGroup):
                               glossy_samples=self.glossy_samples,
                               world_samples=self.world_samples,
                               volume_steps=self.volume_steps,
+                              time_samples=self.time_samples,
                               transmissive_shadows=self.transmissive_shadows.lower(),
                               light_sampler=self.light_sampler.lower(),
                               threads=threads, chunk_size=chunk_size,

@@ -76,7 +76,28 @@ class WHITTED_PT_passes(WhittedPanel, bpy.types.Panel):
         layout.prop(context.scene.whitted, "effect_passes")
 
 
-CLASSES = (WHITTED_PT_sampling, WHITTED_PT_light_paths, WHITTED_PT_passes)
+class WHITTED_PT_motion_blur(WhittedPanel, bpy.types.Panel):
+    """Blender's shutter (render.motion_blur_*), as Cycles' panel shows it."""
+    bl_label = "Motion Blur"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw_header(self, context):
+        self.layout.prop(context.scene.render, "use_motion_blur", text="")
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        render = context.scene.render
+        layout.active = render.use_motion_blur
+        if hasattr(render, "motion_blur_position"):      # Blender 4.x; Cycles' before
+            layout.prop(render, "motion_blur_position", text="Position")
+        layout.prop(render, "motion_blur_shutter")
+        layout.prop(context.scene.whitted, "time_samples")
+        layout.template_curve_mapping(render, "motion_blur_shutter_curve")
+
+
+CLASSES = (WHITTED_PT_sampling, WHITTED_PT_light_paths, WHITTED_PT_motion_blur,
+           WHITTED_PT_passes)
 _opened: list = []
 
 

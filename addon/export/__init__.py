@@ -6,15 +6,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...core import Camera, Scene
+from ...core.scene.motion import Motion
 from .cache import CachedMeshCollector, Changes, ExportCache, read_changes
-from .camera import border_window, export_camera
+from .camera import border_window, export_camera, report_motion_blur
 from .emission import report_lighting
-from .instances import add_instanced
+from .instances import add_instanced, add_moving
 from .light import export_light
 from .material import export_material, image_to_texture, material_key
 from .shader_nodes import context_of, object_random
 from .shader_nodes.context import random_id_of
 from .mesh import GEOMETRY_TYPES, MeshCollector
+from .motion import instance_key, sample_motion
 from .report import CancelPoll, ExportCancelled, ExportReport
 from .world import export_world
 
@@ -93,12 +95,16 @@ class _Materials:
 
 
 def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None,
-                 camera: Camera | None = None) -> Exported:
+                 camera: Camera | None = None, time_slices: int = 0,
+                 frame_set=None) -> Exported:
     """Export the evaluated scene; raises ExportCancelled if test_break() turns True.
 
     `cache` (the viewport's) keeps meshes, materials, lights and the world of earlier
     exports that ExportCache.forget has not dropped; `camera` replaces the scene camera
-    (the viewport's view), which then need not exist.
+    (the viewport's view), which then need not exist. `time_slices` > 0 (a final render
+    with Motion Blur on) samples what moves at that many instants of the shutter,
+    through `frame_set` (the render engine's; scene.frame_set by default), and sets the
+    frame back (addon/export/motion.py); 0 renders the frame's instant.
     """
     bl_scene = depsgraph.scene
     report = ExportReport()
@@ -107,6 +113,11 @@ def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None
     cache.counts.clear()
     scene = Scene()
     window = None
+    sampled = None
+    if camera is None and time_slices > 0:
+        sampled = sample_motion(depsgraph, time_slices, report, frame_set)
+    elif camera is None:
+        report_motion_blur(bl_scene, report)
     if camera is None:
         scene.camera = export_camera(bl_scene, depsgraph, report)
         window = border_window(bl_scene.render, scene.camera.width, scene.camera.height)
@@ -138,8 +149,9 @@ def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None
                 continue
             if inst.is_instance and inst.parent is not None and obj.type == "MESH":
                 mesh_parents.add(inst.parent.original.as_pointer())
+            steps = sampled.moving.get(instance_key(inst)) if sampled is not None else None
             objects += _add_geometry(meshes, materials, obj, inst.matrix_world, depsgraph,
-                                     _instance_context(inst), _instance_values(inst))
+                                     _instance_context(inst), _instance_values(inst), steps)
     for obj, matrix, context in not_meshes:
         if obj.original.as_pointer() not in mesh_parents:
             objects += _add_geometry(meshes, materials, obj, matrix, depsgraph,
@@ -152,6 +164,10 @@ def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None
         scene.add_mesh(vertices, triangles, material_ids, normals=normals, uvs=uvs,
                        name="scene geometry", colors=colors)
     add_instanced(scene, meshes, poll)
+    if sampled is not None:
+        sampled.motion.instances = add_moving(scene, meshes, poll)
+        scene.motion = Motion(times=sampled.motion.times, camera=sampled.motion.camera,
+                              instances=sampled.motion.instances, curve=sampled.motion.curve)
     report_lighting(scene, report)
     return Exported(scene, window, report.warnings, objects, scene.drawn_triangle_count,
                     len(scene.instances))
@@ -176,9 +192,9 @@ def _light(obj, matrix, cache: ExportCache, lights_now: dict, report: ExportRepo
 
 
 def _add_geometry(meshes: MeshCollector, materials: _Materials, obj, matrix, depsgraph,
-                  make_context, values) -> int:
+                  make_context, values, motion=None) -> int:
     return int(meshes.add(obj, depsgraph, matrix, materials.slots_of(obj, make_context),
-                          values))
+                          values, motion))
 
 
 def _instance_values(inst) -> tuple:

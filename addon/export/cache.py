@@ -138,6 +138,6 @@ class CachedMeshCollector(MeshCollector):
         read = len(set(self._cache) - self._known)
         if read:
             self._owner.counts["meshes"] += read
-        for key in set(self._cache) - set(self._instances):
+        for key in set(self._cache) - set(self._instances) - {m[0] for m in self.moving}:
             del self._cache[key]
         return super().merged()

@@ -60,7 +60,6 @@ def export_camera(scene, depsgraph, report: ExportReport) -> Camera:
         report.warn(f"camera {obj.name!r}", "non-square pixel aspect is not supported; "
                     "square pixels are rendered")
     cam = obj.data if obj.type == "CAMERA" else NON_CAMERA_DEFAULTS
-    report_motion_blur(scene, report)
     matrix = obj.matrix_world
     frame = dict(position=tuple(matrix.translation),
                  forward=tuple(-matrix.col[2].xyz), up=tuple(matrix.col[1].xyz),
@@ -113,9 +112,10 @@ def _focus_distance(dof, obj, depsgraph) -> float:
 
 
 def report_motion_blur(scene, report: ExportReport) -> None:
-    """Motion blur is not simulated: say so when it is on and something is animated (an
+    """An export of the frame's instant alone (a material preview, or a caller that asked
+    for no time slices) while Motion Blur is on: say so when something is animated (an
     object, its data or its shape keys with an action or drivers: a cheap test that needs
-    no frame change)."""
+    no frame change). A final render samples the shutter (addon/export/motion.py)."""
     if not scene.render.use_motion_blur:
         return
     moving = [o.name for o in scene.objects if _animated(o)]

@@ -46,6 +46,20 @@ def add_instanced(scene, collector, poll) -> int:
     return count
 
 
+def add_moving(scene, collector, poll) -> dict:
+    """Every use that moves over the shutter as a core mesh and one instance of it;
+    returns {core instance index: its (S, 4, 4) matrices} for core Motion."""
+    steps = {}
+    for key, matrix, table, values, motion in collector.moving:
+        poll.now()
+        local = collector._cache[key]
+        used, slot_of = np.unique(local.slots, return_inverse=True)
+        effect = _slot_effect(local, table, used)
+        _add_mesh_and_instances(scene, local, slot_of, [(matrix, effect, values)], key)
+        steps[len(scene.instances) - 1] = motion
+    return steps
+
+
 def _add_mesh_and_instances(scene, local: LocalMesh, slot_of, members, key) -> None:
     first = members[0][1]
     materials = first[slot_of].astype(np.int32)
