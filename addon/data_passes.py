@@ -4,7 +4,10 @@ Blender's Denoise node reads (Cycles writes them under View Layer → Passes →
 Denoising Data).
 
 - Position: the first hit's world position, averaged over the pixel's samples, 0 on sky;
-- Vector: 0 everywhere (Whitted renders the frame's instant: nothing moves in it);
+- Vector: 0 everywhere. With Motion Blur on this is what Cycles 4.5 writes too (measured:
+  its Vector pass of a moving sphere is 0 then); with Motion Blur off Cycles writes the
+  motion towards the neighbouring frames, which Whitted does not compute: reported when
+  something is animated (vector_warnings);
 - Denoising Normal: the Normal pass (world space, the first hit's shading normal);
 - Denoising Albedo: Diffuse + Glossy + Transmission Color of the first hit, clipped to
   [0, 1] (Cycles follows perfect mirrors to the next surface's albedo; Whitted stops at
@@ -16,6 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .export.camera import _animated
+
 # name, channels, chan_id, kind (as Cycles registers them)
 VECTOR = ("Vector", 4, "XYZW", "VECTOR")
 POSITION = ("Position", 3, "XYZ", "VECTOR")
@@ -25,6 +30,17 @@ DENOISING = (("Denoising Normal", 3, "XYZ", "VECTOR"), ("Denoising Albedo", 3, "
 
 def wants_vector(view_layer) -> bool:
     return bool(getattr(view_layer, "use_pass_vector", False))
+
+
+def vector_warnings(scene, view_layer) -> list[str]:
+    """The Vector pass is 0: say so where Cycles' would not be (module docstring)."""
+    if not wants_vector(view_layer) or scene.render.use_motion_blur:
+        return []
+    moving = [o.name for o in scene.objects if _animated(o)]
+    if not moving:
+        return []
+    return [f"view layer {view_layer.name!r}: the Vector pass is 0: motion vectors are not "
+            f"computed ({moving[0]!r} is animated; Cycles writes them with Motion Blur off)"]
 
 
 def wants_position(view_layer) -> bool:

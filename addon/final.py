@@ -140,6 +140,7 @@ def _render(engine, depsgraph) -> None:
                             time_slices=slice_count(settings), frame_set=engine.frame_set)
     # Only a final render is composited: its report also names the passes read in vain.
     exported.warnings.extend(compositor_warnings(scene, depsgraph.view_layer))
+    exported.warnings.extend(data_passes.vector_warnings(scene, depsgraph.view_layer))
     export_seconds = time.perf_counter() - start
     for warning in exported.warnings:
         engine.report({"WARNING"}, f"Whitted: {warning}")

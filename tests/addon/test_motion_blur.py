@@ -183,3 +183,19 @@ def test_a_turning_cube_blurs_as_in_cycles(scene, tmp_path):
     # Not a sharp square: the corners' sweep leaves a soft rim between 10 % and 90 %.
     row = ours[24, :, 0]
     assert np.count_nonzero((row > 0.1 * row.max()) & (row < 0.9 * row.max())) >= 4
+
+
+def test_the_zero_vector_pass_is_named_only_where_cycles_writes_one(scene):
+    """Cycles 4.5 writes its Vector pass as 0 with Motion Blur on (measured on a moving
+    sphere), as Whitted does; with it off it writes the motion, which Whitted does not."""
+    from whitted.addon.data_passes import vector_warnings
+    sliding_sphere(scene)
+    layer = bpy.context.view_layer
+    layer.use_pass_vector = True
+    assert vector_warnings(scene, layer) == []
+    scene.render.use_motion_blur = False
+    assert vector_warnings(scene, layer) == [
+        "view layer 'ViewLayer': the Vector pass is 0: motion vectors are not computed "
+        "('Sphere' is animated; Cycles writes them with Motion Blur off)"]
+    layer.use_pass_vector = False
+    assert vector_warnings(scene, layer) == []
