@@ -58,7 +58,8 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
            on_chunk: ChunkCallback | None = None,
            window: tuple[int, int, int, int] | None = None,
            notify: Callable[[str], None] | None = None,
-           passes=None, geometry=None, keep_geometry: bool = False) -> RenderResult:
+           passes=None, geometry=None, keep_geometry: bool = False,
+           sample_block: tuple[int, int] | None = None) -> RenderResult:
     """Render `scene`, or only the pixel `window` (x0, y0, x1, y1) of it, row 0 at the top.
 
     progress(done_pixels, total_pixels) and on_chunk are called after each chunk, on the
@@ -71,7 +72,9 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     planes and materials (only the camera and the settings may differ), used instead of
     building the BVH again: the viewport's levels share one (keep_geometry=True returns
     it in the result; such a result cannot be pickled). One built by another back end or
-    for another offset_epsilon is not used.
+    for another offset_epsilon is not used. sample_block (first, total) makes this
+    render's samples samples first … first + samples − 1 of `total` per pixel,
+    stratified over all of them (a shutter's time slice, core/integrator/shutter.py).
     """
     start = time.perf_counter()
     settings = settings or RenderSettings()
@@ -85,6 +88,7 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     if geometry is None:          # a handed-over BVH: the same shapes, already checked
         warn_if_nested_too_deep(scene)
     window = check_window(window, scene.camera.width, scene.camera.height)
+    check_sample_block(sample_block, settings.samples)
     kept = check_passes(passes)
     # Before any work: the estimated time and peak memory must fit (a smaller chunk for
     # memory, or an error).
@@ -93,7 +97,8 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
     settings = fit_budget(scene, settings, pixels, None if passes is None else kept)
     kernels = prepare_backend(notify)
     allocator.keep_freed_memory()
-    job = _RenderJob(scene, settings, window, progress, cancel, on_chunk, kept, geometry)
+    job = _RenderJob(scene, settings, window, progress, cancel, on_chunk, kept, geometry,
+                     sample_block)
     with ThreadPoolExecutor(max_workers=max(job.threads, 1)) as pool:
         # one thread: no hand-offs
         dispatch = partial(in_flight_map, pool, job) if job.threads > 1 else map
@@ -143,6 +148,17 @@ def in_flight_map(pool, job, fn, items):
         submit_next()
 
 
+def check_sample_block(block, samples: int) -> None:
+    if block is None:
+        return
+    first, total = block
+    if not (isinstance(first, int) and isinstance(total, int) and 0 <= first
+            and first + samples <= total):
+        raise SettingsError(f"render: sample_block {block!r} must be (first, total) whole "
+                            f"numbers with 0 <= first and first + samples ({samples}) <= "
+                            f"total")
+
+
 def reusable(geometry, geometry_class, settings: RenderSettings) -> bool:
     """A handed-over geometry serves only the back end and ray offset it was built for."""
     return (type(geometry) is geometry_class
@@ -153,9 +169,10 @@ class _RenderJob:
     """One render's film, counters and adaptive state, filled pass by pass."""
 
     def __init__(self, scene, settings, window, progress, cancel, on_chunk, passes,
-                 geometry=None):
+                 geometry=None, sample_block=None):
         self.scene, self.settings, self.window = scene, settings, window
         self.geometry = geometry
+        self.sample_block = sample_block
         self.progress, self.cancel, self.on_chunk = progress, cancel, on_chunk
         self.kept = passes
         self.counters = Counters()
@@ -180,8 +197,9 @@ class _RenderJob:
             except BuildCancelled:
                 self.cancelled = True
                 return None
-        return Tracer(stages(self.scene, self.settings, self.geometry, self.plan, self.window),
-                      self.settings, self.plan, light_passes="light" in self.kept,
+        staged = stages(self.scene, self.settings, self.geometry, self.plan, self.window)
+        staged.sample_block = self.sample_block
+        return Tracer(staged, self.settings, self.plan, light_passes="light" in self.kept,
                       position="position" in self.kept)
 
     def run(self, job):

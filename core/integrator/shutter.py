@@ -2,7 +2,9 @@
 
 core/scene/motion.py says what moves and at which instants the slices sit. Here: slice k
 is one ordinary render (core/integrator/render.py) of the scene as it stands at its
-instant, with its share of the samples and a seed of its own; the slices are averaged by
+instant, with its share of the samples: a block of the pixel's samples (render's
+sample_block), so that the slices' pixel jitter and light samples are the strata and keys
+of one render of all the samples, each block at its instant. The slices are averaged by
 their pixels' sample counts (core/integrator/combine.py), as a target's passes are. So
 every ray of one sample sees one instant, and both back ends trace exactly what they trace
 without motion. The price: each slice builds its BVH again (the instances moved) and pays
@@ -15,17 +17,12 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 
-from ..limits import MAX_SEED
 from ..scene.scene import Scene
 from ..settings import RenderSettings
 from .combine import combine
 from .render import RenderResult
 from .render import render as render_instant
 from .time_limit import check_time
-
-# Seeds of slice k are seed + SLICE_SEED_STRIDE·k: a target's passes take seed + pass, so
-# no slice of one pass shares its pixel jitter with a slice of another.
-SLICE_SEED_STRIDE = 7919
 
 
 def slice_count(settings: RenderSettings) -> int:
@@ -61,13 +58,15 @@ def render_slices(scene, motion, settings: RenderSettings, *, progress=None, can
     count = slice_count(settings)
     times = motion.slice_times(count)
     shares = slice_samples(settings.samples, count)
-    results = []
+    results, first = [], 0
     for k, (t, samples) in enumerate(zip(times, shares)):
         step = None if progress is None else \
             (lambda done, total, k=k: progress(k * total + done, count * total))
         results.append(render_instant(motion.scene_at(scene, float(t)),
-                                      slice_settings(settings, samples, k),
-                                      progress=step, cancel=cancel, **kwargs))
+                                      slice_settings(settings, samples), progress=step,
+                                      cancel=cancel, sample_block=(first, settings.samples),
+                                      **kwargs))
+        first += samples
         if results[-1].stats["cancelled"]:
             break
     out = combine(results, shares[:len(results)])
@@ -77,11 +76,10 @@ def render_slices(scene, motion, settings: RenderSettings, *, progress=None, can
     return out
 
 
-def slice_settings(settings: RenderSettings, samples: int, k: int) -> RenderSettings:
-    """Slice k's settings: its samples (adaptive refinement scaled alike) and its seed."""
-    seed = (settings.seed + SLICE_SEED_STRIDE * k) % (MAX_SEED + 1)
+def slice_settings(settings: RenderSettings, samples: int) -> RenderSettings:
+    """A slice's settings: its samples, adaptive refinement scaled alike."""
     extra = {}
     if settings.adaptive_threshold > 0:
         scaled = round(settings.max_samples * samples / settings.samples)
         extra["max_samples"] = max(samples + 1, scaled)
-    return replace(settings, samples=samples, seed=seed, **extra)
+    return replace(settings, samples=samples, **extra)

@@ -60,22 +60,26 @@ def lens_strata(key, r0, spp, salt, values, strata):
 
 
 @kernel
-def camera_rays(pixels, spp, stage_bits, x0, y0, window_width, image_width, image_height,
-                centred, salt_x, salt_y, position, forward, right, up, half_w, half_h,
-                shift_x, shift_y, perspective, clip_start, clip_end, lens, lens_salts):
+def camera_rays(pixels, spp, first, total, stage_bits, x0, y0, window_width, image_width,
+                image_height, centred, salt_x, salt_y, position, forward, right, up, half_w,
+                half_h, shift_x, shift_y, perspective, clip_start, clip_end, lens, lens_salts):
+    """spp rays per pixel: samples first … first + spp − 1 of `total`, stratified over
+    all `total` (a shutter slice's share; first 0, total spp otherwise)."""
     n = len(pixels) * spp
     o = np.empty((n, 3))
     d = np.empty((n, 3))
     tmax = np.empty(n)
     key = np.empty(n, np.uint64)
-    cols, rows = grid_shape(spp)
+    cols, rows = grid_shape(spp)             # the lens strata: this render's samples
+    pcols, prows = grid_shape(total)         # the pixel strata: all of the pixel's
     shift_scale = 2 * max(half_w, half_h)
     strata, values = np.empty(spp, np.int64), np.empty(spp)     # reused pixel to pixel
     for a in range(len(pixels)):
         px = x0 + pixels[a] % window_width
         py = y0 + pixels[a] // window_width
         for which in range(spp):
-            key[a * spp + which] = np.uint64((py * image_width + px) * spp + which) | stage_bits
+            key[a * spp + which] = np.uint64((py * image_width + px) * total + first
+                                             + which) | stage_bits
         if lens[0] > 0:
             lens_strata(key, a * spp, spp, lens_salts[2], values, strata)
         for which in range(spp):
@@ -83,8 +87,8 @@ def camera_rays(pixels, spp, stage_bits, x0, y0, window_width, image_width, imag
             if centred:
                 fx = fy = 0.5
             else:
-                fx = (which % cols + uniform(key[r], salt_x)) / cols
-                fy = (which // cols + uniform(key[r], salt_y)) / rows
+                fx = ((first + which) % pcols + uniform(key[r], salt_x)) / pcols
+                fy = ((first + which) // pcols + uniform(key[r], salt_y)) / prows
             sx = (2 * (px + fx) / image_width - 1) * half_w + shift_x * shift_scale
             sy = (1 - 2 * (py + fy) / image_height) * half_h + shift_y * shift_scale
             along = 1.0

@@ -341,9 +341,11 @@ class NumbaStages(NumpyStages):
         cam = self.camera
         x0, y0, x1, _ = self.window
         half_w, half_h = cam.view_half_extent
+        first, total = self.sample_block if self.sample_block and not stage else (0, spp)
         o, d, tmax, key = kcamera.camera_rays(
-            pixels.astype(np.int64), spp, np.uint64(stage) << np.uint64(STAGE_BIT), x0, y0,
-            x1 - x0, cam.width, cam.height, spp == 1 and not stage,
+            pixels.astype(np.int64), spp, first, total,
+            np.uint64(stage) << np.uint64(STAGE_BIT), x0, y0,
+            x1 - x0, cam.width, cam.height, total == 1 and not stage,
             *map(np.uint64, self.camera_salts), cam.position,
             cam.forward, cam.right, cam.up, half_w, half_h, cam.shift_x, cam.shift_y,
             cam.projection == "perspective", cam.clip_start, cam.clip_end, *self.lens)

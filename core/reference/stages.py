@@ -49,6 +49,10 @@ STAGE_BIT = 56
 class NumpyStages:
     name = "numpy"
     light_passes = False      # the tracer sets it: shadow rays then say their highlight share
+    # (first, total): this render's camera samples are samples first … first + spp − 1 of
+    # `total` per pixel, stratified over all of them (a shutter's time slice,
+    # core/integrator/shutter.py); None: spp of spp. render() sets it.
+    sample_block: tuple[int, int] | None = None
     geometry_class = Geometry
     buffers_class = SampleBuffers
     film_class = Film
@@ -90,13 +94,14 @@ class NumpyStages:
         px = x0 + local % (x1 - x0)
         py = y0 + local // (x1 - x0)
         which = np.tile(np.arange(spp, dtype=np.int64), len(pixels))
-        key = ((py * self.camera.width + px) * spp + which).astype(np.uint64)
+        first, total = self.sample_block if self.sample_block and not stage else (0, spp)
+        key = ((py * self.camera.width + px) * total + first + which).astype(np.uint64)
         key |= np.uint64(stage) << np.uint64(STAGE_BIT)
-        if spp == 1 and not stage:
+        if total == 1 and not stage:
             fx = fy = np.full(len(local), 0.5)
         else:
             seed = self.settings.seed
-            fx, fy = stratified(which, spp, uniform(key, DIM_PIXEL_X, seed),
+            fx, fy = stratified(first + which, total, uniform(key, DIM_PIXEL_X, seed),
                                 uniform(key, DIM_PIXEL_Y, seed))
         lens = (lens_samples(key, which, spp, self.settings.seed) if self.camera.has_lens
                 else (None, None))

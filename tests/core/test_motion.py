@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 import core
-from core.integrator.shutter import SLICE_SEED_STRIDE, slice_count, slice_samples
+from core.integrator.render import render as render_instant
+from core.integrator.shutter import slice_count, slice_samples
 from core.scene.generators import uv_sphere
 from core.scene.motion import Motion, interpolate, inverse_cdf
 
@@ -55,9 +56,31 @@ def test_blur_is_the_mean_of_the_sharp_instants_it_samples():
     times = scene.motion.slice_times(8)
     assert blurred.stats["time_slices"]["count"] == 8
     assert np.allclose(blurred.stats["time_slices"]["times"], (np.arange(8) + 0.5) / 8)
-    sharp = [sharp_at(scene, t, settings(samples=1, seed=SLICE_SEED_STRIDE * k))
-             for k, t in enumerate(times)]
+    sharp = [render_instant(scene.motion.scene_at(scene, t), settings(samples=1),
+                            sample_block=(k, 8)).image for k, t in enumerate(times)]
     assert np.allclose(blurred.image, np.mean(sharp, axis=0), atol=1e-6)
+
+
+def test_slices_are_blocks_of_one_render_s_samples():
+    """A shutter over which nothing in view moves gives the sharp render's pixels: the
+    slices' samples are the strata and keys of one render of all the samples."""
+    scene = moving_sphere_scene(0.0, 0.0)
+    scene.motion = Motion(times=[0, 1], instances={0: [translation(0), translation(0)]},
+                          camera=[camera_matrix(0.0), camera_matrix(1e-9)])
+    assert scene.motion.moves
+    blurred = core.render(scene, settings())
+    scene.motion = None
+    sharp = core.render(scene, settings())
+    # One sample a slice, yet jittered over the pixel as the sharp render's 8 are.
+    assert np.abs(blurred.image - sharp.image).max() < 1e-5
+
+
+def camera_matrix(x):
+    """The orthographic test camera's camera-to-world matrix, moved by x."""
+    m = np.eye(4)
+    m[:3, :3] = np.column_stack([(1, 0, 0), (0, 0, 1), (0, -1, 0)])
+    m[:3, 3] = (x, -5, 0)
+    return m
 
 
 def test_smear_covers_the_swept_path_and_keeps_the_mean():
