@@ -6,6 +6,7 @@ work is split into chunks nor on how many threads run it.
 """
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -58,6 +59,22 @@ def stratified(index: np.ndarray, n: int, u1: np.ndarray, u2: np.ndarray):
     """Point `index` of n stratified points in the unit square, jittered by (u1, u2)."""
     cols, rows = grid_shape(n)
     return (index % cols + u1) / cols, (index // cols + u2) / rows
+
+
+def stratum_stride(total: int) -> int:
+    """The stride that deals a pixel's `total` strata out to its samples in an order that
+    walks all over the pixel: the whole number nearest total / φ that is coprime to total
+    (a Fibonacci-lattice order). Sample i takes stratum i · stride mod total, so that a
+    shutter slice's block of consecutive samples is spread over the pixel, not one row of
+    it: the sample's time is not its place in the pixel."""
+    if total <= 2:
+        return 1
+    best = max(1, round(total * 0.6180339887498949))
+    for offset in range(total):
+        for candidate in (best - offset, best + offset):
+            if 1 < candidate < total and math.gcd(candidate, total) == 1:
+                return candidate
+    return 1
 
 
 # Dimension numbers: camera jitter uses 0-1; each bounce and light gets its own block.

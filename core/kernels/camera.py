@@ -60,11 +60,13 @@ def lens_strata(key, r0, spp, salt, values, strata):
 
 
 @kernel
-def camera_rays(pixels, spp, first, total, stage_bits, x0, y0, window_width, image_width,
-                image_height, centred, salt_x, salt_y, position, forward, right, up, half_w,
-                half_h, shift_x, shift_y, perspective, clip_start, clip_end, lens, lens_salts):
-    """spp rays per pixel: samples first … first + spp − 1 of `total`, stratified over
-    all `total` (a shutter slice's share; first 0, total spp otherwise)."""
+def camera_rays(pixels, spp, first, total, stride, stage_bits, x0, y0, window_width,
+                image_width, image_height, centred, salt_x, salt_y, position, forward, right,
+                up, half_w, half_h, shift_x, shift_y, perspective, clip_start, clip_end, lens,
+                lens_salts):
+    """spp rays per pixel: samples first … first + spp − 1 of `total`, sample i in stratum
+    i · stride mod total (a shutter slice's share, core.sampling.stratum_stride; first 0,
+    total spp, stride 1 otherwise)."""
     n = len(pixels) * spp
     o = np.empty((n, 3))
     d = np.empty((n, 3))
@@ -87,8 +89,9 @@ def camera_rays(pixels, spp, first, total, stage_bits, x0, y0, window_width, ima
             if centred:
                 fx = fy = 0.5
             else:
-                fx = ((first + which) % pcols + uniform(key[r], salt_x)) / pcols
-                fy = ((first + which) // pcols + uniform(key[r], salt_y)) / prows
+                stratum = (first + which) * stride % total
+                fx = (stratum % pcols + uniform(key[r], salt_x)) / pcols
+                fy = (stratum // pcols + uniform(key[r], salt_y)) / prows
             sx = (2 * (px + fx) / image_width - 1) * half_w + shift_x * shift_scale
             sy = (1 - 2 * (py + fy) / image_height) * half_h + shift_y * shift_scale
             along = 1.0

@@ -18,7 +18,13 @@ from ..reference.attributes import hit_colors
 from ..reference.glossy import glossy_salts
 from ..reference.shading import ShadingPoints
 from ..reference.stages import STAGE_BIT, NumpyStages
-from ..sampling import DIM_PIXEL_X, DIM_PIXEL_Y, dimension_salt, light_dimension
+from ..sampling import (
+    DIM_PIXEL_X,
+    DIM_PIXEL_Y,
+    dimension_salt,
+    light_dimension,
+    stratum_stride,
+)
 from ..scene.camera import DIM_LENS_PAIRING, DIM_LENS_U, DIM_LENS_V
 from ..scene.emitters import MeshLight
 from ..scene.lights import AreaLight, PointLight, SpotLight, SunLight
@@ -342,8 +348,9 @@ class NumbaStages(NumpyStages):
         x0, y0, x1, _ = self.window
         half_w, half_h = cam.view_half_extent
         first, total = self.sample_block if self.sample_block and not stage else (0, spp)
+        stride = stratum_stride(total) if self.sample_block and not stage else 1
         o, d, tmax, key = kcamera.camera_rays(
-            pixels.astype(np.int64), spp, first, total,
+            pixels.astype(np.int64), spp, first, total, stride,
             np.uint64(stage) << np.uint64(STAGE_BIT), x0, y0,
             x1 - x0, cam.width, cam.height, total == 1 and not stage,
             *map(np.uint64, self.camera_salts), cam.position,

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..arrays import rows
 from ..optics import FRESNEL_MODELS, dot
-from ..sampling import DIM_PIXEL_X, DIM_PIXEL_Y, stratified, uniform
+from ..sampling import DIM_PIXEL_X, DIM_PIXEL_Y, stratified, stratum_stride, uniform
 from ..scene.camera import lens_samples
 from ..scene.emitters import scene_lights
 from ..scene.scene import Scene
@@ -101,8 +101,9 @@ class NumpyStages:
             fx = fy = np.full(len(local), 0.5)
         else:
             seed = self.settings.seed
-            fx, fy = stratified(first + which, total, uniform(key, DIM_PIXEL_X, seed),
-                                uniform(key, DIM_PIXEL_Y, seed))
+            stride = stratum_stride(total) if self.sample_block and not stage else 1
+            fx, fy = stratified((first + which) * stride % total, total,
+                                uniform(key, DIM_PIXEL_X, seed), uniform(key, DIM_PIXEL_Y, seed))
         lens = (lens_samples(key, which, spp, self.settings.seed) if self.camera.has_lens
                 else (None, None))
         o, d, tmax = self.camera.generate_rays(px + fx, py + fy, *lens)

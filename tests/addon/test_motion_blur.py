@@ -156,9 +156,10 @@ def both(sc, tmp_path, name, whitted_samples=64, cycles_samples=256):
     return ours[..., :3], theirs[..., :3]
 
 
-# Measured (Whitted 64 samples in 32 slices, Cycles 256 samples; one run): the sphere's mean
-# 1.0011x Cycles', its band profile 2.3 % of the peak apart at most; the cube's mean 1.0007x,
-# its row and column profiles 0.9 % apart. The bounds leave room for both renders' noise.
+# Measured (Whitted 64 samples in 32 slices, Cycles 256 samples; both deterministic): the
+# sphere's mean 0.9997x Cycles', its band profile 3.2 % of the peak apart at most (2.3 % with
+# an earlier sample pattern: the samples' noise, ±2 % column to column); the cube's mean
+# 1.0004x, its row and column profiles 0.9 % apart.
 def test_a_sliding_sphere_smears_as_in_cycles(scene, tmp_path):
     sliding_sphere(scene)
     ours, theirs = both(scene, tmp_path, "sliding_sphere")

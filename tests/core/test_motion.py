@@ -61,18 +61,26 @@ def test_blur_is_the_mean_of_the_sharp_instants_it_samples():
     assert np.allclose(blurred.image, np.mean(sharp, axis=0), atol=1e-6)
 
 
-def test_slices_are_blocks_of_one_render_s_samples():
-    """A shutter over which nothing in view moves gives the sharp render's pixels: the
-    slices' samples are the strata and keys of one render of all the samples."""
+def test_one_sample_slices_are_as_good_as_a_stratified_render():
+    """Slices of one sample each take strata of the pixel's whole set (dealt out by
+    core.sampling.stratum_stride, so that a sample's time is not its place in the pixel):
+    on a shutter over which nothing in view moves, their error against a converged
+    render is a stratified 8-sample render's, not a pixel-centre render's. Measured (fixed
+    seeds, so these do not vary): 0.0037 for the slices; 0.0030 and 0.0034 for 8 stratified
+    samples of seeds 0 and 1; 0.0055 for the pixel centres."""
     scene = moving_sphere_scene(0.0, 0.0)
     scene.motion = Motion(times=[0, 1], instances={0: [translation(0), translation(0)]},
                           camera=[camera_matrix(0.0), camera_matrix(1e-9)])
     assert scene.motion.moves
-    blurred = core.render(scene, settings())
+    blurred = core.render(scene, settings()).image
+    assert core.render(scene, settings()).stats["time_slices"]["count"] == 8
     scene.motion = None
-    sharp = core.render(scene, settings())
-    # One sample a slice, yet jittered over the pixel as the sharp render's 8 are.
-    assert np.abs(blurred.image - sharp.image).max() < 1e-5
+    rms = lambda a, b: float(np.sqrt(np.mean((a[..., :3] - b[..., :3]) ** 2)))  # noqa: E731
+    reference = core.render(scene, settings(samples=256)).image
+    stratified = max(rms(core.render(scene, settings(seed=s)).image, reference) for s in (0, 1))
+    centred = rms(core.render(scene, settings(samples=1)).image, reference)
+    assert rms(blurred, reference) < 1.3 * stratified
+    assert rms(blurred, reference) < 0.8 * centred
 
 
 def camera_matrix(x):
