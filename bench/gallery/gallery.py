@@ -74,8 +74,12 @@ def render_timed(sc, path: Path) -> float:
 
 
 def export_warnings() -> list[str]:
+    """What the final render's export reports (its motion blur's time slices included)."""
     from whitted.addon.export import export_scene
-    return export_scene(bpy.context.evaluated_depsgraph_get()).warnings
+    from whitted.core.integrator.shutter import slice_count
+    sc = bpy.context.scene
+    slices = slice_count(sc.whitted.render_settings(threads=0, chunk_size=65536))
+    return export_scene(bpy.context.evaluated_depsgraph_get(), time_slices=slices).warnings
 
 
 def render_scene(name: str, module, width: int, height: int, work: Path) -> dict:
