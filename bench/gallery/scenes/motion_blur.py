@@ -52,7 +52,9 @@ def build(sc) -> None:
     sc.world.color = (0.0, 0.0, 0.0)
     sc.frame_set(1)
     sc.render.use_motion_blur = True
-    sc.render.motion_blur_position = "START"
+    # Blender 4.x keeps the position in render; 3.x in Cycles' settings.
+    owner = sc.render if hasattr(sc.render, "motion_blur_position") else sc.cycles
+    owner.motion_blur_position = "START"
     sc.render.motion_blur_shutter = 1.0
     sc.whitted.samples = 64
     sc.whitted.time_samples = 32
