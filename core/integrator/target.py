@@ -61,6 +61,7 @@ def render_to_target(scene, settings: RenderSettings, **kwargs) -> RenderResult:
                       time_limit=PILOT_SHARE * settings.time_budget or None)
     price = lambda n: extrapolate(pilot, scene, with_samples(untargeted, n), calibration)
     samples = first_samples(settings, price, time.perf_counter() - start)
+    samples = enough_for_the_shutter(scene, settings, samples)
     planned = price(samples)
     if kwargs.get("notify") is not None:
         kwargs["notify"](f"{planned.line()} with {samples} samples")
@@ -116,6 +117,16 @@ def first_samples(settings: RenderSettings, price, spent: float) -> int:
         return min(ceiling, settings.samples)
     needed = FIRST_SHARE * (error / (AIM * settings.target_error)) ** 2
     return int(min(max(math.ceil(needed), 1), ceiling))
+
+
+def enough_for_the_shutter(scene, settings: RenderSettings, samples: int) -> int:
+    """A moving scene's first pass takes time_samples samples at least (a target error
+    alone): the pilot prices one instant, and the error estimate of a pass sees its
+    samples' spread, not the strobing of too few time slices."""
+    motion = getattr(scene, "motion", None)
+    if settings.time_budget or motion is None or not motion.moves:
+        return samples
+    return min(max(samples, settings.time_samples), MAX_SAMPLES)
 
 
 def fit_samples(price, seconds: float, ceiling: int) -> int:

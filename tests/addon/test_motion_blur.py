@@ -141,7 +141,9 @@ def test_deformation_is_named_as_not_simulated(scene):
 def both(sc, tmp_path, name, whitted_samples=64, cycles_samples=256):
     sc.whitted.samples = whitted_samples
     sc.whitted.time_samples = 32
+    frame = (sc.frame_current, sc.frame_subframe)
     ours = render_pixels(sc, tmp_path, "whitted")
+    assert (sc.frame_current, sc.frame_subframe) == frame     # the engine set it back
     use_cycles_in_whitted_domain(sc, cycles_samples)
     theirs = render_pixels(sc, tmp_path, "cycles")
     sc.render.engine = "WHITTED"

@@ -235,3 +235,11 @@ def test_bad_motion_in_a_scene_file_is_named(tmp_path, motion, message):
     path.write_text(json.dumps(doc))
     with pytest.raises(core.SceneError, match=message):
         core.load_scene(path)
+
+
+def test_a_target_error_gives_a_moving_scene_its_time_slices():
+    """The pilot prices one instant; the first pass still takes time_samples samples, so
+    that the smear is not a few sharp copies."""
+    result = core.render(moving_sphere_scene(), settings(target_error=0.05, time_samples=8))
+    assert result.stats["time_slices"]["count"] == 8
+    assert result.stats["target"]["passes"][0] >= 8
