@@ -364,8 +364,15 @@ class _Loader:
                 raise SceneError(f"motion: instances[{i}]: instance {entry['instance']} "
                                  f"is given twice")
             instances[entry["instance"]] = entry["matrices"]
+        meshes, normals = {}, {}
+        for i, entry in enumerate(spec.get("meshes", [])):
+            if entry["mesh"] in meshes:
+                raise SceneError(f"motion: meshes[{i}]: mesh {entry['mesh']} is given twice")
+            meshes[entry["mesh"]] = entry["vertices"]
+            if "normals" in entry:
+                normals[entry["mesh"]] = entry["normals"]
         return Motion(times=spec["times"], camera=spec.get("camera"), instances=instances,
-                      curve=spec.get("curve"))
+                      curve=spec.get("curve"), meshes=meshes, mesh_normals=normals)
 
     def light(self, scene: Scene, spec: dict) -> None:
         args = {k: v for k, v in spec.items() if k != "type"}
@@ -555,6 +562,11 @@ def _motion_doc(motion: Motion) -> dict:
     if motion.instances:
         doc["instances"] = [{"instance": k, "matrices": _list(m)}
                             for k, m in sorted(motion.instances.items())]
+    if motion.meshes:
+        doc["meshes"] = [dict({"mesh": k, "vertices": _list(v)},
+                              **({"normals": _list(motion.mesh_normals[k])}
+                                 if k in motion.mesh_normals else {}))
+                         for k, v in sorted(motion.meshes.items())]
     return doc
 
 

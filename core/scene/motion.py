@@ -13,11 +13,12 @@ the curve's inverse CDF at (k + 1/2) / K, the midpoint of its equal-weight strat
 fixed point, not a jittered one: the same seed gives the same picture, and an exporter can
 ask for its transforms at exactly those instants, so that none is interpolated).
 
-What moves is given at step times: the camera's camera-to-world matrix and instances'
-object-to-world matrices (Blender's convention: the camera looks down its -Z, +Y is up).
-Between steps a transform is interpolated as Cycles does (transform_motion_decompose):
-translation and stretch linearly, rotation by quaternion slerp, so that a turning cube
-keeps its size. Lights and the meshes' vertices do not move (deformation is not simulated).
+What moves is given at step times: the camera's camera-to-world matrix, instances'
+object-to-world matrices (Blender's convention: the camera looks down its -Z, +Y is up),
+and meshes' vertices (deformation: shape keys, armatures), with their normals. Between
+steps a transform is interpolated as Cycles does (transform_motion_decompose): translation
+and stretch linearly, rotation by quaternion slerp, so that a turning cube keeps its size;
+vertices linearly, normals linearly and renormalised. Lights do not move.
 """
 from __future__ import annotations
 
@@ -27,7 +28,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..errors import SceneError
-from ..limits import MAX_MOTION_STEPS
+from ..limits import MAX_COORDINATE, MAX_MOTION_STEPS
 from .instances import _matrices
 
 CURVE_POINTS_MAX = 4096
@@ -41,6 +42,9 @@ class Motion:
     # The shutter's openness at len(curve) evenly spaced instants from 0 to 1, linear
     # between them; None: fully open throughout (a box, Blender's default curve).
     curve: np.ndarray | None = None
+    # mesh index → (S, N, 3) vertices per step (deformation), and optionally their normals
+    meshes: dict = field(default_factory=dict)
+    mesh_normals: dict = field(default_factory=dict)
 
     def __post_init__(self):
         self.times = _step_times(self.times)
@@ -57,6 +61,12 @@ class Motion:
                                  f"(a whole number >= 0)")
             checked[int(key)] = _steps(value, s, f"motion: instances[{int(key)}]")
         self.instances = checked
+        self.meshes = _vertex_steps(self.meshes, s, "meshes")
+        self.mesh_normals = _vertex_steps(self.mesh_normals, s, "mesh_normals")
+        stray = set(self.mesh_normals) - set(self.meshes)
+        if stray:
+            raise SceneError(f"motion: mesh_normals[{min(stray)}] has no meshes[{min(stray)}] "
+                             f"(vertices) to go with")
         if self.curve is not None:
             self.curve = _curve(self.curve)
 
@@ -64,7 +74,7 @@ class Motion:
     def moves(self) -> bool:
         """Whether anything changes over the shutter (else the render is one instant)."""
         stacks = ([self.camera] if self.camera is not None else []) + \
-            list(self.instances.values())
+            list(self.instances.values()) + list(self.meshes.values())
         return any(not np.allclose(m, m[0], rtol=0.0, atol=1e-12 * max(1.0, np.abs(m).max()))
                    for m in stacks)
 
@@ -75,6 +85,15 @@ class Motion:
             if k >= count:
                 raise SceneError(f"motion: instances[{k}] names no instance: the scene has "
                                  f"{count} (core/scene/instances.py)")
+        for name, table in (("meshes", self.meshes), ("mesh_normals", self.mesh_normals)):
+            for k, steps in table.items():
+                if k >= len(scene.meshes):
+                    raise SceneError(f"motion: {name}[{k}] names no mesh: the scene has "
+                                     f"{len(scene.meshes)}")
+                n = len(scene.meshes[k].vertices)
+                if steps.shape[1] != n:
+                    raise SceneError(f"motion: {name}[{k}] gives {steps.shape[1]} vertices a "
+                                     f"step; mesh {k} has {n}")
 
     def slice_times(self, count: int) -> np.ndarray:
         """(count,) instants of the slices: the curve's inverse CDF at stratum midpoints."""
@@ -96,7 +115,32 @@ class Motion:
             for k, steps in self.instances.items():
                 matrices[k] = interpolate(self.times, steps, t)
             moved.instances = scene.instances.moved(matrices)
+        if self.meshes:
+            moved.meshes = list(scene.meshes)
+            for k, steps in self.meshes.items():
+                normals = self.mesh_normals.get(k)
+                moved.meshes[k] = replace(
+                    scene.meshes[k], vertices=lerp_steps(self.times, steps, t),
+                    normals=(scene.meshes[k].normals if normals is None
+                             else unit_rows(lerp_steps(self.times, normals, t))))
         return moved
+
+
+def lerp_steps(times: np.ndarray, steps: np.ndarray, t: float) -> np.ndarray:
+    """(N, 3) rows at time t, linear between the nearest two steps."""
+    if len(times) == 1 or t <= times[0]:
+        return steps[0].copy()
+    if t >= times[-1]:
+        return steps[-1].copy()
+    i = int(np.searchsorted(times, t, side="right") - 1)
+    w = (t - times[i]) / (times[i + 1] - times[i])
+    return np.ascontiguousarray((1 - w) * steps[i] + w * steps[i + 1])
+
+
+def unit_rows(v: np.ndarray) -> np.ndarray:
+    """Rows made unit length; a zero row stays zero (the core then uses the face normal)."""
+    length = np.linalg.norm(v, axis=1, keepdims=True)
+    return np.where(length > 0, v / np.where(length > 0, length, 1.0), 0.0)
 
 
 def inverse_cdf(curve: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -212,6 +256,33 @@ def _steps(value, count: int, where: str) -> np.ndarray:
         return _matrices(m, 0)
     except SceneError as error:                 # reworded with its own place
         raise SceneError(str(error).replace("instances[", f"{where}: step [", 1)) from None
+
+
+def _vertex_steps(value, count: int, name: str) -> dict:
+    """{mesh index: (count, N, 3) float64}, every entry checked."""
+    if not isinstance(value, dict):
+        raise SceneError(f"motion: {name} must map mesh indices to (S, N, 3) arrays, got "
+                         f"{type(value).__name__}")
+    out = {}
+    for key, steps in value.items():
+        if isinstance(key, bool) or not isinstance(key, (int, np.integer)) or key < 0:
+            raise SceneError(f"motion: {name} key {key!r} must be a mesh index (a whole "
+                             f"number >= 0)")
+        where = f"motion: {name}[{int(key)}]"
+        try:
+            a = np.asarray(steps, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise SceneError(f"{where}: must be {count} steps of N rows of 3 numbers") from None
+        if a.ndim != 3 or a.shape[0] != count or a.shape[2] != 3:
+            raise SceneError(f"{where}: expected shape ({count}, N, 3), one row per vertex "
+                             f"per step time, got {a.shape}")
+        if not np.isfinite(a).all():
+            raise SceneError(f"{where}: values must be finite")
+        if np.abs(a).max(initial=0.0) > MAX_COORDINATE:
+            raise SceneError(f"{where}: a coordinate lies beyond ±{MAX_COORDINATE:g}, where "
+                             f"float32 geometry breaks down")
+        out[int(key)] = np.ascontiguousarray(a)
+    return out
 
 
 def _curve(value) -> np.ndarray:

@@ -243,3 +243,67 @@ def test_a_target_error_gives_a_moving_scene_its_time_slices():
     result = core.render(moving_sphere_scene(), settings(target_error=0.05, time_samples=8))
     assert result.stats["time_slices"]["count"] == 8
     assert result.stats["target"]["passes"][0] >= 8
+
+
+def growing_sphere_scene():
+    """The sphere's vertices (not its transform) move: it grows from radius 0.5 to 1."""
+    scene = moving_sphere_scene(0.0, 0.0)
+    scene.motion = None
+    v = scene.meshes[0].vertices
+    n = scene.meshes[0].normals
+    scene.motion = Motion(times=[0, 1], meshes={0: [v, 2 * v]}, mesh_normals={0: [n, n]})
+    return scene
+
+
+def test_deformation_blurs_between_the_vertices_of_its_steps():
+    scene = growing_sphere_scene()
+    assert scene.motion.moves
+    blurred = core.render(scene, settings())
+    at_half = scene.motion.scene_at(scene, 0.5)
+    assert np.allclose(at_half.meshes[0].vertices, 1.5 * scene.meshes[0].vertices)
+    assert scene.meshes[0].vertices is not at_half.meshes[0].vertices    # the scene is kept
+    sharp = [render_instant(scene.motion.scene_at(scene, t), settings(samples=1),
+                            sample_block=(k, 8)).image
+             for k, t in enumerate(scene.motion.slice_times(8))]
+    assert np.allclose(blurred.image, np.mean(sharp, axis=0), atol=1e-6)
+    # Lit pixels: more than the small sphere's, fewer than the large one's.
+    lit = lambda image: np.count_nonzero(image[..., :3].max(axis=2) > 1e-3)  # noqa: E731
+    small = lit(core.render(scene.motion.scene_at(scene, 0.0), settings()).image)
+    large = lit(core.render(scene.motion.scene_at(scene, 1.0), settings()).image)
+    assert small < lit(blurred.image) <= large
+
+
+def test_deformation_agrees_in_both_back_ends(monkeypatch):
+    scene = growing_sphere_scene()
+    monkeypatch.setenv("WHITTED_BACKEND", "numpy")
+    a = core.render(scene, settings())
+    monkeypatch.setenv("WHITTED_BACKEND", "numba")
+    b = core.render(scene, settings())
+    assert a.stats["rays"] == b.stats["rays"]
+    assert np.allclose(a.image, b.image, rtol=1e-6, atol=1e-6)
+
+
+def test_deformation_survives_scene_files(tmp_path):
+    scene = growing_sphere_scene()
+    loaded = core.load_scene(core.save_scene(scene, tmp_path / "grow.json"))
+    assert np.allclose(loaded.motion.meshes[0], scene.motion.meshes[0])
+    s = settings(samples=4, time_samples=4)
+    assert np.array_equal(core.render(loaded, s).image, core.render(scene, s).image)
+
+
+@pytest.mark.parametrize("meshes,normals,message", [
+    ({0: np.zeros((3, 5, 3))}, {}, r"expected shape \(2, N, 3\)"),
+    ({0: np.full((2, 5, 3), np.nan)}, {}, "finite"),
+    ({}, {0: np.zeros((2, 5, 3))}, "no meshes"),
+    ({True: np.zeros((2, 5, 3))}, {}, "mesh index"),
+])
+def test_bad_deformation_is_refused_by_name(meshes, normals, message):
+    with pytest.raises(core.SceneError, match=message):
+        Motion(times=[0, 1], meshes=meshes, mesh_normals=normals)
+
+
+def test_deformation_of_the_wrong_vertex_count_is_refused():
+    scene = moving_sphere_scene()
+    scene.motion = Motion(times=[0, 1], meshes={0: np.zeros((2, 5, 3))})
+    with pytest.raises(core.SceneError, match=r"meshes\[0\] gives 5 vertices a step; mesh 0"):
+        core.render(scene, settings())
