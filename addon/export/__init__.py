@@ -149,9 +149,12 @@ def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None
                 continue
             if inst.is_instance and inst.parent is not None and obj.type == "MESH":
                 mesh_parents.add(inst.parent.original.as_pointer())
-            steps = sampled.moving.get(instance_key(inst)) if sampled is not None else None
+            key = instance_key(inst) if sampled is not None else None
+            steps = sampled.moving.get(key) if sampled is not None else None
+            deform = sampled.deforming.get(key) if sampled is not None else None
             objects += _add_geometry(meshes, materials, obj, inst.matrix_world, depsgraph,
-                                     _instance_context(inst), _instance_values(inst), steps)
+                                     _instance_context(inst), _instance_values(inst), steps,
+                                     deform)
     for obj, matrix, context in not_meshes:
         if obj.original.as_pointer() not in mesh_parents:
             objects += _add_geometry(meshes, materials, obj, matrix, depsgraph,
@@ -165,9 +168,10 @@ def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None
                        name="scene geometry", colors=colors)
     add_instanced(scene, meshes, poll)
     if sampled is not None:
-        sampled.motion.instances = add_moving(scene, meshes, poll)
+        steps, shapes, normals = add_moving(scene, meshes, poll)
         scene.motion = Motion(times=sampled.motion.times, camera=sampled.motion.camera,
-                              instances=sampled.motion.instances, curve=sampled.motion.curve)
+                              instances=steps, curve=sampled.motion.curve, meshes=shapes,
+                              mesh_normals=normals)
     report_lighting(scene, report)
     return Exported(scene, window, report.warnings, objects, scene.drawn_triangle_count,
                     len(scene.instances))
@@ -192,9 +196,9 @@ def _light(obj, matrix, cache: ExportCache, lights_now: dict, report: ExportRepo
 
 
 def _add_geometry(meshes: MeshCollector, materials: _Materials, obj, matrix, depsgraph,
-                  make_context, values, motion=None) -> int:
+                  make_context, values, motion=None, deform=None) -> int:
     return int(meshes.add(obj, depsgraph, matrix, materials.slots_of(obj, make_context),
-                          values, motion))
+                          values, motion, deform))
 
 
 def _instance_values(inst) -> tuple:

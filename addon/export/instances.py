@@ -46,18 +46,22 @@ def add_instanced(scene, collector, poll) -> int:
     return count
 
 
-def add_moving(scene, collector, poll) -> dict:
-    """Every use that moves over the shutter as a core mesh and one instance of it;
-    returns {core instance index: its (S, 4, 4) matrices} for core Motion."""
-    steps = {}
-    for key, matrix, table, values, motion in collector.moving:
+def add_moving(scene, collector, poll) -> tuple[dict, dict, dict]:
+    """Every use that moves or deforms over the shutter as a core mesh and one instance
+    of it; returns ({core instance index: (S, 4, 4) matrices}, {core mesh index: (S, C, 3)
+    positions}, {core mesh index: (S, C, 3) normals}) for core Motion."""
+    steps, shapes, normals = {}, {}, {}
+    for key, matrix, table, values, motion, deform in collector.moving:
         poll.now()
         local = collector._cache[key]
         used, slot_of = np.unique(local.slots, return_inverse=True)
         effect = _slot_effect(local, table, used)
         _add_mesh_and_instances(scene, local, slot_of, [(matrix, effect, values)], key)
-        steps[len(scene.instances) - 1] = motion
-    return steps
+        if motion is not None:
+            steps[len(scene.instances) - 1] = motion
+        if deform is not None:
+            shapes[len(scene.meshes) - 1], normals[len(scene.meshes) - 1] = deform
+    return steps, shapes, normals
 
 
 def _add_mesh_and_instances(scene, local: LocalMesh, slot_of, members, key) -> None:

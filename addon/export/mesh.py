@@ -160,16 +160,19 @@ class MeshCollector:
         self._cache: dict = {}          # mesh key → LocalMesh (or None: no faces)
         self._instances: dict = {}      # mesh key → [(matrix, slot materials)]
         # Uses that move over the shutter: (mesh key, matrix, slot materials, values,
-        # (S, 4, 4) matrices at the shutter's instants), each a core instance of its own.
+        # (S, 4, 4) matrices at the shutter's instants or None, (positions, normals) at
+        # them or None), each a core mesh and instance of its own.
         self.moving: list = []
         self._corners = 0
         self.attribute_names: list = []   # colour attributes the materials read (first used)
 
     def add(self, obj, depsgraph, matrix, slot_materials: np.ndarray,
-            values: tuple = (0.0, (1.0, 1.0, 1.0, 1.0), 0), motion=None) -> bool:
+            values: tuple = (0.0, (1.0, 1.0, 1.0, 1.0), 0), motion=None,
+            deform=None) -> bool:
         """Record one instance of obj's evaluated mesh, with its (Object Info Random,
         object colour, pass index) and, if it moves, its matrices over the shutter
-        (addon/export/motion.py); False if it has no faces."""
+        and corners' positions and normals (addon/export/motion.py); False if it has no
+        faces."""
         self.poll.tick()
         key = (obj.data.as_pointer() if obj.type == "MESH" and obj.data else
                obj.original.as_pointer())
@@ -180,10 +183,10 @@ class MeshCollector:
         local = self._cache[key]
         if local is None:
             return False
-        if motion is not None:
+        if motion is not None or deform is not None:
             self._corners += len(local.positions)
             self.moving.append((key, np.array(matrix, dtype=np.float64), slot_materials,
-                                values, motion))
+                                values, motion, deform))
             return True
         uses = self._instances.setdefault(key, [])
         # Merged copies count every time; an instanced mesh's corners are counted once

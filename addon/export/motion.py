@@ -10,8 +10,12 @@ whose matrix changes become core instances with those matrices (exporter: MeshCo
 moving uses). An object with Cycles' Motion Blur turned off (Object → Motion Blur) stays
 sharp, as in Cycles.
 
-Not simulated, and reported by name: deformation (shape keys, armatures, animated
-modifiers: the mesh's vertices at the frame's instant) and rolling shutter.
+Deformation (animated shape keys or mesh data, an Armature modifier, an animated
+modifier) of a mesh object: its evaluated mesh is read at each instant too, and the core
+interpolates its vertices and normals (core Motion.meshes), unless Object → Motion Blur →
+Deformation is off. Not simulated, and reported by name: the deformation of other kinds of
+object (curves, text) or of a mesh whose topology changes over the shutter (its vertices
+as at the frame's instant), and rolling shutter.
 """
 from __future__ import annotations
 
@@ -21,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ...core.scene.motion import Motion
-from .mesh import GEOMETRY_TYPES
+from .mesh import GEOMETRY_TYPES, read_mesh
 from .report import ExportReport
 
 CURVE_POINTS = 256        # Cycles' shutter table (RAMP_TABLE_SIZE) has as many
@@ -33,6 +37,8 @@ class SampledMotion:
     """What the export needs: the core Motion, and the steps of each moving instance."""
     motion: Motion
     moving: dict = field(default_factory=dict)     # instance key → (S, 4, 4)
+    # instance key → ((S, C, 3) corner positions, (S, C, 3) corner normals), object space
+    deforming: dict = field(default_factory=dict)
 
 
 def shutter(scene) -> tuple[float, float] | None:
@@ -82,7 +88,8 @@ def sample_motion(depsgraph, slices: int, report: ExportReport,
     times = Motion(times=[0.0], curve=curve).slice_times(max(2, slices))
     frame_set = frame_set or scene.frame_set
     frame, subframe = scene.frame_current, scene.frame_subframe
-    camera, objects = [], {}
+    deforms = {o.name for o in scene.objects if _deforms(o)}
+    camera, objects, shapes = [], {}, {}
     try:
         for t in times:
             at = frame + subframe + start + float(t) * length
@@ -90,20 +97,43 @@ def sample_motion(depsgraph, slices: int, report: ExportReport,
             frame_set(int(whole), subframe=at - whole)
             camera.append(_camera_matrix(scene, depsgraph))
             for inst in depsgraph.object_instances:
-                if inst.object.type in GEOMETRY_TYPES and _blurs(inst.object):
-                    objects.setdefault(instance_key(inst), []).append(
+                obj = inst.object
+                if obj.type in GEOMETRY_TYPES and _blurs(obj):
+                    key = instance_key(inst)
+                    objects.setdefault(key, []).append(
                         np.array(inst.matrix_world, dtype=np.float64))
+                    if obj.type == "MESH" and not inst.is_instance and \
+                            obj.original.name in deforms:
+                        shapes.setdefault(key, []).append(read_mesh(obj.data, obj.name))
     finally:
         frame_set(frame, subframe=subframe)
     moving = {k: np.array(m) for k, m in objects.items()
               if len(m) == len(times) and _changes(np.array(m))}
+    deforming, not_sampled = _deformations(shapes, len(times))   # not_sampled: faces change
     stacks = np.array(camera) if camera[0] is not None else None
     camera_moves = stacks is not None and _changes(stacks)
-    report_not_blurred(scene, report)
-    if not moving and not camera_moves:
+    read = {k[0] for k in shapes}
+    report_not_blurred(scene, report, {n for n in deforms if n not in read}, not_sampled)
+    if not moving and not camera_moves and not deforming:
         return None
     return SampledMotion(Motion(times=times, camera=stacks if camera_moves else None,
-                                curve=curve), moving)
+                                curve=curve), moving, deforming)
+
+
+def _deformations(shapes: dict, count: int) -> tuple[dict, set]:
+    """The meshes read at every instant with the same corners, whose corners move, as
+    stacks; and the names of those whose topology changed (not blurred)."""
+    out, changed = {}, set()
+    for key, meshes in shapes.items():
+        if len(meshes) != count or any(m is None for m in meshes) or \
+                len({len(m.positions) for m in meshes}) != 1 or \
+                any(not np.array_equal(m.triangles, meshes[0].triangles) for m in meshes):
+            changed.add(key[0])
+            continue
+        positions = np.array([m.positions for m in meshes])
+        if _changes(positions):
+            out[key] = (positions, np.array([m.normals for m in meshes]))
+    return out, changed
 
 
 def _camera_matrix(scene, depsgraph):
@@ -124,14 +154,20 @@ def _blurs(obj) -> bool:
     return bool(getattr(settings, "use_motion_blur", True))
 
 
-def report_not_blurred(scene, report: ExportReport) -> None:
-    """Deformation and rolling shutter are not simulated: name them."""
-    deforming = [o.name for o in scene.objects if _deforms(o)]
-    if deforming:
-        more = f" and {len(deforming) - 1} more" if len(deforming) > 1 else ""
-        report.warn("render", f"deformation motion blur (shape keys, armatures, animated "
-                    f"modifiers) is not simulated; {deforming[0]!r}{more} deformed as at "
-                    f"the frame's instant")
+def report_not_blurred(scene, report: ExportReport, not_read: set = frozenset(),
+                       topology: set = frozenset()) -> None:
+    """What of the deformation and the shutter is not simulated: name it. `not_read`:
+    deforming objects whose meshes were not read at the instants (not meshes: curves,
+    text; or drawn only as instances); `topology`: meshes whose faces changed."""
+    plain = sorted(not_read - set(topology))
+    if plain:
+        more = f" and {len(plain) - 1} more" if len(plain) > 1 else ""
+        report.warn("render", f"deformation motion blur of curves, text and instanced "
+                    f"meshes is not simulated; {plain[0]!r}{more} deformed as at the "
+                    f"frame's instant")
+    for name in sorted(topology):
+        report.warn(f"object {name!r}", "its faces change over the shutter: deformation "
+                    "motion blur is not simulated; deformed as at the frame's instant")
     rolling = getattr(getattr(scene, "cycles", None), "rolling_shutter_type", "NONE")
     if rolling != "NONE":
         report.warn("render", "rolling shutter is not simulated; the whole frame opens "

@@ -18,12 +18,13 @@ def exported(slices=8):
     return export_scene(bpy.context.evaluated_depsgraph_get(), time_slices=slices)
 
 
-def keyed(obj, path, frames_values):
-    """obj.<path> keyed at each (frame, value), linear between."""
+def keyed(obj, path, frames_values, owner=None):
+    """obj.<path> keyed at each (frame, value), linear between; `owner` holds the action
+    (a shape key's is its Key's)."""
     for frame, value in frames_values:
         setattr(obj, path, value)
         obj.keyframe_insert(path, frame=frame)
-    action = obj.animation_data.action
+    action = (owner or obj).animation_data.action
     from whitted.addon.export.motion import _fcurves
     for curve in _fcurves(action):
         for point in curve.keyframe_points:
@@ -121,20 +122,51 @@ def test_a_moving_camera_and_the_shutter_curve_are_exported(scene):
     assert np.allclose(motion.camera[:, 0, 3], -1 + 2 * motion.times, atol=1e-5)
 
 
-def test_deformation_is_named_as_not_simulated(scene):
-    sliding_sphere(scene)
-    bpy.ops.mesh.primitive_plane_add()
+def bending_plane(sc):
+    """A plane whose first vertex a shape key lifts by 1 from frame 1 to 2."""
+    bpy.ops.mesh.primitive_plane_add(location=(0, 3, 0))
     plane = bpy.context.object
     plane.shape_key_add(name="Basis")
     key = plane.shape_key_add(name="bend")
     key.data[0].co.z = 1.0
-    key.value = 0.0
-    key.keyframe_insert("value", frame=1)
-    key.value = 1.0
-    key.keyframe_insert("value", frame=10)
-    lines = [w for w in exported().warnings if w.startswith("render")]
-    assert lines == ["render: deformation motion blur (shape keys, armatures, animated "
-                     "modifiers) is not simulated; 'Plane' deformed as at the frame's instant"]
+    keyed(key, "value", [(1, 0.0), (2, 1.0)], owner=plane.data.shape_keys)
+    sc.frame_set(1)
+    return plane
+
+
+def test_deformation_is_exported_as_mesh_motion(scene):
+    sliding_sphere(scene)
+    bending_plane(scene)
+    ex = exported(4)
+    motion = ex.scene.motion
+    assert not any("deformation" in w for w in ex.warnings)
+    (mesh, steps), = motion.meshes.items()
+    # The lifted corner(s) rise with the key's value at each instant; the others stay.
+    z = steps[:, :, 2]
+    lifted = np.flatnonzero(np.abs(z[-1]) > 1e-6)
+    assert len(lifted) > 0 and np.allclose(z[:, lifted].T, motion.times, atol=1e-5)
+    assert np.allclose(np.delete(z, lifted, axis=1), 0.0)
+    assert mesh in {int(m) for m in ex.scene.instances.columns.mesh}
+    assert scene.frame_current == 1 and scene.frame_subframe == 0.0
+
+
+def test_deformation_that_is_not_read_is_named(scene):
+    sliding_sphere(scene)
+    plane = bending_plane(scene)
+    plane.cycles.use_deform_motion = False       # Object → Motion Blur → Deformation off
+    ex = exported(4)
+    assert not ex.scene.motion.meshes and not any("deformation" in w for w in ex.warnings)
+    plane.cycles.use_deform_motion = True
+    bpy.ops.curve.primitive_bezier_curve_add()
+    curve = bpy.context.object
+    curve.data.bevel_depth = 0.1
+    curve.shape_key_add(name="Basis")
+    bend = curve.shape_key_add(name="bend")
+    keyed(bend, "value", [(1, 0.0), (2, 1.0)], owner=curve.data.shape_keys)
+    scene.frame_set(1)
+    lines = [w for w in exported(4).warnings if w.startswith("render")]
+    assert lines == ["render: deformation motion blur of curves, text and instanced meshes "
+                     f"is not simulated; {curve.name!r} deformed as at the frame's instant"]
 
 
 # -- against Cycles --------------------------------------------------------------------------
@@ -202,3 +234,24 @@ def test_the_zero_vector_pass_is_named_only_where_cycles_writes_one(scene):
         "('Sphere' is animated; Cycles writes them with Motion Blur off)"]
     layer.use_pass_vector = False
     assert vector_warnings(scene, layer) == []
+
+
+def test_a_sphere_slid_by_a_shape_key_smears_as_in_cycles(scene, tmp_path):
+    """The sliding sphere again, its travel a shape key's (every vertex +3 in x) instead of
+    its transform: deformation blur. Measured (one run): mean 0.9997x Cycles', band profile
+    within 3.2 % of the peak, the transform's slide's figures to four digits."""
+    ball = sliding_sphere(scene, -1.5, -1.5)
+    ball.animation_data_clear()
+    ball.location = (-1.5, 0, 0)
+    ball.shape_key_add(name="Basis")
+    slide = ball.shape_key_add(name="slide")
+    for point in slide.data:
+        point.co.x += 3.0
+    keyed(slide, "value", [(1, 0.0), (2, 1.0)], owner=ball.data.shape_keys)
+    scene.frame_set(1)
+    assert exported(8).scene.motion.meshes
+    ours, theirs = both(scene, tmp_path, "shape_key_slide")
+    assert abs(ours.mean() / theirs.mean() - 1) < 0.01
+    band = slice(12, 20)
+    a, b = ours[band].mean(axis=(0, 2)), theirs[band].mean(axis=(0, 2))
+    assert np.abs(a - b).max() < 0.04 * b.max()
