@@ -8,7 +8,8 @@ samples spread. From them:
 
 - rays of each kind = the pilot's per pixel and sample × the frame's pixels × samples;
 - seconds = the BVH build the pilot timed (the first band builds the whole scene's)
-  + a render's fixed cost (the later bands' median)
+  + a render's fixed cost (the later bands' median), both once per time slice of a scene
+  that moves (core/integrator/shutter.py: each slice builds its BVH again)
   + the render's batches × what a batch's Python costs besides its rays (the pilot times
   it; it holds the GIL, so it is counted once whatever the threads)
   + Σ rays of a kind × its cost on this machine (core/integrator/calibration.py), scaled
@@ -36,6 +37,7 @@ from ..wavefront.rays import RAY_KINDS
 from .calibration import Calibration, load_calibration
 from .pilot import Pilot, run_pilot
 from .render import pixel_ranges
+from .shutter import slice_count
 
 
 @dataclass
@@ -93,13 +95,21 @@ def extrapolate(pilot: Pilot, scene: Scene, settings: RenderSettings,
     batches = pilot.batch_seconds * pilot.render_batches(settings, cam.width * cam.height)
     trace = batches + weighted * pilot.scene_factor(calibration) / speedup(pilot, calibration,
                                                                           threads)
-    seconds = pilot.build_seconds + pilot.fixed_seconds + trace
+    slices = time_slices(scene, settings)
+    seconds = slices * (pilot.build_seconds + pilot.fixed_seconds) + trace
     rmse = None
     if pilot.squared_error is not None:
         rmse = math.sqrt(pilot.squared_error * pilot.samples / settings.samples)
     return Prediction(seconds=seconds, rmse=rmse, rays=rays, pilot_seconds=pilot_seconds,
                       costs=calibration.source,
-                      detail={"build_seconds": pilot.build_seconds, "trace_seconds": trace})
+                      detail={"build_seconds": pilot.build_seconds, "trace_seconds": trace,
+                              "time_slices": slices})
+
+
+def time_slices(scene: Scene, settings: RenderSettings) -> int:
+    """How many renders core.render makes of this scene: its time slices, 1 if still."""
+    motion = getattr(scene, "motion", None)
+    return slice_count(settings) if motion is not None and motion.moves else 1
 
 
 def speedup(pilot: Pilot, calibration: Calibration, threads: int) -> float:

@@ -307,3 +307,17 @@ def test_deformation_of_the_wrong_vertex_count_is_refused():
     scene.motion = Motion(times=[0, 1], meshes={0: np.zeros((2, 5, 3))})
     with pytest.raises(core.SceneError, match=r"meshes\[0\] gives 5 vertices a step; mesh 0"):
         core.render(scene, settings())
+
+
+def test_the_prediction_prices_every_slice_s_build_and_fixed_cost():
+    from core.integrator.calibration import load_calibration
+    from core.integrator.pilot import run_pilot
+    from core.integrator.predict import extrapolate
+    scene = moving_sphere_scene()
+    s = settings(samples=8, time_samples=8)
+    pilot = run_pilot(scene, s)
+    moving = extrapolate(pilot, scene, s, load_calibration())
+    still = extrapolate(pilot, moving_sphere_scene(0.0, 0.0), s, load_calibration())
+    assert moving.detail["time_slices"] == 8 and still.detail["time_slices"] == 1
+    assert np.isclose(moving.seconds - still.seconds,
+                      7 * (pilot.build_seconds + pilot.fixed_seconds))
