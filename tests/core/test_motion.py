@@ -321,3 +321,13 @@ def test_the_prediction_prices_every_slice_s_build_and_fixed_cost():
     assert moving.detail["time_slices"] == 8 and still.detail["time_slices"] == 1
     assert np.isclose(moving.seconds - still.seconds,
                       7 * (pilot.build_seconds + pilot.fixed_seconds))
+
+
+def test_a_tile_of_a_smear_is_the_frame_s_pixels():
+    """Distributed tiles (core/distributed/tiles.py) render over the shutter too, and a
+    tile is the whole frame's pixels there."""
+    from core.distributed.tiles import render_tile
+    scene = moving_sphere_scene()
+    whole = core.render(scene, settings()).image
+    tile = render_tile(scene, settings(), (16, 8, 48, 24))
+    assert np.array_equal(tile.image, whole[8:24, 16:48])
