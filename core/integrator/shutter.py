@@ -7,8 +7,8 @@ sample_block), so that the slices' pixel jitter and light samples are the strata
 of one render of all the samples, each block at its instant. The slices are averaged by
 their pixels' sample counts (core/integrator/combine.py), as a target's passes are. So
 every ray of one sample sees one instant, and both back ends trace exactly what they trace
-without motion. The price: each slice builds its BVH again (the instances moved) and pays
-a render's fixed cost; docs/accuracy.md measures it.
+without motion. The price: each slice builds its BVH again (the instances moved; not where
+only the camera moves) and pays a render's fixed cost; docs/accuracy.md measures it.
 
 A scene without motion, or whose motion moves nothing, is one render, as before.
 """
@@ -52,12 +52,15 @@ def render(scene, settings: RenderSettings | None = None, **kwargs) -> RenderRes
 
 def render_slices(scene, motion, settings: RenderSettings, *, progress=None, cancel=None,
                   geometry=None, keep_geometry: bool = False, **kwargs) -> RenderResult:
-    """The slices one after another (module docstring); geometry is never shared, since
-    what it holds moved."""
+    """The slices one after another (module docstring). Where only the camera moves, the
+    shapes stand still and every slice traces one BVH (a handed-over one too); where
+    anything else moves, each slice builds its own."""
     start = time.perf_counter()
     count = slice_count(settings)
     times = motion.slice_times(count)
     shares = slice_samples(settings.samples, count)
+    still_shapes = not motion.instances and not motion.meshes
+    shared = geometry if still_shapes else None
     results, first = [], 0
     for k, (t, samples) in enumerate(zip(times, shares)):
         step = None if progress is None else \
@@ -65,11 +68,14 @@ def render_slices(scene, motion, settings: RenderSettings, *, progress=None, can
         results.append(render_instant(motion.scene_at(scene, float(t)),
                                       slice_settings(settings, samples), progress=step,
                                       cancel=cancel, sample_block=(first, settings.samples),
+                                      geometry=shared, keep_geometry=still_shapes,
                                       **kwargs))
+        shared = results[-1].geometry if still_shapes else None
         first += samples
         if results[-1].stats["cancelled"]:
             break
     out = combine(results, shares[:len(results)])
+    out.geometry = shared if keep_geometry else None
     out.stats["time_slices"] = {"count": count, "times": [float(t) for t in times],
                                 "samples": shares}
     out.stats["seconds"]["total"] = time.perf_counter() - start

@@ -331,3 +331,24 @@ def test_a_tile_of_a_smear_is_the_frame_s_pixels():
     whole = core.render(scene, settings()).image
     tile = render_tile(scene, settings(), (16, 8, 48, 24))
     assert np.array_equal(tile.image, whole[8:24, 16:48])
+
+
+def test_a_moving_camera_builds_the_bvh_once(monkeypatch):
+    """Only the camera moves: the shapes stand still, and the slices share one BVH."""
+    from core.kernels.compiled import CompiledGeometry, NumbaStages
+    built = []
+
+    class Counted(CompiledGeometry):
+        def __init__(self, *args, **kwargs):
+            built.append(1)
+            super().__init__(*args, **kwargs)
+
+    monkeypatch.setenv("WHITTED_BACKEND", "numba")
+    monkeypatch.setattr(NumbaStages, "geometry_class", Counted)
+    scene = moving_sphere_scene(0.0, 0.0)
+    scene.motion = Motion(times=[0, 1], camera=[camera_matrix(1.5), camera_matrix(-1.5)])
+    shared = core.render(scene, settings()).image
+    assert len(built) == 1
+    core.render(moving_sphere_scene(), settings())
+    assert len(built) == 1 + 8                      # an instance moves: one BVH a slice
+    assert shared[..., :3].max() > 0
