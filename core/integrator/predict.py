@@ -9,7 +9,8 @@ samples spread. From them:
 - rays of each kind = the pilot's per pixel and sample × the frame's pixels × samples;
 - seconds = the BVH build the pilot timed (the first band builds the whole scene's)
   + a render's fixed cost (the later bands' median), both once per time slice of a scene
-  that moves (core/integrator/shutter.py: each slice builds its BVH again)
+  that moves (core/integrator/shutter.py: each slice builds its BVH again, unless only
+  the camera moves)
   + the render's batches × what a batch's Python costs besides its rays (the pilot times
   it; it holds the GIL, so it is counted once whatever the threads)
   + Σ rays of a kind × its cost on this machine (core/integrator/calibration.py), scaled
@@ -96,7 +97,8 @@ def extrapolate(pilot: Pilot, scene: Scene, settings: RenderSettings,
     trace = batches + weighted * pilot.scene_factor(calibration) / speedup(pilot, calibration,
                                                                           threads)
     slices = time_slices(scene, settings)
-    seconds = slices * (pilot.build_seconds + pilot.fixed_seconds) + trace
+    builds = slices if slices > 1 and (scene.motion.instances or scene.motion.meshes) else 1
+    seconds = builds * pilot.build_seconds + slices * pilot.fixed_seconds + trace
     rmse = None
     if pilot.squared_error is not None:
         rmse = math.sqrt(pilot.squared_error * pilot.samples / settings.samples)
