@@ -10,7 +10,10 @@ under View Layer → Passes → Data → Denoising Data).
 - UV: the first hit's render UV map in U and V, A 1 where it has one (averaged);
 - AO: the share of samples whose occlusion ray from the first hit gets out within the
   World's AO distance (one ray per sample);
-- Vector: 0 everywhere (Whitted renders the frame's instant: nothing moves in it);
+- Vector: 0 everywhere. With Motion Blur on this is what Cycles 4.5 writes too (measured:
+  its Vector pass of a moving sphere is 0 then); with Motion Blur off Cycles writes the
+  motion towards the neighbouring frames, which Whitted does not compute: reported when
+  something is animated (vector_warnings);
 - Denoising Normal: the Normal pass (world space, the first hit's shading normal);
 - Denoising Albedo: Diffuse + Glossy + Transmission Color of the first hit, clipped to
   [0, 1] (Cycles follows perfect mirrors to the next surface's albedo; Whitted stops at
@@ -23,6 +26,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from .export.camera import _animated
 
 # name, channels, chan_id, kind (as Cycles registers them)
 VECTOR = ("Vector", 4, "XYZW", "VECTOR")
@@ -84,6 +89,17 @@ def wanted_first_hit(view_layer) -> list[FirstHitPass]:
 
 def wants_vector(view_layer) -> bool:
     return bool(getattr(view_layer, "use_pass_vector", False))
+
+
+def vector_warnings(scene, view_layer) -> list[str]:
+    """The Vector pass is 0: say so where Cycles' would not be (module docstring)."""
+    if not wants_vector(view_layer) or scene.render.use_motion_blur:
+        return []
+    moving = [o.name for o in scene.objects if _animated(o)]
+    if not moving:
+        return []
+    return [f"view layer {view_layer.name!r}: the Vector pass is 0: motion vectors are not "
+            f"computed ({moving[0]!r} is animated; Cycles writes them with Motion Blur off)"]
 
 
 def wants_position(view_layer) -> bool:

@@ -27,6 +27,7 @@ from ..scene.generators import GENERATORS, check_generated_total
 from ..scene.image import TextureUnusable
 from ..scene.lights import AreaLight, PointLight, SpotLight, SunLight
 from ..scene.material import CheckerTexture, ImageTexture, Material
+from ..scene.motion import Motion
 from ..scene.scene import WORLD_VISIBILITY, Scene, World
 from ..scene.sun_disc import SunDisc
 from ..scene.volume import Volume
@@ -220,6 +221,8 @@ class _Loader:
             self.attempt(f"lights[{i}] ({spec['type']})", self.light, scene, spec)
         scene.camera = self.attempt("", self.camera, doc["camera"])
         scene.world = self.attempt("", self.world, doc.get("world", {}))
+        if "motion" in doc:
+            scene.motion = self.attempt("", self.motion, doc["motion"])
         if not self.problems:
             self.attempt("", scene.validate)
         if self.problems:
@@ -361,6 +364,23 @@ class _Loader:
         scene.add_instance(mesh, spec["matrix"], materials, random=spec.get("random", 0.0),
                            color=spec.get("color"), pass_index=spec.get("pass_index", 0),
                            name=spec.get("name", ""), label=i)
+
+    def motion(self, spec: dict) -> Motion:
+        instances = {}
+        for i, entry in enumerate(spec.get("instances", [])):
+            if entry["instance"] in instances:
+                raise SceneError(f"motion: instances[{i}]: instance {entry['instance']} "
+                                 f"is given twice")
+            instances[entry["instance"]] = entry["matrices"]
+        meshes, normals = {}, {}
+        for i, entry in enumerate(spec.get("meshes", [])):
+            if entry["mesh"] in meshes:
+                raise SceneError(f"motion: meshes[{i}]: mesh {entry['mesh']} is given twice")
+            meshes[entry["mesh"]] = entry["vertices"]
+            if "normals" in entry:
+                normals[entry["mesh"]] = entry["normals"]
+        return Motion(times=spec["times"], camera=spec.get("camera"), instances=instances,
+                      curve=spec.get("curve"), meshes=meshes, mesh_normals=normals)
 
     def light(self, scene: Scene, spec: dict) -> None:
         args = {k: v for k, v in spec.items() if k != "type"}
@@ -549,6 +569,25 @@ def scene_document(scene: Scene, base: Path | None = None) -> dict:
     }
     if scene.instances:
         doc["instances"] = _instances_doc(scene, names)
+    if scene.motion is not None:
+        doc["motion"] = _motion_doc(scene.motion)
+    return doc
+
+
+def _motion_doc(motion: Motion) -> dict:
+    doc = {"times": _list(motion.times)}
+    if motion.curve is not None:
+        doc["curve"] = _list(motion.curve)
+    if motion.camera is not None:
+        doc["camera"] = _list(motion.camera)
+    if motion.instances:
+        doc["instances"] = [{"instance": k, "matrices": _list(m)}
+                            for k, m in sorted(motion.instances.items())]
+    if motion.meshes:
+        doc["meshes"] = [dict({"mesh": k, "vertices": _list(v)},
+                              **({"normals": _list(motion.mesh_normals[k])}
+                                 if k in motion.mesh_normals else {}))
+                         for k, v in sorted(motion.meshes.items())]
     return doc
 
 
