@@ -14,7 +14,7 @@ import numpy as np
 from ..embree.library import NativeScene
 from ..nodes import ShaderProgram
 from ..reference.accel import Geometry, Hits, Surface
-from ..reference.attributes import hit_colors
+from ..reference.attributes import hit_values
 from ..reference.glossy import glossy_salts
 from ..reference.shading import ShadingPoints
 from ..reference.stages import STAGE_BIT, NumpyStages
@@ -205,10 +205,11 @@ class CompiledFilm(Film):
 def albedo(table, material, uv, p, n, attribute=None) -> np.ndarray:
     """MaterialTable.albedo with the texture lookups and shader programs compiled."""
     rho = np.take(table.diffuse, material, axis=0)
-    no_attribute = np.zeros((len(material), 3)) if attribute is None else None
+    attr = None
     for i, texture in table.textures:
         if isinstance(texture, ShaderProgram):
-            attr = attribute if attribute is not None else no_attribute
+            if attr is None:
+                attr = knodes.hit_values_of(attribute, len(material))
             knodes.evaluate(material, i, uv, p, n, attr, texture.code, texture.consts,
                             texture.registers, texture.output, *texture.packed_images, rho)
             np.maximum(rho, 0.0, out=rho)     # a program may compute negative colours
@@ -375,7 +376,7 @@ class NumbaStages(NumpyStages):
 
     def surface(self, rays, hits) -> ShadingPoints:
         surf = self.geometry.surface(hits, rays.o, rays.d, face=True)
-        attribute = hit_colors(self, hits, kernel=knodes.hit_colors)
+        attribute = hit_values(self, hits, kernel=knodes.hit_colors)
         rho = albedo(self.table, surf.material, surf.uv, surf.p, surf.ns, attribute)
         self._perturb(hits, surf, surf.ng, surf.ns, rays.d, attribute)
         return ShadingPoints(p=surf.p, ng=surf.ng, ns=surf.ns, wo=-rays.d,

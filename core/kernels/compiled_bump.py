@@ -14,9 +14,8 @@ def _contiguous(a):
 
 def evaluate(program, uv, p, n, attr):
     out = np.zeros((len(uv), 3))
-    attr = np.zeros((len(uv), 3)) if attr is None else attr
     knodes.evaluate(np.zeros(len(uv), np.int32), 0, _contiguous(uv), _contiguous(p),
-                    _contiguous(n), _contiguous(attr), program.code, program.consts,
+                    _contiguous(n), knodes.hit_values_of(attr, len(uv)), program.code, program.consts,
                     program.registers, program.output, *program.packed_images, out)
     return out
 

@@ -33,6 +33,18 @@ OP, SUB, DST, A, B, C, D, E, F, K = c.OP, c.SUB, c.DST, c.A, c.B, c.C, c.D, c.E,
 LUMA = c.LUMINANCE
 
 
+def hit_values_of(values, n: int) -> np.ndarray:
+    """The (n, codes.HIT_WIDTH) per-hit values array `evaluate` reads (its INPUT ops index
+    every column without bounds checks): `values` as given when full, zeros elsewhere."""
+    if values is not None and values.shape == (n, c.HIT_WIDTH) and \
+            values.dtype == np.float64 and values.flags.c_contiguous:
+        return values
+    full = np.zeros((n, c.HIT_WIDTH))
+    if values is not None:
+        full[:, :values.shape[1]] = values
+    return full
+
+
 @kernel
 def evaluate(material, which, uv, p, n, attr, code, consts, registers, output, pixels, images,
              rho):
@@ -63,10 +75,17 @@ def step(code, row, regs, consts, pixels, images, uv, p, n, attr, i):
             _put(regs, dst, uv[i, 0], uv[i, 1], 0.0)
         elif sub == c.IN_POSITION:
             _put(regs, dst, p[i, 0], p[i, 1], p[i, 2])
-        elif sub == c.IN_ATTRIBUTE:
-            _put(regs, dst, attr[i, 0], attr[i, 1], attr[i, 2])
-        else:
+        elif sub == c.IN_NORMAL:
             _put(regs, dst, n[i, 0], n[i, 1], n[i, 2])
+        elif sub == c.IN_OBJECT_RANDOM or sub == c.IN_OBJECT_ALPHA or \
+                sub == c.IN_OBJECT_INDEX:
+            # one float (codes.HIT_COLUMNS: random at 3, alpha at 7, index at 8), as grey
+            col = 3 if sub == c.IN_OBJECT_RANDOM else (7 if sub == c.IN_OBJECT_ALPHA else 8)
+            _put(regs, dst, attr[i, col], attr[i, col], attr[i, col])
+        else:
+            # the colour attribute (0..2), the object colour (4..6) or location (9..11)
+            col = 0 if sub == c.IN_ATTRIBUTE else (4 if sub == c.IN_OBJECT_COLOR else 9)
+            _put(regs, dst, attr[i, col], attr[i, col + 1], attr[i, col + 2])
     elif op == c.MATH:
         x = math_op(sub, regs[a, 0], regs[b, 0], regs[cc, 0])
         if k:

@@ -9,8 +9,19 @@ CONST, INPUT, MATH, VMATH, MIX, LERP, TABLE, HSV, BRIGHT, GAMMA, INVERT, SEPARAT
     COMBINE, CLAMP, MAP_RANGE, MAPPING, CHECKER, IMAGE, AFFINE, TO_FLOAT, NOISE, WHITE_NOISE, \
     GRADIENT, WAVE, MAGIC, BRICK, VORONOI = range(27)
 
-# INPUT sub-codes: what a hit knows about itself.
-IN_UV, IN_POSITION, IN_NORMAL, IN_ATTRIBUTE = range(4)   # attribute: the mesh's colours
+# INPUT sub-codes: what a hit knows about itself. Attribute: the mesh's colours; the
+# object inputs: Object Info of the object or instance the hit lies on.
+IN_UV, IN_POSITION, IN_NORMAL, IN_ATTRIBUTE, IN_OBJECT_RANDOM, IN_OBJECT_COLOR, \
+    IN_OBJECT_ALPHA, IN_OBJECT_INDEX, IN_OBJECT_LOCATION = range(9)
+OBJECT_INPUTS = (IN_OBJECT_RANDOM, IN_OBJECT_COLOR, IN_OBJECT_ALPHA, IN_OBJECT_INDEX,
+                 IN_OBJECT_LOCATION)
+# The per-hit values array the interpreters read IN_ATTRIBUTE and the object inputs from:
+# the colour attribute, then one object row (core/scene/object_info.py's OBJECT_COLUMNS).
+# (first column, width) of each input there; a width-1 value is broadcast to grey.
+HIT_COLUMNS = {IN_ATTRIBUTE: (0, 3), IN_OBJECT_RANDOM: (3, 1), IN_OBJECT_COLOR: (4, 3),
+               IN_OBJECT_ALPHA: (7, 1), IN_OBJECT_INDEX: (8, 1), IN_OBJECT_LOCATION: (9, 3)}
+OBJECT_COLUMN0 = 3
+HIT_WIDTH = 12
 
 MATH_OPS = ("ADD", "SUBTRACT", "MULTIPLY", "DIVIDE", "MULTIPLY_ADD", "POWER", "LOGARITHM",
             "SQRT", "INVERSE_SQRT", "ABSOLUTE", "EXPONENT", "MINIMUM", "MAXIMUM", "LESS_THAN",

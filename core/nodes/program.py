@@ -37,12 +37,21 @@ class ShaderProgram:
             raise SceneError(f"shader program {self.name!r}: constants must be finite")
 
     def lookup_hits(self, uv, position, normal, attribute=None) -> np.ndarray:
+        """The result at hits; `attribute` the hits' values array (codes.HIT_COLUMNS)."""
         return run(self, uv, position, normal, attribute)
+
+    def _reads(self, subs) -> bool:
+        code = self.code
+        return bool(np.any((code[:, c.OP] == c.INPUT) & np.isin(code[:, c.SUB], subs)))
 
     @property
     def reads_attribute(self) -> bool:
-        code = self.code
-        return bool(np.any((code[:, c.OP] == c.INPUT) & (code[:, c.SUB] == c.IN_ATTRIBUTE)))
+        return self._reads([c.IN_ATTRIBUTE])
+
+    @property
+    def reads_object(self) -> bool:
+        """Reads Object Info of the hit's object (codes.OBJECT_INPUTS)."""
+        return self._reads(list(c.OBJECT_INPUTS))
 
     @cached_property
     def packed_images(self) -> tuple[np.ndarray, np.ndarray]:
@@ -95,6 +104,23 @@ class ProgramBuilder:
 
     def input(self, which: int) -> Val:
         return self._emit([c.INPUT, which, 0], [], 0)
+
+    def reads_inputs(self, v: Val, subs) -> bool:
+        """True when register value v depends on an INPUT op of one of `subs`."""
+        if v is None or v.is_const:
+            return False
+        by_dst = {row[2]: row for row in self.rows}
+        seen, todo = set(), [v.reg]
+        while todo:
+            reg = todo.pop()
+            if reg in seen or reg not in by_dst:
+                continue
+            seen.add(reg)
+            row = by_dst[reg]
+            if row[c.OP] == c.INPUT and row[c.SUB] in subs:
+                return True
+            todo.extend(r for r in row[c.A:c.K] if r >= 0)
+        return False
 
     def op(self, code: int, sub: int, operands, k: int = 0) -> Val:
         """One op; evaluated right away when every operand is a constant."""

@@ -22,12 +22,28 @@ def broadcast(x: np.ndarray) -> np.ndarray:
     return np.repeat(x[:, None], 3, axis=1)
 
 
+def hit_inputs(uv, position, normal, values) -> tuple:
+    """What each INPUT sub-code reads, (N, 3) each: uv, position, normal, then the columns
+    of the per-hit values array (codes.HIT_COLUMNS: the mesh colour, the object's values)."""
+    n = len(uv)
+    full = np.zeros((n, c.HIT_WIDTH))
+    if values is not None:
+        full[:, :values.shape[1]] = values
+    columns = [None] * (max(c.HIT_COLUMNS) + 1)
+    for sub, (first, width) in c.HIT_COLUMNS.items():
+        part = full[:, first:first + width]
+        columns[sub] = part if width == 3 else np.repeat(part, 3, axis=1)
+    columns[c.IN_UV] = np.column_stack([uv[:, :2], np.zeros(n)])
+    columns[c.IN_POSITION], columns[c.IN_NORMAL] = position, normal
+    return tuple(columns)
+
+
 def run(program, uv: np.ndarray, position: np.ndarray, normal: np.ndarray,
         attribute: np.ndarray | None = None) -> np.ndarray:
-    """The program's output (N, 3) at N hits; `attribute` is the mesh colour there."""
+    """The program's output (N, 3) at N hits; `attribute` is the per-hit values array
+    there (codes.HIT_COLUMNS; the mesh colour alone, (N, 3), as before, is fine)."""
     n = len(uv)
-    attribute = np.zeros((n, 3)) if attribute is None else attribute
-    inputs = (np.column_stack([uv[:, :2], np.zeros(n)]), position, normal, attribute)
+    inputs = hit_inputs(uv, position, normal, attribute)
     regs = [None] * program.registers
     for row in program.code:
         regs[row[c.DST]] = apply(row, regs, program, inputs, n)

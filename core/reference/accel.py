@@ -80,6 +80,11 @@ class Geometry:
         self.plane_axes = [plane_basis(n) for n in self.plane_normal]
         self.sphere_id0 = len(self.meshes) + self.instance_count
         self.plane_id0 = self.sphere_id0 + len(scene.spheres)
+        # What Object Info at hits is read from: core/reference/object_table.py builds the
+        # table from it the first time a program asks.
+        self._object_sources = (scene.instances.columns if self.instance_count else None,
+                                list(scene.spheres), list(scene.planes))
+        self._objects = None
         self.offset_scale = scene_scale(self.extent())
         self.frame_table = object_frames(self)
         # Texture coordinates matter only to textured materials (a texture, a normal map

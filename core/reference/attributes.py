@@ -1,9 +1,13 @@
-"""Mesh colour attributes at hits, for shader programs that read them (IN_ATTRIBUTE)."""
+"""What shader programs read of a hit besides its geometry, as one per-hit values array
+(core/nodes/codes.py HIT_COLUMNS): the mesh colour attribute (IN_ATTRIBUTE) and the Object
+Info of the object the hit lies on (core/reference/object_table.py)."""
 from __future__ import annotations
 
 import numpy as np
 
+from ..nodes import codes as c
 from .accel import TRIANGLE
+from .object_table import hit_objects, objects_of
 
 
 def vertex_colors(meshes) -> np.ndarray:
@@ -13,12 +17,23 @@ def vertex_colors(meshes) -> np.ndarray:
     return np.concatenate(parts) if parts else np.zeros((0, 3))
 
 
-def hit_colors(stages, hits, kernel=None) -> np.ndarray | None:
-    """The colour attribute at each hit, or None when no material reads one. `kernel` is the
-    compiled back end's interpolation (core/kernels/nodes.py), in place of NumPy's."""
+def hit_values(stages, hits, kernel=None) -> np.ndarray | None:
+    """(N, HIT_WIDTH) values at each hit, or None when no material reads any. `kernel` is
+    the compiled back end's colour interpolation (core/kernels/nodes.py), in place of
+    NumPy's."""
     table = stages.table
-    if not table.reads_attribute:
+    if not (table.reads_attribute or table.reads_object):
         return None
+    out = np.zeros((len(hits.kind), c.HIT_WIDTH))
+    if table.reads_attribute:
+        out[:, :3] = _hit_colors(stages, hits, kernel)
+    if table.reads_object:
+        out[:, c.OBJECT_COLUMN0:] = hit_objects(objects_of(stages.geometry), hits)
+    return out
+
+
+def _hit_colors(stages, hits, kernel) -> np.ndarray:
+    table = stages.table
     if table.vertex_colors is None:
         table.vertex_colors = vertex_colors(stages.geometry.meshes)
     colors, triangles = table.vertex_colors, stages.geometry.triangles

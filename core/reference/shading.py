@@ -57,8 +57,10 @@ class MaterialTable:
         self.textures = [(i, m.texture) for i, m in enumerate(materials) if m.texture is not None]
         self.perturbations = [(i, m.normal) for i, m in enumerate(materials)
                               if m.normal is not None]
-        self.reads_attribute = any(isinstance(t, ShaderProgram) and t.reads_attribute
-                                   for _, t in self.textures + self._normal_programs())
+        programs = [t for _, t in self.textures + self._normal_programs()
+                    if isinstance(t, ShaderProgram)]
+        self.reads_attribute = any(t.reads_attribute for t in programs)
+        self.reads_object = any(t.reads_object for t in programs)
         self.vertex_colors = None       # filled by core/reference/attributes.py when read
 
     def _normal_programs(self):

@@ -30,7 +30,7 @@ from ..wavefront.world_seen import world_visible
 from ..wavefront.shadow_media import ShadowMedia, unblocked_transmittance
 from ..wavefront.volume import MediumTable, Segments, emitted_along, transmittance
 from .accel import Geometry, Hits
-from .attributes import hit_colors
+from .attributes import hit_values
 from .bump import NUMPY_OPS, perturb_normals, uv_frames
 from .scatter import Spawn, spawn_rays
 from .shading import (
@@ -145,7 +145,7 @@ class NumpyStages:
         # An interpolated normal can face away from the viewer near a silhouette;
         # the flat normal is used there rather than shading the back of the surface.
         np.copyto(ns, ng, where=(dot(-rays.d, ns) <= 0)[:, None])
-        attribute = hit_colors(self, hits)
+        attribute = hit_values(self, hits)
         albedo = self.table.albedo(surf.material, surf.uv, surf.p, ns, attribute)
         self._perturb(hits, surf, ng, ns, rays.d, attribute)
         return ShadingPoints(p=surf.p, ng=ng, ns=ns, wo=-rays.d, material=surf.material,

@@ -8,18 +8,22 @@ from __future__ import annotations
 import numpy as np
 
 from .instances import instance_triangle_materials, normal_matrix, prototypes
+from .object_info import instance_rows
 from .scene import Mesh, Scene
 
 
-def instance_mesh(mesh: Mesh, matrix: np.ndarray, table, name: str = "") -> Mesh:
+def instance_mesh(mesh: Mesh, matrix: np.ndarray, table, name: str = "",
+                  object_row=None) -> Mesh:
     """One instance of `mesh` as a world-space Mesh (a mirroring matrix turns the winding
-    back, so that the face normal is the normal matrix times the mesh's own)."""
+    back, so that the face normal is the normal matrix times the mesh's own), one object
+    whose Object Info is `object_row` (core/scene/object_info.py)."""
     linear = matrix[:3, :3]
     tris = mesh.triangles[:, ::-1] if np.linalg.det(linear) < 0 else mesh.triangles
     normals = None if mesh.normals is None else mesh.normals @ normal_matrix(matrix).T
     return Mesh(mesh.vertices @ linear.T + matrix[:3, 3], np.ascontiguousarray(tris),
                 instance_triangle_materials(mesh, table).astype(np.int32), normals, mesh.uvs,
-                name or mesh.name, colors=mesh.colors)
+                name or mesh.name, colors=mesh.colors,
+                objects=None if object_row is None else np.asarray(object_row)[None])
 
 
 def drawn_meshes(scene: Scene):
@@ -31,9 +35,10 @@ def drawn_meshes(scene: Scene):
             yield mesh
     if scene.instances:
         cols = scene.instances.columns
+        rows = instance_rows(cols)
         for k in range(len(cols)):
             yield instance_mesh(scene.meshes[cols.mesh[k]], cols.matrix[k],
-                                cols.materials_of(k), cols.names[k])
+                                cols.materials_of(k), cols.names[k], rows[k])
 
 
 def flattened(scene: Scene) -> Scene:

@@ -17,6 +17,7 @@ from .environment import EnvironmentTexture
 from .instances import Instances
 from .lights import AreaLight, Light, PointLight, SpotLight, SunLight
 from .material import Material
+from .object_info import checked_objects
 from .volume import Volume, checked_volume
 
 LIGHT_TYPES = (PointLight, SpotLight, SunLight, AreaLight)
@@ -82,6 +83,10 @@ class Mesh:
     source: dict | None = None      # generator and params, when a scene file asked for one
     colors: np.ndarray | None = None  # (N, 3) float64 per vertex: a colour attribute that
                                       # shader programs read (core/nodes, IN_ATTRIBUTE)
+    # Object Info of the objects merged into the mesh (core/scene/object_info.py): (J, 9)
+    # rows and each triangle's row (None: the first row for all); None: defaults.
+    objects: np.ndarray | None = None
+    triangle_objects: np.ndarray | None = None
 
 
 @dataclass
@@ -177,7 +182,10 @@ class Scene:
 
     # -- shapes ------------------------------------------------------------------------------
     def add_mesh(self, vertices, triangles, material=None, *, normals=None, uvs=None,
-                 name: str = "", colors=None) -> int:
+                 name: str = "", colors=None, objects=None, triangle_objects=None) -> int:
+        """A triangle mesh; `objects` (object_info.object_rows) and `triangle_objects` give
+        the Object Info of the objects it was merged from (default: Random 0, white, index
+        0, at the origin)."""
         where = f"mesh {len(self.meshes)}" + (f" ({name!r})" if name else "")
         vertices = _numeric(vertices, f"{where}: vertices")     # an array as it is, no copy
         if vertices.ndim and len(vertices) > MAX_VERTICES:     # before any copy of it
@@ -202,7 +210,9 @@ class Scene:
             if len(colors) != len(verts):
                 raise SceneError(f"{where}: colors has {len(colors)} rows, vertices "
                                  f"{len(verts)}; give one colour per vertex")
-        self.meshes.append(Mesh(verts, tris, mats, normals, uvs, name, colors=colors))
+        objects, triangle_objects = checked_objects(objects, triangle_objects, len(tris), where)
+        self.meshes.append(Mesh(verts, tris, mats, normals, uvs, name, colors=colors,
+                                objects=objects, triangle_objects=triangle_objects))
         return len(self.meshes) - 1
 
     @staticmethod
