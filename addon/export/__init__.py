@@ -6,12 +6,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...core import Camera, Scene
+from ...core.nodes import ShaderProgram
 from .cache import CachedMeshCollector, Changes, ExportCache, read_changes
 from .camera import border_window, export_camera
 from .emission import report_lighting
 from .instances import add_instanced
 from .light import export_light
-from .material import export_material, image_to_texture, material_key
+from .material import ObjectValuesFolded, export_material, image_to_texture, material_key
 from .shader_nodes import context_of, object_random
 from .shader_nodes.context import random_id_of
 from .mesh import GEOMETRY_TYPES, MeshCollector
@@ -45,6 +46,7 @@ class _Materials:
         self._index: dict = {}
         self._slots: dict = {}
         self._per_object: set = set()     # materials whose trees read the object
+        self._folded: set = set()         # ... and fold Object Info (ObjectValuesFolded)
         self._variants: dict = {}         # content key → index, for per-object materials
         self._images: dict = {}
         # Colour attributes the trees read, in order; kept with the viewport's cache,
@@ -68,8 +70,7 @@ class _Materials:
             self._index[key] = self.scene.add_material(self.cache.materials[key])
             return self._index[key]
         context = make_context()
-        material = export_material(mat, self.report, context, self.image,
-                                   self.attribute_names, self._baked)
+        material = self._export(mat, key, context)
         self.cache.counts["materials"] += 1
         if key in self._per_object or context.used:
             self._per_object.add(key)
@@ -77,6 +78,24 @@ class _Materials:
         self.cache.materials[key] = material
         self._index[key] = self.scene.add_material(material)
         return self._index[key]
+
+    def _export(self, mat, key, context):
+        """Object Info read per hit (so that every object shares the material) where the
+        tree allows it; else folded from `context`, as the trial said (and then always)."""
+        if key not in self._folded:
+            trial = ExportReport()
+            try:
+                material = export_material(mat, trial, context, self.image,
+                                           self.attribute_names, self._baked,
+                                           object_inputs=True)
+            except ObjectValuesFolded:
+                self._folded.add(key)
+                context.used = False
+            else:
+                self.report.merge(trial)
+                return material
+        return export_material(mat, self.report, context, self.image, self.attribute_names,
+                               self._baked)
 
     def _variant(self, material) -> int:
         key = material_key(material)
@@ -149,12 +168,23 @@ def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None
     merged = meshes.merged()
     if merged is not None:
         vertices, normals, uvs, triangles, material_ids, colors = merged
+        objects, of_triangle = (meshes.merged_objects() if reads_object_info(scene.materials)
+                                else (None, None))
         scene.add_mesh(vertices, triangles, material_ids, normals=normals, uvs=uvs,
-                       name="scene geometry", colors=colors)
+                       name="scene geometry", colors=colors, objects=objects,
+                       triangle_objects=of_triangle)
     add_instanced(scene, meshes, poll)
     report_lighting(scene, report)
     return Exported(scene, window, report.warnings, objects, scene.drawn_triangle_count,
                     len(scene.instances))
+
+
+def reads_object_info(materials) -> bool:
+    """Whether a material's shader program reads Object Info per hit (the merged mesh then
+    carries the Object Info of each object in it)."""
+    programs = [p for m in materials
+                for p in (m.texture, getattr(m.normal, "color", getattr(m.normal, "height", None)))]
+    return any(isinstance(p, ShaderProgram) and p.reads_object for p in programs)
 
 
 def _world(world, cache: ExportCache, report: ExportReport):

@@ -54,14 +54,22 @@ def material_key(m: Material) -> tuple:
 
 
 
+class ObjectValuesFolded(Exception):
+    """Object Info (read per hit under `object_inputs`) reaches a value Whitted holds
+    constant per material (a roughness, a Mix factor, an emission colour): the material
+    must be exported again with it folded, once per object."""
+
+
 def export_material(mat, report: ExportReport, context: ObjectContext | None = None,
                     images=None, attributes: list | None = None,
-                    baked: dict | None = None) -> Material:
+                    baked: dict | None = None, object_inputs: bool = False) -> Material:
     """The material as core sees it. `context` is the object it shades: a tree that reads
-    it (Object Info, object coordinates) sets context.used, and is then exported once per
-    object. `images` maps a Blender image to its core texture (a cache the caller keeps);
-    the names of colour attributes the tree reads are added to `attributes`; `baked`
-    keeps baked ramps and curves across calls."""
+    it (object coordinates, object attributes, and Object Info unless `object_inputs`)
+    sets context.used, and is then exported once per object. With `object_inputs`, Object
+    Info becomes per-hit program inputs (one material for all objects), and
+    ObjectValuesFolded is raised where that cannot be. `images` maps a Blender image to its
+    core texture (a cache the caller keeps); the names of colour attributes the tree reads
+    are added to `attributes`; `baked` keeps baked ramps and curves across calls."""
     if mat is None:
         return Material(diffuse=FALLBACK_GREY, name="(no material)")
     owner = f"material {mat.name!r}"
@@ -81,7 +89,7 @@ def export_material(mat, report: ExportReport, context: ObjectContext | None = N
         return Material(surface=False, name=mat.name, volume=medium)
     if source is None:
         return Material(diffuse=(0.0, 0.0, 0.0), name=mat.name)   # Cycles shows black
-    walker = _Walker(owner, report, context, images, attributes, baked)
+    walker = _Walker(owner, report, context, images, attributes, baked, object_inputs)
     material = walker.shader(source).material(mat.name)
     material.normal = walker.normal
     if medium is not None and not medium.is_empty and not np.any(material.transmit > 0):
@@ -133,13 +141,14 @@ def volume_name(node) -> str:
 
 class _Walker:
     def __init__(self, owner: str, report: ExportReport, context=None, images=None,
-                 attributes=None, baked=None):
+                 attributes=None, baked=None, object_inputs=False):
         self.owner = owner
         self.report = report
         if images is None:
             images = lambda image: image_to_texture(image, self.warn)
         self.nodes = NodeCompiler(self.warn, context, images,
-                                  attributes if attributes is not None else [], baked)
+                                  attributes if attributes is not None else [], baked,
+                                  object_inputs)
         self.normal = None           # the Normal Map or Bump of the material's BSDFs
         self._walking: list = []     # the shader nodes being walked, outermost first
         self._normal_socket = None
@@ -183,7 +192,8 @@ class _Walker:
         if self._normal_socket is None:
             self._normal_socket = source
             n = self.nodes
-            fresh = lambda: NodeCompiler(self.warn, n.context, n.images, n.attributes, n.baked)
+            fresh = lambda: NodeCompiler(self.warn, n.context, n.images, n.attributes, n.baked,
+                                         n.object_inputs)
             self.normal = perturbation_of(socket, fresh, self.warn)
         elif source != self._normal_socket:
             self.warn("BSDFs with different Normal inputs: Whitted perturbs the normal once "
@@ -204,6 +214,9 @@ class _Walker:
         roughness = self.value(node, "Roughness")
         ior = self.value(node, "IOR")
         transmission = self.value(node, "Transmission Weight", "Transmission")
+        if (metallic > 0 or transmission > 0) and self.nodes.object_inputs and \
+                isinstance(texture, ShaderProgram) and texture.reads_object:
+            raise ObjectValuesFolded()    # a metal's or glass's colour is a constant
         level = self.value(node, "Specular IOR Level", "Specular", default=0.5)
         dielectric = (1.0 - metallic) * (1.0 - transmission)
         eta = max(specular_ior(ior, level), IOR_FLOOR)
@@ -273,6 +286,10 @@ class _Walker:
         lobes.reflect, lobes.roughness = merged.reflect, merged.roughness
         lobes.multiscatter = merged.multiscatter
 
+    def _folded_object_values(self, value) -> None:
+        if self.nodes.reads_object_inputs(value):
+            raise ObjectValuesFolded()
+
     def _unsupported_inputs(self, node) -> None:
         for name in ("Subsurface Weight", "Subsurface", "Sheen Weight", "Sheen",
                      "Anisotropic", "Thin Film Thickness"):
@@ -335,8 +352,10 @@ class _Walker:
         sock = self._socket(node, *names)
         if sock is None:
             return default
-        folded = self.nodes.constant_of(self.nodes.socket(sock))
+        value = self.nodes.socket(sock)
+        folded = self.nodes.constant_of(value)
         if folded is None:
+            self._folded_object_values(value)
             self.warn(f"{node.name!r} {sock.name} varies over the surface, which Whitted "
                       f"supports for colours only; its unlinked value "
                       f"{float(sock.default_value):g} is used")
@@ -360,6 +379,7 @@ class _Walker:
             return folded, None
         if texture_ok:
             return np.ones(3) * 0.8, self.nodes.program(value, f"{self.owner} {name}")
+        self._folded_object_values(value)
         self.warn(f"{node.name!r} {name} varies over the surface, which Whitted supports "
                   f"for diffuse colours only; the unlinked colour is used")
         return np.array(sock.default_value[:3], dtype=np.float64), None

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...core import SceneError
+from ...core.scene.object_info import object_rows
 from .report import CancelPoll
 
 # Embree indexes vertices with 32-bit integers.
@@ -207,6 +208,19 @@ class MeshCollector:
         return (np.concatenate(positions), np.concatenate(normals), merged_uv,
                 np.concatenate([t + o for t, o in zip(triangles, offsets)]),
                 np.concatenate(materials).astype(np.int32), _merged_colors(positions, colors))
+
+    def merged_objects(self):
+        """The Object Info of the objects merged() joins: (J, 9) rows (core/scene/
+        object_info.py) and the row of each of its triangles, in merged()'s order."""
+        rows, of_triangle = [], []
+        for key, uses in self._instances.items():
+            if len(uses) >= INSTANCE_MIN:
+                continue
+            count = len(self._cache[key].triangles)
+            for matrix, _, (random, color, pass_index) in uses:
+                of_triangle.append(np.full(count, len(rows), np.int32))
+                rows.append(object_rows([random], [color], [pass_index], [matrix[:3, 3]])[0])
+        return np.array(rows), np.concatenate(of_triangle)
 
     @staticmethod
     def _transformed(local: LocalMesh, instances: list):

@@ -10,6 +10,7 @@ class ExportReport:
     def __init__(self):
         self.warnings: list[str] = []
         self._seen: set[tuple[str, str]] = set()
+        self._said: list[tuple[str, str]] = []       # (owner, message) as said, in order
         self._held: dict[str, dict[str, str]] = {}
 
     def warn(self, owner: str, message: str) -> None:
@@ -17,7 +18,16 @@ class ExportReport:
         key = (owner, message)
         if key not in self._seen:
             self._seen.add(key)
+            self._said.append(key)
             self.warnings.append(f"{owner}: {message}")
+
+    def merge(self, other: "ExportReport") -> None:
+        """Say what `other` (the report of a trial that is kept) said and holds."""
+        for owner, message in other._said:
+            self.warn(owner, message)
+        for condition, lines in other._held.items():
+            for owner, message in lines.items():
+                self.hold(condition, owner, message)
 
     def hold(self, condition: str, owner: str, message: str) -> None:
         """Keep a line about `owner` until the export knows whether `condition` holds

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from blender_helpers import add_camera, add_light, add_plane, add_sphere, bpy, node_material, \
-    render_pixels
+from blender_helpers import add_camera, add_light, add_plane, add_sphere, \
+    assert_agrees_with_cycles, bpy, node_material, render_pixels
 
 
 def exported():
@@ -100,29 +100,81 @@ def test_particle_hair_instances_render_as_real_copies(small, tmp_path):
     assert_same_image(instanced, render_pixels(small, tmp_path, "real"))
 
 
-def test_instance_values_and_materials_are_kept(small):
-    """Each instance keeps its Object Info Random; a tree that reads it gives instances
-    materials of their own, over the one mesh."""
+def random_material(name, socket="Color", shader="ShaderNodeBsdfDiffuse"):
+    """A `shader` whose colour `socket` is Object Info Random through a three-colour ramp
+    (a float socket: Random itself)."""
+    mat = node_material(name, shader)
+    tree = mat.node_tree
+    info, ramp = tree.nodes.new("ShaderNodeObjectInfo"), tree.nodes.new("ShaderNodeValToRGB")
+    ramp.color_ramp.elements[0].color = (0.9, 0.1, 0.4, 1)
+    ramp.color_ramp.elements[1].color = (0.1, 0.8, 0.9, 1)
+    ramp.color_ramp.elements.new(0.5).color = (1.0, 0.9, 0.1, 1)
+    tree.links.new(info.outputs["Random"], ramp.inputs["Fac"])
+    bsdf = next(n for n in tree.nodes if n.bl_idname == shader)
+    target = bsdf.inputs[socket]
+    tree.links.new(ramp.outputs["Color"] if target.type == "RGBA" else info.outputs["Random"],
+                   target)
+    return mat
+
+
+def balls(sc, mat, count):
     coll = bpy.data.collections.new("parts")
-    mat = bpy.data.materials.new("by random")
-    mat.use_nodes = True
-    nodes, links = mat.node_tree.nodes, mat.node_tree.links
-    info = nodes.new("ShaderNodeObjectInfo")
-    links.new(info.outputs["Random"], nodes["Principled BSDF"].inputs["Base Color"])
     ball = add_sphere((0, 0, 0), 0.5, material=mat, segments=12, rings=6)
     for c in ball.users_collection:
         c.objects.unlink(ball)
     coll.objects.link(ball)
-    for i in range(3):
+    for i in range(count):
         inst = bpy.data.objects.new(f"inst{i}", None)
         inst.instance_type, inst.instance_collection = "COLLECTION", coll
-        inst.location = (2 * i - 2, 0, 0.5)
-        small.collection.objects.link(inst)
+        inst.location = (2 * (i % 3) - 2, 2 * (i // 3), 0.5)
+        sc.collection.objects.link(inst)
+
+
+def test_instance_values_are_kept_and_share_one_material(small):
+    """Each instance keeps its Object Info Random; a colour that reads it is read per hit,
+    so every instance shares one material over the one mesh."""
+    balls(small, random_material("by random"), 3)
     result = exported()
     cols = result.scene.instances.columns
     assert len(cols) == 3 and len(set(cols.mesh.tolist())) == 1
     assert len(set(np.round(cols.random, 6).tolist())) == 3
     assert all(0 <= r <= 1 for r in cols.random) and not math.isnan(cols.random.sum())
+    assert all(cols.materials_of(k) is None for k in range(3))     # no overrides
+    names = [m.name for m in result.scene.materials]
+    assert names.count("by random") == 1 and result.scene.materials[1].texture.reads_object
+    assert result.warnings == []
+
+
+def test_a_folded_object_value_still_gives_a_material_per_instance(small):
+    """Random into a value Whitted holds constant per material (a Principled BSDF's
+    Roughness) is folded per instance, as before: three materials."""
+    balls(small, random_material("rough by random", "Roughness", "ShaderNodeBsdfPrincipled"),
+          3)
+    cols = exported().scene.instances.columns
     tables = {tuple(cols.materials_of(k) if cols.materials_of(k) is not None else ())
               for k in range(3)}
-    assert len(tables) == 3         # three different materials, one per instance
+    assert len(tables) == 3
+
+
+@pytest.mark.parametrize("count", [40, 400])
+def test_particles_coloured_by_random_are_one_material_and_match_cycles(count, scene,
+                                                                       tmp_path):
+    """Hair particles of a cube, coloured by Object Info Random: one core material however
+    many particles, and (at 40) the image Cycles makes of the same scene."""
+    scene.render.resolution_x = scene.render.resolution_y = 64
+    add_camera(scene, (0, 0, 6), (0, 0, 0), ortho_scale=3.2)
+    add_light(scene, "SUN", (0, 0, 3), 3.0, angle=0.0)
+    bpy.ops.mesh.primitive_cube_add(size=0.16, location=(0, 0, -5))
+    cube = bpy.context.object
+    cube.data.materials.append(random_material("grass"))
+    emitter = add_plane(3.0, material=node_material("soil", Color=(0.3, 0.3, 0.3, 1)))
+    emitter.modifiers.new("hair", "PARTICLE_SYSTEM")
+    settings = emitter.particle_systems[0].settings
+    settings.type, settings.count, settings.hair_length = "HAIR", count, 0.16
+    settings.render_type, settings.instance_object = "OBJECT", cube
+    result = exported()
+    assert result.instances == count + 1          # the cube itself is one more use
+    assert [m.name for m in result.scene.materials].count("grass") == 1
+    assert len(result.scene.materials) == 2
+    if count == 40:
+        assert_agrees_with_cycles(scene, tmp_path, whitted_samples=4, cycles_samples=16)

@@ -91,6 +91,28 @@ def test_object_info_random_through_a_ramp_in_a_group(scene, tmp_path):
     assert_agrees_with_cycles(scene, tmp_path, whitted_samples=4, cycles_samples=16)
 
 
+def test_object_info_random_read_per_hit_is_one_material(scene, tmp_path):
+    """The same tree into a Diffuse colour (an albedo program): Random is read per hit, of
+    the three objects merged into one mesh and of the three instances alike, so one core
+    material serves all six; the image is Cycles'."""
+    group = random_ramp_group()
+
+    def build(tree):
+        g = tree.nodes.new("ShaderNodeGroup")
+        g.node_tree = group
+        return g.outputs[0]
+    sprinkles(scene, shader_material("sprinkles", build))
+    add_light(scene, "SUN", (0, 0, 3), 3.0, angle=0.0)
+    scene.render.resolution_x = scene.render.resolution_y = 48
+    from whitted.addon.export import export_scene
+    exported = export_scene(bpy.context.evaluated_depsgraph_get())
+    assert [m.name for m in exported.scene.materials] == ["sprinkles"]
+    merged = exported.scene.meshes[0]
+    assert len(np.unique(merged.objects[:, 0])) == 3       # the three objects' Random
+    assert exported.warnings == []
+    assert_agrees_with_cycles(scene, tmp_path, whitted_samples=4, cycles_samples=16)
+
+
 def test_random_equals_cycles_hash():
     from whitted.addon.export.shader_nodes.context import object_random, random_id_of
     # Measured with the bpy 4.5 wheel's Cycles (Object Info Random into an Emission).

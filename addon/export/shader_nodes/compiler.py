@@ -1,6 +1,8 @@
 """Blender shader nodes → core shader programs. Each socket value becomes a Val of the
 program builder: constants (and everything per object, read from the ObjectContext) fold
-away, what depends on the hit (UV, position, textures) becomes op-code rows.
+away, what depends on the hit (UV, position, textures) becomes op-code rows. With
+`object_inputs`, Object Info is read per hit instead (the object inputs of core/nodes), so
+that every instance shares the material.
 
 A node that is not supported is named in the report and its socket's own value is used.
 docs/blender-mapping.md lists the nodes and how each maps."""
@@ -21,8 +23,11 @@ _IN_PROGRESS = object()         # a memo entry while its node's inputs are compi
 
 class NodeCompiler:
     def __init__(self, warn, context: ObjectContext | None, images, attributes=None,
-                 baked=None):
+                 baked=None, object_inputs: bool = False):
         self.warn = warn
+        # Object Info read per hit (program inputs, one material for every instance) rather
+        # than folded from `context` (a material per instance).
+        self.object_inputs = object_inputs and context is not None
         # Baked ramps and curves by node: per-instance compiles of one tree reuse them
         # (256 RNA evaluations each would dominate the export of many instances).
         self.baked = baked if baked is not None else {}
@@ -108,6 +113,10 @@ class NodeCompiler:
             self.warn(f"attribute {name!r}: Whitted reads one colour attribute per scene; "
                       f"{self.attributes[0]!r} is used")
         return self.b.input(c.IN_ATTRIBUTE)
+
+    def reads_object_inputs(self, v: Val) -> bool:
+        """Whether v depends on Object Info read per hit."""
+        return self.object_inputs and self.b.reads_inputs(v, c.OBJECT_INPUTS)
 
     def needs_object(self) -> ObjectContext:
         """The object being shaded; reading it makes the material per instance."""

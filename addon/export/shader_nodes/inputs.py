@@ -16,7 +16,14 @@ def rgb_node(comp, node, out, stack):
     return const(comp, list(node.outputs[0].default_value)[:3])
 
 
+OBJECT_INPUTS = {"Location": c.IN_OBJECT_LOCATION, "Color": c.IN_OBJECT_COLOR,
+                 "Alpha": c.IN_OBJECT_ALPHA, "Object Index": c.IN_OBJECT_INDEX,
+                 "Random": c.IN_OBJECT_RANDOM}
+
+
 def object_info(comp, node, out, stack):
+    if comp.object_inputs and out.name in OBJECT_INPUTS:
+        return comp.b.input(OBJECT_INPUTS[out.name])
     try:
         ctx = comp.needs_object()
     except LookupError:
