@@ -168,10 +168,10 @@ def export_scene(depsgraph, test_break=None, *, cache: ExportCache | None = None
     merged = meshes.merged()
     if merged is not None:
         vertices, normals, uvs, triangles, material_ids, colors = merged
-        objects, of_triangle = (meshes.merged_objects() if reads_object_info(scene.materials)
-                                else (None, None))
+        rows, of_triangle = (meshes.merged_objects() if reads_object_info(scene.materials)
+                             else (None, None))
         scene.add_mesh(vertices, triangles, material_ids, normals=normals, uvs=uvs,
-                       name="scene geometry", colors=colors, objects=objects,
+                       name="scene geometry", colors=colors, objects=rows,
                        triangle_objects=of_triangle)
     add_instanced(scene, meshes, poll)
     report_lighting(scene, report)
