@@ -13,19 +13,34 @@ import math
 import resource
 import subprocess
 import sys
+import tempfile
 import time
+import zlib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 COUNTS = (2000, 10000)
 
 
+def _stable_link() -> Path:
+    """The checkout as `whitted` under a path that stays the same from run to run: Numba's
+    cache of the kernels is found by the path it was compiled under (blender_helpers'
+    link is a fresh temporary folder, which would compile them cold in every process)."""
+    folder = Path(tempfile.gettempdir()) / f"whitted-bench-{zlib.crc32(bytes(ROOT)):08x}"
+    folder.mkdir(exist_ok=True)
+    link = folder / "whitted"
+    if not link.exists():
+        link.symlink_to(ROOT, target_is_directory=True)
+    return folder
+
+
 def one(count: int, linear: bool) -> str:
     sys.path.insert(0, str(ROOT))
     sys.path.insert(0, str(ROOT / "tests" / "addon"))
-    from blender_helpers import bpy  # (links the checkout as `whitted`)
+    sys.path.insert(0, str(_stable_link()))
+    import whitted                   # before blender_helpers puts its own link first
+    from blender_helpers import bpy
     from bench.gallery.scenes import nodes as gallery
-    import whitted
     whitted.register()
     try:
         bpy.ops.wm.read_factory_settings(use_empty=True)
