@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from blender_helpers import add_camera, add_light, add_plane, add_sphere, \
-    assert_agrees_with_cycles, bpy, node_material, render_pixels
+    assert_agrees_with_cycles, bpy, node_material, render_pixels, to_display
 
 
 def exported():
@@ -172,9 +172,20 @@ def test_particles_coloured_by_random_are_one_material_and_match_cycles(count, s
     settings = emitter.particle_systems[0].settings
     settings.type, settings.count, settings.hair_length = "HAIR", count, 0.16
     settings.render_type, settings.instance_object = "OBJECT", cube
+    settings.particle_size = 3.0                  # cubes about 10 pixels wide
     result = exported()
     assert result.instances == count + 1          # the cube itself is one more use
     assert [m.name for m in result.scene.materials].count("grass") == 1
     assert len(result.scene.materials) == 2
     if count == 40:
-        assert_agrees_with_cycles(scene, tmp_path, whitted_samples=4, cycles_samples=16)
+        ours, theirs = assert_agrees_with_cycles(scene, tmp_path, whitted_samples=16,
+                                                 cycles_samples=64, pixel_tol=None)
+        # The cubes' tops, one colour each (the ramp's), in both images alike: pixels far
+        # from the soil's grey, and the worst of them as Cycles' within its noise.
+        grey = np.abs(ours[..., :3] - ours[..., :3].mean(axis=2, keepdims=True)).max(axis=2)
+        coloured = grey > 0.05
+        assert coloured.sum() > 100, coloured.sum()
+        assert len(np.unique(np.round(ours[coloured][:, :3], 2), axis=0)) > 20
+        off = np.abs(to_display(ours) - to_display(theirs)).max(axis=2) > 0.016
+        # measured: 2.4 % of the pixels (the cubes' edges, anti-aliased by both), 180 coloured
+        assert off.mean() < 0.05, off.mean()
