@@ -15,8 +15,8 @@ def _contiguous(a):
 def evaluate(program, uv, p, n, attr):
     out = np.zeros((len(uv), 3))
     knodes.evaluate(np.zeros(len(uv), np.int32), 0, _contiguous(uv), _contiguous(p),
-                    _contiguous(n), knodes.hit_values_of(attr, len(uv)), program.code, program.consts,
-                    program.registers, program.output, *program.packed_images, out)
+                    _contiguous(n), knodes.hit_values_of(attr, len(uv)), program.code,
+                    program.consts, program.registers, program.output, *program.packed_images, out)
     return out
 
 

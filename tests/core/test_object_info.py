@@ -112,7 +112,8 @@ def test_ten_thousand_instances_are_one_material(monkeypatch):
     assert np.abs(image[..., 0] - want).max() < 1e-6
     from core.kernels.compiled import CompiledGeometry
     from core.reference.object_table import objects_of
-    assert len(objects_of(CompiledGeometry(s)).values) == 1 + 10_000       # the prototype's row, then one each
+    # the prototype's row, then one row per instance
+    assert len(objects_of(CompiledGeometry(s)).values) == 1 + 10_000
 
 
 def test_bad_object_rows_are_refused_naming_the_field():
