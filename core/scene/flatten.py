@@ -8,14 +8,16 @@ from __future__ import annotations
 import numpy as np
 
 from .instances import instance_triangle_materials, normal_matrix, prototypes
+from .object_info import instance_rows
 from .scene import Mesh, Scene
 
 
 def instance_mesh(mesh: Mesh, matrix: np.ndarray, table, name: str = "",
-                  pass_index: int = 0) -> Mesh:
+                  pass_index: int = 0, object_row=None) -> Mesh:
     """One instance of `mesh` as a world-space Mesh (a mirroring matrix turns the winding
     back, so that the face normal is the normal matrix times the mesh's own); its Object
-    Index is the instance's, as Blender's instances carry their own."""
+    Index is the instance's, as Blender's instances carry their own, and it is one object
+    whose Object Info is `object_row` (core/scene/object_info.py)."""
     linear = matrix[:3, :3]
     tris = mesh.triangles[:, ::-1] if np.linalg.det(linear) < 0 else mesh.triangles
     normals = None if mesh.normals is None else mesh.normals @ normal_matrix(matrix).T
@@ -23,7 +25,8 @@ def instance_mesh(mesh: Mesh, matrix: np.ndarray, table, name: str = "",
                 instance_triangle_materials(mesh, table).astype(np.int32), normals, mesh.uvs,
                 name or mesh.name, colors=mesh.colors,
                 pass_index=np.full(len(tris), pass_index, np.int32) if pass_index else None,
-                uv_mask=mesh.uv_mask)
+                uv_mask=mesh.uv_mask,
+                objects=None if object_row is None else np.asarray(object_row)[None])
 
 
 def drawn_meshes(scene: Scene):
@@ -35,9 +38,11 @@ def drawn_meshes(scene: Scene):
             yield mesh
     if scene.instances:
         cols = scene.instances.columns
+        rows = instance_rows(cols)
         for k in range(len(cols)):
             yield instance_mesh(scene.meshes[cols.mesh[k]], cols.matrix[k],
-                                cols.materials_of(k), cols.names[k], int(cols.pass_index[k]))
+                                cols.materials_of(k), cols.names[k], int(cols.pass_index[k]),
+                                rows[k])
 
 
 def flattened(scene: Scene) -> Scene:

@@ -19,6 +19,7 @@ from .lights import AreaLight, Light, PointLight, SpotLight, SunLight
 from .material import Material
 from .motion import Motion
 from .sun_disc import SunDisc
+from .object_info import checked_objects
 from .volume import Volume, checked_volume
 
 LIGHT_TYPES = (PointLight, SpotLight, SunLight, AreaLight)
@@ -116,6 +117,10 @@ class Mesh:
     # channel), where a merged mesh holds objects with and without one; None: all of them
     # where uvs are given
     uv_mask: np.ndarray | None = None
+    # Object Info of the objects merged into the mesh (core/scene/object_info.py): (J, 9)
+    # rows and each triangle's row (None: the first row for all); None: defaults.
+    objects: np.ndarray | None = None
+    triangle_objects: np.ndarray | None = None
 
 
 @dataclass
@@ -232,7 +237,11 @@ class Scene:
 
     # -- shapes ------------------------------------------------------------------------------
     def add_mesh(self, vertices, triangles, material=None, *, normals=None, uvs=None,
-                 name: str = "", colors=None, pass_index=0, uv_mask=None) -> int:
+                 name: str = "", colors=None, pass_index=0, uv_mask=None, objects=None,
+                 triangle_objects=None) -> int:
+        """A triangle mesh; `objects` (object_info.object_rows) and `triangle_objects` give
+        the Object Info of the objects it was merged from (default: Random 0, white, index
+        0, at the origin)."""
         where = f"mesh {len(self.meshes)}" + (f" ({name!r})" if name else "")
         vertices = _numeric(vertices, f"{where}: vertices")     # an array as it is, no copy
         if vertices.ndim and len(vertices) > MAX_VERTICES:     # before any copy of it
@@ -264,9 +273,11 @@ class Scene:
                                  f"triangle) beside uvs, got shape {uv_mask.shape} of "
                                  f"{uv_mask.dtype.name}" + ("" if uvs is not None else
                                                             " without uvs"))
+        objects, triangle_objects = checked_objects(objects, triangle_objects, len(tris), where)
         self.meshes.append(Mesh(verts, tris, mats, normals, uvs, name, colors=colors,
                                 pass_index=_pass_indices(pass_index, len(tris), where),
-                                uv_mask=uv_mask))
+                                uv_mask=uv_mask, objects=objects,
+                                triangle_objects=triangle_objects))
         return len(self.meshes) - 1
 
     @staticmethod
