@@ -126,14 +126,22 @@ class Motion:
         return moved
 
 
+def bracket(times: np.ndarray, t: float) -> tuple[int, float]:
+    """(i, w): t lies w of the way from step i to step i + 1; w is 0 at or before the
+    first step, and i the last step (w 0) at or after it."""
+    if len(times) == 1 or t <= times[0]:
+        return 0, 0.0
+    if t >= times[-1]:
+        return len(times) - 1, 0.0
+    i = int(np.searchsorted(times, t, side="right") - 1)
+    return i, float((t - times[i]) / (times[i + 1] - times[i]))
+
+
 def lerp_steps(times: np.ndarray, steps: np.ndarray, t: float) -> np.ndarray:
     """(N, 3) rows at time t, linear between the nearest two steps."""
-    if len(times) == 1 or t <= times[0]:
-        return steps[0].copy()
-    if t >= times[-1]:
-        return steps[-1].copy()
-    i = int(np.searchsorted(times, t, side="right") - 1)
-    w = (t - times[i]) / (times[i + 1] - times[i])
+    i, w = bracket(times, t)
+    if w == 0.0:
+        return steps[i].copy()
     return np.ascontiguousarray((1 - w) * steps[i] + w * steps[i + 1])
 
 
@@ -166,12 +174,9 @@ def inverse_cdf(curve: np.ndarray, u: np.ndarray) -> np.ndarray:
 
 def interpolate(times: np.ndarray, steps: np.ndarray, t: float) -> np.ndarray:
     """The 4x4 transform at time t between the nearest two steps (module docstring)."""
-    if len(times) == 1 or t <= times[0]:
-        return steps[0].copy()
-    if t >= times[-1]:
-        return steps[-1].copy()
-    i = int(np.searchsorted(times, t, side="right") - 1)
-    w = (t - times[i]) / (times[i + 1] - times[i])
+    i, w = bracket(times, t)
+    if w == 0.0:
+        return steps[i].copy()
     (r0, p0), (r1, p1) = polar(steps[i][:3, :3]), polar(steps[i + 1][:3, :3])
     out = np.eye(4)
     out[:3, :3] = quaternion_matrix(slerp(matrix_quaternion(r0), matrix_quaternion(r1), w)) \
