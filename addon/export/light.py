@@ -37,12 +37,22 @@ def export_light(obj, matrix, report: ExportReport):
                          radius=light.shadow_soft_size, spot_size=light.spot_size,
                          blend=light.spot_blend, **common)
     if light.type == "SUN":
+        _hard_sun(obj, light, report)
         return SunLight(direction=direction, strength=power, **sun_common)
     if light.type == "AREA":
         return _area_light(obj, light, matrix, position, direction, power, common)
     report.warn(f"light {obj.name!r}", f"{light.type.lower()} lights are not supported; "
                 f"this one is left out")
     return None
+
+
+def _hard_sun(obj, light, report: ExportReport) -> None:
+    """Whitted's lamp sun is a direction: Cycles' soft edge of an Angle above 0 is named."""
+    angle = float(getattr(light, "angle", 0.0))
+    if angle > 1e-6:
+        report.warn(f"light {obj.name!r}", f"its Angle ({math.degrees(angle):.2f}°) is not "
+                    f"simulated: its shadows are hard, where Cycles softens their edges over "
+                    f"{math.degrees(angle):.2f}° (set Angle to 0 to match)")
 
 
 def _area_light(obj, light, matrix, position, direction, power, common) -> AreaLight:

@@ -156,6 +156,17 @@ def test_world_colour_as_ambient_is_named_and_black_is_not(framed):
     assert lines(exported().warnings, "world 'sky'") == []
 
 
+# -- the sun lamp's angle ----------------------------------------------------------------------
+def test_a_sun_with_an_angle_is_named_hard_and_one_without_is_not(framed):
+    add_light(framed, "SUN", (0, 0, 5), 3.0, angle=0.0)
+    add_light(framed, "SUN", (0, 0, 5), 3.0).name = "soft sun"    # Blender's default 0.526°
+    said = exported().warnings
+    assert lines(said, "light 'sun'") == []
+    assert lines(said, "light 'soft sun'") == [
+        "light 'soft sun': its Angle (0.53°) is not simulated: its shadows are hard, where "
+        "Cycles softens their edges over 0.53° (set Angle to 0 to match)"]
+
+
 # -- highlights of rough metal and glossy lobes -------------------------------------------------
 def metal(name, roughness, metallic=1.0):
     return node_material(name, "ShaderNodeBsdfPrincipled", Metallic=metallic,
