@@ -59,7 +59,7 @@ def test_unknown_key_in_scene_file(tmp_path):
     assert str(err.value).splitlines() == [
         "typo.json: 2 errors:",
         "  objects[0] (sphere): unknown key 'radious'; expected one of center, material, name, "
-        "radius, type",
+        "pass_index, radius, type",
         "  objects[0] (sphere): missing key 'radius'"]
 
 
