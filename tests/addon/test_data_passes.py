@@ -15,23 +15,29 @@ SIZE = 32
 BLENDER_5 = bpy.app.version >= (5, 0, 0)
 OBJECT_INDEX = "Object Index" if BLENDER_5 else "IndexOB"
 MATERIAL_INDEX = "Material Index" if BLENDER_5 else "IndexMA"
+AO = "Ambient Occlusion" if BLENDER_5 else "AO"
 
 
 def render_layers(sc, tmp_path, name) -> dict:
     """Every pass of the render, as (H, W) or (H, W, C) float arrays, row 0 at the top."""
-    sc.render.image_settings.file_format = "OPEN_EXR_MULTILAYER"
-    sc.render.image_settings.color_depth = "32"
+    settings = sc.render.image_settings
+    if hasattr(settings, "media_type"):          # Blender 5: multilayer is a media type first
+        settings.media_type = "MULTI_LAYER_IMAGE"
+    settings.file_format = "OPEN_EXR_MULTILAYER"
+    settings.color_depth = "32"
     path = tmp_path / f"{name}.exr"
     sc.render.filepath = str(path)
     bpy.ops.render.render(write_still=True)
     layers = {}
-    for channel, data in OpenEXR.File(str(path)).parts[0].channels.items():
-        _layer, pass_name, *rest = channel.split(".")
-        if rest and rest[0] in "UVA":      # UV's channels come one by one
-            layers.setdefault(pass_name, {})[rest[0]] = data.pixels
-        else:
-            layers[pass_name] = data.pixels
-    if "UV" in layers:
+    # Blender 4.x writes every pass into one part, Blender 5 each into a part of its own.
+    for part in OpenEXR.File(str(path)).parts:
+        for channel, data in part.channels.items():
+            _layer, pass_name, *rest = channel.split(".")
+            if rest and rest[0] in "UVA":      # UV's channels come one by one
+                layers.setdefault(pass_name, {})[rest[0]] = data.pixels
+            else:
+                layers[pass_name] = data.pixels
+    if isinstance(layers.get("UV"), dict):
         layers["UV"] = np.stack([layers["UV"][c] for c in "UVA"], axis=-1)
     return layers
 
@@ -142,9 +148,9 @@ def test_ao_agrees_with_cycles(props, tmp_path):
     props.world.light_settings.distance = 1.0
     props.view_layers[0].use_pass_ambient_occlusion = True
     props.whitted.samples = 64
-    ours = render_layers(props, tmp_path, "whitted")["AO"]
+    ours = render_layers(props, tmp_path, "whitted")[AO]
     with_cycles(props, samples=64)
-    theirs = render_layers(props, tmp_path, "cycles")["AO"]
+    theirs = render_layers(props, tmp_path, "cycles")[AO]
     assert ours.shape == theirs.shape == (SIZE, SIZE, 3)
     ours, theirs = ours[..., 0], theirs[..., 0]
     blur = lambda a: sum(a[1 + dy:SIZE - 1 + dy, 1 + dx:SIZE - 1 + dx]
@@ -182,7 +188,7 @@ def test_a_partly_transparent_sheet_agrees_with_cycles(props, tmp_path, see_thro
     # means 0.002 and 0.011 apart (Cycles lets the AO rays through the sheet by its
     # transparency, Whitted's stop there: the balls' tops under it are darker).
     assert np.abs(ours["Mist"] - theirs["Mist"]).mean() < 0.003
-    assert abs(ours["AO"][..., 0].mean() - theirs["AO"][..., 0].mean()) < 0.02
+    assert abs(ours[AO][..., 0].mean() - theirs[AO][..., 0].mean()) < 0.02
     a, b = ours[OBJECT_INDEX], theirs[OBJECT_INDEX]
     if see_through < 0.5:         # at least half opaque: the sheet's index, in both
         assert (a == b).mean() > 0.9, (a == b).mean()          # measured 0.952

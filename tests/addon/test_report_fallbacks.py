@@ -232,7 +232,8 @@ def compositor(sc):
 
 
 def pass_socket(node, *names):
-    return next(s for s in node.outputs if s.name in names)
+    """The first of `names` (Blender 4's, then 5's) that the node has as an output."""
+    return next(node.outputs[n] for n in names if n in node.outputs)
 
 
 @pytest.fixture
@@ -361,7 +362,8 @@ def test_mist_index_and_uv_passes_off_and_on(framed):
     for socket in ("Mist", "IndexOB", "UV"):
         math = tree.nodes.new("ShaderNodeMath" if socket != "UV" else "ShaderNodeVectorMath")
         math.name = f"uses {socket}"
-        tree.links.new(pass_socket(layers, socket, "Object Index"), math.inputs[0])
+        tree.links.new(pass_socket(layers, socket, {"IndexOB": "Object Index"}.get(socket, socket)),
+                       math.inputs[0])
     assert compositor_lines(framed) == []
     layer.use_pass_mist = layer.use_pass_object_index = False
     index = names("IndexOB", blender_5=("Object Index",))[0]

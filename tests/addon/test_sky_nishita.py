@@ -11,6 +11,14 @@ from blender_helpers import (add_camera, assert_agrees_with_cycles, bpy, render_
 from test_world_cycles import agreement, sphere_on_floor
 
 
+# Blender 5 replaced Nishita by its Single and Multiple Scattering models, which Whitted
+# does not compute yet (they fall back with a report line, test_camera_world.py).
+needs_nishita = pytest.mark.skipif(
+    "NISHITA" not in {e.identifier for e in
+                      bpy.types.ShaderNodeTexSky.bl_rna.properties["sky_type"].enum_items},
+    reason="this Blender has no Nishita Sky Texture")
+
+
 def nishita_world(sc, elevation_deg, rotation_deg=30.0, strength=1.0, **settings):
     world = bpy.data.worlds.new("nishita")
     set_use_nodes(world)
@@ -53,6 +61,7 @@ CASES = {"2deg": (2.0, {}), "15deg": (15.0, {}), "45deg": (45.0, {}), "80deg": (
          "ozone": (15.0, {"ozone_density": 6.0})}
 
 
+@needs_nishita
 @pytest.mark.parametrize("case", list(CASES))
 def test_the_nishita_sky_is_cycles_sky(scene, tmp_path, case):
     """Measured (64×48, 16 samples each, the disc off): means within 0.06 % (2°: 0.057 %,
@@ -69,6 +78,7 @@ def test_the_nishita_sky_is_cycles_sky(scene, tmp_path, case):
     assert pixels_off <= 0.01
 
 
+@needs_nishita
 @pytest.mark.parametrize("elevation", [15.0, 50.0])
 def test_a_sphere_on_a_floor_under_a_nishita_sky_and_sun_agrees_with_cycles(
         scene, tmp_path, elevation):
@@ -121,6 +131,7 @@ def test_the_hosek_wilkie_sky_is_cycles_sky(scene, tmp_path, case):
     assert pixels_off <= 0.01
 
 
+@needs_nishita
 @pytest.mark.parametrize("elevation", [0.1, 3.0, 40.0])
 def test_the_nishita_sun_disc_is_cycles_disc(scene, tmp_path, elevation):
     """A 300 mm lens on the sun (6.9° across 64 pixels, the 0.545° disc 5 pixels wide; at
