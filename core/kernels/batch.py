@@ -1,10 +1,10 @@
 """Compaction of a ray batch to the rays that hit something, in one pass."""
 import numpy as np
 
-from . import kernel
+from . import allocating
 
 
-@kernel
+@allocating
 def compact(idx, o, d, tmax, beta, sample, key, depth, branch, kind, stack):
     n = len(idx)
     out = (np.empty((n, 3)), np.empty((n, 3)), np.empty(n), np.empty((n, 3)),

@@ -2,7 +2,6 @@
 docstrings say what each step means): hit by hit, the same float64 arithmetic."""
 import math
 
-import numpy as np
 
 from . import helper, kernel
 
@@ -60,10 +59,10 @@ def normal_map(color, strength, ns, wo, dpdu, dpdv, facing, min_facing, out):
 def bump(heights, step, distance, strength, ns, wo, dpdu, dpdv, min_facing, out):
     for i in range(len(ns)):
         n0, n1, n2 = ns[i, 0], ns[i, 1], ns[i, 2]
-        dx = dpdu[i] * step
-        dy = dpdv[i] * step
-        rx = np.array([dy[1] * n2 - dy[2] * n1, dy[2] * n0 - dy[0] * n2, dy[0] * n1 - dy[1] * n0])
-        ry = np.array([n1 * dx[2] - n2 * dx[1], n2 * dx[0] - n0 * dx[2], n0 * dx[1] - n1 * dx[0]])
+        dx = (dpdu[i, 0] * step, dpdu[i, 1] * step, dpdu[i, 2] * step)
+        dy = (dpdv[i, 0] * step, dpdv[i, 1] * step, dpdv[i, 2] * step)
+        rx = (dy[1] * n2 - dy[2] * n1, dy[2] * n0 - dy[0] * n2, dy[0] * n1 - dy[1] * n0)
+        ry = (n1 * dx[2] - n2 * dx[1], n2 * dx[0] - n0 * dx[2], n0 * dx[1] - n1 * dx[0])
         det = dx[0] * rx[0] + dx[1] * rx[1] + dx[2] * rx[2]
         if not abs(det) > 0:
             out[i, 0], out[i, 1], out[i, 2] = n0, n1, n2
@@ -71,7 +70,7 @@ def bump(heights, step, distance, strength, ns, wo, dpdu, dpdv, min_facing, out)
             continue
         hx, hy = heights[i, 1] - heights[i, 0], heights[i, 2] - heights[i, 0]
         s = distance * (1.0 if det > 0 else -1.0)
-        g = hx * rx + hy * ry
+        g = (hx * rx[0] + hy * ry[0], hx * rx[1] + hy * ry[1], hx * rx[2] + hy * ry[2])
         a = abs(det)
         _normalize_into(out, i, a * n0 - s * g[0], a * n1 - s * g[1], a * n2 - s * g[2],
                         n0, n1, n2)

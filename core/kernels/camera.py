@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from . import helper, kernel
+from . import allocating, helper, kernel
 from .random import grid_shape, uniform
 
 
@@ -59,7 +59,7 @@ def lens_strata(key, r0, spp, salt, values, strata):
         strata[order[rank]] = rank
 
 
-@kernel
+@allocating
 def camera_rays(pixels, spp, first, total, stride, stage_bits, x0, y0, window_width,
                 image_width, image_height, centred, salt_x, salt_y, position, forward, right,
                 up, half_w, half_h, shift_x, shift_y, perspective, clip_start, clip_end, lens,

@@ -3,7 +3,7 @@ import math
 
 import numpy as np
 
-from . import helper, kernel
+from . import allocating, helper, kernel
 
 
 @helper
@@ -33,10 +33,16 @@ def mapped(matrix, offset, d, i, k):
     return matrix[k, 0] * d[i, 0] + matrix[k, 1] * d[i, 1] + matrix[k, 2] * d[i, 2] + offset[k]
 
 
-@kernel
+@allocating
 def add_environment(L, n, sample, branch, beta, found, d, matrix, offset, strength, pixels):
     """Escaped rays add the environment's radiance from their direction times throughput."""
-    seen = np.empty((1, 3))
+    _add_environment(L, n, sample, branch, beta, found, d, matrix, offset, strength, pixels,
+                     np.empty((1, 3)))
+
+
+@kernel
+def _add_environment(L, n, sample, branch, beta, found, d, matrix, offset, strength, pixels,
+                     seen):
     for i in range(len(sample)):
         if found[i]:
             continue

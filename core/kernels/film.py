@@ -2,7 +2,7 @@
 compiled)."""
 import numpy as np
 
-from . import kernel
+from . import allocating, kernel
 
 
 @kernel
@@ -30,7 +30,7 @@ def count_rays(rays, sample):
         rays[sample[i]] += 1.0
 
 
-@kernel
+@allocating
 def disagreement(L, identity, n, spp, threshold):
     """Pixels whose samples differ by more than threshold in a channel (clipped to [0, 1])
     or saw different objects."""
@@ -156,7 +156,7 @@ def store(px, spp, rgb, alpha, depth, normal, branches, rays, film_rgba, film_de
     return bad, first_bad
 
 
-@kernel
+@allocating
 def neighbour_contrast(rgba, width, height, threshold):
     """Pixels that differ from a 4-neighbour by more than threshold in a channel, values
     clipped to [0, 1] (adaptive.neighbour_contrast)."""

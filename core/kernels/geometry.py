@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from . import helper, kernel
+from . import allocating, helper, kernel
 from .bits import bits_float, float_bits
 
 MISS, TRIANGLE, SPHERE, PLANE = 0, 1, 2, 3
@@ -229,7 +229,7 @@ def offset_one(out, i, n, j, sign, frames, epsilon):
         out[i, k] = frames[j, k] + scale * np.float64(moved)
 
 
-@kernel
+@allocating
 def offset_rows(p, n, sign, frames, epsilon):
     """Origins just off the surface at each p[i], on the side of sign·n[i]."""
     out = p.copy()

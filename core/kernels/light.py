@@ -8,7 +8,7 @@ import numpy as np
 from ..reference.microfacet import SMALLEST_COS
 from ..scene.emitters import MESH_SHADOW_MARGIN
 from ..scene.light_tree import MAX_CUT
-from . import helper, kernel
+from . import allocating, helper, kernel
 from .cdf import pick_from_cdf
 from .fresnel import fresnel
 from .geometry import offset_one
@@ -200,7 +200,7 @@ def _ggx(wx, wy, wz, wo, ns, i, alpha, reflect, layer, eta, fss, fresnel_model, 
         out[k] = (reflect[k] + layer[k] * F) * lobe * compensation(E, E_avg, fss[k])
 
 
-@kernel
+@allocating
 def sample_counts(beta, generation, area_samples, has_extent):
     """Samples per shading point: all of them for what the camera sees directly, fewer
     where the throughput is small (at least one), none to choose for a point light."""
@@ -217,11 +217,25 @@ def sample_counts(beta, generation, area_samples, has_extent):
     return counts
 
 
-@kernel
+@allocating
 def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, counts,
                  sampled, salt0, salt1, sobol, L, mesh, world, shiny, specular, shininess,
                  highlights, lobes, frames, epsilon, shadow_end, o_out, d_out, tmax_out, L_out,
                  sample_out, branch_out, glossy_out):
+    """_direct_light with its scratch: the light sample's irradiance E, the GGX lobe's
+    value G, the world's radiance and the light tree's cut."""
+    return _direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, counts,
+                         sampled, salt0, salt1, sobol, L, mesh, world, shiny, specular,
+                         shininess, highlights, lobes, frames, epsilon, shadow_end, o_out,
+                         d_out, tmax_out, L_out, sample_out, branch_out, glossy_out,
+                         np.empty(3), np.empty(3), np.empty((1, 3)), np.empty(MAX_CUT))
+
+
+@kernel
+def _direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, counts,
+                  sampled, salt0, salt1, sobol, L, mesh, world, shiny, specular, shininess,
+                  highlights, lobes, frames, epsilon, shadow_end, o_out, d_out, tmax_out,
+                  L_out, sample_out, branch_out, glossy_out, E, G, world_E, sums):
     """Fill the shadow-ray arrays with every lit light sample; return how many.
 
     A sample is lit where the light is in front of both normals, delivers something and
@@ -236,11 +250,7 @@ def direct_light(p, ng, ns, wo, albedo, material, key, beta, sample, branch, cou
     no rows."""
     shares = len(glossy_out) > 0
     rough_on, rough, alpha, reflect, layer, eta, fss, fresnel_model = lobes
-    E = np.empty(3)
-    G = np.empty(3)
-    world_E = np.empty((1, 3))
     tree = L[TYPE] == MESH and mesh[8]
-    sums = np.empty(MAX_CUT)     # the light tree's cut at the point (light_tree.py)
     s = 0
     for i in range(len(p)):
         m = material[i]

@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from ..nodes import codes as c
-from . import helper, kernel
+from . import allocating, helper, kernel
 from .node_ops import (
     blend_channel,
     blend_hsv,
@@ -45,11 +45,17 @@ def hit_values_of(values, n: int) -> np.ndarray:
     return full
 
 
-@kernel
+@allocating
 def evaluate(material, which, uv, p, n, attr, code, consts, registers, output, pixels, images,
              rho):
     """rho[i] = the program's result at each hit i of material `which`."""
-    regs = np.zeros((registers, 3))
+    _evaluate(material, which, uv, p, n, attr, code, consts, np.zeros((registers, 3)), output,
+              pixels, images, rho)
+
+
+@kernel
+def _evaluate(material, which, uv, p, n, attr, code, consts, regs, output, pixels, images,
+              rho):
     for i in range(len(material)):
         if material[i] != which:
             continue
@@ -234,32 +240,35 @@ def mapping(kind, regs, dst, vec, loc, rot, scale):
     m = ((cy * cz, sy * sx * cz - cx * sz, sy * cx * cz + sx * sz),
          (cy * sz, sy * sx * sz + cx * cz, sy * cx * sz - sx * cz),
          (-sy, cy * sx, cy * cx))
-    v = np.empty(3)
-    out = np.empty(3)
+    if kind == 1:
+        v = (regs[vec, 0] - regs[loc, 0], regs[vec, 1] - regs[loc, 1],
+             regs[vec, 2] - regs[loc, 2])
+    elif kind == 3:
+        v = (safe_divide(regs[vec, 0], regs[scale, 0]), safe_divide(regs[vec, 1], regs[scale, 1]),
+             safe_divide(regs[vec, 2], regs[scale, 2]))
+    else:
+        v = (regs[vec, 0] * regs[scale, 0], regs[vec, 1] * regs[scale, 1],
+             regs[vec, 2] * regs[scale, 2])
+    if kind == 1:        # the transposed rotation undoes POINT's
+        out = (m[0][0] * v[0] + m[1][0] * v[1] + m[2][0] * v[2],
+               m[0][1] * v[0] + m[1][1] * v[1] + m[2][1] * v[2],
+               m[0][2] * v[0] + m[1][2] * v[1] + m[2][2] * v[2])
+    else:
+        out = (m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+               m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+               m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2])
     for ch in range(3):
-        if kind == 1:
-            v[ch] = regs[vec, ch] - regs[loc, ch]
-        elif kind == 3:
-            v[ch] = safe_divide(regs[vec, ch], regs[scale, ch])
-        else:
-            v[ch] = regs[vec, ch] * regs[scale, ch]
-    for ch in range(3):
-        if kind == 1:        # the transposed rotation undoes POINT's
-            out[ch] = m[0][ch] * v[0] + m[1][ch] * v[1] + m[2][ch] * v[2]
-        else:
-            out[ch] = m[ch][0] * v[0] + m[ch][1] * v[1] + m[ch][2] * v[2]
+        regs[dst, ch] = out[ch]
     if kind == 0:
         for ch in range(3):
-            out[ch] += regs[loc, ch]
+            regs[dst, ch] += regs[loc, ch]
     elif kind == 1:
         for ch in range(3):
-            out[ch] = safe_divide(out[ch], regs[scale, ch])
+            regs[dst, ch] = safe_divide(regs[dst, ch], regs[scale, ch])
     elif kind == 3:
         length = math.sqrt(out[0] ** 2 + out[1] ** 2 + out[2] ** 2)
         for ch in range(3):
-            out[ch] = out[ch] / length if length > 0.0 else 0.0
-    for ch in range(3):
-        regs[dst, ch] = out[ch]
+            regs[dst, ch] = out[ch] / length if length > 0.0 else 0.0
 
 
 @kernel

@@ -167,6 +167,15 @@ def noise_select(kind, d, x, y, z, w, detail, roughness, lacunarity, offset, gai
 
 
 @kernel
+def _shift(k, d, x, y, z, w, distortion):
+    """The distortion's shift of coordinate k of d (none beyond the d used)."""
+    if k >= d:
+        return 0.0
+    o = OFFSETS[k, d]
+    return snoise(d, x + o[0], y + o[1], z + o[2], w + o[3]) * distortion
+
+
+@kernel
 def noise_texture(d, kind, normalize, want_color, vx, vy, vz, vw, scale, detail,
                   roughness, lacunarity, offset, gain, distortion, out):
     """svm_node_tex_noise into out (3,): the Fac thrice, or the Color."""
@@ -181,11 +190,10 @@ def noise_texture(d, kind, normalize, want_color, vx, vy, vz, vw, scale, detail,
         if d < 4:
             w = 0.0
     if distortion != 0.0:
-        shift = np.zeros(4)
-        for k in range(d):
-            o = OFFSETS[k, d]
-            shift[k] = snoise(d, x + o[0], y + o[1], z + o[2], w + o[3]) * distortion
-        x, y, z, w = x + shift[0], y + shift[1], z + shift[2], w + shift[3]
+        x, y, z, w = (x + _shift(0, d, x, y, z, w, distortion),
+                      y + _shift(1, d, x, y, z, w, distortion),
+                      z + _shift(2, d, x, y, z, w, distortion),
+                      w + _shift(3, d, x, y, z, w, distortion))
     value = noise_select(kind, d, x, y, z, w, detail, roughness, lacunarity, offset, gain,
                          normalize)
     out[0] = out[1] = out[2] = value

@@ -19,7 +19,7 @@ from numba import types
 from ..embree.bvh import BVH_PIECE
 from ..embree.library import library, native_version
 from ..wavefront.media import PASS_THROUGH
-from . import helper, kernel
+from . import allocating, helper, kernel
 from .fresnel import EXACT, fresnel
 from .geometry import MISS, TRIANGLE, closest_shapes, occluded_shapes, offset_rows, surface
 from .spawn import _cross, _top_ior
@@ -107,7 +107,7 @@ def embree_blocked(scene, version, scale, buf, ui, r, address, o, d, i, tmax):
     return buf[r + _TFAR] == -np.inf
 
 
-@kernel
+@allocating
 def closest(scene, version, scale, tri_offset, inst_geom0, inst_first, o, d, tmax, t, kind,
             index, instance, u, v, centers, radii, points, normals):
     """Nearest hits of a batch (Geometry.intersect): Embree's triangles, then the analytic
@@ -115,6 +115,13 @@ def closest(scene, version, scale, tri_offset, inst_geom0, inst_first, o, d, tma
     the instance's geometry in the top-level scene, from inst_geom0 on) gets the index of
     the triangle in its mesh, which starts at inst_first[instance], and the instance."""
     buf, ui, r, address = scratch()
+    _closest(scene, version, scale, tri_offset, inst_geom0, inst_first, o, d, tmax, t, kind,
+             index, instance, u, v, centers, radii, points, normals, buf, ui, r, address)
+
+
+@kernel
+def _closest(scene, version, scale, tri_offset, inst_geom0, inst_first, o, d, tmax, t, kind,
+             index, instance, u, v, centers, radii, points, normals, buf, ui, r, address):
     for i in range(len(o)):
         t[i], kind[i], index[i], instance[i], u[i], v[i] = tmax[i], MISS, -1, -1, 0.0, 0.0
         if scene != 0:
@@ -131,17 +138,24 @@ def closest(scene, version, scale, tri_offset, inst_geom0, inst_first, o, d, tma
     closest_shapes(o, d, t, kind, index, centers, radii, points, normals)
 
 
-@kernel
+@allocating
 def occluded(scene, version, scale, o, d, tmax, blocked, centers, radii, points, normals):
     """True where something lies strictly between o and o + tmax·d (Geometry.occluded)."""
     buf, ui, r, address = scratch()
+    _occluded(scene, version, scale, o, d, tmax, blocked, centers, radii, points, normals,
+              buf, ui, r, address)
+
+
+@kernel
+def _occluded(scene, version, scale, o, d, tmax, blocked, centers, radii, points, normals,
+              buf, ui, r, address):
     for i in range(len(o)):
         blocked[i] = scene != 0 and embree_blocked(scene, version, scale, buf, ui, r,
                                                    address, o, d, i, tmax[i])
     occluded_shapes(o, d, tmax, blocked, centers, radii, points, normals)
 
 
-@kernel
+@allocating
 def transmittance(scene, version, scale, tri_offset, inst_geom0, inst_first, inst_arrays,
                   o_in, d_in, tmax, max_layers,
                   table, filtered, colour, ior, clear, stack,
