@@ -49,19 +49,28 @@ def plane_hit(ox, oy, oz, dx, dy, dz, px, py, pz, nx, ny, nz, tmax):
 def closest_shapes(o, d, t, kind, index, centers, radii, points, normals):
     """Lower t (in place) to the nearest sphere or plane hit, recording which shape."""
     for i in range(len(o)):
-        ox, oy, oz, dx, dy, dz = o[i, 0], o[i, 1], o[i, 2], d[i, 0], d[i, 1], d[i, 2]
-        for s in range(len(radii)):
-            ts = sphere_hit(ox, oy, oz, dx, dy, dz, centers[s, 0], centers[s, 1],
-                            centers[s, 2], radii[s], t[i])
-            if ts < t[i]:
-                t[i], kind[i], index[i] = ts, SPHERE, s
-        for s in range(len(points)):
-            tp = plane_hit(ox, oy, oz, dx, dy, dz, points[s, 0], points[s, 1], points[s, 2],
-                           normals[s, 0], normals[s, 1], normals[s, 2], t[i])
-            if tp < t[i]:
-                t[i], kind[i], index[i] = tp, PLANE, s
-        if kind[i] == MISS:
-            t[i] = np.inf
+        t[i], kind[i], index[i] = closest_shape(o, d, i, t[i], kind[i], index[i], centers,
+                                                radii, points, normals)
+
+
+@helper
+def closest_shape(o, d, i, t, kind, index, centers, radii, points, normals):
+    """Ray i's (t, kind, index) lowered to its nearest sphere or plane hit before t; a ray
+    that met nothing gets t = inf."""
+    ox, oy, oz, dx, dy, dz = o[i, 0], o[i, 1], o[i, 2], d[i, 0], d[i, 1], d[i, 2]
+    for s in range(len(radii)):
+        ts = sphere_hit(ox, oy, oz, dx, dy, dz, centers[s, 0], centers[s, 1],
+                        centers[s, 2], radii[s], t)
+        if ts < t:
+            t, kind, index = ts, SPHERE, s
+    for s in range(len(points)):
+        tp = plane_hit(ox, oy, oz, dx, dy, dz, points[s, 0], points[s, 1], points[s, 2],
+                       normals[s, 0], normals[s, 1], normals[s, 2], t)
+        if tp < t:
+            t, kind, index = tp, PLANE, s
+    if kind == MISS:
+        t = np.inf
+    return t, kind, index
 
 
 @kernel
@@ -142,49 +151,67 @@ def surface(t, kind, index, instance, u, v, o, d, inst_arrays, verts, tris, face
     """Shading points of hits (all found), as Geometry.surface; with `face`, normals
     turned towards the ray as the surface stage does (core/stages.py). A triangle hit on
     an instance (instance[i] >= 0) is moved into the world by the instance's transform."""
+    meshes = (verts, tris, face_n, smooth, vnormals, vuvs, tri_material, tri_mesh)
+    shapes = (centers, radii, sphere_material, points, normals, plane_u, plane_v,
+              plane_material, sphere_id0, plane_id0)
+    out = (p, ng, ns, uv, material, object_id)
     for i in range(len(t)):
-        s = index[i]
-        if kind[i] == TRIANGLE:
-            _triangle(i, s, u[i], v[i], verts, tris, face_n, smooth, vnormals, vuvs,
-                      needs_uv, p, ng, ns, uv)
-            material[i] = tri_material[s]
-            object_id[i] = tri_mesh[s]
-            if instance[i] >= 0:
-                _to_world(i, instance[i], s, inst_arrays, tri_material, p, ng, ns, material,
-                          object_id)
-        elif kind[i] == SPHERE:
-            lx = o[i, 0] + t[i] * d[i, 0] - centers[s, 0]
-            ly = o[i, 1] + t[i] * d[i, 1] - centers[s, 1]
-            lz = o[i, 2] + t[i] * d[i, 2] - centers[s, 2]
-            length = math.sqrt(lx * lx + ly * ly + lz * lz)
-            if length > 0:
-                lx, ly, lz = lx / length, ly / length, lz / length
-            r = radii[s]
-            p[i, 0], p[i, 1], p[i, 2] = centers[s, 0] + r * lx, centers[s, 1] + r * ly, \
-                centers[s, 2] + r * lz
-            ng[i, 0], ng[i, 1], ng[i, 2] = lx, ly, lz
-            ns[i, 0], ns[i, 1], ns[i, 2] = lx, ly, lz
-            if needs_uv:
-                uv[i, 0] = 0.5 + math.atan2(ly, lx) / (2 * math.pi)
-                uv[i, 1] = 0.5 + math.asin(min(max(lz, -1.0), 1.0)) / math.pi
-            material[i] = sphere_material[s]
-            object_id[i] = sphere_id0 + s
-        else:
-            rel0 = o[i, 0] + t[i] * d[i, 0] - points[s, 0]
-            rel1 = o[i, 1] + t[i] * d[i, 1] - points[s, 1]
-            rel2 = o[i, 2] + t[i] * d[i, 2] - points[s, 2]
-            along = rel0 * normals[s, 0] + rel1 * normals[s, 1] + rel2 * normals[s, 2]
-            for k in range(3):
-                p[i, k] = o[i, k] + t[i] * d[i, k] - along * normals[s, k]
-                ng[i, k] = normals[s, k]
-                ns[i, k] = normals[s, k]
-            if needs_uv:
-                uv[i, 0] = rel0 * plane_u[s, 0] + rel1 * plane_u[s, 1] + rel2 * plane_u[s, 2]
-                uv[i, 1] = rel0 * plane_v[s, 0] + rel1 * plane_v[s, 1] + rel2 * plane_v[s, 2]
-            material[i] = plane_material[s]
-            object_id[i] = plane_id0 + s
+        surface_of_hit(i, i, t[i], kind[i], index[i], instance[i], u[i], v[i], o, d,
+                       inst_arrays, meshes, shapes, needs_uv, out)
         if face:
             _face_the_ray(i, d, ng, ns)
+
+
+@helper
+def surface_of_hit(i, j, t, kind, s, instance, u, v, o, d, inst_arrays, meshes, shapes,
+                   needs_uv, out):
+    """The shading point of ray i's hit (at t, on shape s of `kind`) into row j of `out`'s
+    p, ng, ns, uv, material and object_id. `meshes` and `shapes` hold surface()'s arrays
+    of the triangles and of the spheres and planes. (Tuples: a call of more than 30
+    arguments is one Numba cannot inline.)"""
+    verts, tris, face_n, smooth, vnormals, vuvs, tri_material, tri_mesh = meshes
+    centers, radii, sphere_material, points, normals, plane_u, plane_v, plane_material, \
+        sphere_id0, plane_id0 = shapes
+    p, ng, ns, uv, material, object_id = out
+    if kind == TRIANGLE:
+        _triangle(j, s, u, v, verts, tris, face_n, smooth, vnormals, vuvs, needs_uv, p, ng,
+                  ns, uv)
+        material[j] = tri_material[s]
+        object_id[j] = tri_mesh[s]
+        if instance >= 0:
+            _to_world(j, instance, s, inst_arrays, tri_material, p, ng, ns, material,
+                      object_id)
+    elif kind == SPHERE:
+        lx = o[i, 0] + t * d[i, 0] - centers[s, 0]
+        ly = o[i, 1] + t * d[i, 1] - centers[s, 1]
+        lz = o[i, 2] + t * d[i, 2] - centers[s, 2]
+        length = math.sqrt(lx * lx + ly * ly + lz * lz)
+        if length > 0:
+            lx, ly, lz = lx / length, ly / length, lz / length
+        r = radii[s]
+        p[j, 0], p[j, 1], p[j, 2] = centers[s, 0] + r * lx, centers[s, 1] + r * ly, \
+            centers[s, 2] + r * lz
+        ng[j, 0], ng[j, 1], ng[j, 2] = lx, ly, lz
+        ns[j, 0], ns[j, 1], ns[j, 2] = lx, ly, lz
+        if needs_uv:
+            uv[j, 0] = 0.5 + math.atan2(ly, lx) / (2 * math.pi)
+            uv[j, 1] = 0.5 + math.asin(min(max(lz, -1.0), 1.0)) / math.pi
+        material[j] = sphere_material[s]
+        object_id[j] = sphere_id0 + s
+    else:
+        rel0 = o[i, 0] + t * d[i, 0] - points[s, 0]
+        rel1 = o[i, 1] + t * d[i, 1] - points[s, 1]
+        rel2 = o[i, 2] + t * d[i, 2] - points[s, 2]
+        along = rel0 * normals[s, 0] + rel1 * normals[s, 1] + rel2 * normals[s, 2]
+        for k in range(3):
+            p[j, k] = o[i, k] + t * d[i, k] - along * normals[s, k]
+            ng[j, k] = normals[s, k]
+            ns[j, k] = normals[s, k]
+        if needs_uv:
+            uv[j, 0] = rel0 * plane_u[s, 0] + rel1 * plane_u[s, 1] + rel2 * plane_u[s, 2]
+            uv[j, 1] = rel0 * plane_v[s, 0] + rel1 * plane_v[s, 1] + rel2 * plane_v[s, 2]
+        material[j] = plane_material[s]
+        object_id[j] = plane_id0 + s
 
 
 @helper

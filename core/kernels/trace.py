@@ -21,7 +21,8 @@ from ..embree.library import library, native_version
 from ..wavefront.media import PASS_THROUGH
 from . import allocating, helper, kernel
 from .fresnel import EXACT, fresnel
-from .geometry import MISS, TRIANGLE, closest_shapes, occluded_shapes, offset_rows, surface
+from .geometry import (MISS, TRIANGLE, closest_shape, occluded_shapes, offset_one,
+                       surface_of_hit)
 from .spawn import _cross, _top_ior
 from .volume import attenuate, box_length, medium_of
 
@@ -123,19 +124,29 @@ def closest(scene, version, scale, tri_offset, inst_geom0, inst_first, o, d, tma
 def _closest(scene, version, scale, tri_offset, inst_geom0, inst_first, o, d, tmax, t, kind,
              index, instance, u, v, centers, radii, points, normals, buf, ui, r, address):
     for i in range(len(o)):
-        t[i], kind[i], index[i], instance[i], u[i], v[i] = tmax[i], MISS, -1, -1, 0.0, 0.0
-        if scene != 0:
-            found, th, geom, prim, uh, vh, top = embree_closest(scene, version, scale, buf, ui,
-                                                                r, address, o, d, i, tmax[i])
-            if found:
-                t[i], kind[i], u[i], v[i] = th, TRIANGLE, uh, vh
-                if top < 0:
-                    index[i] = tri_offset[geom] + prim
-                else:
-                    k = top - inst_geom0
-                    instance[i] = k
-                    index[i] = inst_first[k] + geom * _PIECE + prim
-    closest_shapes(o, d, t, kind, index, centers, radii, points, normals)
+        t[i], kind[i], index[i], instance[i], u[i], v[i] = closest_one(
+            scene, version, scale, tri_offset, inst_geom0, inst_first, o, d, i, tmax[i],
+            centers, radii, points, normals, buf, ui, r, address)
+
+
+@helper
+def closest_one(scene, version, scale, tri_offset, inst_geom0, inst_first, o, d, i, tmax,
+                centers, radii, points, normals, buf, ui, r, address):
+    """Ray i's nearest hit before tmax: (t, kind, index, instance, u, v); t is inf where
+    it meets nothing (geometry.closest_shape)."""
+    t, kind, index, instance, u, v = tmax, MISS, np.int64(-1), np.int64(-1), 0.0, 0.0
+    if scene != 0:
+        found, th, geom, prim, uh, vh, top = embree_closest(scene, version, scale, buf, ui,
+                                                            r, address, o, d, i, tmax)
+        if found:
+            t, kind, u, v = th, TRIANGLE, uh, vh
+            if top < 0:
+                index = tri_offset[geom] + prim
+            else:
+                instance = top - inst_geom0
+                index = inst_first[instance] + geom * _PIECE + prim
+    t, kind, index = closest_shape(o, d, i, t, kind, index, centers, radii, points, normals)
+    return t, kind, index, instance, u, v
 
 
 @allocating
@@ -171,74 +182,91 @@ def transmittance(scene, version, scale, tri_offset, inst_geom0, inst_first, ins
     stretch also multiplies by exp(−σt·length) of the medium the ray's stack says it is in
     (medium `world` clipped to the scene's box), and the stack follows every clear
     crossing in either mode (wavefront/shadow_media.py)."""
-    n = len(o_in)
-    o, remaining = o_in.copy(), tmax.copy()
-    T[:] = 1.0
-    alive = np.arange(n)
-    beyond = np.empty_like(stack)
-    for _ in range(max_layers):
-        m = len(alive)
-        if m == 0:
-            return
-        oa, da, ra = o[alive], d_in[alive], remaining[alive]
-        t, kind, index = np.empty(m), np.zeros(m, np.int8), np.empty(m, np.int64)
-        inst = np.empty(m, np.int64)
-        u, v = np.empty(m), np.empty(m)
-        closest(scene, version, scale, tri_offset, inst_geom0, inst_first, oa, da, ra, t, kind,
-                index, inst, u, v, centers, radii, points, normals)
-        hit = np.flatnonzero(kind != MISS)
-        if volume:          # the last stretch, to the light, of the rays that met nothing
-            for j in range(m):
-                if kind[j] == MISS:
-                    i = alive[j]
+    buf, ui, r, address = scratch()
+    hit = (np.empty((1, 3)), np.empty((1, 3)), np.empty((1, 3)), np.zeros((1, 2)),
+           np.empty(1, np.int32), np.empty(1, np.int32), np.empty((1, 3)), np.empty((1, 4)))
+    _transmittance(scene, version, scale, tri_offset, inst_geom0, inst_first, inst_arrays,
+                   o_in.copy(), d_in, tmax.copy(), max_layers, table, filtered, colour, ior,
+                   clear, stack, verts, tris, face_n, smooth, vnormals, vuvs, tri_material,
+                   tri_mesh, centers, radii, sphere_material, points, normals, plane_u,
+                   plane_v, plane_material, sphere_id0, plane_id0, frame_table, epsilon,
+                   volume, sigma_t, world, box, T, np.empty_like(stack), hit, buf, ui, r,
+                   address)
+
+
+@kernel
+def _transmittance(scene, version, scale, tri_offset, inst_geom0, inst_first, inst_arrays,
+                   o, d_in, remaining, max_layers, table, filtered, colour, ior, clear, stack,
+                   verts, tris, face_n, smooth, vnormals, vuvs, tri_material, tri_mesh,
+                   centers, radii, sphere_material, points, normals, plane_u, plane_v,
+                   plane_material, sphere_id0, plane_id0, frame_table, epsilon,
+                   volume, sigma_t, world, box, T, beyond, hit, buf, ui, r, address):
+    """transmittance, one ray at a time through its layers: o and remaining are the rays'
+    own copies, moved past each crossing; `hit` is one row of a shading point's arrays."""
+    p, ng, ns, uv, material, object_id, side, frame = hit
+    meshes = (verts, tris, face_n, smooth, vnormals, vuvs, tri_material, tri_mesh)
+    shapes = (centers, radii, sphere_material, points, normals, plane_u, plane_v,
+              plane_material, sphere_id0, plane_id0)
+    out = (p, ng, ns, uv, material, object_id)
+    for i in range(len(o)):
+        T[i, 0] = T[i, 1] = T[i, 2] = 1.0
+        crossing = True
+        for _ in range(max_layers):
+            t, kind, index, inst, u, v = closest_one(
+                scene, version, scale, tri_offset, inst_geom0, inst_first, o, d_in, i,
+                remaining[i], centers, radii, points, normals, buf, ui, r, address)
+            if kind == MISS:
+                if volume:      # the last stretch, to the light
                     attenuate(T, i, sigma_t, medium_of(stack, i, world),
                               box_length(o, d_in, i, remaining[i], box))
-        if len(hit) == 0:
-            return
-        k = len(hit)
-        p, ng, ns = np.empty((k, 3)), np.empty((k, 3)), np.empty((k, 3))
-        uv = np.zeros((k, 2))
-        material, object_id = np.empty(k, np.int32), np.empty(k, np.int32)
-        surface(t[hit], kind[hit], index[hit], inst[hit], u[hit], v[hit], oa[hit], da[hit],
-                inst_arrays, verts, tris,
-                face_n, smooth, vnormals, vuvs, tri_material, tri_mesh, centers, radii,
-                sphere_material, points, normals, plane_u, plane_v, plane_material,
-                sphere_id0, plane_id0, False, False, p, ng, ns, uv, material, object_id)
-        side = np.empty((k, 3))
-        for j in range(k):
-            i = alive[hit[j]]
-            mat = material[j]
-            cos = ng[j, 0] * d_in[i, 0] + ng[j, 1] * d_in[i, 1] + ng[j, 2] * d_in[i, 2]
-            if volume:      # the medium up to this surface
+                crossing = False
+                break
+            surface_of_hit(i, 0, t, kind, index, inst, u, v, o, d_in, inst_arrays, meshes,
+                           shapes, False, out)
+            if volume:          # the medium up to this surface
                 attenuate(T, i, sigma_t, medium_of(stack, i, world),
-                          box_length(o, d_in, i, t[hit[j]], box))
-            if filtered:
-                share = 1.0
-                if clear[mat]:
-                    leaving = _cross(stack, i, mat, beyond)
-                    n_here = (ior[mat] if leaving and ior[mat] != PASS_THROUGH
-                              else _top_ior(stack, i, ior))
-                    stack[i, :] = beyond[i, :]
-                    eta = _top_ior(stack, i, ior) / n_here
-                    share = 1.0 - fresnel(abs(cos), max(eta, 1.0 / eta), EXACT)
-                for c in range(3):
-                    T[i, c] *= colour[mat, c] * share
-            else:
-                for c in range(3):
-                    T[i, c] *= table[mat, c]
-                if volume and clear[mat]:
-                    _cross(stack, i, mat, beyond)
-                    stack[i, :] = beyond[i, :]
+                          box_length(o, d_in, i, t, box))
+            _cross_layer(T, i, material[0], ng, d_in, filtered, volume, table, colour, ior,
+                         clear, stack, beyond)
+            cos = ng[0, 0] * d_in[i, 0] + ng[0, 1] * d_in[i, 1] + ng[0, 2] * d_in[i, 2]
             sign = 1.0 if cos >= 0 else -1.0            # spawn.leaving_side
             for c in range(3):
-                side[j, c] = ng[j, c] * sign
-        moved = offset_rows(p, side, 1.0, frame_table[object_id], epsilon)
-        keep = np.zeros(k, np.bool_)
-        for j in range(k):
-            i = alive[hit[j]]
-            o[i, :] = moved[j, :]
-            remaining[i] -= t[hit[j]]
-            keep[j] = max(T[i, 0], T[i, 1], T[i, 2]) > 0 and remaining[i] > 0
-        alive = alive[hit[keep]]
-    for i in alive:         # still crossing layers after max_layers: call it blocked
-        T[i, :] = 0.0
+                side[0, c] = ng[0, c] * sign
+                o[i, c] = p[0, c]
+            for c in range(4):
+                frame[0, c] = frame_table[object_id[0], c]
+            offset_one(o, i, side, 0, 1.0, frame, epsilon)
+            remaining[i] -= t
+            if not (max(T[i, 0], T[i, 1], T[i, 2]) > 0 and remaining[i] > 0):
+                crossing = False
+                break
+        if crossing:        # still crossing layers after max_layers: call it blocked
+            T[i, 0] = T[i, 1] = T[i, 2] = 0.0
+
+
+@helper
+def _cross_layer(T, i, mat, ng, d_in, filtered, volume, table, colour, ior, clear, stack,
+                 beyond):
+    """Ray i's share through the surface of material mat whose normal is ng[0]: its filter
+    colour times 1 − F at a clear crossing when `filtered`, else the material's table
+    entry; the media stack follows every clear crossing (wavefront/shadow_media.py)."""
+    cos = ng[0, 0] * d_in[i, 0] + ng[0, 1] * d_in[i, 1] + ng[0, 2] * d_in[i, 2]
+    if filtered:
+        share = 1.0
+        if clear[mat]:
+            leaving = _cross(stack, i, mat, beyond)
+            n_here = (ior[mat] if leaving and ior[mat] != PASS_THROUGH
+                      else _top_ior(stack, i, ior))
+            for c in range(stack.shape[1]):
+                stack[i, c] = beyond[i, c]
+            eta = _top_ior(stack, i, ior) / n_here
+            share = 1.0 - fresnel(abs(cos), max(eta, 1.0 / eta), EXACT)
+        for c in range(3):
+            T[i, c] *= colour[mat, c] * share
+    else:
+        for c in range(3):
+            T[i, c] *= table[mat, c]
+        if volume and clear[mat]:
+            _cross(stack, i, mat, beyond)
+            for c in range(stack.shape[1]):
+                stack[i, c] = beyond[i, c]
