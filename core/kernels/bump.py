@@ -2,7 +2,6 @@
 docstrings say what each step means): hit by hit, the same float64 arithmetic."""
 import math
 
-
 from . import helper, kernel
 
 

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from . import allocating, helper, kernel
+from . import allocating, helper
 from .random import grid_shape, uniform
 
 

@@ -21,11 +21,9 @@ from ..embree.library import library, native_version
 from ..wavefront.media import PASS_THROUGH
 from . import allocating, helper, kernel
 from .fresnel import EXACT, fresnel
-from .geometry import (MISS, TRIANGLE, closest_shape, occluded_shapes, offset_one,
-                       surface_of_hit)
+from .geometry import MISS, TRIANGLE, closest_shape, occluded_shapes, offset_one, surface_of_hit
 from .spawn import _cross, _top_ior
 from .volume import attenuate, box_length, medium_of
-
 
 # Decided once per process: every scene the kernels trace is built with this library
 # (CompiledGeometry asks for it), even if another Embree is loaded into the process later.
