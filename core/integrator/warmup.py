@@ -63,8 +63,12 @@ def warm_up(render, complete: bool = False) -> bool:
     from .. import kernels
     from ..settings import RenderSettings
     stamp = _stamp_path()
-    if not complete and stamp is not None and _read(stamp) == _kernel_sources_digest(kernels):
+    digest = _kernel_sources_digest(kernels)
+    warmed_for = None if stamp is None else _read(stamp)
+    if not complete and warmed_for == digest:
         return False
+    if warmed_for is not None and warmed_for != digest:
+        _drop_cached_kernels(os.path.dirname(stamp))
     render(warm_scene(), RenderSettings(samples=1, area_samples=4, adaptive_threshold=0.01,
                                         max_samples=4, threads=1))
     render(warm_scene(), RenderSettings(samples=2, area_samples=2, threads=1,
@@ -75,7 +79,7 @@ def warm_up(render, complete: bool = False) -> bool:
     spin(10)
     compiled = any(sum(d.stats.cache_misses.values()) for d in dispatchers(kernels))
     if stamp is not None:
-        _write(stamp, _kernel_sources_digest(kernels))
+        _write(stamp, digest)
     return compiled
 
 
@@ -84,6 +88,18 @@ def _stamp_path():
     from ..kernels import trace
     folder = getattr(getattr(trace.closest, "_cache", None), "_cache_path", None)
     return None if folder is None else os.path.join(folder, "whitted-warm-up.stamp")
+
+
+def _drop_cached_kernels(folder: str) -> None:
+    """Forget every cached kernel of a cache warmed for other sources. Numba checks only
+    the kernel's own file, so a kernel whose helper or decorator changed in another file
+    would load as it was compiled before (a pull that changed core/kernels/__init__.py
+    left every unchanged file's kernels as they were)."""
+    for path in Path(folder).glob("*.nb[ic]"):
+        try:
+            path.unlink()
+        except OSError:
+            pass        # a read-only cache: Numba's own checks are all there is
 
 
 def _kernel_sources_digest(kernels) -> str:

@@ -55,3 +55,20 @@ def test_an_interactive_session_loads_every_kernel_even_from_a_warm_cache(stamp)
     warmup.warm_up(render)
     warmup.warm_up(render, complete=True)
     assert calls == [1, 2, 1, 2]
+
+
+def test_a_cache_warmed_for_other_sources_forgets_its_kernels(stamp, monkeypatch):
+    """Numba reloads a kernel whose own file is unchanged even where a helper it inlines,
+    or the decorator, changed in another file: the warm-up drops such a cache's kernels."""
+    calls, render = counting_render()
+    warmup.warm_up(render)
+    cached = stamp.parent / "light.direct_light-220.py311.1.nbc"
+    index = stamp.parent / "light.direct_light-220.py311.nbi"
+    cached.write_bytes(b"compiled before")
+    index.write_bytes(b"index")
+    warmup.warm_up(render)
+    assert cached.exists() and index.exists(), "same sources: the cache is kept"
+    monkeypatch.setattr(warmup, "_kernel_sources_digest", lambda kernels: "other sources")
+    warmup.warm_up(render)
+    assert not cached.exists() and not index.exists()
+    assert calls == [1, 2, 1, 2]
