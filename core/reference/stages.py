@@ -255,6 +255,13 @@ class NumpyStages:
         tint what crosses clear surfaces on the way (IOR-1 ones always, the others when
         transmissive_shadows is "filtered")."""
         geometry = self.geometry
+        if self.plan.transparent_shadows and shadow.stack is None:
+            # Every ray crosses its layers at once: a first test for the blocked ones
+            # would be repeated by the layers' own first query, and a ray that meets
+            # nothing costs a whole traversal either way.
+            shadow.L *= geometry.transmittance(shadow.o, shadow.d, shadow.tmax,
+                                               self._shadow_filter(len(shadow)))
+            return
         blocked = geometry.occluded(shadow.o, shadow.d, shadow.tmax)
         if shadow.stack is not None:
             return self._trace_shadows_in_media(shadow, blocked)
