@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import re
 from functools import lru_cache
+from itertools import chain
 from pathlib import Path
 
 import numpy as np
@@ -143,6 +144,9 @@ def _representatives(node: list) -> list[int] | None:
         return None
     rows = node if isinstance(node[0], list) else [[x] for x in node]
     width = len(rows[0])
+    if _all_ints_or_all_floats(rows, width):     # the usual mesh array, checked in C
+        numeric_rows = range(len(rows))
+        return _with_extremes(rows, numeric_rows, {0})
     first_of_pattern, numeric_rows = {}, []
     for i, row in enumerate(rows):
         if type(row) is not list or len(row) != width:
@@ -154,8 +158,24 @@ def _representatives(node: list) -> list[int] | None:
             first_of_pattern[pattern] = i
         if all(t is int or t is float for t in pattern):
             numeric_rows.append(i)
+    return _with_extremes(rows, numeric_rows, set(first_of_pattern.values()))
+
+
+def _all_ints_or_all_floats(rows: list, width: int) -> bool:
+    """Every row a list of `width` numbers, all of them int or all of them float (one type
+    pattern): what the row-by-row walk below would find, at a tenth of its cost (it took
+    1.1 s of a 76k-triangle scene file's 3.8 s load)."""
+    if not all(type(row) is list and len(row) == width for row in rows):
+        return False
+    types = set(map(type, chain.from_iterable(rows)))
+    return types == {float} or types == {int}
+
+
+def _with_extremes(rows: list, numeric_rows, picks: set) -> list[int] | None:
+    """`picks` and the numeric rows holding each column's minimum and maximum, sorted; None
+    where a number does not fit a float or is not finite."""
     extremes = []
-    if numeric_rows:
+    if len(numeric_rows):
         try:
             values = np.asarray([rows[i] for i in numeric_rows], dtype=np.float64)
         except (OverflowError, ValueError):
@@ -164,7 +184,7 @@ def _representatives(node: list) -> list[int] | None:
             return None
         extremes = [numeric_rows[j] for j in (*np.argmin(values, axis=0).tolist(),
                                               *np.argmax(values, axis=0).tolist())]
-    return sorted({*first_of_pattern.values(), *extremes})
+    return sorted({*picks, *extremes})
 
 
 def _reduced(node, path: tuple, cut: dict):
