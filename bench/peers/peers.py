@@ -4,7 +4,7 @@ With --luxcore, LuxCore (pyluxcore, bench/peers/luxcore.py) in the Whitted domai
 fixed number of samples per pixel, timed as a whole process as POV-Ray is.
 Writes its section of docs/performance.md and side-by-side pictures.
 
-    .venv/bin/python bench/peers/peers.py            # 1920x1080 (needs `apt-get install povray`)
+    .venv/bin/python bench/peers/peers.py            # 1920x1080 and 960x540 (needs povray)
     .venv/bin/python bench/peers/peers.py --quick    # 480x270
     .venv/bin/python bench/peers/peers.py --luxcore  # and LuxCore (needs pyluxcore)
 """
@@ -106,6 +106,16 @@ def luxcore_run(name: str, w: int, h: int, threads: int,
     return seconds, info, image
 
 
+def timed_pair(name: str, w: int, h: int, work: Path) -> tuple:
+    """(name, Whitted as a process, Whitted in-process, POV-Ray, its parsing) at w x h."""
+    t_in, _, _ = whitted(name, w, h, 2)
+    t_w = whitted_process(name, w, h, 2, work)
+    t_p, parse, _, _ = povray(name, w, h, 2, work)
+    print(f"{name} at {w}x{h}: Whitted {t_w:.2f} s as a process ({t_in:.2f} s in-process), "
+          f"POV-Ray {t_p:.2f} s, POV-Ray/Whitted {t_p / t_w:.2f}", flush=True)
+    return name, t_w, t_in, t_p, parse
+
+
 def povray_rays(log: str) -> dict:
     """POV-Ray's own ray counts by kind, from its statistics. Its camera rays are the
     "Pixels" it traced (the corners of adaptive anti-aliasing's grid) plus the extra
@@ -178,16 +188,22 @@ def main() -> None:
                     help="time LuxCore too (bench/peers/luxcore.py; needs pyluxcore)")
     ap.add_argument("--luxcore-spp", type=int, default=16,
                     help="LuxCore's samples per pixel (16: Whitted's most per pixel)")
+    ap.add_argument("--sizes", default="1920x1080,960x540",
+                    help="frame sizes, the first one's pictures and rays kept (WxH,WxH)")
     args = ap.parse_args()
     if shutil.which("povray") is None:
         sys.exit("povray is not installed: apt-get install povray")
     if args.luxcore and not luxcore.available():
         sys.exit("pyluxcore is not installed: .venv/bin/python -m pip install pyluxcore")
-    w, h = (480, 270) if args.quick else (1920, 1080)
-    rows, lux_rows = [], []
+    sizes = [(480, 270)] if args.quick else [
+        tuple(int(v) for v in size.split("x")) for size in args.sizes.split(",")]
+    w, h = sizes[0]
+    rows, lux_rows, other_sizes = [], [], {}
     load_before = load_text()
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
+        for size in sizes[1:]:
+            other_sizes[size] = [timed_pair(name, *size, work) for name in SCENES]
         for name in SCENES:
             t_in, stats, image = whitted(name, w, h, 2)
             t_w = whitted_process(name, w, h, 2, work)
@@ -211,7 +227,8 @@ def main() -> None:
         return
     lines = ["## Against POV-Ray 3.7 (bench/peers/peers.py)", "",
              f"`.venv/bin/python bench/peers/peers.py` on {date.today().isoformat()} on this "
-             f"project's 2-core machine: {w}×{h}, 2 threads, one run. Both renderers are "
+             f"project's 2-core machine: {' and '.join(f'{a}×{b}' for a, b in sizes)}, 2 "
+             f"threads, one run (the smaller size first). Both renderers are "
              f"timed as whole processes, start to exit, as a user waits for them: POV-Ray "
              f"{' '.join(POV_AA)} (adaptive anti-aliasing, threshold 0.3, up to 3 levels); "
              f"Whitted `python -m core render` adaptive 1 → 16 samples at threshold 0.05, "
@@ -221,14 +238,15 @@ def main() -> None:
              f"exported by `bench/peers/povray.py`, same depth. Machine: {load_before} "
              f"before, {load_text()} after (other work on these 2 cores slows both "
              f"renderers).", "",
-             "| scene | Whitted s (process) | Whitted s (in-process) | POV-Ray s | of which "
-             "POV-Ray parsing s | Whitted speed-up | target ≥ 4× (issue 21) |",
-             "|---|---|---|---|---|---|---|"]
-    for name, t_w, t_in, t_p, parse, _, _ in rows:
-        ratio = t_p / t_w
-        lines.append(f"| {name} | {t_w:.2f} | {t_in:.2f} | {t_p:.2f} | {parse:.0f} | "
-                     f"{ratio:.2f}× | "
-                     f"{'met' if ratio >= 4 else f'not met ({4 / ratio:.1f}× short)'} |")
+             "| scene | size | Whitted s (process) | Whitted s (in-process) | POV-Ray s | of "
+             "which POV-Ray parsing s | Whitted speed-up | target ≥ 4× (issue 21) |",
+             "|---|---|---|---|---|---|---|---|"]
+    for size, table in [((w, h), [r[:5] for r in rows]), *other_sizes.items()]:
+        for name, t_w, t_in, t_p, parse in table:
+            ratio = t_p / t_w
+            lines.append(f"| {name} | {size[0]}×{size[1]} | {t_w:.2f} | {t_in:.2f} | "
+                         f"{t_p:.2f} | {parse:.0f} | {ratio:.2f}× | "
+                         f"{'met' if ratio >= 4 else f'not met ({4 / ratio:.1f}× short)'} |")
     lines += ["", "Mean rays per pixel by kind (POV-Ray's from its statistics: camera = the "
               "pixels and anti-aliasing samples it traced, shadow = shadow ray tests):", "",
               "| scene | renderer | " + " | ".join(RAY_KINDS) + " |",
