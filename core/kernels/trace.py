@@ -173,7 +173,8 @@ def transmittance(scene, version, scale, tri_offset, inst_geom0, inst_first, ins
                   plane_material, sphere_id0, plane_id0, frame_table, epsilon,
                   volume, sigma_t, world, box, T):
     """(N,3) share of light crossing o → o + tmax·d through clear surfaces, into T
-    (Geometry.transmittance, layer by layer over the rays still crossing): each layer
+    (Geometry.transmittance, which goes layer by layer over the rays still crossing; here
+    each ray goes through all of its layers in turn, in _transmittance): each layer
     multiplies by table[material] or, when `filtered`, by colour[material] times 1 − F at
     each clear crossing, following each ray's media stack (media.ShadowFilter); a black
     one blocks, and so does still crossing layers after max_layers. With `volume`, each
@@ -199,8 +200,8 @@ def _transmittance(scene, version, scale, tri_offset, inst_geom0, inst_first, in
                    centers, radii, sphere_material, points, normals, plane_u, plane_v,
                    plane_material, sphere_id0, plane_id0, frame_table, epsilon,
                    volume, sigma_t, world, box, T, beyond, hit, buf, ui, r, address):
-    """transmittance, one ray at a time through its layers: o and remaining are the rays'
-    own copies, moved past each crossing; `hit` is one row of a shading point's arrays."""
+    """transmittance's loop, without allocating: o and remaining are the rays' own
+    copies, moved past each crossing; `hit` holds one row of each shading-point array."""
     p, ng, ns, uv, material, object_id, side, frame = hit
     meshes = (verts, tris, face_n, smooth, vnormals, vuvs, tri_material, tri_mesh)
     shapes = (centers, radii, sphere_material, points, normals, plane_u, plane_v,
