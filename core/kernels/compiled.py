@@ -33,7 +33,7 @@ from ..scene.world_light import WorldLight
 from ..wavefront.film import ChunkPixels, Film
 from ..wavefront.media import Media
 from ..wavefront.rays import RayBatch, ShadowBatch
-from ..wavefront.error import neighbour_pairs
+from ..wavefront.error import stratum_contrasts
 from ..wavefront.samples import SampleBuffers
 from ..wavefront.seen_lights import SWITCH, radiance as seen_light_radiance
 from ..wavefront.world_seen import world_visible
@@ -196,7 +196,7 @@ class CompiledSampleBuffers(SampleBuffers):
 
     def moments(self, k: int, spp: int) -> np.ndarray:
         out = np.empty((k, 2, 3))
-        kfilm.clipped_moments(self.L, self.n, spp, *neighbour_pairs(spp), out)
+        kfilm.clipped_moments(self.L, self.n, spp, *stratum_contrasts(spp), out)
         return out
 
 

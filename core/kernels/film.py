@@ -179,21 +179,24 @@ def neighbour_contrast(rgba, width, height, threshold):
 
 
 @kernel
-def clipped_moments(L, n, spp, a, b, out):
-    """out[px] = the mean of the pixel's samples clipped to [0, 1], and half the mean
-    squared difference over the neighbouring sample pairs (a, b) (core/wavefront/error.py)."""
+def clipped_moments(L, n, spp, index, weight, out):
+    """out[px] = the mean of the pixel's samples clipped to [0, 1], and the mean square of
+    the contrasts (index, weight) over them (core/wavefront/error.py's stratum_contrasts)."""
+    v = np.empty(spp)
+    m = len(index)
     for px in range(n // spp):
         first = px * spp
         for k in range(3):
             s1 = 0.0
             for j in range(spp):
                 s = first + j
-                s1 += min(max(L[s, k] + L[n + s, k] + L[2 * n + s, k], 0.0), 1.0)
+                v[j] = min(max(L[s, k] + L[n + s, k] + L[2 * n + s, k], 0.0), 1.0)
+                s1 += v[j]
             d2 = 0.0
-            for q in range(len(a)):
-                sa, sb = first + a[q], first + b[q]
-                va = min(max(L[sa, k] + L[n + sa, k] + L[2 * n + sa, k], 0.0), 1.0)
-                vb = min(max(L[sb, k] + L[n + sb, k] + L[2 * n + sb, k], 0.0), 1.0)
-                d2 += 0.5 * (va - vb) ** 2
+            for q in range(m):
+                c = 0.0
+                for t in range(4):
+                    c += weight[q, t] * v[index[q, t]]
+                d2 += c * c
             out[px, 0, k] = s1 / spp
-            out[px, 1, k] = d2 / len(a) if len(a) else 0.0
+            out[px, 1, k] = d2 / m if m else 0.0

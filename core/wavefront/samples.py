@@ -15,7 +15,7 @@ from contextlib import contextmanager
 import numpy as np
 
 from .data_passes import DataSampleBuffers
-from .error import neighbour_pairs
+from .error import stratum_contrasts
 from .film import MISS_DEPTH, ChunkPixels
 from .light_passes import COLOUR_PASSES, RAW_PASSES, Category, lobe_colours, rows_of
 from .rays import BRANCHES
@@ -164,8 +164,9 @@ class SampleBuffers:
         """(k,2,3): each pixel's mean of its samples clipped to [0, 1], and their local
         variance (core/wavefront/error.py)."""
         rgb = np.clip(self.branch_radiance().sum(axis=0), 0.0, 1.0).reshape(k, spp, 3)
-        a, b = neighbour_pairs(spp)
-        spread = (0.5 * (rgb[:, a] - rgb[:, b]) ** 2).mean(axis=1) if len(a) else 0.0 * rgb[:, 0]
+        index, weight = stratum_contrasts(spp)
+        contrast = np.einsum("kmjc,mj->kmc", rgb[:, index], weight)
+        spread = (contrast ** 2).mean(axis=1) if len(index) else 0.0 * rgb[:, 0]
         return np.stack([rgb.mean(axis=1), spread], axis=1)
 
     def disagreement(self, spp: int, threshold: float) -> np.ndarray:
