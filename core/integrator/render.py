@@ -26,6 +26,7 @@ from ..wavefront.rays import RayKind
 from ..wavefront.stats import EFFECTS, Counters
 from . import allocator, backend
 from .budget import fit as fit_budget
+from .error_probes import PROBES, probe_estimates, probe_jobs, probed_pixels
 from .time_limit import check_time
 from .tracer import Tracer
 from .warmup import warm_up
@@ -110,6 +111,8 @@ def render(scene: Scene, settings: RenderSettings | None = None, *,
         job.first_pass(dispatch)
         if job.adaptive.on and not job.cancelled:
             job.refine_in_stages(dispatch)
+        if not job.cancelled:
+            job.probe_one_sample_pixels(dispatch)
     allocator.release()
     job.counters.seconds["total"] = time.perf_counter() - start
     stats = job.stats() | kernels
@@ -192,6 +195,7 @@ class _RenderJob:
         self.threads = min(settings.thread_count, len(self.ranges))
         self.done = 0
         self.adaptive = AdaptiveSampler(scene, settings, window, self.film.pixel_count)
+        self.probe_samples, self.probe_seconds = 0, 0.0      # core/integrator/error_probes.py
 
     def _build(self, stages) -> Tracer | None:
         """The geometry (BVH) and the stages; None if cancelled between mesh builds."""
@@ -245,6 +249,31 @@ class _RenderJob:
             for part in dispatch(self.run, jobs):
                 self.store(part, first=False)
 
+    def probe_one_sample_pixels(self, dispatch) -> None:
+        """Two more samples on a few one-sample pixels, for the error pass alone
+        (core/integrator/error_probes.py); not for a time slice's stratum."""
+        film = self.film
+        if self.tracer is None or "error" not in self.kept or self.sample_block is not None \
+                or self.settings.samples != 1:
+            return
+        start = time.perf_counter()
+        cam = self.scene.camera
+        pixels = probed_pixels(self.window, cam.width, cam.height, self.settings.seed)
+        pixels = pixels[film.samples[pixels] == 1]
+        if not len(pixels):
+            return
+        parts = list(dispatch(self.run, probe_jobs(self.tracer, pixels,
+                                                   self.settings.chunk_size)))
+        if any(p is None for p in parts):
+            self.cancelled = True
+            return
+        for part in parts:
+            self.counters.merge(part.counters)
+        probed, se2 = probe_estimates(film, parts)
+        film.probed[probed] = se2
+        self.probe_samples = PROBES * len(probed)
+        self.probe_seconds = time.perf_counter() - start
+
     def store(self, part, first: bool) -> bool:
         """Put a traced chunk on the film; False if it was cancelled instead."""
         if part is None:
@@ -275,8 +304,10 @@ class _RenderJob:
             "seconds": dict(c.seconds),
             "effect_seconds": dict(c.effects),
             "plan": self.plan.as_dict(),
-            # Every camera sample lands on the film: no pass over the frame's counts.
-            "samples_per_pixel": c.rays[RayKind.CAMERA.label] / film.pixel_count,
+            # Every camera sample but the error probes' lands on the film: no pass over
+            # the frame's counts.
+            "samples_per_pixel": (c.rays[RayKind.CAMERA.label] - self.probe_samples)
+            / film.pixel_count,
             "refined_pixels": self.adaptive.refined_pixels,
             "pixels": film.pixel_count,
             "threads": self.threads,
@@ -287,7 +318,8 @@ class _RenderJob:
             "nonfinite_pixels": film.nonfinite_pixels,
             "first_nonfinite_pixel": film.first_nonfinite_pixel,
             "window": self.window,
-            "estimated_rmse": estimated_rmse(film.moments, film.samples),
+            "estimated_rmse": estimated_rmse(film.moments, film.samples, film.probed),
+            "error_probes": {"samples": self.probe_samples, "seconds": self.probe_seconds},
             # A render to a target fills these in (core/integrator/target.py).
             "predicted_seconds": None,
             "predicted_rmse": None,

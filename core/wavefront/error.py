@@ -15,15 +15,19 @@ glass_stack within 0.94 to 1.06 (240x135 against 256 samples, docs/accuracy.md).
 Divided by N it is the squared standard error of the pixel's mean; the sRGB curve's slope
 at the mean carries it into display units (the delta method), because the error that
 matters, bench/common/metrics.py's RMSE, compares sRGB values. A pixel with one
-sample has no spread to measure: the pass holds 0 there (a value of its own pixel alone,
-so that tiles of a frame give the frame's pass bit for bit), and estimated_rmse leaves
-it out. docs/accuracy.md measures the estimate against references.
+sample (its centre, core/reference/stages.py) has no spread to measure: on a sparse subset
+of such pixels two more samples, kept out of the picture, measure how far the centre is
+from the pixel's mean (core/integrator/error_probes.py, `probe_squared_error` here); the
+pass holds 0 at the others (a value of its own pixel alone, so that tiles of a frame give
+the frame's pass bit for bit), and estimated_rmse stands them for the probed ones.
+docs/accuracy.md measures the estimate against references.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from ..sampling import grid_shape
+from ..scene.image import linear_to_srgb
 
 # sRGB's encoding: linear below this, a 1/2.4 power above (IEC 61966-2-1)
 SRGB_KNEE = 0.0031308
@@ -75,30 +79,61 @@ def stratum_contrasts(spp: int) -> tuple[np.ndarray, np.ndarray]:
     return index, weight
 
 
-def squared_error(moments: np.ndarray, samples: np.ndarray) -> np.ndarray:
+def squared_error(moments: np.ndarray, samples: np.ndarray,
+                  probed: np.ndarray | None = None) -> np.ndarray:
     """(n,) squared standard error of each pixel in display units, averaged over channels;
-    NaN where a pixel has fewer than two samples."""
+    a one-sample pixel's from `probed` (NaN where it was not probed), NaN where a pixel
+    has no samples or one unprobed."""
     n = samples.astype(np.float64)
     mean = moments[:, 0].astype(np.float64)
     with np.errstate(divide="ignore", invalid="ignore"):
         se2 = moments[:, 1] / n[:, None] * srgb_slope(mean) ** 2
     se2 = se2.mean(axis=1)
     se2[n < 2] = np.nan
+    if probed is not None and len(probed):
+        one = n == 1
+        se2[one] = probed[one]
     return se2
 
 
-def standard_error(moments: np.ndarray, samples: np.ndarray) -> np.ndarray:
-    """(n,) float32 standard error per pixel, display units; 0 for one-sample pixels."""
-    se = np.sqrt(squared_error(moments, samples))
+def standard_error(moments: np.ndarray, samples: np.ndarray,
+                   probed: np.ndarray | None = None) -> np.ndarray:
+    """(n,) float32 standard error per pixel, display units; 0 where nothing measured it
+    (and where a probe's unbiased estimate came out below 0)."""
+    se = np.sqrt(np.maximum(squared_error(moments, samples, probed), 0.0))
     se[np.isnan(se)] = 0.0
     return se.astype(np.float32)
 
 
-def estimated_rmse(moments: np.ndarray, samples: np.ndarray) -> float | None:
-    """The image's expected RMSE from its converged value, in display units; None if no
-    pixel has two samples to measure a spread from."""
+def estimated_rmse(moments: np.ndarray, samples: np.ndarray,
+                   probed: np.ndarray | None = None) -> float | None:
+    """The image's expected RMSE from its converged value, in display units; None if
+    nothing measured a spread. The probed one-sample pixels stand for all one-sample
+    pixels (they are a fixed share of them, picked without looking at the picture); a
+    picture without probes is averaged over the pixels measured."""
     if len(moments) == 0:
         return None
-    se2 = squared_error(moments, samples)
-    measured = se2[~np.isnan(se2)]
-    return float(np.sqrt(measured.mean())) if len(measured) else None
+    se2 = squared_error(moments, samples, probed)
+    many = se2[samples >= 2]
+    probes = se2[(samples == 1) & ~np.isnan(se2)]
+    if not len(probes):
+        return float(np.sqrt(many.mean())) if len(many) else None
+    ones = int(np.count_nonzero(samples == 1))
+    mse = (many.sum() + ones * probes.mean()) / (len(many) + ones)
+    return float(np.sqrt(max(mse, 0.0)))
+
+
+def probe_squared_error(centre: np.ndarray, first: np.ndarray,
+                        second: np.ndarray) -> np.ndarray:
+    """(k,) squared display error of one-sample pixels, averaged over channels, from
+    their centre's radiance and two more samples of each, all (k, 3) clipped to [0, 1].
+
+    The two are jittered independently over the whole pixel and independent of the
+    centre c, so in display values (D, sRGB) E[(D(c) - D(a))(D(c) - D(b))] =
+    (D(c) - E[D(a)])²: unbiased for the centre's squared error from the pixel's mean
+    display value (negative at times), which is D of the pixel's mean but for the curve's
+    bend over the pixel's spread. Taken in display values, not by the curve's slope at c:
+    at an edge the centre may be black beside a bright mean, where the slope (12.92)
+    would overstate the error tenfold."""
+    c = linear_to_srgb(centre)
+    return ((c - linear_to_srgb(first)) * (c - linear_to_srgb(second))).mean(axis=1)

@@ -111,6 +111,8 @@ class Film:
         self.branches = np.zeros((3, size("effects"), 3), dtype=np.float32)
         self.rays = np.zeros(size("rays"), dtype=np.float32)
         self.moments = np.zeros((size("error"), 2, 3), dtype=np.float32)
+        # one-sample pixels' squared error from probes (core/integrator/error_probes.py)
+        self.probed = np.full(size("error"), np.nan, dtype=np.float32)
         self.lights = np.zeros((len(RAW_PASSES), size("light"), 3), dtype=np.float32)
         self.colours = np.zeros((len(COLOUR_PASSES), size("light"), 3), dtype=np.float32)
         self.position = np.zeros((size("position"), 3), dtype=np.float32)
@@ -229,7 +231,8 @@ class Film:
         if "rays" in self.kept:
             passes["rays"] = self.rays.reshape(h, w)
         if "error" in self.kept:
-            passes["error"] = standard_error(self.moments, self.samples).reshape(h, w)
+            passes["error"] = standard_error(self.moments, self.samples,
+                                             self.probed).reshape(h, w)
         if "effects" in self.kept:
             for b in Branch:
                 passes[b.label] = self.branches[b].reshape(h, w, 3)

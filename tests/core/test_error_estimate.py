@@ -1,14 +1,17 @@
 """The picture's own error estimate (core/wavefront/error.py): the strata's contrasts, and
-stats["estimated_rmse"] against a reference where first differences overstated it."""
+stats["estimated_rmse"] against a reference where first differences overstated it; the
+one-sample estimate from probes (core/integrator/error_probes.py)."""
 import sys
 
 import numpy as np
 import pytest
-from core_helpers import ROOT
+from core_helpers import ROOT, three_spheres
 
 import core
+from core.integrator.error_probes import probe_block, probed_pixels
 from core.sampling import grid_shape
-from core.wavefront.error import stratum_contrasts
+from core.scene.image import linear_to_srgb
+from core.wavefront.error import probe_squared_error, stratum_contrasts
 
 sys.path.insert(0, str(ROOT))
 from bench.common.metrics import rmse  # noqa: E402
@@ -55,3 +58,106 @@ def test_terrain_sub_pixel_relief_is_not_taken_for_noise(terrain):
     result = core.render(scene, core.RenderSettings(samples=16, max_depth=4, seed=3))
     measured = rmse(result.image, reference)
     assert 0.8 * measured <= result.stats["estimated_rmse"] <= 1.25 * measured
+
+
+# -- one sample: the error probes (core/integrator/error_probes.py) ---------------------------
+def draw_pixel(rng, lo, hi, k=200_000):
+    """k samples of a grey pixel whose radiance is uniform over [lo, hi]."""
+    return np.repeat(rng.uniform(lo, hi, (k, 1)), 3, axis=1)
+
+
+def test_probe_estimate_is_unbiased_for_a_known_pixel():
+    """A pixel uniform over [0.3, 0.5] (mean 0.4), its centre 0.6: the probes' estimates
+    average the centre's squared display error, (sRGB(0.6) - sRGB(0.4))², but for the
+    curve's bend; over a spread as wide as [0.2, 0.6] that bend shows, and the estimate is
+    exactly the error from the pixel's mean display value."""
+    rng = np.random.default_rng(2)
+    d = lambda x: float(linear_to_srgb(np.asarray(x)))  # noqa: E731
+    centre = np.full((200_000, 3), 0.6)
+    se2 = probe_squared_error(centre, draw_pixel(rng, 0.3, 0.5), draw_pixel(rng, 0.3, 0.5))
+    assert se2.mean() == pytest.approx((d(0.6) - d(0.4)) ** 2, rel=0.06)
+    at_mean = probe_squared_error(np.full_like(centre, 0.4), draw_pixel(rng, 0.3, 0.5),
+                                  draw_pixel(rng, 0.3, 0.5))
+    assert (at_mean < 0).any()       # unbiased, so at times below 0
+    wide = probe_squared_error(centre, draw_pixel(rng, 0.2, 0.6), draw_pixel(rng, 0.2, 0.6))
+    mean_display = linear_to_srgb(np.linspace(0.2, 0.6, 100_001)).mean()
+    assert wide.mean() == pytest.approx((d(0.6) - mean_display) ** 2, rel=0.03)
+
+
+def test_a_black_centre_beside_a_bright_mean_is_not_blown_up_by_the_tangent():
+    black, bright = np.zeros((1, 3)), np.ones((1, 3))
+    assert probe_squared_error(black, bright, bright) == pytest.approx([1.0])
+
+
+def test_probed_pixels_are_one_a_block_and_a_tile_picks_its_frames():
+    full = probed_pixels((0, 0, 240, 135), 240, 135, seed=4)
+    assert probe_block(240, 135) == 2 and probe_block(1920, 1080) == 4
+    assert len(full) == pytest.approx(240 * 135 / 4, rel=0.02)
+    x, y = full % 240, full // 240
+    window = (50, 20, 130, 90)
+    tile = probed_pixels(window, 240, 135, seed=4)
+    inside = (x >= 50) & (x < 130) & (y >= 20) & (y < 90)
+    assert np.array_equal(tile, (y[inside] - 20) * 80 + x[inside] - 50)
+
+
+@pytest.fixture(scope="module")
+def spheres():
+    scene = three_spheres(96, 54)
+    reference = core.render(scene, core.RenderSettings(samples=256)).image
+    return scene, reference
+
+
+def test_one_sample_render_estimates_its_error(spheres):
+    """Within 30 % of the RMSE against 256 samples (0.78-1.06 over 10 seeds at 96x54, by
+    the bench's measure), the probes' rays counted, and the picture the one-sample one."""
+    scene, reference = spheres
+    result = core.render(scene, core.RenderSettings(samples=1, seed=2))
+    estimate = result.stats["estimated_rmse"]
+    measured = rmse(result.image, reference)
+    assert estimate is not None and np.isfinite(estimate) and estimate > 0
+    assert 0.7 * measured <= estimate <= 1.3 * measured, (estimate, measured)
+    probes = result.stats["error_probes"]["samples"]
+    pixels = 96 * 54
+    assert probes == 2 * len(probed_pixels((0, 0, 96, 54), 96, 54, seed=2))
+    assert result.stats["rays"]["camera"] == pixels + probes
+    assert result.stats["samples_per_pixel"] == 1.0
+    lean = core.render(scene, core.RenderSettings(samples=1, seed=2), passes=("depth",))
+    assert lean.stats["error_probes"]["samples"] == 0 and lean.stats["estimated_rmse"] is None
+    assert np.array_equal(lean.image, result.image)
+    error = result.passes["error"]
+    assert np.isfinite(error).all() and (error >= 0).all() and (error > 0).any()
+
+
+def test_one_sample_error_pass_of_a_window_is_the_frames(spheres):
+    scene, _ = spheres
+    settings = core.RenderSettings(samples=1, seed=5)
+    full = core.render(scene, settings).passes["error"]
+    part = core.render(scene, settings, window=(17, 9, 61, 40)).passes["error"]
+    assert np.array_equal(part, full[9:40, 17:61])
+
+
+def test_adaptive_one_sample_render_probes_only_the_unrefined(spheres):
+    scene, reference = spheres
+    settings = core.RenderSettings(samples=1, adaptive_threshold=0.05, max_samples=16)
+    result = core.render(scene, settings)
+    refined = result.stats["refined_pixels"]
+    assert 0 < refined < 96 * 54
+    samples = result.passes["samples"].ravel()
+    probed = probed_pixels((0, 0, 96, 54), 96, 54, seed=0)
+    assert result.stats["error_probes"]["samples"] == 2 * int((samples[probed] == 1).sum())
+    measured = rmse(result.image, reference)
+    assert 0.6 * measured <= result.stats["estimated_rmse"] <= 1.4 * measured
+
+
+def test_both_back_ends_agree_on_a_one_sample_error_pass(spheres, monkeypatch):
+    scene, _ = spheres
+    settings = core.RenderSettings(samples=1, seed=3)
+    results = []
+    for backend in ("numpy", "numba"):
+        monkeypatch.setenv("WHITTED_BACKEND", backend)
+        results.append(core.render(scene, settings))
+        assert results[-1].stats["backend"] == backend
+    a, b = results
+    assert a.stats["rays"] == b.stats["rays"]
+    assert np.allclose(a.passes["error"], b.passes["error"], rtol=1e-5, atol=1e-6)
+    assert a.stats["estimated_rmse"] == pytest.approx(b.stats["estimated_rmse"], rel=1e-5)

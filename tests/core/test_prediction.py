@@ -73,8 +73,7 @@ def test_error_pass_is_zero_where_the_picture_is_flat():
     assert result.stats["estimated_rmse"] == pytest.approx(0.0, abs=1e-6)
 
 
-def test_one_sample_has_no_estimate_and_an_untracked_error_pass_none(scene):
-    assert core.render(scene, core.RenderSettings(samples=1)).stats["estimated_rmse"] is None
+def test_an_untracked_error_pass_has_no_estimate(scene):
     lean = core.render(scene, core.RenderSettings(samples=4), passes=("depth",))
     assert lean.stats["estimated_rmse"] is None and "error" not in lean.passes
     assert estimated_rmse(np.zeros((0, 2, 3)), np.zeros(0)) is None
