@@ -3,6 +3,7 @@ reached, time budgets kept, and the picture's own error estimate against referen
 
     .venv/bin/python bench/accuracy/prediction.py           # about 10 min on 2 cores
     .venv/bin/python bench/accuracy/prediction.py --quick   # tiny frames, under out/
+    .venv/bin/python bench/accuracy/prediction.py --estimate  # part 4 alone, one thread
 
 1. Time: the prediction, then core.render of the same settings handed the pilot's BVH, as
    the CLI does, on every bundled scene and the peers' tessellated spheres, at 480x270,
@@ -13,6 +14,8 @@ reached, time budgets kept, and the picture's own error estimate against referen
 3. Time budget S: wall time of core.render (target ≤ 1.15 S) and its RMSE against the best
    any sample count of a sweep reached within S (target: within 1.3x).
 4. stats["estimated_rmse"] of the sweep's renders against their measured RMSE (±30 %).
+   `--estimate` reruns this part alone (the others kept from docs/prediction.json), on one
+   thread: its renders are not timed.
 
 Writes docs/prediction.json, docs/images/prediction.png and a section of docs/accuracy.md.
 """
@@ -46,7 +49,7 @@ TARGETS = (0.05, 0.02, 0.01)
 BUDGETS = (0.5, 2.0)
 SWEEP = (1, 2, 4, 8, 16, 32, 64)
 REFERENCE_SAMPLES = 256
-QUICK = dict(time_sizes=((96, 54), (192, 108)), target_size=(64, 36), sweep=(2, 4, 16),
+QUICK = dict(time_sizes=((96, 54), (192, 108)), target_size=(64, 36), sweep=(1, 4, 16),
              scenes=("three_spheres", "glass_stack"), reference=64, budgets=(0.5,))
 
 
@@ -90,8 +93,7 @@ def target_rows(scenes, size, sweep, reference_samples, budgets) -> tuple[list, 
             seconds = time.perf_counter() - start
             measured = rmse(result.image, reference)
             points.append((seconds, measured))
-            estimates.append(dict(scene=name, samples=n, measured=measured,
-                                  estimated=result.stats["estimated_rmse"]))
+            estimates.append(estimate_row(name, n, result, measured))
         for target in TARGETS:
             result = core.render(scene, settings_of(defaults, target_error=target, seed=2))
             measured = rmse(result.image, reference)
@@ -120,12 +122,37 @@ def target_rows(scenes, size, sweep, reference_samples, budgets) -> tuple[list, 
     return targets, budget_rows, estimates
 
 
+def estimate_row(name: str, n: int, result, measured: float) -> dict:
+    """One render's estimate against its measured RMSE; the one-sample renders' error
+    probes' camera samples (core/integrator/error_probes.py) beside."""
+    return dict(scene=name, samples=n, measured=measured,
+                estimated=result.stats["estimated_rmse"],
+                probe_samples=result.stats["error_probes"]["samples"],
+                pixels=result.stats["pixels"])
+
+
+def estimate_rows(scenes, size, sweep, reference_samples) -> list[dict]:
+    """Part 4 alone: the sweep's renders, on one thread, against the reference."""
+    rows = []
+    for name in scenes:
+        scene, defaults = load(name, *size)
+        reference = core.render(scene, settings_of(defaults, samples=reference_samples,
+                                                   threads=1)).image
+        for n in sweep:
+            result = core.render(scene, settings_of(defaults, samples=n, seed=1, threads=1))
+            rows.append(estimate_row(name, n, result, rmse(result.image, reference)))
+            r = rows[-1]
+            print(f"estimate {name} {n}: {r['estimated']} against {r['measured']:.4f}",
+                  flush=True)
+    return rows
+
+
 def plot(result: dict, path: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, (a, b, c) = plt.subplots(1, 3, figsize=(13, 4.2), dpi=100)
-    t = result["time"]
+    t = result["time"] or [dict(measured=1.0, predicted=1.0)]     # none: an empty panel
     a.loglog([r["measured"] for r in t], [r["predicted"] for r in t], "o")
     lo, hi = min(r["measured"] for r in t) / 2, max(r["measured"] for r in t) * 2
     a.plot([lo, hi], [lo, hi], "k-", lw=0.8)
@@ -145,6 +172,11 @@ def plot(result: dict, path: Path) -> None:
     save_figure(fig, path)
 
 
+def spread(rows) -> str:
+    ratios = [r["ratio"] for r in rows]
+    return f"from {min(ratios):.2f} to {max(ratios):.2f}" if ratios else "not measured"
+
+
 def share(rows, ok) -> str:
     return f"{sum(1 for r in rows if ok(r))}/{len(rows)}"
 
@@ -153,6 +185,7 @@ def report_lines(result: dict, image: str) -> list[str]:
     t, g, e = result["time"], result["target"], result["estimate"]
     refused = [r for r in result["budget"] if "refused" in r]
     b = [r for r in result["budget"] if "refused" not in r]
+    all_e = e
     e = [r for r in e if r["estimated"] is not None]
     lines = [
         "## Render to a target (bench/accuracy/prediction.py)", "",
@@ -164,17 +197,16 @@ def report_lines(result: dict, image: str) -> list[str]:
         "pick the samples from it and refine in passes (core/integrator/target.py).", "",
         f"![predicted against measured]({image})", "",
         f"- **Time** within ±30 %: {share(t, lambda r: 0.7 <= r['ratio'] <= 1.3)} renders; "
-        f"predicted/measured from {min(r['ratio'] for r in t):.2f} to "
-        f"{max(r['ratio'] for r in t):.2f}.",
+        f"predicted/measured {spread(t)}.",
         f"- **Target error** reached within 0.5–1.3 E: "
-        f"{share(g, lambda r: 0.5 <= r['ratio'] <= 1.3)}; measured/E from "
-        f"{min(r['ratio'] for r in g):.2f} to {max(r['ratio'] for r in g):.2f}.",
+        f"{share(g, lambda r: 0.5 <= r['ratio'] <= 1.3)}; measured/E {spread(g)}.",
         f"- **Time budget** kept (wall ≤ 1.15 S): {share(b, lambda r: r['wall'] <= 1.15 * r['budget'])}; "
         f"RMSE within 1.3x of the best sweep point in the budget: "
         f"{share([r for r in b if r['best_in_budget']], lambda r: r['measured'] <= 1.3 * r['best_in_budget'])}"
         f"; refused as shorter than one sample: {len(refused)}.",
         f"- **estimated_rmse** within ±30 % of the measured RMSE: "
-        f"{share(e, lambda r: 0.7 <= r['estimated'] / r['measured'] <= 1.3)}.", "",
+        f"{share(e, lambda r: 0.7 <= r['estimated'] / r['measured'] <= 1.3)} renders"
+        f"{estimate_note(result, all_e)}.", "",
         "| scene | size | predicted s | measured s | ratio |", "|---|---|---|---|---|"]
     lines += [f"| {r['scene']} | {r['size']} | {r['predicted']:.2f} | {r['measured']:.2f} | "
               f"{r['ratio']:.2f} |" for r in t]
@@ -182,6 +214,7 @@ def report_lines(result: dict, image: str) -> list[str]:
               "|---|---|---|---|---|"]
     lines += [f"| {r['scene']} | {r['target']} | {r['samples']} | {r['measured']:.4f} | "
               f"{r['ratio']:.2f} |" for r in g]
+    lines += estimate_table(all_e)
     lines += ["", "| scene | budget s | wall s | samples | RMSE | best in budget |",
               "|---|---|---|---|---|---|"]
     lines += [f"| {r['scene']} | {r['budget']} | {r['wall']:.2f} | {r['samples']} | "
@@ -190,12 +223,70 @@ def report_lines(result: dict, image: str) -> list[str]:
     return lines
 
 
+def estimate_note(result: dict, rows: list[dict]) -> str:
+    """When the estimate rows were rerun alone, and what the one-sample probes cost."""
+    note = ""
+    if result.get("estimate_date"):
+        note += (f" (rerun {result['estimate_date']} with `--estimate`, "
+                 f"{result.get('estimate_load', '')})")
+    probed = [r for r in rows if r.get("probe_samples")]
+    if probed:
+        share_of = sorted({round(r["probe_samples"] / r["pixels"], 3) for r in probed})
+        shares = " to ".join(f"{x:g}" for x in (share_of[0], share_of[-1])[:len(share_of)])
+        note += (f"; a one-sample render's estimate comes from error probes, {shares} more "
+                 "camera samples a pixel, kept out of the picture "
+                 "(core/integrator/error_probes.py)")
+    return note
+
+
+def estimate_table(rows: list[dict]) -> list[str]:
+    lines = ["", "| scene | samples | measured RMSE | estimated_rmse | estimated / measured |",
+             "|---|---|---|---|---|"]
+    for r in rows:
+        est = r["estimated"]
+        lines.append(f"| {r['scene']} | {r['samples']} | {r['measured']:.4f} | "
+                     + ("none | – |" if est is None else
+                        f"{est:.4f} | {est / r['measured']:.2f} |"))
+    return lines
+
+
+def rerun_estimates(q: dict, docs: Path) -> dict:
+    """The result of the last full run with part 4 measured again."""
+    path = docs / "prediction.json"
+    result = (json.loads(path.read_text()) if path.exists() else
+              {"date": date.today().isoformat(), "costs": load_calibration().source,
+               "time": [], "target": [], "budget": []})
+    before = os.getloadavg()[0]
+    result["estimate"] = estimate_rows(q.get("scenes", SCENES), q.get("target_size", TARGET_SIZE),
+                                       q.get("sweep", SWEEP),
+                                       q.get("reference", REFERENCE_SAMPLES))
+    result["estimate_date"] = date.today().isoformat()
+    result["estimate_load"] = (f"load average {before:.1f} before, "
+                               f"{os.getloadavg()[0]:.1f} after")
+    return result
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--estimate", action="store_true", help="part 4 alone (module docstring)")
     args = ap.parse_args()
     q = QUICK if args.quick else {}
+    docs = ROOT / ("out/prediction-quick" if args.quick else "docs")
+    (docs / "images").mkdir(parents=True, exist_ok=True)
     core.render(load("three_spheres", 32, 18)[0])          # kernels loaded before any timing
+    if args.estimate:
+        result = rerun_estimates(q, docs)
+    else:
+        result = full_run(q)
+    (docs / "prediction.json").write_text(json.dumps(result, indent=1) + "\n")
+    plot(result, docs / "images" / "prediction.png")
+    update_section(docs / "accuracy.md", "prediction",
+                   report_lines(result, "images/prediction.png"), title="# Accuracy")
+    print("\n".join(report_lines(result, "images/prediction.png")))
+
+
+def full_run(q: dict) -> dict:
     before = os.getloadavg()[0]
     result = {"date": date.today().isoformat(), "costs": load_calibration().source,
               "time": time_rows(q.get("scenes", SCENES), q.get("time_sizes", TIME_SIZES))}
@@ -203,13 +294,7 @@ def main() -> None:
         q.get("scenes", SCENES), q.get("target_size", TARGET_SIZE), q.get("sweep", SWEEP),
         q.get("reference", REFERENCE_SAMPLES), q.get("budgets", BUDGETS))
     result["load"] = f"load average {before:.1f} before, {os.getloadavg()[0]:.1f} after"
-    docs = ROOT / ("out/prediction-quick" if args.quick else "docs")
-    (docs / "images").mkdir(parents=True, exist_ok=True)
-    (docs / "prediction.json").write_text(json.dumps(result, indent=1) + "\n")
-    plot(result, docs / "images" / "prediction.png")
-    update_section(docs / "accuracy.md", "prediction",
-                   report_lines(result, "images/prediction.png"), title="# Accuracy")
-    print("\n".join(report_lines(result, "images/prediction.png")))
+    return result
 
 
 if __name__ == "__main__":

@@ -197,6 +197,8 @@ def test_the_deepest_allowed_depth_renders_without_recursion_error():
                                width=2, height=2)
     result = core.render(scene, core.RenderSettings(samples=1, max_depth=256, cutoff=0.0,
                                                     threads=2, chunk_size=2))
-    assert result.stats["rays"]["reflection"] == 4 * 256
+    # the 4 pixels' and the one-sample error probes' (core/integrator/error_probes.py)
+    samples = 4 + result.stats["error_probes"]["samples"]
+    assert result.stats["rays"]["reflection"] == samples * 256
     with pytest.raises(core.SettingsError, match=r"max_depth must be .* <= 256, got 257"):
         core.render(scene, core.RenderSettings(max_depth=257))

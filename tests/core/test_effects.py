@@ -6,15 +6,22 @@ import numpy as np
 import pytest
 
 import core
+from core.wavefront.film import OPTIONAL_PASSES
 from core_helpers import three_spheres, top_down_camera
 
 MIRROR = dict(diffuse=(0, 0, 0), reflect=(0.9, 0.9, 0.9))
 GLASS = dict(diffuse=(0, 0, 0), transmit=(1, 1, 1), ior=1.5)
 
 
+# Every pass but the error pass: a one-sample render keeping it traces error probes
+# besides the pixels' own samples (core/integrator/error_probes.py), which the ray counts
+# here leave out.
+NO_ERROR_PASS = [p for p in OPTIONAL_PASSES if p != "error"]
+
+
 def render(scene, **kw):
     kw.setdefault("threads", 1)
-    return core.render(scene, core.RenderSettings(**kw))
+    return core.render(scene, core.RenderSettings(**kw), passes=NO_ERROR_PASS)
 
 
 def floor_and_ball(ball_material, lights=True):

@@ -99,8 +99,9 @@ def test_facing_mirrors_give_the_geometric_series(depth):
     scene.add_plane(point=(0, 0, 1), normal=(0, 0, -1), material=mirror)
     scene.camera = core.Camera(position=(0, 0, 0.5), forward=(0, 0, -1), up=(0, 1, 0),
                                projection="orthographic", ortho_height=1, width=4, height=4)
+    # no error pass: its one-sample probes would trace rays of their own
     result = core.render(scene, core.RenderSettings(samples=1, max_depth=depth, cutoff=0.0,
-                                                    threads=1))
+                                                    threads=1), passes=("depth",))
     expected = sum(0.9 ** k for k in range(depth + 1))
     np.testing.assert_allclose(result.image[..., :3], expected, rtol=1e-6)
     assert result.stats["rays"]["reflection"] == 16 * depth
