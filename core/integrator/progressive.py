@@ -28,6 +28,7 @@ from ..errors import SceneError, SettingsError
 from ..scene.camera import Camera
 from ..scene.scene import Scene
 from ..settings import RenderSettings
+from ..wavefront.film import OPTIONAL_PASSES
 from .presets import PRESETS
 from .render import render
 
@@ -37,6 +38,10 @@ VIEWPORT_THRESHOLD = 0.02
 VIEWPORT_CHUNK = 8192
 # Largest finite half float is 65504: brighter values would turn into Inf in RGBA16F.
 HALF_MAX = 65000.0
+# A quick level is a preview whose error nobody reads: without the error pass, a level of
+# one sample traces no error probes (core/integrator/error_probes.py; up to half again
+# its camera samples on a small level).
+QUICK_PASSES = tuple(p for p in OPTIONAL_PASSES if p != "error")
 
 
 @dataclass(frozen=True)
@@ -239,8 +244,9 @@ class ProgressiveRenderer:
                 return
             scene = copy.copy(job.scene)        # shallow: only the camera differs per level
             scene.camera = level_camera(job.camera, level.divider)
+            passes = {"passes": QUICK_PASSES} if level.quick else {}
             result = self.render_fn(scene, level.settings, cancel=cancel, geometry=geometry,
-                                    keep_geometry=True)
+                                    keep_geometry=True, **passes)
             geometry = result.geometry
             if result.stats["cancelled"] or cancel():
                 return

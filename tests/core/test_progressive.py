@@ -194,3 +194,23 @@ def test_the_levels_of_one_change_share_one_bvh():
     other = replace(plan[-1].settings, offset_epsilon=1e-3)
     assert core.render(scene, other, geometry=geometries[0],
                        keep_geometry=True).geometry is not geometries[0]
+
+
+def test_quick_levels_trace_no_error_probes_and_the_last_level_does():
+    scene = small_scene()
+    probes = []
+
+    def spy(scene, settings, cancel, **reuse):
+        result = core.render(scene, settings, cancel=cancel, **reuse)
+        probes.append(result.stats["error_probes"]["samples"])
+        return result
+
+    plan = levels(core.RenderSettings(threads=1), start_divider=4, samples=1)
+    renderer = ProgressiveRenderer(render_fn=spy)
+    try:
+        renderer.submit(scene, scene.camera, plan)
+        wait_for(lambda: len(renderer.levels_done) == len(plan))
+    finally:
+        renderer.close()
+    assert [level.quick for level in plan] == [True, True, False]
+    assert probes[:2] == [0, 0] and probes[2] > 0
