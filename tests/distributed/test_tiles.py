@@ -43,5 +43,7 @@ def test_tiles_match_the_full_frame_only_with_the_halo():
     windows = grid_tiles(96, 54, 4, 4)
     tiled = render_tiles(InProcess(), scene, settings, windows, halo=HALO)
     assert_same_render(tiled.image, tiled.passes, full.image, full.passes)
+    # one sample: the error pass of the unrefined pixels is the error probes', per pixel
+    assert full.stats["error_probes"]["samples"] > 0 and full.passes["error"].any()
     no_halo = render_tiles(InProcess(), scene, settings, windows, halo=0)
     assert not np.array_equal(no_halo.passes["samples"], full.passes["samples"])
