@@ -149,10 +149,16 @@ def more_samples(settings, combined, last, total: int, first: int, spent: float)
             return 0
         wanted = min(wanted, math.ceil(total * ((estimate / (AIM * settings.target_error))
                                                 ** 2 - 1)))
+    fits = MAX_SAMPLES - total
     if settings.time_budget:
         per_sample = last.stats["seconds"]["total"] / max(last.stats["samples_per_pixel"], 1e-9)
-        wanted = min(wanted, int(AIM * (settings.time_budget - spent) / per_sample))
-    return wanted if wanted >= max(1, MIN_EXTRA_SHARE * first) else 0
+        fits = int(AIM * (settings.time_budget - spent) / per_sample)
+        wanted = min(wanted, fits)
+    if wanted < max(1, MIN_EXTRA_SHARE * first):
+        return 0
+    # A pass of one sample traces the pixels' centres again (core/reference/stages.py),
+    # which takes none of the anti-aliasing's error away: two jittered ones, where they fit.
+    return wanted if wanted > 1 else (2 if fits >= 2 else 0)
 
 
 def reached(settings, combined, spent: float) -> bool:

@@ -161,3 +161,18 @@ def test_both_back_ends_agree_on_a_one_sample_error_pass(spheres, monkeypatch):
     assert a.stats["rays"] == b.stats["rays"]
     assert np.allclose(a.passes["error"], b.passes["error"], rtol=1e-5, atol=1e-6)
     assert a.stats["estimated_rmse"] == pytest.approx(b.stats["estimated_rmse"], rel=1e-5)
+
+
+def test_a_target_never_adds_a_pass_of_one_sample():
+    """A one-sample pass traces the pixel centres again: where one more sample would do,
+    a target adds two jittered ones (or none, where two do not fit a budget)."""
+    from types import SimpleNamespace
+
+    from core.integrator.target import more_samples
+    combined = SimpleNamespace(stats={"estimated_rmse": 0.11})     # one more would do
+    last = SimpleNamespace(stats={"seconds": {"total": 1.0}, "samples_per_pixel": 1.0})
+    assert more_samples(core.RenderSettings(target_error=0.1), combined, last, 1, 1, 0.0) == 2
+    budget = core.RenderSettings(time_budget=2.0)
+    assert more_samples(budget, combined, last, 1, 1, 0.7) == 0      # one fits, not two
+    both = core.RenderSettings(target_error=0.1, time_budget=3.0)
+    assert more_samples(both, combined, last, 1, 1, 0.0) == 2
