@@ -3,6 +3,7 @@ import numpy as np
 
 import core
 from core.scene.generators import box, uv_sphere
+from core.wavefront.film import OPTIONAL_PASSES
 
 
 def quad(center=(0, 0, 0), half=1.0, z=0.0):
@@ -29,6 +30,9 @@ def add_mesh_sphere(scene, center, radius, material=None, segments=48, rings=24,
     return scene.add_mesh(v, t, material, normals=n, uvs=uv)
 
 
+NO_ERROR_PASS = [p for p in OPTIONAL_PASSES if p != "error"]
+
+
 def top_down(center=(0.0, 0.0, 0.0), size=2.0, pixels=32, height=3.0):
     cx, cy, cz = center
     return core.Camera(position=(cx, cy, cz + height), forward=(0, 0, -1), up=(0, 1, 0),
@@ -37,9 +41,12 @@ def top_down(center=(0.0, 0.0, 0.0), size=2.0, pixels=32, height=3.0):
 
 
 def render(scene, **settings):
+    """One sample (the pixel centres) by default, and no error pass: at one sample it
+    traces error probes of its own (core/integrator/error_probes.py), which ray counts
+    here leave out."""
     settings.setdefault("samples", 1)
     settings.setdefault("threads", 1)
-    return core.render(scene, core.RenderSettings(**settings))
+    return core.render(scene, core.RenderSettings(**settings), passes=NO_ERROR_PASS)
 
 
 def srgb(image):
