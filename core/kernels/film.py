@@ -178,11 +178,15 @@ def neighbour_contrast(rgba, width, height, threshold):
     return mask
 
 
-@kernel
+@allocating
 def clipped_moments(L, n, spp, index, weight, out):
     """out[px] = the mean of the pixel's samples clipped to [0, 1], and the mean square of
     the contrasts (index, weight) over them (core/wavefront/error.py's stratum_contrasts)."""
-    v = np.empty(spp)
+    _clipped_moments(L, n, spp, index, weight, out, np.empty(spp))
+
+
+@kernel
+def _clipped_moments(L, n, spp, index, weight, out, v):
     m = len(index)
     for px in range(n // spp):
         first = px * spp

@@ -1,6 +1,7 @@
 """The compiled back end against the NumPy reference: stage by stage on random batches,
 and on whole renders of every bundled scene (radiance within 1e-6, the same rays)."""
 import math
+import os
 
 import numpy as np
 import pytest
@@ -273,3 +274,12 @@ def test_shadows_through_many_glass_layers_agree(mode):
         if mode == "filtered" and max_layers == 64:
             crossed = (a.max(axis=1) > 0) & (a.max(axis=1) < 0.9)
             assert crossed.sum() > 500, "too few rays cross glass for the check to mean much"
+
+
+def test_the_compiled_back_end_is_the_one_rendering_where_numba_is_installed():
+    """A kernel that fails to compile makes every render fall back to NumPy, with only a
+    line in the report: the suite's compiled run must fail then, not pass on NumPy."""
+    if os.environ.get("WHITTED_BACKEND") == "numpy":
+        pytest.skip("the NumPy run of the suite")
+    result = core.render(random_scene(0), core.RenderSettings(samples=1))
+    assert result.stats["backend"] == "numba", result.stats["backend_warning"]
