@@ -84,6 +84,7 @@ def headline_demo(quick: bool) -> dict:
     from dataclasses import replace
     from bench.common.metrics import errors
     from cycles_domain import read_render, use_cycles_in_whitted_domain
+    from bench.accuracy import headline_luxcore as lux
     from bench.accuracy.headline import HEADLINE, QUICK_HEADLINE, interleave
     spec = QUICK_HEADLINE if quick else HEADLINE
     start = time.perf_counter()
@@ -115,19 +116,30 @@ def headline_demo(quick: bool) -> dict:
         whitted_jobs += [("preset", name, core.preset_settings(name, base).samples,
                           core.preset_settings(name, base)) for name in spec.presets]
         cycles_jobs = [("cycles", str(n), n, n) for n in spec.cycles_samples]
+        threads = os.cpu_count()
+        lux_missing = None if lux.available() else lux.MISSING
         scene = bscene
         scene.render.image_settings.file_format = "OPEN_EXR"
         scene.render.image_settings.color_depth = "32"
-        rows, skipped = {"whitted": [], "cycles": []}, []
+        rows, skipped = {"whitted": [], "cycles": [], "luxcore": []}, []
+        lux_check = None
         with tempfile.TemporaryDirectory() as tmp:
             folder = Path(tmp)
             use_cycles_in_whitted_domain(scene, 1)      # untimed: Cycles' first render
             scene.render.filepath = str(folder / "warm.exr")
             bpy.ops.render.render(write_still=True)
+            lux_jobs = []
+            if spec.luxcore_samples and lux_missing is None:
+                # Before any timing: LuxCore against Cycles on this scene (also LuxCore's
+                # untimed first process).
+                lux_check = lux.check(core, exported.scene, base, scene, spec, folder, threads)
+                if lux_check["passed"]:
+                    lux_jobs = [("luxcore", str(n), n, n) for n in spec.luxcore_samples]
             # Seconds per sample of each renderer's dearest run so far (the cheap ones are
             # mostly fixed cost), with a tenth more for the load to rise.
-            rate = {"whitted": (0, 0.0), "cycles": (0, 0.0)}
-            for kind, (knob, label, cost, what) in interleave(whitted_jobs, cycles_jobs):
+            rate = {"whitted": (0, 0.0), "cycles": (0, 0.0), "luxcore": (0, 0.0)}
+            for kind, (knob, label, cost, what) in interleave(whitted_jobs, cycles_jobs,
+                                                              lux_jobs):
                 guess = 1.1 * cost * rate[kind][1]
                 if time.perf_counter() - start + guess > spec.budget_s:
                     skipped.append({"renderer": kind, "knob": knob, "setting": label,
@@ -135,7 +147,7 @@ def headline_demo(quick: bool) -> dict:
                     print(f"  headline {knob} {label}: skipped, about {guess:.0f} s would "
                           f"pass the {spec.budget_s:.0f} s budget", file=sys.stderr, flush=True)
                     continue
-                times, loads, image = [], [], None
+                times, loads, image, extra = [], [], None, {}
                 for _ in range(spec.runs):
                     loads.append(os.getloadavg()[0])
                     if kind == "cycles":
@@ -144,6 +156,10 @@ def headline_demo(quick: bool) -> dict:
                         t0 = time.perf_counter()
                         bpy.ops.render.render(write_still=True)
                         times.append(time.perf_counter() - t0)
+                    elif kind == "luxcore":     # the worker process, start to exit
+                        image, info, wall = lux.render(exported.scene, base, what, threads)
+                        times.append(wall)
+                        extra = {"spp": info["spp"], "in_process_s": info["seconds"]["total"]}
                     else:
                         t0 = time.perf_counter()
                         result = core.render(exported.scene, what)
@@ -155,7 +171,8 @@ def headline_demo(quick: bool) -> dict:
                     image = read_render(folder / f"cycles-{what}.exr")
                 row = {"knob": knob, "setting": label, "seconds": float(np.median(times)),
                        "times": [float(t) for t in times], "runs": len(times),
-                       "load": float(np.mean(loads)), **errors(image, ref.image)}
+                       "load": float(np.mean(loads)), **extra,
+                       **errors(image[..., :3], ref.image[..., :3])}
                 rows[kind].append(row)
                 if cost >= rate[kind][0]:
                     rate[kind] = (cost, min(times) / max(cost, 1))
@@ -164,7 +181,8 @@ def headline_demo(quick: bool) -> dict:
     finally:
         whitted.unregister()     # bpy 4.5 hangs at exit while an engine is registered
     return {"size": list(spec.size), "quick": quick, "rows": rows["whitted"],
-            "cycles": rows["cycles"], "skipped": skipped, "prepare": prepared,
+            "cycles": rows["cycles"], "luxcore": rows["luxcore"], "luxcore_check": lux_check,
+            "luxcore_missing": lux_missing, "luxcore_threads": threads, "skipped": skipped, "prepare": prepared,
             "budget_s": spec.budget_s,
             "reference": {"samples": spec.reference_samples, "max_depth": 16, "cutoff": 1e-4,
                           "area_samples": 64, "seconds": ref_seconds},

@@ -1,4 +1,5 @@
-"""The accuracy study's headline alone, at 640x360: time to each error, Whitted against Cycles.
+"""The accuracy study's headline alone, at 640x360: time to each error, Whitted against Cycles
+and LuxCore.
 
 The demo scene built in Blender with materials both renderers model alike (as
 bench/accuracy/demo_cycles.py builds it for the full study), a high-sample Whitted reference,
@@ -6,11 +7,14 @@ Whitted's sample counts, adaptive settings and presets, and Cycles in the Whitte
 1 to 512 samples, timed in one Blender process and interleaved (bench/accuracy/demo_cycles.py,
 `headline_demo`). From the two error-against-time curves: for each error level the time each
 renderer needs, their ratio, and the verdict against the target of issue 12 (Whitted in at
-most a third of Cycles' time at every error down to RMSE 0.01). Writes its own section of
+most a third of Cycles' time at every error down to RMSE 0.01). LuxCore (pyluxcore) renders
+the same export in the Whitted domain, each render a whole process of its own, after its
+image has been checked against Cycles' (bench/accuracy/headline_luxcore.py); with it, the
+verdict against issue 21's target (a third of both peers' time down to RMSE 0.0025). Writes its own section of
 docs/accuracy.md (bench/common/sections.py), docs/images/accuracy-demo-640.png and
 docs/accuracy-demo-640.json; the per-knob sweeps of the bundled scenes are not redone.
 
-    .venv/bin/python bench/accuracy/study.py --headline          # 13-14 min on 2 cores, at most 18
+    .venv/bin/python bench/accuracy/study.py --headline          # 10-14 min on 2 cores, at most 15
     .venv/bin/python bench/accuracy/study.py --headline --quick  # 160x90, a minute, under out/
     .venv/bin/python bench/accuracy/headline.py --report-only [--quick]   # re-report the last
 """
@@ -60,21 +64,36 @@ class Headline:
     adaptive_cost: int = 24       # samples an adaptive run costs about (interleaving, budget)
     budget_s: float = 1080.0      # a setting that would end the Blender process past this is
                                   # skipped (estimated from the slowest seconds per sample yet)
+    luxcore_samples: tuple = ()   # LuxCore's samples per pixel (headline_luxcore.py)
+    luxcore_check_size: tuple = (160, 90)   # LuxCore against Cycles before any timing, at
+    luxcore_check_spp: int = 512            # this size, these samples (LuxCore's over two
+    luxcore_check_cycles: int = 512         # seeds), and no further apart than this RMSE
+    luxcore_check_rmse: float = 0.015
 
 
 # 256 reference samples and Cycles up to 512: what fits 18 minutes on the shared 2-core
 # machine at a load average of 3-7 (Cycles at 1024 samples alone would take 8-10 minutes).
+# LuxCore up to 256 samples per pixel (0.3-0.6 s a sample at 640x360 on 2 threads, by the
+# load): with its check, the whole run stays under 15 minutes (budget_s bounds it).
 HEADLINE = Headline((640, 360), 256, (1, 2, 4, 8, 16, 32, 64), (0.1,), 64,
                     ("draft", "preview", "final"), (1, 2, 4, 8, 16, 32, 64, 128, 256, 512),
-                    runs=3)
+                    runs=3, levels=(0.05, 0.02, 0.01, 0.005, 0.0025), budget_s=840.0,
+                    luxcore_samples=(1, 2, 4, 8, 16, 32, 64, 128, 256))
 # Quick: Cycles up to 1024 samples, so that the agreement check means something at 160x90.
-QUICK_HEADLINE = Headline((160, 90), 64, (1, 4, 8), (), 16, ("draft",), (1, 16, 1024), runs=1)
+QUICK_HEADLINE = Headline((160, 90), 64, (1, 4, 8), (), 16, ("draft",), (1, 16, 1024), runs=1,
+                          luxcore_samples=(1, 16), luxcore_check_spp=128,
+                          luxcore_check_cycles=128, luxcore_check_rmse=0.02)
+# Issue 21's target: Whitted in at most a third of both peers' time at every error from
+# RMSE 0.05 down to this.
+PEERS_TARGET_RMSE = 0.0025
+PEERS = (("cycles", "Cycles"), ("luxcore", "LuxCore"))
 
 
-def interleave(whitted: list[tuple], cycles: list[tuple]) -> list[tuple]:
-    """Both job lists, each cheapest first, merged so that each job runs when the same share
-    of its own list's (estimated) cost has gone by: ('whitted' | 'cycles', job) pairs.
-    A job is (knob, label, cost, what)."""
+def interleave(whitted: list[tuple], cycles: list[tuple],
+               luxcore: list[tuple] = ()) -> list[tuple]:
+    """The job lists, each cheapest first, merged so that each job runs when the same share
+    of its own list's (estimated) cost has gone by: ('whitted' | 'cycles' | 'luxcore', job)
+    pairs. A job is (knob, label, cost, what)."""
     def placed(kind, jobs):
         jobs = sorted(jobs, key=lambda j: j[2])
         total = sum(j[2] for j in jobs) or 1
@@ -83,7 +102,8 @@ def interleave(whitted: list[tuple], cycles: list[tuple]) -> list[tuple]:
             out.append(((done + job[2] / 2) / total, kind, job))
             done += job[2]
         return out
-    merged = sorted(placed("whitted", whitted) + placed("cycles", cycles),
+    merged = sorted(placed("whitted", whitted) + placed("cycles", cycles)
+                    + placed("luxcore", list(luxcore)),
                     key=lambda p: (p[0], p[1]))
     return [(kind, job) for _, kind, job in merged]
 
@@ -110,32 +130,37 @@ def levels_of(result: dict, spec: Headline) -> list[tuple[str, float]]:
 
 
 def comparison(result: dict, spec: Headline) -> list[dict]:
+    """Per level: each renderer's time to it, and each peer's over Whitted's (LuxCore's
+    only where it was timed: `lux_s` None and `lux_ratio` None otherwise)."""
     rows = []
     for label, level in levels_of(result, spec):
         w = time_to_error(result["rows"], level)
         c = time_to_error(result["cycles"], level)
+        x = time_to_error(result["luxcore"], level) if result.get("luxcore") else None
         rows.append({"level": label, "rmse": level, "whitted_s": w, "cycles_s": c,
-                     "ratio": c / w if w and c else None})
+                     "ratio": c / w if w and c else None, "lux_s": x,
+                     "lux_ratio": x / w if w and x else None})
     return rows
 
 
 def ratio_curve(result: dict, top: float = 0.05, bottom: float = TARGET_RMSE,
-                n: int = 41) -> list[tuple[float, float]]:
-    """(RMSE, Cycles time / Whitted time) on a log grid from `top` down to `bottom`, where
-    both reach the error."""
+                n: int = 41, peer: str = "cycles") -> list[tuple[float, float]]:
+    """(RMSE, the peer's time / Whitted time) on a log grid from `top` down to `bottom`,
+    where both reach the error."""
     out = []
     for i in range(n):
         level = math.exp(math.log(top) + i / (n - 1) * (math.log(bottom) - math.log(top)))
-        w, c = time_to_error(result["rows"], level), time_to_error(result["cycles"], level)
+        w = time_to_error(result["rows"], level)
+        c = time_to_error(result.get(peer) or [], level) if result.get(peer) else None
         if w and c:
             out.append((level, c / w))
     return out
 
 
-def verdict(result: dict) -> dict:
-    """Against issue 12's target: at every error from RMSE 0.05 down to 0.01, Cycles takes
-    at least 3x Whitted's time."""
-    curve = ratio_curve(result)
+def verdict(result: dict, peer: str = "cycles", bottom: float = TARGET_RMSE) -> dict:
+    """Against issue 12's target (and issue 21's with `bottom` 0.0025): at every error
+    from RMSE 0.05 down to `bottom`, the peer takes at least 3x Whitted's time."""
+    curve = ratio_curve(result, bottom=bottom, peer=peer)
     if not curve:
         return {"met": False, "min_ratio": None, "at": None}
     level, ratio = min(curve, key=lambda p: p[1])
@@ -160,6 +185,25 @@ def agreement(result: dict) -> dict:
     most = max(result["cycles"], key=lambda r: int(r["setting"]))
     return {"cycles_samples": int(most["setting"]), "rmse": most["rmse"],
             "agree": most["rmse"] <= AGREEMENT_RMSE}
+
+
+def lux_floor(result: dict, spec: Headline) -> dict | None:
+    """LuxCore's error floor against Whitted's reference: its error at its most samples.
+    The table's levels below it are not reached (never extrapolated)."""
+    lux = result.get("luxcore") or []
+    if not lux:
+        return None
+    most = max(lux, key=lambda r: int(r["setting"]))
+    lowest = min(r["rmse"] for r in lux)
+    return {"spp": int(most["setting"]), "rmse": most["rmse"], "lowest": lowest,
+            "below": [v for v in spec.levels if v < lowest]}
+
+
+def peers_verdict(result: dict) -> dict:
+    """Issue 21's target: at least 3x less time than Cycles and than LuxCore at every error
+    from RMSE 0.05 down to 0.0025 (not met where a peer was not timed)."""
+    each = {peer: verdict(result, peer, PEERS_TARGET_RMSE) for peer, _ in PEERS}
+    return {"met": all(v["met"] for v in each.values()), **each}
 
 
 def plot(result: dict, spec: Headline, path: Path) -> None:
@@ -192,6 +236,14 @@ def plot(result: dict, spec: Headline, path: Path) -> None:
     for r in c:
         ax.annotate(r["setting"], (r["seconds"], r["rmse"]), textcoords="offset points",
                     xytext=(5, 2), fontsize=7, color="black")
+    lux = sorted(result.get("luxcore") or [], key=lambda r: int(r["setting"]))
+    if lux:
+        ax.plot([r["seconds"] for r in lux], [r["rmse"] for r in lux], "D-",
+                color="tab:purple", ms=4, lw=1,
+                label="LuxCore (Whitted domain), spp, whole process")
+        for r in lux:
+            ax.annotate(r["setting"], (r["seconds"], r["rmse"]), textcoords="offset points",
+                        xytext=(5, -9), fontsize=7, color="tab:purple")
     for level in spec.levels:
         ax.axhline(level, color="gray", lw=0.6, ls=":")
     ax.set_xscale("log")
@@ -206,11 +258,18 @@ def plot(result: dict, spec: Headline, path: Path) -> None:
     if curve:
         bx.plot([e for e, _ in curve], [r for _, r in curve], color="tab:blue", lw=1.5,
                 label="Cycles time / Whitted time")
+    lcurve = ratio_curve(result, top=max(spec.levels), bottom=min(spec.levels) / 2, n=80,
+                         peer="luxcore")
+    if lcurve:
+        bx.plot([e for e, _ in lcurve], [r for _, r in lcurve], color="tab:purple", lw=1.5,
+                label="LuxCore time / Whitted time")
     table = comparison(result, spec)
-    pts = [(t["rmse"], t["ratio"]) for t in table if t["ratio"]]
-    bx.scatter([e for e, _ in pts], [r for _, r in pts], color="tab:blue", zorder=3)
-    for e, r in pts:
-        bx.annotate(f"{r:.2g}x", (e, r), textcoords="offset points", xytext=(4, 6), fontsize=8)
+    for key, colour in (("ratio", "tab:blue"), ("lux_ratio", "tab:purple")):
+        pts = [(t["rmse"], t[key]) for t in table if t[key]]
+        bx.scatter([e for e, _ in pts], [r for _, r in pts], color=colour, zorder=3)
+        for e, r in pts:
+            bx.annotate(f"{r:.2g}x", (e, r), textcoords="offset points", xytext=(4, 6),
+                        fontsize=8, color=colour)
     bx.axhline(TARGET_RATIO, color="tab:red", ls="--", lw=1, label="target: 3x")
     bx.axhline(1.0, color="gray", lw=0.8)
     bx.axvspan(TARGET_RMSE, max(spec.levels), color="tab:red", alpha=0.06,
@@ -229,7 +288,7 @@ def plot(result: dict, spec: Headline, path: Path) -> None:
     bx.yaxis.set_minor_formatter(NullFormatter())
     bx.set_yticklabels([f"{t:g}x" for t in yt])
     bx.set_xlabel("RMSE reached (lower: cleaner)")
-    bx.set_ylabel("Cycles time / Whitted time")
+    bx.set_ylabel("peer's time / Whitted time")
     bx.set_title("how much sooner Whitted gets there")
     bx.grid(True, which="both", alpha=0.25)
     bx.legend(fontsize=8, loc="best")
@@ -245,13 +304,14 @@ def section(result: dict, spec: Headline, command: str, load: dict, elapsed: flo
     w, c = result["rows"], result["cycles"]
     width, height = result["size"]
     prep = result.get("prepare") or {}
-    loads = [r["load"] for r in w + c]
-    lines = [f"## Headline: Whitted against Cycles at {width}x{height}", "",
+    x = result.get("luxcore") or []
+    loads = [r["load"] for r in w + c + x]
+    lines = [f"## Headline: Whitted against Cycles and LuxCore at {width}x{height}", "",
              f"![error against time at {width}x{height}](images/{PLOT})", "",
              f"Measured by `{command}` on {date.today().isoformat()} on this project's "
              f"2-core machine (shared: load average {load['before']:.1f} before the run, "
              f"{load['mean']:.1f} on average while it rendered, {load['after']:.1f} after), "
-             f"{result['threads']} threads for both renderers, Blender {result['blender']}; "
+             f"{result['threads']} threads for every renderer, Blender {result['blender']}; "
              f"the run took {elapsed / 60:.1f} minutes. Only this headline: the per-knob sweeps "
              "of the bundled scenes below are not redone by it.", "",
              f"The agreeing demo scene (as in the 160x90 section below) at {width}x{height}. "
@@ -282,19 +342,25 @@ def section(result: dict, spec: Headline, command: str, load: dict, elapsed: flo
                                  f"{k['knob']} {k['setting']} (about {k['estimate_s']:.0f} s)"
                                  for k in result["skipped"]) + " were."
                 if result.get("skipped") else "; none was."),
+             "", *luxcore_paragraph(result, spec),
              "", f"The load average moved between {min(loads):.1f} and {max(loads):.1f} while "
              "the timed renders ran (each row below gives the load it ran at); on this shared "
              "machine that alone moves a render's time by up to 2x, so single rows can be out "
              "of order (a setting with more samples timed faster than one with fewer).",
-             "", "| RMSE | Whitted s | Cycles s | Cycles / Whitted |", "|---|---|---|---|"]
+             "", "| RMSE | Whitted s | Cycles s | Cycles / Whitted | LuxCore s "
+             "| LuxCore / Whitted |", "|---|---|---|---|---|---|"]
+    most_x = max(x, key=lambda r: int(r["setting"])) if x else None
     for t in table:
         most_w = max((r for r in w if r["knob"] == "samples"), key=lambda r: int(r["setting"]))
+        lux = (fmt(t["lux_s"]) if t["lux_s"] else
+               f"not reached at {most_x['setting']} spp" if most_x else "not timed")
         lines.append(f"| {t['level']} | "
                      + (fmt(t["whitted_s"]) if t["whitted_s"] else
                         f"not reached at {most_w['setting']} samples") + " | "
                      + (fmt(t["cycles_s"]) if t["cycles_s"] else
                         f"not reached at {c[-1]['setting']} samples")
-                     + f" | {fmt(t['ratio'], '.2f') + 'x' if t['ratio'] else '—'} |")
+                     + f" | {fmt(t['ratio'], '.2f') + 'x' if t['ratio'] else '—'} | {lux} | "
+                     + f"{fmt(t['lux_ratio'], '.2f') + 'x' if t['lux_ratio'] else '—'} |")
     lines.append("")
     if v["min_ratio"] is None:
         lines.append("**Target (≥ 3x less time than Cycles at every error down to RMSE 0.01): "
@@ -309,16 +375,80 @@ def section(result: dict, spec: Headline, command: str, load: dict, elapsed: flo
                          f"at RMSE {a:.3f}" if abs(a - b) < 1e-12 else
                          f"from RMSE {a:.3f} to {b:.3f}" for a, b in v["short_spans"])
                         + " (on a log grid of 41 errors)." if v["short_spans"] else "."))
+    lines += ["", peers_verdict_line(result)]
     lines += ["", "| renderer | setting | time s | runs | RMSE | max abs | PSNR dB "
               "| pixels off > 1/255 | load | Pareto |", "|---|---|---|---|---|---|---|---|---|---|"]
-    wf, cf = {id(r) for r in front(w)}, {id(r) for r in front(c)}
-    for name, rows, f in (("Whitted", w, wf), ("Cycles", c, cf)):
+    wf, cf, xf = ({id(r) for r in front(w)}, {id(r) for r in front(c)},
+                  {id(r) for r in front(x)} if x else set())
+    for name, rows, f in (("Whitted", w, wf), ("Cycles", c, cf), ("LuxCore", x, xf)):
         for r in sorted(rows, key=lambda r: r["seconds"]):
             lines.append(f"| {name} | {r['knob']} {r['setting']} | {r['seconds']:.2f} | "
                          f"{r['runs']} | {r['rmse']:.4f} | {r['max_abs']:.3f} | "
                          f"{r['psnr']:.1f} | {100 * r['off_share']:.1f} % | {r['load']:.1f} | "
                          f"{'yes' if id(r) in f else ''} |")
     return lines
+
+
+def luxcore_paragraph(result: dict, spec: Headline) -> list[str]:
+    """How LuxCore was set up, checked and timed, or why it was not."""
+    if result.get("luxcore_missing"):
+        return [f"LuxCore: not in this run: {result['luxcore_missing']}."]
+    check = result.get("luxcore_check")
+    if check is None:
+        return ["LuxCore: not in this run (this headline's settings give it no samples)."]
+    cw, ch = check["size"]
+    hl = check["highlights"]
+    lines = [f"LuxCore {check['version']} (pyluxcore, PATHCPU) renders the same export "
+             "(core.Scene), converted by `bench/peers/luxcore.py` into the Whitted domain "
+             "(direct light at diffuse surfaces, specular paths to Whitted's depth, no "
+             "diffuse bounces, no caustics; its docstring says how), one-pixel box filter, "
+             "Sobol, no adaptive sampling, at "
+             + ", ".join(r["setting"] for r in sorted(result.get("luxcore") or [],
+                                                      key=lambda r: int(r["setting"])))
+             + " samples per pixel. Each render is timed as a whole process, start to exit, "
+             "as `bench/peers/peers.py` times it (Python, pyluxcore, the scene's conversion, "
+             "LuxCore's parse and BVH, the render, writing the image): pyluxcore cannot share "
+             "the Blender process (its TBB malloc proxy). What the converter could not map "
+             "exactly: " + ("; ".join(check["notes"]) or "nothing in this scene") + ".", "",
+             f"**Checked against Cycles before any timing:** at {cw}x{ch}, LuxCore at "
+             f"{check['luxcore_spp']} spp (two seeds) against Cycles' Whitted-domain image at "
+             f"{check['cycles_samples']} samples: RMSE {check['rmse']:.4f} (LuxCore's own "
+             f"noise about {check['luxcore_noise']:.4f}; limit {check['threshold']:g}), mean "
+             "LuxCore / Cycles per channel "
+             + " / ".join(f"{v:.3f}" for v in check["mean_ratio"]) + ": "
+             + ("passed." if check["passed"] else "**failed, so LuxCore was not timed.**")
+             + " Whitted's normalised Blinn-Phong highlights, which LuxCore has no "
+             "equivalent of, cost " + (f"RMSE {hl['rmse']:.4f} ({hl['how']})." if hl["materials"]
+                                       else f"nothing here: {hl['how']} (RMSE 0).")]
+    floor = lux_floor(result, spec)
+    if floor:
+        lines += ["", f"**LuxCore's error floor** against Whitted's reference, at its most "
+                  f"samples ({floor['spp']} spp): RMSE {floor['rmse']:.4f}"
+                  + (f" (lowest of its series {floor['lowest']:.4f})"
+                     if floor["lowest"] < floor["rmse"] else "") + ". "
+                  + ("Below it LuxCore's time is not reached, never extrapolated: "
+                     + ", ".join(f"RMSE {v:g}" for v in floor["below"])
+                     + " cannot be compared with LuxCore in this run."
+                     if floor["below"] else "Every level of the table is above it.")]
+    return lines
+
+
+def peers_verdict_line(result: dict) -> str:
+    pv = peers_verdict(result)
+    parts = []
+    for peer, name in PEERS:
+        v = pv[peer]
+        if v["min_ratio"] is None:
+            parts.append(f"{name}: not measurable (no overlap)")
+        else:
+            parts.append(f"{name} takes {v['min_ratio']:.2f}x to {v['max_ratio']:.2f}x "
+                         f"Whitted's time between RMSE 0.05 and {v['bottom']:.3g}, least at "
+                         f"{v['at']:.3f}" + ("" if v["bottom"] <= PEERS_TARGET_RMSE * 1.001
+                                             else f" (the grid stops where {name} or Whitted "
+                                                  "stops reaching)"))
+    return (f"**Issue 21's target (≥ 3x less time than both Cycles and LuxCore at every RMSE "
+            f"from 0.05 down to {PEERS_TARGET_RMSE}): {'met' if pv['met'] else 'not met'}.** "
+            + "; ".join(parts) + ".")
 
 
 def place_section(path: Path, lines: list[str]) -> None:
@@ -335,7 +465,7 @@ def run(quick: bool) -> dict:
     start = time.perf_counter()
     result = demo_in_subprocess(quick, headline=True)
     elapsed = time.perf_counter() - start
-    loads = [r["load"] for r in result["rows"] + result["cycles"]]
+    loads = [r["load"] for r in result["rows"] + result["cycles"] + result.get("luxcore", [])]
     load = {"before": before, "mean": sum(loads) / len(loads), "after": os.getloadavg()[0]}
     finished = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M")
     raw = ROOT / "out" / f"accuracy-headline{'-quick' if quick else ''}.pickle"
@@ -393,12 +523,14 @@ def report(result: dict, quick: bool, load: dict, elapsed: float, finished: str)
     doc = {k: v for k, v in result.items() if k != "reference_image"}
     doc.update(load=load, elapsed_s=elapsed, command=command, finished=finished,
                comparison=comparison(result, spec), verdict=verdict(result), history=history,
-               agreement=agreement(result))
+               agreement=agreement(result), luxcore_floor=lux_floor(result, spec),
+               peers_verdict=peers_verdict(result))
     out.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(doc, indent=1, default=float) + "\n")
     for t in doc["comparison"]:
         print(f"RMSE {t['level']}: Whitted {fmt(t['whitted_s'])} s, Cycles "
-              f"{fmt(t['cycles_s'])} s, ratio {fmt(t['ratio'])}")
+              f"{fmt(t['cycles_s'])} s, ratio {fmt(t['ratio'])}; LuxCore "
+              f"{fmt(t['lux_s'])} s, ratio {fmt(t['lux_ratio'])}")
     print(f"verdict: {doc['verdict']}; headline done in {elapsed:.0f} s; wrote {out}")
     if not doc["agreement"]["agree"]:
         raise SystemExit(f"headline: Cycles at {doc['agreement']['cycles_samples']} samples "

@@ -76,6 +76,7 @@ import argparse
 import json
 import math
 import os
+import pickle
 import sys
 import tempfile
 import time
@@ -512,7 +513,6 @@ def render_process(scene: core.Scene | str, max_depth: int | None = None, *,
     Keep pyluxcore out of any process that goes on to do other work: importing it loads
     TBB's malloc proxy, and memory allocated before then and freed after has aborted
     such a process ("free(): invalid pointer")."""
-    import pickle
     import subprocess
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "image.npy"
@@ -543,6 +543,17 @@ def render_process(scene: core.Scene | str, max_depth: int | None = None, *,
         return np.load(out), info, wall
 
 
+class _CoreUnpickler(pickle.Unpickler):
+    """Reads a scene pickled where this checkout is imported as the add-on `whitted` (a
+    Blender process: the accuracy headline's export of the demo) as this process's `core`,
+    so that the converter's isinstance checks see its own classes."""
+
+    def find_class(self, module: str, name: str):
+        if module == "whitted.core" or module.startswith("whitted.core."):
+            module = module[len("whitted."):]
+        return super().find_class(module, name)
+
+
 def main(argv=None) -> None:
     """The worker: load a bundled scene, render it, print one JSON line of timings and
     write the image (.npy, linear) where --out says."""
@@ -570,9 +581,8 @@ def main(argv=None) -> None:
     elif args.scene.endswith(".pickle"):
         # (core.Scene, RenderSettings defaults) pickled by the caller, resolution and all
         # (luxcore_check.py's variants, tests/bench/test_luxcore.py's scenes).
-        import pickle
         with open(args.scene, "rb") as f:
-            scene, defaults = pickle.load(f)
+            scene, defaults = _CoreUnpickler(f).load()
     else:
         from core.io.scenefile import load_scene_with_settings
         scene, defaults = load_scene_with_settings(args.scene)

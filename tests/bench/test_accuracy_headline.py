@@ -10,6 +10,7 @@ sys.path.insert(0, str(ROOT))
 
 from bench.accuracy import headline as ah  # noqa: E402
 from bench.accuracy.report import kept_sections  # noqa: E402
+from bench.peers.luxcore import available as luxcore_available  # noqa: E402
 
 
 def rows(points, knob="samples"):
@@ -27,6 +28,31 @@ def test_interleave_runs_each_list_in_order_and_side_by_side():
     # the dearest of each list runs last of all, the cheapest first
     assert {order[-1][1][2], order[-2][1][2]} == {16, 64}
     assert {order[0][1][2], order[1][1][2]} == {1}
+
+
+def test_interleave_places_luxcore_beside_the_others():
+    w = [("samples", str(n), n, n) for n in (1, 4)]
+    c = [("cycles", str(n), n, n) for n in (1, 4)]
+    x = [("luxcore", str(n), 10 * n, n) for n in (4, 1)]
+    order = ah.interleave(w, c, x)
+    assert [j[3] for k, j in order if k == "luxcore"] == [1, 4]
+    # each list's cheapest runs first, side by side, whatever its own list's scale
+    assert {k for k, _ in order[:3]} == {"whitted", "cycles", "luxcore"}
+
+
+def test_luxcore_times_and_floor_never_extrapolate():
+    spec = ah.Headline((4, 4), 8, (1,), (), 4, (), (1,), levels=(0.05, 0.01, 0.0025))
+    result = {"rows": rows([(1.0, 0.04), (4.0, 0.002)]),
+              "cycles": rows([(2.0, 0.06), (40.0, 0.002)], "cycles"),
+              "luxcore": rows([(1.0, 0.1), (3.0, 0.03), (9.0, 0.006)], "luxcore")}
+    result["luxcore"][-1]["setting"] = "512"
+    table = {t["level"]: t for t in ah.comparison(result, spec)}
+    assert table["0.05"]["lux_ratio"] == pytest.approx(table["0.05"]["lux_s"]
+                                                       / table["0.05"]["whitted_s"])
+    assert table["0.0025"]["lux_s"] is None and table["0.0025"]["lux_ratio"] is None
+    floor = ah.lux_floor(result, spec)
+    assert floor["spp"] == 512 and floor["rmse"] == 0.006 and floor["below"] == [0.0025]
+    assert not ah.peers_verdict(result)["met"]          # LuxCore never reaches 0.0025
 
 
 def test_time_to_error_reads_the_pareto_front():
@@ -96,3 +122,19 @@ def test_the_quick_headline_computes_the_same_light_in_both_renderers():
                      .read_text())
     assert doc["agreement"]["cycles_samples"] == 1024
     assert doc["agreement"]["rmse"] <= ah.AGREEMENT_RMSE
+    if not luxcore_available():
+        pytest.skip("pyluxcore is not installed: LuxCore's part of the headline not checked "
+                    "(Whitted and Cycles were)")
+    # LuxCore was checked against Cycles before it was timed, then timed at every setting
+    check = doc["luxcore_check"]
+    assert check["passed"], check
+    assert check["rmse"] <= ah.QUICK_HEADLINE.luxcore_check_rmse
+    assert [r["setting"] for r in sorted(doc["luxcore"], key=lambda r: int(r["setting"]))] == [
+        str(n) for n in ah.QUICK_HEADLINE.luxcore_samples]
+    assert all(r["spp"] >= int(r["setting"]) and r["seconds"] > 0 for r in doc["luxcore"])
+    # more samples, less noise: LuxCore's error falls along its series, down to its floor
+    errs = [r["rmse"] for r in sorted(doc["luxcore"], key=lambda r: int(r["setting"]))]
+    assert errs[-1] < errs[0] / 2
+    assert doc["luxcore_floor"]["rmse"] == pytest.approx(errs[-1])
+    text = (ROOT / "out" / "accuracy-headline-quick" / "accuracy.md").read_text()
+    assert "Checked against Cycles before any timing" in text and "LuxCore's error floor" in text
