@@ -34,6 +34,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from bench.accuracy.demo_process import demo_in_subprocess  # noqa: E402
+from bench.accuracy.headline_peers import lux_floor, luxcore_paragraph  # noqa: E402
 from bench.accuracy.report import save_figure, time_to_reach  # noqa: E402
 from bench.common.metrics import pareto_front  # noqa: E402
 from bench.common.sections import update_section  # noqa: E402
@@ -125,7 +126,7 @@ def levels_of(result: dict, spec: Headline) -> list[tuple[str, float]]:
     lowest = max(min(r["rmse"] for r in result["rows"]), min(r["rmse"] for r in result["cycles"]))
     levels = [(f"{v:g}", v) for v in spec.levels]
     if all(abs(lowest - v) > 1e-9 for _, v in levels):
-        levels.append((f"{lowest:.4f} (lowest both reach)", lowest))
+        levels.append((f"{lowest:.5f} (lowest both reach)", lowest))
     return sorted(levels, key=lambda lv: -lv[1])
 
 
@@ -185,18 +186,6 @@ def agreement(result: dict) -> dict:
     most = max(result["cycles"], key=lambda r: int(r["setting"]))
     return {"cycles_samples": int(most["setting"]), "rmse": most["rmse"],
             "agree": most["rmse"] <= AGREEMENT_RMSE}
-
-
-def lux_floor(result: dict, spec: Headline) -> dict | None:
-    """LuxCore's error floor against Whitted's reference: its error at its most samples.
-    The table's levels below it are not reached (never extrapolated)."""
-    lux = result.get("luxcore") or []
-    if not lux:
-        return None
-    most = max(lux, key=lambda r: int(r["setting"]))
-    lowest = min(r["rmse"] for r in lux)
-    return {"spp": int(most["setting"]), "rmse": most["rmse"], "lowest": lowest,
-            "below": [v for v in spec.levels if v < lowest]}
 
 
 def peers_verdict(result: dict) -> dict:
@@ -278,7 +267,10 @@ def plot(result: dict, spec: Headline, path: Path) -> None:
     bx.set_yscale("log")
     bx.invert_xaxis()
     from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator
-    ticks = sorted({*spec.levels, 0.002, 0.003, 0.03})
+    # 0.003 would print over a level of 0.0025
+    extra = (0.002, 0.03) if any(abs(v - 0.0025) < 1e-9 for v in spec.levels) else (
+        0.002, 0.003, 0.03)
+    ticks = sorted({*spec.levels, *extra})
     bx.xaxis.set_major_locator(FixedLocator(ticks))
     bx.xaxis.set_minor_locator(NullLocator())
     bx.set_xticklabels([f"{t:g}" for t in ticks])
@@ -386,50 +378,6 @@ def section(result: dict, spec: Headline, command: str, load: dict, elapsed: flo
                          f"{r['runs']} | {r['rmse']:.4f} | {r['max_abs']:.3f} | "
                          f"{r['psnr']:.1f} | {100 * r['off_share']:.1f} % | {r['load']:.1f} | "
                          f"{'yes' if id(r) in f else ''} |")
-    return lines
-
-
-def luxcore_paragraph(result: dict, spec: Headline) -> list[str]:
-    """How LuxCore was set up, checked and timed, or why it was not."""
-    if result.get("luxcore_missing"):
-        return [f"LuxCore: not in this run: {result['luxcore_missing']}."]
-    check = result.get("luxcore_check")
-    if check is None:
-        return ["LuxCore: not in this run (this headline's settings give it no samples)."]
-    cw, ch = check["size"]
-    hl = check["highlights"]
-    lines = [f"LuxCore {check['version']} (pyluxcore, PATHCPU) renders the same export "
-             "(core.Scene), converted by `bench/peers/luxcore.py` into the Whitted domain "
-             "(direct light at diffuse surfaces, specular paths to Whitted's depth, no "
-             "diffuse bounces, no caustics; its docstring says how), one-pixel box filter, "
-             "Sobol, no adaptive sampling, at "
-             + ", ".join(r["setting"] for r in sorted(result.get("luxcore") or [],
-                                                      key=lambda r: int(r["setting"])))
-             + " samples per pixel. Each render is timed as a whole process, start to exit, "
-             "as `bench/peers/peers.py` times it (Python, pyluxcore, the scene's conversion, "
-             "LuxCore's parse and BVH, the render, writing the image): pyluxcore cannot share "
-             "the Blender process (its TBB malloc proxy). What the converter could not map "
-             "exactly: " + ("; ".join(check["notes"]) or "nothing in this scene") + ".", "",
-             f"**Checked against Cycles before any timing:** at {cw}x{ch}, LuxCore at "
-             f"{check['luxcore_spp']} spp (two seeds) against Cycles' Whitted-domain image at "
-             f"{check['cycles_samples']} samples: RMSE {check['rmse']:.4f} (LuxCore's own "
-             f"noise about {check['luxcore_noise']:.4f}; limit {check['threshold']:g}), mean "
-             "LuxCore / Cycles per channel "
-             + " / ".join(f"{v:.3f}" for v in check["mean_ratio"]) + ": "
-             + ("passed." if check["passed"] else "**failed, so LuxCore was not timed.**")
-             + " Whitted's normalised Blinn-Phong highlights, which LuxCore has no "
-             "equivalent of, cost " + (f"RMSE {hl['rmse']:.4f} ({hl['how']})." if hl["materials"]
-                                       else f"nothing here: {hl['how']} (RMSE 0).")]
-    floor = lux_floor(result, spec)
-    if floor:
-        lines += ["", f"**LuxCore's error floor** against Whitted's reference, at its most "
-                  f"samples ({floor['spp']} spp): RMSE {floor['rmse']:.4f}"
-                  + (f" (lowest of its series {floor['lowest']:.4f})"
-                     if floor["lowest"] < floor["rmse"] else "") + ". "
-                  + ("Below it LuxCore's time is not reached, never extrapolated: "
-                     + ", ".join(f"RMSE {v:g}" for v in floor["below"])
-                     + " cannot be compared with LuxCore in this run."
-                     if floor["below"] else "Every level of the table is above it.")]
     return lines
 
 
