@@ -111,3 +111,21 @@ def test_the_world_lights_the_plane_as_a_uniform_sky():
     mean = image.reshape(-1, 3).mean(0)
     # Sampled, not delta light: within a few per cent at 64 samples.
     assert mean == pytest.approx(ALBEDO * np.array([0.2, 0.3, 0.4]), rel=0.03)
+
+
+def test_a_scene_pickled_by_the_addon_is_read_as_this_processs_core():
+    """The accuracy headline pickles the add-on's export, whose classes live under
+    `whitted.core` in Blender; the worker must see them as its own `core` classes, or the
+    converter's isinstance checks would miss the checker texture and the lights."""
+    import pickle
+    scene = plane_under(core.SunLight(direction=(0, 0, -1), strength=1.0))
+    scene.materials[0].texture = core.CheckerTexture(color1=(1, 1, 1), color2=(0, 0, 0),
+                                                     scale=2.0)
+    text = pickle.dumps(scene, protocol=0)          # module names spelled out: c<module>\n
+    assert b"(ccore.scene" in text
+    as_addon = text.replace(b"ccore.", b"cwhitted.core.")
+    import io
+    read = luxcore._CoreUnpickler(io.BytesIO(as_addon)).load()
+    assert isinstance(read, core.Scene)
+    assert isinstance(read.materials[0].texture, core.CheckerTexture)
+    assert isinstance(read.lights[0], core.SunLight)
