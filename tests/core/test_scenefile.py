@@ -60,7 +60,9 @@ def test_cli_writes_srgb_png_and_linear_npy(tmp_path, root):
                           "--samples", "1", "--max-depth", "2", "--threads", "1"],
                          cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
-    assert "100.0%" in run.stderr and "rays: camera 576" in run.stderr
+    # 576 pixels at one sample, and the error pass's probes: two more samples on one pixel
+    # of each 2x2 block (core/integrator/error_probes.py), 288
+    assert "100.0%" in run.stderr and "rays: camera 864" in run.stderr
     linear = np.load(npy)
     assert linear.shape == (18, 32, 4)
     rgb = np.asarray(Image.open(png))
