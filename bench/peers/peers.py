@@ -36,20 +36,22 @@ from bench.common.sections import update_section  # noqa: E402
 
 RAY_KINDS = ("camera", "shadow", "reflection", "refraction")
 POV_AA = ["+A0.3", "+AM2", "+R3"]
-WHY = ("Where the 4x target is missed, everywhere in this run: the rays per pixel are about "
-       "POV-Ray's (table above: fewer camera, shadow and reflection rays; on the glass stack "
-       "16 refraction rays a pixel against 9), so the gap is mostly time per ray. On the glass stack a "
-       "pixel sends 32 shadow rays, most of them through several glass layers; Whitted now "
-       "crosses them in one compiled call, each layer an Embree query from inside the "
-       "kernel (about 150 ns a ray and layer), but between the stages of a bounce its "
-       "wavefront still writes every ray's state to memory and Python calls about 30 kernels "
-       "a batch, where POV-Ray follows each ray recursively in registers. The same holds, "
-       "more cheaply, on the three analytic spheres. Where rays meet triangles Embree's BVH "
-       "beats POV-Ray's mesh2 (the spheres as 76k triangles, the terrain). The process "
-       "column adds Python's and Numba's start-up and the kernels' loads from the cache "
-       "(1.1-1.6 s here; 2.7 s for the mesh variant, whose 76k triangles the command line "
-       "reads from a JSON scene file). Both renderers shared the 2 cores with other work in "
-       "this run (load averages above), which slows both alike, as far as one run can tell.")
+WHY = ("Where the 4x target is missed: the rays per pixel are about POV-Ray's (table "
+       "above), so the gap is time. Since issue 21 the kernels run without Numba's reference "
+       "counting, which had cost most of their time (the direct-light loop 268 against 39 ns "
+       "a shading point) and made two threads fight over the same counters; the in-process "
+       "column is what a ray tree costs now. The rest of the process column is fixed cost: "
+       "Python, NumPy and Numba starting (about 0.4 s), the kernels a scene uses loaded from "
+       "Numba's cache (about 0.5 s), and the prediction printed before the render "
+       "(core/integrator/pilot.py), a pilot of a few bands of the frame traced on one "
+       "thread (about 1 s on the spheres, 4-6 s on the glass stack; `--no-predict` leaves "
+       "it out). POV-Ray starts in milliseconds, which is most of the three analytic "
+       "spheres' gap. On the glass stack a pixel sends 32 shadow rays, most through several "
+       "glass layers, each layer an Embree query restarted from the BVH's root from inside "
+       "the kernel. Where rays meet triangles Embree's BVH beats POV-Ray's mesh2 (the "
+       "spheres as 76k triangles, the terrain). Both renderers shared the 2 cores with other "
+       "work in this run (load averages above), which slows both, as far as one run can "
+       "tell.")
 
 
 def whitted(name: str, w: int, h: int, threads: int) -> tuple[float, dict, np.ndarray]:
