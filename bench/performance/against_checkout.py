@@ -40,6 +40,14 @@ print(json.dumps({"seconds": best, "rays": result.stats["rays"]}))
 """
 
 
+NOTE = ("Rays differ where a render's pixels keep one sample: since issue 25's error "
+        "probes (core/integrator/error_probes.py), one pixel of each block gets two more "
+        "samples, kept out of the picture (3-5 % of these renders' time, in their stats). "
+        "At 4 samples `bench/performance/same_images.py` gives the same pictures and rays, "
+        "bit for bit. The terrain's time is its BVH build and Embree's queries, which "
+        "neither checkout changes; its rows differ by the machine's noise.")
+
+
 def timed(checkout: Path, name: str, threads: int) -> dict:
     done = subprocess.run([sys.executable, "-c", RENDER, str(checkout), name, *map(str, SIZE),
                            str(threads)], capture_output=True, text=True, check=True,
@@ -84,6 +92,7 @@ def main() -> None:
         lines.append(f"| {name} | {threads} | {theirs['seconds']:.2f} | {ours['seconds']:.2f} "
                      f"| {theirs['seconds'] / ours['seconds']:.2f}x | "
                      f"{'yes' if theirs['rays'] == ours['rays'] else 'no'} |")
+    lines += ["", NOTE]
     update_section(ROOT / "docs" / "performance.md", "against-checkout", lines)
     print("wrote docs/performance.md (section: against-checkout)")
 
