@@ -37,6 +37,7 @@ MAX_PILOT_SECONDS = 5.0       # by the time limit's upper estimate of the pilot'
 OUTLIER = 3.0                 # a row this much dearer per priced ray than the median's
 TINY_CHUNK = 32               # camera rays per chunk when the batches' own cost is timed
 OVERHEAD_ROWS = 2             # bands traced again to time the batches and the threads
+OVERHEAD_SHARE = 4            # of each, the middle quarter
 
 
 @dataclass
@@ -172,7 +173,7 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
                             or time.perf_counter() - start + seconds <= time_limit)
     typical_row = float(np.median([t for t, _, _ in row_times]))
     overhead = (batch_overhead(scene, knobs, windows, row_times, geometry)
-                if fits(3 * OVERHEAD_ROWS * typical_row) else 0.0)
+                if fits(4 * OVERHEAD_ROWS * typical_row / OVERHEAD_SHARE) else 0.0)
     threads = settings.thread_count
     speedup = compute_speedup(threads) if fits(0.05) else None
     return Pilot(pixels=pixels, samples=knobs.samples, rays=rays, trace_seconds=trace,
@@ -184,24 +185,34 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
 
 
 def batch_overhead(scene, knobs, windows, row_times, geometry) -> float:
-    """Seconds a batch of kernel calls costs besides its rays, in this scene: OVERHEAD_ROWS
-    rows of median cost traced again in chunks of TINY_CHUNK camera rays (the same rays in
-    many more batches), against their first trace; their mean. It was 50-150 us a batch
-    here, by scene, so it is measured, not calibrated. (The dearest rows of the glass stack
-    cost 1-2 s this way, a third of the pilot.) 0 where the pilot is the whole frame: the
-    render then runs the pilot's batches again."""
+    """Seconds a batch of kernel calls costs besides its rays, in this scene: the middle
+    1/OVERHEAD_SHARE of OVERHEAD_ROWS rows of median cost, traced in one chunk and again in
+    chunks of TINY_CHUNK camera rays (the same rays in many more batches); the mean of the
+    extra time per extra batch. It was 50-150 us a batch here, by scene, so it is measured,
+    not calibrated. (Whole rows cost the glass stack 2.4-3.0 s this way at 960x540, nearly
+    half its pilot, which is why only a part of each is traced.) 0 where the pilot is the
+    whole frame: the render then runs the pilot's batches again."""
     if len(windows) < 2:
         return 0.0
-    typical = typical_bands(row_times)
     tiny = replace(knobs, chunk_size=max(TINY_CHUNK, knobs.samples))
     per_batch = []
-    for i in typical:
-        stats = render(scene, tiny, window=windows[i], passes=("error",),
-                       geometry=geometry).stats
-        extra = stats["batches"] - row_times[i][2]
+    for i in typical_bands(row_times):
+        part = middle_part(windows[i])
+        one = render(scene, knobs, window=part, passes=("error",), geometry=geometry).stats
+        many = render(scene, tiny, window=part, passes=("error",), geometry=geometry).stats
+        extra = many["batches"] - one["batches"]
         if extra > 0:
-            per_batch.append((traced_seconds(stats) - row_times[i][0]) / extra)
+            per_batch.append((traced_seconds(many) - traced_seconds(one)) / extra)
     return max(float(np.mean(per_batch)), 0.0) if per_batch else 0.0
+
+
+def middle_part(window: tuple) -> tuple:
+    """The middle 1/OVERHEAD_SHARE of a band's width (at least one pixel), where the
+    frame's subject usually is."""
+    x0, y0, x1, y1 = window
+    width = max((x1 - x0) // OVERHEAD_SHARE, 1)
+    left = x0 + (x1 - x0 - width) // 2
+    return left, y0, left + width, y1
 
 
 def typical_bands(row_times) -> list[int]:
