@@ -27,7 +27,7 @@ from ..wavefront.rays import RAY_KINDS
 from .calibration import traced_seconds
 from .cores import compute_speedup
 from .prices import load_calibration
-from .render import prepare_backend, render
+from .render import render
 from .time_limit import check_time
 
 PILOT_CAMERA_RAYS = 49152     # about this many camera samples in all rows together
@@ -137,13 +137,18 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
     budget = int(min(PILOT_CAMERA_RAYS, MAX_PILOT_SECONDS / max(per_sample, 1e-12)))
     time_limit = min(time_limit or MAX_PILOT_SECONDS, MAX_PILOT_SECONDS)
     rays = dict.fromkeys(RAY_KINDS, 0)
-    pixels, trace, geometry = 0, 0.0, None
+    pixels, trace = 0, 0.0
     chunks = batches = refined = 0
     build, fixed, errors, row_times = [], [], [], []
-    # Every kernel loaded first: a one-off process loads them lazily, each on its first
-    # call, which would land in whichever row first meets its effect and be timed as rays.
-    prepare_backend(complete=True)
     windows = pilot_windows(cam.width, cam.height, knobs.samples, budget)
+    # The middle band once, untimed, first: it builds the BVH, which every timed band is
+    # handed, and loads the kernels the scene needs. A one-off process loads each kernel
+    # on its first call, which would otherwise be timed as rays; loading every kernel
+    # instead (the warm-up's renders) took 0.85 s, most of a small frame's pilot.
+    first = render(scene, knobs, window=windows[len(windows) // 2], passes=("error",),
+                   cancel=cancel, keep_geometry=True)
+    geometry = first.geometry
+    build.append(first.stats["seconds"]["build"])
     start = time.perf_counter()
     for i, window in enumerate(windows):
         if time_limit is not None and i >= 2 and time.perf_counter() - start > time_limit:
@@ -159,14 +164,13 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
         chunks += result.stats["traced_chunks"]
         batches += result.stats["batches"]
         refined += result.stats["refined_pixels"]
-        build.append(seconds["build"])
         fixed.append(seconds["total"] - traced)
         rays = {k: rays[k] + result.stats["rays"][k] for k in RAY_KINDS}
         errors.append(result.passes["error"].ravel().astype(np.float64) ** 2)
         pixels += (window[2] - window[0]) * (window[3] - window[1])
-    # What a render costs besides its BVH and its rays: the later rows' median, whose
-    # "build" is only the plan and the stages, their BVH being handed over.
-    per_render = float(np.median(fixed[1:])) if len(fixed) > 1 else fixed[0] - build[0]
+    # What a render costs besides its BVH and its rays: the rows' median, whose "build"
+    # is only the plan and the stages, their BVH being handed over.
+    per_render = float(np.median(fixed))
     # Timing the batches and the threads costs more traces: only where they fit in the
     # pilot's time (the calibrated speed-up serves otherwise).
     fits = lambda seconds: (time_limit is None  # noqa: E731
