@@ -168,20 +168,8 @@ def test_the_levels_of_one_change_share_one_bvh():
     """The BVH is built once per change, not once per level (embreex builds it holding
     the GIL, so each build also stalled Blender's UI), and reusing it changes no pixel."""
     scene = small_scene()
-    geometries = []
-
-    def spy(scene, settings, cancel, **reuse):
-        result = core.render(scene, settings, cancel=cancel, **reuse)
-        geometries.append(result.geometry)
-        return result
-
     plan = levels(core.RenderSettings(threads=1), start_divider=4, samples=4)
-    renderer = ProgressiveRenderer(render_fn=spy)
-    try:
-        renderer.submit(scene, scene.camera, plan)
-        wait_for(lambda: len(renderer.levels_done) == len(plan))
-    finally:
-        renderer.close()
+    geometries = each_level(scene, plan, lambda result: result.geometry)
     assert len(geometries) == len(plan) and geometries[0] is not None
     assert all(g is geometries[0] for g in geometries)
     reused = core.render(scene, plan[-1].settings, geometry=geometries[0],
@@ -198,19 +186,25 @@ def test_the_levels_of_one_change_share_one_bvh():
 
 def test_quick_levels_trace_no_error_probes_and_the_last_level_does():
     scene = small_scene()
-    probes = []
+    plan = levels(core.RenderSettings(threads=1), start_divider=4, samples=1)
+    probes = each_level(scene, plan, lambda result: result.stats["error_probes"]["samples"])
+    assert [level.quick for level in plan] == [True, True, False]
+    assert probes[:2] == [0, 0] and probes[2] > 0
+
+
+def each_level(scene, plan, read) -> list:
+    """read(result) of each level of `plan`, rendered by a ProgressiveRenderer in order."""
+    seen = []
 
     def spy(scene, settings, cancel, **reuse):
         result = core.render(scene, settings, cancel=cancel, **reuse)
-        probes.append(result.stats["error_probes"]["samples"])
+        seen.append(read(result))
         return result
 
-    plan = levels(core.RenderSettings(threads=1), start_divider=4, samples=1)
     renderer = ProgressiveRenderer(render_fn=spy)
     try:
         renderer.submit(scene, scene.camera, plan)
         wait_for(lambda: len(renderer.levels_done) == len(plan))
     finally:
         renderer.close()
-    assert [level.quick for level in plan] == [True, True, False]
-    assert probes[:2] == [0, 0] and probes[2] > 0
+    return seen
