@@ -7,10 +7,13 @@ in the render. Bands of at least BAND_RAYS camera samples, not single rows or sm
 squares: a band is a batch of the kind a render traces, so the kernels' per-call cost
 weighs on each ray about as it will then (8x8 squares of 4 samples made a ray look twice
 as dear, single rows of 960 pixels 1.3-1.5x). What is left of that cost, a batch's fixed
-Python, is timed apart (batch_overhead) and priced by the render's batch count. The first
-band builds the whole scene's BVH, and the others reuse it. One thread traces them; then
-a compiled loop on one thread and on the render's threads measures what the cores give
-now (core/integrator/cores.py).
+Python, is timed apart (batch_overhead) and priced by the render's batch count. The middle
+band, traced first and untimed, builds the whole scene's BVH, which the others reuse.
+One thread traces them; then a compiled loop on one thread and on the render's threads
+measures what the cores give now (core/integrator/cores.py). (Tracing the bands on the
+render's threads at once was tried instead: their small batches fight over the GIL more
+than a render's do, and the time came out 1.04-1.5x over on 10 of 11 scenes and sizes,
+against 0.62-1.24x this way, in one run.)
 """
 from __future__ import annotations
 
@@ -24,6 +27,7 @@ from ..scene.scene import Scene
 from ..settings import RenderSettings
 from ..wavefront.adaptive import refinement_stages
 from ..wavefront.rays import RAY_KINDS
+from . import allocator
 from .calibration import traced_seconds
 from .cores import compute_speedup
 from .prices import load_calibration
@@ -37,7 +41,7 @@ MAX_PILOT_SECONDS = 5.0       # by the time limit's upper estimate of the pilot'
 OUTLIER = 3.0                 # a row this much dearer per priced ray than the median's
 TINY_CHUNK = 32               # camera rays per chunk when the batches' own cost is timed
 OVERHEAD_ROWS = 2             # bands traced again to time the batches and the threads
-OVERHEAD_SHARE = 4            # of each, the middle quarter
+OVERHEAD_SHARE = 16           # of each, the middle sixteenth
 
 
 @dataclass
@@ -54,6 +58,7 @@ class Pilot:
     batch_seconds: float = 0.0  # Python's own cost of a batch of kernel calls, this scene
     batches_per_chunk: float = 0.0
     refined_share: float = 0.0  # of the pixels, refined by adaptive anti-aliasing
+    max_samples: int = 0        # the pilot's own ceiling for a refined pixel
     geometry: object = field(default=None, repr=False, compare=False)  # its BVH, reusable
 
     def ray_seconds(self, seconds: float, batches: int) -> float:
@@ -61,6 +66,26 @@ class Pilot:
         hundred rays long where a render's are tens of thousands, so its batches' fixed
         cost would otherwise be priced as rays (1.4x too dear on the three spheres)."""
         return max(seconds - self.batch_seconds * batches, 0.1 * seconds)
+
+    def ray_scale(self, settings: RenderSettings, pixels: int) -> float:
+        """A render's rays over the pilot's, for `pixels` pixels at `settings`: the camera
+        samples it takes over the pilot's, every kind of ray following them. Its refined
+        pixels are the pilot's share, each given the same part of its possible extra
+        samples as the pilot's were. (Scaling all the pilot's rays by samples over the
+        pilot's samples also scaled the refinement: a 1-sample adaptive render, piloted at
+        2, was priced at 0.6-0.8 of its rays.)"""
+        if settings.adaptive_threshold > 0 and (settings.samples, settings.max_samples) == (
+                self.samples, self.max_samples):
+            return pixels / self.pixels     # the pilot's own refinement and error probes
+        camera = pixels * settings.samples
+        refined = self.refined_share * self.pixels
+        possible = self.max_samples - self.samples
+        if settings.adaptive_threshold > 0 and refined > 0 and possible > 0:
+            extra = (self.rays["camera"] - self.pixels * self.samples) / refined
+            part = min(max(extra / possible, 0.0), 1.0)
+            camera += (self.refined_share * pixels * part
+                       * max(settings.max_samples - settings.samples, 0))
+        return camera / max(self.rays["camera"], 1)
 
     def render_batches(self, settings: RenderSettings, pixels: int) -> float:
         """Batches a render of `pixels` pixels at `settings` runs: its chunks, first pass
@@ -94,8 +119,13 @@ class Pilot:
 
 
 def pilot_settings(settings: RenderSettings) -> RenderSettings:
-    """One thread; at least two samples, so that their spread can be measured."""
-    return replace(settings, threads=1, samples=max(settings.samples, 2),
+    """One thread; at least two samples, so that their spread can be measured, except
+    where adaptive anti-aliasing starts from one: which pixels it refines depends on the
+    first pass's samples (piloted at 2, the glass stack refined 1.3x the pixels a 1-sample
+    first pass does, the three spheres 0.9x), and a one-sample band's error comes from
+    its error probes (core/integrator/error_probes.py), as the render's does."""
+    first = 1 if settings.adaptive_threshold > 0 and settings.samples == 1 else 2
+    return replace(settings, threads=1, samples=max(settings.samples, first),
                    max_samples=max(settings.max_samples, settings.samples * 4, 2))
 
 
@@ -124,7 +154,14 @@ def pilot_windows(width: int, height: int, samples: int,
 def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
               time_limit: float | None = None) -> Pilot:
     """The pilot (module docstring); with `time_limit`, rows stop once it has spent that long
-    (a time budget must not go on the pilot), after two at least."""
+    (a time budget must not go on the pilot), after two at least. Its renders keep their
+    freed memory for each other, as a render's chunks do (allocator.held)."""
+    with allocator.held():
+        return _run_pilot(scene, settings, cancel, time_limit)
+
+
+def _run_pilot(scene: Scene, settings: RenderSettings, cancel,
+               time_limit: float | None) -> Pilot:
     cam = scene.camera
     # Before the pilot, whose rows trace as the frame does: a frame over the time limit
     # is refused here, not priced by a pilot as long as itself.
@@ -150,13 +187,11 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
     geometry = first.geometry
     build.append(first.stats["seconds"]["build"])
     start = time.perf_counter()
-    for i, window in enumerate(windows):
-        if time_limit is not None and i >= 2 and time.perf_counter() - start > time_limit:
-            windows = windows[:i]
-            break
-        result = render(scene, knobs, window=window, passes=("error",), cancel=cancel,
-                        geometry=geometry, keep_geometry=True)
-        geometry = result.geometry
+    over = lambda i: (time_limit is not None and i >= 2  # noqa: E731
+                      and time.perf_counter() - start > time_limit)
+    traced_bands = trace_bands(scene, knobs, windows, geometry, over, cancel)
+    windows = windows[:len(traced_bands)]
+    for window, result in zip(windows, traced_bands):
         seconds = result.stats["seconds"]
         traced = traced_seconds(result.stats)
         trace += traced
@@ -166,8 +201,11 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
         refined += result.stats["refined_pixels"]
         fixed.append(seconds["total"] - traced)
         rays = {k: rays[k] + result.stats["rays"][k] for k in RAY_KINDS}
-        errors.append(result.passes["error"].ravel().astype(np.float64) ** 2)
-        pixels += (window[2] - window[0]) * (window[3] - window[1])
+        band_pixels = (window[2] - window[0]) * (window[3] - window[1])
+        estimate = result.stats["estimated_rmse"]
+        if estimate is not None:
+            errors.append((estimate ** 2, band_pixels))
+        pixels += band_pixels
     # What a render costs besides its BVH and its rays: the rows' median, whose "build"
     # is only the plan and the stages, their BVH being handed over.
     per_render = float(np.median(fixed))
@@ -178,15 +216,25 @@ def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
     typical_row = float(np.median([t for t, _, _ in row_times]))
     overhead = (batch_overhead(scene, knobs, windows, row_times, geometry)
                 if fits(4 * OVERHEAD_ROWS * typical_row / OVERHEAD_SHARE) else 0.0)
-    threads = settings.thread_count
-    speedup = compute_speedup(threads) if fits(0.05) else None
+    speedup = compute_speedup(settings.thread_count) if fits(0.05) else None
     return Pilot(pixels=pixels, samples=knobs.samples, rays=rays, trace_seconds=trace,
                  batch_seconds=overhead, batches_per_chunk=batches / max(chunks, 1),
-                 refined_share=refined / max(pixels, 1),
+                 refined_share=refined / max(pixels, 1), max_samples=knobs.max_samples,
                  row_times=row_times, build_seconds=build[0], fixed_seconds=per_render,
-                 squared_error=float(np.concatenate(errors).mean()) if knobs.samples > 1
-                 else None, speedup=speedup, geometry=geometry)
+                 squared_error=(sum(e * n for e, n in errors) / sum(n for _, n in errors)
+                                if errors else None), speedup=speedup, geometry=geometry)
 
+
+def trace_bands(scene, knobs, windows, geometry, over, cancel) -> list:
+    """The bands' renders, in order, one after another; none is started once over(its
+    index) says the pilot's time is up."""
+    results = []
+    for i, window in enumerate(windows):
+        if over(i):
+            break
+        results.append(render(scene, knobs, window=window, passes=("error",), cancel=cancel,
+                              geometry=geometry))
+    return results
 
 def batch_overhead(scene, knobs, windows, row_times, geometry) -> float:
     """Seconds a batch of kernel calls costs besides its rays, in this scene: the middle
@@ -194,7 +242,8 @@ def batch_overhead(scene, knobs, windows, row_times, geometry) -> float:
     chunks of TINY_CHUNK camera rays (the same rays in many more batches); the mean of the
     extra time per extra batch. It was 50-150 us a batch here, by scene, so it is measured,
     not calibrated. (Whole rows cost the glass stack 2.4-3.0 s this way at 960x540, nearly
-    half its pilot, which is why only a part of each is traced.) 0 where the pilot is the
+    half its pilot, and their middle quarters 1.6-2.3 s, adaptive 1 -> 16; a sixteenth
+    takes 0.5 s and gives the same 45-75 us a batch.) 0 where the pilot is the
     whole frame: the render then runs the pilot's batches again."""
     if len(windows) < 2:
         return 0.0

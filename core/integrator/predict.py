@@ -6,7 +6,8 @@ Each band is an ordinary core.render, so it counts the rays of every kind a pixe
 scene costs, and its error pass (core/wavefront/error.py) measures how much a pixel's
 samples spread. From them:
 
-- rays of each kind = the pilot's per pixel and sample × the frame's pixels × samples;
+- rays of each kind = the pilot's per camera sample × the frame's camera samples (its
+  pixels × samples, and the pilot's share of refined pixels with their extra samples);
 - seconds = the BVH build the pilot timed (the first band builds the whole scene's;
   nothing where the render is handed the pilot's BVH, as the CLI and targets do)
   + a render's fixed cost (the later bands' median), both once per time slice of a scene
@@ -91,7 +92,7 @@ def extrapolate(pilot: Pilot, scene: Scene, settings: RenderSettings,
     the samples may differ from the pilot's (a target picks them this way). `built`: the
     render is handed the pilot's BVH, so it builds nothing."""
     cam = scene.camera
-    scale = cam.width * cam.height / pilot.pixels * settings.samples / pilot.samples
+    scale = pilot.ray_scale(settings, cam.width * cam.height)
     rays = {k: pilot.rays.get(k, 0) * scale for k in RAY_KINDS}
     weighted = sum(rays[k] * calibration.ray_seconds[k] for k in RAY_KINDS)
     chunks = len(pixel_ranges(cam.width * cam.height, settings.samples, settings.chunk_size))

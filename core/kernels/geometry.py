@@ -45,14 +45,6 @@ def plane_hit(ox, oy, oz, dx, dy, dz, px, py, pz, nx, ny, nz, tmax):
     return t if (t > 0 and t < tmax) else np.inf
 
 
-@kernel
-def closest_shapes(o, d, t, kind, index, centers, radii, points, normals):
-    """Lower t (in place) to the nearest sphere or plane hit, recording which shape."""
-    for i in range(len(o)):
-        t[i], kind[i], index[i] = closest_shape(o, d, i, t[i], kind[i], index[i], centers,
-                                                radii, points, normals)
-
-
 @helper
 def closest_shape(o, d, i, t, kind, index, centers, radii, points, normals):
     """Ray i's (t, kind, index) lowered to its nearest sphere or plane hit before t; a ray

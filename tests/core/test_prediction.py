@@ -94,6 +94,52 @@ def test_predict_counts_the_rays_of_the_render(scene):
         assert predicted["rays"][kind] == pytest.approx(count, rel=0.2, abs=50), kind
 
 
+@pytest.mark.parametrize("samples", [1, 2])
+def test_predict_counts_the_rays_of_an_adaptive_render(samples):
+    """The pilot refines as the render does, from the render's own first pass: piloted at
+    two samples, a one-sample adaptive render was priced at 0.6-0.8 of its rays."""
+    scene = three_spheres(240, 135)
+    settings = core.RenderSettings(samples=samples, adaptive_threshold=0.05,
+                                   max_samples=16)
+    predicted = core.predict(scene, settings)
+    actual = core.render(scene, settings).stats
+    assert actual["refined_pixels"] > 0
+    assert sum(predicted["rays"].values()) == pytest.approx(sum(actual["rays"].values()),
+                                                            rel=0.15)
+    assert predicted["rmse"] is not None                 # the one-sample bands' probes
+
+
+def test_ray_scale_follows_camera_samples_and_the_share_refined():
+    from core.integrator.pilot import Pilot
+    # 100 pixels at 2 samples, 10 of them refined with 7 of the 14 extra samples they
+    # could have had: 270 camera samples.
+    pilot = Pilot(pixels=100, samples=2, rays={"camera": 270}, trace_seconds=1.0,
+                  row_times=[], build_seconds=0.0, fixed_seconds=0.0, squared_error=None,
+                  refined_share=0.1, max_samples=16)
+    adaptive = core.RenderSettings(samples=1, adaptive_threshold=0.05, max_samples=16)
+    # 1000 pixels at 1 sample, 100 refined by half of their 15 extra: 1750 samples.
+    assert pilot.ray_scale(adaptive, 1000) == pytest.approx(1750 / 270)
+    assert pilot.ray_scale(core.RenderSettings(samples=4), 1000) == pytest.approx(
+        4000 / 270)
+    same = core.RenderSettings(samples=2, adaptive_threshold=0.05, max_samples=16)
+    assert pilot.ray_scale(same, 1000) == pytest.approx(10.0)   # as the pilot traced
+
+
+def test_renders_held_together_give_their_memory_back_once(monkeypatch):
+    from core.integrator import allocator
+    trims = []
+    monkeypatch.setitem(allocator._state, "kept", True)
+    monkeypatch.setattr(allocator, "_glibc", lambda: type(
+        "Libc", (), {"malloc_trim": staticmethod(lambda pad: trims.append(pad))})())
+    with allocator.held():
+        allocator.release()
+        allocator.release()
+        assert trims == []
+    assert trims == [0]
+    allocator.release()
+    assert trims == [0, 0]
+
+
 def test_predicted_rmse_scales_with_samples(scene):
     few = core.predict(scene, core.RenderSettings(samples=4))
     many = core.predict(scene, core.RenderSettings(samples=64))
