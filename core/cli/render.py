@@ -18,6 +18,7 @@ from dataclasses import asdict, fields
 from pathlib import Path
 
 from ..errors import SceneError, SettingsError
+from ..integrator import allocator
 from ..integrator.pilot import run_pilot
 from ..integrator.predict import prediction
 from ..integrator.presets import PRESET_NAMES, preset_settings
@@ -304,6 +305,12 @@ def _render(args) -> int:
     return 0
 
 
+# The one pass the CLI reads besides the image: the error, for the estimated RMSE. Every
+# optional pass costs film memory that a fresh process touches page by page: at 1920x1080
+# keeping them all took 0.5 s more (2.96 s against 2.42 s, 154k page faults against 107k).
+CLI_PASSES = ("error",)
+
+
 def render_predicted(scene, settings, quiet: bool, predict: bool = True):
     """The prediction first, on its own line; a render to a target makes its own."""
     say = lambda line: print(line, file=sys.stderr, flush=True)
@@ -312,14 +319,17 @@ def render_predicted(scene, settings, quiet: bool, predict: bool = True):
         if not predict:
             raise SettingsError("--no-predict: --target-error and --time-budget are reached "
                                 "through the prediction; leave one of them out")
-        return render(scene, settings, progress=progress, notify=say)
+        return render(scene, settings, progress=progress, notify=say, passes=CLI_PASSES)
     if not predict:
-        return render(scene, settings, progress=progress)
-    # The render is handed the pilot's BVH: a million triangles are built once, not twice.
-    pilot = run_pilot(scene, settings)
-    before = prediction(scene, settings, pilot=pilot, built=True)
-    say(before.line())
-    result = render(scene, settings, progress=progress, geometry=pilot.geometry)
+        return render(scene, settings, progress=progress, passes=CLI_PASSES)
+    # The render is handed the pilot's BVH: a million triangles are built once, not twice;
+    # and the pilot's freed memory, which it would otherwise touch anew.
+    with allocator.held():
+        pilot = run_pilot(scene, settings)
+        before = prediction(scene, settings, pilot=pilot, built=True)
+        say(before.line())
+        result = render(scene, settings, progress=progress, geometry=pilot.geometry,
+                        passes=CLI_PASSES)
     result.stats.update(predicted_seconds=before.seconds, predicted_rmse=before.rmse)
     return result
 
