@@ -38,6 +38,7 @@ from bench.accuracy.report import save_figure  # noqa: E402
 from bench.common.metrics import rmse  # noqa: E402
 from bench.common.sections import update_section  # noqa: E402
 from bench.peers.scenes import load  # noqa: E402
+from core.integrator import allocator  # noqa: E402
 from core.integrator.calibration import load_calibration  # noqa: E402
 from core.integrator.pilot import run_pilot  # noqa: E402
 from core.integrator.predict import prediction  # noqa: E402
@@ -65,13 +66,15 @@ def time_rows(scenes, sizes) -> list[dict]:
         for w, h in sizes:
             scene, defaults = load(name, w, h)
             settings = settings_of(defaults)
-            # As the CLI predicts and renders: the render is handed the pilot's BVH.
-            start = time.perf_counter()
-            pilot = run_pilot(scene, settings)
-            predicted = prediction(scene, settings, pilot=pilot, built=True).as_dict()
-            predict_seconds = time.perf_counter() - start
-            measured = core.render(scene, settings, geometry=pilot.geometry
-                                   ).stats["seconds"]["total"]
+            # As the CLI predicts and renders: the render is handed the pilot's BVH and
+            # its freed memory.
+            with allocator.held():
+                start = time.perf_counter()
+                pilot = run_pilot(scene, settings)
+                predicted = prediction(scene, settings, pilot=pilot, built=True).as_dict()
+                predict_seconds = time.perf_counter() - start
+                measured = core.render(scene, settings, geometry=pilot.geometry
+                                       ).stats["seconds"]["total"]
             del pilot
             rows.append(dict(scene=name, size=f"{w}x{h}", predicted=predicted["seconds"],
                              measured=measured, ratio=predicted["seconds"] / measured,

@@ -23,6 +23,7 @@ from ..errors import SettingsError
 from ..limits import MAX_SAMPLES
 from ..settings import RenderSettings
 from ..wavefront.film import check_passes
+from . import allocator
 from .calibration import load_calibration
 from .combine import combine
 from .pilot import run_pilot
@@ -54,6 +55,13 @@ def render(scene, settings: RenderSettings | None = None, **kwargs) -> RenderRes
 
 
 def render_to_target(scene, settings: RenderSettings, **kwargs) -> RenderResult:
+    # The pilot's and each pass's freed memory serve the next pass: handed back between
+    # them, a pass touched its pages anew (20-150k page faults at 1920x1080, 0.2-0.9 s).
+    with allocator.held():
+        return _render_to_target(scene, settings, **kwargs)
+
+
+def _render_to_target(scene, settings: RenderSettings, **kwargs) -> RenderResult:
     start = time.perf_counter()
     untargeted = replace(settings, target_error=0.0, time_budget=0.0)
     calibration = load_calibration()
