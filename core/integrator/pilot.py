@@ -42,6 +42,9 @@ OUTLIER = 3.0                 # a row this much dearer per priced ray than the m
 TINY_CHUNK = 32               # camera rays per chunk when the batches' own cost is timed
 OVERHEAD_ROWS = 2             # bands traced again to time the batches and the threads
 OVERHEAD_SHARE = 16           # of each, the middle sixteenth
+# A batch's own cost where a short time budget leaves no time to measure it: the bundled
+# scenes measured 45-100 us (0 priced every batch's Python as rays, too dear).
+TYPICAL_BATCH_SECONDS = 70e-6
 
 
 @dataclass
@@ -209,14 +212,16 @@ def _run_pilot(scene: Scene, settings: RenderSettings, cancel,
     # What a render costs besides its BVH and its rays: the rows' median, whose "build"
     # is only the plan and the stages, their BVH being handed over.
     per_render = float(np.median(fixed))
-    # Timing the batches and the threads costs more traces: only where they fit in the
-    # pilot's time (the calibrated speed-up serves otherwise).
+    # Timing the batches costs more traces: only where they fit in the pilot's time.
     fits = lambda seconds: (time_limit is None  # noqa: E731
                             or time.perf_counter() - start + seconds <= time_limit)
     typical_row = float(np.median([t for t, _, _ in row_times]))
     overhead = (batch_overhead(scene, knobs, windows, row_times, geometry)
-                if fits(4 * OVERHEAD_ROWS * typical_row / OVERHEAD_SHARE) else 0.0)
-    speedup = compute_speedup(settings.thread_count) if fits(0.05) else None
+                if fits(4 * OVERHEAD_ROWS * typical_row / OVERHEAD_SHARE)
+                else TYPICAL_BATCH_SECONDS if len(windows) > 1 else 0.0)
+    # Always, even past a time budget's share: 40-50 ms, where the calibrated figure
+    # priced the glass stack's samples 1.8x too dear for a 2-second budget at 240x135.
+    speedup = compute_speedup(settings.thread_count)
     return Pilot(pixels=pixels, samples=knobs.samples, rays=rays, trace_seconds=trace,
                  batch_seconds=overhead, batches_per_chunk=batches / max(chunks, 1),
                  refined_share=refined / max(pixels, 1), max_samples=knobs.max_samples,
