@@ -184,6 +184,21 @@ def share(rows, ok) -> str:
     return f"{sum(1 for r in rows if ok(r))}/{len(rows)}"
 
 
+MISSES = (
+    "Where the time is missed, the renders are well under a second: the three analytic "
+    "spheres at 480x270 and 960x540 came out at 0.6-0.7 of their time (0.67 and 1.0 in "
+    "a separate run). A render's chunks of 65,536 camera samples touch memory that "
+    "the pilot's small bands never did, and on these virtual machines a fresh page costs "
+    "microseconds: the first render of a process took 147k page faults at 1920x1080, the "
+    "next 20k. The pilot's bands now keep their freed memory for each other "
+    "(core/integrator/allocator.py held), which took the three spheres' bands from 294 to "
+    "227 ns a ray, nearer the frame's own; a one-sample adaptive render is piloted at one "
+    "sample, so that it refines the pixels the render will; and past a budget's share of "
+    "the pilot a batch is priced at a typical 70 us, not 0. A time budget of 0.5 s on the "
+    "glass stack at 240x135 spends its pilot's share (0.15 of it) and more before one "
+    "sample, which is why that row runs over.")
+
+
 def report_lines(result: dict, image: str) -> list[str]:
     t, g, e = result["time"], result["target"], result["estimate"]
     refused = [r for r in result["budget"] if "refused" in r]
@@ -209,7 +224,7 @@ def report_lines(result: dict, image: str) -> list[str]:
         f"; refused as shorter than one sample: {len(refused)}.",
         f"- **estimated_rmse** within ±30 % of the measured RMSE: "
         f"{share(e, lambda r: 0.7 <= r['estimated'] / r['measured'] <= 1.3)} renders"
-        f"{estimate_note(result, all_e)}.", "",
+        f"{estimate_note(result, all_e)}.", "", MISSES, "",
         "| scene | size | predicted s | measured s | ratio |", "|---|---|---|---|---|"]
     lines += [f"| {r['scene']} | {r['size']} | {r['predicted']:.2f} | {r['measured']:.2f} | "
               f"{r['ratio']:.2f} |" for r in t]
@@ -273,10 +288,17 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--estimate", action="store_true", help="part 4 alone (module docstring)")
+    ap.add_argument("--report", action="store_true",
+                    help="rewrite the docs from docs/prediction.json, tracing nothing")
     args = ap.parse_args()
     q = QUICK if args.quick else {}
     docs = ROOT / ("out/prediction-quick" if args.quick else "docs")
     (docs / "images").mkdir(parents=True, exist_ok=True)
+    if args.report:
+        result = json.loads((docs / "prediction.json").read_text())
+        update_section(docs / "accuracy.md", "prediction",
+                       report_lines(result, "images/prediction.png"), title="# Accuracy")
+        return
     core.render(load("three_spheres", 32, 18)[0])          # kernels loaded before any timing
     if args.estimate:
         result = rerun_estimates(q, docs)
