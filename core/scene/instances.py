@@ -245,7 +245,7 @@ def world_bounds(scene) -> tuple[np.ndarray, np.ndarray]:
     """(K, 3) low and high corners of each instance's world box: its mesh's box's eight
     corners transformed (a box that holds the instance, a little larger when rotated)."""
     cols = scene.instances.columns
-    lo_hi = np.array([(m.vertices.min(axis=0), m.vertices.max(axis=0)) for m in scene.meshes])
+    lo_hi = np.array([m.bounds() for m in scene.meshes])
     corners_of = np.array([[(a[0][0] if i & 1 else a[1][0], a[0][1] if i & 2 else a[1][1],
                              a[0][2] if i & 4 else a[1][2]) for i in range(8)]
                            for a in lo_hi]).reshape(-1, 8, 3)

@@ -122,6 +122,17 @@ class Mesh:
     objects: np.ndarray | None = None
     triangle_objects: np.ndarray | None = None
 
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """(lowest, highest) corner of its vertices' box. Kept on the mesh while its vertex
+        array is the same object (whatever changes a mesh's vertices gives it a new array;
+        nothing edits one in place): each of a pilot's dozen renders took 28 ms to find
+        a 1M-vertex terrain's anew (adaptive anti-aliasing's small objects)."""
+        cached = self.__dict__.get("_bounds")
+        if cached is None or cached[0] is not self.vertices:
+            cached = (self.vertices, self.vertices.min(axis=0), self.vertices.max(axis=0))
+            self.__dict__["_bounds"] = cached
+        return cached[1], cached[2]
+
 
 @dataclass
 class Sphere:

@@ -29,7 +29,7 @@ def bounding_spheres(scene) -> list[tuple[np.ndarray, float]]:
     hidden = prototypes(scene)
     for i, mesh in enumerate(scene.meshes):
         if i not in hidden:
-            lo, hi = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
+            lo, hi = mesh.bounds()
             spheres.append(((lo + hi) / 2, float(np.linalg.norm(hi - lo) / 2)))
     if scene.instances:     # an instance's box (core/scene/instances.py)
         lo, hi = world_bounds(scene)

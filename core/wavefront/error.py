@@ -84,14 +84,17 @@ def squared_error(moments: np.ndarray, samples: np.ndarray,
     """(n,) squared standard error of each pixel in display units, averaged over channels;
     a one-sample pixel's from `probed` (NaN where it was not probed), NaN where a pixel
     has no samples or one unprobed."""
-    n = samples.astype(np.float64)
-    mean = moments[:, 0].astype(np.float64)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        se2 = moments[:, 1] / n[:, None] * srgb_slope(mean) ** 2
-    se2 = se2.mean(axis=1)
-    se2[n < 2] = np.nan
+    se2 = np.full(len(samples), np.nan)
+    # Only where there is a spread: an adaptive frame's pixels are mostly one-sample ones,
+    # and the slope's power over a whole 1920x1080 film took 0.43 s of a CLI render.
+    many = np.flatnonzero(samples >= 2)
+    if len(many):
+        spread = moments[many]
+        slope = srgb_slope(spread[:, 0].astype(np.float64))
+        se2[many] = (spread[:, 1] / samples[many, None].astype(np.float64)
+                     * slope ** 2).mean(axis=1)
     if probed is not None and len(probed):
-        one = n == 1
+        one = samples == 1
         se2[one] = probed[one]
     return se2
 

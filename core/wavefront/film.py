@@ -158,8 +158,11 @@ class Film:
         if "error" not in self.kept or part.moments is None:
             return
         px = part.pixels
-        before = self.samples[px].astype(np.float64)
-        w_old = (before / (before + part.spp))[:, None, None]
+        before = self.samples[px]
+        if not before.any():            # the first pass: nothing to blend with
+            self.moments[px] = part.moments
+            return
+        w_old = (before / (before + part.spp)).astype(np.float32)[:, None, None]
         self.moments[px] = self.moments[px] * w_old + part.moments * (1.0 - w_old)
 
     def store_lights(self, part: ChunkPixels) -> None:

@@ -176,3 +176,28 @@ def test_a_target_never_adds_a_pass_of_one_sample():
     assert more_samples(budget, combined, last, 1, 1, 0.7) == 0      # one fits, not two
     both = core.RenderSettings(target_error=0.1, time_budget=3.0)
     assert more_samples(both, combined, last, 1, 1, 0.0) == 2
+
+
+def test_a_mesh_s_box_is_kept_until_its_vertices_are_replaced():
+    from core.scene.generators import terrain
+    scene = core.Scene()
+    vertices, triangles, normals, uvs = terrain(size=2.0, resolution=11, height=0.3)
+    scene.add_mesh(vertices, triangles, normals=normals, uvs=uvs)
+    mesh = scene.meshes[0]
+    lo, hi = mesh.bounds()
+    assert np.array_equal(lo, mesh.vertices.min(axis=0))
+    assert mesh.bounds()[0] is lo                          # kept, not found again
+    mesh.vertices = mesh.vertices + 5.0                    # a new array: a new box
+    assert np.allclose(mesh.bounds()[0], lo + 5.0)
+    assert np.allclose(mesh.bounds()[1], hi + 5.0)
+
+
+def test_squared_error_only_where_pixels_have_a_spread():
+    from core.wavefront.error import squared_error, srgb_slope
+    moments = np.array([[[0.2] * 3, [0.01] * 3], [[0.5] * 3, [0.04] * 3],
+                        [[0.0] * 3, [0.0] * 3]], np.float32)
+    samples = np.array([4, 1, 0], np.int32)
+    se2 = squared_error(moments, samples, probed=np.array([np.nan, 0.003, np.nan]))
+    assert se2[0] == pytest.approx(0.01 / 4 * srgb_slope(np.float64(0.2)) ** 2, rel=1e-5)
+    assert se2[1] == pytest.approx(0.003)                  # the probe's
+    assert np.isnan(se2[2])
