@@ -119,8 +119,9 @@ def report(m: dict) -> list[str]:
         "render after an install waits only for what is left of it (addon/kernel_compile.py). "
         "`python -m core` ends without tearing the interpreter down: freeing the loaded "
         "kernels' LLVM modules one by one is the difference between the last two rows. The "
-        "prediction's pilot traces at least its own rows whatever the frame's size, which is "
-        "why a tiny render pays for it most.",
+        "prediction's pilot of a frame this small is the frame itself, traced twice (once "
+        "untimed, to load the kernels and build the BVH): the two `python -m core render` "
+        "rows say what it costs in this run.",
     ]
     return lines
 
