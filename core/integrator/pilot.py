@@ -124,9 +124,9 @@ class Pilot:
 def pilot_settings(settings: RenderSettings) -> RenderSettings:
     """One thread; at least two samples, so that their spread can be measured, except
     where adaptive anti-aliasing starts from one: which pixels it refines depends on the
-    first pass's samples (piloted at 2, the glass stack refined 1.3x the pixels a 1-sample
-    first pass does, the three spheres 0.9x), and a one-sample band's error comes from
-    its error probes (core/integrator/error_probes.py), as the render's does."""
+    first pass's samples (piloted at 2, a 1-sample first pass's rays came out 1.3x on the
+    glass stack and 0.86x on the three spheres at 960x540), and a one-sample band's error
+    comes from its error probes (core/integrator/error_probes.py), as the render's does."""
     first = 1 if settings.adaptive_threshold > 0 and settings.samples == 1 else 2
     return replace(settings, threads=1, samples=max(settings.samples, first),
                    max_samples=max(settings.max_samples, settings.samples * 4, 2))
