@@ -179,7 +179,7 @@ def _run_pilot(scene: Scene, settings: RenderSettings, cancel,
     rays = dict.fromkeys(RAY_KINDS, 0)
     pixels, trace = 0, 0.0
     chunks = batches = refined = 0
-    build, fixed, errors, row_times = [], [], [], []
+    fixed, errors, row_times = [], [], []
     windows = pilot_windows(cam.width, cam.height, knobs.samples, budget)
     # The middle band once, untimed, first: it builds the BVH, which every timed band is
     # handed, and loads the kernels the scene needs. A one-off process loads each kernel
@@ -188,7 +188,7 @@ def _run_pilot(scene: Scene, settings: RenderSettings, cancel,
     first = render(scene, knobs, window=windows[len(windows) // 2], passes=("error",),
                    cancel=cancel, keep_geometry=True)
     geometry = first.geometry
-    build.append(first.stats["seconds"]["build"])
+    build_seconds = first.stats["seconds"]["build"]
     start = time.perf_counter()
     over = lambda i: (time_limit is not None and i >= 2  # noqa: E731
                       and time.perf_counter() - start > time_limit)
@@ -205,9 +205,9 @@ def _run_pilot(scene: Scene, settings: RenderSettings, cancel,
         fixed.append(seconds["total"] - traced)
         rays = {k: rays[k] + result.stats["rays"][k] for k in RAY_KINDS}
         band_pixels = (window[2] - window[0]) * (window[3] - window[1])
-        estimate = result.stats["estimated_rmse"]
-        if estimate is not None:
-            errors.append((estimate ** 2, band_pixels))
+        band_error = result.stats["estimated_rmse"]
+        if band_error is not None:
+            errors.append((band_error ** 2, band_pixels))
         pixels += band_pixels
     # What a render costs besides its BVH and its rays: the rows' median, whose "build"
     # is only the plan and the stages, their BVH being handed over.
@@ -225,7 +225,7 @@ def _run_pilot(scene: Scene, settings: RenderSettings, cancel,
     return Pilot(pixels=pixels, samples=knobs.samples, rays=rays, trace_seconds=trace,
                  batch_seconds=overhead, batches_per_chunk=batches / max(chunks, 1),
                  refined_share=refined / max(pixels, 1), max_samples=knobs.max_samples,
-                 row_times=row_times, build_seconds=build[0], fixed_seconds=per_render,
+                 row_times=row_times, build_seconds=build_seconds, fixed_seconds=per_render,
                  squared_error=(sum(e * n for e, n in errors) / sum(n for _, n in errors)
                                 if errors else None), speedup=speedup, geometry=geometry)
 
@@ -240,6 +240,7 @@ def trace_bands(scene, knobs, windows, geometry, over, cancel) -> list:
         results.append(render(scene, knobs, window=window, passes=("error",), cancel=cancel,
                               geometry=geometry))
     return results
+
 
 def batch_overhead(scene, knobs, windows, row_times, geometry) -> float:
     """Seconds a batch of kernel calls costs besides its rays, in this scene: the middle
