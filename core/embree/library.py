@@ -87,6 +87,9 @@ CONTEXT_INST_ID = 16
 BUFFER_TYPE_INDEX, BUFFER_TYPE_VERTEX = 0, 1
 FORMAT_UINT3, FORMAT_FLOAT3 = 0x5003, 0x9003
 SCENE_FLAG_ROBUST = 1 << 2
+# Embree 3 calls an RTCIntersectContext's filter (core/kernels/crossings.py) only in scenes
+# built with this flag; Embree 4 is asked per query instead.
+SCENE_FLAG_CONTEXT_FILTER = 1 << 3
 ERROR_OUT_OF_MEMORY = 4          # RTC_ERROR_OUT_OF_MEMORY (rtcore_device.h)
 _BUILD_CALLS = [
     ("rtcNewDevice", "vp", ["char_p"]),
@@ -175,7 +178,8 @@ class NativeScene:
         self.handle = lib.rtcNewScene(self._device)
         if not self.handle:         # Embree's only answer when it cannot allocate one
             raise MemoryError(f"Embree {self.version} could not make a scene (out of memory)")
-        lib.rtcSetSceneFlags(self.handle, SCENE_FLAG_ROBUST)
+        lib.rtcSetSceneFlags(self.handle, SCENE_FLAG_ROBUST |
+                             (SCENE_FLAG_CONTEXT_FILTER if self.version == 3 else 0))
         self._buffers = []    # Embree reads these in place: keep them alive with the scene
         # RTCIntersectContext (Embree 3): all-zero is "incoherent rays, no filter", and no
         # instance entered yet.

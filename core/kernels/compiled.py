@@ -41,6 +41,7 @@ from ..wavefront.spawn import SHADOW_END
 from . import (
     batch as kbatch,
     camera as kcamera,
+    crossings,
     environment as kenv,
     film as kfilm,
     fresnel as kfresnel,
@@ -133,7 +134,8 @@ class CompiledGeometry(InstancedBuild, Geometry):
                              self.sphere_radius, self.sphere_material, self.plane_point,
                              self.plane_normal, self.plane_u, self.plane_v,
                              self.plane_material, self.sphere_id0, self.plane_id0,
-                             self.frame_table, self.offset_epsilon, *media, T)
+                             self.frame_table, self.offset_epsilon, *media, T,
+                             crossings.RECORD_HIT)
         return T
 
     def surface(self, hits: Hits, o, d, face: bool = False) -> Surface:

@@ -10,9 +10,9 @@ import time
 import numpy as np
 import pytest
 
-from brute_force import intersect_triangles
+from brute_force import crossed_triangles, intersect_triangles
 from core.embree.library import EmbreexScene, NativeScene
-from core.kernels import trace
+from core.kernels import crossings, trace
 from core.scene.generators import uv_sphere
 from core_helpers import ROOT
 
@@ -89,12 +89,67 @@ def test_kernel_occlusion_stops_just_short_of_the_hit_and_not_after_it():
     assert not kernel_blocked(scene, o[~hit], d[~hit], np.full((~hit).sum(), 1e30)).any()
 
 
+def kernel_crossings(scene, o, d, tmax, capacity=64):
+    return trace.crossing_lists(scene.handle, scene.version, 1.0, o, d, tmax, capacity,
+                                crossings.RECORD_HIT)
+
+
+def check_crossings(seed=11):
+    """One traversal per ray lists every triangle on its segment (crossings.py), against
+    the brute-force intersector: (rays crossing 3 or more, lists equal, distances equal,
+    rays over a capacity of 2 all called full and the others complete)."""
+    verts, tris, o, d = random_soup(seed, n_tris=200, n_rays=1500)
+    tmax = np.random.default_rng(seed).uniform(0.5, 4.0, len(o))
+    scene = native_scene(verts, tris)
+    count, full, t, ids = kernel_crossings(scene, o, d, tmax)
+    truth = crossed_triangles(o, d, verts, tris, tmax)
+    listed = np.zeros_like(truth)
+    rows = np.repeat(np.arange(len(o)), count)
+    cols = np.concatenate([ids[i, :count[i], 0] for i in range(len(o))])
+    listed[rows, cols] = True
+    t_ref = np.concatenate([[intersect_triangles(o[i:i + 1], d[i:i + 1],
+                                                 verts[tris[j]].reshape(-1, 3),
+                                                 np.arange(3)[None])[0][0] for j in
+                             ids[i, :count[i], 0]] for i in range(len(o))])
+    t_mine = np.concatenate([t[i, :count[i]] for i in range(len(o))])
+    small = kernel_crossings(scene, o, d, tmax, capacity=2)
+    many = truth.sum(axis=1) > 2
+    return (int((truth.sum(axis=1) >= 3).sum()), bool(np.array_equal(listed, truth)),
+            bool(np.allclose(t_mine, t_ref, rtol=1e-5, atol=1e-6)) and not full.any(),
+            bool(np.array_equal(small[1], many)
+                 and np.array_equal(small[0][~many], count[~many])))
+
+
+def test_one_traversal_lists_every_triangle_on_a_segment():
+    count, *same = check_crossings()
+    assert count > 100 and all(same), (count, same)
+
+
+def test_crossings_inside_instances_name_the_instance():
+    verts, tris, o, d = random_soup(12, n_tris=100, n_rays=2000)
+    o = o * 2
+    child = native_scene(verts, tris)
+    top = NativeScene(trace.VERSION)
+    first = top.add_instances(child, INSTANCE_MATRICES[:, :3])
+    top.commit()
+    tmax = np.full(len(o), 8.0)
+    count, full, t, ids = kernel_crossings(top, o, d, tmax)
+    world = np.concatenate([verts @ m[:3, :3].T + m[:3, 3] for m in INSTANCE_MATRICES])
+    truth = crossed_triangles(o, d, world, np.concatenate([tris, tris + len(verts)]), tmax)
+    listed = np.zeros_like(truth)
+    for i in range(len(o)):
+        for prim, geom, inst in ids[i, :count[i]]:
+            assert geom == 0 and inst in (first, first + 1)
+            listed[i, prim + (inst - first) * len(tris)] = True
+    assert truth.sum() > 1000 and np.array_equal(listed, truth) and not full.any()
+
+
 EMBREE3_CHECK = """
 import sys
 sys.path[:0] = [sys.argv[1], sys.argv[1] + "/tests/core", sys.argv[1] + "/tests/support"]
 import numpy as np
 from test_embree_binding import kernel_hits, native_scene, random_soup
-from brute_force import intersect_triangles
+from brute_force import crossed_triangles, intersect_triangles
 verts, tris, o, d = random_soup(7)
 scene = native_scene(verts, tris)
 assert scene.version == 3, scene.version
@@ -116,6 +171,27 @@ def test_the_kernels_trace_embree3_where_the_process_uses_it():
     assert done.returncode == 0, done.stderr[-2000:]
     count, same_found, same_prims = done.stdout.split()
     assert int(count) > 500 and same_found == "True" and same_prims == "True"
+
+
+def on_embree3(check: str) -> list[str]:
+    """What this module's function `check` prints in a process that traces Embree 3."""
+    code = EMBREE3_CHECK.split("verts, tris")[0] + (
+        f"from test_embree_binding import {check}\n"
+        "from core.kernels import trace\nassert trace.VERSION == 3\n"
+        f"print(*{check}())\n")
+    done = subprocess.run([sys.executable, "-c", code, str(ROOT)], capture_output=True,
+                          text=True, timeout=300, env={"WHITTED_EMBREE": "embree3",
+                                                       "PATH": "/usr/bin:/bin"})
+    assert done.returncode == 0, done.stderr[-2000:]
+    return done.stdout.split()
+
+
+@pytest.mark.skipif(not ctypes.util.find_library("embree3"), reason="no Embree 3 installed")
+def test_embree3_lists_crossings_through_its_context_filter():
+    """Embree 3 calls the callback from its RTCIntersectContext, in scenes built with the
+    context-filter flag."""
+    count, *same = on_embree3("check_crossings")
+    assert int(count) > 100 and same == ["True"] * 3, same
 
 
 def instanced_hits(verts, tris, matrices, o, d):
@@ -163,16 +239,8 @@ def test_kernel_hits_on_instances_equal_the_brute_force_intersector_on_the_moved
 @pytest.mark.skipif(not ctypes.util.find_library("embree3"), reason="no Embree 3 installed")
 def test_embree3_enters_instances():
     """Embree 3's intersect context must start with no instance entered (instID invalid)."""
-    code = EMBREE3_CHECK.split("verts, tris")[0] + (
-        "from test_embree_binding import check_instances\n"
-        "from core.kernels import trace\nassert trace.VERSION == 3\n"
-        "print(*check_instances())\n")
-    done = subprocess.run([sys.executable, "-c", code, str(ROOT)], capture_output=True,
-                          text=True, timeout=300, env={"WHITTED_EMBREE": "embree3",
-                                                       "PATH": "/usr/bin:/bin"})
-    assert done.returncode == 0, done.stderr[-2000:]
-    count, *same = done.stdout.split()
-    assert int(count) > 50 and same == ["True"] * 4, done.stdout
+    count, *same = on_embree3("check_instances")
+    assert int(count) > 50 and same == ["True"] * 4, same
 
 
 def test_a_native_bvh_build_lets_other_python_threads_run():
