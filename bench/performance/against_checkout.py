@@ -40,12 +40,12 @@ print(json.dumps({"seconds": best, "rays": result.stats["rays"]}))
 """
 
 
-NOTE = ("Rays differ where a render's pixels keep one sample: since issue 25's error "
-        "probes (core/integrator/error_probes.py), one pixel of each block gets two more "
-        "samples, kept out of the picture (3-5 % of these renders' time, in their stats). "
-        "At 4 samples `bench/performance/same_images.py` gives the same pictures and rays, "
-        "bit for bit. The terrain's time is its BVH build and Embree's queries, which "
-        "neither checkout changes; its rows differ by the machine's noise.")
+NOTE = ("Whole renders in fresh processes move by up to 1.5x from one process to the next "
+        "on these shared cores, so a row's speed-up within that says little: "
+        "bench/performance/shadow_kernel_ab.py times a kernel of both checkouts in one "
+        "process instead. Rays differ where the two checkouts trace different rays (error "
+        "probes, adaptive refinement); `bench/performance/same_images.py` compares the "
+        "pictures at 4 samples.")
 
 
 def timed(checkout: Path, name: str, threads: int) -> dict:
