@@ -185,18 +185,23 @@ def share(rows, ok) -> str:
 
 
 MISSES = (
-    "Where the time is missed, the renders are well under a second: the three analytic "
-    "spheres at 480x270 and 960x540 came out at 0.6-0.7 of their time (0.67 and 1.0 in "
-    "a separate run). A render's chunks of 65,536 camera samples touch memory that "
-    "the pilot's small bands never did, and on these virtual machines a fresh page costs "
-    "microseconds: the first render of a process took 147k page faults at 1920x1080, the "
-    "next 20k. The pilot's bands now keep their freed memory for each other "
-    "(core/integrator/allocator.py held), which took the three spheres' bands from 294 to "
-    "227 ns a ray, nearer the frame's own; a one-sample adaptive render is piloted at one "
-    "sample, so that it refines the pixels the render will; and past a budget's share of "
-    "the pilot a batch is priced at a typical 70 us, not 0. A time budget of 0.5 s on the "
-    "glass stack at 240x135 spends its pilot's share (0.15 of it) and more before one "
-    "sample, which is why that row runs over.")
+    "Two runs of this on 2026-12-25, after glass shadows got faster (issue 21), put the "
+    "time within ±30 % on 11 and 10 of 12 renders. The first missed the glass stack at "
+    "1920x1080 (1.89; 1.03 in the second, and three predictions of it in a row, alone, gave "
+    "23.8-25.5 s against 27.6 s measured: its pilot had run in a slow spell of the shared "
+    "machine). The second missed the three analytic spheres at 480x270 and 960x540 (0.61 "
+    "and 0.69; 0.75 and 0.79 in the first), renders well under a second: their chunks of "
+    "65,536 camera samples touch memory that the pilot's small bands never did, and on "
+    "these virtual machines a fresh page costs microseconds (the first render of a process "
+    "took 147k page faults at 1920x1080, the next 20k). The pilot's bands keep their freed "
+    "memory for each other (core/integrator/allocator.py held), a one-sample adaptive "
+    "render is piloted at one sample, so that it refines the pixels the render will, and "
+    "past a budget's share of the pilot a batch is priced at a typical 70 us. Budgets of "
+    "0.5 s at 240x135 are mostly pilot: the first run refused two as shorter than one "
+    "sample after their pilots (the glass stack's took 0.33 s, the terrain's 0.58 s with "
+    "its BVH) and kept the other six; the second kept 5 of 8 (the glass stack at 0.5 s "
+    "ran 0.68 s, the tessellated spheres 0.62 and 2.49 s for 0.5 and 2 s), as the "
+    "pilot's own time moves with the machine.")
 
 
 def report_lines(result: dict, image: str) -> list[str]:
