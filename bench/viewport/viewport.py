@@ -109,7 +109,7 @@ def level_prices(session):
     one-sample level with quick_settings against the scene's own knobs, and a render
     handed the BVH (geometry=) against one that builds it (kernels warm)."""
     from whitted import core
-    from whitted.core.integrator.progressive import quick_settings
+    from whitted.core.integrator.progressive import QUICK_PASSES, quick_settings
     scene, full = session.scene, session.plan[-1].settings
     one_sample = replace(full, samples=1, adaptive_threshold=0.0)
 
@@ -118,10 +118,11 @@ def level_prices(session):
         result = core.render(scene, settings, **reuse)
         return time.perf_counter() - start, result
 
-    core.render(scene, quick_settings(one_sample))                  # warm
-    quick, kept = seconds(quick_settings(one_sample), keep_geometry=True)
+    quick_level = quick_settings(one_sample)
+    core.render(scene, quick_level, passes=QUICK_PASSES)            # warm
+    quick, kept = seconds(quick_level, keep_geometry=True, passes=QUICK_PASSES)
     own, _ = seconds(one_sample)
-    reused, _ = seconds(quick_settings(one_sample), geometry=kept.geometry)
+    reused, _ = seconds(quick_level, geometry=kept.geometry, passes=QUICK_PASSES)
     return dict(quick=quick, own=own, reused=reused,
                 build=kept.stats["seconds"]["build"])
 

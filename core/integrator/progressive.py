@@ -60,10 +60,10 @@ class Level:
 
 
 def quick_settings(settings: RenderSettings) -> RenderSettings:
-    """A quick level's knobs: one shadow ray per light and one ray per rough lobe, and no
-    deeper or weaker branches than the Draft preset traces."""
+    """A quick level's knobs: one shadow ray per light (the world's light too) and one ray
+    per rough lobe, and no deeper or weaker branches than the Draft preset traces."""
     draft = PRESETS["draft"]
-    return replace(settings, area_samples=1, glossy_samples=1,
+    return replace(settings, area_samples=1, glossy_samples=1, world_samples=1,
                    max_depth=min(settings.max_depth, draft["max_depth"]),
                    cutoff=max(settings.cutoff, draft["cutoff"]))
 

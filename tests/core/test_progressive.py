@@ -31,18 +31,20 @@ def wait_for(predicate, seconds=600.0):
 
 
 def test_levels_halve_the_divider_then_refine_adaptively():
-    base = core.RenderSettings(max_depth=10, cutoff=1e-3, area_samples=8, glossy_samples=4)
+    base = core.RenderSettings(max_depth=10, cutoff=1e-3, area_samples=8, glossy_samples=4,
+                               world_samples=8)
     plan = levels(base, start_divider=8, samples=16)
     assert [lv.divider for lv in plan] == [8, 4, 2, 1, 1]
     assert all(lv.settings.samples == 1 for lv in plan)
     assert [lv.settings.adaptive_threshold > 0 for lv in plan] == [False] * 4 + [True]
     assert plan[-1].settings.max_samples == 16
-    # Quick levels first (one ray a light and lobe, Draft's depth and cutoff); the last
-    # has the scene's knobs.
+    # Quick levels first (one ray a light, the world's light and a lobe, Draft's depth and
+    # cutoff); the last has the scene's knobs.
     assert [lv.quick for lv in plan] == [True] * 4 + [False]
     draft = core.preset_settings("draft")
-    assert all((lv.settings.area_samples, lv.settings.glossy_samples, lv.settings.max_depth,
-                lv.settings.cutoff) == (1, 1, draft.max_depth, draft.cutoff)
+    assert all((lv.settings.area_samples, lv.settings.glossy_samples,
+                lv.settings.world_samples, lv.settings.max_depth,
+                lv.settings.cutoff) == (1, 1, 1, draft.max_depth, draft.cutoff)
                for lv in plan[:-1])
     assert plan[-1].settings == replace(base, samples=1, adaptive_threshold=0.02,
                                         max_samples=16)
