@@ -43,8 +43,14 @@ def _importance(nodes, node, p, ns, i):
 @helper
 def _leaf_importance(nodes, node, p, ns, i):
     """_importance of a leaf, times the emitter's cosine (LightTree.plane)."""
+    return _child_importance(nodes, node, p, ns, i, True)
+
+
+@helper
+def _child_importance(nodes, node, p, ns, i, is_leaf):
+    """_importance's numerator and denominator, or a leaf's (_leaf_importance)."""
     num, den, gap = _importance(nodes, node, p, ns, i)
-    if gap > 0:
+    if is_leaf and gap > 0:
         e = abs(nodes[node, NX] * p[i, 0] + nodes[node, NY] * p[i, 1]
                 + nodes[node, NZ] * p[i, 2] - nodes[node, OFFSET])
         num, den = num * e, den * (gap + nodes[node, R])
@@ -122,14 +128,13 @@ def tree_pick(nodes, leaf, sums, k, p, ns, i, u):
     leaves = len(leaf)
     j, u, prob = _pick_in_cut(sums, k, u)
     node = k + j
-    while 2 * node < leaves:       # children that are inner nodes
+    # Down through inner nodes, then the leaves (unless the cut was made of them), by one
+    # step: each inlined copy of a helper lengthened the direct-light kernel's compile
+    # (Numba copies inlined IR block by block), and the walk had six.
+    while node < leaves:
         left = 2 * node
-        nl, dl, _ = _importance(nodes, left, p, ns, i)
-        nr, dr, _ = _importance(nodes, left + 1, p, ns, i)
-        node, u, prob = _step(nl * dr, nr * dl, nodes, left, u, prob)
-    if node < leaves:              # then the leaves, unless the cut was made of them
-        left = 2 * node
-        nl, dl = _leaf_importance(nodes, left, p, ns, i)
-        nr, dr = _leaf_importance(nodes, left + 1, p, ns, i)
+        to_leaves = left >= leaves
+        nl, dl = _child_importance(nodes, left, p, ns, i, to_leaves)
+        nr, dr = _child_importance(nodes, left + 1, p, ns, i, to_leaves)
         node, u, prob = _step(nl * dr, nr * dl, nodes, left, u, prob)
     return leaf[node - leaves], u, prob

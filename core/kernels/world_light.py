@@ -58,10 +58,21 @@ def world_sample(world, color, strength, has_texture, uniform_sphere, det, ns, i
         r = math.sqrt(max(1.0 - z * z, 0.0))
         phi = 2 * math.pi * u2
         wx, wy, wz = r * math.cos(phi), r * math.sin(phi), z
-        _radiance(world, strength, wx, wy, wz, out)
-        for k in range(3):
-            out[0, k] *= 4 * math.pi
-        return wx, wy, wz
+        scale = 4 * math.pi
+    else:
+        wx, wy, wz, pdf = _by_luminance(world, det, u1, u2)
+        scale = 1.0 / pdf if pdf > 0 else 0.0
+    # One texture lookup for both ways of sampling: each inlined copy of it made the
+    # direct-light kernel's compile longer (Numba copies inlined IR block by block).
+    _radiance(world, strength, wx, wy, wz, out)
+    for k in range(3):
+        out[0, k] *= scale
+    return wx, wy, wz
+
+
+@helper
+def _by_luminance(world, det, u1, u2):
+    """(wi, pdf) by the texture's luminance CDF: marginal rows, conditional columns."""
     row_cdf, col_cdf, pixel_p, inverse = world[1], world[2], world[3], world[4]
     h, w = col_cdf.shape[0], col_cdf.shape[1]
     row, fy = pick_from_cdf(row_cdf, u1)
@@ -74,11 +85,5 @@ def world_sample(world, color, strength, has_texture, uniform_sphere, det, ns, i
     dy = inverse[1, 0] * vx + inverse[1, 1] * vy + inverse[1, 2] * vz
     dz = inverse[2, 0] * vx + inverse[2, 1] * vy + inverse[2, 2] * vz
     length = math.sqrt(dx * dx + dy * dy + dz * dz)
-    wx, wy, wz = dx / length, dy / length, dz / length
     pdf = (pixel_p[row, col] * w * h / (2 * math.pi ** 2 * st) if st > 0 else 0.0)
-    pdf = pdf * det * length ** 3
-    _radiance(world, strength, wx, wy, wz, out)
-    scale = 1.0 / pdf if pdf > 0 else 0.0
-    for k in range(3):
-        out[0, k] *= scale
-    return wx, wy, wz
+    return dx / length, dy / length, dz / length, pdf * det * length ** 3
