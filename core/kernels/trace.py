@@ -100,6 +100,12 @@ def prepare_crossings(ui, r, address, capacity, record_hit):
 
 
 @helper
+def _listed_hit(r, k):
+    """Where hit k of the crossings list starts, in the scratch array whose record is at r."""
+    return r + _LIST + crossings.HEADER + crossings.STRIDE * k
+
+
+@helper
 def embree_crossings(scene, version, scale, buf, ui, r, address, o, d, i, tmax):
     """Every triangle on ray i before tmax, into the list after the record, in Embree's
     order: (how many, whether there were more than the list holds)."""
@@ -238,7 +244,7 @@ def crossing_lists(scene, version, scale, o, d, tmax, capacity, record_hit):
         count[i], full[i] = embree_crossings(scene, version, scale, buf, ui, r, address, o,
                                              d, i, tmax[i])
         for k in range(count[i]):
-            at = r + _LIST + crossings.HEADER + crossings.STRIDE * k
+            at = _listed_hit(r, k)
             t[i, k] = np.float64(buf[at + crossings.HIT_T]) / scale
             for j, field in enumerate((crossings.HIT_PRIM, crossings.HIT_GEOM,
                                        crossings.HIT_INST)):
@@ -361,13 +367,12 @@ def _next_crossing(buf, ui, r, listed, reached, tmax, scale, tri_offset, inst_ge
     from the first origin), or a MISS at tmax."""
     best, best_t = -1, np.inf
     for k in range(listed):
-        th = np.float64(buf[r + _LIST + crossings.HEADER + crossings.STRIDE * k
-                            + crossings.HIT_T]) / scale
+        th = np.float64(buf[_listed_hit(r, k) + crossings.HIT_T]) / scale
         if reached < th < best_t:
             best, best_t = k, th
     if best < 0 or best_t - reached >= tmax:
         return tmax, MISS, np.int64(-1), np.int64(-1), 0.0, 0.0, np.inf
-    at = r + _LIST + crossings.HEADER + crossings.STRIDE * best
+    at = _listed_hit(r, best)
     top = np.int64(-1) if ui[at + crossings.HIT_INST] == _INVALID else \
         np.int64(ui[at + crossings.HIT_INST])
     index, instance = _triangle_index(tri_offset, inst_geom0, inst_first,
