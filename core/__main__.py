@@ -17,6 +17,10 @@ if __name__ == "__main__":
     signal.signal(signal.SIGINT, _cancelled)
 
 from .cli.main import main  # noqa: E402  (after the handler: this import is covered)
+from .integrator import collection  # noqa: E402
+
+if __name__ == "__main__":
+    collection.FREEZE_AFTER = True      # the process is ours (core/integrator/collection.py)
 
 if __name__ == "__main__":
     code = main()

@@ -45,7 +45,9 @@ EXIT_CANCELLED = 130
 # write_all; core/cli/distributed.py _write_outputs, _write_passes and its frames' write):
 # an interrupt inside one lets the outermost finish first.
 WRITER_NAMES = re.compile(r"(^|_)(write|rescue)(_|$)")
-WATCH_SECONDS = 0.2          # how often the watcher looks up from waiting to see if it may stop
+# How often the watcher looks up from waiting; at the command's end it is woken at once
+# (waiting out the period had cost every command 0.1 s on average, up to 0.2 s).
+WATCH_SECONDS = 0.2
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -252,14 +254,22 @@ class _Watching(_Handling):
             _start_resource_tracker()
         self.mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         self.stop = threading.Event()
+        # Held while the watcher decides to end, and while it is told to: a thread told
+        # to end (pthread_kill) is then always still alive.
+        self.ending, self.ended = threading.Lock(), False
         self.watcher = threading.Thread(target=self._watch, name="whitted-ctrl-c", daemon=True)
         self.watcher.start()
         return self.interrupt
 
     def _watch(self) -> None:
         main_id = threading.main_thread().ident
-        while not self.stop.is_set():
-            if signal.sigtimedwait({signal.SIGINT}, WATCH_SECONDS) is None:
+        while True:
+            arrived = signal.sigtimedwait({signal.SIGINT}, WATCH_SECONDS)
+            with self.ending:
+                if self.stop.is_set():      # the wake-up from __exit__, or the period's end
+                    self.ended = True
+                    return
+            if arrived is None:
                 continue
             self.interrupt.arrived(sys._current_frames().get(main_id))
             if self.interrupt.finish_write_pending:
@@ -268,7 +278,10 @@ class _Watching(_Handling):
 
     def __exit__(self, *exc) -> None:
         if self.before is not None:
-            self.stop.set()
+            with self.ending:
+                self.stop.set()
+                if not self.ended:      # wake it now rather than at its period's end
+                    signal.pthread_kill(self.watcher.ident, signal.SIGINT)
             self.watcher.join()
             signal.pthread_sigmask(signal.SIG_SETMASK, self.mask)
         super().__exit__(*exc)

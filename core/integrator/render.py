@@ -24,7 +24,7 @@ from ..wavefront.media import warn_if_nested_too_deep
 from ..wavefront.plan import make_plan
 from ..wavefront.rays import RayKind
 from ..wavefront.stats import EFFECTS, Counters
-from . import allocator, backend
+from . import allocator, backend, collection
 from .budget import fit as fit_budget
 from .error_probes import PROBES, probe_estimates, probe_jobs, probed_pixels
 from .time_limit import check_time
@@ -56,6 +56,8 @@ def pixel_ranges(pixel_count: int, samples: int, chunk_size: int) -> list[tuple[
     return [(s, min(s + per_chunk, pixel_count)) for s in range(0, pixel_count, per_chunk)]
 
 
+# A process's first render loads its kernels: no cyclic collection meanwhile.
+@collection.paused_for_start_up()
 def render(scene: Scene, settings: RenderSettings | None = None, *,
            progress: Callable[[int, int], None] | None = None,
            cancel: Callable[[], bool] | None = None,

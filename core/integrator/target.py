@@ -23,7 +23,7 @@ from ..errors import SettingsError
 from ..limits import MAX_SAMPLES
 from ..settings import RenderSettings
 from ..wavefront.film import check_passes
-from . import allocator
+from . import allocator, collection
 from .calibration import load_calibration
 from .combine import combine
 from .pilot import run_pilot
@@ -43,6 +43,7 @@ MAX_PASSES = 3
 MIN_EXTRA_SHARE = 0.25   # a later pass of fewer samples than this share of the first is not worth its fixed cost
 
 
+@collection.paused_for_start_up()      # as the integrator's render: this one is outermost
 def render(scene, settings: RenderSettings | None = None, **kwargs) -> RenderResult:
     """core.render: one pass, or passes until a target (module docstring)."""
     settings = settings or RenderSettings()

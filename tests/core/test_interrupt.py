@@ -236,6 +236,25 @@ def test_without_a_watcher_thread_a_plain_handler_does_the_same(warm, tmp_path, 
 
 
 # -- the parts, in this process --------------------------------------------------------------
+def test_a_command_ends_without_waiting_out_the_watchers_period(monkeypatch):
+    """The watcher is woken at the command's end, not waited for: with a period of a
+    minute the command still ends at once, its watcher gone, SIGINT unmasked again and no
+    interrupt recorded for the wake-up."""
+    import types
+    from core.cli import main as cli_main
+    monkeypatch.setattr(cli_main, "WATCH_SECONDS", 60.0)
+    interrupt = cli_main.Interrupt(types.SimpleNamespace(quiet=True, output=None))
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, set())
+    watching = interrupt.handling()
+    start = time.monotonic()
+    with watching:
+        time.sleep(0.05)            # the watcher inside its wait
+    assert time.monotonic() - start < 10
+    assert not watching.watcher.is_alive()
+    assert not interrupt.requested
+    assert signal.pthread_sigmask(signal.SIG_BLOCK, set()) == mask
+
+
 def test_the_outermost_writing_function_is_the_one_waited_for():
     def _write_all():
         return write_image()

@@ -72,3 +72,37 @@ def test_a_cache_warmed_for_other_sources_forgets_its_kernels(stamp, monkeypatch
     warmup.warm_up(render)
     assert not cached.exists() and not index.exists()
     assert calls == [1, 2, 1, 2]
+
+
+COLLECTOR_DURING_RENDERS = """
+import gc, sys
+sys.path.insert(0, {root!r})
+sys.path.insert(0, {tests!r})
+import core
+from core.integrator import collection, render
+from core_helpers import three_spheres
+collection.FREEZE_AFTER = {freeze}
+seen = []              # whether the collector ran as each render loaded its kernels
+prepare = render.prepare_backend
+render.prepare_backend = lambda *a, **k: (seen.append(gc.isenabled()), prepare(*a, **k))[1]
+scene, settings = three_spheres(8, 6), core.RenderSettings(samples=1)
+for _ in range(2):
+    core.render(scene, settings)
+print(*seen, gc.isenabled(), gc.get_freeze_count() > 0)
+"""
+
+
+@pytest.mark.parametrize("freeze", [False, True])
+def test_the_first_render_in_a_process_loads_its_kernels_without_collecting(freeze):
+    """core/integrator/collection.py: the collector off while a process's first render
+    loads its kernels, on again afterwards and during later renders; what start-up made
+    frozen only where the process is ours (python -m core)."""
+    import subprocess
+    import sys
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[2]
+    code = COLLECTOR_DURING_RENDERS.format(root=str(root), tests=str(root / "tests" / "core"),
+                                           freeze=freeze)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, timeout=600).stdout.split()
+    assert out == ["False", "True", "True", str(freeze)]
