@@ -7,7 +7,8 @@ in the render. Bands of at least BAND_RAYS camera samples, not single rows or sm
 squares: a band is a batch of the kind a render traces, so the kernels' per-call cost
 weighs on each ray about as it will then (8x8 squares of 4 samples made a ray look twice
 as dear, single rows of 960 pixels 1.3-1.5x). What is left of that cost, a batch's fixed
-Python, is timed apart (batch_overhead) and priced by the render's batch count. The middle
+Python, is priced by the render's batch count: timed apart (batch_overhead) where it could
+move the render's time by a few per cent (batches_matter), else taken as typical. The middle
 band, traced first and untimed, builds the whole scene's BVH, which the others reuse.
 One thread traces them; then a compiled loop on one thread and on the render's threads
 measures what the cores give now (core/integrator/cores.py). (Tracing the bands on the
@@ -45,6 +46,12 @@ OVERHEAD_SHARE = 16           # of each, the middle sixteenth
 # A batch's own cost where a short time budget leaves no time to measure it: the bundled
 # scenes measured 45-100 us (0 priced every batch's Python as rays, too dear).
 TYPICAL_BATCH_SECONDS = 70e-6
+# How far a scene's batch cost strays from the typical one (50-150 us measured): where
+# that much per batch would move the render's time by less than BATCH_SHARE, the typical
+# figure is taken and the batches are not timed (timing them cost the glass stack's pilot
+# 0.49 s at 960x540, for batches worth 0.1 s of its 12 s render).
+BATCH_SECONDS_SPREAD = 100e-6
+BATCH_SHARE = 0.03
 
 
 @dataclass
@@ -216,18 +223,30 @@ def _run_pilot(scene: Scene, settings: RenderSettings, cancel,
     fits = lambda seconds: (time_limit is None  # noqa: E731
                             or time.perf_counter() - start + seconds <= time_limit)
     typical_row = float(np.median([t for t, _, _ in row_times]))
-    overhead = (batch_overhead(scene, knobs, windows, row_times, geometry)
-                if fits(4 * OVERHEAD_ROWS * typical_row / OVERHEAD_SHARE)
-                else TYPICAL_BATCH_SECONDS if len(windows) > 1 else 0.0)
     # Always, even past a time budget's share: 40-50 ms, where the calibrated figure
     # priced the glass stack's samples 1.8x too dear for a 2-second budget at 240x135.
     speedup = compute_speedup(settings.thread_count)
-    return Pilot(pixels=pixels, samples=knobs.samples, rays=rays, trace_seconds=trace,
-                 batch_seconds=overhead, batches_per_chunk=batches / max(chunks, 1),
-                 refined_share=refined / max(pixels, 1), max_samples=knobs.max_samples,
-                 row_times=row_times, build_seconds=build_seconds, fixed_seconds=per_render,
-                 squared_error=(sum(e * n for e, n in errors) / sum(n for _, n in errors)
-                                if errors else None), speedup=speedup, geometry=geometry)
+    pilot = Pilot(pixels=pixels, samples=knobs.samples, rays=rays, trace_seconds=trace,
+                  batches_per_chunk=batches / max(chunks, 1),
+                  refined_share=refined / max(pixels, 1), max_samples=knobs.max_samples,
+                  row_times=row_times, build_seconds=build_seconds, fixed_seconds=per_render,
+                  squared_error=(sum(e * n for e, n in errors) / sum(n for _, n in errors)
+                                 if errors else None), speedup=speedup, geometry=geometry)
+    if len(windows) < 2:        # the whole frame: the render runs the pilot's batches again
+        return pilot
+    timed = (batches_matter(pilot, settings, cam.width * cam.height)
+             and fits(4 * OVERHEAD_ROWS * typical_row / OVERHEAD_SHARE))
+    return replace(pilot, batch_seconds=batch_overhead(scene, knobs, windows, row_times,
+                                                       geometry)
+                   if timed else TYPICAL_BATCH_SECONDS)
+
+
+def batches_matter(pilot: Pilot, settings: RenderSettings, frame_pixels: int) -> bool:
+    """Whether a scene's own batch cost, off the typical one by BATCH_SECONDS_SPREAD, would
+    move the render's time by BATCH_SHARE or more: only then is it worth timing."""
+    ray_seconds = pilot.trace_seconds * frame_pixels / max(pilot.pixels, 1)
+    return (BATCH_SECONDS_SPREAD * pilot.render_batches(settings, frame_pixels)
+            >= BATCH_SHARE * ray_seconds)
 
 
 def trace_bands(scene, knobs, windows, geometry, over, cancel) -> list:

@@ -161,6 +161,22 @@ def test_pilot_counts_the_batches_of_the_render_and_prices_them_apart():
                                                                      rel=0.3)
 
 
+def test_a_scenes_batch_cost_is_timed_only_where_it_could_move_the_time():
+    """Timing the batches costs the pilot renders of its own: where even a batch cost
+    BATCH_SECONDS_SPREAD off the typical one moves the render by less than BATCH_SHARE,
+    the typical figure is taken instead."""
+    from dataclasses import replace
+    from core.integrator.pilot import Pilot, batches_matter
+    pilot = Pilot(pixels=1000, samples=1, rays={"camera": 1000}, trace_seconds=1.0,
+                  row_times=[], build_seconds=0.0, fixed_seconds=0.0, squared_error=None,
+                  batches_per_chunk=20)
+    settings = core.RenderSettings(samples=1, chunk_size=65536)
+    # 100,000 pixels: 100 s of rays in 2 chunks of 20 batches (4 ms at the spread)
+    assert not batches_matter(pilot, settings, 100_000)
+    # the same rays in 1,563 chunks of 64: 31,260 batches, 3.1 s at the spread, over 3 %
+    assert batches_matter(pilot, replace(settings, chunk_size=64), 100_000)
+
+
 def test_a_render_handed_the_pilots_bvh_builds_nothing_and_is_predicted_so():
     """The CLI hands the pilot's BVH to the render: a big mesh is built once, and the
     prediction of that render leaves the build out."""
