@@ -28,7 +28,7 @@ from ..scene.scene import Scene
 from ..settings import RenderSettings
 from ..wavefront.adaptive import refinement_stages
 from ..wavefront.rays import RAY_KINDS
-from . import allocator
+from . import allocator, collection
 from .calibration import traced_seconds
 from .cores import compute_speedup
 from .prices import load_calibration
@@ -161,6 +161,7 @@ def pilot_windows(width: int, height: int, samples: int,
     return [(0, max(y, 0), width, max(y, 0) + band) for y in tops]
 
 
+@collection.paused_for_start_up()      # it loads the kernels where it comes first
 def run_pilot(scene: Scene, settings: RenderSettings, cancel=None,
               time_limit: float | None = None) -> Pilot:
     """The pilot (module docstring); with `time_limit`, rows stop once it has spent that long
