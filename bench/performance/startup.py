@@ -6,11 +6,17 @@ teardown would cost (python -m core skips it): the same small render ended by sy
 against os._exit.
 
     .venv/bin/python bench/performance/startup.py     # about 3 min on 2 cores
+    .venv/bin/python bench/performance/startup.py --against ../other-checkout
+
+With --against, the two `python -m core render` rows are also measured for another
+checkout (its own .venv, its Numba cache warmed first), the two alternating process by
+process: these machines' speed moves by half within a day, so only such a pair compares.
 
 Writes the "startup" section of docs/performance.md and docs/startup.json.
 """
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import resource
@@ -43,20 +49,33 @@ if sys.argv[1] == "os._exit":
 """
 
 
-def timed(cmd, env=None) -> tuple[float, float]:
+def timed(cmd, env=None, cwd=ROOT) -> tuple[float, float]:
     """(wall seconds, CPU seconds of the child) of one process, start to exit."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True, env=env)
+    subprocess.run(cmd, cwd=cwd, check=True, capture_output=True, env=env)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
-def median_of(cmd, runs: int = RUNS, env=None) -> dict:
-    samples = [timed(cmd, env) for _ in range(runs)]
+def medians(samples: list) -> dict:
     walls, cpus = sorted(s[0] for s in samples), sorted(s[1] for s in samples)
-    return {"wall_s": walls[runs // 2], "cpu_s": cpus[runs // 2], "best_wall_s": walls[0]}
+    return {"wall_s": walls[len(walls) // 2], "cpu_s": cpus[len(cpus) // 2],
+            "best_wall_s": walls[0]}
+
+
+def median_of(cmd, runs: int = RUNS, env=None) -> dict:
+    return medians([timed(cmd, env) for _ in range(runs)])
+
+
+def alternating(commands: dict, runs: int = RUNS) -> dict:
+    """commands: name -> (command, folder); each run once per round, in turn."""
+    samples = {name: [] for name in commands}
+    for _ in range(runs):
+        for name, (cmd, cwd) in commands.items():
+            samples[name].append(timed(cmd, cwd=cwd))
+    return {name: medians(found) for name, found in samples.items()}
 
 
 def background_compile() -> dict:
@@ -74,13 +93,30 @@ def background_compile() -> dict:
             "cold_in_process_s": in_process, "ready_and_32x18_s": ready}
 
 
-def whole_process() -> dict:
+def describe_checkout(root: Path) -> str:
+    """Its commit, or its folder where it is not a git checkout."""
+    found = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
+                           capture_output=True, text=True)
+    return found.stdout.strip() or str(root)
+
+
+def small_render(root: Path, out: Path) -> list[str]:
+    python = root / ".venv" / "bin" / "python"
+    return [str(python if python.exists() else sys.executable), "-m", "core", "render",
+            str(root / "scenes" / "three_spheres.json"), "-o", str(out), *SMALL]
+
+
+def whole_process(against: Path | None = None) -> dict:
     scene = str(ROOT / "scenes" / "three_spheres.json")
     with tempfile.TemporaryDirectory() as tmp:
-        base = [sys.executable, "-m", "core", "render", scene, "-o", str(Path(tmp) / "x.png"),
-                *SMALL]
-        subprocess.run(base, cwd=ROOT, check=True, capture_output=True)   # caches warm
-        out = {"predicted": median_of(base), "no_predict": median_of(base + ["--no-predict"])}
+        roots = {"": ROOT} | ({"against_": against} if against else {})
+        commands = {}
+        for prefix, root in roots.items():
+            base = small_render(root, Path(tmp) / f"{prefix}x.png")
+            subprocess.run(base, cwd=root, check=True, capture_output=True)   # caches warm
+            commands[prefix + "predicted"] = (base, root)
+            commands[prefix + "no_predict"] = (base + ["--no-predict"], root)
+        out = alternating(commands)
         script = TEARDOWN.format(root=str(ROOT), scene=scene)
         out["sys_exit"] = median_of([sys.executable, "-c", script, "sys.exit"])
         out["os_exit"] = median_of([sys.executable, "-c", script, "os._exit"])
@@ -123,14 +159,29 @@ def report(m: dict) -> list[str]:
         "untimed, to load the kernels and build the BVH): the two `python -m core render` "
         "rows say what it costs in this run.",
     ]
+    if "against_predicted" in p:
+        lines += [
+            "", f"The same two rows for the checkout at `{m['against']}`, the checkouts "
+            "alternating process by process in this run:", "",
+            "| `python -m core render` 64x36, whole process | this checkout s | that one s |",
+            "|---|---|---|",
+            f"| with the prediction | {p['predicted']['wall_s']:.2f} | "
+            f"{p['against_predicted']['wall_s']:.2f} |",
+            f"| `--no-predict` | {p['no_predict']['wall_s']:.2f} | "
+            f"{p['against_no_predict']['wall_s']:.2f} |"]
     return lines
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--against", type=Path, help="another checkout, for the process rows")
+    args = parser.parse_args()
     m = {"date": date.today().isoformat(), "load_before": load_text()}
+    if args.against:
+        m["against"] = describe_checkout(args.against.resolve())
     m["compile"] = background_compile()
     print(f"compile: {m['compile']}", flush=True)
-    m["process"] = whole_process()
+    m["process"] = whole_process(args.against.resolve() if args.against else None)
     print(f"process: {m['process']}", flush=True)
     m["load_after"] = load_text()
     (ROOT / "docs" / "startup.json").write_text(json.dumps(m, indent=1) + "\n")

@@ -23,3 +23,24 @@ def test_each_row_says_met_only_within_its_target():
     assert rows["a process ready from the cache and through a 32x18 render"].endswith("| met |")
     assert rows["`python -m core render` 64x36, whole process"].endswith("| not met |")
     assert rows["the same with `--no-predict`"].endswith("| met |")
+
+
+def test_another_checkout_s_process_rows_sit_beside_this_one_s():
+    m = figures(41.0, 0.25, 0.9, 0.55)
+    m["against"] = "abc1234"
+    m["process"] |= {"against_predicted": {"wall_s": 1.25, "cpu_s": 1.1, "best_wall_s": 1.2},
+                     "against_no_predict": {"wall_s": 1.05, "cpu_s": 1.0, "best_wall_s": 1.0}}
+    lines = report(m)
+    assert any("`abc1234`" in line for line in lines)
+    assert "| with the prediction | 0.90 | 1.25 |" in lines
+    assert "| `--no-predict` | 0.55 | 1.05 |" in lines
+    assert not any("abc1234" in line for line in report(figures(41.0, 0.25, 0.9, 0.55)))
+
+
+def test_processes_alternate_between_the_checkouts(monkeypatch):
+    from bench.performance import startup
+    order = []
+    monkeypatch.setattr(startup, "timed", lambda cmd, cwd=None: order.append(cmd) or (1.0, 1.0))
+    out = startup.alternating({"a": ("A", None), "b": ("B", None)}, runs=3)
+    assert order == ["A", "B"] * 3
+    assert out["a"]["wall_s"] == out["b"]["wall_s"] == 1.0
