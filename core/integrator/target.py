@@ -11,7 +11,8 @@ samples can buy down, so a target below it is not reached, and the report says s
 Then it refines while rendering, in passes of fresh samples (another seed) averaged in
 by their counts: after each pass, the picture's own error estimate (the error pass,
 core/wavefront/error.py) says whether the error is reached, and the pass's measured cost
-per sample how many more fit the time left. At most MAX_PASSES passes.
+per sample how many more fit the time left. At most MAX_PASSES passes. A refinement pass
+still running when the budget ends is stopped and left out.
 """
 from __future__ import annotations
 
@@ -81,9 +82,14 @@ def _render_to_target(scene, settings: RenderSettings, **kwargs) -> RenderResult
     kwargs.setdefault("geometry", pilot.geometry)
     keep = kwargs.pop("keep_geometry", False)
     while True:
-        results.append(render_once(scene, replace(with_samples(untargeted, passes[-1]),
-                                                  seed=settings.seed + len(results)),
-                                   keep_geometry=True, **kwargs))
+        result = render_once(scene, replace(with_samples(untargeted, passes[-1]),
+                                            seed=settings.seed + len(results)),
+                             keep_geometry=True, **pass_options(settings, start, results,
+                                                                kwargs))
+        if results and out_of_time(settings, start, result, kwargs.get("cancel")):
+            passes.pop()        # cut short by the budget, not the user: left out whole
+            break
+        results.append(result)
         kwargs["geometry"] = results[-1].geometry
         combined = combine(results, passes)
         more = more_samples(settings, combined, results[-1], sum(passes), passes[0],
@@ -102,6 +108,24 @@ def _render_to_target(scene, settings: RenderSettings, **kwargs) -> RenderResult
     combined.stats["seconds"]["total"] = time.perf_counter() - start
     combined.geometry = results[-1].geometry if keep else None
     return combined
+
+
+def pass_options(settings, start: float, results: list, kwargs: dict) -> dict:
+    """A refinement pass under a time budget stops at the budget's end (its chunks are
+    skipped from then on, as a cancel skips them); the first pass always runs whole, since
+    it is the picture. (Passes of a prediction off by 2x on shared cores had run over a
+    2 s budget by a quarter.)"""
+    if not (settings.time_budget and results):
+        return kwargs
+    deadline, user = start + settings.time_budget, kwargs.get("cancel")
+    return dict(kwargs, cancel=lambda: time.perf_counter() > deadline or bool(user and user()))
+
+
+def out_of_time(settings, start: float, result, user_cancel) -> bool:
+    """Whether a refinement pass was cut short by the budget's end (not by the user)."""
+    return (bool(settings.time_budget) and result.stats["cancelled"]
+            and not (user_cancel is not None and user_cancel())
+            and time.perf_counter() - start > settings.time_budget)
 
 
 def first_samples(settings: RenderSettings, price, spent: float) -> int:

@@ -280,6 +280,38 @@ def test_time_budget_renders_and_says_what_it_planned(scene):
     assert result.stats["predicted_seconds"] > 0
 
 
+def test_a_refinement_pass_past_the_budget_is_stopped_and_left_out(scene, monkeypatch):
+    """The machine stalls as the second pass starts (the clock jumps past the budget): the
+    pass stops at its first chunk and is left out; the picture is the first pass's, whole,
+    not cancelled. The user's own cancel still cancels (the pass is kept, as before)."""
+    import time
+    from core.integrator import target
+    real_render, real_clock, late, calls = target.render_once, time.perf_counter, [0.0], []
+
+    def render_once(*args, **kwargs):
+        calls.append(kwargs)
+        if len(calls) == 2:
+            late[0] = 100.0
+        return real_render(*args, **kwargs)
+
+    monkeypatch.setattr(target, "render_once", render_once)
+    monkeypatch.setattr(target, "more_samples", lambda *args: 4)
+    monkeypatch.setattr(time, "perf_counter", lambda: real_clock() + late[0])
+    result = core.render(scene, core.RenderSettings(time_budget=3.0))
+    first = result.stats["target"]["passes"]
+    assert len(calls) == 2 and len(first) == 1
+    assert "cancel" not in calls[0] and calls[1]["cancel"]()
+    assert not result.stats["cancelled"]
+    assert result.stats["samples_per_pixel"] == first[0]
+    assert not result.stats["target"]["reached"]      # the budget was over: said so
+    assert target.out_of_time(core.RenderSettings(time_budget=1.0), real_clock() - 2,
+                              result_cancelled(), lambda: True) is False
+
+
+def result_cancelled():
+    return type("Result", (), {"stats": {"cancelled": True}})()
+
+
 @pytest.mark.parametrize("field,value", [("target_error", -0.1), ("target_error", 1.5),
                                          ("target_error", math.nan),
                                          ("time_budget", -1.0), ("time_budget", math.inf),
