@@ -35,3 +35,24 @@ def paused_for_start_up():
         if FREEZE_AFTER:
             gc.freeze()
         gc.enable()
+
+
+# Young objects between collections while compiling (Python's default is 700).
+COMPILE_THRESHOLD = 20000
+
+
+@contextmanager
+def collecting_while_compiling():
+    """Collection on, if paused, while kernels compile: Numba's compiler makes cyclic
+    garbage as it goes, and a first compile with none collected peaked at 1.23 GB against
+    0.65 GB. Less often than Python's default: the same compile took 69.7 s without
+    collection and 85.0 s collected every 700 young objects."""
+    enabled, before = gc.isenabled(), gc.get_threshold()
+    gc.set_threshold(COMPILE_THRESHOLD, *before[1:])
+    gc.enable()
+    try:
+        yield
+    finally:
+        gc.set_threshold(*before)
+        if not enabled:
+            gc.disable()

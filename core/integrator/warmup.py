@@ -10,6 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import collection
+
 
 def warm_scene():
     from ..scene.camera import Camera
@@ -69,14 +71,16 @@ def warm_up(render, complete: bool = False) -> bool:
         return False
     if warmed_for is not None and warmed_for != digest:
         _drop_cached_kernels(os.path.dirname(stamp))
-    render(warm_scene(), RenderSettings(samples=1, area_samples=4, adaptive_threshold=0.01,
-                                        max_samples=4, threads=1))
-    render(warm_scene(), RenderSettings(samples=2, area_samples=2, threads=1,
-                                        fresnel="schlick", offset_epsilon=1e-4))
-    # The prediction's probe of the cores (core/integrator/cores.py): compiled here too,
-    # or the first CLI render after an install would compile it in its pilot.
-    from ..kernels.spin import spin
-    spin(10)
+    with collection.collecting_while_compiling():
+        render(warm_scene(), RenderSettings(samples=1, area_samples=4,
+                                            adaptive_threshold=0.01, max_samples=4,
+                                            threads=1))
+        render(warm_scene(), RenderSettings(samples=2, area_samples=2, threads=1,
+                                            fresnel="schlick", offset_epsilon=1e-4))
+        # The prediction's probe of the cores (core/integrator/cores.py): compiled here
+        # too, or the first CLI render after an install would compile it in its pilot.
+        from ..kernels.spin import spin
+        spin(10)
     compiled = any(sum(d.stats.cache_misses.values()) for d in dispatchers(kernels))
     if stamp is not None:
         _write(stamp, digest)

@@ -106,3 +106,21 @@ def test_the_first_render_in_a_process_loads_its_kernels_without_collecting(free
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True, timeout=600).stdout.split()
     assert out == ["False", "True", "True", str(freeze)]
+
+
+def test_kernels_compile_with_collection_on_even_inside_a_paused_render(stamp):
+    """Numba's compiler makes cyclic garbage as it goes: the warm-up's renders collect it
+    (less often than Python's default), and the pause around them is restored after."""
+    import gc
+    from core.integrator import collection
+    seen = []
+    render = lambda scene, settings: seen.append((gc.isenabled(), gc.get_threshold()[0]))  # noqa: E731
+    before = gc.get_threshold()
+    gc.disable()
+    try:
+        warmup.warm_up(render)
+        after = gc.isenabled()
+    finally:
+        gc.enable()
+    assert seen == [(True, collection.COMPILE_THRESHOLD)] * 2
+    assert after is False and gc.get_threshold() == before
