@@ -8,7 +8,9 @@ next to no cyclic garbage (9 objects in a whole 480x270 glass stack), so collect
 until the first render in the process is over. A process of our own (python -m core) then
 freezes what start-up made (gc.freeze): none of it is garbage, and later collections need
 not walk it again. In Blender, whose objects are not ours to freeze, the collector simply
-resumes.
+resumes. Kernels that compile (the first render after an install) are the exception:
+Numba's compiler makes cyclic garbage, so it is collected meanwhile
+(collecting_while_compiling).
 """
 from __future__ import annotations
 
@@ -45,8 +47,9 @@ COMPILE_THRESHOLD = 20000
 def collecting_while_compiling():
     """Collection on, if paused, while kernels compile: Numba's compiler makes cyclic
     garbage as it goes, and a first compile with none collected peaked at 1.23 GB against
-    0.65 GB. Less often than Python's default: the same compile took 69.7 s without
-    collection and 85.0 s collected every 700 young objects."""
+    0.64 GB. Less often than Python's default, which spent a fifth of the compile walking
+    the heap: the add-on's compile process into an empty cache took 60.7, 68.4 and 69.9 s
+    (peak 0.70 GB) against 85.0, 87.3 and 94.3 s at Python's default, the two alternating."""
     enabled, before = gc.isenabled(), gc.get_threshold()
     gc.set_threshold(COMPILE_THRESHOLD, *before[1:])
     gc.enable()

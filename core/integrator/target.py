@@ -113,8 +113,8 @@ def _render_to_target(scene, settings: RenderSettings, **kwargs) -> RenderResult
 def pass_options(settings, start: float, results: list, kwargs: dict) -> dict:
     """A refinement pass under a time budget stops at the budget's end (its chunks are
     skipped from then on, as a cancel skips them); the first pass always runs whole, since
-    it is the picture. (Passes of a prediction off by 2x on shared cores had run over a
-    2 s budget by a quarter.)"""
+    it is the picture. So a prediction that shared cores made too low costs the budget
+    at most the chunks in flight at its end."""
     if not (settings.time_budget and results):
         return kwargs
     deadline, user = start + settings.time_budget, kwargs.get("cancel")
