@@ -114,7 +114,10 @@ def test_kernels_compile_with_collection_on_even_inside_a_paused_render(stamp):
     import gc
     from core.integrator import collection
     seen = []
-    render = lambda scene, settings: seen.append((gc.isenabled(), gc.get_threshold()[0]))  # noqa: E731
+
+    def render(scene, settings):
+        seen.append((gc.isenabled(), gc.get_threshold()[0]))
+
     before = gc.get_threshold()
     gc.disable()
     try:
