@@ -244,10 +244,15 @@ def _run_pilot(scene: Scene, settings: RenderSettings, cancel,
 
 def batches_matter(pilot: Pilot, settings: RenderSettings, frame_pixels: int) -> bool:
     """Whether a scene's own batch cost, off the typical one by BATCH_SECONDS_SPREAD, would
-    move the render's time by BATCH_SHARE or more: only then is it worth timing."""
-    ray_seconds = pilot.trace_seconds * frame_pixels / max(pilot.pixels, 1)
+    move by BATCH_SHARE or more either the render's time or the price of a ray, which the
+    pilot's short rows give once their batches are taken out (Pilot.ray_seconds): only
+    then is it worth timing. (Left to the render's batches alone, 240x135 budgets were
+    priced off the typical cost and planned a third of the samples.)"""
+    render_rays = pilot.trace_seconds * frame_pixels / max(pilot.pixels, 1)
+    in_rows = sum(batches for _, _, batches in pilot.row_times)
     return (BATCH_SECONDS_SPREAD * pilot.render_batches(settings, frame_pixels)
-            >= BATCH_SHARE * ray_seconds)
+            >= BATCH_SHARE * render_rays
+            or BATCH_SECONDS_SPREAD * in_rows >= BATCH_SHARE * pilot.trace_seconds)
 
 
 def trace_bands(scene, knobs, windows, geometry, over, cancel) -> list:

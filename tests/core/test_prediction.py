@@ -175,6 +175,10 @@ def test_a_scenes_batch_cost_is_timed_only_where_it_could_move_the_time():
     assert not batches_matter(pilot, settings, 100_000)
     # the same rays in 1,563 chunks of 64: 31,260 batches, 3.1 s at the spread, over 3 %
     assert batches_matter(pilot, replace(settings, chunk_size=64), 100_000)
+    # the pilot's own rows of 300 batches: 30 ms of its 1 s would be priced as rays
+    rows = replace(pilot, row_times=[(0.5, {}, 150), (0.5, {}, 150)])
+    assert batches_matter(rows, settings, 100_000)
+    assert not batches_matter(replace(pilot, row_times=[(1.0, {}, 290)]), settings, 100_000)
 
 
 def test_a_render_handed_the_pilots_bvh_builds_nothing_and_is_predicted_so():
