@@ -154,6 +154,7 @@ def plot(result: dict, path: Path) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
     fig, (a, b, c) = plt.subplots(1, 3, figsize=(13, 4.2), dpi=100)
     t = result["time"] or [dict(measured=1.0, predicted=1.0)]     # none: an empty panel
     a.loglog([r["measured"] for r in t], [r["predicted"] for r in t], "o")
@@ -166,6 +167,9 @@ def plot(result: dict, path: Path) -> None:
     b.plot([0.008, 0.06], [0.008, 0.06], "k-", lw=0.8)
     b.fill_between([0.008, 0.06], [0.004, 0.03], [0.0104, 0.078], alpha=0.15)
     b.set(xlabel="target RMSE", ylabel="measured RMSE", title="target error (0.5-1.3 E)")
+    # The targets themselves as the ticks: log minor labels of 2-6e-2 ran into each other.
+    b.set_xticks(TARGETS, [f"{e:g}" for e in TARGETS])
+    b.xaxis.set_minor_formatter(NullFormatter())
     e = [r for r in result["estimate"] if r["estimated"] is not None]
     c.loglog([r["measured"] for r in e], [r["estimated"] for r in e], "o")
     lo, hi = min(r["measured"] for r in e) / 2, max(r["measured"] for r in e) * 2
@@ -185,23 +189,28 @@ def share(rows, ok) -> str:
 
 
 MISSES = (
-    "Two runs of this on 2026-12-25, after glass shadows got faster (issue 21), put the "
-    "time within ±30 % on 11 and 10 of 12 renders. The first missed the glass stack at "
-    "1920x1080 (1.89; 1.03 in the second, and three predictions of it in a row, alone, gave "
-    "23.8-25.5 s against 27.6 s measured: its pilot had run in a slow spell of the shared "
-    "machine). The second missed the three analytic spheres at 480x270 and 960x540 (0.61 "
-    "and 0.69; 0.75 and 0.79 in the first), renders well under a second: their chunks of "
-    "65,536 camera samples touch memory that the pilot's small bands never did, and on "
-    "these virtual machines a fresh page costs microseconds (the first render of a process "
-    "took 147k page faults at 1920x1080, the next 20k). The pilot's bands keep their freed "
-    "memory for each other (core/integrator/allocator.py held), a one-sample adaptive "
-    "render is piloted at one sample, so that it refines the pixels the render will, and "
-    "past a budget's share of the pilot a batch is priced at a typical 70 us. Budgets of "
-    "0.5 s at 240x135 are mostly pilot: the first run refused two as shorter than one "
-    "sample after their pilots (the glass stack's took 0.33 s, the terrain's 0.58 s with "
-    "its BVH) and kept the other six; the second kept 5 of 8 (the glass stack at 0.5 s "
-    "ran 0.68 s, the tessellated spheres 0.62 and 2.49 s for 0.5 and 2 s), as the "
-    "pilot's own time moves with the machine.")
+    "Runs of this on 2026-12-25 put the time within ±30 % on 11, 10, 9 and 10 of 12 "
+    "renders; this one is the last. The misses move from run to run: the glass stack at "
+    "1920x1080 (1.89, then 1.03 in the next run: its pilot had run in a slow spell of the "
+    "shared machine; 1.37 in the third), the terrain at 1920x1080 (1.32 here, 0.94 "
+    "before), the tessellated spheres at 960x540 (0.55 in the third), and most often "
+    "the three analytic spheres at 480x270 (0.61-0.68), a render well under a second: its "
+    "chunks of 65,536 camera samples touch memory that the pilot's small bands never did, "
+    "and on these virtual machines a fresh page costs 2-17 us (the first render of a "
+    "process took 147k page faults at 1920x1080, the next 20k). The pilot's bands keep "
+    "their freed memory for each other (core/integrator/allocator.py held), a one-sample "
+    "adaptive render is piloted at one sample, so that it refines the pixels the render "
+    "will, and past a budget's share of the pilot a batch is priced at a typical 70 us. "
+    "The third run priced batches at the typical 70 us wherever the render's own batches "
+    "were few, and the 2 s budgets planned a third to a half of the samples (3 on the "
+    "glass stack, against 11 before and 8 here); a batch's cost is timed again wherever it "
+    "moves the price of a ray in the pilot's short rows (core/integrator/pilot.py "
+    "batches_matter). A refinement pass still running when a budget ends is now stopped "
+    "and left out (core/integrator/target.py), so a wall time over the budget can come "
+    "only from the first pass. Budgets of 0.5 s at 240x135 are mostly pilot: this run "
+    "refused two as shorter than one sample after their pilots (the glass stack's took "
+    "0.38 s, the terrain's 0.53 s with its BVH), and the two it rendered had time for "
+    "few samples (RMSE 1.45x and 2.5x the best sweep point's).")
 
 
 def report_lines(result: dict, image: str) -> list[str]:
