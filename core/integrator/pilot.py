@@ -8,7 +8,8 @@ squares: a band is a batch of the kind a render traces, so the kernels' per-call
 weighs on each ray about as it will then (8x8 squares of 4 samples made a ray look twice
 as dear, single rows of 960 pixels 1.3-1.5x). What is left of that cost, a batch's fixed
 Python, is priced by the render's batch count: timed apart (batch_overhead) where it could
-move the render's time by a few per cent (batches_matter), else taken as typical. The middle
+move the render's time or a ray's price by a few per cent (batches_matter), else taken as
+typical. The middle
 band, traced first and untimed, builds the whole scene's BVH, which the others reuse.
 One thread traces them; then a compiled loop on one thread and on the render's threads
 measures what the cores give now (core/integrator/cores.py). (Tracing the bands on the
@@ -47,9 +48,9 @@ OVERHEAD_SHARE = 16           # of each, the middle sixteenth
 # scenes measured 45-100 us (0 priced every batch's Python as rays, too dear).
 TYPICAL_BATCH_SECONDS = 70e-6
 # How far a scene's batch cost strays from the typical one (50-150 us measured): where
-# that much per batch would move the render's time by less than BATCH_SHARE, the typical
-# figure is taken and the batches are not timed (timing them cost the glass stack's pilot
-# 0.49 s at 960x540, for batches worth 0.1 s of its 12 s render).
+# that much per batch would move neither the render's time nor the price of a ray in the
+# pilot's rows by BATCH_SHARE, the typical figure is taken and the batches are not timed
+# (timing them cost the glass stack's pilot 0.49 s at 960x540).
 BATCH_SECONDS_SPREAD = 100e-6
 BATCH_SHARE = 0.03
 
@@ -246,8 +247,8 @@ def batches_matter(pilot: Pilot, settings: RenderSettings, frame_pixels: int) ->
     """Whether a scene's own batch cost, off the typical one by BATCH_SECONDS_SPREAD, would
     move by BATCH_SHARE or more either the render's time or the price of a ray, which the
     pilot's short rows give once their batches are taken out (Pilot.ray_seconds): only
-    then is it worth timing. (Left to the render's batches alone, 240x135 budgets were
-    priced off the typical cost and planned a third of the samples.)"""
+    then is it worth timing. (Left to the render's batches alone, the typical cost priced
+    the 2 s budgets at 240x135, which then planned a third to a half of the samples.)"""
     render_rays = pilot.trace_seconds * frame_pixels / max(pilot.pixels, 1)
     in_rows = sum(batches for _, _, batches in pilot.row_times)
     return (BATCH_SECONDS_SPREAD * pilot.render_batches(settings, frame_pixels)
