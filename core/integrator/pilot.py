@@ -9,13 +9,12 @@ weighs on each ray about as it will then (8x8 squares of 4 samples made a ray lo
 as dear, single rows of 960 pixels 1.3-1.5x). What is left of that cost, a batch's fixed
 Python, is priced by the render's batch count: timed apart (batch_overhead) where it could
 move the render's time or a ray's price by a few per cent (batches_matter), else taken as
-typical. The middle
-band, traced first and untimed, builds the whole scene's BVH, which the others reuse.
-One thread traces them; then a compiled loop on one thread and on the render's threads
-measures what the cores give now (core/integrator/cores.py). (Tracing the bands on the
-render's threads at once was tried instead: their small batches fight over the GIL more
-than a render's do, and the time came out 1.04-1.5x over on 10 of 11 scenes and sizes,
-against 0.62-1.24x this way, in one run.)
+typical. The middle band, traced first and untimed, builds the whole scene's BVH, which
+the others reuse. One thread traces them; then a compiled loop on one thread and on the
+render's threads measures what the cores give now (core/integrator/cores.py). (Tracing
+the bands on the render's threads at once was tried instead: their small batches fight
+over the GIL more than a render's do, and the time came out 1.04-1.5x over on 10 of 11
+scenes and sizes, against 0.62-1.24x this way, in one run.)
 """
 from __future__ import annotations
 
