@@ -21,8 +21,6 @@ from .integrator import collection  # noqa: E402
 
 if __name__ == "__main__":
     collection.FREEZE_AFTER = True      # the process is ours (core/integrator/collection.py)
-
-if __name__ == "__main__":
     code = main()
     # The command is over and its outputs are whole: an interrupt while Python shuts down
     # changes nothing, so it is ignored rather than reported as a cancel.

@@ -82,11 +82,12 @@ def _render_to_target(scene, settings: RenderSettings, **kwargs) -> RenderResult
     kwargs.setdefault("geometry", pilot.geometry)
     keep = kwargs.pop("keep_geometry", False)
     while True:
+        ends = budget_end(settings, start, results, kwargs.get("cancel"))
         result = render_once(scene, replace(with_samples(untargeted, passes[-1]),
                                             seed=settings.seed + len(results)),
-                             keep_geometry=True, **pass_options(settings, start, results,
-                                                                kwargs))
-        if results and out_of_time(settings, start, result, kwargs.get("cancel")):
+                             keep_geometry=True,
+                             **(kwargs if ends is None else dict(kwargs, cancel=ends)))
+        if ends is not None and ends.reached and result.stats["cancelled"]:
             passes.pop()        # cut short by the budget, not the user: left out whole
             break
         results.append(result)
@@ -110,22 +111,28 @@ def _render_to_target(scene, settings: RenderSettings, **kwargs) -> RenderResult
     return combined
 
 
-def pass_options(settings, start: float, results: list, kwargs: dict) -> dict:
-    """A refinement pass under a time budget stops at the budget's end (its chunks are
-    skipped from then on, as a cancel skips them); the first pass always runs whole, since
-    it is the picture. So a prediction that shared cores made too low costs the budget
-    at most the chunks in flight at its end."""
+class BudgetEnd:
+    """A refinement pass's cancel under a time budget: the user's own, or the budget's end,
+    which it remembers (`reached`): such a pass is left out whole, where one the user
+    cancelled is kept, as before. The first pass always runs whole, since it is the
+    picture; so a prediction that shared cores made too low costs the budget at most the
+    chunks in flight at its end."""
+
+    def __init__(self, deadline: float, user=None):
+        self.deadline, self.user, self.reached = deadline, user, False
+
+    def __call__(self) -> bool:
+        if self.user is not None and self.user():
+            return True
+        self.reached = time.perf_counter() > self.deadline
+        return self.reached
+
+
+def budget_end(settings, start: float, results: list, user_cancel) -> BudgetEnd | None:
+    """The cancel of the next pass where it is a refinement under a time budget."""
     if not (settings.time_budget and results):
-        return kwargs
-    deadline, user = start + settings.time_budget, kwargs.get("cancel")
-    return dict(kwargs, cancel=lambda: time.perf_counter() > deadline or bool(user and user()))
-
-
-def out_of_time(settings, start: float, result, user_cancel) -> bool:
-    """Whether a refinement pass was cut short by the budget's end (not by the user)."""
-    return (bool(settings.time_budget) and result.stats["cancelled"]
-            and not (user_cancel is not None and user_cancel())
-            and time.perf_counter() - start > settings.time_budget)
+        return None
+    return BudgetEnd(start + settings.time_budget, user_cancel)
 
 
 def first_samples(settings: RenderSettings, price, spent: float) -> int:

@@ -308,12 +308,8 @@ def test_a_refinement_pass_past_the_budget_is_stopped_and_left_out(scene, monkey
     assert not result.stats["cancelled"]
     assert result.stats["samples_per_pixel"] == first[0]
     assert not result.stats["target"]["reached"]      # the budget was over: said so
-    assert target.out_of_time(core.RenderSettings(time_budget=1.0), real_clock() - 2,
-                              result_cancelled(), lambda: True) is False
-
-
-def result_cancelled():
-    return type("Result", (), {"stats": {"cancelled": True}})()
+    users = target.BudgetEnd(real_clock() - 2, lambda: True)    # past the end, and the user's
+    assert users() and not users.reached
 
 
 @pytest.mark.parametrize("field,value", [("target_error", -0.1), ("target_error", 1.5),
