@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import importlib
 import shutil
-import subprocess
 import sys
 import tempfile
 import time
@@ -82,15 +81,15 @@ def main() -> None:
     ap.add_argument("other", type=Path, help="the other checkout's root folder")
     args = ap.parse_args()
     other = args.other.resolve()
-    label = subprocess.run(["git", "-C", str(other), "rev-parse", "--short", "HEAD"],
-                           capture_output=True, text=True).stdout.strip() or str(other)
     copy = Path(tempfile.gettempdir()) / "whitted-shadow-ab"
     shutil.rmtree(copy, ignore_errors=True)
     shutil.copytree(other / "core", copy / OTHER,
                     ignore=shutil.ignore_patterns("__pycache__"))
     sys.path[:0] = [str(ROOT), str(copy)]
-    sides = {label: stages(OTHER), "this": stages("core")}
+    from bench.common.checkouts import checkout_label
     from bench.common.sections import update_section
+    label = checkout_label(other)
+    sides = {label: stages(OTHER), "this": stages("core")}
     lines = ["## The glass shadows' kernel against a checkout "
              "(bench/performance/shadow_kernel_ab.py)", "",
              f"`.venv/bin/python bench/performance/shadow_kernel_ab.py <checkout of {label}>` "

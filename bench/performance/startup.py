@@ -30,6 +30,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
+from bench.common.checkouts import checkout_label  # noqa: E402
 from bench.common.sections import update_section  # noqa: E402
 from bench.performance.throughput import compile_times, load_text  # noqa: E402
 
@@ -91,13 +92,6 @@ def background_compile() -> dict:
     in_process, ready = compile_times()
     return {"cold_s": cold, "cold_cpu_s": cold_cpu, "warm_check_s": warm,
             "cold_in_process_s": in_process, "ready_and_32x18_s": ready}
-
-
-def describe_checkout(root: Path) -> str:
-    """Its commit, or its folder where it is not a git checkout."""
-    found = subprocess.run(["git", "-C", str(root), "rev-parse", "--short", "HEAD"],
-                           capture_output=True, text=True)
-    return found.stdout.strip() or str(root)
 
 
 def small_render(root: Path, out: Path) -> list[str]:
@@ -178,7 +172,7 @@ def main() -> None:
     args = parser.parse_args()
     m = {"date": date.today().isoformat(), "load_before": load_text()}
     if args.against:
-        m["against"] = describe_checkout(args.against.resolve())
+        m["against"] = checkout_label(args.against.resolve())
     m["compile"] = background_compile()
     print(f"compile: {m['compile']}", flush=True)
     m["process"] = whole_process(args.against.resolve() if args.against else None)
